@@ -1,0 +1,27 @@
+//! `epicycle`: the command line. Arguments are parsed here, validated into the libraries'
+//! typed inputs, and every error is rendered in one place (`main`).
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+
+/// Simulator of the electromechanical drive chain of a planetary gearbox.
+#[derive(Debug, Parser)]
+#[command(name = "epicycle", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print the complete default parameter file, with units and meaning as comments.
+    Params(cmd::params::Args),
+}
+
+fn main() -> miette::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Params(a) => cmd::params::run(a),
+    }
+}

@@ -1,0 +1,1 @@
+//! epicycle-drive (under construction).

@@ -1,0 +1,1 @@
+//! epicycle-io (under construction).

@@ -1,0 +1,229 @@
+//! The user's file: parsing over the defaults, and mapping field paths to spans.
+
+use crate::{Config, ConfigError, FieldError};
+use miette::{NamedSource, SourceSpan};
+
+/// A configuration file's name and text, kept so that any later error about one of its
+/// fields can point into it.
+#[derive(Debug, Clone)]
+pub struct ConfigSource {
+    name: String,
+    text: String,
+}
+
+impl ConfigSource {
+    /// Wrap a file's text; `name` appears in messages (normally its path).
+    pub fn new(name: &str, text: &str) -> Self {
+        Self { name: name.to_string(), text: text.to_string() }
+    }
+
+    /// The built-in defaults, as a source (errors on defaults point into this text).
+    pub fn builtin() -> Self {
+        Self::new("<built-in defaults>", crate::DEFAULTS_TOML)
+    }
+
+    /// The file's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The file's text.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    fn named(&self) -> NamedSource<String> {
+        NamedSource::new(&self.name, self.text.clone()).with_language("toml")
+    }
+
+    /// Parse over the defaults and check the single-field rules.
+    ///
+    /// Two passes: the user's text alone is deserialised first, so that syntax errors,
+    /// wrong types and unknown keys are reported with their place in this file; then the
+    /// user's tables are merged key by key over the defaults and the result deserialised.
+    pub fn parse(&self) -> Result<Config, ConfigError> {
+        let user: toml::Table = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
+        let _structure: Config = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
+        let mut merged: toml::Table = toml::from_str(crate::DEFAULTS_TOML).expect("defaults parse");
+        merge(&mut merged, user);
+        let config: Config = toml::Value::Table(merged).try_into().map_err(|e| self.de_error(&e))?;
+        let errors = config.check();
+        match self.locate_all(errors) {
+            Some(e) => Err(e),
+            None => Ok(config),
+        }
+    }
+
+    /// Turn a list of field errors into one diagnostic (the first, with the rest related).
+    pub fn locate_all(&self, errors: Vec<FieldError>) -> Option<ConfigError> {
+        let mut iter = errors.into_iter();
+        let first = iter.next()?;
+        let mut err = self.locate(&first);
+        if let ConfigError::Invalid { others, .. } = &mut err {
+            others.extend(iter.map(|e| self.locate(&e)));
+        }
+        Some(err)
+    }
+
+    /// Point a field error at its key in this file (or say it is a built-in default).
+    pub fn locate(&self, e: &FieldError) -> ConfigError {
+        let span = self.span_of(&e.path);
+        let label = if span.is_some() {
+            "this value".to_string()
+        } else {
+            "(not set here: the built-in default applies)".to_string()
+        };
+        let span = span.or_else(|| self.nearest_present_table(&e.path));
+        ConfigError::Invalid {
+            path: e.path.clone(),
+            rule: e.rule.clone(),
+            src: self.named(),
+            span: span.map(|r| SourceSpan::from(r.start..r.end)),
+            label,
+            help: e.help.clone(),
+            others: Vec::new(),
+        }
+    }
+
+    /// Byte range of the value of a dotted path (`gear.sun.teeth`, `planets.angles_deg.1`).
+    pub fn span_of(&self, path: &str) -> Option<std::ops::Range<usize>> {
+        let doc = toml_edit::Document::parse(self.text.clone()).ok()?;
+        let mut item: &toml_edit::Item = doc.as_item();
+        let mut span = None;
+        for part in path.split('.') {
+            if let Ok(index) = part.parse::<usize>() {
+                let value = item.as_array()?.get(index)?;
+                span = value.span();
+                // Arrays end the walk: nothing deeper is addressed in this schema.
+                return span;
+            }
+            let table = item.as_table_like()?;
+            let (key, next) = table.get_key_value(part)?;
+            span = match (key.span(), next.span()) {
+                (Some(k), Some(v)) => Some(k.start..v.end.max(k.end)),
+                (k, v) => v.or(k),
+            };
+            item = next;
+        }
+        span
+    }
+
+    fn nearest_present_table(&self, path: &str) -> Option<std::ops::Range<usize>> {
+        let mut parts: Vec<&str> = path.split('.').collect();
+        while parts.len() > 1 {
+            parts.pop();
+            let p = parts.join(".");
+            if let Some(s) = self.span_of(&p) {
+                // Point at the table header only, not the whole table body.
+                let end = self.text[s.start..].find('\n').map_or(s.end, |n| s.start + n);
+                return Some(s.start..end.min(s.end).max(s.start));
+            }
+        }
+        None
+    }
+
+    fn de_error(&self, e: &toml::de::Error) -> ConfigError {
+        let span = e.span();
+        let message = e.message().trim().to_string();
+        if let Some(unknown) = parse_unknown_field(&message) {
+            let table = span
+                .as_ref()
+                .map(|s| self.table_header_before(s.start))
+                .unwrap_or_else(|| "the top level".to_string());
+            let nearest = nearest(&unknown.key, &unknown.expected);
+            let valid = unknown.expected.join(", ");
+            let help = match &nearest {
+                Some(n) => format!("did you mean `{n}`? Valid keys here: {valid}"),
+                None => format!("valid keys here: {valid}"),
+            };
+            return ConfigError::UnknownKey {
+                key: unknown.key,
+                table,
+                nearest,
+                src: self.named(),
+                span: span.map(|r| SourceSpan::from(r.start..r.end)),
+                help,
+            };
+        }
+        let location = span.as_ref().map(|s| line_col(&self.text, s.start));
+        let message = match location {
+            Some((l, c)) => format!("{}:{l}:{c}: {message}", self.name),
+            None => format!("{}: {message}", self.name),
+        };
+        let help = if message.contains("invalid type") || message.contains("expected") {
+            Some("compare with the annotated defaults printed by `epicycle params`".to_string())
+        } else {
+            Some("fix the TOML syntax at the marked place".to_string())
+        };
+        ConfigError::Syntax {
+            message,
+            src: self.named(),
+            span: span.map(|r| SourceSpan::from(r.start..r.end)),
+            help,
+            location,
+        }
+    }
+
+    /// The `[table]` header in force at a byte offset, for messages.
+    fn table_header_before(&self, offset: usize) -> String {
+        let head = &self.text[..offset.min(self.text.len())];
+        for line in head.lines().rev() {
+            let t = line.trim();
+            if t.starts_with('[') {
+                if let Some(end) = t.find(']') {
+                    return format!("[{}]", t[..end].trim_start_matches('[').trim());
+                }
+            }
+        }
+        "the top level".to_string()
+    }
+}
+
+/// Overlay `over` on `base`: tables merge key by key, any other value replaces.
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+struct Unknown {
+    key: String,
+    expected: Vec<String>,
+}
+
+/// serde's message is "unknown field `x`, expected one of `a`, `b`" (or "expected `a`").
+fn parse_unknown_field(message: &str) -> Option<Unknown> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let end = rest.find('`')?;
+    let key = rest[..end].to_string();
+    let expected = rest[end + 1..]
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect();
+    Some(Unknown { key, expected })
+}
+
+/// The valid key closest to `key`, when it is close enough to be a likely typo.
+fn nearest(key: &str, candidates: &[String]) -> Option<String> {
+    candidates
+        .iter()
+        .map(|c| (strsim::jaro_winkler(key, c), c))
+        .filter(|(score, _)| *score > 0.7)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c.clone())
+}
+
+/// 1-based line and column of a byte offset.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let head = &text[..offset.min(text.len())];
+    let line = head.matches('\n').count() + 1;
+    let col = head.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}

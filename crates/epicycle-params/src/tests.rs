@@ -1,0 +1,160 @@
+use super::*;
+use std::collections::BTreeSet;
+
+fn leaf_keys(prefix: &str, v: &toml::Value, out: &mut BTreeSet<String>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                leaf_keys(&p, v, out);
+            }
+        }
+        _ => {
+            out.insert(prefix.to_string());
+        }
+    }
+}
+
+#[test]
+fn defaults_hold_the_paper_values() {
+    let c = Config::default();
+    assert_eq!((c.gear.sun.teeth, c.gear.planet.teeth, c.gear.ring.teeth), (17, 34, 88));
+    assert_eq!(c.gear.sun.face_width_mm, 26.0);
+    assert_eq!(c.gear.ring.mass_kg, 6.31);
+    assert_eq!(c.carrier.inertia_kg_m2, 1.01e-2);
+    assert_eq!(c.motor.mutual_inductance_mh, 68.0);
+    assert_eq!(c.motor.rotor_inertia_kg_m2, 0.21);
+    assert_eq!(load_str("", "empty.toml").unwrap(), c);
+}
+
+#[test]
+fn defaults_file_lists_every_key() {
+    let mut written = BTreeSet::new();
+    leaf_keys("", &toml::from_str::<toml::Value>(DEFAULTS_TOML).unwrap(), &mut written);
+    let mut schema = BTreeSet::new();
+    leaf_keys("", &toml::Value::try_from(Config::default()).unwrap(), &mut schema);
+    assert_eq!(written, schema, "defaults.toml and Config::default() differ in their keys");
+}
+
+#[test]
+fn defaults_pass_their_own_checks() {
+    assert!(Config::default().check().is_empty(), "{:?}", Config::default().check());
+}
+
+#[test]
+fn subset_overrides_only_what_it_names() {
+    let c = load_str("[gear.sun]\nteeth = 19\n[drive]\ndc_link_v = 600.0\n", "t.toml").unwrap();
+    assert_eq!(c.gear.sun.teeth, 19);
+    assert_eq!(c.gear.sun.face_width_mm, 26.0);
+    assert_eq!(c.drive.dc_link_v, 600.0);
+    assert_eq!(c.drive.pwm_frequency_hz, 10_000.0);
+}
+
+#[test]
+fn syntax_error_has_line_and_column() {
+    let e = load_str("[gear]\nmodule_mm = = 2\n", "bad.toml").unwrap_err();
+    match e {
+        ConfigError::Syntax { location, message, .. } => {
+            assert_eq!(location.map(|l| l.0), Some(2), "{message}");
+            assert!(message.starts_with("bad.toml:2:"), "{message}");
+        }
+        other => panic!("expected a syntax error, got {other:?}"),
+    }
+}
+
+#[test]
+fn unknown_key_names_the_nearest() {
+    let e = load_str("[gear]\nmodul_mm = 2.5\n", "u.toml").unwrap_err();
+    match e {
+        ConfigError::UnknownKey { key, nearest, table, span, .. } => {
+            assert_eq!(key, "modul_mm");
+            assert_eq!(nearest.as_deref(), Some("module_mm"));
+            assert_eq!(table, "[gear]");
+            assert_eq!(span.map(|s| s.offset()), Some(7));
+        }
+        other => panic!("expected an unknown key error, got {other:?}"),
+    }
+}
+
+#[test]
+fn unknown_key_in_nested_table() {
+    let e = load_str("[gear.sun]\nface_widht_mm = 20.0\n", "u.toml").unwrap_err();
+    match e {
+        ConfigError::UnknownKey { nearest, table, .. } => {
+            assert_eq!(nearest.as_deref(), Some("face_width_mm"));
+            assert_eq!(table, "[gear.sun]");
+        }
+        other => panic!("expected an unknown key error, got {other:?}"),
+    }
+}
+
+#[test]
+fn wrong_type_is_a_syntax_error_at_the_value() {
+    let e = load_str("[planets]\ncount = \"three\"\n", "w.toml").unwrap_err();
+    assert!(matches!(e, ConfigError::Syntax { location: Some((2, _)), .. }), "{e:?}");
+}
+
+#[test]
+fn negative_face_width_names_field_and_points_at_it() {
+    let text = "[gear.planet]\nface_width_mm = -3.0\n";
+    let e = load_str(text, "n.toml").unwrap_err();
+    match &e {
+        ConfigError::Invalid { path, span, help, .. } => {
+            assert_eq!(path, "gear.planet.face_width_mm");
+            let s = span.expect("span");
+            assert_eq!(&text[s.offset()..s.offset() + s.len()], "face_width_mm = -3.0");
+            assert!(help.contains("greater than zero"));
+        }
+        other => panic!("expected an invalid value error, got {other:?}"),
+    }
+}
+
+#[test]
+fn several_violations_are_all_reported() {
+    let e = load_str("[motor]\npole_pairs = 0\n[drive]\ndc_link_v = 0.0\n", "m.toml").unwrap_err();
+    match e {
+        ConfigError::Invalid { path, others, .. } => {
+            assert_eq!(path, "motor.pole_pairs");
+            assert_eq!(others.len(), 1);
+            assert_eq!(others[0].field_path(), Some("drive.dc_link_v"));
+        }
+        other => panic!("expected an invalid value error, got {other:?}"),
+    }
+}
+
+#[test]
+fn drive_rules() {
+    for (text, field) in [
+        ("[drive]\npwm_frequency_hz = 0.0\n", "drive.pwm_frequency_hz"),
+        ("[drive]\ndead_time_us = 80.0\n", "drive.dead_time_us"),
+        ("[drive]\ndc_link_v = 0.0\n", "drive.dc_link_v"),
+    ] {
+        let e = load_str(text, "d.toml").unwrap_err();
+        assert_eq!(e.field_path(), Some(field), "{text}");
+    }
+}
+
+#[test]
+fn count_and_tooth_rules_name_their_field() {
+    // Four planets at three angles.
+    let text = "[planets]\ncount = 4\nangles_deg = [0.0, 90.0, 180.0]\n";
+    let e = load_str(text, "p.toml").unwrap_err();
+    assert_eq!(e.field_path(), Some("planets.angles_deg"));
+    let text = "[gear.ring]\nteeth = 40\n";
+    let e = load_str(text, "r.toml").unwrap_err();
+    assert_eq!(e.field_path(), Some("gear.ring.teeth"));
+}
+
+#[test]
+fn located_field_error_without_key_in_file() {
+    let src = ConfigSource::new("x.toml", "[gear]\nmodule_mm = 2.0\n");
+    let e = src.locate(&FieldError::new("gear.sun.teeth", "rule", "help"));
+    match e {
+        ConfigError::Invalid { span, label, .. } => {
+            assert!(label.contains("built-in default"));
+            let s = span.expect("points at the [gear] header");
+            assert!(s.offset() <= 1 && s.offset() + s.len() <= "[gear]".len(), "{s:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+}

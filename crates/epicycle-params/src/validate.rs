@@ -1,0 +1,284 @@
+//! Single-field and simple cross-field rules. Geometric rules that need the involute
+//! (coaxiality, assembly, interference) are checked by the gear crate.
+
+use crate::{Config, FieldError};
+
+struct Checker {
+    errors: Vec<FieldError>,
+}
+
+impl Checker {
+    fn positive(&mut self, path: &str, v: f64, what: &str) {
+        if !(v.is_finite() && v > 0.0) {
+            self.errors.push(FieldError::new(
+                path,
+                format!("{what} must be a positive number, got {v}"),
+                format!("set `{path}` to a value greater than zero"),
+            ));
+        }
+    }
+
+    fn non_negative(&mut self, path: &str, v: f64, what: &str) {
+        if !(v.is_finite() && v >= 0.0) {
+            self.errors.push(FieldError::new(
+                path,
+                format!("{what} must be zero or positive, got {v}"),
+                format!("set `{path}` to zero or a positive value"),
+            ));
+        }
+    }
+
+    fn range(&mut self, path: &str, v: f64, lo: f64, hi: f64, what: &str) {
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            self.errors.push(FieldError::new(
+                path,
+                format!("{what} must lie in [{lo}, {hi}], got {v}"),
+                format!("set `{path}` between {lo} and {hi}"),
+            ));
+        }
+    }
+
+    fn fail(&mut self, path: &str, rule: String, help: String) {
+        self.errors.push(FieldError::new(path, rule, help));
+    }
+}
+
+pub(crate) fn check(c: &Config) -> Vec<FieldError> {
+    let mut k = Checker { errors: Vec::new() };
+    let g = &c.gear;
+    k.positive("gear.module_mm", g.module_mm, "the module");
+    k.range("gear.pressure_angle_deg", g.pressure_angle_deg, 10.0, 35.0, "the pressure angle");
+    k.range("gear.addendum_coef", g.addendum_coef, 0.5, 1.5, "the addendum coefficient");
+    k.range("gear.dedendum_coef", g.dedendum_coef, 0.6, 2.0, "the dedendum coefficient");
+    if g.dedendum_coef <= g.addendum_coef {
+        k.fail(
+            "gear.dedendum_coef",
+            format!(
+                "the dedendum coefficient ({}) must exceed the addendum coefficient ({}) to leave a tip clearance",
+                g.dedendum_coef, g.addendum_coef
+            ),
+            "use the ISO 53 basic rack: addendum 1.0, dedendum 1.25".into(),
+        );
+    }
+    if let Some(a) = g.working_center_distance_mm {
+        k.positive("gear.working_center_distance_mm", a, "the working centre distance");
+    }
+    k.positive("gear.youngs_modulus_pa", g.youngs_modulus_pa, "Young's modulus");
+    k.range("gear.poisson_ratio", g.poisson_ratio, 0.0, 0.499, "Poisson's ratio");
+    k.non_negative("gear.backlash_um", g.backlash_um, "the backlash");
+    for (name, gear, min_teeth) in [("sun", &g.sun, 6), ("planet", &g.planet, 6), ("ring", &g.ring, 20)] {
+        let p = |f: &str| format!("gear.{name}.{f}");
+        if gear.teeth < min_teeth || gear.teeth > 1000 {
+            k.fail(
+                &p("teeth"),
+                format!("the {name} must have between {min_teeth} and 1000 teeth, got {}", gear.teeth),
+                format!("set `{}` to a tooth count of at least {min_teeth}", p("teeth")),
+            );
+        }
+        k.positive(&p("face_width_mm"), gear.face_width_mm, "the face width");
+        k.positive(&p("mass_kg"), gear.mass_kg, "the mass");
+        k.positive(&p("inertia_kg_m2"), gear.inertia_kg_m2, "the moment of inertia");
+        k.positive(&p("body_radius_mm"), gear.body_radius_mm, "the body radius");
+        if let Some(x) = gear.profile_shift {
+            k.range(&p("profile_shift"), x, -1.5, 2.5, "the profile shift coefficient");
+        }
+    }
+    if g.ring.teeth <= g.sun.teeth + g.planet.teeth {
+        k.fail(
+            "gear.ring.teeth",
+            format!(
+                "a planetary set needs more ring teeth than sun plus planet teeth ({} + {}), got {}",
+                g.sun.teeth, g.planet.teeth, g.ring.teeth
+            ),
+            "for a coaxial set choose z_ring close to z_sun + 2 z_planet".into(),
+        );
+    }
+
+    k.positive("carrier.mass_kg", c.carrier.mass_kg, "the carrier mass");
+    k.positive("carrier.inertia_kg_m2", c.carrier.inertia_kg_m2, "the carrier moment of inertia");
+
+    let n = c.planets.count;
+    if !(1..=16).contains(&n) {
+        k.fail(
+            "planets.count",
+            format!("the number of planets must be between 1 and 16, got {n}"),
+            "set `planets.count` to 3 for the paper's gearbox".into(),
+        );
+    }
+    if let Some(angles) = &c.planets.angles_deg {
+        if angles.len() != n as usize {
+            k.fail(
+                "planets.angles_deg",
+                format!("{} angles are given for {n} planets", angles.len()),
+                "give one angle per planet, or remove `planets.angles_deg` for equal spacing".into(),
+            );
+        }
+        for (i, a) in angles.iter().enumerate() {
+            if !(a.is_finite() && (0.0..360.0).contains(a)) {
+                k.fail(
+                    &format!("planets.angles_deg.{i}"),
+                    format!("planet angles must lie in [0, 360) deg, got {a}"),
+                    "give the angle counter-clockwise from the carrier x axis, in degrees".into(),
+                );
+            }
+        }
+        let mut sorted = angles.clone();
+        sorted.sort_by(f64::total_cmp);
+        if sorted.windows(2).any(|w| (w[1] - w[0]).abs() < 1e-9) {
+            k.fail(
+                "planets.angles_deg",
+                "two planets are given the same angle".into(),
+                "every planet needs its own position on the carrier".into(),
+            );
+        }
+    }
+
+    let m = &c.mesh;
+    if m.samples_per_cycle < 64 || m.samples_per_cycle > 100_000 {
+        k.fail(
+            "mesh.samples_per_cycle",
+            format!("between 64 and 100000 samples per mesh cycle are needed, got {}", m.samples_per_cycle),
+            "720 resolves the single/double-pair transitions well".into(),
+        );
+    }
+    if m.harmonics == 0 || 2 * m.harmonics >= m.samples_per_cycle {
+        k.fail(
+            "mesh.harmonics",
+            format!(
+                "the number of harmonics must be at least 1 and below half the samples per cycle ({}), got {}",
+                m.samples_per_cycle, m.harmonics
+            ),
+            "the paper uses 100 harmonics".into(),
+        );
+    }
+    k.range("mesh.damping_ratio", m.damping_ratio, 0.0, 1.0, "the mesh damping ratio");
+    if let Some(v) = m.sun_planet_stiffness_n_per_m {
+        k.positive("mesh.sun_planet_stiffness_n_per_m", v, "a constant mesh stiffness");
+    }
+    if let Some(v) = m.ring_planet_stiffness_n_per_m {
+        k.positive("mesh.ring_planet_stiffness_n_per_m", v, "a constant mesh stiffness");
+    }
+
+    let e = &c.mesh_error;
+    for (path, v) in [
+        ("mesh_error.sun_planet_mesh_um", e.sun_planet_mesh_um),
+        ("mesh_error.ring_planet_mesh_um", e.ring_planet_mesh_um),
+        ("mesh_error.planet_runout_um", e.planet_runout_um),
+        ("mesh_error.sun_runout_um", e.sun_runout_um),
+        ("mesh_error.ring_runout_um", e.ring_runout_um),
+    ] {
+        k.non_negative(path, v, "an error amplitude");
+    }
+    let np = e.planet_runout_phase_deg.len();
+    if np != 1 && np != n as usize {
+        k.fail(
+            "mesh_error.planet_runout_phase_deg",
+            format!("{np} phases are given for {n} planets"),
+            "give one phase for all planets, or one per planet".into(),
+        );
+    }
+
+    let b = &c.sun_bearing;
+    if b.balls < 3 || b.balls > 64 {
+        k.fail(
+            "sun_bearing.balls",
+            format!("a rolling bearing needs 3 to 64 rolling elements, got {}", b.balls),
+            "an SKF 6205 has 9 balls".into(),
+        );
+    }
+    k.positive("sun_bearing.ball_diameter_mm", b.ball_diameter_mm, "the ball diameter");
+    k.positive("sun_bearing.pitch_diameter_mm", b.pitch_diameter_mm, "the pitch diameter");
+    if b.ball_diameter_mm >= b.pitch_diameter_mm {
+        k.fail(
+            "sun_bearing.ball_diameter_mm",
+            format!(
+                "the ball diameter ({} mm) must be smaller than the pitch diameter ({} mm)",
+                b.ball_diameter_mm, b.pitch_diameter_mm
+            ),
+            "check the bearing's catalogue data".into(),
+        );
+    }
+    k.range("sun_bearing.contact_angle_deg", b.contact_angle_deg, 0.0, 60.0, "the contact angle");
+    k.positive("sun_bearing.contact_stiffness_n_per_m1_5", b.contact_stiffness_n_per_m1_5, "the Hertz constant");
+    k.non_negative("sun_bearing.clearance_um", b.clearance_um, "the radial clearance");
+    k.non_negative("sun_bearing.damping_n_s_per_m", b.damping_n_s_per_m, "the bearing damping");
+
+    let s = &c.supports;
+    k.non_negative("supports.gravity_m_per_s2", s.gravity_m_per_s2, "gravity");
+    for (name, sup) in [("sun", &s.sun), ("ring", &s.ring), ("carrier", &s.carrier), ("planet", &s.planet)] {
+        k.non_negative(&format!("supports.{name}.kx_n_per_m"), sup.kx_n_per_m, "a support stiffness");
+        k.non_negative(&format!("supports.{name}.ky_n_per_m"), sup.ky_n_per_m, "a support stiffness");
+        k.non_negative(&format!("supports.{name}.ku_n_per_m"), sup.ku_n_per_m, "a support stiffness");
+        k.non_negative(&format!("supports.{name}.damping_ratio"), sup.damping_ratio, "a damping ratio");
+    }
+    for (name, sh) in [("motor_sun", &c.shafts.motor_sun), ("carrier_load", &c.shafts.carrier_load)] {
+        k.positive(&format!("shafts.{name}.stiffness_n_m_per_rad"), sh.stiffness_n_m_per_rad, "a shaft stiffness");
+        k.non_negative(&format!("shafts.{name}.damping_n_m_s_per_rad"), sh.damping_n_m_s_per_rad, "a shaft damping");
+    }
+    k.positive("load.inertia_kg_m2", c.load.inertia_kg_m2, "the load inertia");
+
+    let mo = &c.motor;
+    k.positive("motor.rated_power_kw", mo.rated_power_kw, "the rated power");
+    k.positive("motor.rated_voltage_v", mo.rated_voltage_v, "the rated voltage");
+    k.positive("motor.rated_frequency_hz", mo.rated_frequency_hz, "the rated frequency");
+    if mo.pole_pairs == 0 || mo.pole_pairs > 32 {
+        k.fail(
+            "motor.pole_pairs",
+            format!("the number of pole pairs must be between 1 and 32, got {}", mo.pole_pairs),
+            "a four-pole motor has 2 pole pairs".into(),
+        );
+    }
+    k.positive("motor.stator_resistance_ohm", mo.stator_resistance_ohm, "the stator resistance");
+    k.positive("motor.rotor_resistance_ohm", mo.rotor_resistance_ohm, "the rotor resistance");
+    k.positive("motor.stator_leakage_mh", mo.stator_leakage_mh, "the stator leakage inductance");
+    k.positive("motor.rotor_leakage_mh", mo.rotor_leakage_mh, "the rotor leakage inductance");
+    k.positive("motor.mutual_inductance_mh", mo.mutual_inductance_mh, "the mutual inductance");
+    k.positive("motor.rotor_inertia_kg_m2", mo.rotor_inertia_kg_m2, "the rotor inertia");
+    k.non_negative("motor.viscous_friction_n_m_s", mo.viscous_friction_n_m_s, "the friction coefficient");
+
+    let d = &c.drive;
+    k.positive("drive.dc_link_v", d.dc_link_v, "the DC-link voltage");
+    k.positive("drive.pwm_frequency_hz", d.pwm_frequency_hz, "the PWM frequency");
+    k.non_negative("drive.dead_time_us", d.dead_time_us, "the dead time");
+    if d.pwm_frequency_hz > 0.0 && d.dead_time_us * 1e-6 * d.pwm_frequency_hz >= 0.5 {
+        k.fail(
+            "drive.dead_time_us",
+            format!(
+                "a dead time of {} us does not fit in half a PWM period ({} us)",
+                d.dead_time_us,
+                0.5e6 / d.pwm_frequency_hz
+            ),
+            "dead times are a few microseconds; 0 disables it".into(),
+        );
+    }
+    if !(d.samples_per_pwm_period == 1 || d.samples_per_pwm_period == 2) {
+        k.fail(
+            "drive.samples_per_pwm_period",
+            format!("the controller samples once or twice per PWM period, got {}", d.samples_per_pwm_period),
+            "use 1 (period start) or 2 (start and middle)".into(),
+        );
+    }
+    k.positive("drive.current_limit_a", d.current_limit_a, "the current limit");
+    k.positive("drive.rated_rotor_flux_wb", d.rated_rotor_flux_wb, "the rated rotor flux");
+    k.positive("drive.base_speed_rpm", d.base_speed_rpm, "the base speed");
+    k.positive("drive.tuning.current_bandwidth_hz", d.tuning.current_bandwidth_hz, "a bandwidth");
+    k.positive("drive.tuning.speed_bandwidth_hz", d.tuning.speed_bandwidth_hz, "a bandwidth");
+    k.positive("drive.tuning.flux_bandwidth_hz", d.tuning.flux_bandwidth_hz, "a bandwidth");
+    for (name, v) in [
+        ("speed_kp", d.gains.speed_kp),
+        ("speed_ki", d.gains.speed_ki),
+        ("flux_kp", d.gains.flux_kp),
+        ("flux_ki", d.gains.flux_ki),
+        ("current_kp", d.gains.current_kp),
+        ("current_ki", d.gains.current_ki),
+    ] {
+        if let Some(v) = v {
+            k.non_negative(&format!("drive.gains.{name}"), v, "a controller gain");
+        }
+    }
+    k.positive("drive.grid.line_voltage_v", d.grid.line_voltage_v, "the grid voltage");
+    k.positive("drive.grid.frequency_hz", d.grid.frequency_hz, "the grid frequency");
+    k.non_negative("drive.vf.boost_v", d.vf.boost_v, "the voltage boost");
+    k.positive("drive.vf.ramp_hz_per_s", d.vf.ramp_hz_per_s, "the frequency ramp");
+    k.errors
+}

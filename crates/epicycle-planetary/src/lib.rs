@@ -1,0 +1,1 @@
+//! epicycle-planetary (under construction).

@@ -1,0 +1,1 @@
+//! epicycle-system (under construction).
