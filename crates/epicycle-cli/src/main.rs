@@ -17,11 +17,14 @@ struct Cli {
 enum Command {
     /// Print the complete default parameter file, with units and meaning as comments.
     Params(cmd::params::Args),
+    /// Gear geometry and time-varying mesh stiffness (energy method, Fourier fit, phases).
+    Stiffness(cmd::stiffness::Args),
 }
 
 fn main() -> miette::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Params(a) => cmd::params::run(a),
+        Command::Stiffness(a) => cmd::stiffness::run(a),
     }
 }

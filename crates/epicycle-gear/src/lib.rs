@@ -1,1 +1,55 @@
-//! epicycle-gear (under construction).
+//! # epicycle-gear
+//!
+//! Involute spur gears of a planetary stage, from the parameter file to what the dynamic
+//! model evaluates at every step:
+//!
+//! - [`geometry`]: the tooth system, each gear (ISO 21771 / DIN 3960; the internal ring
+//!   included), the sun-planet and ring-planet pairs (working pressure angle, centre
+//!   distance, path of contact, contact ratio) and the planetary checks (coaxiality,
+//!   assembly, neighbouring planets, undercut, interference, pointed tips);
+//! - [`profile`] and [`stiffness`]: mesh stiffness along the line of action by the
+//!   potential energy method (Hertz, bending, shear, axial compression of both teeth, the
+//!   fillet foundation of Sainsot et al. 2004 in [`foundation`]); teeth whose root circle
+//!   lies inside the base circle are handled;
+//! - [`fourier`]: the angle-domain models used in simulation: a Fourier series (Eq. 8)
+//!   with its R^2 (Eq. 9), and periodic tables with interpolation, cheap to evaluate;
+//! - [`phasing`]: mesh phases between planets (Parker and Lin 2004) and between the sun and
+//!   ring meshes of one planet;
+//! - [`mesh_error`]: the mesh errors of Eq. (14) as functions of rotation angles.
+//!
+//! Units are SI inside (m, rad, N/m); the parameter file's mm and degrees are converted
+//! once, in [`PlanetarySet::from_params`].
+
+pub mod foundation;
+pub mod fourier;
+pub mod geometry;
+pub mod involute;
+pub mod mesh_error;
+pub mod phasing;
+pub mod profile;
+pub mod stiffness;
+
+pub use fourier::{FourierSeries, MeshStiffnessModel, PeriodicTable};
+pub use geometry::{GearGeometry, Kind, MeshPair, PairKind, PlanetarySet, ToothSystem};
+pub use mesh_error::MeshErrors;
+pub use phasing::MeshPhases;
+pub use stiffness::{MeshStiffnessCurve, StiffnessOptions};
+
+use epicycle_params::FieldError;
+
+/// Why a gear set cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GearError {
+    /// A parameter breaks a geometric rule; the field and the fix are named.
+    #[error(transparent)]
+    Invalid(#[from] FieldError),
+}
+
+impl GearError {
+    /// The field error inside.
+    pub fn field(&self) -> &FieldError {
+        match self {
+            GearError::Invalid(f) => f,
+        }
+    }
+}

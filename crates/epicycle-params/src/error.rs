@@ -19,7 +19,11 @@ pub struct FieldError {
 impl FieldError {
     /// A new field error.
     pub fn new(path: impl Into<String>, rule: impl Into<String>, help: impl Into<String>) -> Self {
-        Self { path: path.into(), rule: rule.into(), help: help.into() }
+        Self {
+            path: path.into(),
+            rule: rule.into(),
+            help: help.into(),
+        }
     }
 }
 

@@ -22,6 +22,10 @@
 //! assert_eq!(cfg.gear.sun.teeth, 17); // untouched values keep the paper's defaults
 //! ```
 
+// A ConfigError carries the file text for its diagnostic; it is built at most once per run,
+// so its size on the error path does not matter.
+#![allow(clippy::result_large_err)]
+
 mod drive;
 mod error;
 mod gear;
@@ -117,8 +121,10 @@ pub fn load_str(text: &str, name: &str) -> Result<Config, ConfigError> {
 
 /// Read, parse and validate a user file.
 pub fn load_file(path: &Path) -> Result<Config, ConfigError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ConfigError::Io { path: path.display().to_string(), source: e })?;
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+        path: path.display().to_string(),
+        source: e,
+    })?;
     load_str(&text, &path.display().to_string())
 }
 

@@ -14,7 +14,10 @@ pub struct ConfigSource {
 impl ConfigSource {
     /// Wrap a file's text; `name` appears in messages (normally its path).
     pub fn new(name: &str, text: &str) -> Self {
-        Self { name: name.to_string(), text: text.to_string() }
+        Self {
+            name: name.to_string(),
+            text: text.to_string(),
+        }
     }
 
     /// The built-in defaults, as a source (errors on defaults point into this text).
@@ -46,7 +49,9 @@ impl ConfigSource {
         let _structure: Config = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
         let mut merged: toml::Table = toml::from_str(crate::DEFAULTS_TOML).expect("defaults parse");
         merge(&mut merged, user);
-        let config: Config = toml::Value::Table(merged).try_into().map_err(|e| self.de_error(&e))?;
+        let config: Config = toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e| self.de_error(&e))?;
         let errors = config.check();
         match self.locate_all(errors) {
             Some(e) => Err(e),
@@ -115,7 +120,9 @@ impl ConfigSource {
             let p = parts.join(".");
             if let Some(s) = self.span_of(&p) {
                 // Point at the table header only, not the whole table body.
-                let end = self.text[s.start..].find('\n').map_or(s.end, |n| s.start + n);
+                let end = self.text[s.start..]
+                    .find('\n')
+                    .map_or(s.end, |n| s.start + n);
                 return Some(s.start..end.min(s.end).max(s.start));
             }
         }

@@ -5,7 +5,11 @@ fn leaf_keys(prefix: &str, v: &toml::Value, out: &mut BTreeSet<String>) {
     match v {
         toml::Value::Table(t) => {
             for (k, v) in t {
-                let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
                 leaf_keys(&p, v, out);
             }
         }
@@ -18,7 +22,10 @@ fn leaf_keys(prefix: &str, v: &toml::Value, out: &mut BTreeSet<String>) {
 #[test]
 fn defaults_hold_the_paper_values() {
     let c = Config::default();
-    assert_eq!((c.gear.sun.teeth, c.gear.planet.teeth, c.gear.ring.teeth), (17, 34, 88));
+    assert_eq!(
+        (c.gear.sun.teeth, c.gear.planet.teeth, c.gear.ring.teeth),
+        (17, 34, 88)
+    );
     assert_eq!(c.gear.sun.face_width_mm, 26.0);
     assert_eq!(c.gear.ring.mass_kg, 6.31);
     assert_eq!(c.carrier.inertia_kg_m2, 1.01e-2);
@@ -30,20 +37,39 @@ fn defaults_hold_the_paper_values() {
 #[test]
 fn defaults_file_lists_every_key() {
     let mut written = BTreeSet::new();
-    leaf_keys("", &toml::from_str::<toml::Value>(DEFAULTS_TOML).unwrap(), &mut written);
+    leaf_keys(
+        "",
+        &toml::from_str::<toml::Value>(DEFAULTS_TOML).unwrap(),
+        &mut written,
+    );
     let mut schema = BTreeSet::new();
-    leaf_keys("", &toml::Value::try_from(Config::default()).unwrap(), &mut schema);
-    assert_eq!(written, schema, "defaults.toml and Config::default() differ in their keys");
+    leaf_keys(
+        "",
+        &toml::Value::try_from(Config::default()).unwrap(),
+        &mut schema,
+    );
+    assert_eq!(
+        written, schema,
+        "defaults.toml and Config::default() differ in their keys"
+    );
 }
 
 #[test]
 fn defaults_pass_their_own_checks() {
-    assert!(Config::default().check().is_empty(), "{:?}", Config::default().check());
+    assert!(
+        Config::default().check().is_empty(),
+        "{:?}",
+        Config::default().check()
+    );
 }
 
 #[test]
 fn subset_overrides_only_what_it_names() {
-    let c = load_str("[gear.sun]\nteeth = 19\n[drive]\ndc_link_v = 600.0\n", "t.toml").unwrap();
+    let c = load_str(
+        "[gear.sun]\nteeth = 19\n[drive]\ndc_link_v = 600.0\n",
+        "t.toml",
+    )
+    .unwrap();
     assert_eq!(c.gear.sun.teeth, 19);
     assert_eq!(c.gear.sun.face_width_mm, 26.0);
     assert_eq!(c.drive.dc_link_v, 600.0);
@@ -54,7 +80,9 @@ fn subset_overrides_only_what_it_names() {
 fn syntax_error_has_line_and_column() {
     let e = load_str("[gear]\nmodule_mm = = 2\n", "bad.toml").unwrap_err();
     match e {
-        ConfigError::Syntax { location, message, .. } => {
+        ConfigError::Syntax {
+            location, message, ..
+        } => {
             assert_eq!(location.map(|l| l.0), Some(2), "{message}");
             assert!(message.starts_with("bad.toml:2:"), "{message}");
         }
@@ -66,7 +94,13 @@ fn syntax_error_has_line_and_column() {
 fn unknown_key_names_the_nearest() {
     let e = load_str("[gear]\nmodul_mm = 2.5\n", "u.toml").unwrap_err();
     match e {
-        ConfigError::UnknownKey { key, nearest, table, span, .. } => {
+        ConfigError::UnknownKey {
+            key,
+            nearest,
+            table,
+            span,
+            ..
+        } => {
             assert_eq!(key, "modul_mm");
             assert_eq!(nearest.as_deref(), Some("module_mm"));
             assert_eq!(table, "[gear]");
@@ -91,7 +125,16 @@ fn unknown_key_in_nested_table() {
 #[test]
 fn wrong_type_is_a_syntax_error_at_the_value() {
     let e = load_str("[planets]\ncount = \"three\"\n", "w.toml").unwrap_err();
-    assert!(matches!(e, ConfigError::Syntax { location: Some((2, _)), .. }), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            ConfigError::Syntax {
+                location: Some((2, _)),
+                ..
+            }
+        ),
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -99,10 +142,15 @@ fn negative_face_width_names_field_and_points_at_it() {
     let text = "[gear.planet]\nface_width_mm = -3.0\n";
     let e = load_str(text, "n.toml").unwrap_err();
     match &e {
-        ConfigError::Invalid { path, span, help, .. } => {
+        ConfigError::Invalid {
+            path, span, help, ..
+        } => {
             assert_eq!(path, "gear.planet.face_width_mm");
             let s = span.expect("span");
-            assert_eq!(&text[s.offset()..s.offset() + s.len()], "face_width_mm = -3.0");
+            assert_eq!(
+                &text[s.offset()..s.offset() + s.len()],
+                "face_width_mm = -3.0"
+            );
             assert!(help.contains("greater than zero"));
         }
         other => panic!("expected an invalid value error, got {other:?}"),
@@ -111,7 +159,11 @@ fn negative_face_width_names_field_and_points_at_it() {
 
 #[test]
 fn several_violations_are_all_reported() {
-    let e = load_str("[motor]\npole_pairs = 0\n[drive]\ndc_link_v = 0.0\n", "m.toml").unwrap_err();
+    let e = load_str(
+        "[motor]\npole_pairs = 0\n[drive]\ndc_link_v = 0.0\n",
+        "m.toml",
+    )
+    .unwrap_err();
     match e {
         ConfigError::Invalid { path, others, .. } => {
             assert_eq!(path, "motor.pole_pairs");
@@ -125,7 +177,10 @@ fn several_violations_are_all_reported() {
 #[test]
 fn drive_rules() {
     for (text, field) in [
-        ("[drive]\npwm_frequency_hz = 0.0\n", "drive.pwm_frequency_hz"),
+        (
+            "[drive]\npwm_frequency_hz = 0.0\n",
+            "drive.pwm_frequency_hz",
+        ),
         ("[drive]\ndead_time_us = 80.0\n", "drive.dead_time_us"),
         ("[drive]\ndc_link_v = 0.0\n", "drive.dc_link_v"),
     ] {
@@ -153,7 +208,10 @@ fn located_field_error_without_key_in_file() {
         ConfigError::Invalid { span, label, .. } => {
             assert!(label.contains("built-in default"));
             let s = span.expect("points at the [gear] header");
-            assert!(s.offset() <= 1 && s.offset() + s.len() <= "[gear]".len(), "{s:?}");
+            assert!(
+                s.offset() <= 1 && s.offset() + s.len() <= "[gear]".len(),
+                "{s:?}"
+            );
         }
         other => panic!("{other:?}"),
     }

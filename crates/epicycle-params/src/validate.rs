@@ -47,9 +47,27 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
     let mut k = Checker { errors: Vec::new() };
     let g = &c.gear;
     k.positive("gear.module_mm", g.module_mm, "the module");
-    k.range("gear.pressure_angle_deg", g.pressure_angle_deg, 10.0, 35.0, "the pressure angle");
-    k.range("gear.addendum_coef", g.addendum_coef, 0.5, 1.5, "the addendum coefficient");
-    k.range("gear.dedendum_coef", g.dedendum_coef, 0.6, 2.0, "the dedendum coefficient");
+    k.range(
+        "gear.pressure_angle_deg",
+        g.pressure_angle_deg,
+        10.0,
+        35.0,
+        "the pressure angle",
+    );
+    k.range(
+        "gear.addendum_coef",
+        g.addendum_coef,
+        0.5,
+        1.5,
+        "the addendum coefficient",
+    );
+    k.range(
+        "gear.dedendum_coef",
+        g.dedendum_coef,
+        0.6,
+        2.0,
+        "the dedendum coefficient",
+    );
     if g.dedendum_coef <= g.addendum_coef {
         k.fail(
             "gear.dedendum_coef",
@@ -61,26 +79,60 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
         );
     }
     if let Some(a) = g.working_center_distance_mm {
-        k.positive("gear.working_center_distance_mm", a, "the working centre distance");
+        k.positive(
+            "gear.working_center_distance_mm",
+            a,
+            "the working centre distance",
+        );
     }
-    k.positive("gear.youngs_modulus_pa", g.youngs_modulus_pa, "Young's modulus");
-    k.range("gear.poisson_ratio", g.poisson_ratio, 0.0, 0.499, "Poisson's ratio");
+    k.positive(
+        "gear.youngs_modulus_pa",
+        g.youngs_modulus_pa,
+        "Young's modulus",
+    );
+    k.range(
+        "gear.poisson_ratio",
+        g.poisson_ratio,
+        0.0,
+        0.499,
+        "Poisson's ratio",
+    );
     k.non_negative("gear.backlash_um", g.backlash_um, "the backlash");
-    for (name, gear, min_teeth) in [("sun", &g.sun, 6), ("planet", &g.planet, 6), ("ring", &g.ring, 20)] {
+    for (name, gear, min_teeth) in [
+        ("sun", &g.sun, 6),
+        ("planet", &g.planet, 6),
+        ("ring", &g.ring, 20),
+    ] {
         let p = |f: &str| format!("gear.{name}.{f}");
         if gear.teeth < min_teeth || gear.teeth > 1000 {
             k.fail(
                 &p("teeth"),
-                format!("the {name} must have between {min_teeth} and 1000 teeth, got {}", gear.teeth),
-                format!("set `{}` to a tooth count of at least {min_teeth}", p("teeth")),
+                format!(
+                    "the {name} must have between {min_teeth} and 1000 teeth, got {}",
+                    gear.teeth
+                ),
+                format!(
+                    "set `{}` to a tooth count of at least {min_teeth}",
+                    p("teeth")
+                ),
             );
         }
         k.positive(&p("face_width_mm"), gear.face_width_mm, "the face width");
         k.positive(&p("mass_kg"), gear.mass_kg, "the mass");
-        k.positive(&p("inertia_kg_m2"), gear.inertia_kg_m2, "the moment of inertia");
+        k.positive(
+            &p("inertia_kg_m2"),
+            gear.inertia_kg_m2,
+            "the moment of inertia",
+        );
         k.positive(&p("body_radius_mm"), gear.body_radius_mm, "the body radius");
         if let Some(x) = gear.profile_shift {
-            k.range(&p("profile_shift"), x, -1.5, 2.5, "the profile shift coefficient");
+            k.range(
+                &p("profile_shift"),
+                x,
+                -1.5,
+                2.5,
+                "the profile shift coefficient",
+            );
         }
     }
     if g.ring.teeth <= g.sun.teeth + g.planet.teeth {
@@ -95,7 +147,11 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
     }
 
     k.positive("carrier.mass_kg", c.carrier.mass_kg, "the carrier mass");
-    k.positive("carrier.inertia_kg_m2", c.carrier.inertia_kg_m2, "the carrier moment of inertia");
+    k.positive(
+        "carrier.inertia_kg_m2",
+        c.carrier.inertia_kg_m2,
+        "the carrier moment of inertia",
+    );
 
     let n = c.planets.count;
     if !(1..=16).contains(&n) {
@@ -110,7 +166,8 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
             k.fail(
                 "planets.angles_deg",
                 format!("{} angles are given for {n} planets", angles.len()),
-                "give one angle per planet, or remove `planets.angles_deg` for equal spacing".into(),
+                "give one angle per planet, or remove `planets.angles_deg` for equal spacing"
+                    .into(),
             );
         }
         for (i, a) in angles.iter().enumerate() {
@@ -137,7 +194,10 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
     if m.samples_per_cycle < 64 || m.samples_per_cycle > 100_000 {
         k.fail(
             "mesh.samples_per_cycle",
-            format!("between 64 and 100000 samples per mesh cycle are needed, got {}", m.samples_per_cycle),
+            format!(
+                "between 64 and 100000 samples per mesh cycle are needed, got {}",
+                m.samples_per_cycle
+            ),
             "720 resolves the single/double-pair transitions well".into(),
         );
     }
@@ -151,12 +211,26 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
             "the paper uses 100 harmonics".into(),
         );
     }
-    k.range("mesh.damping_ratio", m.damping_ratio, 0.0, 1.0, "the mesh damping ratio");
+    k.range(
+        "mesh.damping_ratio",
+        m.damping_ratio,
+        0.0,
+        1.0,
+        "the mesh damping ratio",
+    );
     if let Some(v) = m.sun_planet_stiffness_n_per_m {
-        k.positive("mesh.sun_planet_stiffness_n_per_m", v, "a constant mesh stiffness");
+        k.positive(
+            "mesh.sun_planet_stiffness_n_per_m",
+            v,
+            "a constant mesh stiffness",
+        );
     }
     if let Some(v) = m.ring_planet_stiffness_n_per_m {
-        k.positive("mesh.ring_planet_stiffness_n_per_m", v, "a constant mesh stiffness");
+        k.positive(
+            "mesh.ring_planet_stiffness_n_per_m",
+            v,
+            "a constant mesh stiffness",
+        );
     }
 
     let e = &c.mesh_error;
@@ -182,12 +256,23 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
     if b.balls < 3 || b.balls > 64 {
         k.fail(
             "sun_bearing.balls",
-            format!("a rolling bearing needs 3 to 64 rolling elements, got {}", b.balls),
+            format!(
+                "a rolling bearing needs 3 to 64 rolling elements, got {}",
+                b.balls
+            ),
             "an SKF 6205 has 9 balls".into(),
         );
     }
-    k.positive("sun_bearing.ball_diameter_mm", b.ball_diameter_mm, "the ball diameter");
-    k.positive("sun_bearing.pitch_diameter_mm", b.pitch_diameter_mm, "the pitch diameter");
+    k.positive(
+        "sun_bearing.ball_diameter_mm",
+        b.ball_diameter_mm,
+        "the ball diameter",
+    );
+    k.positive(
+        "sun_bearing.pitch_diameter_mm",
+        b.pitch_diameter_mm,
+        "the pitch diameter",
+    );
     if b.ball_diameter_mm >= b.pitch_diameter_mm {
         k.fail(
             "sun_bearing.ball_diameter_mm",
@@ -198,47 +283,144 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
             "check the bearing's catalogue data".into(),
         );
     }
-    k.range("sun_bearing.contact_angle_deg", b.contact_angle_deg, 0.0, 60.0, "the contact angle");
-    k.positive("sun_bearing.contact_stiffness_n_per_m1_5", b.contact_stiffness_n_per_m1_5, "the Hertz constant");
-    k.non_negative("sun_bearing.clearance_um", b.clearance_um, "the radial clearance");
-    k.non_negative("sun_bearing.damping_n_s_per_m", b.damping_n_s_per_m, "the bearing damping");
+    k.range(
+        "sun_bearing.contact_angle_deg",
+        b.contact_angle_deg,
+        0.0,
+        60.0,
+        "the contact angle",
+    );
+    k.positive(
+        "sun_bearing.contact_stiffness_n_per_m1_5",
+        b.contact_stiffness_n_per_m1_5,
+        "the Hertz constant",
+    );
+    k.non_negative(
+        "sun_bearing.clearance_um",
+        b.clearance_um,
+        "the radial clearance",
+    );
+    k.non_negative(
+        "sun_bearing.damping_n_s_per_m",
+        b.damping_n_s_per_m,
+        "the bearing damping",
+    );
 
     let s = &c.supports;
     k.non_negative("supports.gravity_m_per_s2", s.gravity_m_per_s2, "gravity");
-    for (name, sup) in [("sun", &s.sun), ("ring", &s.ring), ("carrier", &s.carrier), ("planet", &s.planet)] {
-        k.non_negative(&format!("supports.{name}.kx_n_per_m"), sup.kx_n_per_m, "a support stiffness");
-        k.non_negative(&format!("supports.{name}.ky_n_per_m"), sup.ky_n_per_m, "a support stiffness");
-        k.non_negative(&format!("supports.{name}.ku_n_per_m"), sup.ku_n_per_m, "a support stiffness");
-        k.non_negative(&format!("supports.{name}.damping_ratio"), sup.damping_ratio, "a damping ratio");
+    for (name, sup) in [
+        ("sun", &s.sun),
+        ("ring", &s.ring),
+        ("carrier", &s.carrier),
+        ("planet", &s.planet),
+    ] {
+        k.non_negative(
+            &format!("supports.{name}.kx_n_per_m"),
+            sup.kx_n_per_m,
+            "a support stiffness",
+        );
+        k.non_negative(
+            &format!("supports.{name}.ky_n_per_m"),
+            sup.ky_n_per_m,
+            "a support stiffness",
+        );
+        k.non_negative(
+            &format!("supports.{name}.ku_n_per_m"),
+            sup.ku_n_per_m,
+            "a support stiffness",
+        );
+        k.non_negative(
+            &format!("supports.{name}.damping_ratio"),
+            sup.damping_ratio,
+            "a damping ratio",
+        );
     }
-    for (name, sh) in [("motor_sun", &c.shafts.motor_sun), ("carrier_load", &c.shafts.carrier_load)] {
-        k.positive(&format!("shafts.{name}.stiffness_n_m_per_rad"), sh.stiffness_n_m_per_rad, "a shaft stiffness");
-        k.non_negative(&format!("shafts.{name}.damping_n_m_s_per_rad"), sh.damping_n_m_s_per_rad, "a shaft damping");
+    for (name, sh) in [
+        ("motor_sun", &c.shafts.motor_sun),
+        ("carrier_load", &c.shafts.carrier_load),
+    ] {
+        k.positive(
+            &format!("shafts.{name}.stiffness_n_m_per_rad"),
+            sh.stiffness_n_m_per_rad,
+            "a shaft stiffness",
+        );
+        k.non_negative(
+            &format!("shafts.{name}.damping_n_m_s_per_rad"),
+            sh.damping_n_m_s_per_rad,
+            "a shaft damping",
+        );
     }
-    k.positive("load.inertia_kg_m2", c.load.inertia_kg_m2, "the load inertia");
+    k.positive(
+        "load.inertia_kg_m2",
+        c.load.inertia_kg_m2,
+        "the load inertia",
+    );
 
     let mo = &c.motor;
     k.positive("motor.rated_power_kw", mo.rated_power_kw, "the rated power");
-    k.positive("motor.rated_voltage_v", mo.rated_voltage_v, "the rated voltage");
-    k.positive("motor.rated_frequency_hz", mo.rated_frequency_hz, "the rated frequency");
+    k.positive(
+        "motor.rated_voltage_v",
+        mo.rated_voltage_v,
+        "the rated voltage",
+    );
+    k.positive(
+        "motor.rated_frequency_hz",
+        mo.rated_frequency_hz,
+        "the rated frequency",
+    );
     if mo.pole_pairs == 0 || mo.pole_pairs > 32 {
         k.fail(
             "motor.pole_pairs",
-            format!("the number of pole pairs must be between 1 and 32, got {}", mo.pole_pairs),
+            format!(
+                "the number of pole pairs must be between 1 and 32, got {}",
+                mo.pole_pairs
+            ),
             "a four-pole motor has 2 pole pairs".into(),
         );
     }
-    k.positive("motor.stator_resistance_ohm", mo.stator_resistance_ohm, "the stator resistance");
-    k.positive("motor.rotor_resistance_ohm", mo.rotor_resistance_ohm, "the rotor resistance");
-    k.positive("motor.stator_leakage_mh", mo.stator_leakage_mh, "the stator leakage inductance");
-    k.positive("motor.rotor_leakage_mh", mo.rotor_leakage_mh, "the rotor leakage inductance");
-    k.positive("motor.mutual_inductance_mh", mo.mutual_inductance_mh, "the mutual inductance");
-    k.positive("motor.rotor_inertia_kg_m2", mo.rotor_inertia_kg_m2, "the rotor inertia");
-    k.non_negative("motor.viscous_friction_n_m_s", mo.viscous_friction_n_m_s, "the friction coefficient");
+    k.positive(
+        "motor.stator_resistance_ohm",
+        mo.stator_resistance_ohm,
+        "the stator resistance",
+    );
+    k.positive(
+        "motor.rotor_resistance_ohm",
+        mo.rotor_resistance_ohm,
+        "the rotor resistance",
+    );
+    k.positive(
+        "motor.stator_leakage_mh",
+        mo.stator_leakage_mh,
+        "the stator leakage inductance",
+    );
+    k.positive(
+        "motor.rotor_leakage_mh",
+        mo.rotor_leakage_mh,
+        "the rotor leakage inductance",
+    );
+    k.positive(
+        "motor.mutual_inductance_mh",
+        mo.mutual_inductance_mh,
+        "the mutual inductance",
+    );
+    k.positive(
+        "motor.rotor_inertia_kg_m2",
+        mo.rotor_inertia_kg_m2,
+        "the rotor inertia",
+    );
+    k.non_negative(
+        "motor.viscous_friction_n_m_s",
+        mo.viscous_friction_n_m_s,
+        "the friction coefficient",
+    );
 
     let d = &c.drive;
     k.positive("drive.dc_link_v", d.dc_link_v, "the DC-link voltage");
-    k.positive("drive.pwm_frequency_hz", d.pwm_frequency_hz, "the PWM frequency");
+    k.positive(
+        "drive.pwm_frequency_hz",
+        d.pwm_frequency_hz,
+        "the PWM frequency",
+    );
     k.non_negative("drive.dead_time_us", d.dead_time_us, "the dead time");
     if d.pwm_frequency_hz > 0.0 && d.dead_time_us * 1e-6 * d.pwm_frequency_hz >= 0.5 {
         k.fail(
@@ -254,16 +436,39 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
     if !(d.samples_per_pwm_period == 1 || d.samples_per_pwm_period == 2) {
         k.fail(
             "drive.samples_per_pwm_period",
-            format!("the controller samples once or twice per PWM period, got {}", d.samples_per_pwm_period),
+            format!(
+                "the controller samples once or twice per PWM period, got {}",
+                d.samples_per_pwm_period
+            ),
             "use 1 (period start) or 2 (start and middle)".into(),
         );
     }
-    k.positive("drive.current_limit_a", d.current_limit_a, "the current limit");
-    k.positive("drive.rated_rotor_flux_wb", d.rated_rotor_flux_wb, "the rated rotor flux");
+    k.positive(
+        "drive.current_limit_a",
+        d.current_limit_a,
+        "the current limit",
+    );
+    k.positive(
+        "drive.rated_rotor_flux_wb",
+        d.rated_rotor_flux_wb,
+        "the rated rotor flux",
+    );
     k.positive("drive.base_speed_rpm", d.base_speed_rpm, "the base speed");
-    k.positive("drive.tuning.current_bandwidth_hz", d.tuning.current_bandwidth_hz, "a bandwidth");
-    k.positive("drive.tuning.speed_bandwidth_hz", d.tuning.speed_bandwidth_hz, "a bandwidth");
-    k.positive("drive.tuning.flux_bandwidth_hz", d.tuning.flux_bandwidth_hz, "a bandwidth");
+    k.positive(
+        "drive.tuning.current_bandwidth_hz",
+        d.tuning.current_bandwidth_hz,
+        "a bandwidth",
+    );
+    k.positive(
+        "drive.tuning.speed_bandwidth_hz",
+        d.tuning.speed_bandwidth_hz,
+        "a bandwidth",
+    );
+    k.positive(
+        "drive.tuning.flux_bandwidth_hz",
+        d.tuning.flux_bandwidth_hz,
+        "a bandwidth",
+    );
     for (name, v) in [
         ("speed_kp", d.gains.speed_kp),
         ("speed_ki", d.gains.speed_ki),
@@ -276,9 +481,21 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
             k.non_negative(&format!("drive.gains.{name}"), v, "a controller gain");
         }
     }
-    k.positive("drive.grid.line_voltage_v", d.grid.line_voltage_v, "the grid voltage");
-    k.positive("drive.grid.frequency_hz", d.grid.frequency_hz, "the grid frequency");
+    k.positive(
+        "drive.grid.line_voltage_v",
+        d.grid.line_voltage_v,
+        "the grid voltage",
+    );
+    k.positive(
+        "drive.grid.frequency_hz",
+        d.grid.frequency_hz,
+        "the grid frequency",
+    );
     k.non_negative("drive.vf.boost_v", d.vf.boost_v, "the voltage boost");
-    k.positive("drive.vf.ramp_hz_per_s", d.vf.ramp_hz_per_s, "the frequency ramp");
+    k.positive(
+        "drive.vf.ramp_hz_per_s",
+        d.vf.ramp_hz_per_s,
+        "the frequency ramp",
+    );
     k.errors
 }

@@ -1,13 +1,58 @@
-//! One module per subcommand.
+//! One module per subcommand, and what they share: loading the parameters and turning a
+//! model crate's field error into a diagnostic that points into the user's file.
 
 pub mod params;
+pub mod stiffness;
 
+use epicycle_params::{Config, ConfigSource, FieldError};
 use std::path::Path;
 
-/// Load the parameters: the built-in defaults, overlaid with a user file when given.
-pub fn load_config(path: Option<&Path>) -> miette::Result<epicycle_params::Config> {
-    match path {
-        None => Ok(epicycle_params::Config::default()),
-        Some(p) => Ok(epicycle_params::load_file(p)?),
+/// Parameters and the text they came from.
+pub struct Loaded {
+    /// The parameters (defaults overlaid with the user's file).
+    pub config: Config,
+    /// The user's file, or the built-in defaults.
+    pub source: ConfigSource,
+}
+
+impl Loaded {
+    /// A model crate's complaint about a field, pointed at the field in the file.
+    pub fn field_error(&self, e: &FieldError) -> miette::Report {
+        miette::Report::new(self.source.locate(e))
     }
+}
+
+/// Load the parameters: the built-in defaults, overlaid with a user file when given.
+pub fn load(path: Option<&Path>) -> miette::Result<Loaded> {
+    match path {
+        None => Ok(Loaded {
+            config: Config::default(),
+            source: ConfigSource::builtin(),
+        }),
+        Some(p) => {
+            let text =
+                std::fs::read_to_string(p).map_err(|e| epicycle_params::ConfigError::Io {
+                    path: p.display().to_string(),
+                    source: e,
+                })?;
+            let source = ConfigSource::new(&p.display().to_string(), &text);
+            let config = source.parse()?;
+            Ok(Loaded { config, source })
+        }
+    }
+}
+
+/// Load the parameters only.
+pub fn load_config(path: Option<&Path>) -> miette::Result<Config> {
+    Ok(load(path)?.config)
+}
+
+/// Create an output directory (and its parents).
+pub fn create_dir(dir: &Path) -> miette::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        miette::miette!(
+            "cannot create the output directory `{}`: {e}",
+            dir.display()
+        )
+    })
 }
