@@ -331,17 +331,9 @@ mod phasing {
         let (_, s) = paper_set();
         let p = MeshPhases::new(&s);
         let expect = [0.0, 2.0 / 3.0, 1.0 / 3.0];
-        for n in 0..3 {
-            assert!(
-                (p.sun[n] - expect[n]).abs() < 1e-12,
-                "sun {n}: {}",
-                p.sun[n]
-            );
-            assert!(
-                (p.ring[n] - expect[n]).abs() < 1e-12,
-                "ring {n}: {}",
-                p.ring[n]
-            );
+        for (n, e) in expect.iter().enumerate() {
+            assert!((p.sun[n] - e).abs() < 1e-12, "sun {n}: {}", p.sun[n]);
+            assert!((p.ring[n] - e).abs() < 1e-12, "ring {n}: {}", p.ring[n]);
         }
         assert!((0.0..1.0).contains(&p.ring_sun));
     }
