@@ -1,0 +1,154 @@
+//! The sun's rolling-element bearing: nonlinear Hertz point contact (Eqs. 10-13).
+//!
+//! Ball i sits at the fixed-frame angle phi_i = theta_cage + 2 pi (i - 1) / N_b; the cage
+//! turns at the fraction (1 - (d / D) cos alpha_0) / 2 of the inner ring (the sun shaft),
+//! the outer ring being fixed in the housing. With the inner ring displaced by (x, y) in the
+//! fixed frame, ball i is compressed by delta_i = x cos phi_i + y sin phi_i - c_r (radial
+//! clearance c_r) and pushes back with K_c delta_i^(3/2) when delta_i > 0. The force enters
+//! the equations of motion directly; the equivalent stiffness of Eq. (13) is an output.
+
+use epicycle_params::{BearingModel, SunBearing};
+use serde::Serialize;
+
+/// A deep-groove ball bearing between the sun shaft and the housing.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HertzBearing {
+    /// Number of rolling elements N_b.
+    pub balls: usize,
+    /// K_c [N/m^1.5].
+    pub contact_stiffness: f64,
+    /// Radial clearance [m].
+    pub clearance: f64,
+    /// Viscous damping in x and y [N s/m].
+    pub damping: f64,
+    /// Cage angle per radian of inner-ring rotation [-].
+    pub cage_ratio: f64,
+    /// cos and sin of the ball spacing 2 pi / N_b.
+    step: (f64, f64),
+}
+
+/// Force of the bearing on the shaft and its equivalent stiffness (Eq. 13), fixed frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct BearingForce {
+    /// Force on the shaft, X [N].
+    pub fx: f64,
+    /// Force on the shaft, Y [N].
+    pub fy: f64,
+    /// Equivalent stiffness k_bx [N/m].
+    pub kx: f64,
+    /// Equivalent stiffness k_by [N/m].
+    pub ky: f64,
+    /// Number of loaded balls.
+    pub loaded: usize,
+}
+
+impl HertzBearing {
+    /// From the parameters; `None` when the model is "none".
+    pub fn from_params(p: &SunBearing) -> Option<Self> {
+        if p.model == BearingModel::None {
+            return None;
+        }
+        let step = std::f64::consts::TAU / p.balls as f64;
+        Some(Self {
+            balls: p.balls as usize,
+            contact_stiffness: p.contact_stiffness_n_per_m1_5,
+            clearance: p.clearance_um * 1e-6,
+            damping: p.damping_n_s_per_m,
+            cage_ratio: 0.5
+                * (1.0
+                    - p.ball_diameter_mm / p.pitch_diameter_mm
+                        * p.contact_angle_deg.to_radians().cos()),
+            step: (step.cos(), step.sin()),
+        })
+    }
+
+    /// Restoring force for an inner-ring displacement (x, y) and velocity (vx, vy) in the
+    /// fixed frame and a shaft rotation angle `theta_shaft` [rad].
+    #[inline]
+    pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64, theta_shaft: f64) -> BearingForce {
+        let (mut s, mut c) = (self.cage_ratio * theta_shaft).sin_cos();
+        let (cs, ss) = self.step;
+        let mut out = BearingForce::default();
+        for _ in 0..self.balls {
+            let d = x * c + y * s - self.clearance;
+            if d > 0.0 {
+                let r = d.sqrt();
+                let f = self.contact_stiffness * d * r;
+                let k = 1.5 * self.contact_stiffness * r;
+                out.fx -= f * c;
+                out.fy -= f * s;
+                out.kx += k * c * c;
+                out.ky += k * s * s;
+                out.loaded += 1;
+            }
+            // Rotate (c, s) by the ball spacing.
+            let nc = c * cs - s * ss;
+            s = s * cs + c * ss;
+            c = nc;
+        }
+        out.fx -= self.damping * vx;
+        out.fy -= self.damping * vy;
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pure_radial_load_matches_direct_sum() {
+        let p = SunBearing {
+            clearance_um: 1.0,
+            ..SunBearing::default()
+        };
+        let p = SunBearing {
+            model: BearingModel::Hertz,
+            balls: 9,
+            contact_stiffness_n_per_m1_5: 1.334e10,
+            ball_diameter_mm: 7.94,
+            pitch_diameter_mm: 39.04,
+            ..p
+        };
+        let b = HertzBearing::from_params(&p).unwrap();
+        let (x, y, th) = (3e-6, -1e-6, 0.37);
+        let f = b.force(x, y, 0.0, 0.0, th);
+        let (mut fx, mut fy) = (0.0, 0.0);
+        for i in 0..9 {
+            let phi = b.cage_ratio * th + std::f64::consts::TAU * i as f64 / 9.0;
+            let d = x * phi.cos() + y * phi.sin() - 1e-6;
+            if d > 0.0 {
+                fx -= 1.334e10 * d.powf(1.5) * phi.cos();
+                fy -= 1.334e10 * d.powf(1.5) * phi.sin();
+            }
+        }
+        assert!((f.fx - fx).abs() < 1e-9 * fx.abs().max(1.0));
+        assert!((f.fy - fy).abs() < 1e-9 * fy.abs().max(1.0));
+        // Eq. (13) is the derivative of Eq. (11).
+        let h = 1e-12;
+        let fxp = b.force(x + h, y, 0.0, 0.0, th).fx;
+        let fxm = b.force(x - h, y, 0.0, 0.0, th).fx;
+        assert!(((fxm - fxp) / (2.0 * h) / f.kx - 1.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn clearance_gives_no_force_inside_it() {
+        let p = SunBearing {
+            clearance_um: 5.0,
+            ..SunBearing::default()
+        };
+        let p = SunBearing {
+            model: BearingModel::Hertz,
+            balls: 9,
+            contact_stiffness_n_per_m1_5: 1e10,
+            ball_diameter_mm: 8.0,
+            pitch_diameter_mm: 40.0,
+            damping_n_s_per_m: 0.0,
+            ..p
+        };
+        let b = HertzBearing::from_params(&p).unwrap();
+        let f = b.force(4e-6, 0.0, 0.0, 0.0, 0.0);
+        assert_eq!((f.fx, f.fy, f.loaded), (0.0, 0.0, 0));
+        assert!((b.cage_ratio - 0.4).abs() < 1e-12);
+    }
+}

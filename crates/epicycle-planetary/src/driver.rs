@@ -1,0 +1,165 @@
+//! A mechanical test driver: the gearbox alone, with a prescribed input speed or torque on
+//! the sun and a load torque on the carrier, integrated by fixed-step RK4.
+//!
+//! A prescribed speed is applied through a stiff torsional spring-damper between the sun
+//! and a reference angle that turns at the given speed (an ideal speed source behind a
+//! shaft), so that the sun keeps its dynamic degree of freedom.
+
+use crate::model::{Outputs, PlanetaryModel, Ports};
+use crate::state::{CARRIER, SUN, THETA};
+
+/// What drives the sun.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Input {
+    /// Sun speed [rad/s], through a shaft of the given stiffness [N m/rad] and damping
+    /// [N m s/rad].
+    Speed {
+        /// Speed of the reference [rad/s].
+        speed: f64,
+        /// Shaft stiffness [N m/rad].
+        stiffness: f64,
+        /// Shaft damping [N m s/rad].
+        damping: f64,
+    },
+    /// A constant torque on the sun [N m].
+    Torque(f64),
+}
+
+/// A run of the driver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Input.
+    pub input: Input,
+    /// Torque on the carrier [N m] (a load is negative).
+    pub carrier_torque: f64,
+    /// Duration [s].
+    pub duration: f64,
+    /// Step [s].
+    pub step: f64,
+    /// Record every `every` steps.
+    pub every: usize,
+}
+
+/// Recorded signals.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Record {
+    /// Time [s].
+    pub time: Vec<f64>,
+    /// Sun speed [rad/s].
+    pub sun_speed: Vec<f64>,
+    /// Carrier speed [rad/s].
+    pub carrier_speed: Vec<f64>,
+    /// Ring acceleration along the fixed Y axis [m/s^2].
+    pub ring_accel_y: Vec<f64>,
+    /// Ring acceleration along the carrier-frame y axis [m/s^2].
+    pub ring_accel_carrier_y: Vec<f64>,
+    /// Sun-planet mesh force of each planet [N], one vector per planet.
+    pub sun_mesh_force: Vec<Vec<f64>>,
+    /// Ring-planet mesh force of each planet [N].
+    pub ring_mesh_force: Vec<Vec<f64>>,
+    /// Total energy (kinetic + potential) [J].
+    pub energy: Vec<f64>,
+}
+
+fn ports(model: &PlanetaryModel, x: &[f64], t: f64, run: &Run) -> Ports {
+    let dof = model.dof();
+    let sun_torque = match run.input {
+        Input::Torque(tq) => tq,
+        Input::Speed {
+            speed,
+            stiffness,
+            damping,
+        } => {
+            stiffness * (speed * t - x[3 * SUN + THETA])
+                + damping * (speed - x[dof + 3 * SUN + THETA])
+        }
+    };
+    Ports {
+        sun_torque,
+        carrier_torque: run.carrier_torque,
+    }
+}
+
+/// Integrate from `x0` and record.
+pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
+    let len = model.state_len();
+    let dof = model.dof();
+    let n = model.planets;
+    let mut x = x0.to_vec();
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![0.0; len],
+        vec![0.0; len],
+        vec![0.0; len],
+        vec![0.0; len],
+        vec![0.0; len],
+    );
+    let mut out = Outputs::new(n);
+    let mut rec = Record {
+        sun_mesh_force: vec![Vec::new(); n],
+        ring_mesh_force: vec![Vec::new(); n],
+        ..Default::default()
+    };
+    let steps = (run.duration / run.step).round() as usize;
+    let h = run.step;
+    for i in 0..=steps {
+        let t = i as f64 * h;
+        if i % run.every.max(1) == 0 {
+            model.rhs(&x, ports(model, &x, t, run), &mut k1, Some(&mut out));
+            rec.time.push(t);
+            rec.sun_speed.push(x[dof + 3 * SUN + THETA]);
+            rec.carrier_speed.push(x[dof + 3 * CARRIER + THETA]);
+            rec.ring_accel_y.push(out.ring_acceleration.1);
+            rec.ring_accel_carrier_y
+                .push(out.ring_acceleration_carrier.1);
+            for p in 0..n {
+                rec.sun_mesh_force[p].push(out.sun_mesh_force[p]);
+                rec.ring_mesh_force[p].push(out.ring_mesh_force[p]);
+            }
+            rec.energy
+                .push(model.kinetic_energy(&x) + model.potential_energy(&x));
+        }
+        if i == steps {
+            break;
+        }
+        model.rhs(&x, ports(model, &x, t, run), &mut k1, None);
+        for j in 0..len {
+            tmp[j] = x[j] + 0.5 * h * k1[j];
+        }
+        model.rhs(&tmp, ports(model, &tmp, t + 0.5 * h, run), &mut k2, None);
+        for j in 0..len {
+            tmp[j] = x[j] + 0.5 * h * k2[j];
+        }
+        model.rhs(&tmp, ports(model, &tmp, t + 0.5 * h, run), &mut k3, None);
+        for j in 0..len {
+            tmp[j] = x[j] + h * k3[j];
+        }
+        model.rhs(&tmp, ports(model, &tmp, t + h, run), &mut k4, None);
+        for j in 0..len {
+            x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+    }
+    rec
+}
+
+/// A state at rest with every body at its nominal position.
+pub fn rest(model: &PlanetaryModel) -> Vec<f64> {
+    vec![0.0; model.state_len()]
+}
+
+/// A state turning as a rigid body: sun at `sun_speed`, ring fixed, carrier and planets at
+/// their kinematic speeds.
+pub fn rigid_rotation(model: &PlanetaryModel, sun_speed: f64) -> Vec<f64> {
+    let mut x = rest(model);
+    let dof = model.dof();
+    let zs = model.set.sun.teeth as f64;
+    let zr = model.set.ring.teeth as f64;
+    let zp = model.set.planet.teeth as f64;
+    let wc = sun_speed * zs / (zs + zr);
+    x[dof + 3 * SUN + THETA] = sun_speed;
+    x[dof + 3 * CARRIER + THETA] = wc;
+    for n in 0..model.planets {
+        // Planet relative to carrier: -(z_s / z_p)(w_s - w_c).
+        x[dof + 3 * (3 + n) + THETA] = wc - zs / zp * (sun_speed - wc);
+    }
+    x
+}

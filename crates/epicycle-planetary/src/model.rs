@@ -1,0 +1,581 @@
+//! Equations of motion of the planetary stage (paper Sect. 3.1), derived from a Lagrangian
+//! with translations in the frame that rotates with the carrier (see `docs/model.md`).
+//!
+//! With X_j = x0_j + x_j, Y_j = y0_j + y_j the position of body j's centre in the carrier
+//! frame and Q the generalised forces (springs, dampers, meshes, gravity, external
+//! torques), Lagrange's equations give, exactly,
+//!
+//!   m_j (x''_j - 2 w y'_j - w' Y_j - w^2 X_j) = Q_xj,
+//!   m_j (y''_j + 2 w x'_j + w' X_j - w^2 Y_j) = Q_yj,
+//!   J_j theta''_j = Q_theta_j                                 (sun, ring, planets),
+//!   J_c w' = Q_theta_c - sum_j (X_j Q_yj - Y_j Q_xj)          (carrier),
+//!
+//! w = theta'_c being the carrier speed. The carrier equation is what is left of the
+//! angular-momentum balance once the translational equations are substituted: the planets'
+//! share N m_p r_c^2 of the carrier inertia (the paper's Eq. 20) arises from it, through the
+//! planet bearings, instead of being added by hand.
+
+use crate::PlanetaryError;
+use crate::bearing::{BearingForce, HertzBearing};
+use crate::state::{self, CARRIER, RING, SUN, THETA};
+use epicycle_gear::mesh_error::Harmonic;
+use epicycle_gear::stiffness::mesh_stiffness;
+use epicycle_gear::{MeshErrors, MeshPhases, MeshStiffnessModel, PlanetarySet};
+use epicycle_params::Config;
+use serde::Serialize;
+use std::f64::consts::TAU;
+
+/// Linear spring-damper support of a body in x, y and torsion.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct LinearSupport {
+    /// Stiffness in x [N/m].
+    pub kx: f64,
+    /// Stiffness in y [N/m].
+    pub ky: f64,
+    /// Torsional stiffness [N m/rad].
+    pub kt: f64,
+    /// Damping in x [N s/m].
+    pub cx: f64,
+    /// Damping in y [N s/m].
+    pub cy: f64,
+    /// Torsional damping [N m s/rad].
+    pub ct: f64,
+}
+
+impl LinearSupport {
+    fn new(s: &epicycle_params::Support, mass: f64, inertia: f64, radius: f64) -> Self {
+        let kt = s.ku_n_per_m * radius * radius;
+        let c = |k: f64, m: f64| 2.0 * s.damping_ratio * (k * m).sqrt();
+        Self {
+            kx: s.kx_n_per_m,
+            ky: s.ky_n_per_m,
+            kt,
+            cx: c(s.kx_n_per_m, mass),
+            cy: c(s.ky_n_per_m, mass),
+            ct: c(kt, inertia),
+        }
+    }
+}
+
+/// One kind of mesh (sun-planet or ring-planet), shared by all planets.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeshKind {
+    /// Stiffness against mesh position.
+    pub stiffness: MeshStiffnessModel,
+    /// Viscous damping c = 2 xi sqrt(k_mean m_e) [N s/m].
+    pub damping: f64,
+}
+
+/// Per-planet constants.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanetGeometry {
+    /// Angle psi_n in the carrier frame [rad].
+    pub angle: f64,
+    /// Nominal centre (x0, y0) in the carrier frame [m].
+    pub center: (f64, f64),
+    /// Unit vector of the sun-planet line of action (force on the planet).
+    pub n_sun: (f64, f64),
+    /// Unit vector of the ring-planet line of action (force on the ring).
+    pub n_ring: (f64, f64),
+    /// Sun-mesh position at zero planet rotation [cycles].
+    pub sun_phase0: f64,
+}
+
+/// Inputs from the rest of the drive chain.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Ports {
+    /// Torque on the sun (from the motor shaft), counter-clockwise positive [N m].
+    pub sun_torque: f64,
+    /// Torque on the carrier (from the load shaft) [N m]; a load is negative.
+    pub carrier_torque: f64,
+}
+
+/// Quantities of one evaluation that the recorder and tests read.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct Outputs {
+    /// Sun-planet mesh force of each planet [N].
+    pub sun_mesh_force: Vec<f64>,
+    /// Ring-planet mesh force of each planet [N].
+    pub ring_mesh_force: Vec<f64>,
+    /// Sun-planet mesh stiffness of each planet [N/m].
+    pub sun_mesh_stiffness: Vec<f64>,
+    /// Ring-planet mesh stiffness of each planet [N/m].
+    pub ring_mesh_stiffness: Vec<f64>,
+    /// Sun-planet mesh deflection of each planet [m].
+    pub sun_mesh_deflection: Vec<f64>,
+    /// Ring-planet mesh deflection of each planet [m].
+    pub ring_mesh_deflection: Vec<f64>,
+    /// Ring centre acceleration in the fixed frame, X and Y [m/s^2].
+    pub ring_acceleration: (f64, f64),
+    /// The same acceleration in carrier-frame components, x and y [m/s^2].
+    pub ring_acceleration_carrier: (f64, f64),
+    /// Sun centre displacement in the fixed frame, X and Y [m].
+    pub sun_displacement: (f64, f64),
+    /// Sun bearing force on the sun, fixed frame, and its equivalent stiffness (Eq. 13).
+    pub bearing: BearingForce,
+}
+
+impl Outputs {
+    /// Outputs sized for N planets.
+    pub fn new(planets: usize) -> Self {
+        Self {
+            sun_mesh_force: vec![0.0; planets],
+            ring_mesh_force: vec![0.0; planets],
+            sun_mesh_stiffness: vec![0.0; planets],
+            ring_mesh_stiffness: vec![0.0; planets],
+            sun_mesh_deflection: vec![0.0; planets],
+            ring_mesh_deflection: vec![0.0; planets],
+            ..Default::default()
+        }
+    }
+}
+
+/// The translational-torsional planetary model.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanetaryModel {
+    /// The gear set.
+    pub set: PlanetarySet,
+    /// Number of planets N.
+    pub planets: usize,
+    /// Mass of each body [kg], in state order.
+    pub mass: Vec<f64>,
+    /// Polar inertia of each body [kg m^2], in state order.
+    pub inertia: Vec<f64>,
+    /// Base radii of sun, planet and ring [m].
+    pub rb: (f64, f64, f64),
+    /// Per-planet geometry.
+    pub planet: Vec<PlanetGeometry>,
+    /// Sun-planet meshes.
+    pub sun_mesh: MeshKind,
+    /// Ring-planet meshes.
+    pub ring_mesh: MeshKind,
+    /// Ring mesh position minus sun mesh position [cycles].
+    pub ring_sun_phase: f64,
+    /// Mesh errors.
+    pub errors: MeshErrors,
+    /// Backlash of each mesh along the line of action [m].
+    pub backlash: f64,
+    /// Housing supports of carrier, ring and sun (fixed frame).
+    pub support: [LinearSupport; 3],
+    /// Planet bearing on the carrier pin (carrier frame).
+    pub planet_bearing: LinearSupport,
+    /// The sun's rolling bearing, if modelled.
+    pub sun_bearing: Option<HertzBearing>,
+    /// Gravity along -Y [m/s^2].
+    pub gravity: f64,
+}
+
+#[inline]
+fn contact(delta: f64, rate: f64, k: f64, c: f64, backlash: f64) -> f64 {
+    if delta > 0.0 {
+        k * delta + c * rate
+    } else if delta < -backlash {
+        k * (delta + backlash) + c * rate
+    } else {
+        0.0
+    }
+}
+
+impl PlanetaryModel {
+    /// Build from the parameters (gear set, supports, bearing, meshes, errors).
+    pub fn from_config(cfg: &Config) -> Result<Self, PlanetaryError> {
+        if let Some(e) = cfg.check().into_iter().next() {
+            return Err(PlanetaryError::Invalid(e));
+        }
+        let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets)?;
+        let (sp, rp) = mesh_stiffness(&set, &cfg.mesh);
+        Ok(Self::new(set, sp.model, rp.model, cfg))
+    }
+
+    /// Build from a gear set and given stiffness models (the rest from `cfg`).
+    pub fn new(
+        set: PlanetarySet,
+        sun_k: MeshStiffnessModel,
+        ring_k: MeshStiffnessModel,
+        cfg: &Config,
+    ) -> Self {
+        let n = set.planet_count();
+        let g = &cfg.gear;
+        let mut mass = vec![cfg.carrier.mass_kg, g.ring.mass_kg, g.sun.mass_kg];
+        let mut inertia = vec![
+            cfg.carrier.inertia_kg_m2,
+            g.ring.inertia_kg_m2,
+            g.sun.inertia_kg_m2,
+        ];
+        for _ in 0..n {
+            mass.push(g.planet.mass_kg);
+            inertia.push(g.planet.inertia_kg_m2);
+        }
+        let (rbs, rbp, rbr) = (
+            set.sun.base_radius,
+            set.planet.base_radius,
+            set.ring.base_radius,
+        );
+        let a_s = set.sun_planet.working_pressure_angle;
+        let a_r = set.ring_planet.working_pressure_angle;
+        let rc = set.center_distance;
+        let phases = MeshPhases::new(&set);
+        let planet = set
+            .planet_angles
+            .iter()
+            .enumerate()
+            .map(|(i, &psi)| PlanetGeometry {
+                angle: psi,
+                center: (rc * psi.cos(), rc * psi.sin()),
+                n_sun: (-(psi - a_s).sin(), (psi - a_s).cos()),
+                n_ring: ((psi + a_r).sin(), -(psi + a_r).cos()),
+                sun_phase0: phases.sun_at_zero - phases.sun[i],
+            })
+            .collect();
+        let xi = cfg.mesh.damping_ratio;
+        let me = |ji: f64, jj: f64, ri: f64, rj: f64| ji * jj / (ji * rj * rj + jj * ri * ri);
+        let (js, jp, jr) = (
+            g.sun.inertia_kg_m2,
+            g.planet.inertia_kg_m2,
+            g.ring.inertia_kg_m2,
+        );
+        let sun_mesh = MeshKind {
+            damping: 2.0 * xi * (sun_k.mean * me(js, jp, rbs, rbp)).sqrt(),
+            stiffness: sun_k,
+        };
+        let ring_mesh = MeshKind {
+            damping: 2.0 * xi * (ring_k.mean * me(jr, jp, rbr, rbp)).sqrt(),
+            stiffness: ring_k,
+        };
+        let sup = &cfg.supports;
+        let support = [
+            LinearSupport::new(&sup.carrier, mass[CARRIER], inertia[CARRIER], rc),
+            LinearSupport::new(&sup.ring, mass[RING], inertia[RING], rbr),
+            LinearSupport::new(&sup.sun, mass[SUN], inertia[SUN], rbs),
+        ];
+        let planet_bearing = LinearSupport {
+            kt: 0.0,
+            ct: 0.0,
+            ..LinearSupport::new(&sup.planet, g.planet.mass_kg, jp, rbp)
+        };
+        let errors = MeshErrors::new(&cfg.mesh_error, &set.planet_angles, a_s, a_r);
+        Self {
+            planets: n,
+            mass,
+            inertia,
+            rb: (rbs, rbp, rbr),
+            planet,
+            sun_mesh,
+            ring_mesh,
+            ring_sun_phase: phases.ring_sun,
+            errors,
+            backlash: set.backlash,
+            support,
+            planet_bearing,
+            sun_bearing: HertzBearing::from_params(&cfg.sun_bearing),
+            gravity: sup.gravity_m_per_s2,
+            set,
+        }
+    }
+
+    /// Length of the state vector.
+    pub fn state_len(&self) -> usize {
+        state::state_len(self.planets)
+    }
+
+    /// Degrees of freedom 3 (N + 3).
+    pub fn dof(&self) -> usize {
+        state::dof(self.planets)
+    }
+
+    /// Nominal position of body b in the carrier frame.
+    fn nominal(&self, b: usize) -> (f64, f64) {
+        if b >= 3 {
+            self.planet[b - 3].center
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    /// Mesh positions (sun mesh, ring mesh) of planet n for the state `x` [cycles].
+    pub fn mesh_positions(&self, x: &[f64], n: usize) -> (f64, f64) {
+        let rel = x[state::pos(state::planet(n), THETA)] - x[state::pos(CARRIER, THETA)];
+        let zp = self.set.planet.teeth as f64;
+        let tau_s = self.planet[n].sun_phase0 - zp * rel / TAU;
+        (tau_s, tau_s + self.ring_sun_phase)
+    }
+
+    /// State derivative. `dx` must have the state's length; `out`, when given, receives
+    /// mesh forces, stiffnesses, the ring acceleration and the bearing force. Never allocates.
+    pub fn rhs(&self, x: &[f64], ports: Ports, dx: &mut [f64], mut out: Option<&mut Outputs>) {
+        let nb = self.planets + 3;
+        let dof = 3 * nb;
+        let (q, v) = x.split_at(dof);
+        let (dq, dv) = dx.split_at_mut(dof);
+        dq.copy_from_slice(v);
+        // dv first collects the generalised forces Q.
+        dv.fill(0.0);
+        let tc = q[3 * CARRIER + THETA];
+        let w = v[3 * CARRIER + THETA];
+        let (sc, cc) = tc.sin_cos();
+        let (rbs, rbp, rbr) = self.rb;
+        let zp = self.set.planet.teeth as f64;
+
+        // Sun and ring angles relative to the carrier, shared by all meshes' runout terms.
+        let sun_rel = q[3 * SUN + THETA] - tc;
+        let ring_rel = q[3 * RING + THETA] - tc;
+        let sun_rel_rate = v[3 * SUN + THETA] - w;
+        let ring_rel_rate = v[3 * RING + THETA] - w;
+        let (ss, cs) = sun_rel.sin_cos();
+        let (sr, cr) = ring_rel.sin_cos();
+        let e = &self.errors;
+
+        for (n, pg) in self.planet.iter().enumerate() {
+            let p = 3 + n;
+            let (xp, yp, tp) = (q[3 * p], q[3 * p + 1], q[3 * p + 2]);
+            let (vxp, vyp, vtp) = (v[3 * p], v[3 * p + 1], v[3 * p + 2]);
+            let rel = tp - tc;
+            let rel_rate = vtp - w;
+            let tau_s = pg.sun_phase0 - zp * rel / TAU;
+            let tau_r = tau_s + self.ring_sun_phase;
+            let tau_rate = -zp * rel_rate / TAU;
+            let (spn, cpn) = rel.sin_cos();
+            let (sms, cms) = (TAU * tau_s).sin_cos();
+            let (smr, cmr) = (TAU * tau_r).sin_cos();
+
+            // Sun-planet mesh.
+            let err_s =
+                e.sun_mesh.at(sms, cms) + e.planet_sun[n].at(spn, cpn) + e.sun_runout[n].at(ss, cs);
+            let err_s_rate = e.sun_mesh.rate(sms, cms, TAU * tau_rate)
+                + e.planet_sun[n].rate(spn, cpn, rel_rate)
+                + e.sun_runout[n].rate(ss, cs, sun_rel_rate);
+            let (nx, ny) = pg.n_sun;
+            let d_s =
+                (q[3 * SUN] - xp) * nx + (q[3 * SUN + 1] - yp) * ny + rbs * sun_rel + rbp * rel
+                    - err_s;
+            let dd_s = (v[3 * SUN] - vxp) * nx
+                + (v[3 * SUN + 1] - vyp) * ny
+                + rbs * sun_rel_rate
+                + rbp * rel_rate
+                - err_s_rate;
+            let k_s = self.sun_mesh.stiffness.eval(tau_s);
+            let f_s = contact(d_s, dd_s, k_s, self.sun_mesh.damping, self.backlash);
+            dv[3 * SUN] -= f_s * nx;
+            dv[3 * SUN + 1] -= f_s * ny;
+            dv[3 * SUN + THETA] -= f_s * rbs;
+            dv[3 * p] += f_s * nx;
+            dv[3 * p + 1] += f_s * ny;
+            dv[3 * p + THETA] -= f_s * rbp;
+            dv[3 * CARRIER + THETA] += f_s * (rbs + rbp);
+
+            // Ring-planet mesh.
+            let err_r = e.ring_mesh.at(smr, cmr)
+                + e.planet_ring[n].at(spn, cpn)
+                + e.ring_runout[n].at(sr, cr);
+            let err_r_rate = e.ring_mesh.rate(smr, cmr, TAU * tau_rate)
+                + e.planet_ring[n].rate(spn, cpn, rel_rate)
+                + e.ring_runout[n].rate(sr, cr, ring_rel_rate);
+            let (mx, my) = pg.n_ring;
+            let d_r = (xp - q[3 * RING]) * mx + (yp - q[3 * RING + 1]) * my + rbr * ring_rel
+                - rbp * rel
+                - err_r;
+            let dd_r =
+                (vxp - v[3 * RING]) * mx + (vyp - v[3 * RING + 1]) * my + rbr * ring_rel_rate
+                    - rbp * rel_rate
+                    - err_r_rate;
+            let k_r = self.ring_mesh.stiffness.eval(tau_r);
+            let f_r = contact(d_r, dd_r, k_r, self.ring_mesh.damping, self.backlash);
+            dv[3 * p] -= f_r * mx;
+            dv[3 * p + 1] -= f_r * my;
+            dv[3 * p + THETA] += f_r * rbp;
+            dv[3 * RING] += f_r * mx;
+            dv[3 * RING + 1] += f_r * my;
+            dv[3 * RING + THETA] -= f_r * rbr;
+            dv[3 * CARRIER + THETA] += f_r * (rbr - rbp);
+
+            // Planet bearing, in the carrier frame.
+            let pb = &self.planet_bearing;
+            let fx = -pb.kx * (xp - q[3 * CARRIER]) - pb.cx * (vxp - v[3 * CARRIER]);
+            let fy = -pb.ky * (yp - q[3 * CARRIER + 1]) - pb.cy * (vyp - v[3 * CARRIER + 1]);
+            dv[3 * p] += fx;
+            dv[3 * p + 1] += fy;
+            dv[3 * CARRIER] -= fx;
+            dv[3 * CARRIER + 1] -= fy;
+
+            if let Some(o) = out.as_deref_mut() {
+                o.sun_mesh_force[n] = f_s;
+                o.ring_mesh_force[n] = f_r;
+                o.sun_mesh_stiffness[n] = k_s;
+                o.ring_mesh_stiffness[n] = k_r;
+                o.sun_mesh_deflection[n] = d_s;
+                o.ring_mesh_deflection[n] = d_r;
+            }
+        }
+
+        // Housing supports (fixed frame), the sun bearing and gravity. A force F (fixed
+        // frame) on body b has rotating-frame components R^T F and, because the body's
+        // fixed-frame position depends on theta_c, the generalised force X Q_y - Y Q_x on
+        // theta_c, which the carrier equation below removes again.
+        let to_rot = |fx: f64, fy: f64| (cc * fx + sc * fy, -sc * fx + cc * fy);
+        for b in [CARRIER, RING, SUN] {
+            let s = &self.support[b];
+            let (xb, yb) = (q[3 * b], q[3 * b + 1]);
+            let (vx, vy) = (v[3 * b] - w * yb, v[3 * b + 1] + w * xb);
+            let (dxf, dyf) = (cc * xb - sc * yb, sc * xb + cc * yb);
+            let (vxf, vyf) = (cc * vx - sc * vy, sc * vx + cc * vy);
+            let mut fx = -s.kx * dxf - s.cx * vxf;
+            let mut fy = -s.ky * dyf - s.cy * vyf - self.mass[b] * self.gravity;
+            if b == SUN {
+                if let Some(bearing) = &self.sun_bearing {
+                    let bf = bearing.force(dxf, dyf, vxf, vyf, q[3 * SUN + THETA]);
+                    fx += bf.fx;
+                    fy += bf.fy;
+                    if let Some(o) = out.as_deref_mut() {
+                        o.bearing = bf;
+                    }
+                }
+                if let Some(o) = out.as_deref_mut() {
+                    o.sun_displacement = (dxf, dyf);
+                }
+            }
+            let (qx, qy) = to_rot(fx, fy);
+            dv[3 * b] += qx;
+            dv[3 * b + 1] += qy;
+            dv[3 * CARRIER + THETA] += xb * qy - yb * qx;
+            let th = q[3 * b + THETA];
+            dv[3 * b + THETA] -= s.kt * th + s.ct * v[3 * b + THETA];
+        }
+        // Gravity on the planets.
+        if self.gravity != 0.0 {
+            let (gx, gy) = to_rot(0.0, -self.mass[3] * self.gravity);
+            for (n, pg) in self.planet.iter().enumerate() {
+                let p = 3 + n;
+                dv[3 * p] += gx;
+                dv[3 * p + 1] += gy;
+                let (xx, yy) = (pg.center.0 + q[3 * p], pg.center.1 + q[3 * p + 1]);
+                dv[3 * CARRIER + THETA] += xx * gy - yy * gx;
+            }
+        }
+        dv[3 * SUN + THETA] += ports.sun_torque;
+        dv[3 * CARRIER + THETA] += ports.carrier_torque;
+
+        // Accelerations.
+        let mut moment = 0.0;
+        for b in 0..nb {
+            let (x0, y0) = self.nominal(b);
+            moment += (x0 + q[3 * b]) * dv[3 * b + 1] - (y0 + q[3 * b + 1]) * dv[3 * b];
+        }
+        let wdot = (dv[3 * CARRIER + THETA] - moment) / self.inertia[CARRIER];
+        if let Some(o) = out {
+            let (ax, ay) = (
+                dv[3 * RING] / self.mass[RING],
+                dv[3 * RING + 1] / self.mass[RING],
+            );
+            o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
+            o.ring_acceleration_carrier = (ax, ay);
+        }
+        for b in 0..nb {
+            let (x0, y0) = self.nominal(b);
+            let (xx, yy) = (x0 + q[3 * b], y0 + q[3 * b + 1]);
+            let inv_m = 1.0 / self.mass[b];
+            let (vx, vy) = (v[3 * b], v[3 * b + 1]);
+            dv[3 * b] = dv[3 * b] * inv_m + 2.0 * w * vy + w * w * xx + wdot * yy;
+            dv[3 * b + 1] = dv[3 * b + 1] * inv_m - 2.0 * w * vx + w * w * yy - wdot * xx;
+            dv[3 * b + THETA] /= self.inertia[b];
+        }
+        dv[3 * CARRIER + THETA] = wdot;
+    }
+
+    /// Kinetic energy in the fixed frame [J].
+    pub fn kinetic_energy(&self, x: &[f64]) -> f64 {
+        let nb = self.planets + 3;
+        let (q, v) = x.split_at(3 * nb);
+        let w = v[3 * CARRIER + THETA];
+        let mut t = 0.0;
+        for b in 0..nb {
+            let (x0, y0) = self.nominal(b);
+            let (xx, yy) = (x0 + q[3 * b], y0 + q[3 * b + 1]);
+            let (vx, vy) = (v[3 * b] - w * yy, v[3 * b + 1] + w * xx);
+            t += 0.5 * self.mass[b] * (vx * vx + vy * vy)
+                + 0.5 * self.inertia[b] * v[3 * b + THETA].powi(2);
+        }
+        t
+    }
+
+    /// Potential energy of meshes (evaluated with the current stiffness, in contact or in
+    /// back contact), linear supports and bearings, and gravity [J].
+    pub fn potential_energy(&self, x: &[f64]) -> f64 {
+        let nb = self.planets + 3;
+        let (q, _) = x.split_at(3 * nb);
+        let tc = q[3 * CARRIER + THETA];
+        let (sc, cc) = tc.sin_cos();
+        let (rbs, rbp, rbr) = self.rb;
+        let zp = self.set.planet.teeth as f64;
+        let mut u = 0.0;
+        let spring = |d: f64, k: f64, b: f64| {
+            if d > 0.0 {
+                0.5 * k * d * d
+            } else if d < -b {
+                0.5 * k * (d + b).powi(2)
+            } else {
+                0.0
+            }
+        };
+        for (n, pg) in self.planet.iter().enumerate() {
+            let p = 3 + n;
+            let rel = q[3 * p + THETA] - tc;
+            let tau_s = pg.sun_phase0 - zp * rel / TAU;
+            let d_s = (q[3 * SUN] - q[3 * p]) * pg.n_sun.0
+                + (q[3 * SUN + 1] - q[3 * p + 1]) * pg.n_sun.1
+                + rbs * (q[3 * SUN + THETA] - tc)
+                + rbp * rel;
+            let d_r = (q[3 * p] - q[3 * RING]) * pg.n_ring.0
+                + (q[3 * p + 1] - q[3 * RING + 1]) * pg.n_ring.1
+                + rbr * (q[3 * RING + THETA] - tc)
+                - rbp * rel;
+            u += spring(d_s, self.sun_mesh.stiffness.eval(tau_s), self.backlash);
+            u += spring(
+                d_r,
+                self.ring_mesh.stiffness.eval(tau_s + self.ring_sun_phase),
+                self.backlash,
+            );
+            let pb = &self.planet_bearing;
+            u += 0.5 * pb.kx * (q[3 * p] - q[3 * CARRIER]).powi(2)
+                + 0.5 * pb.ky * (q[3 * p + 1] - q[3 * CARRIER + 1]).powi(2);
+            let yy = sc * (pg.center.0 + q[3 * p]) + cc * (pg.center.1 + q[3 * p + 1]);
+            u += self.mass[p] * self.gravity * yy;
+        }
+        for b in [CARRIER, RING, SUN] {
+            let s = &self.support[b];
+            let (dxf, dyf) = (
+                cc * q[3 * b] - sc * q[3 * b + 1],
+                sc * q[3 * b] + cc * q[3 * b + 1],
+            );
+            u += 0.5 * s.kx * dxf * dxf
+                + 0.5 * s.ky * dyf * dyf
+                + 0.5 * s.kt * q[3 * b + THETA].powi(2);
+            u += self.mass[b] * self.gravity * dyf;
+            if b == SUN {
+                if let Some(br) = &self.sun_bearing {
+                    let (mut s_, mut c_) = (br.cage_ratio * q[3 * SUN + THETA]).sin_cos();
+                    let step = TAU / br.balls as f64;
+                    for i in 0..br.balls {
+                        let d = dxf * c_ + dyf * s_ - br.clearance;
+                        if d > 0.0 {
+                            u += 0.4 * br.contact_stiffness * d.powf(2.5);
+                        }
+                        let a = br.cage_ratio * q[3 * SUN + THETA] + step * (i + 1) as f64;
+                        (s_, c_) = a.sin_cos();
+                    }
+                }
+            }
+        }
+        u
+    }
+
+    /// Mesh errors: set all amplitudes to zero.
+    pub fn without_errors(mut self) -> Self {
+        self.errors = MeshErrors::none(self.planets);
+        self
+    }
+
+    /// Per-planet (sun, ring) error harmonics, for reporting.
+    pub fn error_terms(&self) -> (&Harmonic, &Harmonic) {
+        (&self.errors.sun_mesh, &self.errors.ring_mesh)
+    }
+}
