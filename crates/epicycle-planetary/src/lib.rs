@@ -10,6 +10,8 @@
 //!   rotating-frame inertial terms with the carrier's actual speed, supports, gravity, and
 //!   the ports through which the drive chain applies its torques;
 //! - [`bearing`]: the sun's nonlinear Hertz bearing (Eqs. 10-13);
+//! - [`modal`]: natural frequencies, mode shapes and types (Lin and Parker 1999), Campbell
+//!   diagram data;
 //! - [`driver`]: a mechanical test driver (prescribed input speed or torque, load torque,
 //!   fixed-step RK4).
 //!
@@ -17,6 +19,7 @@
 
 pub mod bearing;
 pub mod driver;
+pub mod modal;
 pub mod model;
 pub mod state;
 
