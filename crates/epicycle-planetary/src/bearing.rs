@@ -92,6 +92,28 @@ impl HertzBearing {
     }
 }
 
+impl HertzBearing {
+    /// Equivalent stiffness (k_x, k_y) of Eq. (13) at the static deflection under a
+    /// downward load `load` [N] at zero shaft angle; (0, 0) without load.
+    pub fn equivalent_stiffness_under(&self, load: f64) -> (f64, f64) {
+        if load <= 0.0 {
+            return (0.0, 0.0);
+        }
+        // Bisection on the downward deflection: the restoring force grows monotonically.
+        let (mut lo, mut hi) = (0.0, 1e-3);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if self.force(0.0, -mid, 0.0, 0.0, 0.0).fy < load {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let f = self.force(0.0, -0.5 * (lo + hi), 0.0, 0.0, 0.0);
+        (f.kx, f.ky)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,27 +172,5 @@ mod tests {
         let f = b.force(4e-6, 0.0, 0.0, 0.0, 0.0);
         assert_eq!((f.fx, f.fy, f.loaded), (0.0, 0.0, 0));
         assert!((b.cage_ratio - 0.4).abs() < 1e-12);
-    }
-}
-
-impl HertzBearing {
-    /// Equivalent stiffness (k_x, k_y) of Eq. (13) at the static deflection under a
-    /// downward load `load` [N] at zero shaft angle; (0, 0) without load.
-    pub fn equivalent_stiffness_under(&self, load: f64) -> (f64, f64) {
-        if load <= 0.0 {
-            return (0.0, 0.0);
-        }
-        // Bisection on the downward deflection: the restoring force grows monotonically.
-        let (mut lo, mut hi) = (0.0, 1e-3);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if self.force(0.0, -mid, 0.0, 0.0, 0.0).fy < load {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let f = self.force(0.0, -0.5 * (lo + hi), 0.0, 0.0, 0.0);
-        (f.kx, f.ky)
     }
 }
