@@ -19,6 +19,8 @@ enum Command {
     Params(cmd::params::Args),
     /// Gear geometry and time-varying mesh stiffness (energy method, Fourier fit, phases).
     Stiffness(cmd::stiffness::Args),
+    /// Natural frequencies and mode shapes of the gearbox; Campbell diagram data.
+    Modes(cmd::modes::Args),
 }
 
 fn main() -> miette::Result<()> {
@@ -26,5 +28,6 @@ fn main() -> miette::Result<()> {
     match cli.command {
         Command::Params(a) => cmd::params::run(a),
         Command::Stiffness(a) => cmd::stiffness::run(a),
+        Command::Modes(a) => cmd::modes::run(a),
     }
 }

@@ -1,6 +1,7 @@
 //! One module per subcommand, and what they share: loading the parameters and turning a
 //! model crate's field error into a diagnostic that points into the user's file.
 
+pub mod modes;
 pub mod params;
 pub mod stiffness;
 

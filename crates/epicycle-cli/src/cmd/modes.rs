@@ -1,0 +1,218 @@
+//! `epicycle modes`: natural frequencies, mode types and shapes, Campbell diagram data.
+
+use epicycle_planetary::PlanetaryModel;
+use epicycle_planetary::modal::{Campbell, ModeKind, campbell, frequencies_at_speed, modes};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `epicycle modes`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Parameter file (TOML); any subset of `epicycle params`.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Sun (motor side) speed [rpm] at which to add the gyroscopic frequencies.
+    #[arg(long)]
+    speed: Option<f64>,
+    /// Highest sun speed of the Campbell diagram [rpm].
+    #[arg(long, default_value_t = 2000.0)]
+    max_speed: f64,
+    /// Mesh-frequency harmonics drawn in the Campbell diagram.
+    #[arg(long, default_value_t = 5)]
+    harmonics: usize,
+    /// Directory for the CSV files and figures.
+    #[arg(long, default_value = "runs/modes")]
+    out: PathBuf,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Row {
+    mode: usize,
+    frequency_hz: f64,
+    kind: ModeKind,
+    multiplicity: usize,
+    dominant: Vec<String>,
+    frequency_at_speed_hz: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    planets: usize,
+    speed_rpm: Option<f64>,
+    modes: Vec<Row>,
+    files: Vec<String>,
+}
+
+/// Compute and report.
+pub fn run(a: Args) -> miette::Result<()> {
+    if let Some(s) = a.speed {
+        if !(s.is_finite() && s >= 0.0) {
+            return Err(miette::miette!(
+                help = "give the sun speed in rpm, e.g. --speed 1200",
+                "--speed {s}: not a valid speed"
+            ));
+        }
+    }
+    if !(a.max_speed.is_finite() && a.max_speed > 0.0) {
+        return Err(miette::miette!(
+            "--max-speed {}: must be a positive speed in rpm",
+            a.max_speed
+        ));
+    }
+    let loaded = super::load(a.config.as_deref())?;
+    let model =
+        PlanetaryModel::from_config(&loaded.config).map_err(|e| loaded.field_error(e.field()))?;
+    let analysis = modes(&model);
+    let zs = model.set.sun.teeth as f64;
+    let zr = model.set.ring.teeth as f64;
+    let at_speed = a.speed.map(|rpm| {
+        frequencies_at_speed(&model, rpm / 60.0 * std::f64::consts::TAU * zs / (zs + zr))
+    });
+
+    super::create_dir(&a.out)?;
+    let mut files = Vec::new();
+    let mut csv = String::from("mode,frequency_hz,kind,multiplicity");
+    for c in &analysis.coordinates {
+        let _ = write!(csv, ",{c}");
+    }
+    csv.push('\n');
+    for (i, m) in analysis.modes.iter().enumerate() {
+        let _ = write!(
+            csv,
+            "{},{:.6},{:?},{}",
+            i + 1,
+            m.frequency_hz,
+            m.kind,
+            m.multiplicity
+        );
+        for v in &m.shape {
+            let _ = write!(csv, ",{v:.6e}");
+        }
+        csv.push('\n');
+    }
+    let path = a.out.join("modes.csv");
+    std::fs::write(&path, csv)
+        .map_err(|e| miette::miette!("cannot write `{}`: {e}", path.display()))?;
+    files.push(path.display().to_string());
+
+    let speeds: Vec<f64> = (0..=40).map(|i| a.max_speed * i as f64 / 40.0).collect();
+    let cd = campbell(&model, &speeds, a.harmonics);
+    let path = a.out.join("campbell.csv");
+    std::fs::write(&path, campbell_csv(&cd))
+        .map_err(|e| miette::miette!("cannot write `{}`: {e}", path.display()))?;
+    files.push(path.display().to_string());
+
+    let elastic: Vec<f64> = analysis
+        .modes
+        .iter()
+        .filter(|m| m.kind != ModeKind::RigidBody)
+        .map(|m| m.frequency_hz)
+        .collect();
+    let rows = analysis
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| Row {
+            mode: i + 1,
+            frequency_hz: m.frequency_hz,
+            kind: m.kind,
+            multiplicity: m.multiplicity,
+            dominant: m.dominant.clone(),
+            frequency_at_speed_hz: at_speed.as_ref().and_then(|f| {
+                let k = elastic
+                    .iter()
+                    .position(|e| (*e - m.frequency_hz).abs() < 1e-12)?;
+                f.get(k).copied()
+            }),
+        })
+        .collect();
+    let summary = Summary {
+        planets: model.planets,
+        speed_rpm: a.speed,
+        modes: rows,
+        files,
+    };
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(|e| miette::miette!("{e}"))?
+        );
+    } else {
+        print!("{}", text(&summary));
+    }
+    Ok(())
+}
+
+fn campbell_csv(c: &Campbell) -> String {
+    let nn = c.natural_hz.iter().map(Vec::len).max().unwrap_or(0);
+    let nh = c.mesh_harmonics_hz.first().map_or(0, Vec::len);
+    let mut s = String::from("sun_speed_rpm");
+    for i in 1..=nn {
+        let _ = write!(s, ",natural_{i}_hz");
+    }
+    for h in 1..=nh {
+        let _ = write!(s, ",mesh_x{h}_hz");
+    }
+    s.push('\n');
+    for (i, rpm) in c.speed_rpm.iter().enumerate() {
+        let _ = write!(s, "{rpm:.3}");
+        for k in 0..nn {
+            let _ = write!(
+                s,
+                ",{}",
+                c.natural_hz[i]
+                    .get(k)
+                    .map_or(String::new(), |v| format!("{v:.4}"))
+            );
+        }
+        for v in &c.mesh_harmonics_hz[i] {
+            let _ = write!(s, ",{v:.4}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn text(s: &Summary) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Natural modes of the planetary stage ({} planets, linearised, undamped)",
+        s.planets
+    );
+    let speed_col = s.speed_rpm.map(|r| format!("at {r} rpm"));
+    let _ = writeln!(
+        o,
+        "  {:>4} {:>11} {:<14} {:>4} {:>12}  dominant bodies",
+        "mode",
+        "f [Hz]",
+        "type",
+        "mult",
+        speed_col.clone().unwrap_or_default()
+    );
+    for r in &s.modes {
+        let at = r
+            .frequency_at_speed_hz
+            .map_or(String::new(), |f| format!("{f:.2}"));
+        let kind = serde_json::to_string(&r.kind)
+            .unwrap_or_default()
+            .trim_matches('"')
+            .to_string();
+        let _ = writeln!(
+            o,
+            "  {:>4} {:>11.2} {:<14} {:>4} {:>12}  {}",
+            r.mode,
+            r.frequency_hz,
+            kind,
+            r.multiplicity,
+            at,
+            r.dominant.join(", ")
+        );
+    }
+    let _ = writeln!(o, "\nWritten: {}", s.files.join(", "));
+    o
+}
