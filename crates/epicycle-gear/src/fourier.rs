@@ -130,7 +130,7 @@ impl PeriodicTable {
     /// Value at tau (any real; reduced modulo 1).
     #[inline]
     pub fn eval(&self, tau: f64) -> f64 {
-        let x = (tau - tau.floor()) * self.n as f64;
+        let x = (tau - crate::trig::floor(tau)) * self.n as f64;
         let i = (x as usize).min(self.n - 1);
         let t = x - i as f64;
         // data[i + 1] is node i.

@@ -15,7 +15,8 @@
 //!   with its R^2 (Eq. 9), and periodic tables with interpolation, cheap to evaluate;
 //! - [`phasing`]: mesh phases between planets (Parker and Lin 2004) and between the sun and
 //!   ring meshes of one planet;
-//! - [`mesh_error`]: the mesh errors of Eq. (14) as functions of rotation angles.
+//! - [`mesh_error`]: the mesh errors of Eq. (14) as functions of rotation angles;
+//! - [`trig`]: table-based sine and cosine for the right-hand sides.
 //!
 //! Units are SI inside (m, rad, N/m); the parameter file's mm and degrees are converted
 //! once, in [`PlanetarySet::from_params`].
@@ -28,12 +29,14 @@ pub mod mesh_error;
 pub mod phasing;
 pub mod profile;
 pub mod stiffness;
+pub mod trig;
 
 pub use fourier::{FourierSeries, MeshStiffnessModel, PeriodicTable};
 pub use geometry::{GearGeometry, Kind, MeshPair, PairKind, PlanetarySet, ToothSystem};
 pub use mesh_error::MeshErrors;
 pub use phasing::MeshPhases;
 pub use stiffness::{MeshStiffnessCurve, StiffnessOptions};
+pub use trig::FastTrig;
 
 use epicycle_params::FieldError;
 

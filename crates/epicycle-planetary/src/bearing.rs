@@ -66,7 +66,13 @@ impl HertzBearing {
     /// fixed frame and a shaft rotation angle `theta_shaft` [rad].
     #[inline]
     pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64, theta_shaft: f64) -> BearingForce {
-        let (mut s, mut c) = (self.cage_ratio * theta_shaft).sin_cos();
+        self.force_at(x, y, vx, vy, (self.cage_ratio * theta_shaft).sin_cos())
+    }
+
+    /// [`Self::force`] with the (sin, cos) of the cage angle given.
+    #[inline]
+    pub fn force_at(&self, x: f64, y: f64, vx: f64, vy: f64, cage: (f64, f64)) -> BearingForce {
+        let (mut s, mut c) = cage;
         let (cs, ss) = self.step;
         let mut out = BearingForce::default();
         for _ in 0..self.balls {

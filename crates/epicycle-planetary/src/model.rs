@@ -141,6 +141,10 @@ pub struct PlanetaryModel {
     pub mass: Vec<f64>,
     /// Polar inertia of each body [kg m^2], in state order.
     pub inertia: Vec<f64>,
+    /// 1 / mass, in state order.
+    inv_mass: Vec<f64>,
+    /// 1 / inertia, in state order.
+    inv_inertia: Vec<f64>,
     /// Base radii of sun, planet and ring [m].
     pub rb: (f64, f64, f64),
     /// Per-planet geometry.
@@ -163,6 +167,11 @@ pub struct PlanetaryModel {
     pub sun_bearing: Option<HertzBearing>,
     /// Gravity along -Y [m/s^2].
     pub gravity: f64,
+    /// (sin, cos) of 2 pi times the ring-sun phase.
+    pub ring_sun_rotation: (f64, f64),
+    /// Table-based sine and cosine for the right-hand side.
+    #[serde(skip)]
+    pub trig: epicycle_gear::FastTrig,
 }
 
 #[inline]
@@ -256,6 +265,8 @@ impl PlanetaryModel {
         let errors = MeshErrors::new(&cfg.mesh_error, &set.planet_angles, a_s, a_r);
         Self {
             planets: n,
+            inv_mass: mass.iter().map(|m| 1.0 / m).collect(),
+            inv_inertia: inertia.iter().map(|j| 1.0 / j).collect(),
             mass,
             inertia,
             rb: (rbs, rbp, rbr),
@@ -263,12 +274,14 @@ impl PlanetaryModel {
             sun_mesh,
             ring_mesh,
             ring_sun_phase: phases.ring_sun,
+            ring_sun_rotation: (TAU * phases.ring_sun).sin_cos(),
             errors,
             backlash: set.backlash,
             support,
             planet_bearing,
             sun_bearing: HertzBearing::from_params(&cfg.sun_bearing),
             gravity: sup.gravity_m_per_s2,
+            trig: epicycle_gear::FastTrig::new(),
             set,
         }
     }
@@ -312,17 +325,19 @@ impl PlanetaryModel {
         dv.fill(0.0);
         let tc = q[3 * CARRIER + THETA];
         let w = v[3 * CARRIER + THETA];
-        let (sc, cc) = tc.sin_cos();
+        let trig = &self.trig;
+        let (sc, cc) = trig.sin_cos(tc);
         let (rbs, rbp, rbr) = self.rb;
-        let zp = self.set.planet.teeth as f64;
+        // Planet teeth per radian of planet rotation, in mesh cycles.
+        let zp_cycles = self.set.planet.teeth as f64 * (1.0 / TAU);
 
         // Sun and ring angles relative to the carrier, shared by all meshes' runout terms.
         let sun_rel = q[3 * SUN + THETA] - tc;
         let ring_rel = q[3 * RING + THETA] - tc;
         let sun_rel_rate = v[3 * SUN + THETA] - w;
         let ring_rel_rate = v[3 * RING + THETA] - w;
-        let (ss, cs) = sun_rel.sin_cos();
-        let (sr, cr) = ring_rel.sin_cos();
+        let (ss, cs) = trig.sin_cos(sun_rel);
+        let (sr, cr) = trig.sin_cos(ring_rel);
         let e = &self.errors;
 
         for (n, pg) in self.planet.iter().enumerate() {
@@ -331,12 +346,14 @@ impl PlanetaryModel {
             let (vxp, vyp, vtp) = (v[3 * p], v[3 * p + 1], v[3 * p + 2]);
             let rel = tp - tc;
             let rel_rate = vtp - w;
-            let tau_s = pg.sun_phase0 - zp * rel / TAU;
+            let tau_s = pg.sun_phase0 - zp_cycles * rel;
             let tau_r = tau_s + self.ring_sun_phase;
-            let tau_rate = -zp * rel_rate / TAU;
-            let (spn, cpn) = rel.sin_cos();
-            let (sms, cms) = (TAU * tau_s).sin_cos();
-            let (smr, cmr) = (TAU * tau_r).sin_cos();
+            let tau_rate = -zp_cycles * rel_rate;
+            let (spn, cpn) = trig.sin_cos(rel);
+            let (sms, cms) = trig.sin_cos_cycles(tau_s);
+            // The ring mesh position is the sun's shifted by a constant: rotate.
+            let (sg, cg) = self.ring_sun_rotation;
+            let (smr, cmr) = (sms * cg + cms * sg, cms * cg - sms * sg);
 
             // Sun-planet mesh.
             let err_s =
@@ -422,7 +439,8 @@ impl PlanetaryModel {
             let mut fy = -s.ky * dyf - s.cy * vyf - self.mass[b] * self.gravity;
             if b == SUN {
                 if let Some(bearing) = &self.sun_bearing {
-                    let bf = bearing.force(dxf, dyf, vxf, vyf, q[3 * SUN + THETA]);
+                    let cage = trig.sin_cos(bearing.cage_ratio * q[3 * SUN + THETA]);
+                    let bf = bearing.force_at(dxf, dyf, vxf, vyf, cage);
                     fx += bf.fx;
                     fy += bf.fy;
                     if let Some(o) = out.as_deref_mut() {
@@ -472,11 +490,11 @@ impl PlanetaryModel {
         for b in 0..nb {
             let (x0, y0) = self.nominal(b);
             let (xx, yy) = (x0 + q[3 * b], y0 + q[3 * b + 1]);
-            let inv_m = 1.0 / self.mass[b];
+            let inv_m = self.inv_mass[b];
             let (vx, vy) = (v[3 * b], v[3 * b + 1]);
             dv[3 * b] = dv[3 * b] * inv_m + 2.0 * w * vy + w * w * xx + wdot * yy;
             dv[3 * b + 1] = dv[3 * b + 1] * inv_m - 2.0 * w * vx + w * w * yy - wdot * xx;
-            dv[3 * b + THETA] /= self.inertia[b];
+            dv[3 * b + THETA] *= self.inv_inertia[b];
         }
         dv[3 * CARRIER + THETA] = wdot;
     }

@@ -1,0 +1,37 @@
+//! One right-hand-side evaluation of the 18-DOF model of the paper's gearbox: time-varying
+//! stiffness (Fourier model), mesh errors and the nonlinear sun bearing.
+
+use epicycle_params::Config;
+use epicycle_planetary::driver::rigid_rotation;
+use epicycle_planetary::{PlanetaryModel, Ports};
+
+fn main() {
+    divan::main();
+}
+
+#[divan::bench]
+fn rhs_18_dof(b: divan::Bencher) {
+    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    let mut x = rigid_rotation(&m, 62.8);
+    // Some deflection so that meshes and bearing balls are loaded.
+    x[3 * 2 + 1] = -1e-6;
+    for n in 0..3 {
+        x[3 * (3 + n) + 2] -= 1e-6;
+    }
+    let mut dx = vec![0.0; m.state_len()];
+    let mut t = 0.0;
+    b.bench_local(|| {
+        t += 1e-5;
+        x[3 * 2 + 2] = 62.8 * t;
+        m.rhs(
+            divan::black_box(&x),
+            Ports {
+                sun_torque: 2.0,
+                carrier_torque: -12.0,
+            },
+            &mut dx,
+            None,
+        );
+        divan::black_box(&dx);
+    });
+}
