@@ -59,6 +59,12 @@ impl ConfigSource {
         }
     }
 
+    /// Deserialise the text as any schema (a scenario, say) without merging defaults,
+    /// reporting syntax errors, wrong types and unknown keys like [`Self::parse`] does.
+    pub fn deserialize<T: serde::de::DeserializeOwned>(&self) -> Result<T, ConfigError> {
+        toml::from_str(&self.text).map_err(|e| self.de_error(&e))
+    }
+
     /// Turn a list of field errors into one diagnostic (the first, with the rest related).
     pub fn locate_all(&self, errors: Vec<FieldError>) -> Option<ConfigError> {
         let mut iter = errors.into_iter();

@@ -12,6 +12,7 @@
 //! - [`bearing`]: the sun's nonlinear Hertz bearing (Eqs. 10-13);
 //! - [`modal`]: natural frequencies, mode shapes and types (Lin and Parker 1999), Campbell
 //!   diagram data;
+//! - [`operating_point`]: static deflections under a steady torque and speed;
 //! - [`driver`]: a mechanical test driver (prescribed input speed or torque, load torque,
 //!   fixed-step RK4).
 //!
@@ -21,6 +22,7 @@ pub mod bearing;
 pub mod driver;
 pub mod modal;
 pub mod model;
+pub mod operating_point;
 pub mod state;
 
 pub use bearing::{BearingForce, HertzBearing};

@@ -375,3 +375,38 @@ mod modal {
         assert!((c.mesh_harmonics_hz[1][0] - 25.0 * 40.0 * 80.0 / 120.0).abs() < 1e-9);
     }
 }
+
+#[test]
+fn operating_point_is_static() {
+    // From the operating point, a constant-torque run stays put: no transient.
+    let c = Config::default();
+    let m = PlanetaryModel::from_config(&c).unwrap();
+    let ws = 600.0 / 60.0 * std::f64::consts::TAU;
+    let op = epicycle_planetary::operating_point::operating_point(&m, ws, 2.0);
+    assert!(op.residual < 1e-5, "residual {} N", op.residual);
+    let mut dx = vec![0.0; m.state_len()];
+    m.rhs(
+        &op.state,
+        Ports {
+            sun_torque: 2.0,
+            carrier_torque: -2.0 * m.set.ratio(),
+        },
+        &mut dx,
+        None,
+    );
+    let dof = m.dof();
+    let worst = dx[dof..]
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != pos(CARRIER, THETA))
+        .map(|(_, a)| a.abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-3, "accelerations {worst}");
+    // Each sun mesh carries its share of the torque.
+    let mut out = epicycle_planetary::Outputs::new(3);
+    m.rhs(&op.state, Ports::default(), &mut dx, Some(&mut out));
+    let share = 2.0 / (3.0 * m.rb.0);
+    for f in &out.sun_mesh_force {
+        assert!((f / share - 1.0).abs() < 0.05, "{f} vs {share}");
+    }
+}

@@ -1,0 +1,393 @@
+//! Scenarios: what a run does over time (speed reference, load, faults, supply, solver,
+//! outputs), as TOML files. The paper's cases are built in under stable names.
+
+use epicycle_params::{ConfigError, ConfigSource, FieldError, SupplyKind};
+use serde::{Deserialize, Serialize};
+
+/// Where a run starts.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Initial {
+    /// Rotor flux established, speeds at the reference, meshes and shafts at their static
+    /// deflection under the initial load: a steady case records a steady window at once.
+    #[default]
+    OperatingPoint,
+    /// Everything at rest, unmagnetised.
+    Rest,
+}
+
+/// A piecewise-linear function of time: `points = [[t_s, value], ...]` with
+/// non-decreasing times; two points at the same time make a step; constant before the
+/// first point and after the last.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Break points (time [s], value).
+    pub points: Vec<[f64; 2]>,
+}
+
+impl Profile {
+    /// A constant.
+    pub fn constant(v: f64) -> Self {
+        Self { points: vec![[0.0, v]] }
+    }
+
+    /// Value at time t (after a step at exactly t: the new value).
+    pub fn at(&self, t: f64) -> f64 {
+        let p = &self.points;
+        if p.is_empty() {
+            return 0.0;
+        }
+        if t < p[0][0] {
+            return p[0][1];
+        }
+        // Last point with time <= t.
+        let i = p.partition_point(|q| q[0] <= t) - 1;
+        if i + 1 >= p.len() {
+            return p[i][1];
+        }
+        let (t0, v0) = (p[i][0], p[i][1]);
+        let (t1, v1) = (p[i + 1][0], p[i + 1][1]);
+        if t1 <= t0 { v1 } else { v0 + (v1 - v0) * (t - t0) / (t1 - t0) }
+    }
+
+    /// Times at which the profile has a step (two points at one time).
+    pub fn steps(&self) -> impl Iterator<Item = f64> + '_ {
+        self.points.windows(2).filter(|w| w[0][0] == w[1][0]).map(|w| w[0][0])
+    }
+
+    fn check(&self, path: &str, what: &str, errors: &mut Vec<FieldError>) {
+        if self.points.is_empty() {
+            errors.push(FieldError::new(
+                format!("{path}.points"),
+                format!("the {what} profile has no points"),
+                "give at least one [time_s, value] point, e.g. points = [[0.0, 1200.0]]",
+            ));
+        }
+        for (i, w) in self.points.windows(2).enumerate() {
+            if w[1][0] < w[0][0] {
+                errors.push(FieldError::new(
+                    format!("{path}.points.{}", i + 1),
+                    format!("the times of the {what} profile must not decrease ({} s after {} s)", w[1][0], w[0][0]),
+                    "sort the points by time; repeat a time to make a step",
+                ));
+            }
+        }
+        for (i, p) in self.points.iter().enumerate() {
+            if !(p[0].is_finite() && p[1].is_finite() && p[0] >= 0.0) {
+                errors.push(FieldError::new(
+                    format!("{path}.points.{i}"),
+                    format!("the {what} profile point {:?} is not a finite, non-negative time and a finite value", p),
+                    "write points as [time_s, value]",
+                ));
+            }
+        }
+    }
+}
+
+/// How the load acts on the load inertia.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoadModel {
+    /// A passive brake (the rig's magnetic powder brake): opposes the rotation with the
+    /// given torque magnitude, passing smoothly through zero speed.
+    #[default]
+    Brake,
+    /// An active torque of constant direction (a load motor): negative on the carrier.
+    Active,
+}
+
+/// The load torque on the carrier side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSpec {
+    /// "brake" or "active".
+    #[serde(default)]
+    pub model: LoadModel,
+    /// Torque magnitude against time [N m] at the load (the paper's "12 N m on the gearbox").
+    pub torque: Profile,
+    /// Brake: speed at which the braking torque reaches 76 % (tanh 1) of its value [rpm].
+    #[serde(default = "default_brake_speed")]
+    pub brake_speed_rpm: f64,
+}
+
+fn default_brake_speed() -> f64 {
+    2.0
+}
+
+impl Default for LoadSpec {
+    fn default() -> Self {
+        Self { model: LoadModel::Brake, torque: Profile::constant(12.0), brake_speed_rpm: default_brake_speed() }
+    }
+}
+
+/// An inverter fault from a time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// Time from which the switch is open [s].
+    pub time_s: f64,
+    /// `LEG-SWITCH`: leg a, b or c; switch upper, lower or arm (both: phase loss).
+    pub switch: String,
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// Requested fixed step [s]; the step used is the largest integer divisor of the
+    /// output sample period not above it.
+    #[serde(default = "default_step")]
+    pub step_s: f64,
+}
+
+fn default_step() -> f64 {
+    1e-5
+}
+
+impl Default for SolverSpec {
+    fn default() -> Self {
+        Self { step_s: default_step() }
+    }
+}
+
+/// Recorded signals.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Output sample rate [Hz] after anti-alias filtering (the rig's 12.8 kHz).
+    #[serde(default = "default_rate")]
+    pub sample_rate_hz: f64,
+    /// Record at the full solver rate instead (no filtering, no decimation).
+    #[serde(default)]
+    pub full_rate: bool,
+    /// Channels to record (names as in `epicycle scenarios --channels`); empty: all.
+    #[serde(default)]
+    pub channels: Vec<String>,
+    /// Start of the recorded window [s] (what comes before is simulated, not recorded).
+    #[serde(default)]
+    pub from_s: f64,
+}
+
+fn default_rate() -> f64 {
+    12_800.0
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self { sample_rate_hz: default_rate(), full_rate: false, channels: Vec::new(), from_s: 0.0 }
+    }
+}
+
+/// Run the same scenario for several load levels (the paper's load series, Figs. 33-34).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeriesSpec {
+    /// Constant load torques of the series [N m].
+    pub load_n_m: Vec<f64>,
+}
+
+/// A scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Stable name (file stem for built-ins).
+    pub name: String,
+    /// One line for `epicycle scenarios`.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated time [s].
+    pub duration_s: f64,
+    /// Initial condition.
+    #[serde(default)]
+    pub initial: Initial,
+    /// Random seed (noise, if any model uses it; recorded in run.json).
+    #[serde(default)]
+    pub seed: u64,
+    /// Supply; absent: `drive.supply` of the parameters.
+    #[serde(default)]
+    pub drive: Option<SupplyKind>,
+    /// Motor speed reference [rpm].
+    pub speed: Profile,
+    /// Load.
+    #[serde(default)]
+    pub load: LoadSpec,
+    /// Inverter faults.
+    #[serde(default)]
+    pub faults: Vec<FaultSpec>,
+    /// Integrator.
+    #[serde(default)]
+    pub solver: SolverSpec,
+    /// Outputs.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// Optional load series.
+    #[serde(default)]
+    pub series: Option<SeriesSpec>,
+}
+
+/// The built-in scenarios: (name, TOML text).
+pub const BUILT_IN: &[(&str, &str)] = &[
+    ("steady-600", include_str!("../../../scenarios/steady-600.toml")),
+    ("steady-900", include_str!("../../../scenarios/steady-900.toml")),
+    ("steady-1200", include_str!("../../../scenarios/steady-1200.toml")),
+    ("steady-1500", include_str!("../../../scenarios/steady-1500.toml")),
+    ("start-stop", include_str!("../../../scenarios/start-stop.toml")),
+    ("frequency-surge", include_str!("../../../scenarios/frequency-surge.toml")),
+    ("frequency-drop", include_str!("../../../scenarios/frequency-drop.toml")),
+    ("load-drop", include_str!("../../../scenarios/load-drop.toml")),
+    ("switch-open", include_str!("../../../scenarios/switch-open.toml")),
+    ("arm-open", include_str!("../../../scenarios/arm-open.toml")),
+    ("load-series", include_str!("../../../scenarios/load-series.toml")),
+];
+
+/// Known channel names are checked by the recorder; this list is filled in there.
+pub type ChannelCheck = fn(&str) -> bool;
+
+impl Scenario {
+    /// Parse and check a scenario text (`name` for messages).
+    pub fn parse(text: &str, name: &str, known_channel: ChannelCheck) -> Result<Self, ConfigError> {
+        let source = ConfigSource::new(name, text);
+        let s: Scenario = source.deserialize()?;
+        match source.locate_all(s.check(known_channel)) {
+            Some(e) => Err(e),
+            None => Ok(s),
+        }
+    }
+
+    /// A built-in scenario by name.
+    pub fn built_in(name: &str, known_channel: ChannelCheck) -> Option<Result<Self, ConfigError>> {
+        BUILT_IN.iter().find(|(n, _)| *n == name).map(|(n, text)| Self::parse(text, &format!("<built-in {n}>"), known_channel))
+    }
+
+    /// Every rule on the scenario's fields.
+    pub fn check(&self, known_channel: ChannelCheck) -> Vec<FieldError> {
+        let mut e = Vec::new();
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+            e.push(FieldError::new("duration_s", format!("the duration must be positive, got {}", self.duration_s), "give the simulated time in seconds"));
+        }
+        self.speed.check("speed", "speed", &mut e);
+        self.load.torque.check("load.torque", "load torque", &mut e);
+        if self.load.model == LoadModel::Brake && self.load.torque.points.iter().any(|p| p[1] < 0.0) {
+            e.push(FieldError::new(
+                "load.torque.points",
+                "a brake's torque is a magnitude and cannot be negative".into(),
+                "give the braking torque as a positive number; it always opposes the rotation",
+            ));
+        }
+        if !(self.load.brake_speed_rpm.is_finite() && self.load.brake_speed_rpm > 0.0) {
+            e.push(FieldError::new("load.brake_speed_rpm", format!("must be positive, got {}", self.load.brake_speed_rpm), "a few rpm makes the brake torque pass smoothly through zero speed"));
+        }
+        for (i, f) in self.faults.iter().enumerate() {
+            if let Err(err) = epicycle_drive::parse_faults(&format!("{}@{}", f.switch, f.time_s)) {
+                e.push(FieldError::new(
+                    format!("faults.{i}.switch"),
+                    err.to_string(),
+                    "write the switch as LEG-SWITCH, e.g. \"a-lower\" (open lower switch of phase a) or \"a-arm\" (phase a leg open)",
+                ));
+            }
+            if !(f.time_s.is_finite() && f.time_s >= 0.0 && f.time_s <= self.duration_s) {
+                e.push(FieldError::new(format!("faults.{i}.time_s"), format!("the fault time {} s lies outside the run (0 to {} s)", f.time_s, self.duration_s), "give a time within the duration"));
+            }
+        }
+        if !self.faults.is_empty() && self.drive.is_some_and(|d| d != SupplyKind::FocSwitching) {
+            e.push(FieldError::new("drive", "inverter faults need the switch-level inverter".into(), "set drive = \"foc-switching\" or remove the faults"));
+        }
+        let h = self.solver.step_s;
+        if !(h.is_finite() && h > 0.0 && h <= 1e-3) {
+            e.push(FieldError::new("solver.step_s", format!("the step must lie in (0, 1e-3] s, got {h}"), "the paper's solver uses 1e-5 s"));
+        }
+        let fs = self.output.sample_rate_hz;
+        if !(fs.is_finite() && fs > 0.0) {
+            e.push(FieldError::new("output.sample_rate_hz", format!("the sample rate must be positive, got {fs}"), "the test rig records at 12800 Hz"));
+        } else if h.is_finite() && h > 0.0 && !self.output.full_rate && 1.0 / fs < h {
+            e.push(FieldError::new("output.sample_rate_hz", format!("{fs} Hz is faster than the solver step of {h} s"), "lower the sample rate, shorten the step, or set output.full_rate = true"));
+        }
+        if !(self.output.from_s.is_finite() && self.output.from_s >= 0.0 && self.output.from_s < self.duration_s) {
+            e.push(FieldError::new("output.from_s", format!("the recording must start within the run (0 to {} s), got {}", self.duration_s, self.output.from_s), "set output.from_s below duration_s"));
+        }
+        for (i, c) in self.output.channels.iter().enumerate() {
+            if !known_channel(c) {
+                e.push(FieldError::new(format!("output.channels.{i}"), format!("unknown channel `{c}`"), "`epicycle scenarios --channels` lists the channel names"));
+            }
+        }
+        if let Some(s) = &self.series {
+            if s.load_n_m.is_empty() || s.load_n_m.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+                e.push(FieldError::new("series.load_n_m", "give one or more non-negative load torques".into(), "e.g. load_n_m = [5.0, 10.0, 15.0, 20.0]"));
+            }
+        }
+        e
+    }
+
+    /// The fault list in the drive's form.
+    pub fn drive_faults(&self) -> Vec<epicycle_drive::Fault> {
+        let spec: Vec<String> = self.faults.iter().map(|f| format!("{}@{}", f.switch, f.time_s)).collect();
+        epicycle_drive::parse_faults(&spec.join(",")).unwrap_or_default()
+    }
+
+    /// Solver step and number of steps per output sample: the largest step not above the
+    /// requested one that divides the output period (full rate: the requested step, 1).
+    pub fn step_plan(&self) -> (f64, usize) {
+        if self.output.full_rate {
+            return (self.solver.step_s, 1);
+        }
+        let period = 1.0 / self.output.sample_rate_hz;
+        let n = (period / self.solver.step_s * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        (period / n as f64, n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn any(_: &str) -> bool {
+        true
+    }
+
+    #[test]
+    fn profile_steps_and_ramps() {
+        let p = Profile { points: vec![[0.0, 600.0], [2.0, 600.0], [2.0, 1200.0]] };
+        assert_eq!(p.at(1.0), 600.0);
+        assert_eq!(p.at(2.0), 1200.0);
+        assert_eq!(p.at(5.0), 1200.0);
+        let r = Profile { points: vec![[0.0, 0.0], [2.0, 1800.0], [4.0, 1800.0], [6.0, 0.0]] };
+        assert_eq!(r.at(1.0), 900.0);
+        assert_eq!(r.at(5.0), 900.0);
+        assert_eq!(p.steps().collect::<Vec<_>>(), vec![2.0]);
+    }
+
+    #[test]
+    fn every_built_in_parses() {
+        for (name, _) in BUILT_IN {
+            let s = Scenario::built_in(name, any).unwrap().unwrap();
+            assert_eq!(&s.name, name);
+        }
+    }
+
+    #[test]
+    fn bad_scenarios_name_the_field() {
+        let e = Scenario::parse("name = \"x\"\nduration_s = -1.0\n[speed]\npoints = [[0.0, 600.0]]\n", "x.toml", any).unwrap_err();
+        assert_eq!(e.field_path(), Some("duration_s"));
+        let e = Scenario::parse("name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[1.0, 600.0], [0.5, 700.0]]\n", "x.toml", any).unwrap_err();
+        assert_eq!(e.field_path(), Some("speed.points.1"));
+        let e = Scenario::parse(
+            "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[[faults]]\ntime_s = 0.5\nswitch = \"d-lower\"\n",
+            "x.toml",
+            any,
+        )
+        .unwrap_err();
+        assert_eq!(e.field_path(), Some("faults.0.switch"));
+        let e = Scenario::parse("name = \"x\"\nduraton_s = 1.0\n", "x.toml", any).unwrap_err();
+        assert!(matches!(e, ConfigError::UnknownKey { ref nearest, .. } if nearest.as_deref() == Some("duration_s")), "{e:?}");
+    }
+
+    #[test]
+    fn step_divides_the_output_period() {
+        let s = Scenario::built_in("steady-1200", any).unwrap().unwrap();
+        let (h, n) = s.step_plan();
+        assert_eq!(n, 8);
+        assert!((h * n as f64 - 1.0 / 12_800.0).abs() < 1e-18);
+        assert!(h <= 1e-5);
+    }
+}
