@@ -1,1 +1,42 @@
-//! epicycle-drive (under construction).
+//! # epicycle-drive
+//!
+//! The electrical half of the drive chain, usable on its own: a three-phase squirrel-cage
+//! induction motor ([`motor`]), rotor-flux-oriented control and V/f ([`control`]),
+//! space-vector PWM ([`svpwm`]), a switch-level inverter with antiparallel diodes, dead
+//! time and open-switch faults ([`inverter`], [`fault`]), the selectable supplies and the
+//! embeddable [`DriveChain`] ([`supply`]), and a harness that puts the motor on an inertia
+//! with a load torque ([`harness`]).
+//!
+//! Parameters come from [`epicycle_params`] in user units (mH, us, rpm) and are converted to
+//! SI once, when a model is built. Everything inside is SI: V, A, Wb, ohm, H, s, rad/s, N m.
+//!
+//! Embedding: a [`DriveChain`] owns the four electrical states
+//! `[i_s_alpha, i_s_beta, psi_r_alpha, psi_r_beta]` and takes the shaft speed as an input;
+//! its `rhs` returns the electromagnetic torque. A coupled model concatenates these
+//! states with its own and forwards `next_event`, `on_event`, `guards` and `on_guard`
+//! (see [`harness::Harness`], which does exactly that for a rigid inertia).
+//!
+//! ```
+//! use epicycle_drive::{harness::Harness, SupplyKind};
+//! let cfg = epicycle_params::Config::default();
+//! let mut h = Harness::new(&cfg, SupplyKind::Grid, vec![]).unwrap();
+//! h.fixed_speed = Some(1450.0 * std::f64::consts::PI / 30.0);
+//! let (rec, _) = h.run(0.0, 0.05, 1e-5, 1e-3);
+//! assert!(rec.last().unwrap().out.torque.is_finite());
+//! ```
+//!
+//! See `docs/drive.md` for the equations, the errata against the paper and the defaults.
+
+pub mod control;
+pub mod error;
+pub mod fault;
+pub mod harness;
+pub mod inverter;
+pub mod motor;
+pub mod supply;
+pub mod svpwm;
+
+pub use epicycle_params::SupplyKind;
+pub use error::DriveError;
+pub use fault::{Fault, FaultSwitch, parse_faults};
+pub use supply::{DriveChain, DriveOutputs};
