@@ -48,6 +48,9 @@ pub enum LegMode {
 pub struct SwitchHealth {
     /// `open[k][0]`: upper switch of leg k open; `open[k][1]`: lower switch.
     pub open: [[bool; 2]; 3],
+    /// Phase k disconnected from the inverter (open bridge arm, as a breaker in the phase
+    /// line): both switches open and, once its current has reached zero, no diode either.
+    pub disconnected: [bool; 3],
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -140,12 +143,12 @@ impl Inverter {
         let mut n = f64::INFINITY;
         for l in &self.legs {
             if let Some((te, _)) = l.pending
-                && te > t + TOL
+                && te > t
             {
                 n = n.min(te);
             }
             let tg = l.t_cmd + self.dead_time;
-            if self.dead_time > 0.0 && tg > t + TOL {
+            if self.dead_time > 0.0 && tg > t {
                 n = n.min(tg);
             }
         }
@@ -209,7 +212,7 @@ impl Inverter {
             let v = self.float_voltages(motor, x, w_m);
             let mut changed = false;
             for k in 0..3 {
-                if self.legs[k].mode == LegMode::Float {
+                if self.legs[k].mode == LegMode::Float && !self.health.disconnected[k] {
                     if v[k] > self.vdc {
                         self.legs[k].mode = LegMode::Upper { diode: true };
                         changed = true;
@@ -321,6 +324,7 @@ impl Inverter {
             g[k] = match self.legs[k].mode {
                 LegMode::Upper { diode: true } => -i[k],
                 LegMode::Lower { diode: true } => i[k],
+                LegMode::Float if self.health.disconnected[k] => 1.0,
                 LegMode::Float => v[k].min(self.vdc - v[k]),
                 _ => 1.0,
             };
@@ -340,8 +344,11 @@ impl Inverter {
                 let v = self.float_voltages(motor, x, w_m);
                 if self.term.n_float == 3 {
                     // Every leg open: current starts between the highest and the lowest terminal.
-                    let (mut hi, mut lo) = (0, 0);
+                    let (mut hi, mut lo) = (k, k);
                     for j in 0..3 {
+                        if self.health.disconnected[j] {
+                            continue;
+                        }
                         if v[j] > v[hi] {
                             hi = j;
                         }

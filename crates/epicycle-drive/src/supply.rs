@@ -49,6 +49,10 @@ pub struct DriveOutputs {
     pub v_ab: f64,
     /// Terminal voltage (to the negative rail) of a floating phase [V], NaN if none floats.
     pub v_float: f64,
+    /// Pole (terminal) voltages of legs a, b, c to the negative rail [V]; floating legs:
+    /// the voltage the motor sets; without the switch-level stage: the averaged (or grid
+    /// phase) voltages plus `V_dc/2`.
+    pub poles: [f64; 3],
     /// Supply (synchronous) frequency [Hz]: grid frequency, V/f command or the RFOC's w_s / 2 pi.
     pub f_supply: f64,
 }
@@ -197,6 +201,19 @@ impl DriveChain {
         self
     }
 
+    /// Replace the faults (sorted by time); they need the switch-level stage.
+    pub fn set_faults(&mut self, mut faults: Vec<Fault>) -> Result<(), DriveError> {
+        if !faults.is_empty() && !matches!(self.stage, Stage::Switching(_)) {
+            return Err(DriveError::Unsupported(
+                "inverter faults need the switch-level inverter: use the supply `foc-switching`".into(),
+            ));
+        }
+        faults.sort_by(|a, b| a.time.total_cmp(&b.time));
+        self.faults = faults;
+        self.fault_next = 0;
+        Ok(())
+    }
+
     /// The supply kind.
     pub fn kind(&self) -> SupplyKind {
         self.kind
@@ -296,14 +313,15 @@ impl DriveChain {
     pub fn next_event(&self, t: f64) -> f64 {
         let mut n = match self.stage {
             Stage::Ideal => f64::INFINITY,
-            _ if self.next_tick > t + TOL => self.next_tick,
+            // Strictly after t, even by one ulp: an event is never skipped or delayed.
+            _ if self.next_tick > t => self.next_tick,
             _ => ((t / self.half).floor() + 1.0) * self.half,
         };
         if let Stage::Switching(inv) = &self.stage {
             n = n.min(inv.next_event(t));
         }
         if let Some(f) = self.faults.get(self.fault_next)
-            && f.time > t + TOL
+            && f.time > t
         {
             n = n.min(f.time);
         }
@@ -323,7 +341,10 @@ impl DriveChain {
                 match f.switch {
                     FaultSwitch::Upper => h[0] = true,
                     FaultSwitch::Lower => h[1] = true,
-                    FaultSwitch::Arm => *h = [true, true],
+                    FaultSwitch::Arm => {
+                        *h = [true, true];
+                        inv.health.disconnected[f.leg] = true;
+                    }
                 }
             }
             self.fault_next += 1;
@@ -427,7 +448,11 @@ impl DriveChain {
             Law::Grid { amp, w } => {
                 o.f_supply = w / (2.0 * PI);
                 let (sn, cs) = (w * t).sin_cos();
-                o.v_ab = line([amp * cs, amp * sn]);
+                let v = [amp * cs, amp * sn];
+                o.v_ab = line(v);
+                for k in 0..3 {
+                    o.poles[k] = 0.5 * self.vdc + PHASE_AXES[k][0] * v[0] + PHASE_AXES[k][1] * v[1];
+                }
             }
             Law::Vf(cv) => o.f_supply = cv.f,
             Law::Foc(fc) => {
@@ -442,10 +467,16 @@ impl DriveChain {
         }
         match &self.stage {
             Stage::Ideal => {}
-            Stage::Averaged { v } => o.v_ab = line(*v),
+            Stage::Averaged { v } => {
+                o.v_ab = line(*v);
+                for k in 0..3 {
+                    o.poles[k] = 0.5 * self.vdc + PHASE_AXES[k][0] * v[0] + PHASE_AXES[k][1] * v[1];
+                }
+            }
             Stage::Switching(inv) => {
                 let v = inv.float_voltages(m, x, w_m);
                 o.v_ab = v[0] - v[1];
+                o.poles = v;
                 for k in 0..3 {
                     if inv.mode(k) == LegMode::Float {
                         o.v_float = v[k];

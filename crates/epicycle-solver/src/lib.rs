@@ -11,7 +11,8 @@
 //! - **state events** (a diode current reaching zero, a floating terminal voltage reaching
 //!   a rail): the system writes guard values with [`Hybrid::guards`], all positive while
 //!   its present discrete mode is valid. When a guard is positive at the start of a step
-//!   and non-positive at its end, the stepper locates the crossing by re-integrating from
+//!   and non-positive at its end (or exactly zero at the start, for a mode entered at its
+//!   boundary, and negative at the end), the stepper locates the crossing by re-integrating from
 //!   the step start (Illinois regula falsi on the step length, to a time tolerance), moves
 //!   the state there, calls [`Hybrid::on_guard`] and continues.
 //!
@@ -47,7 +48,7 @@ pub trait Hybrid {
     fn on_event(&mut self, t: f64, x: &mut [f64]);
     /// State events: write the guard values into `g` (positive while the present mode is
     /// valid) and return how many were written. A guard that goes from positive to zero or
-    /// negative over a step marks a crossing. Default: none.
+    /// negative over a step, or from exactly zero to negative, marks a crossing. Default: none.
     fn guards(&self, _t: f64, _x: &[f64], _g: &mut [f64]) -> usize {
         0
     }
@@ -146,15 +147,21 @@ impl Rk4 {
         debug_assert_eq!(sys.dim(), self.n);
         let eps = 1e-12 * t_end.abs().max(1.0);
         while t < t_end - eps {
-            let t_ev = sys.next_event(t);
-            let mut te = (t + self.h).min(t_end);
+            let mut t_ev = sys.next_event(t);
+            if t_ev <= t {
+                // A system that breaks the contract (event not strictly after t): ignore
+                // the event rather than loop forever.
+                debug_assert!(false, "next_event({t}) returned {t_ev}, not after t");
+                t_ev = f64::INFINITY;
+            }
+            let mut te = t + self.h;
+            // Do not leave a sliver before t_end (but never step over an event: below).
+            if t_end - te < eps {
+                te = t_end;
+            }
             let scheduled = t_ev <= te;
             if scheduled {
                 te = t_ev;
-            }
-            // Snap a remainder that would leave a sliver step.
-            if !scheduled && t_end - te < eps {
-                te = t_end;
             }
             self.x0.copy_from_slice(x);
             let ng = sys.guards(t, &self.x0, &mut self.g0).min(self.ng);
@@ -166,14 +173,7 @@ impl Rk4 {
             }
             if ng > 0 {
                 sys.guards(te, x, &mut self.g1);
-                let mut hit = None;
-                for i in 0..ng {
-                    if self.g0[i] > 0.0 && self.g1[i] <= 0.0 {
-                        hit = Some(i);
-                        break;
-                    }
-                }
-                if hit.is_some() {
+                if crossed(&self.g0[..ng], &self.g1[..ng]).is_some() {
                     let (tc, i) = self.locate(&*sys, t, dt, ng, x);
                     t = tc;
                     sys.on_guard(t, x, i);
@@ -193,35 +193,25 @@ impl Rk4 {
     /// Locate the earliest guard crossing within (t, t + dt]: returns its time and index,
     /// with `x` set to the state just past the crossing (guard non-positive there).
     fn locate<S: Hybrid + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, ng: usize, x: &mut [f64]) -> (f64, usize) {
-        // Earliest crossing: bracket [a, b] for the step length; the first guard found
-        // non-positive at b with the largest lead is refined. Illinois regula falsi on
-        // the minimum over the crossing guards.
-        let mut a = 0.0;
-        let mut b = dt;
-        let crossing = |g0: &[f64], g: &[f64]| -> (f64, usize) {
-            let mut m = f64::INFINITY;
-            let mut idx = 0;
-            for i in 0..ng {
-                if g0[i] > 0.0 && g[i] < m {
-                    m = g[i];
-                    idx = i;
-                }
-            }
-            (m, idx)
-        };
-        let (mut fb, mut ib) = crossing(&self.g0, &self.g1);
-        let mut fa = {
+        // Bracket [a, b] on the step length; Illinois regula falsi on the smallest guard
+        // among those that were non-negative at the step start.
+        let eligible_min = |g0: &[f64], g: &[f64]| {
             let mut m = f64::INFINITY;
             for i in 0..ng {
-                if self.g0[i] > 0.0 {
-                    m = m.min(self.g0[i]);
+                if g0[i] >= 0.0 {
+                    m = m.min(g[i]);
                 }
             }
             m
         };
+        let mut a = 0.0;
+        let mut b = dt;
+        let mut ib = crossed(&self.g0[..ng], &self.g1[..ng]).unwrap_or(0);
+        let mut fa = eligible_min(&self.g0[..ng], &self.g0[..ng]);
+        let mut fb = eligible_min(&self.g0[..ng], &self.g1[..ng]);
         let mut side = 0i8;
         let mut iters = 0;
-        while b - a > self.guard_tol && iters < 80 {
+        while b - a > self.guard_tol && iters < 100 {
             iters += 1;
             let mut c = if fa.is_finite() && fb.is_finite() && fa != fb { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) };
             // Keep the trial point well inside the bracket.
@@ -232,11 +222,11 @@ impl Rk4 {
             }
             self.rk4(sys, t, c, x);
             sys.guards(t + c, x, &mut self.g1);
-            let (fc, ic) = crossing(&self.g0, &self.g1);
-            if fc <= 0.0 {
+            let fc = eligible_min(&self.g0[..ng], &self.g1[..ng]);
+            if let Some(i) = crossed(&self.g0[..ng], &self.g1[..ng]) {
                 b = c;
                 fb = fc;
-                ib = ic;
+                ib = i;
                 if side == -1 {
                     fa *= 0.5;
                 }
@@ -253,6 +243,23 @@ impl Rk4 {
         self.rk4(sys, t, b, x);
         (t + b, ib)
     }
+}
+
+/// The first guard that crossed between `g0` (step start) and `g1` (step end): positive to
+/// non-positive, or zero to negative (a mode entered exactly at its boundary).
+#[inline]
+fn crossed(g0: &[f64], g1: &[f64]) -> Option<usize> {
+    let mut best: Option<(f64, usize)> = None;
+    for i in 0..g0.len() {
+        if (g0[i] > 0.0 && g1[i] <= 0.0) || (g0[i] == 0.0 && g1[i] < 0.0) {
+            // Prefer the guard that went furthest past zero, relative to its start.
+            let depth = g1[i] / (g0[i] - g1[i]).max(f64::MIN_POSITIVE);
+            if best.is_none_or(|(d, _)| depth < d) {
+                best = Some((depth, i));
+            }
+        }
+    }
+    best.map(|(_, i)| i)
 }
 
 #[cfg(test)]
@@ -301,11 +308,32 @@ mod tests {
             dx[0] = 1.0;
         }
         fn next_event(&self, t: f64) -> f64 {
-            ((t / self.period).floor() + 1.0) * self.period
+            let mut n = (t / self.period).floor() + 1.0;
+            while n * self.period <= t {
+                n += 1.0;
+            }
+            n * self.period
         }
         fn on_event(&mut self, t: f64, x: &mut [f64]) {
             self.seen.push(t);
             x[0] += 1.0;
+        }
+    }
+
+    #[test]
+    fn an_event_just_before_the_end_is_not_stepped_over() {
+        // Events every 5e-5 s, steps of 1e-5 s, output every 5e-5 s: the event and the
+        // output times differ by rounding only; every event must be seen, in time.
+        let mut s = Kicks { period: 5e-5, seen: Vec::new() };
+        let mut rk = Rk4::new(1, 0, 1e-5);
+        let mut x = [0.0];
+        let mut t = 0.0;
+        for k in 1..=400 {
+            t = rk.advance(&mut s, t, &mut x, k as f64 * 5e-5);
+        }
+        assert!(s.seen.len() >= 399, "{}", s.seen.len());
+        for (k, t) in s.seen.iter().enumerate() {
+            assert!((t - 5e-5 * (k + 1) as f64).abs() < 1e-15, "event {k} at {t}");
         }
     }
 
