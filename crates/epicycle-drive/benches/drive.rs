@@ -1,1 +1,65 @@
-fn main() {}
+//! Cost of the drive alone: RFOC + SVPWM + switch-level inverter + motor on an inertia,
+//! fixed-step RK4 at 1e-5 s with the switching instants as events.
+//!
+//! `cargo bench -p epicycle-drive`. Simulated seconds per wall second = 0.1 / (time of
+//! `simulate_0_1_s`).
+
+use divan::{Bencher, black_box};
+use epicycle_drive::SupplyKind;
+use epicycle_drive::harness::{DIM, Harness};
+use epicycle_solver::{Hybrid, Rk4};
+use std::f64::consts::PI;
+
+fn main() {
+    divan::main();
+}
+
+fn harness(supply: SupplyKind) -> Harness {
+    let cfg = epicycle_params::Config::default();
+    let mut h = Harness::new(&cfg, supply, vec![]).unwrap();
+    h.speed_steps = vec![(0.0, 1200.0 * PI / 30.0)];
+    h.load_steps = vec![(0.0, 2.0)];
+    h
+}
+
+/// 0.1 s of simulated time at 1200 rpm, 2 N m (10 kHz PWM, h = 1e-5 s).
+#[divan::bench(args = [SupplyKind::FocSwitching, SupplyKind::FocAveraged], sample_count = 10)]
+fn simulate_0_1_s(b: Bencher, supply: SupplyKind) {
+    b.bench_local(|| {
+        let mut h = harness(supply);
+        let mut x = h.start(1200.0 * PI / 30.0);
+        let mut rk = Rk4::new(DIM, 3, 1e-5);
+        rk.advance(&mut h, 0.0, &mut x, 0.1);
+        black_box(x)
+    });
+}
+
+/// One right-hand-side evaluation (switch-level stage, all legs switch-clamped).
+#[divan::bench]
+fn rhs(b: Bencher) {
+    let mut h = harness(SupplyKind::FocSwitching);
+    let mut x = h.start(1200.0 * PI / 30.0);
+    let mut rk = Rk4::new(DIM, 3, 1e-5);
+    rk.advance(&mut h, 0.0, &mut x, 0.05);
+    let mut dx = [0.0; DIM];
+    b.bench_local(|| {
+        h.rhs(black_box(0.05), black_box(&x), &mut dx);
+        black_box(dx)
+    });
+}
+
+/// One right-hand-side evaluation with phase a floating (open arm).
+#[divan::bench]
+fn rhs_floating_phase(b: Bencher) {
+    let cfg = epicycle_params::Config::default();
+    let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, epicycle_drive::parse_faults("a-arm@0.01").unwrap()).unwrap();
+    h.speed_steps = vec![(0.0, 1200.0 * PI / 30.0)];
+    let mut x = h.start(1200.0 * PI / 30.0);
+    let mut rk = Rk4::new(DIM, 3, 1e-5);
+    rk.advance(&mut h, 0.0, &mut x, 0.05);
+    let mut dx = [0.0; DIM];
+    b.bench_local(|| {
+        h.rhs(black_box(0.05), black_box(&x), &mut dx);
+        black_box(dx)
+    });
+}
