@@ -17,11 +17,14 @@ struct Cli {
 enum Command {
     /// Print the complete default parameter file, with units and meaning as comments.
     Params(cmd::params::Args),
+    /// Simulate the motor and its supply alone (no gearbox): grid, V/f or vector control.
+    Drive(cmd::drive::Args),
 }
 
 fn main() -> miette::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Params(a) => cmd::params::run(a),
+        Command::Drive(a) => cmd::drive::run(a),
     }
 }

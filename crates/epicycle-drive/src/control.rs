@@ -41,7 +41,11 @@ pub struct Pi {
 impl Pi {
     /// A PI with zero integrator.
     pub fn new(kp: f64, ki: f64) -> Self {
-        Self { kp, ki, integral: 0.0 }
+        Self {
+            kp,
+            ki,
+            integral: 0.0,
+        }
     }
 
     /// One sample of length `ts` with error `e` and output limits `[lo, hi]`; returns the
@@ -188,7 +192,11 @@ impl Rfoc {
     /// Flux reference [Wb] at shaft speed `w_m` [rad/s]: rated below base speed, falling as 1/speed above.
     pub fn flux_reference(&self, w_m: f64) -> f64 {
         let w = w_m.abs();
-        if w > self.w_base { self.psi_rated * self.w_base / w } else { self.psi_rated }
+        if w > self.w_base {
+            self.psi_rated * self.w_base / w
+        } else {
+            self.psi_rated
+        }
     }
 
     /// One sample: measured stator current `i_ab` (alpha, beta) [A], shaft speed `w_m`
@@ -206,22 +214,42 @@ impl Rfoc {
         // Outer loops.
         let psi_ref = self.flux_reference(w_m);
         let ff = psi_ref / self.lm;
-        let i_sd_ref = ff + self.flux.step(psi_ref - self.psi, self.ts, -ff, self.i_max - ff);
-        let iq_lim = (self.i_max * self.i_max - i_sd_ref * i_sd_ref).max(0.0).sqrt();
+        let i_sd_ref = ff
+            + self
+                .flux
+                .step(psi_ref - self.psi, self.ts, -ff, self.i_max - ff);
+        let iq_lim = (self.i_max * self.i_max - i_sd_ref * i_sd_ref)
+            .max(0.0)
+            .sqrt();
         let i_sq_ref = self.speed.step(w_ref - w_m, self.ts, -iq_lim, iq_lim);
         // Current loops with decoupling and the voltage limit (d first).
         let vd_ff = -w_s * self.sigma_ls * i_sq;
         let vq_ff = w_s * (self.sigma_ls * i_sd + self.kr * self.psi);
         let vm = self.v_max;
-        let v_d = vd_ff + self.id.step(i_sd_ref - i_sd, self.ts, -vm - vd_ff, vm - vd_ff);
+        let v_d = vd_ff
+            + self
+                .id
+                .step(i_sd_ref - i_sd, self.ts, -vm - vd_ff, vm - vd_ff);
         let vq_lim = (vm * vm - v_d * v_d).max(0.0).sqrt();
-        let v_q = vq_ff + self.iq.step(i_sq_ref - i_sq, self.ts, -vq_lim - vq_ff, vq_lim - vq_ff);
+        let v_q = vq_ff
+            + self
+                .iq
+                .step(i_sq_ref - i_sq, self.ts, -vq_lim - vq_ff, vq_lim - vq_ff);
         // Inverse Park at the angle of the middle of the application interval.
         let th_app = self.theta + 1.5 * self.ts * w_s;
         let (sa, ca) = th_app.sin_cos();
         let v = [ca * v_d - sa * v_q, sa * v_d + ca * v_q];
         self.theta = (self.theta + w_s * self.ts).rem_euclid(2.0 * PI);
-        self.out = FocSignals { i_sd, i_sq, i_sd_ref, i_sq_ref, psi_est: self.psi, psi_ref, w_s, v_dq: [v_d, v_q] };
+        self.out = FocSignals {
+            i_sd,
+            i_sq,
+            i_sd_ref,
+            i_sq_ref,
+            psi_est: self.psi,
+            psi_ref,
+            w_s,
+            v_dq: [v_d, v_q],
+        };
         v
     }
 }

@@ -23,7 +23,9 @@ pub enum DriveError {
     #[error("cannot read the fault specification `{item}`: {reason}")]
     #[diagnostic(
         code(drive::fault_spec),
-        help("write faults as LEG-SWITCH@TIME, comma-separated, e.g. `a-lower@1.0,b-arm@2.5`; LEG is a, b or c, SWITCH is upper, lower or arm (both), TIME in seconds")
+        help(
+            "write faults as LEG-SWITCH@TIME, comma-separated, e.g. `a-lower@1.0,b-arm@2.5`; LEG is a, b or c, SWITCH is upper, lower or arm (both), TIME in seconds"
+        )
     )]
     FaultSpec {
         /// The offending item.
@@ -39,7 +41,11 @@ pub enum DriveError {
 
 impl From<FieldError> for DriveError {
     fn from(e: FieldError) -> Self {
-        DriveError::Invalid { path: e.path, rule: e.rule, help: e.help }
+        DriveError::Invalid {
+            path: e.path,
+            rule: e.rule,
+            help: e.help,
+        }
     }
 }
 

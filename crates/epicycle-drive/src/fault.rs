@@ -51,10 +51,16 @@ pub fn parse_faults(spec: &str) -> Result<Vec<Fault>, DriveError> {
         if item.is_empty() {
             continue;
         }
-        let err = |reason: &str| DriveError::FaultSpec { item: item.to_string(), reason: reason.to_string() };
+        let err = |reason: &str| DriveError::FaultSpec {
+            item: item.to_string(),
+            reason: reason.to_string(),
+        };
         let (what, time) = match item.split_once('@') {
             Some((w, t)) => {
-                let t: f64 = t.trim().parse().map_err(|_| err("the time after `@` is not a number"))?;
+                let t: f64 = t
+                    .trim()
+                    .parse()
+                    .map_err(|_| err("the time after `@` is not a number"))?;
                 if !(t.is_finite() && t >= 0.0) {
                     return Err(err("the time must be zero or positive"));
                 }
@@ -62,7 +68,9 @@ pub fn parse_faults(spec: &str) -> Result<Vec<Fault>, DriveError> {
             }
             None => (item, 0.0),
         };
-        let (leg, sw) = what.split_once('-').ok_or_else(|| err("expected LEG-SWITCH, e.g. `a-lower`"))?;
+        let (leg, sw) = what
+            .split_once('-')
+            .ok_or_else(|| err("expected LEG-SWITCH, e.g. `a-lower`"))?;
         let leg = match leg.trim().to_ascii_lowercase().as_str() {
             "a" => 0,
             "b" => 1,
@@ -89,16 +97,39 @@ mod tests {
     fn parses_the_documented_syntax() {
         let f = parse_faults("b-arm@2.5, a-lower@1.0,c-upper").unwrap();
         assert_eq!(f.len(), 3);
-        assert_eq!(f[0], Fault { time: 0.0, leg: 2, switch: FaultSwitch::Upper });
-        assert_eq!(f[1], Fault { time: 1.0, leg: 0, switch: FaultSwitch::Lower });
+        assert_eq!(
+            f[0],
+            Fault {
+                time: 0.0,
+                leg: 2,
+                switch: FaultSwitch::Upper
+            }
+        );
+        assert_eq!(
+            f[1],
+            Fault {
+                time: 1.0,
+                leg: 0,
+                switch: FaultSwitch::Lower
+            }
+        );
         assert_eq!(f[2].switch, FaultSwitch::Arm);
         assert_eq!(f[1].to_string(), "a-lower@1");
     }
 
     #[test]
     fn refuses_bad_items() {
-        for bad in ["d-upper@1", "a-middle@1", "a-upper@x", "a-upper@-1", "aupper"] {
-            assert!(matches!(parse_faults(bad), Err(DriveError::FaultSpec { .. })), "{bad}");
+        for bad in [
+            "d-upper@1",
+            "a-middle@1",
+            "a-upper@x",
+            "a-upper@-1",
+            "aupper",
+        ] {
+            assert!(
+                matches!(parse_faults(bad), Err(DriveError::FaultSpec { .. })),
+                "{bad}"
+            );
         }
     }
 }

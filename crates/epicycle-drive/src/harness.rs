@@ -5,9 +5,9 @@
 //! piecewise-constant load torque (positive opposes positive rotation). With a fixed speed
 //! the shaft turns at that speed whatever the torque (torque-slip studies).
 
+use crate::error::DriveError;
 use crate::fault::Fault;
 use crate::supply::{DriveChain, DriveOutputs};
-use crate::error::DriveError;
 use epicycle_params::{Config, SupplyKind};
 use epicycle_solver::{Hybrid, Rk4};
 
@@ -57,7 +57,15 @@ impl Harness {
 
     /// A harness around an existing chain.
     pub fn with_chain(chain: DriveChain, inertia: f64, friction: f64) -> Self {
-        Self { chain, inertia, friction, fixed_speed: None, load: 0.0, load_steps: Vec::new(), speed_steps: Vec::new() }
+        Self {
+            chain,
+            inertia,
+            friction,
+            fixed_speed: None,
+            load: 0.0,
+            load_steps: Vec::new(),
+            speed_steps: Vec::new(),
+        }
     }
 
     /// Present load torque [N m].
@@ -97,12 +105,24 @@ impl Harness {
 
     /// The recorded signals.
     pub fn sample(&self, t: f64, x: &[f64]) -> Sample {
-        Sample { t, w_m: x[4], load: self.load, w_ref: self.chain.speed_ref(), out: self.chain.outputs(t, &x[..4], x[4]) }
+        Sample {
+            t,
+            w_m: x[4],
+            load: self.load,
+            w_ref: self.chain.speed_ref(),
+            out: self.chain.outputs(t, &x[..4], x[4]),
+        }
     }
 
     /// Integrate from 0 to `t_end` with step `h`, recording every `dt_rec` seconds
     /// (rounded to a whole number of steps... of `dt_rec`; recording is at exact times).
-    pub fn run(&mut self, w0: f64, t_end: f64, h: f64, dt_rec: f64) -> (Vec<Sample>, epicycle_solver::Stats) {
+    pub fn run(
+        &mut self,
+        w0: f64,
+        t_end: f64,
+        h: f64,
+        dt_rec: f64,
+    ) -> (Vec<Sample>, epicycle_solver::Stats) {
         let mut x = self.start(w0);
         let mut rk = Rk4::new(DIM, DriveChain::N_GUARDS, h);
         let n = (t_end / dt_rec).round().max(1.0) as usize;
@@ -130,7 +150,11 @@ impl Hybrid for Harness {
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
         let w = x[4];
         let te = self.chain.rhs(t, &x[..4], w, &mut dx[..4]);
-        dx[4] = if self.fixed_speed.is_some() { 0.0 } else { (te - self.load - self.friction * w) / self.inertia };
+        dx[4] = if self.fixed_speed.is_some() {
+            0.0
+        } else {
+            (te - self.load - self.friction * w) / self.inertia
+        };
         dx[5] = w;
     }
 

@@ -96,13 +96,23 @@ const TOL: f64 = 1e-12;
 impl Inverter {
     /// All legs with the lower switch on, zero current.
     pub fn new(vdc: f64, dead_time: f64) -> Self {
-        let leg = Leg { cmd: false, t_cmd: f64::NEG_INFINITY, pending: None, mode: LegMode::Lower { diode: false } };
+        let leg = Leg {
+            cmd: false,
+            t_cmd: f64::NEG_INFINITY,
+            pending: None,
+            mode: LegMode::Lower { diode: false },
+        };
         Self {
             vdc,
             dead_time,
             health: SwitchHealth::default(),
             legs: [leg; 3],
-            term: Terminal { pole: [0.0; 3], n_float: 0, float_leg: 0, v: [0.0; 2] },
+            term: Terminal {
+                pole: [0.0; 3],
+                n_float: 0,
+                float_leg: 0,
+                v: [0.0; 2],
+            },
         }
     }
 
@@ -258,7 +268,12 @@ impl Inverter {
             }
             _ => [0.0; 2],
         };
-        self.term = Terminal { pole, n_float: nf, float_leg: fl, v };
+        self.term = Terminal {
+            pole,
+            n_float: nf,
+            float_leg: fl,
+            v,
+        };
     }
 
     /// The stator voltage the motor sees and the EMF, for the state `x`.
@@ -319,7 +334,11 @@ impl Inverter {
     /// the distance of the terminal voltage to the nearer rail; switch-clamped legs 1.
     pub fn guards(&self, motor: &MotorModel, x: &[f64], w_m: f64, g: &mut [f64]) {
         let i = crate::motor::phase_currents(x[0], x[1]);
-        let v = if self.term.n_float > 0 { self.float_voltages(motor, x, w_m) } else { self.term.pole };
+        let v = if self.term.n_float > 0 {
+            self.float_voltages(motor, x, w_m)
+        } else {
+            self.term.pole
+        };
         for k in 0..3 {
             g[k] = match self.legs[k].mode {
                 LegMode::Upper { diode: true } => -i[k],

@@ -27,6 +27,9 @@
 //!
 //! See `docs/drive.md` for the equations, the errata against the paper and the defaults.
 
+// Index loops over the three phases and the state vector read like the equations.
+#![allow(clippy::needless_range_loop)]
+
 pub mod control;
 pub mod error;
 pub mod fault;

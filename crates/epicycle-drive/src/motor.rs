@@ -73,14 +73,46 @@ pub struct SteadyState {
 impl MotorModel {
     /// Convert the user-unit parameters (mH) to SI and check them.
     pub fn new(m: &Motor) -> Result<Self, DriveError> {
-        positive("motor.stator_resistance_ohm", m.stator_resistance_ohm, "the stator resistance")?;
-        positive("motor.rotor_resistance_ohm", m.rotor_resistance_ohm, "the rotor resistance")?;
-        positive("motor.stator_leakage_mh", m.stator_leakage_mh, "the stator leakage inductance")?;
-        positive("motor.rotor_leakage_mh", m.rotor_leakage_mh, "the rotor leakage inductance")?;
-        positive("motor.mutual_inductance_mh", m.mutual_inductance_mh, "the mutual inductance")?;
-        positive("motor.rotor_inertia_kg_m2", m.rotor_inertia_kg_m2, "the rotor inertia")?;
-        positive("motor.rated_voltage_v", m.rated_voltage_v, "the rated voltage")?;
-        positive("motor.rated_frequency_hz", m.rated_frequency_hz, "the rated frequency")?;
+        positive(
+            "motor.stator_resistance_ohm",
+            m.stator_resistance_ohm,
+            "the stator resistance",
+        )?;
+        positive(
+            "motor.rotor_resistance_ohm",
+            m.rotor_resistance_ohm,
+            "the rotor resistance",
+        )?;
+        positive(
+            "motor.stator_leakage_mh",
+            m.stator_leakage_mh,
+            "the stator leakage inductance",
+        )?;
+        positive(
+            "motor.rotor_leakage_mh",
+            m.rotor_leakage_mh,
+            "the rotor leakage inductance",
+        )?;
+        positive(
+            "motor.mutual_inductance_mh",
+            m.mutual_inductance_mh,
+            "the mutual inductance",
+        )?;
+        positive(
+            "motor.rotor_inertia_kg_m2",
+            m.rotor_inertia_kg_m2,
+            "the rotor inertia",
+        )?;
+        positive(
+            "motor.rated_voltage_v",
+            m.rated_voltage_v,
+            "the rated voltage",
+        )?;
+        positive(
+            "motor.rated_frequency_hz",
+            m.rated_frequency_hz,
+            "the rated frequency",
+        )?;
         if m.pole_pairs == 0 {
             return Err(DriveError::Invalid {
                 path: "motor.pole_pairs".into(),
@@ -91,7 +123,10 @@ impl MotorModel {
         if !(m.viscous_friction_n_m_s.is_finite() && m.viscous_friction_n_m_s >= 0.0) {
             return Err(DriveError::Invalid {
                 path: "motor.viscous_friction_n_m_s".into(),
-                rule: format!("the friction must be zero or positive, got {}", m.viscous_friction_n_m_s),
+                rule: format!(
+                    "the friction must be zero or positive, got {}",
+                    m.viscous_friction_n_m_s
+                ),
                 help: "set it to zero or a positive value".into(),
             });
         }
@@ -131,7 +166,10 @@ impl MotorModel {
         let we = self.np * w_m;
         let a = self.inv_tau_r;
         let alm = a * self.lm;
-        [-a * psi[0] - we * psi[1] + alm * i[0], -a * psi[1] + we * psi[0] + alm * i[1]]
+        [
+            -a * psi[0] - we * psi[1] + alm * i[0],
+            -a * psi[1] + we * psi[0] + alm * i[1],
+        ]
     }
 
     /// Stator-current derivative [A/s] from the stator voltage `v` and the rotor EMF
@@ -139,7 +177,10 @@ impl MotorModel {
     #[inline(always)]
     pub fn current_derivative(&self, v: [f64; 2], i: [f64; 2], e: [f64; 2]) -> [f64; 2] {
         let k = 1.0 / self.sigma_ls;
-        [(v[0] - self.rs * i[0] - e[0]) * k, (v[1] - self.rs * i[1] - e[1]) * k]
+        [
+            (v[0] - self.rs * i[0] - e[0]) * k,
+            (v[1] - self.rs * i[1] - e[1]) * k,
+        ]
     }
 
     /// Full derivative of `[i_a, i_b, psi_a, psi_b]` with all three phases connected.
@@ -192,13 +233,20 @@ impl MotorModel {
 /// Phase currents (a, b, c) from the alpha-beta stator current, isolated neutral.
 #[inline(always)]
 pub fn phase_currents(i_alpha: f64, i_beta: f64) -> [f64; 3] {
-    [i_alpha, -0.5 * i_alpha + S3_2 * i_beta, -0.5 * i_alpha - S3_2 * i_beta]
+    [
+        i_alpha,
+        -0.5 * i_alpha + S3_2 * i_beta,
+        -0.5 * i_alpha - S3_2 * i_beta,
+    ]
 }
 
 /// Alpha-beta components of three pole (or phase) voltages; the zero sequence drops out.
 #[inline(always)]
 pub fn clarke(v: [f64; 3]) -> [f64; 2] {
-    [(2.0 * v[0] - v[1] - v[2]) / 3.0, (v[1] - v[2]) / 3f64.sqrt()]
+    [
+        (2.0 * v[0] - v[1] - v[2]) / 3.0,
+        (v[1] - v[2]) / 3f64.sqrt(),
+    ]
 }
 
 #[cfg(test)]

@@ -91,11 +91,18 @@ pub struct DriveChain {
 /// Check the drive fields this crate relies on, naming the field.
 fn check_drive(d: &Drive) -> Result<(), DriveError> {
     positive("drive.dc_link_v", d.dc_link_v, "the DC-link voltage")?;
-    positive("drive.pwm_frequency_hz", d.pwm_frequency_hz, "the PWM frequency")?;
+    positive(
+        "drive.pwm_frequency_hz",
+        d.pwm_frequency_hz,
+        "the PWM frequency",
+    )?;
     if !(d.dead_time_us.is_finite() && d.dead_time_us >= 0.0) {
         return Err(DriveError::Invalid {
             path: "drive.dead_time_us".into(),
-            rule: format!("the dead time must be zero or positive, got {}", d.dead_time_us),
+            rule: format!(
+                "the dead time must be zero or positive, got {}",
+                d.dead_time_us
+            ),
             help: "set `drive.dead_time_us` to zero or a few microseconds".into(),
         });
     }
@@ -113,19 +120,54 @@ fn check_drive(d: &Drive) -> Result<(), DriveError> {
     if !(d.samples_per_pwm_period == 1 || d.samples_per_pwm_period == 2) {
         return Err(DriveError::Invalid {
             path: "drive.samples_per_pwm_period".into(),
-            rule: format!("the controller samples once or twice per PWM period, got {}", d.samples_per_pwm_period),
+            rule: format!(
+                "the controller samples once or twice per PWM period, got {}",
+                d.samples_per_pwm_period
+            ),
             help: "set `drive.samples_per_pwm_period` to 1 or 2".into(),
         });
     }
-    positive("drive.current_limit_a", d.current_limit_a, "the current limit")?;
-    positive("drive.rated_rotor_flux_wb", d.rated_rotor_flux_wb, "the rated rotor flux")?;
+    positive(
+        "drive.current_limit_a",
+        d.current_limit_a,
+        "the current limit",
+    )?;
+    positive(
+        "drive.rated_rotor_flux_wb",
+        d.rated_rotor_flux_wb,
+        "the rated rotor flux",
+    )?;
     positive("drive.base_speed_rpm", d.base_speed_rpm, "the base speed")?;
-    positive("drive.tuning.current_bandwidth_hz", d.tuning.current_bandwidth_hz, "a bandwidth")?;
-    positive("drive.tuning.speed_bandwidth_hz", d.tuning.speed_bandwidth_hz, "a bandwidth")?;
-    positive("drive.tuning.flux_bandwidth_hz", d.tuning.flux_bandwidth_hz, "a bandwidth")?;
-    positive("drive.grid.line_voltage_v", d.grid.line_voltage_v, "the grid voltage")?;
-    positive("drive.grid.frequency_hz", d.grid.frequency_hz, "the grid frequency")?;
-    positive("drive.vf.ramp_hz_per_s", d.vf.ramp_hz_per_s, "the frequency ramp")?;
+    positive(
+        "drive.tuning.current_bandwidth_hz",
+        d.tuning.current_bandwidth_hz,
+        "a bandwidth",
+    )?;
+    positive(
+        "drive.tuning.speed_bandwidth_hz",
+        d.tuning.speed_bandwidth_hz,
+        "a bandwidth",
+    )?;
+    positive(
+        "drive.tuning.flux_bandwidth_hz",
+        d.tuning.flux_bandwidth_hz,
+        "a bandwidth",
+    )?;
+    positive(
+        "drive.grid.line_voltage_v",
+        d.grid.line_voltage_v,
+        "the grid voltage",
+    )?;
+    positive(
+        "drive.grid.frequency_hz",
+        d.grid.frequency_hz,
+        "the grid frequency",
+    )?;
+    positive(
+        "drive.vf.ramp_hz_per_s",
+        d.vf.ramp_hz_per_s,
+        "the frequency ramp",
+    )?;
     Ok(())
 }
 
@@ -136,9 +178,16 @@ impl DriveChain {
     pub const N_GUARDS: usize = 3;
 
     /// Build from a whole configuration, refusing it if any motor or drive rule fails.
-    pub fn from_config(cfg: &Config, supply: SupplyKind, j_total: f64, faults: Vec<Fault>) -> Result<Self, DriveError> {
-        if let Some(e) =
-            cfg.check().into_iter().find(|e| e.path.starts_with("motor.") || e.path.starts_with("drive."))
+    pub fn from_config(
+        cfg: &Config,
+        supply: SupplyKind,
+        j_total: f64,
+        faults: Vec<Fault>,
+    ) -> Result<Self, DriveError> {
+        if let Some(e) = cfg
+            .check()
+            .into_iter()
+            .find(|e| e.path.starts_with("motor.") || e.path.starts_with("drive."))
         {
             return Err(e.into());
         }
@@ -147,13 +196,24 @@ impl DriveChain {
 
     /// Build the chain. `j_total` [kg m^2] is the inertia the speed loop is tuned for
     /// (motor rotor plus whatever it drives). `faults` need the switch-level inverter.
-    pub fn new(motor: &Motor, drive: &Drive, supply: SupplyKind, j_total: f64, faults: Vec<Fault>) -> Result<Self, DriveError> {
+    pub fn new(
+        motor: &Motor,
+        drive: &Drive,
+        supply: SupplyKind,
+        j_total: f64,
+        faults: Vec<Fault>,
+    ) -> Result<Self, DriveError> {
         let m = MotorModel::new(motor)?;
         check_drive(drive)?;
-        positive("load.inertia_kg_m2 (plus motor.rotor_inertia_kg_m2)", j_total, "the inertia")?;
+        positive(
+            "load.inertia_kg_m2 (plus motor.rotor_inertia_kg_m2)",
+            j_total,
+            "the inertia",
+        )?;
         if !faults.is_empty() && supply != SupplyKind::FocSwitching {
             return Err(DriveError::Unsupported(
-                "inverter faults need the switch-level inverter: use the supply `foc-switching`".into(),
+                "inverter faults need the switch-level inverter: use the supply `foc-switching`"
+                    .into(),
             ));
         }
         let half = 0.5 / drive.pwm_frequency_hz;
@@ -165,12 +225,17 @@ impl DriveChain {
                 w: 2.0 * PI * drive.grid.frequency_hz,
             },
             SupplyKind::Vf => Law::Vf(VoltsPerHertzCtl::new(&m, drive, ts)),
-            SupplyKind::FocAveraged | SupplyKind::FocSwitching => Law::Foc(Box::new(Rfoc::new(&m, drive, ts, j_total))),
+            SupplyKind::FocAveraged | SupplyKind::FocSwitching => {
+                Law::Foc(Box::new(Rfoc::new(&m, drive, ts, j_total)))
+            }
         };
         let stage = match supply {
             SupplyKind::Grid => Stage::Ideal,
             SupplyKind::Vf | SupplyKind::FocAveraged => Stage::Averaged { v: [0.0; 2] },
-            SupplyKind::FocSwitching => Stage::Switching(Box::new(Inverter::new(drive.dc_link_v, drive.dead_time_us * 1e-6))),
+            SupplyKind::FocSwitching => Stage::Switching(Box::new(Inverter::new(
+                drive.dc_link_v,
+                drive.dead_time_us * 1e-6,
+            ))),
         };
         let mut faults = faults;
         faults.sort_by(|a, b| a.time.total_cmp(&b.time));
@@ -205,7 +270,8 @@ impl DriveChain {
     pub fn set_faults(&mut self, mut faults: Vec<Fault>) -> Result<(), DriveError> {
         if !faults.is_empty() && !matches!(self.stage, Stage::Switching(_)) {
             return Err(DriveError::Unsupported(
-                "inverter faults need the switch-level inverter: use the supply `foc-switching`".into(),
+                "inverter faults need the switch-level inverter: use the supply `foc-switching`"
+                    .into(),
             ));
         }
         faults.sort_by(|a, b| a.time.total_cmp(&b.time));
@@ -427,7 +493,11 @@ impl DriveChain {
         let i_abc = phase_currents(x[0], x[1]);
         let psi_r = x[2].hypot(x[3]);
         let torque = m.torque(x);
-        let (c, s) = if psi_r > 1e-12 { (x[2] / psi_r, x[3] / psi_r) } else { (1.0, 0.0) };
+        let (c, s) = if psi_r > 1e-12 {
+            (x[2] / psi_r, x[3] / psi_r)
+        } else {
+            (1.0, 0.0)
+        };
         let mut o = DriveOutputs {
             i_abc,
             i_sd: c * x[0] + s * x[1],

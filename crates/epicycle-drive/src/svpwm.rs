@@ -18,7 +18,14 @@
 use crate::motor::clarke;
 
 /// Switching states of the active vectors V1..V6 (upper switch of a, b, c on).
-pub const STATES: [[u8; 3]; 6] = [[1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 1, 1], [0, 0, 1], [1, 0, 1]];
+pub const STATES: [[u8; 3]; 6] = [
+    [1, 0, 0],
+    [1, 1, 0],
+    [0, 1, 0],
+    [0, 1, 1],
+    [0, 0, 1],
+    [1, 0, 1],
+];
 
 /// Dwell times of one PWM period, as fractions of the period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,7 +65,13 @@ pub fn dwell(v: [f64; 2], vdc: f64) -> Dwell {
         t1 /= s;
         t2 /= s;
     }
-    Dwell { sector: n + 1, t1, t2, t0: (1.0 - t1 - t2).max(0.0), overmodulated: over }
+    Dwell {
+        sector: n + 1,
+        t1,
+        t2,
+        t0: (1.0 - t1 - t2).max(0.0),
+        overmodulated: over,
+    }
 }
 
 /// Duty cycles (upper switch on-fraction) of legs a, b, c for the reference `v` [V].

@@ -13,7 +13,10 @@ fn rad(rpm: f64) -> f64 {
 }
 
 fn window(rec: &[Sample], t0: f64, t1: f64) -> Vec<Sample> {
-    rec.iter().filter(|s| s.t >= t0 && s.t <= t1).copied().collect()
+    rec.iter()
+        .filter(|s| s.t >= t0 && s.t <= t1)
+        .copied()
+        .collect()
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -92,7 +95,10 @@ mod foc {
             }
             peak = peak.max(rpm(r.w_m));
         }
-        let i_peak = rec.iter().map(|r| r.out.i_sd_ref.hypot(r.out.i_sq_ref)).fold(0.0, f64::max);
+        let i_peak = rec
+            .iter()
+            .map(|r| r.out.i_sd_ref.hypot(r.out.i_sq_ref))
+            .fold(0.0, f64::max);
         let i_meas = rec
             .iter()
             .map(|r| {
@@ -100,7 +106,10 @@ mod foc {
                 (i[0] * i[0] + (i[1] - i[2]).powi(2) / 3.0).sqrt()
             })
             .fold(0.0, f64::max);
-        let tail: Vec<f64> = window(rec, rec.last().unwrap().t - 0.2, 10.0).iter().map(|r| rpm(r.w_m)).collect();
+        let tail: Vec<f64> = window(rec, rec.last().unwrap().t - 0.2, 10.0)
+            .iter()
+            .map(|r| rpm(r.w_m))
+            .collect();
         eprintln!(
             "{label}: 600 -> 1200 rpm settles (+-1 %) in {:.3} s, peak {peak:.1} rpm, |i*| max {i_peak:.2} A, |i| max {i_meas:.2} A (limit {imax}), speed std over the last 0.2 s {:.3} rpm",
             t_settle - 0.4,
@@ -108,7 +117,10 @@ mod foc {
         );
         assert!(t_settle - 0.4 < 0.3, "does not settle");
         assert!(std(&tail) < 1.0, "sustained oscillation");
-        assert!(i_peak <= imax * (1.0 + 1e-12), "current reference beyond the limit");
+        assert!(
+            i_peak <= imax * (1.0 + 1e-12),
+            "current reference beyond the limit"
+        );
         let m = mean(tail.iter().copied());
         assert!((m - 1200.0).abs() < 1.0, "steady speed {m}");
         // Steady state: torque law of field orientation with the controller's signals and
@@ -120,7 +132,9 @@ mod foc {
         let law = mean(w.iter().map(|r| 1.5 * np * kr * r.out.psi_est * r.out.i_sq));
         let psi = mean(w.iter().map(|r| r.out.psi_r));
         let psi_ref = h.chain.controller().unwrap().out.psi_ref;
-        eprintln!("{label}: T_e {te:.4} N m, (3/2) Np (Lm/Lr) psi i_sq = {law:.4} N m; psi_r {psi:.4} Wb vs ref {psi_ref:.4}");
+        eprintln!(
+            "{label}: T_e {te:.4} N m, (3/2) Np (Lm/Lr) psi i_sq = {law:.4} N m; psi_r {psi:.4} Wb vs ref {psi_ref:.4}"
+        );
         assert!((te - law).abs() < 0.01 * te.abs(), "torque law");
         assert!((psi - psi_ref).abs() < 0.01 * psi_ref, "flux tracking");
         // The measured current stays within the limit up to what the current loop's
@@ -133,9 +147,17 @@ mod foc {
         let (h, rec) = step_run(SupplyKind::FocAveraged, 1.2);
         check_step(&h, &rec, "foc-averaged");
         let imax = h.chain.controller().unwrap().current_limit();
-        let i_meas = rec.iter().map(|r| (r.out.i_abc[0].powi(2) + (r.out.i_abc[1] - r.out.i_abc[2]).powi(2) / 3.0).sqrt()).fold(0.0, f64::max);
+        let i_meas = rec
+            .iter()
+            .map(|r| {
+                (r.out.i_abc[0].powi(2) + (r.out.i_abc[1] - r.out.i_abc[2]).powi(2) / 3.0).sqrt()
+            })
+            .fold(0.0, f64::max);
         // Averaged stage: no ripple, the current follows its limited reference.
-        assert!(i_meas <= imax * 1.02, "measured current {i_meas} beyond the limit {imax}");
+        assert!(
+            i_meas <= imax * 1.02,
+            "measured current {i_meas} beyond the limit {imax}"
+        );
     }
 
     #[test]
@@ -193,9 +215,13 @@ mod modulation {
             chain.on_event(t, &mut x, 0.0, 0.0);
         }
         let amp = 2.0 * re.hypot(im) / (t1 - t0);
-        let v_ll = cfg.drive.vf.boost_v + (cfg.motor.rated_voltage_v - cfg.drive.vf.boost_v) * f / 50.0;
+        let v_ll =
+            cfg.drive.vf.boost_v + (cfg.motor.rated_voltage_v - cfg.drive.vf.boost_v) * f / 50.0;
         let reference = v_ll * 2f64.sqrt();
-        eprintln!("switched v_ab fundamental {amp:.3} V vs reference {reference:.3} V ({:+.3e})", amp / reference - 1.0);
+        eprintln!(
+            "switched v_ab fundamental {amp:.3} V vs reference {reference:.3} V ({:+.3e})",
+            amp / reference - 1.0
+        );
         assert!((amp / reference - 1.0).abs() < 0.01);
     }
 
@@ -281,7 +307,8 @@ mod faults {
 
     fn fault_run(spec: &str, t_fault: f64, t_end: f64) -> Vec<Sample> {
         let cfg = Config::default();
-        let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, parse_faults(spec).unwrap()).unwrap();
+        let mut h =
+            Harness::new(&cfg, SupplyKind::FocSwitching, parse_faults(spec).unwrap()).unwrap();
         h.speed_steps = vec![(0.0, rad(1200.0))];
         h.load_steps = vec![(0.0, 2.0)];
         let (rec, stats) = h.run(rad(1200.0), t_end, 1e-5, 1e-5);
@@ -296,7 +323,10 @@ mod faults {
         let after: Vec<&Sample> = rec.iter().filter(|r| r.t > tf).collect();
         let first_zero = after.iter().position(|r| r.out.i_abc[0] >= 0.0).unwrap();
         let post = &after[first_zero..];
-        let min_ia = post.iter().map(|r| r.out.i_abc[0]).fold(f64::INFINITY, f64::min);
+        let min_ia = post
+            .iter()
+            .map(|r| r.out.i_abc[0])
+            .fold(f64::INFINITY, f64::min);
         let n_neg = post.iter().filter(|r| r.out.i_abc[0] < 0.0).count();
         let tail = window(&rec, 0.5, 0.9);
         let ia: Vec<f64> = tail.iter().map(|r| r.out.i_abc[0]).collect();
@@ -318,10 +348,16 @@ mod faults {
         // Where the current is negative, the pole of phase a is at +Vdc (upper switch or
         // upper diode): the only path left for a negative current.
         let vdc = Config::default().drive.dc_link_v;
-        let bad = post.iter().filter(|r| r.out.i_abc[0] < 0.0 && r.out.poles[0] != vdc).count();
+        let bad = post
+            .iter()
+            .filter(|r| r.out.i_abc[0] < 0.0 && r.out.poles[0] != vdc)
+            .count();
         let neg: f64 = post.iter().map(|r| (-r.out.i_abc[0]).max(0.0)).sum();
         let pos: f64 = post.iter().map(|r| r.out.i_abc[0].max(0.0)).sum();
-        let all_high = post.iter().filter(|r| r.out.i_abc[0] < 0.0 && r.out.poles.iter().all(|&p| p == vdc)).count();
+        let all_high = post
+            .iter()
+            .filter(|r| r.out.i_abc[0] < 0.0 && r.out.poles.iter().all(|&p| p == vdc))
+            .count();
         eprintln!(
             "a-lower: negative/positive charge {:.4}, negative samples with pole a below Vdc: {bad}, with all poles at Vdc (V7): {all_high} of {n_neg}",
             neg / pos
@@ -334,8 +370,14 @@ mod faults {
 
     fn check_phase_loss(rec: &[Sample], tf: f64, label: &str) {
         let after: Vec<&Sample> = rec.iter().filter(|r| r.t > tf).collect();
-        let first = after.iter().position(|r| r.out.i_abc[0] == 0.0).expect("i_a reaches zero");
-        eprintln!("{label}: i_a reaches zero {:.2} ms after the fault", (after[first].t - tf) * 1e3);
+        let first = after
+            .iter()
+            .position(|r| r.out.i_abc[0] == 0.0)
+            .expect("i_a reaches zero");
+        eprintln!(
+            "{label}: i_a reaches zero {:.2} ms after the fault",
+            (after[first].t - tf) * 1e3
+        );
         for r in &after[first..] {
             assert_eq!(r.out.i_abc[0], 0.0);
             assert_eq!(r.out.i_abc[1], -r.out.i_abc[2]);
@@ -350,9 +392,13 @@ mod faults {
         cfg.drive.vf.ramp_hz_per_s = 1e9;
         let f = 40.0;
         let j = cfg.motor.rotor_inertia_kg_m2 + cfg.load.inertia_kg_m2;
-        let mut chain = DriveChain::new(&cfg.motor, &cfg.drive, SupplyKind::Vf, j, vec![]).unwrap().with_switching_stage(0.0);
+        let mut chain = DriveChain::new(&cfg.motor, &cfg.drive, SupplyKind::Vf, j, vec![])
+            .unwrap()
+            .with_switching_stage(0.0);
         let tf = 0.8;
-        chain.set_faults(parse_faults("a-arm@0.8").unwrap()).unwrap();
+        chain
+            .set_faults(parse_faults("a-arm@0.8").unwrap())
+            .unwrap();
         let mut h = Harness::with_chain(chain, j, cfg.motor.viscous_friction_n_m_s);
         h.speed_steps = vec![(0.0, 2.0 * PI * f / 2.0)];
         h.load_steps = vec![(0.0, 2.0)];
@@ -383,7 +429,10 @@ mod faults {
             other.1
         );
         assert!(a2 > 3.0 * other.0);
-        assert!(sp > 1000.0, "the motor should keep running on one phase pair");
+        assert!(
+            sp > 1000.0,
+            "the motor should keep running on one phase pair"
+        );
     }
 
     /// The same fault under RFOC: the exactness of the constraint, and what the controller does.
@@ -394,8 +443,14 @@ mod faults {
         check_phase_loss(&rec, tf, "RFOC a-arm");
         let w = window(&rec, 0.7, 0.8);
         let sp = mean(w.iter().map(|r| rpm(r.w_m)));
-        let te: Vec<f64> = window(&rec, 0.35, 0.8).iter().map(|r| r.out.torque).collect();
-        eprintln!("RFOC a-arm: speed {sp:.1} rpm at 0.7-0.8 s, torque std after the fault {:.2} N m", std(&te));
+        let te: Vec<f64> = window(&rec, 0.35, 0.8)
+            .iter()
+            .map(|r| r.out.torque)
+            .collect();
+        eprintln!(
+            "RFOC a-arm: speed {sp:.1} rpm at 0.7-0.8 s, torque std after the fault {:.2} N m",
+            std(&te)
+        );
     }
 }
 
@@ -415,13 +470,22 @@ mod config {
     #[test]
     fn bad_drive_configuration_is_refused_with_the_field() {
         refused(|c| c.drive.pwm_frequency_hz = 0.0, "drive.pwm_frequency_hz");
-        refused(|c| c.drive.pwm_frequency_hz = -5.0, "drive.pwm_frequency_hz");
+        refused(
+            |c| c.drive.pwm_frequency_hz = -5.0,
+            "drive.pwm_frequency_hz",
+        );
         refused(|c| c.drive.dead_time_us = 200.0, "drive.dead_time_us");
         refused(|c| c.drive.dc_link_v = 0.0, "drive.dc_link_v");
         // The chain's own checks (without the whole-config pass).
         let mut cfg = Config::default();
         cfg.drive.dead_time_us = 60.0; // longer than half of the 100 us period
-        match DriveChain::new(&cfg.motor, &cfg.drive, SupplyKind::FocSwitching, 0.3, vec![]) {
+        match DriveChain::new(
+            &cfg.motor,
+            &cfg.drive,
+            SupplyKind::FocSwitching,
+            0.3,
+            vec![],
+        ) {
             Err(DriveError::Invalid { path, .. }) => assert_eq!(path, "drive.dead_time_us"),
             _ => panic!("accepted"),
         }
@@ -431,6 +495,9 @@ mod config {
     fn faults_need_the_switching_inverter() {
         let cfg = Config::default();
         let f = parse_faults("a-arm@1").unwrap();
-        assert!(matches!(Harness::new(&cfg, SupplyKind::FocAveraged, f), Err(DriveError::Unsupported(_))));
+        assert!(matches!(
+            Harness::new(&cfg, SupplyKind::FocAveraged, f),
+            Err(DriveError::Unsupported(_))
+        ));
     }
 }

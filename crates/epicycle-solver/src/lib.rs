@@ -35,6 +35,9 @@
 //! assert!((x[0] - (-1.0f64).exp()).abs() < 1e-12);
 //! ```
 
+// Index loops over the three phases and the state vector read like the equations.
+#![allow(clippy::needless_range_loop)]
+
 /// A piecewise-smooth system: smooth between discrete events.
 pub trait Hybrid {
     /// Number of continuous states.
@@ -143,7 +146,13 @@ impl Rk4 {
     /// Integrate from `t` to `t_end`, applying every scheduled event and located guard
     /// crossing on the way. Returns the time reached: `t_end`, or, if a step produced a
     /// non-finite state, the start time of that step (then `x` holds the non-finite values).
-    pub fn advance<S: Hybrid + ?Sized>(&mut self, sys: &mut S, mut t: f64, x: &mut [f64], t_end: f64) -> f64 {
+    pub fn advance<S: Hybrid + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        mut t: f64,
+        x: &mut [f64],
+        t_end: f64,
+    ) -> f64 {
         debug_assert_eq!(sys.dim(), self.n);
         let eps = 1e-12 * t_end.abs().max(1.0);
         while t < t_end - eps {
@@ -192,7 +201,14 @@ impl Rk4 {
 
     /// Locate the earliest guard crossing within (t, t + dt]: returns its time and index,
     /// with `x` set to the state just past the crossing (guard non-positive there).
-    fn locate<S: Hybrid + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, ng: usize, x: &mut [f64]) -> (f64, usize) {
+    fn locate<S: Hybrid + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        ng: usize,
+        x: &mut [f64],
+    ) -> (f64, usize) {
         // Bracket [a, b] on the step length; Illinois regula falsi on the smallest guard
         // among those that were non-negative at the step start.
         let eligible_min = |g0: &[f64], g: &[f64]| {
@@ -213,7 +229,11 @@ impl Rk4 {
         let mut iters = 0;
         while b - a > self.guard_tol && iters < 100 {
             iters += 1;
-            let mut c = if fa.is_finite() && fb.is_finite() && fa != fb { b - fb * (b - a) / (fb - fa) } else { 0.5 * (a + b) };
+            let mut c = if fa.is_finite() && fb.is_finite() && fa != fb {
+                b - fb * (b - a) / (fb - fa)
+            } else {
+                0.5 * (a + b)
+            };
             // Keep the trial point well inside the bracket.
             let lo = a + 0.01 * (b - a);
             let hi = b - 0.01 * (b - a);
@@ -324,7 +344,10 @@ mod tests {
     fn an_event_just_before_the_end_is_not_stepped_over() {
         // Events every 5e-5 s, steps of 1e-5 s, output every 5e-5 s: the event and the
         // output times differ by rounding only; every event must be seen, in time.
-        let mut s = Kicks { period: 5e-5, seen: Vec::new() };
+        let mut s = Kicks {
+            period: 5e-5,
+            seen: Vec::new(),
+        };
         let mut rk = Rk4::new(1, 0, 1e-5);
         let mut x = [0.0];
         let mut t = 0.0;
@@ -333,13 +356,19 @@ mod tests {
         }
         assert!(s.seen.len() >= 399, "{}", s.seen.len());
         for (k, t) in s.seen.iter().enumerate() {
-            assert!((t - 5e-5 * (k + 1) as f64).abs() < 1e-15, "event {k} at {t}");
+            assert!(
+                (t - 5e-5 * (k + 1) as f64).abs() < 1e-15,
+                "event {k} at {t}"
+            );
         }
     }
 
     #[test]
     fn scheduled_events_are_hit_exactly() {
-        let mut s = Kicks { period: 0.0123, seen: Vec::new() };
+        let mut s = Kicks {
+            period: 0.0123,
+            seen: Vec::new(),
+        };
         let mut rk = Rk4::new(1, 0, 0.005);
         let mut x = [0.0];
         rk.advance(&mut s, 0.0, &mut x, 0.1);

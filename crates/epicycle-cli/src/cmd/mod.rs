@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
+pub mod drive;
 pub mod params;
+pub mod plot;
 
 use std::path::Path;
 
