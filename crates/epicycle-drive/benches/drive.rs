@@ -52,7 +52,12 @@ fn rhs(b: Bencher) {
 #[divan::bench]
 fn rhs_floating_phase(b: Bencher) {
     let cfg = epicycle_params::Config::default();
-    let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, epicycle_drive::parse_faults("a-arm@0.01").unwrap()).unwrap();
+    let mut h = Harness::new(
+        &cfg,
+        SupplyKind::FocSwitching,
+        epicycle_drive::parse_faults("a-arm@0.01").unwrap(),
+    )
+    .unwrap();
     h.speed_steps = vec![(0.0, 1200.0 * PI / 30.0)];
     let mut x = h.start(1200.0 * PI / 30.0);
     let mut rk = Rk4::new(DIM, 3, 1e-5);

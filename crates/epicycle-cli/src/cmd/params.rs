@@ -17,10 +17,7 @@ pub struct Args {
 pub fn run(a: Args) -> miette::Result<()> {
     let cfg = super::load_config(a.config.as_deref())?;
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&cfg).map_err(|e| miette::miette!("{e}"))?
-        );
+        println!("{}", serde_json::to_string_pretty(&cfg).map_err(|e| miette::miette!("{e}"))?);
     } else if a.config.is_some() {
         print!("{}", cfg.to_toml());
     } else {
