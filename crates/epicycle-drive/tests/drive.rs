@@ -167,6 +167,17 @@ mod foc {
     }
 
     #[test]
+    fn two_samples_per_period() {
+        let mut cfg = Config::default();
+        cfg.drive.samples_per_pwm_period = 2;
+        let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, vec![]).unwrap();
+        h.speed_steps = vec![(0.0, rad(600.0)), (0.4, rad(1200.0))];
+        h.load_steps = vec![(0.0, 2.0)];
+        let (rec, _) = h.run(rad(600.0), 1.0, 1e-5, 1e-4);
+        check_step(&h, &rec, "foc-switching, 2 samples per period");
+    }
+
+    #[test]
     fn field_weakening_above_base_speed() {
         let cfg = Config::default();
         let mut h = Harness::new(&cfg, SupplyKind::FocAveraged, vec![]).unwrap();
@@ -363,6 +374,12 @@ mod faults {
             neg / pos
         );
         assert_eq!(bad, 0);
+        // The negative half-wave is gone: what is left are short pulses (see docs/drive.md).
+        assert!(
+            neg / pos < 0.1,
+            "negative charge {:.3} of the positive",
+            neg / pos
+        );
         assert!(dc > 0.1 * amp, "no DC component");
         assert!(std(&te_post) > 5.0 * std(&te_pre));
         assert!(std(&sp_post) > 5.0 * std(&sp_pre));
