@@ -518,3 +518,55 @@ mod config {
         ));
     }
 }
+
+mod allocation {
+    //! The right-hand side, the events and the guards never allocate: a counting global
+    //! allocator watches the integration of a faulted switching drive.
+    use super::*;
+    use epicycle_drive::harness::DIM;
+    use epicycle_solver::Rk4;
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    struct Counting;
+    static COUNT: AtomicUsize = AtomicUsize::new(0);
+    thread_local! {
+        static WATCH: Cell<bool> = const { Cell::new(false) };
+    }
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+            if WATCH.with(|w| w.get()) {
+                COUNT.fetch_add(1, Ordering::Relaxed);
+            }
+            unsafe { System.alloc(l) }
+        }
+        unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+            unsafe { System.dealloc(p, l) }
+        }
+    }
+    #[global_allocator]
+    static A: Counting = Counting;
+
+    #[test]
+    fn integration_does_not_allocate() {
+        let mut cfg = Config::default();
+        cfg.drive.dead_time_us = 2.0;
+        let faults = parse_faults("a-lower@0.02,b-arm@0.04").unwrap();
+        let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, faults).unwrap();
+        h.speed_steps = vec![(0.0, rad(1200.0))];
+        h.load_steps = vec![(0.0, 2.0)];
+        let mut x = h.start(rad(1200.0));
+        let mut rk = Rk4::new(DIM, 3, 1e-5);
+        WATCH.with(|w| w.set(true));
+        rk.advance(&mut h, 0.0, &mut x, 0.06);
+        WATCH.with(|w| w.set(false));
+        let n = COUNT.load(Ordering::Relaxed);
+        eprintln!(
+            "allocations during 0.06 s of integration: {n}; {:?}",
+            rk.stats
+        );
+        assert!(rk.stats.crossings > 0 && rk.stats.events > 0);
+        assert_eq!(n, 0);
+    }
+}
