@@ -330,6 +330,17 @@ impl Inverter {
         v
     }
 
+    /// Whether any leg conducts through a diode only or floats (only then can a state event occur).
+    #[inline]
+    pub fn has_state_events(&self) -> bool {
+        self.legs.iter().any(|l| {
+            !matches!(
+                l.mode,
+                LegMode::Upper { diode: false } | LegMode::Lower { diode: false }
+            )
+        })
+    }
+
     /// Guards of the three legs: diode legs `+i` (lower) or `-i` (upper); floating legs
     /// the distance of the terminal voltage to the nearer rail; switch-clamped legs 1.
     pub fn guards(&self, motor: &MotorModel, x: &[f64], w_m: f64, g: &mut [f64]) {

@@ -468,11 +468,13 @@ impl DriveChain {
         }
     }
 
-    /// Guard values (see [`Inverter::guards`]); returns how many were written (0 or 3).
+    /// Guard values (see [`Inverter::guards`]); returns how many were written: 3 with the
+    /// switch-level stage while a leg conducts through a diode only or floats, else 0 (no
+    /// state event is possible until the next scheduled event).
     #[inline]
     pub fn guards(&self, x: &[f64], w_m: f64, g: &mut [f64]) -> usize {
         match &self.stage {
-            Stage::Switching(inv) => {
+            Stage::Switching(inv) if inv.has_state_events() => {
                 inv.guards(&self.motor, x, w_m, g);
                 3
             }
