@@ -21,6 +21,8 @@ enum Command {
     Stiffness(cmd::stiffness::Args),
     /// Natural frequencies and mode shapes of the gearbox; Campbell diagram data.
     Modes(cmd::modes::Args),
+    /// Simulate the motor and its supply alone (no gearbox): grid, V/f or vector control.
+    Drive(cmd::drive::Args),
 }
 
 fn main() -> miette::Result<()> {
@@ -29,5 +31,6 @@ fn main() -> miette::Result<()> {
         Command::Params(a) => cmd::params::run(a),
         Command::Stiffness(a) => cmd::stiffness::run(a),
         Command::Modes(a) => cmd::modes::run(a),
+        Command::Drive(a) => cmd::drive::run(a),
     }
 }

@@ -1,8 +1,10 @@
 //! One module per subcommand, and what they share: loading the parameters and turning a
 //! model crate's field error into a diagnostic that points into the user's file.
 
+pub mod drive;
 pub mod modes;
 pub mod params;
+pub mod plot;
 pub mod stiffness;
 
 use epicycle_params::{Config, ConfigSource, FieldError};
