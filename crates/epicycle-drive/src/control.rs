@@ -184,6 +184,21 @@ impl Rfoc {
         self.theta = 0.0;
     }
 
+    /// Preset the controller for steady operation at shaft speed `w_m` [rad/s] with torque
+    /// current `i_sq` [A]: flux estimate at its reference, frame angle zero, and every
+    /// integrator at the value it holds in that steady state (speed PI: i_sq; flux PI: 0;
+    /// current PIs: the resistive drops R_s i_sd and R_s i_sq not covered by the
+    /// decoupling feed-forward).
+    pub fn preset_steady(&mut self, w_m: f64, i_sq: f64, rs: f64) {
+        let psi = self.flux_reference(w_m);
+        self.psi = psi;
+        self.theta = 0.0;
+        self.speed.integral = i_sq;
+        self.flux.integral = 0.0;
+        self.id.integral = rs * psi / self.lm;
+        self.iq.integral = rs * i_sq;
+    }
+
     /// Current limit [A] (peak, magnitude of the current vector).
     pub fn current_limit(&self) -> f64 {
         self.i_max

@@ -330,6 +330,37 @@ impl DriveChain {
         }
     }
 
+    /// Start in steady operation (RFOC only; other supplies as [`Self::premagnetize`]): rotor
+    /// flux at its reference for shaft speed `w_m` along alpha, the stator current that
+    /// produces electromagnetic torque `torque` [N m] (T_e = 3/2 N_p (L_m/L_r) psi_r i_sq),
+    /// the controller's estimate, integrators and first voltage command agreeing with it,
+    /// and the speed reference set to `w_m`.
+    pub fn preset_operating_point(&mut self, x: &mut [f64], w_m: f64, torque: f64) {
+        self.speed_ref = w_m;
+        let rs = self.motor.rs;
+        let kt = 1.5 * self.motor.np * self.motor.lm / self.motor.lr;
+        let vdc = self.vdc;
+        if let Law::Foc(c) = &mut self.law {
+            let psi = c.flux_reference(w_m);
+            let i_sq = (torque / (kt * psi)).clamp(-c.current_limit(), c.current_limit());
+            x[0] = psi / self.motor.lm;
+            x[1] = i_sq;
+            x[2] = psi;
+            x[3] = 0.0;
+            c.preset_steady(w_m, i_sq, rs);
+            // The first PWM period applies the steady command, not zero volts.
+            let mut probe = (**c).clone();
+            let v = probe.sample([x[0], x[1]], w_m, w_m);
+            self.duty_pending = svpwm::duties(v, vdc);
+            self.duty_active = self.duty_pending;
+            if let Stage::Averaged { v: va } = &mut self.stage {
+                *va = svpwm::average_voltage(self.duty_active, vdc);
+            }
+        } else {
+            self.premagnetize(x, w_m);
+        }
+    }
+
     /// Derivative of the electrical states at shaft speed `w_m` [rad/s]; returns the
     /// electromagnetic torque [N m]. Never allocates.
     #[inline]

@@ -378,8 +378,10 @@ mod modal {
 
 #[test]
 fn operating_point_is_static() {
-    // From the operating point, a constant-torque run stays put: no transient.
-    let c = Config::default();
+    // From the operating point, a constant-torque run stays put: no transient. (Mesh errors
+    // off: at this light load a 1 um runout moves the load sharing by several per cent.)
+    let mut c = clean_config();
+    c.supports.gravity_m_per_s2 = 9.81;
     let m = PlanetaryModel::from_config(&c).unwrap();
     let ws = 600.0 / 60.0 * std::f64::consts::TAU;
     let op = epicycle_planetary::operating_point::operating_point(&m, ws, 2.0);

@@ -1,1 +1,50 @@
-//! epicycle-system (under construction).
+//! # epicycle-system
+//!
+//! The coupled electromechanical drive chain and what it takes to run it:
+//!
+//! - [`system`]: supply, control and motor coupled through the motor-sun shaft to the
+//!   planetary gearbox and through the carrier-load shaft to the load (Eq. 29); one
+//!   piecewise-smooth system for the integrator, with the state layout documented there;
+//! - [`scenario`]: scenarios as TOML files (speed reference, load, faults, supply, solver,
+//!   outputs) and the paper's cases built in;
+//! - [`run`]: initial conditions (from rest or from the operating point), fixed-step RK4
+//!   with the inverter's switching instants as events, divergence checks;
+//! - [`record`]: the channels and the anti-alias filtering and decimation to the output
+//!   rate.
+
+pub mod record;
+pub mod run;
+pub mod scenario;
+pub mod system;
+
+pub use record::{Channel, is_known_channel};
+pub use run::{Recording, simulate};
+pub use scenario::Scenario;
+pub use system::DriveTrain;
+
+/// Why a run cannot be made or did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum SystemError {
+    /// The gearbox parameters are invalid.
+    #[error(transparent)]
+    Planetary(#[from] epicycle_planetary::PlanetaryError),
+    /// The motor or drive parameters are invalid.
+    #[error(transparent)]
+    Drive(#[from] epicycle_drive::DriveError),
+    /// The solution diverged.
+    #[error("the simulation diverged at t = {time:.6} s: {reason}")]
+    Diverged {
+        /// Time [s].
+        time: f64,
+        /// What was seen.
+        reason: String,
+        /// What to try.
+        suggestion: String,
+    },
+    /// Stopped on request (Ctrl-C).
+    #[error("interrupted at t = {time:.3} s")]
+    Interrupted {
+        /// Time [s].
+        time: f64,
+    },
+}

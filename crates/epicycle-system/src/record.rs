@@ -23,7 +23,11 @@ pub struct Channel {
 }
 
 fn ch(name: impl Into<String>, unit: &'static str, description: impl Into<String>) -> Channel {
-    Channel { name: name.into(), unit, description: description.into() }
+    Channel {
+        name: name.into(),
+        unit,
+        description: description.into(),
+    }
 }
 
 /// Every channel of a run with N planets, in the order of a recorded row.
@@ -37,29 +41,85 @@ pub fn channels(planets: usize) -> Vec<Channel> {
         ch("i_a", "A", "stator phase a current"),
         ch("i_b", "A", "stator phase b current"),
         ch("i_c", "A", "stator phase c current"),
-        ch("i_sd", "A", "stator current, d axis of the rotor-flux frame"),
-        ch("i_sq", "A", "stator current, q axis of the rotor-flux frame"),
+        ch(
+            "i_sd",
+            "A",
+            "stator current, d axis of the rotor-flux frame",
+        ),
+        ch(
+            "i_sq",
+            "A",
+            "stator current, q axis of the rotor-flux frame",
+        ),
         ch("psi_r", "Wb", "rotor flux magnitude"),
         ch("torque_e", "N m", "electromagnetic torque"),
         ch("v_ab", "V", "line voltage a-b at the motor terminals"),
         ch("f_supply", "Hz", "supply (stator) frequency"),
-        ch("shaft_torque_motor_sun", "N m", "torque in the motor-sun shaft"),
-        ch("shaft_torque_carrier_load", "N m", "torque in the carrier-load shaft"),
-        ch("load_torque", "N m", "load torque on the load rotor (negative: braking)"),
+        ch(
+            "shaft_torque_motor_sun",
+            "N m",
+            "torque in the motor-sun shaft",
+        ),
+        ch(
+            "shaft_torque_carrier_load",
+            "N m",
+            "torque in the carrier-load shaft",
+        ),
+        ch(
+            "load_torque",
+            "N m",
+            "load torque on the load rotor (negative: braking)",
+        ),
         ch("ring_acc_x", "m/s^2", "ring acceleration, fixed-frame X"),
-        ch("ring_acc_y", "m/s^2", "ring acceleration, fixed-frame Y (the paper's vibration signal)"),
+        ch(
+            "ring_acc_y",
+            "m/s^2",
+            "ring acceleration, fixed-frame Y (the paper's vibration signal)",
+        ),
         ch("sun_x", "m", "sun centre displacement, fixed-frame X"),
         ch("sun_y", "m", "sun centre displacement, fixed-frame Y"),
-        ch("bearing_fx", "N", "sun bearing force on the sun, fixed-frame X"),
-        ch("bearing_fy", "N", "sun bearing force on the sun, fixed-frame Y"),
-        ch("bearing_kx", "N/m", "sun bearing equivalent stiffness in X (Eq. 13)"),
-        ch("bearing_ky", "N/m", "sun bearing equivalent stiffness in Y (Eq. 13)"),
+        ch(
+            "bearing_fx",
+            "N",
+            "sun bearing force on the sun, fixed-frame X",
+        ),
+        ch(
+            "bearing_fy",
+            "N",
+            "sun bearing force on the sun, fixed-frame Y",
+        ),
+        ch(
+            "bearing_kx",
+            "N/m",
+            "sun bearing equivalent stiffness in X (Eq. 13)",
+        ),
+        ch(
+            "bearing_ky",
+            "N/m",
+            "sun bearing equivalent stiffness in Y (Eq. 13)",
+        ),
     ];
     for n in 1..=planets {
-        c.push(ch(format!("sun_mesh_force_{n}"), "N", format!("sun-planet {n} mesh force")));
-        c.push(ch(format!("ring_mesh_force_{n}"), "N", format!("ring-planet {n} mesh force")));
-        c.push(ch(format!("sun_mesh_stiffness_{n}"), "N/m", format!("sun-planet {n} mesh stiffness")));
-        c.push(ch(format!("ring_mesh_stiffness_{n}"), "N/m", format!("ring-planet {n} mesh stiffness")));
+        c.push(ch(
+            format!("sun_mesh_force_{n}"),
+            "N",
+            format!("sun-planet {n} mesh force"),
+        ));
+        c.push(ch(
+            format!("ring_mesh_force_{n}"),
+            "N",
+            format!("ring-planet {n} mesh force"),
+        ));
+        c.push(ch(
+            format!("sun_mesh_stiffness_{n}"),
+            "N/m",
+            format!("sun-planet {n} mesh stiffness"),
+        ));
+        c.push(ch(
+            format!("ring_mesh_stiffness_{n}"),
+            "N/m",
+            format!("ring-planet {n} mesh stiffness"),
+        ));
     }
     c
 }
@@ -69,8 +129,16 @@ pub fn is_known_channel(name: &str) -> bool {
     if channels(0).iter().any(|c| c.name == name) {
         return true;
     }
-    ["sun_mesh_force_", "ring_mesh_force_", "sun_mesh_stiffness_", "ring_mesh_stiffness_"].iter().any(|p| {
-        name.strip_prefix(p).is_some_and(|n| n.parse::<usize>().is_ok_and(|n| (1..=16).contains(&n)))
+    [
+        "sun_mesh_force_",
+        "ring_mesh_force_",
+        "sun_mesh_stiffness_",
+        "ring_mesh_stiffness_",
+    ]
+    .iter()
+    .any(|p| {
+        name.strip_prefix(p)
+            .is_some_and(|n| n.parse::<usize>().is_ok_and(|n| (1..=16).contains(&n)))
     })
 }
 
@@ -95,7 +163,11 @@ pub fn anti_alias_taps(factor: usize, atten_db: f64) -> Vec<f64> {
     let (fp, fstop) = (0.4 / d, 0.6 / d); // cycles per input sample
     let fc = 0.5 * (fp + fstop);
     let dw = std::f64::consts::TAU * (fstop - fp);
-    let beta = if atten_db > 50.0 { 0.1102 * (atten_db - 8.7) } else { 0.5842 * (atten_db - 21.0).max(0.0).powf(0.4) + 0.07886 * (atten_db - 21.0).max(0.0) };
+    let beta = if atten_db > 50.0 {
+        0.1102 * (atten_db - 8.7)
+    } else {
+        0.5842 * (atten_db - 21.0).max(0.0).powf(0.4) + 0.07886 * (atten_db - 21.0).max(0.0)
+    };
     let mut n = ((atten_db - 8.0) / (2.285 * dw)).ceil() as usize + 1;
     if n % 2 == 0 {
         n += 1;
@@ -105,7 +177,11 @@ pub fn anti_alias_taps(factor: usize, atten_db: f64) -> Vec<f64> {
     let mut h: Vec<f64> = (0..n)
         .map(|i| {
             let x = i as f64 - m;
-            let sinc = if x == 0.0 { 2.0 * fc } else { (std::f64::consts::TAU * fc * x).sin() / (std::f64::consts::PI * x) };
+            let sinc = if x == 0.0 {
+                2.0 * fc
+            } else {
+                (std::f64::consts::TAU * fc * x).sin() / (std::f64::consts::PI * x)
+            };
             let r = x / m;
             sinc * bessel_i0(beta * (1.0 - r * r).max(0.0).sqrt()) / i0b
         })
@@ -134,9 +210,26 @@ pub struct Decimator {
 impl Decimator {
     /// A decimator by `factor` (1: pass-through) for rows of `channels` values.
     pub fn new(factor: usize, channels: usize) -> Self {
-        let taps = if factor <= 1 { vec![1.0] } else { anti_alias_taps(factor, 90.0) };
+        let taps = if factor <= 1 {
+            vec![1.0]
+        } else {
+            anti_alias_taps(factor, 90.0)
+        };
         let len = taps.len();
-        Self { taps, factor: factor.max(1), channels, ring: vec![0.0; len * channels], pushed: 0, first: Vec::new(), next_out: 0 }
+        Self {
+            taps,
+            factor: factor.max(1),
+            channels,
+            ring: vec![0.0; len * channels],
+            pushed: 0,
+            first: Vec::new(),
+            next_out: 0,
+        }
+    }
+
+    /// Half length of the filter: the delay in input samples of a causal application.
+    pub fn delay(&self) -> usize {
+        self.half()
     }
 
     /// Half length of the filter (the delay in input samples).
@@ -252,7 +345,11 @@ mod tests {
             let t = j as f64 / fo;
             let ideal = (std::f64::consts::TAU * 1000.0 * t).sin();
             assert!((out[2 * j] - ideal).abs() < 1e-3, "sample {j}");
-            assert!(out[2 * j + 1].abs() < 1e-4, "alias at {j}: {}", out[2 * j + 1]);
+            assert!(
+                out[2 * j + 1].abs() < 1e-4,
+                "alias at {j}: {}",
+                out[2 * j + 1]
+            );
         }
     }
 

@@ -29,7 +29,9 @@ pub struct Profile {
 impl Profile {
     /// A constant.
     pub fn constant(v: f64) -> Self {
-        Self { points: vec![[0.0, v]] }
+        Self {
+            points: vec![[0.0, v]],
+        }
     }
 
     /// Value at time t (after a step at exactly t: the new value).
@@ -48,12 +50,19 @@ impl Profile {
         }
         let (t0, v0) = (p[i][0], p[i][1]);
         let (t1, v1) = (p[i + 1][0], p[i + 1][1]);
-        if t1 <= t0 { v1 } else { v0 + (v1 - v0) * (t - t0) / (t1 - t0) }
+        if t1 <= t0 {
+            v1
+        } else {
+            v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+        }
     }
 
     /// Times at which the profile has a step (two points at one time).
     pub fn steps(&self) -> impl Iterator<Item = f64> + '_ {
-        self.points.windows(2).filter(|w| w[0][0] == w[1][0]).map(|w| w[0][0])
+        self.points
+            .windows(2)
+            .filter(|w| w[0][0] == w[1][0])
+            .map(|w| w[0][0])
     }
 
     fn check(&self, path: &str, what: &str, errors: &mut Vec<FieldError>) {
@@ -68,7 +77,10 @@ impl Profile {
             if w[1][0] < w[0][0] {
                 errors.push(FieldError::new(
                     format!("{path}.points.{}", i + 1),
-                    format!("the times of the {what} profile must not decrease ({} s after {} s)", w[1][0], w[0][0]),
+                    format!(
+                        "the times of the {what} profile must not decrease ({} s after {} s)",
+                        w[1][0], w[0][0]
+                    ),
                     "sort the points by time; repeat a time to make a step",
                 ));
             }
@@ -117,7 +129,11 @@ fn default_brake_speed() -> f64 {
 
 impl Default for LoadSpec {
     fn default() -> Self {
-        Self { model: LoadModel::Brake, torque: Profile::constant(12.0), brake_speed_rpm: default_brake_speed() }
+        Self {
+            model: LoadModel::Brake,
+            torque: Profile::constant(12.0),
+            brake_speed_rpm: default_brake_speed(),
+        }
     }
 }
 
@@ -147,7 +163,9 @@ fn default_step() -> f64 {
 
 impl Default for SolverSpec {
     fn default() -> Self {
-        Self { step_s: default_step() }
+        Self {
+            step_s: default_step(),
+        }
     }
 }
 
@@ -175,7 +193,12 @@ fn default_rate() -> f64 {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { sample_rate_hz: default_rate(), full_rate: false, channels: Vec::new(), from_s: 0.0 }
+        Self {
+            sample_rate_hz: default_rate(),
+            full_rate: false,
+            channels: Vec::new(),
+            from_s: 0.0,
+        }
     }
 }
 
@@ -228,17 +251,47 @@ pub struct Scenario {
 
 /// The built-in scenarios: (name, TOML text).
 pub const BUILT_IN: &[(&str, &str)] = &[
-    ("steady-600", include_str!("../../../scenarios/steady-600.toml")),
-    ("steady-900", include_str!("../../../scenarios/steady-900.toml")),
-    ("steady-1200", include_str!("../../../scenarios/steady-1200.toml")),
-    ("steady-1500", include_str!("../../../scenarios/steady-1500.toml")),
-    ("start-stop", include_str!("../../../scenarios/start-stop.toml")),
-    ("frequency-surge", include_str!("../../../scenarios/frequency-surge.toml")),
-    ("frequency-drop", include_str!("../../../scenarios/frequency-drop.toml")),
-    ("load-drop", include_str!("../../../scenarios/load-drop.toml")),
-    ("switch-open", include_str!("../../../scenarios/switch-open.toml")),
+    (
+        "steady-600",
+        include_str!("../../../scenarios/steady-600.toml"),
+    ),
+    (
+        "steady-900",
+        include_str!("../../../scenarios/steady-900.toml"),
+    ),
+    (
+        "steady-1200",
+        include_str!("../../../scenarios/steady-1200.toml"),
+    ),
+    (
+        "steady-1500",
+        include_str!("../../../scenarios/steady-1500.toml"),
+    ),
+    (
+        "start-stop",
+        include_str!("../../../scenarios/start-stop.toml"),
+    ),
+    (
+        "frequency-surge",
+        include_str!("../../../scenarios/frequency-surge.toml"),
+    ),
+    (
+        "frequency-drop",
+        include_str!("../../../scenarios/frequency-drop.toml"),
+    ),
+    (
+        "load-drop",
+        include_str!("../../../scenarios/load-drop.toml"),
+    ),
+    (
+        "switch-open",
+        include_str!("../../../scenarios/switch-open.toml"),
+    ),
     ("arm-open", include_str!("../../../scenarios/arm-open.toml")),
-    ("load-series", include_str!("../../../scenarios/load-series.toml")),
+    (
+        "load-series",
+        include_str!("../../../scenarios/load-series.toml"),
+    ),
 ];
 
 /// Known channel names are checked by the recorder; this list is filled in there.
@@ -257,26 +310,38 @@ impl Scenario {
 
     /// A built-in scenario by name.
     pub fn built_in(name: &str, known_channel: ChannelCheck) -> Option<Result<Self, ConfigError>> {
-        BUILT_IN.iter().find(|(n, _)| *n == name).map(|(n, text)| Self::parse(text, &format!("<built-in {n}>"), known_channel))
+        BUILT_IN
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(n, text)| Self::parse(text, &format!("<built-in {n}>"), known_channel))
     }
 
     /// Every rule on the scenario's fields.
     pub fn check(&self, known_channel: ChannelCheck) -> Vec<FieldError> {
         let mut e = Vec::new();
         if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
-            e.push(FieldError::new("duration_s", format!("the duration must be positive, got {}", self.duration_s), "give the simulated time in seconds"));
+            e.push(FieldError::new(
+                "duration_s",
+                format!("the duration must be positive, got {}", self.duration_s),
+                "give the simulated time in seconds",
+            ));
         }
         self.speed.check("speed", "speed", &mut e);
         self.load.torque.check("load.torque", "load torque", &mut e);
-        if self.load.model == LoadModel::Brake && self.load.torque.points.iter().any(|p| p[1] < 0.0) {
+        if self.load.model == LoadModel::Brake && self.load.torque.points.iter().any(|p| p[1] < 0.0)
+        {
             e.push(FieldError::new(
                 "load.torque.points",
-                "a brake's torque is a magnitude and cannot be negative".into(),
+                "a brake's torque is a magnitude and cannot be negative",
                 "give the braking torque as a positive number; it always opposes the rotation",
             ));
         }
         if !(self.load.brake_speed_rpm.is_finite() && self.load.brake_speed_rpm > 0.0) {
-            e.push(FieldError::new("load.brake_speed_rpm", format!("must be positive, got {}", self.load.brake_speed_rpm), "a few rpm makes the brake torque pass smoothly through zero speed"));
+            e.push(FieldError::new(
+                "load.brake_speed_rpm",
+                format!("must be positive, got {}", self.load.brake_speed_rpm),
+                "a few rpm makes the brake torque pass smoothly through zero speed",
+            ));
         }
         for (i, f) in self.faults.iter().enumerate() {
             if let Err(err) = epicycle_drive::parse_faults(&format!("{}@{}", f.switch, f.time_s)) {
@@ -287,33 +352,74 @@ impl Scenario {
                 ));
             }
             if !(f.time_s.is_finite() && f.time_s >= 0.0 && f.time_s <= self.duration_s) {
-                e.push(FieldError::new(format!("faults.{i}.time_s"), format!("the fault time {} s lies outside the run (0 to {} s)", f.time_s, self.duration_s), "give a time within the duration"));
+                e.push(FieldError::new(
+                    format!("faults.{i}.time_s"),
+                    format!(
+                        "the fault time {} s lies outside the run (0 to {} s)",
+                        f.time_s, self.duration_s
+                    ),
+                    "give a time within the duration",
+                ));
             }
         }
         if !self.faults.is_empty() && self.drive.is_some_and(|d| d != SupplyKind::FocSwitching) {
-            e.push(FieldError::new("drive", "inverter faults need the switch-level inverter".into(), "set drive = \"foc-switching\" or remove the faults"));
+            e.push(FieldError::new(
+                "drive",
+                "inverter faults need the switch-level inverter",
+                "set drive = \"foc-switching\" or remove the faults",
+            ));
         }
         let h = self.solver.step_s;
         if !(h.is_finite() && h > 0.0 && h <= 1e-3) {
-            e.push(FieldError::new("solver.step_s", format!("the step must lie in (0, 1e-3] s, got {h}"), "the paper's solver uses 1e-5 s"));
+            e.push(FieldError::new(
+                "solver.step_s",
+                format!("the step must lie in (0, 1e-3] s, got {h}"),
+                "the paper's solver uses 1e-5 s",
+            ));
         }
         let fs = self.output.sample_rate_hz;
         if !(fs.is_finite() && fs > 0.0) {
-            e.push(FieldError::new("output.sample_rate_hz", format!("the sample rate must be positive, got {fs}"), "the test rig records at 12800 Hz"));
+            e.push(FieldError::new(
+                "output.sample_rate_hz",
+                format!("the sample rate must be positive, got {fs}"),
+                "the test rig records at 12800 Hz",
+            ));
         } else if h.is_finite() && h > 0.0 && !self.output.full_rate && 1.0 / fs < h {
-            e.push(FieldError::new("output.sample_rate_hz", format!("{fs} Hz is faster than the solver step of {h} s"), "lower the sample rate, shorten the step, or set output.full_rate = true"));
+            e.push(FieldError::new(
+                "output.sample_rate_hz",
+                format!("{fs} Hz is faster than the solver step of {h} s"),
+                "lower the sample rate, shorten the step, or set output.full_rate = true",
+            ));
         }
-        if !(self.output.from_s.is_finite() && self.output.from_s >= 0.0 && self.output.from_s < self.duration_s) {
-            e.push(FieldError::new("output.from_s", format!("the recording must start within the run (0 to {} s), got {}", self.duration_s, self.output.from_s), "set output.from_s below duration_s"));
+        if !(self.output.from_s.is_finite()
+            && self.output.from_s >= 0.0
+            && self.output.from_s < self.duration_s)
+        {
+            e.push(FieldError::new(
+                "output.from_s",
+                format!(
+                    "the recording must start within the run (0 to {} s), got {}",
+                    self.duration_s, self.output.from_s
+                ),
+                "set output.from_s below duration_s",
+            ));
         }
         for (i, c) in self.output.channels.iter().enumerate() {
             if !known_channel(c) {
-                e.push(FieldError::new(format!("output.channels.{i}"), format!("unknown channel `{c}`"), "`epicycle scenarios --channels` lists the channel names"));
+                e.push(FieldError::new(
+                    format!("output.channels.{i}"),
+                    format!("unknown channel `{c}`"),
+                    "`epicycle scenarios --channels` lists the channel names",
+                ));
             }
         }
         if let Some(s) = &self.series {
             if s.load_n_m.is_empty() || s.load_n_m.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
-                e.push(FieldError::new("series.load_n_m", "give one or more non-negative load torques".into(), "e.g. load_n_m = [5.0, 10.0, 15.0, 20.0]"));
+                e.push(FieldError::new(
+                    "series.load_n_m",
+                    "give one or more non-negative load torques",
+                    "e.g. load_n_m = [5.0, 10.0, 15.0, 20.0]",
+                ));
             }
         }
         e
@@ -321,7 +427,11 @@ impl Scenario {
 
     /// The fault list in the drive's form.
     pub fn drive_faults(&self) -> Vec<epicycle_drive::Fault> {
-        let spec: Vec<String> = self.faults.iter().map(|f| format!("{}@{}", f.switch, f.time_s)).collect();
+        let spec: Vec<String> = self
+            .faults
+            .iter()
+            .map(|f| format!("{}@{}", f.switch, f.time_s))
+            .collect();
         epicycle_drive::parse_faults(&spec.join(",")).unwrap_or_default()
     }
 
@@ -332,7 +442,9 @@ impl Scenario {
             return (self.solver.step_s, 1);
         }
         let period = 1.0 / self.output.sample_rate_hz;
-        let n = (period / self.solver.step_s * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        let n = (period / self.solver.step_s * (1.0 - 1e-12))
+            .ceil()
+            .max(1.0) as usize;
         (period / n as f64, n)
     }
 }
@@ -347,11 +459,15 @@ mod tests {
 
     #[test]
     fn profile_steps_and_ramps() {
-        let p = Profile { points: vec![[0.0, 600.0], [2.0, 600.0], [2.0, 1200.0]] };
+        let p = Profile {
+            points: vec![[0.0, 600.0], [2.0, 600.0], [2.0, 1200.0]],
+        };
         assert_eq!(p.at(1.0), 600.0);
         assert_eq!(p.at(2.0), 1200.0);
         assert_eq!(p.at(5.0), 1200.0);
-        let r = Profile { points: vec![[0.0, 0.0], [2.0, 1800.0], [4.0, 1800.0], [6.0, 0.0]] };
+        let r = Profile {
+            points: vec![[0.0, 0.0], [2.0, 1800.0], [4.0, 1800.0], [6.0, 0.0]],
+        };
         assert_eq!(r.at(1.0), 900.0);
         assert_eq!(r.at(5.0), 900.0);
         assert_eq!(p.steps().collect::<Vec<_>>(), vec![2.0]);
@@ -367,9 +483,19 @@ mod tests {
 
     #[test]
     fn bad_scenarios_name_the_field() {
-        let e = Scenario::parse("name = \"x\"\nduration_s = -1.0\n[speed]\npoints = [[0.0, 600.0]]\n", "x.toml", any).unwrap_err();
+        let e = Scenario::parse(
+            "name = \"x\"\nduration_s = -1.0\n[speed]\npoints = [[0.0, 600.0]]\n",
+            "x.toml",
+            any,
+        )
+        .unwrap_err();
         assert_eq!(e.field_path(), Some("duration_s"));
-        let e = Scenario::parse("name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[1.0, 600.0], [0.5, 700.0]]\n", "x.toml", any).unwrap_err();
+        let e = Scenario::parse(
+            "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[1.0, 600.0], [0.5, 700.0]]\n",
+            "x.toml",
+            any,
+        )
+        .unwrap_err();
         assert_eq!(e.field_path(), Some("speed.points.1"));
         let e = Scenario::parse(
             "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[[faults]]\ntime_s = 0.5\nswitch = \"d-lower\"\n",
@@ -379,7 +505,10 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.field_path(), Some("faults.0.switch"));
         let e = Scenario::parse("name = \"x\"\nduraton_s = 1.0\n", "x.toml", any).unwrap_err();
-        assert!(matches!(e, ConfigError::UnknownKey { ref nearest, .. } if nearest.as_deref() == Some("duration_s")), "{e:?}");
+        assert!(
+            matches!(e, ConfigError::UnknownKey { ref nearest, .. } if nearest.as_deref() == Some("duration_s")),
+            "{e:?}"
+        );
     }
 
     #[test]
