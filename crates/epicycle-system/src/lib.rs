@@ -12,6 +12,10 @@
 //! - [`record`]: the channels and the anti-alias filtering and decimation to the output
 //!   rate.
 
+// Scenario errors carry the file text for their diagnostic; built once per run, their size
+// on the error path does not matter.
+#![allow(clippy::result_large_err)]
+
 pub mod record;
 pub mod run;
 pub mod scenario;
