@@ -21,6 +21,8 @@ enum Command {
     Stiffness(cmd::stiffness::Args),
     /// Natural frequencies and mode shapes of the gearbox; Campbell diagram data.
     Modes(cmd::modes::Args),
+    /// List the built-in scenarios (the paper's cases).
+    Scenarios(cmd::scenarios::Args),
     /// Simulate the motor and its supply alone (no gearbox): grid, V/f or vector control.
     Drive(cmd::drive::Args),
 }
@@ -32,5 +34,6 @@ fn main() -> miette::Result<()> {
         Command::Stiffness(a) => cmd::stiffness::run(a),
         Command::Modes(a) => cmd::modes::run(a),
         Command::Drive(a) => cmd::drive::run(a),
+        Command::Scenarios(a) => cmd::scenarios::run(a),
     }
 }

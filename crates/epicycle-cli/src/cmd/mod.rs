@@ -5,6 +5,7 @@ pub mod drive;
 pub mod modes;
 pub mod params;
 pub mod plot;
+pub mod scenarios;
 pub mod stiffness;
 
 use epicycle_params::{Config, ConfigSource, FieldError};

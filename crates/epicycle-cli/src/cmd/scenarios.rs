@@ -1,0 +1,81 @@
+//! `epicycle scenarios`: the built-in scenarios, one line each (and the channel names).
+
+use epicycle_system::record::channels;
+use epicycle_system::scenario::BUILT_IN;
+use epicycle_system::{Scenario, is_known_channel};
+use serde::Serialize;
+
+/// Arguments of `epicycle scenarios`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Print the TOML text of this built-in scenario (a starting point for your own).
+    #[arg(long, value_name = "NAME")]
+    show: Option<String>,
+    /// List the recorder's channels instead.
+    #[arg(long)]
+    channels: bool,
+    /// Print as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Row {
+    name: String,
+    duration_s: f64,
+    description: String,
+}
+
+/// List, show or describe.
+pub fn run(a: Args) -> miette::Result<()> {
+    if let Some(name) = &a.show {
+        let Some((_, text)) = BUILT_IN.iter().find(|(n, _)| n == name) else {
+            let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
+            return Err(miette::miette!(
+                help = format!("built-in scenarios: {}", names.join(", ")),
+                "no built-in scenario `{name}`"
+            ));
+        };
+        print!("{text}");
+        return Ok(());
+    }
+    if a.channels {
+        let list = channels(3);
+        if a.json {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&list).map_err(|e| miette::miette!("{e}"))?
+            );
+        } else {
+            println!("Recorder channels (planet-indexed ones shown for 3 planets):");
+            for c in list {
+                println!("  {:<28} {:<6} {}", c.name, c.unit, c.description);
+            }
+        }
+        return Ok(());
+    }
+    let mut rows = Vec::new();
+    for (name, _) in BUILT_IN {
+        let s: Scenario = Scenario::built_in(name, is_known_channel).expect("listed")?;
+        rows.push(Row {
+            name: s.name,
+            duration_s: s.duration_s,
+            description: s.description,
+        });
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| miette::miette!("{e}"))?
+        );
+    } else {
+        println!("Built-in scenarios (run one with `epicycle simulate NAME`):");
+        for r in rows {
+            println!(
+                "  {:<16} {:>5.1} s  {}",
+                r.name, r.duration_s, r.description
+            );
+        }
+    }
+    Ok(())
+}
