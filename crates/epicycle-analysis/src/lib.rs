@@ -1,1 +1,60 @@
-//! epicycle-analysis (under construction).
+//! # epicycle-analysis
+//!
+//! Signal analysis for the drive chain of a planetary gearbox: pure functions over
+//! sample slices (`&[f64]` plus a sampling rate in Hz), no I/O. Every function checks its
+//! input and returns [`AnalysisError`] rather than panicking.
+//!
+//! ## What is where
+//!
+//! | module | content |
+//! |---|---|
+//! | [`window`] | [`Window`] (rectangular, Hann, flat-top), gains, closed-form kernel |
+//! | [`spectrum`] | [`amplitude_spectrum`], [`welch_psd`], [`zoom_spectrum`] (chirp-z band), [`Spectrum`] |
+//! | [`stft`] | [`stft()`](stft::stft) short-time Fourier transform, [`Stft`] |
+//! | [`envelope`] | [`analytic_signal`], [`envelope()`](envelope::envelope), [`envelope_spectrum`] |
+//! | [`indices`] | [`time_indices`]: mean, RMS, peak, crest, impulse, margin, shape, skewness, kurtosis |
+//! | [`peaks`] | [`find_peaks`] with sub-bin frequency/amplitude correction |
+//! | [`kinematics`] | planetary [`frequency_table`], [`expected_lines`], [`match_lines`] |
+//!
+//! ## Conventions
+//!
+//! * Frequencies are in Hz, times in s; names carry the unit (`fs_hz`, `times_s`).
+//! * **One-sided amplitude spectrum**: a sine of amplitude `A` (peak, not RMS) shows the
+//!   value `A` at its frequency, for every window (the window's coherent gain is divided
+//!   out). The DC line shows the mean. dB values are `20 log10(A / reference)`.
+//! * The PSD is one-sided, in unit²/Hz: its integral is the variance.
+//! * Windows are the periodic (DFT-even) forms.
+//! * Kurtosis is the non-excess kurtosis (3 for a Gaussian).
+//!
+//! ```
+//! use epicycle_analysis::{amplitude_spectrum, find_peaks, PeakOptions, Window};
+//! let fs = 1000.0;
+//! let x: Vec<f64> = (0..1000).map(|i| 2.0 * (std::f64::consts::TAU * 50.3 * i as f64 / fs).sin()).collect();
+//! let s = amplitude_spectrum(&x, fs, Window::Hann).unwrap();
+//! let p = find_peaks(&s, &PeakOptions::default());
+//! assert!((p[0].freq_hz - 50.3).abs() < 0.01 && (p[0].amplitude - 2.0).abs() < 0.01);
+//! ```
+
+pub mod envelope;
+pub mod error;
+pub mod indices;
+pub mod kinematics;
+pub mod peaks;
+pub mod spectrum;
+pub mod stft;
+pub mod window;
+
+pub use envelope::{EnvelopeOptions, analytic_signal, envelope_spectrum};
+pub use error::{AnalysisError, Result};
+pub use indices::{TimeIndices, time_indices};
+pub use kinematics::{
+    ExpectedLine, FrequencyTable, GearTeeth, LineKind, LineMatch, LineOptions, expected_lines,
+    frequency_table, match_lines, supply_from_slip,
+};
+pub use peaks::{Interpolation, Peak, PeakOptions, find_peaks, interpolate_peak};
+pub use spectrum::{
+    Psd, Spectrum, SpectrumOptions, WelchOptions, amplitude_spectrum, amplitude_spectrum_with,
+    to_db, welch_psd, zoom_spectrum,
+};
+pub use stft::{Stft, StftOptions};
+pub use window::Window;
