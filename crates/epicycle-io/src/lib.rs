@@ -1,1 +1,91 @@
-//! epicycle-io (under construction).
+//! # epicycle-io
+//!
+//! Readers of measured signals and writers of results.
+//!
+//! | module | reads | writes |
+//! |---|---|---|
+//! | [`csv`] | CSV / semicolon / tab, named columns, time column or given rate | CSV with a header |
+//! | [`mat`] | MATLAB MAT v5 numeric arrays (compressed or not, both byte orders) | MAT v5 double arrays |
+//! | [`uff`] | Universal File Format 58 (ASCII) and 58b (binary) | - |
+//! | [`npz`] | NumPy `.npy` / `.npz` | `.npz` of `<f8` arrays |
+//!
+//! Every reader gives a [`SignalSet`] (channels at one sampling rate, [`Signal`] =
+//! name, unit, `fs_hz`, samples as f64); [`read_signals`] picks the reader from the
+//! file extension. Errors are [`IoError`]: they name the file, what was wrong and, for
+//! text formats, the line. The sampling-rate rounding rule for increments printed with
+//! few digits is in [`rate`].
+
+pub mod csv;
+pub mod error;
+pub mod mat;
+pub mod npz;
+pub mod numscan;
+pub mod rate;
+pub mod signal;
+pub mod uff;
+
+use std::path::Path;
+
+pub use error::{IoError, Result};
+pub use signal::{Signal, SignalSet};
+
+/// File formats known to [`read_signals`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Delimited text (`.csv`, `.txt`, `.tsv`, `.dat`).
+    Csv,
+    /// MATLAB MAT v5 (`.mat`).
+    Mat,
+    /// Universal File Format 58 / 58b (`.uff`, `.unv`).
+    Uff58,
+    /// NumPy archive (`.npz`).
+    Npz,
+}
+
+impl Format {
+    /// The format implied by the extension of `path`, if known.
+    pub fn from_path(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match ext.as_str() {
+            "csv" | "txt" | "tsv" | "dat" => Format::Csv,
+            "mat" => Format::Mat,
+            "uff" | "unv" => Format::Uff58,
+            "npz" => Format::Npz,
+            _ => return None,
+        })
+    }
+}
+
+/// Read any supported file. `fs_hz` overrides (CSV) or supplies (MAT, NPZ) the
+/// sampling rate; for UFF58 the file's own rate is used and `fs_hz` must be `None`
+/// or agree with it.
+pub fn read_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
+    let fmt = Format::from_path(path).ok_or_else(|| IoError::Unsupported {
+        path: path.to_path_buf(),
+        format: "input",
+        message: "unknown extension (expected .csv .txt .tsv .dat .mat .uff .unv .npz)".into(),
+    })?;
+    match fmt {
+        Format::Csv => csv::read_csv(
+            path,
+            &csv::CsvOptions {
+                fs_hz,
+                time_column: None,
+            },
+        ),
+        Format::Mat => mat::read_mat_signals(path, fs_hz),
+        Format::Npz => npz::read_npz_signals(path, fs_hz),
+        Format::Uff58 => {
+            let set = uff::read_uff58(path)?;
+            if let Some(f) = fs_hz
+                && (f - set.fs_hz).abs() > 1e-9 * set.fs_hz
+            {
+                return Err(IoError::SamplingRate {
+                    path: path.to_path_buf(),
+                    message: format!("the file says {} Hz, {f} Hz was given", set.fs_hz),
+                });
+            }
+            Ok(set)
+        }
+    }
+}

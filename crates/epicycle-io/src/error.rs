@@ -1,0 +1,103 @@
+//! The error type of the readers and writers.
+
+use std::path::PathBuf;
+
+/// Why a file could not be read or written. Every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum IoError {
+    /// The file could not be opened or read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// The file could not be created or written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// The content is not valid for its format.
+    #[error("{}: invalid {format} file{}: {message}", path.display(), line.map(|l| format!(", line {l}")).unwrap_or_default())]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// The format being read (`CSV`, `MAT`, `UFF58`, `NPZ`).
+        format: &'static str,
+        /// 1-based line for text formats, when known.
+        line: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
+    /// The content is valid but uses a feature this reader does not handle.
+    #[error("{}: unsupported {format} content: {message}", path.display())]
+    Unsupported {
+        /// The file.
+        path: PathBuf,
+        /// The format being read.
+        format: &'static str,
+        /// What is not supported.
+        message: String,
+    },
+    /// A requested channel or variable is not in the file.
+    #[error("{}: no channel `{name}` (available: {})", path.display(), available.join(", "))]
+    NoSuchChannel {
+        /// The file.
+        path: PathBuf,
+        /// The name asked for.
+        name: String,
+        /// The names that exist.
+        available: Vec<String>,
+    },
+    /// The sampling rate is unknown or invalid.
+    #[error("{}: {message}", path.display())]
+    SamplingRate {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The data handed to a writer cannot be written (bad name, ragged channels...).
+    #[error("cannot write {}: {message}", path.display())]
+    InvalidData {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Result alias of this crate.
+pub type Result<T> = std::result::Result<T, IoError>;
+
+pub(crate) fn format_err(
+    path: &std::path::Path,
+    format: &'static str,
+    line: Option<usize>,
+    message: impl Into<String>,
+) -> IoError {
+    IoError::Format {
+        path: path.to_path_buf(),
+        format,
+        line,
+        message: message.into(),
+    }
+}
+
+pub(crate) fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| IoError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+pub(crate) fn write_bytes(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).map_err(|source| IoError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
+}

@@ -1,0 +1,73 @@
+//! The common signal types.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::error::{IoError, Result};
+
+/// One uniformly sampled channel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Signal {
+    /// Channel name (column header, variable name, UFF record name).
+    pub name: String,
+    /// Physical unit of the samples (empty when unknown).
+    pub unit: String,
+    /// Sampling rate [Hz].
+    pub fs_hz: f64,
+    /// The samples.
+    pub samples: Vec<f64>,
+}
+
+impl Signal {
+    /// Duration `len / fs` [s].
+    pub fn duration_s(&self) -> f64 {
+        self.samples.len() as f64 / self.fs_hz
+    }
+}
+
+/// Several channels at the same sampling rate (lengths may differ), with the scalar
+/// values found beside them (e.g. the `X130RPM` variable of a CWRU MAT file).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct SignalSet {
+    /// Sampling rate of every channel [Hz].
+    pub fs_hz: f64,
+    /// The channels, in file order.
+    pub signals: Vec<Signal>,
+    /// Scalars stored in the file (name, value), in file order.
+    pub scalars: Vec<(String, f64)>,
+}
+
+impl SignalSet {
+    /// Channel names, in order.
+    pub fn names(&self) -> Vec<String> {
+        self.signals.iter().map(|s| s.name.clone()).collect()
+    }
+
+    /// The channel called `name`, if any.
+    pub fn get(&self, name: &str) -> Option<&Signal> {
+        self.signals.iter().find(|s| s.name == name)
+    }
+
+    /// The scalar called `name`, if any.
+    pub fn scalar(&self, name: &str) -> Option<f64> {
+        self.scalars
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| *v)
+    }
+
+    /// The channel `name`, or the first one when `name` is `None`; a typed error
+    /// naming `path` and the available channels otherwise.
+    pub fn channel(&self, name: Option<&str>, path: &Path) -> Result<&Signal> {
+        let found = match name {
+            Some(n) => self.get(n),
+            None => self.signals.first(),
+        };
+        found.ok_or_else(|| IoError::NoSuchChannel {
+            path: path.to_path_buf(),
+            name: name.unwrap_or("<first>").to_string(),
+            available: self.names(),
+        })
+    }
+}

@@ -1,0 +1,229 @@
+//! Integration tests of the readers and writers: the real measured files of
+//! `shared/data/measured` and round trips (with numpy / scipy when available).
+
+use std::path::PathBuf;
+
+/// The measured-data folder: `EPICYCLE_MEASURED_DIR`, or `shared/` beside the clone.
+fn measured_dir() -> PathBuf {
+    let dir = std::env::var_os("EPICYCLE_MEASURED_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/data/measured"
+            ))
+        });
+    assert!(
+        dir.join("README.md").is_file(),
+        "measured data not found at {} (place shared/ beside the clone or set EPICYCLE_MEASURED_DIR)",
+        dir.display()
+    );
+    dir
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("epicycle-io-test-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+mod measured {
+    use super::measured_dir;
+    use epicycle_io::{mat, read_signals, uff};
+
+    #[test]
+    fn uff58_ascii_79292_samples_at_65536_hz() {
+        let s = uff::read_uff58(&measured_dir().join("uff58_ascii_65536hz.uff")).unwrap();
+        assert_eq!(s.signals.len(), 1);
+        assert_eq!(s.fs_hz, 65536.0);
+        let c = &s.signals[0];
+        assert_eq!(c.samples.len(), 79_292);
+        assert_eq!(c.unit, "Pa");
+        assert_eq!(c.samples[0], -1.47553E-02);
+        assert_eq!(c.samples[7], -1.56589E-02);
+    }
+
+    #[test]
+    fn uff58b_binary_is_the_same_record() {
+        let dir = measured_dir();
+        let a = uff::read_uff58(&dir.join("uff58_ascii_65536hz.uff")).unwrap();
+        let b = uff::read_uff58(&dir.join("uff58b_binary_65536hz.uff")).unwrap();
+        assert_eq!(b.fs_hz, 65536.0);
+        let (a, b) = (&a.signals[0], &b.signals[0]);
+        assert_eq!(b.samples.len(), 79_292);
+        assert_eq!(a.name, b.name);
+        // the ASCII file prints the f32 values with 6 digits: equal to f32 precision
+        let worst = a
+            .samples
+            .iter()
+            .zip(&b.samples)
+            .map(|(x, y)| (x - y).abs() / x.abs().max(1e-30))
+            .fold(0.0, f64::max);
+        assert!(worst < 5e-6, "largest relative difference {worst}");
+        assert!(
+            a.samples
+                .iter()
+                .zip(&b.samples)
+                .all(|(x, y)| (*x as f32) == (*y as f32) || (x - y).abs() <= 5e-6 * x.abs())
+        );
+    }
+
+    #[test]
+    fn catman_short_last_line() {
+        let s = uff::read_uff58(&measured_dir().join("uff58_catman_short.uff")).unwrap();
+        assert_eq!(s.fs_hz, 20_000.0);
+        let c = &s.signals[0];
+        assert_eq!(c.samples.len(), 13);
+        assert_eq!(c.samples[12], -5.84096);
+        assert_eq!(c.unit, "m/s²");
+    }
+
+    #[test]
+    fn cwru_130_variables() {
+        let p = measured_dir().join("cwru_130_outer_race_12k.mat");
+        let vars = mat::read_mat(&p).unwrap();
+        let names: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
+        for n in ["X130_DE_time", "X130_FE_time", "X130_BA_time", "X130RPM"] {
+            assert!(names.contains(&n), "{n} missing from {names:?}");
+        }
+        let set = read_signals(&p, Some(12_000.0)).unwrap();
+        let de = set.get("X130_DE_time").unwrap();
+        assert!(de.samples.len() > 100_000, "{}", de.samples.len());
+        assert_eq!(de.fs_hz, 12_000.0);
+        assert_eq!(
+            set.get("X130_FE_time").unwrap().samples.len(),
+            de.samples.len()
+        );
+        let rpm = set.scalar("X130RPM").unwrap();
+        assert!((rpm - 1796.0).abs() < 5.0, "{rpm}");
+        // acceleration in g: a few g at most, not all zero
+        let max = de.samples.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(max > 0.1 && max < 50.0, "{max}");
+    }
+
+    #[test]
+    fn cwru_097_variables() {
+        let p = measured_dir().join("cwru_097_normal_48k.mat");
+        let set = read_signals(&p, Some(48_000.0)).unwrap();
+        assert!(
+            set.get("X097_DE_time").is_some() && set.get("X097_FE_time").is_some(),
+            "{:?}",
+            set.names()
+        );
+        assert!(set.scalar("X097RPM").is_some());
+        assert!(set.get("X097_DE_time").unwrap().samples.len() > 200_000);
+        // without a rate the MAT reader says so
+        let e = read_signals(&p, None).unwrap_err().to_string();
+        assert!(e.contains("sampling rate"), "{e}");
+    }
+}
+
+mod round_trip {
+    use super::tmp;
+    use epicycle_io::{Signal, SignalSet, csv, mat, npz, read_signals};
+
+    fn set() -> SignalSet {
+        let fs = 12_800.0;
+        let a: Vec<f64> = (0..1000)
+            .map(|i| (i as f64 * 0.1).sin() * 1e-3 + 1.0 / 3.0)
+            .collect();
+        let b: Vec<f64> = (0..1000).map(|i| (i as f64).powi(2) - 7.25).collect();
+        SignalSet {
+            fs_hz: fs,
+            signals: vec![
+                Signal {
+                    name: "accel".into(),
+                    unit: "m/s2".into(),
+                    fs_hz: fs,
+                    samples: a,
+                },
+                Signal {
+                    name: "current_a".into(),
+                    unit: "A".into(),
+                    fs_hz: fs,
+                    samples: b,
+                },
+            ],
+            scalars: vec![],
+        }
+    }
+
+    #[test]
+    fn csv_round_trip() {
+        let p = tmp("rt.csv");
+        csv::write_csv(&p, &set()).unwrap();
+        let r = read_signals(&p, None).unwrap();
+        assert_eq!(r.fs_hz, 12_800.0);
+        assert_eq!(r.signals, set().signals);
+    }
+
+    #[test]
+    fn mat_round_trip() {
+        let p = tmp("rt.mat");
+        mat::write_mat_signals(&p, &set()).unwrap();
+        let r = read_signals(&p, None).unwrap();
+        assert_eq!(r.fs_hz, 12_800.0);
+        for (x, y) in r.signals.iter().zip(set().signals) {
+            assert_eq!((x.name.as_str(), &x.samples), (y.name.as_str(), &y.samples));
+        }
+        let e = mat::write_mat(&p, &[mat::MatArray::column("1bad", &[1.0])]).unwrap_err();
+        assert!(e.to_string().contains("1bad"));
+    }
+
+    #[test]
+    fn npz_round_trip() {
+        let p = tmp("rt.npz");
+        npz::write_npz_signals(&p, &set()).unwrap();
+        let r = read_signals(&p, None).unwrap();
+        assert_eq!(r.fs_hz, 12_800.0);
+        for (x, y) in r.signals.iter().zip(set().signals) {
+            assert_eq!((x.name.as_str(), &x.samples), (y.name.as_str(), &y.samples));
+        }
+    }
+
+    /// numpy.load and scipy.io.loadmat read the files written here.
+    #[test]
+    fn python_reads_npz_and_mat() {
+        let ok = std::process::Command::new("python3")
+            .args(["-c", "import numpy, scipy.io"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false);
+        if !ok {
+            println!(
+                "note: python3 with numpy and scipy not available, skipping the Python cross-check"
+            );
+            return;
+        }
+        let (pz, pm) = (tmp("py.npz"), tmp("py.mat"));
+        npz::write_npz_signals(&pz, &set()).unwrap();
+        mat::write_mat_signals(&pm, &set()).unwrap();
+        let script = r#"
+import sys, numpy as np, scipy.io as sio
+z = np.load(sys.argv[1])
+m = sio.loadmat(sys.argv[2])
+a = z["accel"]; b = m["current_a"]
+assert a.dtype == np.float64 and a.shape == (1000,), (a.dtype, a.shape)
+assert b.shape == (1000, 1), b.shape
+assert float(z["fs_hz"][0]) == 12800.0 and float(m["fs_hz"][0, 0]) == 12800.0
+assert np.array_equal(a, m["accel"][:, 0])
+assert np.array_equal(z["current_a"], b[:, 0])
+print(repr(float(a[10])), repr(float(b[999, 0])))
+"#;
+        let out = std::process::Command::new("python3")
+            .args(["-c", script, pz.to_str().unwrap(), pm.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "python: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s = set();
+        let expect = format!(
+            "{:?} {:?}",
+            s.signals[0].samples[10], s.signals[1].samples[999]
+        );
+        assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), expect);
+    }
+}
