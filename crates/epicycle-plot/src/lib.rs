@@ -1,1 +1,653 @@
-//! epicycle-plot (under construction).
+//! # epicycle-plot
+//!
+//! Figures for signal analysis, as SVG or PNG (chosen by the file extension), drawn
+//! with plotters and an embedded DejaVu Sans font (no system library, no font lookup:
+//! `fonts/DejaVuSans.ttf`, licence in `fonts/LICENSE`).
+//!
+//! | function | figure |
+//! |---|---|
+//! | [`waveform`] | time history, min/max-decimated to the pixel width |
+//! | [`spectrum`] | amplitude (or dB) against frequency, with labelled vertical [`Marker`]s |
+//! | [`envelope_spectrum`] | the same, titled and coloured for an envelope spectrum |
+//! | [`spectrogram`] | STFT heat map in dB with a colour bar |
+//!
+//! The functions take plain slices (Hz, s, and the values to draw), so they can plot
+//! analysis results and simulation outputs alike. Axis labels carry units: pass them
+//! in the labels (`"acceleration [g]"`).
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontTransform;
+
+/// The embedded font (DejaVu Sans).
+pub const FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+
+const FONT: &str = "sans-serif";
+
+/// Why a figure could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The extension is neither `.svg` nor `.png`.
+    #[error("{}: unknown figure format (use .svg or .png)", path.display())]
+    UnknownFormat {
+        /// The file asked for.
+        path: std::path::PathBuf,
+    },
+    /// Nothing to draw.
+    #[error("{}: nothing to draw ({what})", path.display())]
+    NoData {
+        /// The file asked for.
+        path: std::path::PathBuf,
+        /// What was empty or invalid.
+        what: String,
+    },
+    /// The drawing backend failed (e.g. the file could not be written).
+    #[error("{}: drawing failed: {message}", path.display())]
+    Draw {
+        /// The file asked for.
+        path: std::path::PathBuf,
+        /// The backend's message.
+        message: String,
+    },
+    /// The embedded font could not be registered.
+    #[error("the embedded font could not be loaded")]
+    Font,
+}
+
+/// Result alias of this crate.
+pub type Result<T> = std::result::Result<T, PlotError>;
+
+/// Size and text of a figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Title above the plot.
+    pub title: String,
+    /// Horizontal axis label, with unit.
+    pub x_label: String,
+    /// Vertical axis label, with unit.
+    pub y_label: String,
+    /// Width [px].
+    pub width: u32,
+    /// Height [px].
+    pub height: u32,
+}
+
+impl Figure {
+    /// A 1200 x 600 px figure.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Figure {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            width: 1200,
+            height: 600,
+        }
+    }
+}
+
+/// A vertical line at a frequency, with a text label (an expected kinematic line).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Position [Hz] (or whatever the x axis is).
+    pub x: f64,
+    /// Text drawn beside the line.
+    pub label: String,
+}
+
+static FONT_OK: OnceLock<bool> = OnceLock::new();
+
+/// Register the embedded font with plotters (once per process).
+fn ensure_font() -> Result<()> {
+    let ok = *FONT_OK.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
+            && plotters::style::register_font(FONT, FontStyle::Bold, FONT_BYTES).is_ok()
+    });
+    if ok { Ok(()) } else { Err(PlotError::Font) }
+}
+
+enum Kind {
+    Svg,
+    Png,
+}
+
+fn kind(path: &Path) -> Result<Kind> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .as_deref()
+    {
+        Some("svg") => Ok(Kind::Svg),
+        Some("png") => Ok(Kind::Png),
+        _ => Err(PlotError::UnknownFormat {
+            path: path.to_path_buf(),
+        }),
+    }
+}
+
+/// Finite (min, max) of `v`, widened when flat.
+fn range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for x in v.filter(|x| x.is_finite()) {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    if lo > hi {
+        return None;
+    }
+    if hi - lo < 1e-12 * (hi.abs() + lo.abs()).max(1e-300) {
+        let d = if hi == 0.0 { 1.0 } else { 0.1 * hi.abs() };
+        return Some((lo - d, hi + d));
+    }
+    Some((lo, hi))
+}
+
+/// Reduce a polyline to at most `2 * buckets` points keeping each bucket's min and max.
+fn decimate(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
+    let n = x.len().min(y.len());
+    if n <= 4 * buckets {
+        return x.iter().zip(y).map(|(&a, &b)| (a, b)).collect();
+    }
+    let mut out = Vec::with_capacity(2 * buckets);
+    for b in 0..buckets {
+        let (i0, i1) = (
+            b * n / buckets,
+            ((b + 1) * n / buckets).max(b * n / buckets + 1),
+        );
+        let seg = &y[i0..i1];
+        let (mut imin, mut imax) = (i0, i0);
+        for (k, v) in seg.iter().enumerate() {
+            if *v < y[imin] {
+                imin = i0 + k;
+            }
+            if *v > y[imax] {
+                imax = i0 + k;
+            }
+        }
+        let (a, c) = if imin < imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
+        out.push((x[a], y[a]));
+        if c != a {
+            out.push((x[c], y[c]));
+        }
+    }
+    out
+}
+
+fn line_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+    pts: &[(f64, f64)],
+    colour: RGBColor,
+    markers: &[Marker],
+    y_floor: Option<f64>,
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
+    root.fill(&WHITE).map_err(e)?;
+    let (x0, x1) = range(pts.iter().map(|p| p.0)).ok_or("no finite x")?;
+    let (mut y0, y1) = range(pts.iter().map(|p| p.1)).ok_or("no finite y")?;
+    if let Some(f) = y_floor {
+        y0 = y0.max(f);
+    }
+    let pad = 0.05 * (y1 - y0);
+    let (y0, y1) = (
+        y0 - pad,
+        y1 + if markers.is_empty() {
+            pad
+        } else {
+            0.35 * (y1 - y0)
+        },
+    );
+    let mut chart = ChartBuilder::on(root)
+        .caption(&fig.title, (FONT, 24))
+        .margin(14)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(e)?;
+    let clipped: Vec<(f64, f64)> = pts.iter().map(|&(x, y)| (x, y.max(y0))).collect();
+    chart
+        .draw_series(LineSeries::new(clipped, colour.stroke_width(1)))
+        .map_err(e)?;
+    let mut ms: Vec<&Marker> = markers.iter().filter(|m| m.x >= x0 && m.x <= x1).collect();
+    ms.sort_by(|a, b| a.x.total_cmp(&b.x));
+    let px_per_x = (fig.width as f64 - 110.0) / (x1 - x0);
+    let mut last_label_px = f64::NEG_INFINITY;
+    let red = RGBColor(200, 30, 30);
+    for m in ms {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(m.x, y0), (m.x, y1)],
+                red.mix(0.45).stroke_width(1),
+            )))
+            .map_err(e)?;
+        let px = (m.x - x0) * px_per_x;
+        if px - last_label_px >= 15.0 {
+            let style = (FONT, 13)
+                .into_font()
+                .transform(FontTransform::Rotate90)
+                .color(&red);
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!(" {}", m.label),
+                    (m.x, y1),
+                    style,
+                )))
+                .map_err(e)?;
+            last_label_px = px;
+        }
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+fn render_line(
+    path: &Path,
+    fig: &Figure,
+    pts: &[(f64, f64)],
+    colour: RGBColor,
+    markers: &[Marker],
+    floor: Option<f64>,
+) -> Result<()> {
+    ensure_font()?;
+    if pts
+        .iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .count()
+        < 2
+    {
+        return Err(PlotError::NoData {
+            path: path.to_path_buf(),
+            what: "fewer than two finite points".into(),
+        });
+    }
+    let r = match kind(path)? {
+        Kind::Svg => line_chart(
+            &SVGBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
+            fig,
+            pts,
+            colour,
+            markers,
+            floor,
+        ),
+        Kind::Png => line_chart(
+            &BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
+            fig,
+            pts,
+            colour,
+            markers,
+            floor,
+        ),
+    };
+    r.map_err(|m| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: m,
+    })
+}
+
+/// Time history of `samples` at `fs_hz`, starting at 0 s. Long signals are reduced to
+/// the min and max of each pixel column, so peaks stay visible.
+pub fn waveform(path: &Path, fig: &Figure, fs_hz: f64, samples: &[f64]) -> Result<()> {
+    if !(fs_hz.is_finite() && fs_hz > 0.0) {
+        return Err(PlotError::NoData {
+            path: path.to_path_buf(),
+            what: format!("sampling rate {fs_hz} Hz"),
+        });
+    }
+    let t: Vec<f64> = (0..samples.len()).map(|i| i as f64 / fs_hz).collect();
+    let pts = decimate(&t, samples, fig.width as usize);
+    render_line(path, fig, &pts, RGBColor(20, 70, 160), &[], None)
+}
+
+/// Spectrum `values` (amplitude or dB, as labelled) at `freq_hz`, with labelled vertical
+/// markers. Values below `floor` (e.g. -140 dB) are clipped so the axis stays readable.
+pub fn spectrum(
+    path: &Path,
+    fig: &Figure,
+    freq_hz: &[f64],
+    values: &[f64],
+    markers: &[Marker],
+    floor: Option<f64>,
+) -> Result<()> {
+    let pts = decimate(freq_hz, values, fig.width as usize);
+    render_line(path, fig, &pts, RGBColor(20, 70, 160), markers, floor)
+}
+
+/// Envelope spectrum: as [`spectrum`], drawn in green.
+pub fn envelope_spectrum(
+    path: &Path,
+    fig: &Figure,
+    freq_hz: &[f64],
+    values: &[f64],
+    markers: &[Marker],
+    floor: Option<f64>,
+) -> Result<()> {
+    let pts = decimate(freq_hz, values, fig.width as usize);
+    render_line(path, fig, &pts, RGBColor(20, 120, 50), markers, floor)
+}
+
+/// A spectrogram to draw: `values_db[frame * n_bins + bin]`, frame `i` at `times_s[i]`,
+/// bin `k` at `k * df_hz`.
+#[derive(Debug, Clone, Copy)]
+pub struct Heatmap<'a> {
+    /// Frame centre times [s].
+    pub times_s: &'a [f64],
+    /// Bin spacing [Hz].
+    pub df_hz: f64,
+    /// Bins per frame.
+    pub n_bins: usize,
+    /// Values [dB], frame-major.
+    pub values_db: &'a [f64],
+    /// Highest frequency to show [Hz] (`None` = all).
+    pub max_freq_hz: Option<f64>,
+    /// Dynamic range shown below the maximum [dB] (e.g. 80).
+    pub range_db: f64,
+}
+
+/// Viridis-like colour map, `v` in [0, 1].
+pub fn colour_map(v: f64) -> RGBColor {
+    const STOPS: [(u8, u8, u8); 9] = [
+        (68, 1, 84),
+        (71, 44, 122),
+        (59, 81, 139),
+        (44, 113, 142),
+        (33, 144, 141),
+        (39, 173, 129),
+        (92, 200, 99),
+        (170, 220, 50),
+        (253, 231, 37),
+    ];
+    let v = if v.is_finite() {
+        v.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let s = v * (STOPS.len() - 1) as f64;
+    let i = (s.floor() as usize).min(STOPS.len() - 2);
+    let f = s - i as f64;
+    let lerp = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    RGBColor(lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+}
+
+fn heat_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+    h: &Heatmap,
+    bar_label: &str,
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
+    root.fill(&WHITE).map_err(e)?;
+    let n_frames = h.times_s.len();
+    let fmax = h
+        .max_freq_hz
+        .unwrap_or(f64::INFINITY)
+        .min((h.n_bins - 1) as f64 * h.df_hz);
+    let nb = ((fmax / h.df_hz).floor() as usize + 1).min(h.n_bins);
+    let vmax = h
+        .values_db
+        .iter()
+        .cloned()
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let vmin = vmax - h.range_db;
+    // pool to at most ~ one cell per 2 pixels, taking the max
+    let (cols, rows) = (
+        n_frames.min(fig.width as usize / 2),
+        nb.min(fig.height as usize / 2),
+    );
+    let dt = if n_frames > 1 {
+        (h.times_s[n_frames - 1] - h.times_s[0]) / (n_frames - 1) as f64
+    } else {
+        1.0
+    };
+    let (t0, t1) = (h.times_s[0] - dt / 2.0, h.times_s[n_frames - 1] + dt / 2.0);
+    let (f0, f1) = (0.0, nb as f64 * h.df_hz);
+    let (main, bar) = root.split_horizontally(fig.width - 120);
+    let mut chart = ChartBuilder::on(&main)
+        .caption(&fig.title, (FONT, 24))
+        .margin(14)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(t0..t1, f0..f1)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .draw()
+        .map_err(e)?;
+    let mut cells = Vec::with_capacity(cols * rows);
+    for c in 0..cols {
+        let (i0, i1) = (
+            c * n_frames / cols,
+            ((c + 1) * n_frames / cols).max(c * n_frames / cols + 1),
+        );
+        for r in 0..rows {
+            let (k0, k1) = (r * nb / rows, ((r + 1) * nb / rows).max(r * nb / rows + 1));
+            let mut v = f64::NEG_INFINITY;
+            for i in i0..i1 {
+                for k in k0..k1 {
+                    v = v.max(h.values_db[i * h.n_bins + k]);
+                }
+            }
+            let colour = colour_map((v - vmin) / (vmax - vmin));
+            let (xa, xb) = (
+                t0 + (t1 - t0) * c as f64 / cols as f64,
+                t0 + (t1 - t0) * (c + 1) as f64 / cols as f64,
+            );
+            let (ya, yb) = (
+                f0 + (f1 - f0) * r as f64 / rows as f64,
+                f0 + (f1 - f0) * (r + 1) as f64 / rows as f64,
+            );
+            cells.push(Rectangle::new([(xa, ya), (xb, yb)], colour.filled()));
+        }
+    }
+    chart.draw_series(cells).map_err(e)?;
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(50)
+        .margin_bottom(64)
+        .margin_right(10)
+        .y_label_area_size(0)
+        .right_y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, vmin..vmax)
+        .map_err(e)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(bar_label)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 15))
+        .draw()
+        .map_err(e)?;
+    let steps = 100;
+    cb.draw_series((0..steps).map(|i| {
+        let a = vmin + (vmax - vmin) * i as f64 / steps as f64;
+        let b = vmin + (vmax - vmin) * (i + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            colour_map(i as f64 / (steps - 1) as f64).filled(),
+        )
+    }))
+    .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Spectrogram as a heat map (time across, frequency up) with a colour bar labelled
+/// `bar_label` (e.g. `"amplitude [dB re 1 g]"`).
+pub fn spectrogram(path: &Path, fig: &Figure, h: &Heatmap, bar_label: &str) -> Result<()> {
+    ensure_font()?;
+    let nd = |what: String| PlotError::NoData {
+        path: path.to_path_buf(),
+        what,
+    };
+    if h.times_s.is_empty() || h.n_bins < 2 || h.values_db.len() != h.times_s.len() * h.n_bins {
+        return Err(nd(format!(
+            "{} frames x {} bins but {} values",
+            h.times_s.len(),
+            h.n_bins,
+            h.values_db.len()
+        )));
+    }
+    if !(h.df_hz > 0.0 && h.range_db > 0.0) || !h.values_db.iter().any(|v| v.is_finite()) {
+        return Err(nd("no finite values, or a non-positive df or range".into()));
+    }
+    let r = match kind(path)? {
+        Kind::Svg => heat_chart(
+            &SVGBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
+            fig,
+            h,
+            bar_label,
+        ),
+        Kind::Png => heat_chart(
+            &BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
+            fig,
+            h,
+            bar_label,
+        ),
+    };
+    r.map_err(|m| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: m,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn out(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("epicycle-plot-test-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d.join(name)
+    }
+
+    #[test]
+    fn all_figures_in_both_formats() {
+        let fs = 2000.0;
+        let x: Vec<f64> = (0..20_000)
+            .map(|i| (i as f64 * 0.3).sin() + 0.2 * (i as f64 * 0.05).cos())
+            .collect();
+        let f: Vec<f64> = (0..500).map(|k| k as f64).collect();
+        let db: Vec<f64> = f
+            .iter()
+            .map(|v| -60.0 + 40.0 * (-(v - 142.5f64).powi(2) / 4.0).exp())
+            .collect();
+        let markers = vec![
+            Marker {
+                x: 142.48,
+                label: "fm".into(),
+            },
+            Marker {
+                x: 284.96,
+                label: "2fm".into(),
+            },
+            Marker {
+                x: 286.0,
+                label: "hidden, too close".into(),
+            },
+        ];
+        let times: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
+        let vals: Vec<f64> = (0..50 * 65)
+            .map(|i| -((i % 65) as f64 - (i / 65) as f64).abs())
+            .collect();
+        for ext in ["svg", "png"] {
+            let p = out(&format!("w.{ext}"));
+            waveform(
+                &p,
+                &Figure::new("Waveform", "time [s]", "acceleration [g]"),
+                fs,
+                &x,
+            )
+            .unwrap();
+            assert!(std::fs::metadata(&p).unwrap().len() > 1000);
+            let p = out(&format!("s.{ext}"));
+            spectrum(
+                &p,
+                &Figure::new("Spectrum", "frequency [Hz]", "amplitude [dB re 1 g]"),
+                &f,
+                &db,
+                &markers,
+                None,
+            )
+            .unwrap();
+            let p = out(&format!("e.{ext}"));
+            envelope_spectrum(
+                &p,
+                &Figure::new("Envelope", "frequency [Hz]", "amplitude [g]"),
+                &f,
+                &db,
+                &[],
+                None,
+            )
+            .unwrap();
+            let p = out(&format!("g.{ext}"));
+            let h = Heatmap {
+                times_s: &times,
+                df_hz: 10.0,
+                n_bins: 65,
+                values_db: &vals,
+                max_freq_hz: None,
+                range_db: 60.0,
+            };
+            spectrogram(
+                &p,
+                &Figure::new("Spectrogram", "time [s]", "frequency [Hz]"),
+                &h,
+                "amplitude [dB]",
+            )
+            .unwrap();
+        }
+        let svg = std::fs::read_to_string(out("s.svg")).unwrap();
+        assert!(svg.contains("fm") && svg.contains("2fm") && !svg.contains("hidden"));
+        assert!(svg.contains("frequency [Hz]") && svg.contains("Spectrum"));
+    }
+
+    #[test]
+    fn bad_requests_are_errors() {
+        let e = waveform(&out("x.jpg"), &Figure::new("", "", ""), 1.0, &[1.0, 2.0]).unwrap_err();
+        assert!(matches!(e, PlotError::UnknownFormat { .. }));
+        let e = spectrum(
+            &out("x.svg"),
+            &Figure::new("", "", ""),
+            &[1.0],
+            &[1.0],
+            &[],
+            None,
+        )
+        .unwrap_err();
+        assert!(matches!(e, PlotError::NoData { .. }));
+        let h = Heatmap {
+            times_s: &[0.0],
+            df_hz: 1.0,
+            n_bins: 4,
+            values_db: &[1.0],
+            max_freq_hz: None,
+            range_db: 60.0,
+        };
+        assert!(spectrogram(&out("x.png"), &Figure::new("", "", ""), &h, "").is_err());
+    }
+}
