@@ -512,7 +512,7 @@ pub fn spectrogram(path: &Path, fig: &Figure, h: &Heatmap, bar_label: &str) -> R
             h.values_db.len()
         )));
     }
-    if !(h.df_hz > 0.0 && h.range_db > 0.0) || !h.values_db.iter().any(|v| v.is_finite()) {
+    if !(h.df_hz > 0.0 && h.range_db > 0.0 && h.values_db.iter().any(|v| v.is_finite())) {
         return Err(nd("no finite values, or a non-positive df or range".into()));
     }
     let r = match kind(path)? {
