@@ -17,11 +17,14 @@ struct Cli {
 enum Command {
     /// Print the complete default parameter file, with units and meaning as comments.
     Params(cmd::params::Args),
+    /// Analyse a signal file: indices, peaks, kinematic line match, figures.
+    Analyze(Box<cmd::analyze::Args>),
 }
 
 fn main() -> miette::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Params(a) => cmd::params::run(a),
+        Command::Analyze(a) => cmd::analyze::run(*a),
     }
 }
