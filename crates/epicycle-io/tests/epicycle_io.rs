@@ -226,4 +226,61 @@ print(repr(float(a[10])), repr(float(b[999, 0])))
         );
         assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), expect);
     }
+
+    /// Files written by scipy (compressed MAT, several integer and float types, both byte
+    /// orders via numpy dtypes) and numpy (float32, Fortran order) are read correctly.
+    #[test]
+    fn reads_files_written_by_python() {
+        let ok = std::process::Command::new("python3")
+            .args(["-c", "import numpy, scipy.io"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false);
+        if !ok {
+            println!(
+                "note: python3 with numpy and scipy not available, skipping the Python cross-check"
+            );
+            return;
+        }
+        let (pm, pz) = (tmp("scipy.mat"), tmp("numpy.npz"));
+        let script = r#"
+import sys, numpy as np, scipy.io as sio
+sio.savemat(sys.argv[1], {
+    "i16": np.array([-3, 2, 30000], dtype=np.int16),
+    "u8": np.array([[1, 2], [3, 4]], dtype=np.uint8),
+    "f32": np.array([0.5, -1.25], dtype=np.float32),
+    "small": np.array([1.0, 2.0, 3.0]),
+    "label": "text is skipped",
+}, do_compression=True)
+np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dtype=np.float32)),
+         b=np.array([7, -8], dtype=">i4"))
+"#;
+        let out = std::process::Command::new("python3")
+            .args(["-c", script, pm.to_str().unwrap(), pz.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "python: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let vars = mat::read_mat(&pm).unwrap();
+        let get = |n: &str| {
+            vars.iter()
+                .find(|v| v.name == n)
+                .unwrap_or_else(|| panic!("{n}: {vars:?}"))
+        };
+        assert_eq!(get("i16").data, vec![-3.0, 2.0, 30000.0]);
+        assert_eq!(get("u8").dims, vec![2, 2]);
+        assert_eq!(get("u8").data, vec![1.0, 3.0, 2.0, 4.0]); // column-major
+        assert_eq!(get("f32").data, vec![0.5, -1.25]);
+        assert_eq!(get("small").data, vec![1.0, 2.0, 3.0]);
+        assert!(vars.iter().all(|v| v.name != "label"));
+        let arrays = npz::read_npz(&pz).unwrap();
+        let a = &arrays.iter().find(|(n, _)| n == "a").unwrap().1;
+        assert_eq!(a.shape, vec![2, 2]);
+        assert_eq!(a.data, vec![1.0, 2.0, 3.0, 4.0]); // C order after the Fortran transpose
+        let b = &arrays.iter().find(|(n, _)| n == "b").unwrap().1;
+        assert_eq!(b.data, vec![7.0, -8.0]);
+    }
 }

@@ -421,7 +421,16 @@ fn draw_figures(
                 .collect()
         })
         .unwrap_or_default();
-    let db = spec.amplitude_db(1.0);
+    // with a speed and no band, show the range of the expected lines so they can be read
+    let n_show = match kin {
+        Some(k) if spec.f0_hz == 0.0 => {
+            let f_hi = k.matches.iter().map(|m| m.expected_hz).fold(0.0, f64::max) * 1.15;
+            spec.index_of(f_hi).map(|i| i + 1).unwrap_or(spec.len())
+        }
+        _ => spec.len(),
+    };
+    let db: Vec<f64> = spec.amplitude_db(1.0)[..n_show].to_vec();
+    let freqs: Vec<f64> = spec.frequencies_hz()[..n_show].to_vec();
     let top = db.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let title = match kin {
         Some(k) => format!(
@@ -435,7 +444,7 @@ fn draw_figures(
     plot::spectrum(
         &p,
         &plot::Figure::new(title, "frequency [Hz]", unit_db(&sig.unit)),
-        &spec.frequencies_hz(),
+        &freqs,
         &db,
         &markers,
         Some(top - 120.0),
