@@ -69,6 +69,9 @@ pub struct PeakOptions {
     pub band_hz: Option<(f64, f64)>,
     /// Sub-bin refinement.
     pub interpolation: Interpolation,
+    /// Ignore peaks more than this far below the largest value of the searched band [dB]
+    /// (numerical noise of a clean synthetic signal lies some 300 dB down).
+    pub range_db: f64,
 }
 
 impl Default for PeakOptions {
@@ -80,6 +83,7 @@ impl Default for PeakOptions {
             min_separation_hz: None,
             band_hz: None,
             interpolation: Interpolation::WindowKernel,
+            range_db: 120.0,
         }
     }
 }
@@ -104,10 +108,18 @@ pub fn find_peaks(s: &Spectrum, opt: &PeakOptions) -> Vec<Peak> {
     let (lo, hi) = opt
         .band_hz
         .unwrap_or((s.f0_hz + 0.5 * s.df_hz, f64::INFINITY));
+    let in_band = |k: usize| {
+        let f = s.freq_hz(k);
+        f >= lo && f <= hi
+    };
+    let top = (0..n)
+        .filter(|&k| in_band(k))
+        .map(|k| a[k])
+        .fold(0.0, f64::max);
+    let floor = top * 10f64.powf(-opt.range_db / 20.0);
     let mut cands: Vec<(usize, f64)> = Vec::new();
     for k in 1..n - 1 {
-        let f = s.freq_hz(k);
-        if f < lo || f > hi || !(a[k] > a[k - 1] && a[k] >= a[k + 1]) || a[k] <= 0.0 {
+        if !in_band(k) || !(a[k] > a[k - 1] && a[k] >= a[k + 1]) || a[k] <= 0.0 || a[k] < floor {
             continue;
         }
         let prom = if opt.min_prominence_db > 0.0 {
