@@ -119,7 +119,8 @@ pub fn find_peaks(s: &Spectrum, opt: &PeakOptions) -> Vec<Peak> {
     let floor = top * 10f64.powf(-opt.range_db / 20.0);
     let mut cands: Vec<(usize, f64)> = Vec::new();
     for k in 1..n - 1 {
-        if !in_band(k) || !(a[k] > a[k - 1] && a[k] >= a[k + 1]) || a[k] <= 0.0 || a[k] < floor {
+        let local_max = a[k] > a[k - 1] && a[k] >= a[k + 1];
+        if !(in_band(k) && local_max && a[k] > 0.0 && a[k] >= floor) {
             continue;
         }
         let prom = if opt.min_prominence_db > 0.0 {
