@@ -52,20 +52,23 @@ mod measured {
         let (a, b) = (&a.signals[0], &b.signals[0]);
         assert_eq!(b.samples.len(), 79_292);
         assert_eq!(a.name, b.name);
-        // the ASCII file prints the f32 values with 6 digits: equal to f32 precision
-        let worst = a
-            .samples
-            .iter()
-            .zip(&b.samples)
-            .map(|(x, y)| (x - y).abs() / x.abs().max(1e-30))
-            .fold(0.0, f64::max);
-        assert!(worst < 5e-6, "largest relative difference {worst}");
-        assert!(
-            a.samples
-                .iter()
-                .zip(&b.samples)
-                .all(|(x, y)| (*x as f32) == (*y as f32) || (x - y).abs() <= 5e-6 * x.abs())
-        );
+        // Both come from the same original values x: the binary block holds f32(x), the
+        // ASCII file x printed with six significant digits (E13.5). So for every sample
+        // |ascii - binary| <= half a unit of the 6th digit + half an f32 ulp.
+        // (Rounding the f32 value to 6 digits does not always give the ASCII value: 650
+        // samples sit within an f32 ulp of a rounding tie.)
+        for (i, (x, y)) in a.samples.iter().zip(&b.samples).enumerate() {
+            let half_digit = if *x == 0.0 {
+                5e-6 * 1e-30
+            } else {
+                0.5 * 10f64.powi(x.abs().log10().floor() as i32 - 5)
+            };
+            let half_ulp = y.abs() * f32::EPSILON as f64 / 2.0;
+            assert!(
+                (x - y).abs() <= half_digit + half_ulp,
+                "sample {i}: ascii {x}, binary {y}"
+            );
+        }
     }
 
     #[test]
