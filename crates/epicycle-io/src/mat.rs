@@ -125,6 +125,14 @@ impl Reader<'_> {
                     format!("small element of {n} bytes at byte {at}"),
                 ));
             }
+            if at + 8 > self.b.len() {
+                return Err(format_err(
+                    self.path,
+                    FMT,
+                    None,
+                    format!("truncated at byte {at}"),
+                ));
+            }
             return Ok((ty, n, at + 4, at + 8));
         }
         let n = self.u32_at(at + 4)? as usize;
@@ -232,7 +240,17 @@ impl Reader<'_> {
         if !(6..=15).contains(&class) {
             return Ok(None); // char, cell, struct, sparse, object...
         }
-        let count: usize = dims.iter().product();
+        let count = dims
+            .iter()
+            .try_fold(1usize, |acc, &d| acc.checked_mul(d))
+            .ok_or_else(|| {
+                format_err(
+                    self.path,
+                    FMT,
+                    None,
+                    format!("variable `{name}`: dimensions {dims:?} overflow"),
+                )
+            })?;
         let (ty, n, d, next4) = self.tag(next3)?;
         let data = self.numbers(ty, &self.b[d..d + n])?;
         if data.len() != count {

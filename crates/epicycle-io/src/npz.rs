@@ -92,7 +92,10 @@ pub fn parse_npy(path: &Path, what: &str, b: &[u8]) -> Result<NpyArray> {
         .filter(|s| !s.is_empty())
         .map(|s| s.parse().map_err(|_| err(format!("bad shape entry `{s}`"))))
         .collect::<Result<_>>()?;
-    let count: usize = shape.iter().product();
+    let count = shape
+        .iter()
+        .try_fold(1usize, |acc, &d| acc.checked_mul(d))
+        .ok_or_else(|| err(format!("shape {shape:?} overflows")))?;
     let (big, code) = match descr.as_bytes().first() {
         Some(b'>') => (true, &descr[1..]),
         Some(b'<') | Some(b'|') | Some(b'=') => (false, &descr[1..]),
@@ -101,7 +104,7 @@ pub fn parse_npy(path: &Path, what: &str, b: &[u8]) -> Result<NpyArray> {
     let body = &b[hstart + hlen..];
     macro_rules! conv {
         ($t:ty, $n:expr) => {{
-            if body.len() < count * $n {
+            if count.checked_mul($n).is_none_or(|b| body.len() < b) {
                 return Err(err(format!(
                     "{count} values of {} bytes expected, {} bytes present",
                     $n,

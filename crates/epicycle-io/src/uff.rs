@@ -218,7 +218,7 @@ pub fn parse_uff58(path: &Path, buf: &[u8]) -> Result<SignalSet> {
             "58" => {
                 let h = parse_header(path, &mut lines, tno)?;
                 check_supported(path, &h)?;
-                let mut samples = Vec::with_capacity(h.n);
+                let mut samples = Vec::with_capacity(h.n.min(1 << 24));
                 let mut closed = false;
                 while let Some((dno, dline)) = lines.next_line() {
                     if is_delimiter(dline) {
@@ -294,9 +294,16 @@ pub fn parse_uff58(path: &Path, buf: &[u8]) -> Result<SignalSet> {
                 }
                 let h = parse_header(path, &mut lines, tno)?;
                 let size = check_supported(path, &h)?;
-                let need = h.n * size;
+                let need = h.n.checked_mul(size).ok_or_else(|| {
+                    format_err(
+                        path,
+                        FMT,
+                        Some(tno),
+                        format!("{} values cannot fit in memory", h.n),
+                    )
+                })?;
                 let start = lines.pos;
-                if buf.len() < start + need {
+                if buf.len() - start < need {
                     return Err(format_err(
                         path,
                         FMT,

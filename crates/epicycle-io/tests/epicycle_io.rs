@@ -119,6 +119,61 @@ mod measured {
         let e = read_signals(&p, None).unwrap_err().to_string();
         assert!(e.contains("sampling rate"), "{e}");
     }
+    /// Truncated and corrupted copies of the real files give errors, never panics.
+    #[test]
+    fn damaged_files_are_errors_not_panics() {
+        let dir = measured_dir();
+        let files = [
+            "cwru_130_outer_race_12k.mat",
+            "uff58_ascii_65536hz.uff",
+            "uff58b_binary_65536hz.uff",
+            "uff58_catman_short.uff",
+        ];
+        for f in files {
+            let p = dir.join(f);
+            let full = std::fs::read(&p).unwrap();
+            let n = full.len();
+            let parse = |b: &[u8]| {
+                if f.ends_with(".mat") {
+                    mat::parse_mat(&p, b).map(|v| v.len())
+                } else {
+                    uff::parse_uff58(&p, b).map(|s| s.signals.len())
+                }
+            };
+            for cut in [
+                0,
+                1,
+                7,
+                100,
+                127,
+                128,
+                136,
+                200,
+                700,
+                1000,
+                n / 3,
+                n / 2,
+                n - 9,
+                n - 1,
+            ] {
+                let cut = cut.min(n);
+                if let Err(e) = parse(&full[..cut]) {
+                    assert!(e.to_string().contains(f), "{f} cut at {cut}: {e}");
+                }
+            }
+            // flip bytes in the headers and early data
+            let mut state: u64 = 0x9e3779b97f4a7c15;
+            for _ in 0..200 {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let mut b = full.clone();
+                let at = (state as usize) % n.min(4000);
+                b[at] = (state >> 32) as u8;
+                let _ = parse(&b);
+            }
+        }
+    }
 }
 
 mod round_trip {

@@ -117,6 +117,19 @@ enum Kind {
     Png,
 }
 
+fn check_size(path: &Path, fig: &Figure) -> Result<()> {
+    if fig.width < 240 || fig.height < 160 {
+        return Err(PlotError::NoData {
+            path: path.to_path_buf(),
+            what: format!(
+                "figure {} x {} px is too small (at least 240 x 160)",
+                fig.width, fig.height
+            ),
+        });
+    }
+    Ok(())
+}
+
 fn kind(path: &Path) -> Result<Kind> {
     match path
         .extension()
@@ -269,6 +282,7 @@ fn render_line(
     floor: Option<f64>,
 ) -> Result<()> {
     ensure_font()?;
+    check_size(path, fig)?;
     if pts
         .iter()
         .filter(|p| p.0.is_finite() && p.1.is_finite())
@@ -500,6 +514,7 @@ fn heat_chart<DB: DrawingBackend>(
 /// `bar_label` (e.g. `"amplitude [dB re 1 g]"`).
 pub fn spectrogram(path: &Path, fig: &Figure, h: &Heatmap, bar_label: &str) -> Result<()> {
     ensure_font()?;
+    check_size(path, fig)?;
     let nd = |what: String| PlotError::NoData {
         path: path.to_path_buf(),
         what,
@@ -649,5 +664,11 @@ mod tests {
             range_db: 60.0,
         };
         assert!(spectrogram(&out("x.png"), &Figure::new("", "", ""), &h, "").is_err());
+        let tiny = Figure {
+            width: 10,
+            ..Figure::new("", "", "")
+        };
+        let e = waveform(&out("t.png"), &tiny, 1.0, &[1.0, 2.0]).unwrap_err();
+        assert!(e.to_string().contains("too small"), "{e}");
     }
 }
