@@ -14,7 +14,7 @@ use crate::error::{Result, check_fs, check_samples, invalid};
 use crate::spectrum::{Spectrum, SpectrumOptions, amplitude_spectrum_with};
 use crate::window::Window;
 
-/// Analytic signal of `x`. With `band = Some((lo, hi))` [Hz] (requires `fs_hz`), only
+/// Analytic signal of `x`. With `band = Some((lo, hi))` \[Hz\] (requires `fs_hz`), only
 /// the content inside the band is kept.
 pub fn analytic_signal(x: &[f64], fs_hz: f64, band: Option<(f64, f64)>) -> Result<Vec<Complex64>> {
     check_samples(x)?;
@@ -67,7 +67,7 @@ pub fn envelope(x: &[f64], fs_hz: f64, band: Option<(f64, f64)>) -> Result<Vec<f
 /// Options of [`envelope_spectrum`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EnvelopeOptions {
-    /// Band-pass before demodulation [Hz]; `None` = the whole band.
+    /// Band-pass before demodulation \[Hz\]; `None` = the whole band.
     pub band: Option<(f64, f64)>,
     /// Window of the envelope's amplitude spectrum.
     pub window: Window,

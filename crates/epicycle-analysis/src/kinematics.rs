@@ -56,27 +56,27 @@ impl GearTeeth {
 pub struct FrequencyTable {
     /// The gear set used.
     pub teeth: GearTeeth,
-    /// Sun (input shaft) rotation `f_s` [Hz].
+    /// Sun (input shaft) rotation `f_s` \[Hz\].
     pub sun_hz: f64,
-    /// Carrier (output) rotation `f_c = f_s Zs / (Zs + Zr)` [Hz].
+    /// Carrier (output) rotation `f_c = f_s Zs / (Zs + Zr)` \[Hz\].
     pub carrier_hz: f64,
-    /// Planet rotation relative to the carrier `-f_c Zr / Zp` [Hz].
+    /// Planet rotation relative to the carrier `-f_c Zr / Zp` \[Hz\].
     pub planet_relative_hz: f64,
-    /// Planet absolute rotation `f_c (Zp - Zr) / Zp` [Hz].
+    /// Planet absolute rotation `f_c (Zp - Zr) / Zp` \[Hz\].
     pub planet_absolute_hz: f64,
-    /// Mesh frequency `fm = f_s Zs Zr / (Zs + Zr)` [Hz].
+    /// Mesh frequency `fm = f_s Zs Zr / (Zs + Zr)` \[Hz\].
     pub mesh_hz: f64,
-    /// Planet-pass frequency `N f_c` [Hz].
+    /// Planet-pass frequency `N f_c` \[Hz\].
     pub planet_pass_hz: f64,
-    /// Sun local-fault frequency `fm N / Zs` [Hz].
+    /// Sun local-fault frequency `fm N / Zs` \[Hz\].
     pub sun_fault_hz: f64,
-    /// Planet local-fault frequency, one flank `fm / Zp` [Hz].
+    /// Planet local-fault frequency, one flank `fm / Zp` \[Hz\].
     pub planet_fault_hz: f64,
-    /// Planet local-fault frequency, both flanks `2 fm / Zp` [Hz].
+    /// Planet local-fault frequency, both flanks `2 fm / Zp` \[Hz\].
     pub planet_fault_both_hz: f64,
-    /// Ring local-fault frequency `fm N / Zr` [Hz].
+    /// Ring local-fault frequency `fm N / Zr` \[Hz\].
     pub ring_fault_hz: f64,
-    /// Supply (stator electrical) frequency `fe` [Hz], when known.
+    /// Supply (stator electrical) frequency `fe` \[Hz\], when known.
     pub supply_hz: Option<f64>,
 }
 
@@ -167,7 +167,7 @@ pub enum LineKind {
 pub struct ExpectedLine {
     /// Label, e.g. `fm`, `2fm`, `fe-fm`, `fm+2fc`, `f_sun_fault`.
     pub name: String,
-    /// Expected frequency [Hz] (non-negative: `|fe - fm|` is folded).
+    /// Expected frequency \[Hz\] (non-negative: `|fe - fm|` is folded).
     pub freq_hz: f64,
     /// Family of the line.
     pub kind: LineKind,
@@ -300,9 +300,9 @@ pub struct LineMatch {
     pub name: String,
     /// Family of the line.
     pub kind: LineKind,
-    /// Expected frequency [Hz].
+    /// Expected frequency \[Hz\].
     pub expected_hz: f64,
-    /// Frequency of the matched peak [Hz], if any.
+    /// Frequency of the matched peak \[Hz\], if any.
     pub found_hz: Option<f64>,
     /// Amplitude of the matched peak [dB re `reference`], if any.
     pub amplitude_db: Option<f64>,

@@ -35,6 +35,8 @@
 //! assert!((p[0].freq_hz - 50.3).abs() < 0.01 && (p[0].amplitude - 2.0).abs() < 0.01);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod envelope;
 pub mod error;
 pub mod indices;

@@ -35,13 +35,13 @@ pub enum Interpolation {
 /// A spectral peak.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Peak {
-    /// Refined frequency [Hz].
+    /// Refined frequency \[Hz\].
     pub freq_hz: f64,
     /// Refined peak amplitude (signal unit).
     pub amplitude: f64,
     /// Index of the grid point at the maximum.
     pub index: usize,
-    /// Height above the local median of the spectrum [dB].
+    /// Height above the local median of the spectrum \[dB\].
     pub prominence_db: f64,
 }
 
@@ -58,18 +58,18 @@ pub struct PeakOptions {
     /// Keep at most this many peaks (the strongest).
     pub max_peaks: usize,
     /// Only peaks at least this high above the median of the spectrum within
-    /// `±background_bins` [dB]; 0 keeps every local maximum.
+    /// `±background_bins` \[dB\]; 0 keeps every local maximum.
     pub min_prominence_db: f64,
-    /// Half width of the neighbourhood for the background median [grid points].
+    /// Half width of the neighbourhood for the background median \[grid points\].
     pub background_bins: usize,
-    /// Minimum distance between two reported peaks [Hz]; `None` = the window's main-lobe
+    /// Minimum distance between two reported peaks \[Hz\]; `None` = the window's main-lobe
     /// half width (1, 2 and 5 resolution bins for rectangular, Hann and flat-top).
     pub min_separation_hz: Option<f64>,
-    /// Search only in `[lo, hi]` [Hz]; `None` = all but the DC line.
+    /// Search only in `[lo, hi]` \[Hz\]; `None` = all but the DC line.
     pub band_hz: Option<(f64, f64)>,
     /// Sub-bin refinement.
     pub interpolation: Interpolation,
-    /// Ignore peaks more than this far below the largest value of the searched band [dB]
+    /// Ignore peaks more than this far below the largest value of the searched band \[dB\]
     /// (numerical noise of a clean synthetic signal lies some 300 dB down).
     pub range_db: f64,
 }
@@ -88,7 +88,7 @@ impl Default for PeakOptions {
     }
 }
 
-/// Main-lobe half width of a window [resolution bins].
+/// Main-lobe half width of a window \[resolution bins\].
 fn main_lobe_half_width(w: Window) -> f64 {
     match w {
         Window::Rectangular => 1.0,

@@ -18,14 +18,14 @@ use crate::window::Window;
 /// A one-sided amplitude spectrum on a uniform frequency grid.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Spectrum {
-    /// Frequency of the first value [Hz] (0 for a full spectrum, the band start for a zoom).
+    /// Frequency of the first value \[Hz\] (0 for a full spectrum, the band start for a zoom).
     pub f0_hz: f64,
-    /// Spacing of the values [Hz].
+    /// Spacing of the values \[Hz\].
     pub df_hz: f64,
-    /// Resolution of the record, `fs / n_samples` [Hz]: the bin width to which the
+    /// Resolution of the record, `fs / n_samples` \[Hz\]: the bin width to which the
     /// window's main lobe refers. Equal to `df_hz` unless zero-padded or zoomed.
     pub resolution_hz: f64,
-    /// Sampling rate of the analysed signal [Hz].
+    /// Sampling rate of the analysed signal \[Hz\].
     pub fs_hz: f64,
     /// Window applied before the transform.
     pub window: Window,
@@ -44,12 +44,12 @@ impl Spectrum {
         self.amplitude.is_empty()
     }
 
-    /// Frequency of value `k` [Hz].
+    /// Frequency of value `k` \[Hz\].
     pub fn freq_hz(&self, k: usize) -> f64 {
         self.f0_hz + k as f64 * self.df_hz
     }
 
-    /// All frequencies [Hz].
+    /// All frequencies \[Hz\].
     pub fn frequencies_hz(&self) -> Vec<f64> {
         (0..self.len()).map(|k| self.freq_hz(k)).collect()
     }
@@ -177,16 +177,16 @@ pub(crate) fn one_sided(out: &[Complex64], n_fft: usize, sum_w: f64) -> Vec<f64>
 /// A one-sided power spectral density.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Psd {
-    /// Spacing of the values [Hz] (`fs / segment_len`), first value at 0 Hz.
+    /// Spacing of the values \[Hz\] (`fs / segment_len`), first value at 0 Hz.
     pub df_hz: f64,
     /// Number of segments averaged.
     pub segments: usize,
-    /// Power spectral density [unit^2/Hz]; `sum(psd) * df` is the variance of the signal.
+    /// Power spectral density \[unit^2/Hz\]; `sum(psd) * df` is the variance of the signal.
     pub psd: Vec<f64>,
 }
 
 impl Psd {
-    /// All frequencies [Hz].
+    /// All frequencies \[Hz\].
     pub fn frequencies_hz(&self) -> Vec<f64> {
         (0..self.psd.len()).map(|k| k as f64 * self.df_hz).collect()
     }
@@ -197,9 +197,9 @@ impl Psd {
 pub struct WelchOptions {
     /// Window of each segment.
     pub window: Window,
-    /// Segment length [samples].
+    /// Segment length \[samples\].
     pub segment_len: usize,
-    /// Overlap between segments [samples], less than `segment_len`.
+    /// Overlap between segments \[samples\], less than `segment_len`.
     pub overlap: usize,
 }
 

@@ -17,9 +17,9 @@ use crate::window::Window;
 pub struct StftOptions {
     /// Window of each frame.
     pub window: Window,
-    /// Frame length [samples]; the frequency spacing is `fs / segment_len`.
+    /// Frame length \[samples\]; the frequency spacing is `fs / segment_len`.
     pub segment_len: usize,
-    /// Distance between frame starts [samples], `1..=segment_len`.
+    /// Distance between frame starts \[samples\], `1..=segment_len`.
     pub hop: usize,
 }
 
@@ -44,9 +44,9 @@ impl StftOptions {
 /// A spectrogram: `n_frames` amplitude spectra of `n_bins` lines each.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stft {
-    /// Time of the centre of each frame [s].
+    /// Time of the centre of each frame \[s\].
     pub times_s: Vec<f64>,
-    /// Frequency spacing [Hz]; line `k` is at `k * df_hz`.
+    /// Frequency spacing \[Hz\]; line `k` is at `k * df_hz`.
     pub df_hz: f64,
     /// Lines per frame (`segment_len / 2 + 1`).
     pub n_bins: usize,
@@ -66,12 +66,12 @@ impl Stft {
         &self.amplitude[i * self.n_bins..(i + 1) * self.n_bins]
     }
 
-    /// Frequency of line `k` [Hz].
+    /// Frequency of line `k` \[Hz\].
     pub fn freq_hz(&self, k: usize) -> f64 {
         k as f64 * self.df_hz
     }
 
-    /// The ridge: for each frame, the frequency of its largest line [Hz] (DC excluded).
+    /// The ridge: for each frame, the frequency of its largest line \[Hz\] (DC excluded).
     pub fn ridge_hz(&self) -> Vec<f64> {
         (0..self.n_frames())
             .map(|i| {

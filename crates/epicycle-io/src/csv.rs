@@ -5,7 +5,7 @@
 //! * The first row is a header when any of its fields is not a number; names may carry a
 //!   unit as `name [unit]` or `name (unit)`. Without a header the columns are `col1`...
 //! * With `;` or tab as delimiter a decimal comma (`1,25`) is accepted.
-//! * The rate comes from [`CsvOptions::fs_hz`] or from a time column [s] (named by
+//! * The rate comes from [`CsvOptions::fs_hz`] or from a time column \[s\] (named by
 //!   [`CsvOptions::time_column`], or detected: `t`, `time`, `time_s`, `zeit`, or a name
 //!   starting with `time`). The time column must be uniform (every step within 5 % of
 //!   the mean step); the rate `(n - 1) / (t_last - t_first)` is rounded to the shortest
@@ -26,9 +26,9 @@ const FMT: &str = "CSV";
 /// Options of [`read_csv`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CsvOptions {
-    /// Sampling rate [Hz]; when given, a time column is not needed (and is dropped if present).
+    /// Sampling rate \[Hz\]; when given, a time column is not needed (and is dropped if present).
     pub fs_hz: Option<f64>,
-    /// Name of the time column [s]; `None` = detect it.
+    /// Name of the time column \[s\]; `None` = detect it.
     pub time_column: Option<String>,
 }
 

@@ -15,6 +15,8 @@
 //! text formats, the line. The sampling-rate rounding rule for increments printed with
 //! few digits is in [`rate`].
 
+#![warn(missing_docs)]
+
 pub mod csv;
 pub mod error;
 pub mod mat;

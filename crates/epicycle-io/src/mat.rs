@@ -48,7 +48,7 @@ pub fn read_mat(path: &Path) -> Result<Vec<MatVariable>> {
 /// Read a MAT file as channels: every numeric vector with at least two values becomes a
 /// [`Signal`] (unit unknown), every scalar goes to [`SignalSet::scalars`]. MAT files do
 /// not store a sampling rate: `fs_hz` is used when given, otherwise a scalar variable
-/// named `fs_hz`, `fs`, `Fs`, `sample_rate` or `sampling_rate` [Hz]; without either
+/// named `fs_hz`, `fs`, `Fs`, `sample_rate` or `sampling_rate` \[Hz\]; without either
 /// this is an [`IoError::SamplingRate`] error.
 pub fn read_mat_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
     let vars = read_mat(path)?;

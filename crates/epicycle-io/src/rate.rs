@@ -47,7 +47,7 @@ pub fn sensible_rate(fs_raw: f64, rel_tol: f64) -> f64 {
     fs_raw
 }
 
-/// Sampling rate [Hz] from an increment `dx` [s] printed as `dx_text`
+/// Sampling rate \[Hz\] from an increment `dx` \[s\] printed as `dx_text`
 /// (the rule of the module docs).
 pub fn rate_from_printed_increment(dx: f64, dx_text: &str) -> f64 {
     let d = significant_digits(dx_text);

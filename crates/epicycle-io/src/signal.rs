@@ -13,14 +13,14 @@ pub struct Signal {
     pub name: String,
     /// Physical unit of the samples (empty when unknown).
     pub unit: String,
-    /// Sampling rate [Hz].
+    /// Sampling rate \[Hz\].
     pub fs_hz: f64,
     /// The samples.
     pub samples: Vec<f64>,
 }
 
 impl Signal {
-    /// Duration `len / fs` [s].
+    /// Duration `len / fs` \[s\].
     pub fn duration_s(&self) -> f64 {
         self.samples.len() as f64 / self.fs_hz
     }
@@ -30,7 +30,7 @@ impl Signal {
 /// values found beside them (e.g. the `X130RPM` variable of a CWRU MAT file).
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct SignalSet {
-    /// Sampling rate of every channel [Hz].
+    /// Sampling rate of every channel \[Hz\].
     pub fs_hz: f64,
     /// The channels, in file order.
     pub signals: Vec<Signal>,

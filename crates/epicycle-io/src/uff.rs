@@ -6,7 +6,7 @@
 //! eleven header lines (five ID lines, records 6 to 11), the data, and a closing `-1`.
 //! Record 7 holds the ordinate data type (2 real f32, 4 real f64, 5/6 complex), the
 //! number of values, the abscissa spacing flag (1 = even), the abscissa start and the
-//! increment `dx` [s]; record 9 the ordinate's axis label and unit.
+//! increment `dx` \[s\]; record 9 the ordinate's axis label and unit.
 //!
 //! Quirks handled:
 //! * numbers in fixed-width fields that touch (`1.23E+00-4.56E-01`) are split where a

@@ -15,6 +15,8 @@
 //! analysis results and simulation outputs alike. Axis labels carry units: pass them
 //! in the labels (`"acceleration [g]"`).
 
+#![warn(missing_docs)]
+
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -69,9 +71,9 @@ pub struct Figure {
     pub x_label: String,
     /// Vertical axis label, with unit.
     pub y_label: String,
-    /// Width [px].
+    /// Width \[px\].
     pub width: u32,
-    /// Height [px].
+    /// Height \[px\].
     pub height: u32,
 }
 
@@ -95,7 +97,7 @@ impl Figure {
 /// A vertical line at a frequency, with a text label (an expected kinematic line).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Marker {
-    /// Position [Hz] (or whatever the x axis is).
+    /// Position \[Hz\] (or whatever the x axis is).
     pub x: f64,
     /// Text drawn beside the line.
     pub label: String,
@@ -363,17 +365,17 @@ pub fn envelope_spectrum(
 /// bin `k` at `k * df_hz`.
 #[derive(Debug, Clone, Copy)]
 pub struct Heatmap<'a> {
-    /// Frame centre times [s].
+    /// Frame centre times \[s\].
     pub times_s: &'a [f64],
-    /// Bin spacing [Hz].
+    /// Bin spacing \[Hz\].
     pub df_hz: f64,
     /// Bins per frame.
     pub n_bins: usize,
-    /// Values [dB], frame-major.
+    /// Values \[dB\], frame-major.
     pub values_db: &'a [f64],
-    /// Highest frequency to show [Hz] (`None` = all).
+    /// Highest frequency to show \[Hz\] (`None` = all).
     pub max_freq_hz: Option<f64>,
-    /// Dynamic range shown below the maximum [dB] (e.g. 80).
+    /// Dynamic range shown below the maximum \[dB\] (e.g. 80).
     pub range_db: f64,
 }
 
