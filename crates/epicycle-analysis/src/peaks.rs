@@ -127,8 +127,8 @@ pub fn find_peaks(s: &Spectrum, opt: &PeakOptions) -> Vec<Peak> {
             let b0 = k.saturating_sub(opt.background_bins);
             let b1 = (k + opt.background_bins + 1).min(n);
             let mut nb: Vec<f64> = a[b0..b1].to_vec();
-            nb.sort_by(f64::total_cmp);
-            let med = nb[nb.len() / 2];
+            let mid = nb.len() / 2;
+            let (_, &mut med, _) = nb.select_nth_unstable_by(mid, f64::total_cmp);
             if med > 0.0 { to_db(a[k], med) } else { 400.0 }
         } else {
             0.0
