@@ -25,6 +25,8 @@ enum Command {
     Scenarios(cmd::scenarios::Args),
     /// Simulate the motor and its supply alone (no gearbox): grid, V/f or vector control.
     Drive(cmd::drive::Args),
+    /// Analyse a signal file: indices, peaks, kinematic line match, figures.
+    Analyze(Box<cmd::analyze::Args>),
 }
 
 fn main() -> miette::Result<()> {
@@ -35,5 +37,6 @@ fn main() -> miette::Result<()> {
         Command::Modes(a) => cmd::modes::run(a),
         Command::Drive(a) => cmd::drive::run(a),
         Command::Scenarios(a) => cmd::scenarios::run(a),
+        Command::Analyze(a) => cmd::analyze::run(*a),
     }
 }
