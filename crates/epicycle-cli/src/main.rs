@@ -21,6 +21,8 @@ enum Command {
     Stiffness(cmd::stiffness::Args),
     /// Natural frequencies and mode shapes of the gearbox; Campbell diagram data.
     Modes(cmd::modes::Args),
+    /// Run a scenario on the coupled drive chain and write a run directory.
+    Simulate(cmd::simulate::Args),
     /// List the built-in scenarios (the paper's cases).
     Scenarios(cmd::scenarios::Args),
     /// Simulate the motor and its supply alone (no gearbox): grid, V/f or vector control.
@@ -37,6 +39,7 @@ fn main() -> miette::Result<()> {
         Command::Modes(a) => cmd::modes::run(a),
         Command::Drive(a) => cmd::drive::run(a),
         Command::Scenarios(a) => cmd::scenarios::run(a),
+        Command::Simulate(a) => cmd::simulate::run(a),
         Command::Analyze(a) => cmd::analyze::run(*a),
     }
 }

@@ -9,6 +9,8 @@
 //!   outputs) and the paper's cases built in;
 //! - [`run`]: initial conditions (from rest or from the operating point), fixed-step RK4
 //!   with the inverter's switching instants as events, divergence checks;
+//! - [`rundir`]: run directories (signals as CSV, NPZ and MAT, `run.json`, figures),
+//!   complete or absent;
 //! - [`record`]: the channels and the anti-alias filtering and decimation to the output
 //!   rate.
 
@@ -18,6 +20,7 @@
 
 pub mod record;
 pub mod run;
+pub mod rundir;
 pub mod scenario;
 pub mod system;
 
@@ -44,6 +47,14 @@ pub enum SystemError {
         reason: String,
         /// What to try.
         suggestion: String,
+    },
+    /// A result file could not be written.
+    #[error("cannot write `{path}`: {message}")]
+    Output {
+        /// The file or directory.
+        path: String,
+        /// What went wrong.
+        message: String,
     },
     /// Stopped on request (Ctrl-C).
     #[error("interrupted at t = {time:.3} s")]

@@ -7,6 +7,7 @@ pub mod modes;
 pub mod params;
 pub mod plot;
 pub mod scenarios;
+pub mod simulate;
 pub mod stiffness;
 
 use epicycle_params::{Config, ConfigSource, FieldError};

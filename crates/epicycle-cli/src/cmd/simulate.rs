@@ -1,0 +1,394 @@
+//! `epicycle simulate`: run a scenario on the coupled drive chain and write a run directory.
+
+use epicycle_analysis as an;
+use epicycle_system::rundir::{Format, RunFiles, Summary, summarise, write_run_dir};
+use epicycle_system::scenario::{BUILT_IN, Profile};
+use epicycle_system::{Recording, Scenario, SystemError, is_known_channel, simulate};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Arguments of `epicycle simulate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A built-in scenario (see `epicycle scenarios`) or a scenario TOML file.
+    scenario: String,
+    /// Parameter file (TOML); any subset of `epicycle params`.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Run directory (default: runs/<scenario name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Signal file formats, comma-separated: csv, npz, mat.
+    #[arg(long, default_value = "csv,npz,mat")]
+    format: String,
+    /// Skip the figures.
+    #[arg(long)]
+    no_figures: bool,
+    /// Override the scenario's duration [s].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct RunReport {
+    scenario: String,
+    run_dir: String,
+    load_n_m: Option<f64>,
+    simulated_s: f64,
+    wall_time_s: f64,
+    real_time_factor: f64,
+    samples: usize,
+    sample_rate_hz: f64,
+    step_s: f64,
+    summary: Summary,
+    current_indices: Option<an::TimeIndices>,
+    files: Vec<String>,
+}
+
+fn resolve(name: &str) -> miette::Result<Scenario> {
+    if let Some(s) = Scenario::built_in(name, is_known_channel) {
+        return Ok(s?);
+    }
+    let path = Path::new(name);
+    if path.exists() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| miette::miette!("cannot read `{name}`: {e}"))?;
+        return Ok(Scenario::parse(&text, name, is_known_channel)?);
+    }
+    let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
+    Err(miette::miette!(
+        help = format!(
+            "built-in scenarios: {}; or give the path of a scenario file",
+            names.join(", ")
+        ),
+        "`{name}` is neither a built-in scenario nor a file"
+    ))
+}
+
+fn render(e: SystemError, loaded: &super::Loaded) -> miette::Report {
+    match e {
+        SystemError::Planetary(p) => loaded.field_error(p.field()),
+        SystemError::Diverged {
+            time,
+            reason,
+            suggestion,
+        } => {
+            miette::miette!(
+                help = suggestion,
+                "the simulation diverged at t = {time:.6} s: {reason}"
+            )
+        }
+        SystemError::Drive(d) => miette::Report::new(d),
+        other => miette::miette!("{other}"),
+    }
+}
+
+/// Run and write.
+pub fn run(a: Args) -> miette::Result<()> {
+    let mut scenario = resolve(&a.scenario)?;
+    if let Some(d) = a.duration {
+        scenario.duration_s = d;
+        if let Some(e) = scenario.check(is_known_channel).into_iter().next() {
+            return Err(miette::miette!(
+                help = e.help.clone(),
+                "--duration {d}: {}",
+                e.rule
+            ));
+        }
+    }
+    let mut formats = Vec::new();
+    for f in a.format.split(',').filter(|s| !s.trim().is_empty()) {
+        formats.push(Format::parse(f).ok_or_else(|| {
+            miette::miette!(
+                help = "use csv, npz and/or mat, comma-separated",
+                "unknown format `{f}`"
+            )
+        })?);
+    }
+    let loaded = super::load(a.config.as_deref())?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(&scenario.name));
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // A second Ctrl-C ends the process at once; the first lets the run clean up.
+        let _ = ctrlc::set_handler(move || {
+            if stop.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    }
+
+    let levels: Vec<Option<f64>> = match &scenario.series {
+        Some(s) => s.load_n_m.iter().map(|v| Some(*v)).collect(),
+        None => vec![None],
+    };
+    let mut reports = Vec::new();
+    let series_tmp = if levels.len() > 1 {
+        Some(series_dir(&out)?)
+    } else {
+        None
+    };
+    for level in &levels {
+        let mut sc = scenario.clone();
+        if let Some(l) = level {
+            sc.load.torque = Profile::constant(*l);
+        }
+        let rec = run_one(
+            &loaded,
+            &sc,
+            &stop,
+            level.map(|l| format!("{} at {l} N m", sc.name)).as_deref(),
+        )?;
+        let dir = match (&series_tmp, level) {
+            (Some(tmp), Some(l)) => tmp.join(format!("load-{l:05.1}Nm")),
+            _ => out.clone(),
+        };
+        reports.push(write(
+            &loaded,
+            &sc,
+            &rec,
+            &dir,
+            &formats,
+            !a.no_figures,
+            *level,
+        )?);
+        if stop.load(Ordering::SeqCst) {
+            if let Some(t) = &series_tmp {
+                let _ = std::fs::remove_dir_all(t);
+            }
+            return Err(miette::miette!("interrupted: no run directory was written"));
+        }
+    }
+    if let Some(tmp) = series_tmp {
+        let table: Vec<_> = reports
+            .iter()
+            .map(|r| (r.load_n_m, r.current_indices.clone(), r.summary.clone()))
+            .collect();
+        let p = tmp.join("series.json");
+        std::fs::write(
+            &p,
+            serde_json::to_string_pretty(&table).map_err(|e| miette::miette!("{e}"))? + "\n",
+        )
+        .map_err(|e| miette::miette!("cannot write `{}`: {e}", p.display()))?;
+        if out.exists() {
+            std::fs::remove_dir_all(&out)
+                .map_err(|e| miette::miette!("cannot replace `{}`: {e}", out.display()))?;
+        }
+        std::fs::rename(&tmp, &out)
+            .map_err(|e| miette::miette!("cannot write `{}`: {e}", out.display()))?;
+        for r in &mut reports {
+            r.run_dir = r
+                .run_dir
+                .replace(&tmp.display().to_string(), &out.display().to_string());
+            for f in &mut r.files {
+                *f = f.replace(&tmp.display().to_string(), &out.display().to_string());
+            }
+        }
+    }
+    if a.json {
+        let v = if reports.len() == 1 {
+            serde_json::to_value(&reports[0])
+        } else {
+            serde_json::to_value(&reports)
+        };
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&v.map_err(|e| miette::miette!("{e}"))?)
+                .map_err(|e| miette::miette!("{e}"))?
+        );
+    } else {
+        print_text(&reports);
+    }
+    Ok(())
+}
+
+fn series_dir(out: &Path) -> miette::Result<PathBuf> {
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent)
+        .map_err(|e| miette::miette!("cannot create `{}`: {e}", parent.display()))?;
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "series".into());
+    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir(&tmp)
+        .map_err(|e| miette::miette!("cannot create `{}`: {e}", tmp.display()))?;
+    Ok(tmp)
+}
+
+fn run_one(
+    loaded: &super::Loaded,
+    sc: &Scenario,
+    stop: &AtomicBool,
+    label: Option<&str>,
+) -> miette::Result<(Recording, f64)> {
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let b = indicatif::ProgressBar::new((sc.duration_s * 1000.0) as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:40}] {pos}/{len} ms simulated, {elapsed} elapsed, eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.set_message(label.unwrap_or(&sc.name).to_string());
+        Some(b)
+    } else {
+        None
+    };
+    let t0 = Instant::now();
+    let mut progress = |t: f64| {
+        if let Some(b) = &bar {
+            b.set_position((t * 1000.0) as u64);
+        }
+        !stop.load(Ordering::SeqCst)
+    };
+    let rec = simulate(&loaded.config, sc, &mut progress);
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    match rec {
+        Ok(r) => Ok((r, wall)),
+        Err(SystemError::Interrupted { time }) => Err(miette::miette!(
+            "interrupted at t = {time:.3} s: no run directory was written"
+        )),
+        Err(e) => Err(render(e, loaded)),
+    }
+}
+
+fn write(
+    loaded: &super::Loaded,
+    sc: &Scenario,
+    (rec, wall): &(Recording, f64),
+    dir: &Path,
+    formats: &[Format],
+    figures: bool,
+    level: Option<f64>,
+) -> miette::Result<RunReport> {
+    let cfg = &loaded.config;
+    let summary = summarise(
+        rec,
+        cfg.motor.pole_pairs as f64,
+        (cfg.gear.sun.teeth, cfg.gear.ring.teeth),
+    );
+    let steady = sc.faults.is_empty()
+        && sc.speed.points.windows(2).all(|w| w[0][1] == w[1][1])
+        && sc.load.torque.points.windows(2).all(|w| w[0][1] == w[1][1]);
+    let zs = cfg.gear.sun.teeth as f64;
+    let zr = cfg.gear.ring.teeth as f64;
+    let fc = summary.mesh_hz / zr;
+    let _ = zs;
+    let current_indices = rec.channel("i_a").and_then(|x| an::time_indices(x).ok());
+    let rtf = sc.duration_s / wall.max(1e-9);
+    let meta = serde_json::json!({
+        "epicycle_version": env!("CARGO_PKG_VERSION"),
+        "scenario": sc,
+        "parameters": cfg,
+        "parameter_source": loaded.source.name(),
+        "seed": sc.seed,
+        "supply": sc.drive.unwrap_or(cfg.drive.supply),
+        "step_s": rec.step_s,
+        "sample_rate_hz": rec.sample_rate_hz,
+        "start_s": rec.start_s,
+        "samples": rec.len(),
+        "simulated_s": sc.duration_s,
+        "wall_time_s": wall,
+        "real_time_factor": rtf,
+        "solver": { "steps": rec.steps, "rhs_evals": rec.rhs_evals, "events": rec.events, "state_events": rec.crossings },
+        "channels": rec.channels,
+        "summary": summary,
+        "current_indices": current_indices,
+    });
+    let files = RunFiles {
+        metadata: &meta,
+        formats,
+        steady,
+        lines: (summary.mesh_hz, fc, summary.supply_hz),
+        figures,
+    };
+    let written = write_run_dir(dir, rec, &files).map_err(|e| render(e, loaded))?;
+    Ok(RunReport {
+        scenario: sc.name.clone(),
+        run_dir: dir.display().to_string(),
+        load_n_m: level,
+        simulated_s: sc.duration_s,
+        wall_time_s: *wall,
+        real_time_factor: rtf,
+        samples: rec.len(),
+        sample_rate_hz: rec.sample_rate_hz,
+        step_s: rec.step_s,
+        summary,
+        current_indices,
+        files: written.iter().map(|p| p.display().to_string()).collect(),
+    })
+}
+
+fn print_text(reports: &[RunReport]) {
+    for r in reports {
+        let s = &r.summary;
+        println!(
+            "{}{}",
+            r.scenario,
+            r.load_n_m
+                .map(|l| format!(" at {l} N m"))
+                .unwrap_or_default()
+        );
+        println!(
+            "  simulated {:.3} s in {:.2} s ({:.2} x real time), step {:.4e} s, {} samples at {} Hz",
+            r.simulated_s, r.wall_time_s, r.real_time_factor, r.step_s, r.samples, r.sample_rate_hz
+        );
+        println!(
+            "  last quarter: motor {:.2} rpm (reference {:.2}), carrier {:.3} rpm",
+            s.motor_speed_rpm, s.speed_ref_rpm, s.carrier_speed_rpm
+        );
+        println!(
+            "  supply {:.3} Hz, slip {:.4}, torque {:.3} N m, RMS currents {:.3} / {:.3} / {:.3} A",
+            s.supply_hz,
+            s.slip,
+            s.torque_n_m,
+            s.current_rms_a[0],
+            s.current_rms_a[1],
+            s.current_rms_a[2]
+        );
+        println!(
+            "  mesh frequency {:.2} Hz, ring vibration RMS {:.4} m/s^2",
+            s.mesh_hz, s.vibration_rms_m_s2
+        );
+        println!("  written to {} ({} files)", r.run_dir, r.files.len());
+    }
+    if reports.len() > 1 {
+        println!("\nPhase a current indices against load (Figs. 33-34):");
+        println!(
+            "  {:>8} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
+            "load", "RMS [A]", "peak [A]", "p-p [A]", "crest", "impulse", "margin"
+        );
+        for r in reports {
+            if let (Some(l), Some(i)) = (r.load_n_m, &r.current_indices) {
+                println!(
+                    "  {:>6.1} N m {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
+                    l,
+                    i.rms,
+                    i.peak,
+                    i.peak_to_peak,
+                    i.crest_factor,
+                    i.impulse_factor,
+                    i.margin_factor
+                );
+            }
+        }
+    }
+}
