@@ -172,7 +172,7 @@ pub fn run(a: Args) -> miette::Result<()> {
     if let Some(tmp) = series_tmp {
         let table: Vec<_> = reports
             .iter()
-            .map(|r| (r.load_n_m, r.current_indices.clone(), r.summary.clone()))
+            .map(|r| (r.load_n_m, r.current_indices, r.summary.clone()))
             .collect();
         let p = tmp.join("series.json");
         std::fs::write(
