@@ -1,0 +1,111 @@
+//! Runs, run directories and failures of the coupled system (the paper's validation is in
+//! `validation.rs`).
+
+use epicycle_params::Config;
+use epicycle_system::record::Channel;
+use epicycle_system::rundir::{Format, RunFiles, write_run_dir};
+use epicycle_system::{Recording, Scenario, SystemError, is_known_channel, simulate};
+
+fn short(name: &str, duration: f64) -> Scenario {
+    let mut s = Scenario::built_in(name, is_known_channel).unwrap().unwrap();
+    s.duration_s = duration;
+    s.output.from_s = 0.0;
+    s
+}
+
+fn files<'a>(meta: &'a serde_json::Value, formats: &'a [Format]) -> RunFiles<'a> {
+    RunFiles { metadata: meta, formats, steady: true, lines: (100.0, 1.0, 20.0), figures: false }
+}
+
+#[test]
+fn same_inputs_give_byte_identical_signal_files() {
+    let s = short("steady-600", 0.1);
+    let cfg = Config::default();
+    let a = simulate(&cfg, &s, &mut |_| true).unwrap();
+    let b = simulate(&cfg, &s, &mut |_| true).unwrap();
+    let tmp = std::env::temp_dir().join(format!("epicycle-ident-{}", std::process::id()));
+    let meta = serde_json::json!({});
+    let formats = [Format::Csv, Format::Npz, Format::Mat];
+    write_run_dir(&tmp.join("a"), &a, &files(&meta, &formats)).unwrap();
+    write_run_dir(&tmp.join("b"), &b, &files(&meta, &formats)).unwrap();
+    for f in ["signals.csv", "signals.npz", "signals.mat"] {
+        let x = std::fs::read(tmp.join("a").join(f)).unwrap();
+        let y = std::fs::read(tmp.join("b").join(f)).unwrap();
+        assert!(x.len() > 1000, "{f} is empty");
+        assert!(x == y, "{f} differs between two identical runs");
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
+    let tmp = std::env::temp_dir().join(format!("epicycle-atomic-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let good = Recording {
+        channels: vec![Channel { name: "x".into(), unit: "m", description: "test".into() }],
+        sample_rate_hz: 10.0,
+        start_s: 0.0,
+        data: vec![vec![1.0, 2.0, 3.0]],
+        step_s: 0.1,
+        steps: 0,
+        rhs_evals: 0,
+        events: 0,
+        crossings: 0,
+    };
+    // Channels of unequal length make the CSV writer fail after NPZ and MAT were written.
+    let mut bad = good.clone();
+    bad.channels.push(Channel { name: "y".into(), unit: "m", description: "short".into() });
+    bad.data.push(vec![1.0]);
+    let meta = serde_json::json!({"run": 1});
+    let formats = [Format::Npz, Format::Mat, Format::Csv];
+    let dir = tmp.join("run");
+    let e = write_run_dir(&dir, &bad, &files(&meta, &formats)).unwrap_err();
+    assert!(matches!(e, SystemError::Output { .. }), "{e}");
+    assert!(!dir.exists(), "a half-written run directory was left");
+    assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0, "temporary files were left");
+    // An existing run survives a failed rewrite.
+    write_run_dir(&dir, &good, &files(&meta, &formats)).unwrap();
+    let before = std::fs::read(dir.join("signals.csv")).unwrap();
+    assert!(write_run_dir(&dir, &bad, &files(&meta, &formats)).is_err());
+    assert_eq!(std::fs::read(dir.join("signals.csv")).unwrap(), before);
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn divergence_stops_the_run_with_the_time_and_a_suggestion() {
+    // The grid supply has no switching events to shorten the steps: 2e-4 s is far beyond
+    // the stability limit of RK4 for the gearbox's kHz modes.
+    let mut s = short("steady-600", 0.05);
+    s.drive = Some(epicycle_params::SupplyKind::Grid);
+    s.solver.step_s = 2e-4;
+    s.output.full_rate = true;
+    match simulate(&Config::default(), &s, &mut |_| true) {
+        Err(SystemError::Diverged { time, suggestion, .. }) => {
+            assert!(time > 0.0 && time <= 0.05);
+            assert!(suggestion.contains("solver.step_s"));
+        }
+        other => panic!("expected a divergence, got {:?}", other.map(|r| r.len())),
+    }
+}
+
+#[test]
+fn interruption_is_reported() {
+    let s = short("steady-600", 0.05);
+    let r = simulate(&Config::default(), &s, &mut |t| t < 0.01);
+    assert!(matches!(r, Err(SystemError::Interrupted { .. })));
+}
+
+#[test]
+fn operating_point_start_is_steady() {
+    // Steady 900 rpm from the operating point: no start-up transient to wait for.
+    let s = short("steady-900", 0.3);
+    let rec = simulate(&Config::default(), &s, &mut |_| true).unwrap();
+    let w = rec.channel("motor_speed_rpm").unwrap();
+    let dev = w.iter().map(|v| (v - 900.0).abs()).fold(0.0, f64::max);
+    assert!(dev < 0.5, "speed deviates by {dev} rpm from the start");
+    let psi = rec.channel("psi_r").unwrap();
+    assert!(psi.iter().all(|p| (p - 0.8).abs() < 0.005), "rotor flux not at its reference");
+    // The output rate and the step plan.
+    assert_eq!(rec.sample_rate_hz, 12_800.0);
+    assert!((rec.step_s - 1.0 / 12_800.0 / 8.0).abs() < 1e-18);
+}
