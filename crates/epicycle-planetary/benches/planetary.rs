@@ -35,3 +35,22 @@ fn rhs_18_dof(b: divan::Bencher) {
         divan::black_box(&dx);
     });
 }
+
+/// The same without the Hertz bearing (the sun on linear springs): the bearing's share.
+#[divan::bench]
+fn rhs_18_dof_without_hertz_bearing(b: divan::Bencher) {
+    let mut cfg = Config::default();
+    cfg.sun_bearing.model = epicycle_params::BearingModel::None;
+    cfg.supports.sun.kx_n_per_m = 1e8;
+    cfg.supports.sun.ky_n_per_m = 1e8;
+    let m = PlanetaryModel::from_config(&cfg).unwrap();
+    let mut x = rigid_rotation(&m, 62.8);
+    let mut dx = vec![0.0; m.state_len()];
+    let mut t = 0.0;
+    b.bench_local(|| {
+        t += 1e-5;
+        x[3 * 2 + 2] = 62.8 * t;
+        m.rhs(divan::black_box(&x), Ports { sun_torque: 2.0, carrier_torque: -12.0 }, &mut dx, None);
+        divan::black_box(&dx);
+    });
+}
