@@ -75,6 +75,30 @@ impl GaussLegendre {
         Self { nodes, weights }
     }
 
+    /// Integrals of the three components of f over [a, b] in one pass (each component is
+    /// summed exactly as [`Self::integrate`] would sum it alone).
+    pub fn integrate3(
+        &self,
+        a: f64,
+        b: f64,
+        parts: usize,
+        mut f: impl FnMut(f64) -> [f64; 3],
+    ) -> [f64; 3] {
+        let w = (b - a) / parts as f64;
+        let mut sum = [0.0; 3];
+        for p in 0..parts {
+            let lo = a + p as f64 * w;
+            let (mid, half) = (lo + w / 2.0, w / 2.0);
+            for (x, wt) in self.nodes.iter().zip(&self.weights) {
+                let v = f(mid + half * x);
+                for k in 0..3 {
+                    sum[k] += wt * v[k];
+                }
+            }
+        }
+        sum.map(|s| s * w / 2.0)
+    }
+
     /// Integral of f over [a, b] split into `parts` equal panels.
     pub fn integrate(&self, a: f64, b: f64, parts: usize, mut f: impl FnMut(f64) -> f64) -> f64 {
         let w = (b - a) / parts as f64;
@@ -126,17 +150,21 @@ impl ToothBeam {
 
     /// d(x, y)/dr along the involute flank.
     fn tangent(&self, r: f64) -> (f64, f64) {
+        self.point_and_tangent(r).1
+    }
+
+    /// [`Self::point`] and [`Self::tangent`] with the half angle computed once.
+    fn point_and_tangent(&self, r: f64) -> ((f64, f64), (f64, f64)) {
         let rb = self.gear.base_radius;
         let psi = self.gear.half_angle(r);
+        let (sp, cp) = (psi.sin(), psi.cos());
+        let point = (r * cp, r * sp);
         let dpsi = (r * r - rb * rb).max(0.0).sqrt() / (rb * r);
         let dpsi = match self.gear.kind {
             Kind::External => -dpsi,
             Kind::Internal => dpsi,
         };
-        (
-            psi.cos() - r * psi.sin() * dpsi,
-            psi.sin() + r * psi.cos() * dpsi,
-        )
+        (point, (cp - r * sp * dpsi, sp + r * cp * dpsi))
     }
 
     /// Compliances for contact at radius `rc` on the involute flank.
@@ -174,27 +202,20 @@ impl ToothBeam {
                 let r_lo = gear.base_radius.max(gear.root_radius);
                 let rule = &self.rule;
                 // Involute part, from its start to the contact point (parametrised by r).
-                let mut sums = [0.0; 3];
-                for (k, sum) in sums.iter_mut().enumerate() {
-                    *sum = rule.integrate(r_lo, rc, parts, |r| {
-                        let (x, h) = self.point(r);
-                        let (dxdr, _) = self.tangent(r);
-                        let v = integrand(x, h);
-                        [v.0, v.1, v.2][k] * dxdr
-                    });
-                }
+                let sums = rule.integrate3(r_lo, rc, parts, |r| {
+                    let ((x, h), (dxdr, _)) = self.point_and_tangent(r);
+                    let v = integrand(x, h);
+                    [v.0 * dxdr, v.1 * dxdr, v.2 * dxdr]
+                });
                 add((sums[0], sums[1], sums[2]), 1.0);
                 // Below the base circle: a straight flank parallel to the centreline.
                 if gear.root_radius < gear.base_radius {
                     let (xb, yb) = self.point(gear.base_radius);
                     let xf = (gear.root_radius.powi(2) - yb * yb).max(0.0).sqrt();
-                    let mut sums = [0.0; 3];
-                    for (k, sum) in sums.iter_mut().enumerate() {
-                        *sum = rule.integrate(xf, xb, 2, |x| {
-                            let v = integrand(x, yb);
-                            [v.0, v.1, v.2][k]
-                        });
-                    }
+                    let sums = rule.integrate3(xf, xb, 2, |x| {
+                        let v = integrand(x, yb);
+                        [v.0, v.1, v.2]
+                    });
                     add((sums[0], sums[1], sums[2]), 1.0);
                 }
                 acc.u_f = xp - yp * (dx / dy).abs() - gear.root_radius;
@@ -202,15 +223,11 @@ impl ToothBeam {
             Kind::Internal => {
                 // From the contact point outwards to the root circle (x grows with r).
                 let rule = &self.rule;
-                let mut sums = [0.0; 3];
-                for (k, sum) in sums.iter_mut().enumerate() {
-                    *sum = rule.integrate(rc, gear.root_radius, parts, |r| {
-                        let (x, h) = self.point(r);
-                        let (dxdr, _) = self.tangent(r);
-                        let v = integrand(x, h);
-                        [v.0, v.1, v.2][k] * dxdr
-                    });
-                }
+                let sums = rule.integrate3(rc, gear.root_radius, parts, |r| {
+                    let ((x, h), (dxdr, _)) = self.point_and_tangent(r);
+                    let v = integrand(x, h);
+                    [v.0 * dxdr, v.1 * dxdr, v.2 * dxdr]
+                });
                 add((sums[0], sums[1], sums[2]), 1.0);
                 acc.u_f = gear.root_radius - (xp + yp * (dx / dy).abs());
             }

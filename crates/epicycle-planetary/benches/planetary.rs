@@ -50,7 +50,15 @@ fn rhs_18_dof_without_hertz_bearing(b: divan::Bencher) {
     b.bench_local(|| {
         t += 1e-5;
         x[3 * 2 + 2] = 62.8 * t;
-        m.rhs(divan::black_box(&x), Ports { sun_torque: 2.0, carrier_torque: -12.0 }, &mut dx, None);
+        m.rhs(
+            divan::black_box(&x),
+            Ports {
+                sun_torque: 2.0,
+                carrier_torque: -12.0,
+            },
+            &mut dx,
+            None,
+        );
         divan::black_box(&dx);
     });
 }

@@ -14,7 +14,13 @@ fn short(name: &str, duration: f64) -> Scenario {
 }
 
 fn files<'a>(meta: &'a serde_json::Value, formats: &'a [Format]) -> RunFiles<'a> {
-    RunFiles { metadata: meta, formats, steady: true, lines: (100.0, 1.0, 20.0), figures: false }
+    RunFiles {
+        metadata: meta,
+        formats,
+        steady: true,
+        lines: (100.0, 1.0, 20.0),
+        figures: false,
+    }
 }
 
 #[test]
@@ -42,7 +48,11 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
     let tmp = std::env::temp_dir().join(format!("epicycle-atomic-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     let good = Recording {
-        channels: vec![Channel { name: "x".into(), unit: "m", description: "test".into() }],
+        channels: vec![Channel {
+            name: "x".into(),
+            unit: "m",
+            description: "test".into(),
+        }],
         sample_rate_hz: 10.0,
         start_s: 0.0,
         data: vec![vec![1.0, 2.0, 3.0]],
@@ -54,7 +64,11 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
     };
     // Channels of unequal length make the CSV writer fail after NPZ and MAT were written.
     let mut bad = good.clone();
-    bad.channels.push(Channel { name: "y".into(), unit: "m", description: "short".into() });
+    bad.channels.push(Channel {
+        name: "y".into(),
+        unit: "m",
+        description: "short".into(),
+    });
     bad.data.push(vec![1.0]);
     let meta = serde_json::json!({"run": 1});
     let formats = [Format::Npz, Format::Mat, Format::Csv];
@@ -62,7 +76,11 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
     let e = write_run_dir(&dir, &bad, &files(&meta, &formats)).unwrap_err();
     assert!(matches!(e, SystemError::Output { .. }), "{e}");
     assert!(!dir.exists(), "a half-written run directory was left");
-    assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0, "temporary files were left");
+    assert_eq!(
+        std::fs::read_dir(&tmp).unwrap().count(),
+        0,
+        "temporary files were left"
+    );
     // An existing run survives a failed rewrite.
     write_run_dir(&dir, &good, &files(&meta, &formats)).unwrap();
     let before = std::fs::read(dir.join("signals.csv")).unwrap();
@@ -80,7 +98,9 @@ fn divergence_stops_the_run_with_the_time_and_a_suggestion() {
     s.solver.step_s = 2e-4;
     s.output.full_rate = true;
     match simulate(&Config::default(), &s, &mut |_| true) {
-        Err(SystemError::Diverged { time, suggestion, .. }) => {
+        Err(SystemError::Diverged {
+            time, suggestion, ..
+        }) => {
             assert!(time > 0.0 && time <= 0.05);
             assert!(suggestion.contains("solver.step_s"));
         }
@@ -104,7 +124,10 @@ fn operating_point_start_is_steady() {
     let dev = w.iter().map(|v| (v - 900.0).abs()).fold(0.0, f64::max);
     assert!(dev < 0.5, "speed deviates by {dev} rpm from the start");
     let psi = rec.channel("psi_r").unwrap();
-    assert!(psi.iter().all(|p| (p - 0.8).abs() < 0.005), "rotor flux not at its reference");
+    assert!(
+        psi.iter().all(|p| (p - 0.8).abs() < 0.005),
+        "rotor flux not at its reference"
+    );
     // The output rate and the step plan.
     assert_eq!(rec.sample_rate_hz, 12_800.0);
     assert!((rec.step_s - 1.0 / 12_800.0 / 8.0).abs() < 1e-18);
