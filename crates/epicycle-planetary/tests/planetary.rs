@@ -22,13 +22,47 @@ fn clean_config() -> Config {
     c
 }
 
+/// Counts allocations made on the thread that set `COUNTING`.
+struct CountingAlloc;
+
+static ALLOCATIONS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+thread_local! {
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            ALLOCATIONS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        }
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
+
 #[test]
 fn rhs_does_not_allocate_and_has_the_state_length() {
     let m = PlanetaryModel::from_config(&Config::default()).unwrap();
     assert_eq!(m.state_len(), 36);
     let x = rigid_rotation(&m, 50.0);
     let mut dx = vec![0.0; 36];
-    m.rhs(&x, Ports::default(), &mut dx, None);
+    let mut out = epicycle_planetary::Outputs::new(3);
+    COUNTING.with(|c| c.set(true));
+    for _ in 0..100 {
+        m.rhs(&x, Ports::default(), &mut dx, None);
+        m.rhs(&x, Ports::default(), &mut dx, Some(&mut out));
+    }
+    COUNTING.with(|c| c.set(false));
+    assert_eq!(
+        ALLOCATIONS.load(std::sync::atomic::Ordering::SeqCst),
+        0,
+        "the right-hand side allocated"
+    );
     assert!(dx.iter().all(|v| v.is_finite()));
 }
 
