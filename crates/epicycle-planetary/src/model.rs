@@ -318,6 +318,8 @@ impl PlanetaryModel {
     pub fn rhs(&self, x: &[f64], ports: Ports, dx: &mut [f64], mut out: Option<&mut Outputs>) {
         let nb = self.planets + 3;
         let dof = 3 * nb;
+        // One check up front lets the compiler drop the per-index bounds checks below.
+        assert!(x.len() == 2 * dof && dx.len() == 2 * dof && self.planet.len() == self.planets);
         let (q, v) = x.split_at(dof);
         let (dq, dv) = dx.split_at_mut(dof);
         dq.copy_from_slice(v);
