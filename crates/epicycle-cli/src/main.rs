@@ -23,6 +23,8 @@ enum Command {
     Modes(cmd::modes::Args),
     /// Run a scenario on the coupled drive chain and write a run directory.
     Simulate(cmd::simulate::Args),
+    /// Measure how much faster than real time the models run on this machine.
+    Bench(cmd::bench::Args),
     /// List the built-in scenarios (the paper's cases).
     Scenarios(cmd::scenarios::Args),
     /// Simulate the motor and its supply alone (no gearbox): grid, V/f or vector control.
@@ -40,6 +42,7 @@ fn main() -> miette::Result<()> {
         Command::Drive(a) => cmd::drive::run(a),
         Command::Scenarios(a) => cmd::scenarios::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
         Command::Analyze(a) => cmd::analyze::run(*a),
     }
 }

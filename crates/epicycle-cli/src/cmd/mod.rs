@@ -2,6 +2,7 @@
 //! model crate's field error into a diagnostic that points into the user's file.
 
 pub mod analyze;
+pub mod bench;
 pub mod drive;
 pub mod modes;
 pub mod params;
