@@ -10,6 +10,8 @@
 //! | [`spectrum`] | amplitude (or dB) against frequency, with labelled vertical [`Marker`]s |
 //! | [`envelope_spectrum`] | the same, titled and coloured for an envelope spectrum |
 //! | [`spectrogram`] | STFT heat map in dB with a colour bar |
+//! | [`lines`] | several [`Series`] (lines, dots or circles) with a legend |
+//! | [`panels`] | stacked [`Panel`]s of series sharing the x axis |
 //!
 //! The functions take plain slices (Hz, s, and the values to draw), so they can plot
 //! analysis results and simulation outputs alike. Axis labels carry units: pass them
@@ -23,6 +25,7 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontTransform;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// The embedded font (DejaVu Sans).
 pub const FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
@@ -53,6 +56,18 @@ pub enum PlotError {
         path: std::path::PathBuf,
         /// The backend's message.
         message: String,
+    },
+    /// A series has different numbers of x and y values.
+    #[error("{}: series `{label}` has {x} x values but {y} y values", path.display())]
+    LengthMismatch {
+        /// The file asked for.
+        path: std::path::PathBuf,
+        /// The series' label.
+        label: String,
+        /// Number of x values.
+        x: usize,
+        /// Number of y values.
+        y: usize,
     },
     /// The embedded font could not be registered.
     #[error("the embedded font could not be loaded")]
@@ -552,6 +567,400 @@ pub fn spectrogram(path: &Path, fig: &Figure, h: &Heatmap, bar_label: &str) -> R
     })
 }
 
+/// How a [`Series`] is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// A solid line of the given width \[px\] (long series are min/max-decimated).
+    Line(u32),
+    /// Filled dots of the given radius \[px\].
+    Dots(u32),
+    /// Open circles of the given radius \[px\].
+    Circles(u32),
+}
+
+/// One set of points to draw in a [`Panel`] (or with [`lines`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series<'a> {
+    /// Text in the legend (series with equal labels share one entry; empty: no entry).
+    pub label: String,
+    /// Horizontal positions.
+    pub x: &'a [f64],
+    /// Vertical positions, as many as `x`. Non-finite values break a line.
+    pub y: &'a [f64],
+    /// Line, dots or circles.
+    pub style: Style,
+    /// Colour as RGB (`None`: the next colour of the palette).
+    pub colour: Option<(u8, u8, u8)>,
+    /// Write the label beside the last visible point instead of in the legend.
+    pub label_at_end: bool,
+}
+
+impl<'a> Series<'a> {
+    /// A series in the palette's next colour, labelled in the legend.
+    pub fn new(label: impl Into<String>, x: &'a [f64], y: &'a [f64], style: Style) -> Self {
+        Series {
+            label: label.into(),
+            x,
+            y,
+            style,
+            colour: None,
+            label_at_end: false,
+        }
+    }
+
+    /// The same series in colour `rgb`.
+    pub fn colour(mut self, rgb: (u8, u8, u8)) -> Self {
+        self.colour = Some(rgb);
+        self
+    }
+
+    /// The same series with its label written at its last visible point.
+    pub fn label_at_end(mut self) -> Self {
+        self.label_at_end = true;
+        self
+    }
+}
+
+/// One chart of a multi-panel figure: its series and vertical axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel<'a> {
+    /// Title above this panel (empty: none).
+    pub title: String,
+    /// Vertical axis label, with unit.
+    pub y_label: String,
+    /// What to draw.
+    pub series: Vec<Series<'a>>,
+    /// Vertical range (`None`: the data's range); points outside are clipped.
+    pub y_range: Option<(f64, f64)>,
+}
+
+impl<'a> Panel<'a> {
+    /// A panel without title, scaled to its data.
+    pub fn new(y_label: impl Into<String>, series: Vec<Series<'a>>) -> Self {
+        Panel {
+            title: String::new(),
+            y_label: y_label.into(),
+            series,
+            y_range: None,
+        }
+    }
+}
+
+/// Colours given to series without their own (tab10).
+pub const PALETTE: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (214, 39, 40),
+    (44, 160, 44),
+    (255, 127, 14),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+];
+
+/// The polyline `pts` cut into pieces inside `lo..=hi` (crossings interpolated); non-finite
+/// points break it.
+fn clip_y(pts: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    let inside = |y: f64| y >= lo && y <= hi;
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut cur: Vec<(f64, f64)> = Vec::new();
+    let mut prev: Option<(f64, f64)> = None;
+    for &(x, y) in pts {
+        if !(x.is_finite() && y.is_finite()) {
+            if cur.len() > 1 {
+                out.push(std::mem::take(&mut cur));
+            }
+            cur.clear();
+            prev = None;
+            continue;
+        }
+        if let Some((px, py)) = prev {
+            // entry and exit points of the segment (px,py)-(x,y) through the band
+            let at = |yb: f64| {
+                let f = (yb - py) / (y - py);
+                (px + f * (x - px), yb)
+            };
+            let (pin, yin) = (inside(py), inside(y));
+            if pin {
+                if cur.is_empty() {
+                    cur.push((px, py));
+                }
+                if yin {
+                    cur.push((x, y));
+                } else {
+                    let exit = at(if y > hi { hi } else { lo });
+                    if cur.last() != Some(&exit) {
+                        cur.push(exit);
+                    }
+                    if cur.len() > 1 {
+                        out.push(std::mem::take(&mut cur));
+                    }
+                    cur.clear();
+                }
+            } else if yin {
+                cur.push(at(if py < lo { lo } else { hi }));
+                cur.push((x, y));
+            } else if (py < lo && y > hi) || (py > hi && y < lo) {
+                out.push(vec![
+                    at(if py < lo { lo } else { hi }),
+                    at(if py < lo { hi } else { lo }),
+                ]);
+            }
+        } else if inside(y) {
+            cur.push((x, y));
+        }
+        prev = Some((x, y));
+    }
+    if cur.len() > 1 {
+        out.push(cur);
+    }
+    out
+}
+
+fn rgb(s: &Series, i: usize) -> RGBColor {
+    let (r, g, b) = s.colour.unwrap_or(PALETTE[i % PALETTE.len()]);
+    RGBColor(r, g, b)
+}
+
+/// The legend entries: (label, style, colour) of the first series of each label.
+fn legend_entries<'s>(panel: &'s Panel) -> Vec<(&'s str, Style, RGBColor)> {
+    let mut v: Vec<(&str, Style, RGBColor)> = Vec::new();
+    for (i, s) in panel.series.iter().enumerate() {
+        if !s.label.is_empty() && !s.label_at_end && !v.iter().any(|e| e.0 == s.label) {
+            v.push((&s.label, s.style, rgb(s, i)));
+        }
+    }
+    v
+}
+
+fn panels_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+    panels: &[Panel],
+    (x0, x1): (f64, f64),
+    y_ranges: &[(f64, f64)],
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
+    root.fill(&WHITE).map_err(e)?;
+    let body = if fig.title.is_empty() {
+        root.clone()
+    } else {
+        root.titled(&fig.title, (FONT, 24)).map_err(e)?
+    };
+    let longest = panels
+        .iter()
+        .flat_map(legend_entries)
+        .map(|l| l.0.chars().count())
+        .max();
+    let legend_w = longest.map_or(0, |n| (60 + 9 * n as u32).min(fig.width / 3));
+    let n = panels.len();
+    for (k, (area, p)) in body.split_evenly((n, 1)).iter().zip(panels).enumerate() {
+        let last = k + 1 == n;
+        let (plot, legend) = area.split_horizontally(area.dim_in_pixel().0 - legend_w);
+        let (y0, y1) = y_ranges[k];
+        let mut b = ChartBuilder::on(&plot);
+        b.margin(10)
+            .x_label_area_size(if last { 50 } else { 30 })
+            .y_label_area_size(80);
+        if !p.title.is_empty() {
+            b.caption(&p.title, (FONT, 18));
+        }
+        let mut chart = b.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?;
+        let mut mesh = chart.configure_mesh();
+        mesh.y_desc(&p.y_label)
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .light_line_style(RGBColor(235, 235, 235));
+        if last {
+            mesh.x_desc(&fig.x_label);
+        }
+        mesh.draw().map_err(e)?;
+        let (px_w, _) = chart.plotting_area().dim_in_pixel();
+        for (i, s) in p.series.iter().enumerate() {
+            let c = rgb(s, i);
+            let pts: Vec<(f64, f64)> = match s.style {
+                Style::Line(_) if s.x.windows(2).all(|w| w[0] <= w[1]) => {
+                    decimate(s.x, s.y, px_w.max(100) as usize)
+                }
+                _ => s.x.iter().zip(s.y).map(|(&a, &b)| (a, b)).collect(),
+            };
+            let visible = |&(x, y): &(f64, f64)| x >= x0 && x <= x1 && y >= y0 && y <= y1;
+            let end = match s.style {
+                Style::Line(w) => {
+                    let pieces = clip_y(&pts, y0, y1);
+                    for piece in &pieces {
+                        chart
+                            .draw_series(LineSeries::new(
+                                piece.iter().copied(),
+                                c.stroke_width(w.max(1)),
+                            ))
+                            .map_err(e)?;
+                    }
+                    pieces.last().and_then(|p| p.last().copied())
+                }
+                Style::Dots(r) => {
+                    chart
+                        .draw_series(
+                            pts.iter()
+                                .filter(|p| visible(p))
+                                .map(|&p| Circle::new(p, r, c.filled())),
+                        )
+                        .map_err(e)?;
+                    pts.iter().rev().find(|p| visible(p)).copied()
+                }
+                Style::Circles(r) => {
+                    chart
+                        .draw_series(
+                            pts.iter()
+                                .filter(|p| visible(p))
+                                .map(|&p| Circle::new(p, r, c.stroke_width(2))),
+                        )
+                        .map_err(e)?;
+                    pts.iter().rev().find(|p| visible(p)).copied()
+                }
+            };
+            if let (true, Some(at)) = (s.label_at_end && !s.label.is_empty(), end) {
+                let style = (FONT, 14)
+                    .into_font()
+                    .color(&c)
+                    .pos(Pos::new(HPos::Right, VPos::Top));
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("{}  ", s.label),
+                        at,
+                        style,
+                    )))
+                    .map_err(e)?;
+            }
+        }
+        for (j, (label, style, c)) in legend_entries(p).into_iter().enumerate() {
+            let y = 30 + 24 * j as i32;
+            match style {
+                Style::Line(w) => legend
+                    .draw(&PathElement::new(
+                        vec![(8, y), (38, y)],
+                        c.stroke_width(w.max(2)),
+                    ))
+                    .map_err(e)?,
+                Style::Dots(r) => legend
+                    .draw(&Circle::new((23, y), r.clamp(2, 6), c.filled()))
+                    .map_err(e)?,
+                Style::Circles(r) => legend
+                    .draw(&Circle::new((23, y), r.clamp(2, 6), c.stroke_width(2)))
+                    .map_err(e)?,
+            }
+            let text = (FONT, 15)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Left, VPos::Center));
+            legend
+                .draw(&Text::new(label.to_string(), (46, y), text))
+                .map_err(e)?;
+        }
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Several series in one chart, with a legend beside it (outside the data) and the axes
+/// labelled by `fig`.
+pub fn lines(path: &Path, fig: &Figure, series: &[Series]) -> Result<()> {
+    panels(
+        path,
+        fig,
+        &[Panel::new(fig.y_label.clone(), series.to_vec())],
+    )
+}
+
+/// Panels stacked top to bottom, sharing the x axis (labelled by `fig.x_label` under the
+/// bottom panel; `fig.y_label` is not used, each panel has its own). Each panel has its
+/// legend on its right, outside the data.
+pub fn panels(path: &Path, fig: &Figure, panels: &[Panel]) -> Result<()> {
+    ensure_font()?;
+    check_size(path, fig)?;
+    let nd = |what: String| PlotError::NoData {
+        path: path.to_path_buf(),
+        what,
+    };
+    if panels.is_empty() {
+        return Err(nd("no panels".into()));
+    }
+    if fig.height / (panels.len() as u32) < 120 {
+        return Err(nd(format!(
+            "{} panels do not fit in {} px",
+            panels.len(),
+            fig.height
+        )));
+    }
+    let mut y_ranges = Vec::with_capacity(panels.len());
+    for (k, p) in panels.iter().enumerate() {
+        if p.series.is_empty() {
+            return Err(nd(format!("panel {} has no series", k + 1)));
+        }
+        for s in &p.series {
+            if s.x.len() != s.y.len() {
+                return Err(PlotError::LengthMismatch {
+                    path: path.to_path_buf(),
+                    label: s.label.clone(),
+                    x: s.x.len(),
+                    y: s.y.len(),
+                });
+            }
+            if s.x.is_empty() {
+                return Err(nd(format!("series `{}` is empty", s.label)));
+            }
+        }
+        let yr = match p.y_range {
+            Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
+            Some((lo, hi)) => return Err(nd(format!("y range {lo}..{hi}"))),
+            None => {
+                let (lo, hi) = range(
+                    p.series
+                        .iter()
+                        .flat_map(|s| s.x.iter().zip(s.y.iter()))
+                        .filter(|(x, _)| x.is_finite())
+                        .map(|(_, y)| *y),
+                )
+                .ok_or_else(|| nd(format!("panel {} has no finite point", k + 1)))?;
+                let pad = 0.05 * (hi - lo);
+                (lo - pad, hi + pad)
+            }
+        };
+        y_ranges.push(yr);
+    }
+    let xr = range(
+        panels
+            .iter()
+            .flat_map(|p| p.series.iter())
+            .flat_map(|s| s.x.iter().zip(s.y.iter()))
+            .filter(|(_, y)| y.is_finite())
+            .map(|(x, _)| *x),
+    )
+    .ok_or_else(|| nd("no finite x".into()))?;
+    let r = match kind(path)? {
+        Kind::Svg => panels_chart(
+            &SVGBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
+            fig,
+            panels,
+            xr,
+            &y_ranges,
+        ),
+        Kind::Png => panels_chart(
+            &BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
+            fig,
+            panels,
+            xr,
+            &y_ranges,
+        ),
+    };
+    r.map_err(|m| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: m,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -672,5 +1081,150 @@ mod tests {
         };
         let e = waveform(&out("t.png"), &tiny, 1.0, &[1.0, 2.0]).unwrap_err();
         assert!(e.to_string().contains("too small"), "{e}");
+    }
+
+    /// Width and height from a PNG file's IHDR chunk.
+    fn png_size(p: &Path) -> (u32, u32) {
+        let b = std::fs::read(p).unwrap();
+        assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}: not a PNG", p.display());
+        assert_eq!(&b[12..16], b"IHDR");
+        let be = |k: usize| u32::from_be_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]]);
+        (be(16), be(20))
+    }
+
+    #[test]
+    fn lines_and_panels_in_both_formats() {
+        let x: Vec<f64> = (0..5000).map(|i| i as f64 * 1e-3).collect();
+        let a: Vec<f64> = x.iter().map(|t| (40.0 * t).sin()).collect();
+        let b: Vec<f64> = x.iter().map(|t| 3.0 * t).collect();
+        let dx: Vec<f64> = (0..20).map(|i| i as f64 * 0.25).collect();
+        let dy: Vec<f64> = dx.iter().map(|t| 0.5 * t.cos()).collect();
+        for ext in ["svg", "png"] {
+            let p = out(&format!("l.{ext}"));
+            let fig = Figure::new("Two lines", "time [s]", "value [V]");
+            lines(
+                &p,
+                &fig,
+                &[
+                    Series::new("sine wave", &x, &a, Style::Line(1)),
+                    Series::new("ramp 3 V/s", &x, &b, Style::Line(2)).label_at_end(),
+                    Series::new("samples", &dx, &dy, Style::Dots(3)).colour((0, 0, 0)),
+                ],
+            )
+            .unwrap();
+            assert!(std::fs::metadata(&p).unwrap().len() > 1000);
+            let p = out(&format!("p.{ext}"));
+            let fig = Figure {
+                height: 900,
+                ..Figure::new("Three panels", "time [s]", "")
+            };
+            let mut top = Panel::new(
+                "speed [rpm]",
+                vec![Series::new("n", &x, &b, Style::Line(1))],
+            );
+            top.title = "Speed".into();
+            top.y_range = Some((0.0, 10.0));
+            panels(
+                &p,
+                &fig,
+                &[
+                    top,
+                    Panel::new(
+                        "current [A]",
+                        vec![Series::new("i_a", &x, &a, Style::Line(1))],
+                    ),
+                    Panel::new(
+                        "torque [N m]",
+                        vec![Series::new("crossings", &dx, &dy, Style::Circles(5))],
+                    ),
+                ],
+            )
+            .unwrap();
+        }
+        assert_eq!(png_size(&out("l.png")), (1200, 600));
+        assert_eq!(png_size(&out("p.png")), (1200, 900));
+        let svg = std::fs::read_to_string(out("l.svg")).unwrap();
+        assert!(
+            svg.contains("sine wave") && svg.contains("ramp 3 V/s") && svg.contains("Two lines")
+        );
+        assert!(svg.contains("time [s]") && svg.contains("value [V]"));
+        let svg = std::fs::read_to_string(out("p.svg")).unwrap();
+        for t in [
+            "Speed",
+            "speed [rpm]",
+            "current [A]",
+            "torque [N m]",
+            "crossings",
+        ] {
+            assert!(svg.contains(t), "{t}");
+        }
+        // the x label only under the bottom panel
+        assert_eq!(svg.matches("time [s]").count(), 1);
+    }
+
+    #[test]
+    fn bad_series_are_typed_errors() {
+        let fig = Figure::new("", "x", "y");
+        let (x, y) = ([0.0, 1.0, 2.0], [1.0, 2.0]);
+        for ext in ["svg", "png"] {
+            let p = out(&format!("bad.{ext}"));
+            let e = lines(&p, &fig, &[Series::new("short", &x, &y, Style::Line(1))]).unwrap_err();
+            assert!(
+                matches!(e, PlotError::LengthMismatch { x: 3, y: 2, .. }),
+                "{e}"
+            );
+            assert!(e.to_string().contains("short"), "{e}");
+            let e = lines(&p, &fig, &[]).unwrap_err();
+            assert!(matches!(e, PlotError::NoData { .. }), "{e}");
+            let e = lines(&p, &fig, &[Series::new("empty", &[], &[], Style::Line(1))]).unwrap_err();
+            assert!(matches!(e, PlotError::NoData { .. }), "{e}");
+            let nan = [f64::NAN, f64::NAN];
+            let e = lines(
+                &p,
+                &fig,
+                &[Series::new("nan", &x[..2], &nan, Style::Dots(2))],
+            )
+            .unwrap_err();
+            assert!(matches!(e, PlotError::NoData { .. }), "{e}");
+            let e = panels(&p, &fig, &[]).unwrap_err();
+            assert!(matches!(e, PlotError::NoData { .. }), "{e}");
+            let mut bad = Panel::new("y", vec![Series::new("a", &x, &x, Style::Line(1))]);
+            bad.y_range = Some((1.0, 1.0));
+            assert!(matches!(
+                panels(&p, &fig, &[bad]).unwrap_err(),
+                PlotError::NoData { .. }
+            ));
+        }
+        let e = lines(
+            &out("bad.pdf"),
+            &fig,
+            &[Series::new("a", &x, &x, Style::Line(1))],
+        )
+        .unwrap_err();
+        assert!(matches!(e, PlotError::UnknownFormat { .. }));
+    }
+
+    #[test]
+    fn lines_are_clipped_to_the_band() {
+        // 0 -> 4 -> 0 -> -4 through the band 0..2
+        let pts = [(0.0, 0.0), (1.0, 4.0), (2.0, 0.0), (3.0, -4.0), (4.0, 4.0)];
+        let pieces = clip_y(&pts, 0.0, 2.0);
+        assert_eq!(pieces.len(), 3, "{pieces:?}");
+        assert_eq!(pieces[0], vec![(0.0, 0.0), (0.5, 2.0)]);
+        assert_eq!(pieces[1], vec![(1.5, 2.0), (2.0, 0.0)]);
+        assert_eq!(pieces[2], vec![(3.5, 0.0), (3.75, 2.0)]);
+        // a NaN breaks the line
+        let pieces = clip_y(
+            &[
+                (0.0, 1.0),
+                (1.0, 1.0),
+                (2.0, f64::NAN),
+                (3.0, 1.0),
+                (4.0, 1.0),
+            ],
+            0.0,
+            2.0,
+        );
+        assert_eq!(pieces.len(), 2);
     }
 }
