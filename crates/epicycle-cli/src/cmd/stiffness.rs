@@ -4,7 +4,10 @@ use epicycle_gear::stiffness::{PairStiffness, mesh_stiffness};
 use epicycle_gear::{MeshPair, MeshPhases, PlanetarySet};
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// Mesh cycles shown in the figure.
+const FIGURE_CYCLES: usize = 3;
 
 /// Arguments of `epicycle stiffness`.
 #[derive(Debug, clap::Args)]
@@ -125,6 +128,8 @@ pub fn run(a: Args) -> miette::Result<()> {
     std::fs::write(&csv_path, csv(&set, &sp, &rp, cfg.mesh.samples_per_cycle))
         .map_err(|e| miette::miette!("cannot write `{}`: {e}", csv_path.display()))?;
 
+    let mut files = vec![csv_path.display().to_string()];
+    files.extend(figure(&a.out, &set, &sp, &rp)?);
     let summary = Summary {
         gears: vec![
             gear_row("sun", &set.sun),
@@ -139,7 +144,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         sun_mesh_phase_cycles: phases.sun.clone(),
         ring_mesh_phase_cycles: phases.ring.clone(),
         ring_sun_phase_cycles: phases.ring_sun,
-        files: vec![csv_path.display().to_string()],
+        files,
     };
     if a.json {
         println!(
@@ -150,6 +155,102 @@ pub fn run(a: Args) -> miette::Result<()> {
         print!("{}", text(&summary));
     }
     Ok(())
+}
+
+/// `stiffness.svg` and `stiffness.png`: stiffness against planet angle over a few mesh
+/// cycles, energy method (circles) and Fourier fit (line), one panel per pair (cf. Fig. 2).
+fn figure(
+    dir: &Path,
+    set: &PlanetarySet,
+    sp: &PairStiffness,
+    rp: &PairStiffness,
+) -> miette::Result<Vec<String>> {
+    use epicycle_plot::{Figure, Panel, Series, Style};
+    let deg_per_cycle = 360.0 / set.planet.teeth as f64;
+    let cycles = FIGURE_CYCLES as f64;
+    // (angle, stiffness [1e8 N/m]) of the energy method (at most 36 points per cycle) and the fit
+    let data = |p: &PairStiffness| {
+        let (mut ex, mut ey) = (Vec::new(), Vec::new());
+        if let Some(c) = &p.curve {
+            let n = c.samples.len();
+            let stride = n.div_ceil(36).max(1);
+            for k in 0..FIGURE_CYCLES {
+                for i in (0..n).step_by(stride) {
+                    ex.push((k as f64 + i as f64 / n as f64) * deg_per_cycle);
+                    ey.push(c.samples[i] * 1e-8);
+                }
+            }
+        }
+        let m = 600 * FIGURE_CYCLES;
+        let fx: Vec<f64> = (0..=m)
+            .map(|i| cycles * i as f64 / m as f64 * deg_per_cycle)
+            .collect();
+        let fy: Vec<f64> = (0..=m)
+            .map(|i| p.model.eval(cycles * i as f64 / m as f64) * 1e-8)
+            .collect();
+        (ex, ey, fx, fy)
+    };
+    let (s_ex, s_ey, s_fx, s_fy) = data(sp);
+    let (r_ex, r_ey, r_fx, r_fy) = data(rp);
+    let harmonics = sp.model.series.harmonics();
+    let fit = format!("Fourier fit ({harmonics} harmonics)");
+    fn panel<'a>(
+        name: &str,
+        pair: &MeshPair,
+        st: &PairStiffness,
+        fit: &str,
+        e: (&'a [f64], &'a [f64]),
+        f: (&'a [f64], &'a [f64]),
+    ) -> Panel<'a> {
+        // the fit under the energy-method circles
+        let mut series = vec![Series::new(fit, f.0, f.1, Style::Line(1)).colour((200, 30, 30))];
+        if !e.0.is_empty() {
+            series.push(
+                Series::new("energy method", e.0, e.1, Style::Circles(3)).colour((20, 70, 160)),
+            );
+        }
+        let mut p = Panel::new("mesh stiffness [1e8 N/m]", series);
+        p.title = format!(
+            "{name}: contact ratio {:.3}, mean {:.3e} N/m, R^2 = {:.4}",
+            pair.contact_ratio(),
+            st.model.mean,
+            st.model.r_squared
+        );
+        p
+    }
+    let panels = [
+        panel(
+            "sun-planet",
+            &set.sun_planet,
+            sp,
+            &fit,
+            (&s_ex, &s_ey),
+            (&s_fx, &s_fy),
+        ),
+        panel(
+            "ring-planet",
+            &set.ring_planet,
+            rp,
+            &fit,
+            (&r_ex, &r_ey),
+            (&r_fx, &r_fy),
+        ),
+    ];
+    let fig = Figure {
+        height: 900,
+        ..Figure::new(
+            format!("Time-varying mesh stiffness over {FIGURE_CYCLES} mesh cycles"),
+            format!("planet rotation angle [deg] (one mesh cycle = {deg_per_cycle:.2} deg)"),
+            "",
+        )
+    };
+    let mut files = Vec::new();
+    for ext in ["svg", "png"] {
+        let path = dir.join(format!("stiffness.{ext}"));
+        epicycle_plot::panels(&path, &fig, &panels).map_err(|e| miette::miette!("{e}"))?;
+        files.push(path.display().to_string());
+    }
+    Ok(files)
 }
 
 fn csv(set: &PlanetarySet, sp: &PairStiffness, rp: &PairStiffness, n: usize) -> String {
