@@ -660,6 +660,18 @@ pub const PALETTE: [(u8, u8, u8); 10] = [
     (23, 190, 207),
 ];
 
+/// A tick label: the value with at most six decimals and no trailing zeros
+/// (`2000`, `0.25`, not `2000.0` or `-0.0`); exponent notation outside 1e-4..1e7.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-4..1e7).contains(&a) {
+        return format!("{v:e}");
+    }
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
 /// The polyline `pts` cut into pieces inside `lo..=hi` (crossings interpolated); non-finite
 /// points break it.
 fn clip_y(pts: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
@@ -770,6 +782,8 @@ fn panels_chart<DB: DrawingBackend>(
         let mut chart = b.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?;
         let mut mesh = chart.configure_mesh();
         mesh.y_desc(&p.y_label)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
             .light_line_style(RGBColor(235, 235, 235));
@@ -1202,6 +1216,15 @@ mod tests {
         )
         .unwrap_err();
         assert!(matches!(e, PlotError::UnknownFormat { .. }));
+    }
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick(&2000.0), "2000");
+        assert_eq!(tick(&-0.0), "0");
+        assert_eq!(tick(&0.25), "0.25");
+        assert_eq!(tick(&-1.5), "-1.5");
+        assert_eq!(tick(&2e8), "2e8");
     }
 
     #[test]

@@ -21,6 +21,10 @@ pub struct Args {
     /// Mesh-frequency harmonics drawn in the Campbell diagram.
     #[arg(long, default_value_t = 5)]
     harmonics: usize,
+    /// Top of the Campbell diagram's frequency axis [Hz] (default: the highest mesh harmonic
+    /// at the highest speed).
+    #[arg(long)]
+    max_freq: Option<f64>,
     /// Directory for the CSV files and figures.
     #[arg(long, default_value = "runs/modes")]
     out: PathBuf,
@@ -44,7 +48,16 @@ struct Summary {
     planets: usize,
     speed_rpm: Option<f64>,
     modes: Vec<Row>,
+    crossings: Vec<Crossing>,
     files: Vec<String>,
+}
+
+/// A speed where a mesh harmonic meets a natural frequency (Campbell diagram).
+#[derive(Serialize, Clone, Copy, PartialEq, Debug)]
+struct Crossing {
+    harmonic: usize,
+    speed_rpm: f64,
+    frequency_hz: f64,
 }
 
 /// Compute and report.
@@ -62,6 +75,13 @@ pub fn run(a: Args) -> miette::Result<()> {
             "--max-speed {}: must be a positive speed in rpm",
             a.max_speed
         ));
+    }
+    if let Some(f) = a.max_freq {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(miette::miette!(
+                "--max-freq {f}: must be a positive frequency in Hz"
+            ));
+        }
     }
     let loaded = super::load(a.config.as_deref())?;
     let model =
@@ -105,6 +125,16 @@ pub fn run(a: Args) -> miette::Result<()> {
     std::fs::write(&path, campbell_csv(&cd))
         .map_err(|e| miette::miette!("cannot write `{}`: {e}", path.display()))?;
     files.push(path.display().to_string());
+    let curves = natural_curves(&cd);
+    let crossings = crossings(&cd, &curves);
+    files.extend(campbell_figure(
+        &a.out,
+        &cd,
+        &curves,
+        &crossings,
+        a.max_freq,
+        model.planets,
+    )?);
 
     let elastic: Vec<f64> = analysis
         .modes
@@ -134,6 +164,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         planets: model.planets,
         speed_rpm: a.speed,
         modes: rows,
+        crossings,
         files,
     };
     if a.json {
@@ -145,6 +176,135 @@ pub fn run(a: Args) -> miette::Result<()> {
         print!("{}", text(&summary));
     }
     Ok(())
+}
+
+/// Natural frequencies below this are rigid-body modes (left out of the diagram) [Hz].
+const RIGID_HZ: f64 = 1.0;
+
+/// The elastic natural frequencies as curves over speed, matched by rank counted from the
+/// highest (the rigid-body mode is absent at zero speed); NaN where a speed has fewer.
+fn natural_curves(c: &Campbell) -> Vec<Vec<f64>> {
+    let elastic: Vec<Vec<f64>> = c
+        .natural_hz
+        .iter()
+        .map(|f| {
+            let mut v: Vec<f64> = f.iter().copied().filter(|x| *x >= RIGID_HZ).collect();
+            v.sort_by(f64::total_cmp);
+            v
+        })
+        .collect();
+    let n = elastic.iter().map(Vec::len).max().unwrap_or(0);
+    (0..n)
+        .map(|k| {
+            elastic
+                .iter()
+                .map(|v| (v.len() + k).checked_sub(n).map_or(f64::NAN, |i| v[i]))
+                .collect()
+        })
+        .collect()
+}
+
+/// Speeds where a mesh harmonic meets a natural frequency curve (linear interpolation
+/// between the computed speeds), ordered by harmonic and speed.
+fn crossings(c: &Campbell, curves: &[Vec<f64>]) -> Vec<Crossing> {
+    let nh = c.mesh_harmonics_hz.first().map_or(0, Vec::len);
+    let mut out = Vec::new();
+    for h in 0..nh {
+        for curve in curves {
+            for i in 1..c.speed_rpm.len() {
+                let d0 = c.mesh_harmonics_hz[i - 1][h] - curve[i - 1];
+                let d1 = c.mesh_harmonics_hz[i][h] - curve[i];
+                if d0.is_finite() && d1.is_finite() && d0 < 0.0 && d1 >= 0.0 {
+                    let f = d0 / (d0 - d1);
+                    let lerp = |a: f64, b: f64| a + f * (b - a);
+                    out.push(Crossing {
+                        harmonic: h + 1,
+                        speed_rpm: lerp(c.speed_rpm[i - 1], c.speed_rpm[i]),
+                        frequency_hz: lerp(curve[i - 1], curve[i]),
+                    });
+                }
+            }
+        }
+    }
+    out.sort_by(|a, b| {
+        (a.harmonic, a.speed_rpm)
+            .partial_cmp(&(b.harmonic, b.speed_rpm))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    out
+}
+
+/// `campbell.svg` and `campbell.png`: natural frequencies and mesh harmonics against sun
+/// speed, crossings circled.
+fn campbell_figure(
+    dir: &std::path::Path,
+    c: &Campbell,
+    curves: &[Vec<f64>],
+    crossings: &[Crossing],
+    max_freq: Option<f64>,
+    planets: usize,
+) -> miette::Result<Vec<String>> {
+    use epicycle_plot::{Figure, PALETTE, Panel, Series, Style};
+    let nh = c.mesh_harmonics_hz.first().map_or(0, Vec::len);
+    let harmonics: Vec<Vec<f64>> = (0..nh)
+        .map(|h| c.mesh_harmonics_hz.iter().map(|v| v[h]).collect())
+        .collect();
+    let top = max_freq.unwrap_or_else(|| {
+        let m = harmonics
+            .iter()
+            .flat_map(|v| v.iter().copied())
+            .fold(0.0, f64::max);
+        if m > 0.0 {
+            1.05 * m
+        } else {
+            curves
+                .iter()
+                .flat_map(|v| v.iter().copied())
+                .fold(100.0, f64::max)
+        }
+    });
+    let mut series = Vec::new();
+    for curve in curves {
+        series.push(
+            Series::new("natural frequencies", &c.speed_rpm, curve, Style::Line(2))
+                .colour((90, 90, 90)),
+        );
+    }
+    let labels: Vec<String> = (1..=nh).map(|h| format!("{h}x f_m")).collect();
+    for (h, v) in harmonics.iter().enumerate() {
+        series.push(
+            Series::new(labels[h].clone(), &c.speed_rpm, v, Style::Line(1))
+                .colour(PALETTE[h % PALETTE.len()])
+                .label_at_end(),
+        );
+    }
+    let cx: Vec<f64> = crossings.iter().map(|x| x.speed_rpm).collect();
+    let cy: Vec<f64> = crossings.iter().map(|x| x.frequency_hz).collect();
+    if !cx.is_empty() {
+        series.push(
+            Series::new("crossing (resonance)", &cx, &cy, Style::Circles(7)).colour((200, 0, 0)),
+        );
+    }
+    let mut panel = Panel::new("frequency [Hz]", series);
+    panel.y_range = Some((0.0, top));
+    let fig = Figure {
+        height: 800,
+        ..Figure::new(
+            format!(
+                "Campbell diagram ({planets} planets): mesh harmonics n x f_m and natural frequencies"
+            ),
+            "sun (motor) speed [rpm]",
+            "frequency [Hz]",
+        )
+    };
+    let mut files = Vec::new();
+    for ext in ["svg", "png"] {
+        let path = dir.join(format!("campbell.{ext}"));
+        epicycle_plot::panels(&path, &fig, std::slice::from_ref(&panel))
+            .map_err(|e| miette::miette!("{e}"))?;
+        files.push(path.display().to_string());
+    }
+    Ok(files)
 }
 
 fn campbell_csv(c: &Campbell) -> String {
