@@ -766,7 +766,7 @@ fn panels_chart<DB: DrawingBackend>(
         .flat_map(legend_entries)
         .map(|l| l.0.chars().count())
         .max();
-    let legend_w = longest.map_or(0, |n| (56 + 8 * n as u32).min(fig.width / 3));
+    let legend_w = longest.map_or(0, |n| (64 + 9 * n as u32).min(fig.width / 3));
     let n = panels.len();
     for (k, (area, p)) in body.split_evenly((n, 1)).iter().zip(panels).enumerate() {
         let last = k + 1 == n;

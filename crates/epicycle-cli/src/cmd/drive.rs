@@ -159,11 +159,7 @@ pub fn run(a: Args) -> miette::Result<()> {
             .into_diagnostic()
             .wrap_err_with(|| format!("cannot write {}", csv.display()))?;
         outputs.push(csv.display().to_string());
-        outputs.extend(
-            super::plot::drive_figure(dir, &rec)
-                .into_iter()
-                .map(|p| p.display().to_string()),
-        );
+        outputs.extend(drive_figure(dir, &rec, supply_name(supply))?);
     }
     let s = Summary {
         supply: supply_name(supply),
@@ -251,4 +247,58 @@ fn write_csv(path: &Path, rec: &[Sample]) -> std::io::Result<()> {
         )?;
     }
     f.flush()
+}
+
+/// `drive.svg` and `drive.png` in `dir`: speed, phase currents and torque against time,
+/// three panels sharing the time axis. Returns the files written.
+fn drive_figure(dir: &Path, rec: &[Sample], supply: &str) -> miette::Result<Vec<String>> {
+    use epicycle_plot::{Figure, Panel, Series, Style};
+    let col = |f: &dyn Fn(&Sample) -> f64| rec.iter().map(f).collect::<Vec<f64>>();
+    let rpm = 30.0 / PI;
+    let t = col(&|s| s.t);
+    let w_ref = col(&|s| s.w_ref * rpm);
+    let w = col(&|s| s.w_m * rpm);
+    let i: Vec<Vec<f64>> = (0..3).map(|k| col(&|s| s.out.i_abc[k])).collect();
+    let torque = col(&|s| s.out.torque);
+    let load = col(&|s| s.load);
+    let grey = (150, 150, 150);
+    let panels = [
+        Panel::new(
+            "speed [rpm]",
+            vec![
+                Series::new("reference", &t, &w_ref, Style::Line(2)).colour(grey),
+                Series::new("speed", &t, &w, Style::Line(1)).colour((31, 119, 180)),
+            ],
+        ),
+        Panel::new(
+            "phase current [A]",
+            vec![
+                Series::new("i_a", &t, &i[0], Style::Line(1)).colour((214, 39, 40)),
+                Series::new("i_b", &t, &i[1], Style::Line(1)).colour((44, 160, 44)),
+                Series::new("i_c", &t, &i[2], Style::Line(1)).colour((31, 119, 180)),
+            ],
+        ),
+        Panel::new(
+            "torque [N m]",
+            vec![
+                Series::new("load", &t, &load, Style::Line(2)).colour((255, 127, 14)),
+                Series::new("motor T_e", &t, &torque, Style::Line(1)).colour((0, 0, 0)),
+            ],
+        ),
+    ];
+    let fig = Figure {
+        height: 900,
+        ..Figure::new(
+            format!("Induction motor drive, supply {supply}: speed, phase currents, torque"),
+            "time [s]",
+            "",
+        )
+    };
+    let mut files = Vec::new();
+    for ext in ["svg", "png"] {
+        let path = dir.join(format!("drive.{ext}"));
+        epicycle_plot::panels(&path, &fig, &panels).map_err(|e| miette::miette!("{e}"))?;
+        files.push(path.display().to_string());
+    }
+    Ok(files)
 }

@@ -5,7 +5,6 @@ pub mod analyze;
 pub mod drive;
 pub mod modes;
 pub mod params;
-pub mod plot;
 pub mod scenarios;
 pub mod stiffness;
 
