@@ -205,3 +205,244 @@ mod analyze {
         }
     }
 }
+
+/// The figure files listed under `key` of a summary: each exists and is not trivially
+/// small; returns their file names.
+fn figure_files(v: &serde_json::Value, key: &str) -> Vec<String> {
+    v[key]
+        .as_array()
+        .unwrap_or_else(|| panic!("no `{key}` in {v}"))
+        .iter()
+        .map(|f| {
+            let p = PathBuf::from(f.as_str().unwrap());
+            assert!(
+                std::fs::metadata(&p).unwrap().len() > 1_000,
+                "{}",
+                p.display()
+            );
+            p.file_name().unwrap().to_string_lossy().into_owned()
+        })
+        .collect()
+}
+
+/// Width and height of a PNG file (its IHDR chunk).
+fn png_size(p: &std::path::Path) -> (u32, u32) {
+    let b = std::fs::read(p).unwrap();
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}: not a PNG", p.display());
+    let be = |k: usize| u32::from_be_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]]);
+    (be(16), be(20))
+}
+
+mod stiffness {
+    use super::*;
+
+    fn mean_sun_planet(v: &serde_json::Value) -> f64 {
+        v["pairs"][0]["stiffness_mean_n_per_m"].as_f64().unwrap()
+    }
+
+    #[test]
+    fn default_gear_set_with_figures() {
+        let dir = tmp_dir("stiffness");
+        let v = json(&epicycle(&[
+            "stiffness",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ]));
+        let pairs = v["pairs"].as_array().unwrap();
+        assert_eq!(pairs.len(), 2);
+        assert_eq!(pairs[0]["name"], "sun-planet");
+        assert_eq!(pairs[1]["name"], "ring-planet");
+        for (p, r2_min) in pairs.iter().zip([0.971, 0.964]) {
+            let eps = p["contact_ratio"].as_f64().unwrap();
+            assert!(eps > 1.0 && eps < 2.0, "{p}");
+            assert!(p["r_squared"].as_f64().unwrap() >= r2_min, "{p}");
+            let (lo, mean, hi) = (
+                p["stiffness_min_n_per_m"].as_f64().unwrap(),
+                p["stiffness_mean_n_per_m"].as_f64().unwrap(),
+                p["stiffness_max_n_per_m"].as_f64().unwrap(),
+            );
+            assert!(lo < mean && mean < hi && lo > 1e7, "{p}");
+        }
+        let files = figure_files(&v, "files");
+        assert_eq!(
+            files,
+            ["stiffness.csv", "stiffness.svg", "stiffness.png"],
+            "{files:?}"
+        );
+        assert_eq!(png_size(&dir.join("stiffness.png")), (1200, 900));
+        let svg = std::fs::read_to_string(dir.join("stiffness.svg")).unwrap();
+        for t in [
+            "sun-planet",
+            "ring-planet",
+            "energy method",
+            "Fourier fit",
+            "R^2",
+        ] {
+            assert!(svg.contains(t), "{t}");
+        }
+    }
+
+    #[test]
+    fn config_file_changes_the_stiffness() {
+        let dir = tmp_dir("stiffness-config");
+        let cfg = dir.join("module.toml");
+        std::fs::write(
+            &cfg,
+            "[gear]\nmodule_mm = 2.5\nworking_center_distance_mm = 66.25\n",
+        )
+        .unwrap();
+        let base = json(&epicycle(&[
+            "stiffness",
+            "--out",
+            dir.join("default").to_str().unwrap(),
+            "--json",
+        ]));
+        let changed = json(&epicycle(&[
+            "stiffness",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            dir.join("changed").to_str().unwrap(),
+            "--json",
+        ]));
+        let (a, b) = (mean_sun_planet(&base), mean_sun_planet(&changed));
+        assert!((a - b).abs() > 1e-3 * a, "{a} vs {b}");
+        assert!((changed["pairs"][0]["center_distance_mm"].as_f64().unwrap() - 66.25).abs() < 1e-9);
+    }
+
+    #[test]
+    fn misspelt_key_is_an_error_naming_the_key() {
+        let dir = tmp_dir("stiffness-bad");
+        let cfg = dir.join("bad.toml");
+        std::fs::write(&cfg, "[gear]\nmodul_mm = 2.5\n").unwrap();
+        let out = epicycle(&[
+            "stiffness",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("modul_mm") && err.contains("module_mm"),
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!dir.join("stiffness.png").exists());
+    }
+}
+
+mod modes {
+    use super::*;
+
+    #[test]
+    fn default_config_modes_and_campbell_diagram() {
+        let dir = tmp_dir("modes");
+        let v = json(&epicycle(&[
+            "modes",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ]));
+        let modes = v["modes"].as_array().unwrap();
+        assert_eq!(modes.len(), 18);
+        assert_eq!(
+            modes.iter().filter(|m| m["kind"] == "rigid-body").count(),
+            1
+        );
+        let files = figure_files(&v, "files");
+        assert_eq!(
+            files,
+            ["modes.csv", "campbell.csv", "campbell.svg", "campbell.png"],
+            "{files:?}"
+        );
+        assert_eq!(png_size(&dir.join("campbell.png")), (1200, 800));
+        let svg = std::fs::read_to_string(dir.join("campbell.svg")).unwrap();
+        for t in [
+            "1x f_m",
+            "5x f_m",
+            "natural frequencies",
+            "sun (motor) speed [rpm]",
+        ] {
+            assert!(svg.contains(t), "{t}");
+        }
+        // crossings: a mesh harmonic equals an elastic natural frequency there
+        let elastic: Vec<f64> = modes
+            .iter()
+            .filter(|m| m["kind"] != "rigid-body")
+            .map(|m| m["frequency_hz"].as_f64().unwrap())
+            .collect();
+        let fm_per_rpm = 17.0 * 88.0 / 105.0 / 60.0;
+        let crossings = v["crossings"].as_array().unwrap();
+        assert!(!crossings.is_empty());
+        for c in crossings {
+            let (h, n, f) = (
+                c["harmonic"].as_f64().unwrap(),
+                c["speed_rpm"].as_f64().unwrap(),
+                c["frequency_hz"].as_f64().unwrap(),
+            );
+            assert!((h * fm_per_rpm * n - f).abs() < 0.01 * f, "{c}");
+            assert!(n > 0.0 && n <= 2000.0, "{c}");
+            assert!(
+                elastic.iter().any(|e| (e - f).abs() < 0.02 * e),
+                "{c} is no natural frequency"
+            );
+        }
+        // 1x f_m reaches 475 Hz at 2000 rpm, below the lowest elastic mode: no crossing
+        assert!(crossings.iter().all(|c| c["harmonic"] != 1));
+    }
+
+    #[test]
+    fn bad_max_freq_is_an_error() {
+        let dir = tmp_dir("modes-bad");
+        let out = epicycle(&["modes", "--out", dir.to_str().unwrap(), "--max-freq", "0"]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--max-freq"), "{err}");
+    }
+}
+
+mod drive {
+    use super::*;
+
+    #[test]
+    fn short_foc_run_with_figure() {
+        let dir = tmp_dir("drive");
+        let v = json(&epicycle(&[
+            "drive",
+            "--supply",
+            "foc-averaged",
+            "--duration",
+            "0.3",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ]));
+        assert_eq!(v["supply"], "foc-averaged");
+        assert!((v["duration_s"].as_f64().unwrap() - 0.3).abs() < 1e-6);
+        let files = figure_files(&v, "outputs");
+        assert_eq!(
+            files,
+            ["signals.csv", "drive.svg", "drive.png"],
+            "{files:?}"
+        );
+        assert_eq!(png_size(&dir.join("drive.png")), (1200, 900));
+        let svg = std::fs::read_to_string(dir.join("drive.svg")).unwrap();
+        for t in [
+            "speed [rpm]",
+            "phase current [A]",
+            "torque [N m]",
+            "time [s]",
+            "i_a",
+        ] {
+            assert!(svg.contains(t), "{t}");
+        }
+        // the figure's text is drawn with the embedded font, not looked up in the system
+        assert!(
+            !String::from_utf8_lossy(&std::fs::read(dir.join("drive.png")).unwrap())
+                .contains("/usr/share/fonts")
+        );
+    }
+}
