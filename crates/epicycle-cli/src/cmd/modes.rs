@@ -373,6 +373,19 @@ fn text(s: &Summary) -> String {
             r.dominant.join(", ")
         );
     }
+    if !s.crossings.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nCampbell diagram crossings (mesh harmonic = natural frequency)"
+        );
+        for c in &s.crossings {
+            let _ = writeln!(
+                o,
+                "  {}x f_m at {:>8.1} rpm: {:>9.2} Hz",
+                c.harmonic, c.speed_rpm, c.frequency_hz
+            );
+        }
+    }
     let _ = writeln!(o, "\nWritten: {}", s.files.join(", "));
     o
 }
