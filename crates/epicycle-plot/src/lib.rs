@@ -1,6 +1,6 @@
 //! # epicycle-plot
 //!
-//! Figures for signal analysis, as SVG or PNG (chosen by the file extension), drawn
+//! Figures for signal analysis and model results, as SVG or PNG (chosen by the file extension), drawn
 //! with plotters and an embedded DejaVu Sans font (no system library, no font lookup:
 //! `fonts/DejaVuSans.ttf`, licence in `fonts/LICENSE`).
 //!
