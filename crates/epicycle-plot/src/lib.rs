@@ -1,8 +1,8 @@
 //! # epicycle-plot
 //!
-//! Figures for signal analysis and model results, as SVG or PNG (chosen by the file extension), drawn
-//! with plotters and an embedded DejaVu Sans font (no system library, no font lookup:
-//! `fonts/DejaVuSans.ttf`, licence in `fonts/LICENSE`).
+//! Figures for signal analysis and model results, as SVG or PNG (chosen by the file
+//! extension), drawn with plotters and an embedded DejaVu Sans font (no system library, no
+//! font lookup: `fonts/DejaVuSans.ttf`, licence in `fonts/LICENSE`).
 //!
 //! | function | figure |
 //! |---|---|
