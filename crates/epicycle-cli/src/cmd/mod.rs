@@ -6,7 +6,6 @@ pub mod bench;
 pub mod drive;
 pub mod modes;
 pub mod params;
-pub mod plot;
 pub mod scenarios;
 pub mod simulate;
 pub mod stiffness;
