@@ -446,3 +446,110 @@ mod drive {
         );
     }
 }
+
+mod simulate {
+    use super::*;
+
+    #[test]
+    fn short_steady_run_writes_a_complete_run_directory() {
+        let dir = tmp_dir("simulate").join("steady");
+        let out = epicycle(&[
+            "simulate",
+            "steady-600",
+            "--duration",
+            "0.6",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ]);
+        let v = json(&out);
+        assert_eq!(v["scenario"], "steady-600");
+        let speed = v["summary"]["motor_speed_rpm"].as_f64().unwrap();
+        assert!((speed - 600.0).abs() < 0.5, "{speed}");
+        let fm = v["summary"]["mesh_hz"].as_f64().unwrap();
+        assert!((fm - 142.48).abs() < 0.2, "{fm}");
+        for f in [
+            "signals.csv",
+            "signals.npz",
+            "signals.mat",
+            "run.json",
+            "current_spectrum.png",
+            "vibration_spectrum.svg",
+            "speed.png",
+        ] {
+            assert!(dir.join(f).is_file(), "{f} missing");
+        }
+        let meta: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("run.json")).unwrap()).unwrap();
+        assert_eq!(meta["scenario"]["name"], "steady-600");
+        assert!(meta["real_time_factor"].as_f64().unwrap() > 0.0);
+        assert_eq!(meta["parameters"]["gear"]["sun"]["teeth"], 17);
+        // numpy and scipy read the files, when they are installed.
+        let py = "import sys, numpy, scipy.io\nd = numpy.load(sys.argv[1] + '/signals.npz')\nm = scipy.io.loadmat(sys.argv[1] + '/signals.mat')\nassert d['i_a'].shape[0] == m['i_a'].shape[0] > 1000\nassert abs(d['time_s'][1] - d['time_s'][0] - 1/12800) < 1e-12\nprint('ok')";
+        match Command::new("python3")
+            .args(["-c", "import numpy, scipy"])
+            .output()
+        {
+            Ok(o) if o.status.success() => {
+                let o = Command::new("python3")
+                    .args(["-c", py, dir.to_str().unwrap()])
+                    .output()
+                    .unwrap();
+                assert!(
+                    o.status.success(),
+                    "python could not read the files: {}",
+                    String::from_utf8_lossy(&o.stderr)
+                );
+            }
+            _ => eprintln!("note: numpy/scipy not installed; the Python read-back was not checked"),
+        }
+        std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
+    }
+
+    #[test]
+    fn bad_scenario_file_names_the_field_and_writes_nothing() {
+        let dir = tmp_dir("simulate-bad");
+        let file = dir.join("bad.toml");
+        std::fs::write(&file, "name = \"bad\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[output]\nsample_rate_hz = -5.0\n").unwrap();
+        let run = dir.join("run");
+        let out = epicycle(&[
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            run.to_str().unwrap(),
+        ]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("output.sample_rate_hz"), "{err}");
+        assert!(!run.exists());
+        let out = epicycle(&["simulate", "no-such-scenario"]);
+        assert!(!out.status.success());
+        assert!(String::from_utf8_lossy(&out.stderr).contains("steady-1200"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn scenarios_are_listed() {
+        let v = json(&epicycle(&["scenarios", "--json"]));
+        let names: Vec<&str> = v
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["name"].as_str().unwrap())
+            .collect();
+        for n in [
+            "steady-600",
+            "steady-900",
+            "steady-1200",
+            "steady-1500",
+            "start-stop",
+            "frequency-surge",
+            "frequency-drop",
+            "load-drop",
+            "switch-open",
+            "arm-open",
+        ] {
+            assert!(names.contains(&n), "{n} missing from {names:?}");
+        }
+    }
+}
