@@ -282,6 +282,17 @@ fn unequal_spacing() -> Config {
     cfg
 }
 
+/// The steady runs with [`unequal_spacing`].
+fn unequal(k: usize) -> &'static Recording {
+    static RUNS: [OnceLock<Recording>; 4] = [const { OnceLock::new() }; 4];
+    RUNS[k].get_or_init(|| {
+        run_with(
+            &unequal_spacing(),
+            &built(&format!("steady-{}", SPEEDS[k] as u32)),
+        )
+    })
+}
+
 /// Table 3 amplitudes of one steady record: (fixed-frame vibration line, carrier-frame
 /// vibration line at f_m, f_e line of i_a, the four sidebands).
 fn table3_amplitudes(r: &Recording) -> [f64; 7] {
@@ -414,36 +425,48 @@ mod table3 {
     /// f_e +- f_m within 1 Hz of their kinematic values, well above the noise.
     #[test]
     fn mesh_sidebands_appear_when_the_planet_symmetry_is_broken() {
-        let r = run_with(&unequal_spacing(), &built("steady-600"));
-        let kin = Kin::of(&r);
-        let fs = r.sample_rate_hz;
-        let ia = Dft::new(ch(&r, "i_a"), None, fs);
-        let fe = ia.line(kin.f_e);
-        let torque = Dft::new(ch(&r, "shaft_torque_motor_sun"), None, fs);
-        let t1 = torque.line(kin.f_m);
-        let t2 = torque.line(2.0 * kin.f_m);
-        eprintln!(
-            "Unequal spacing 600 rpm | f_e {:.3} Hz ({:.3} A) | f_m {:.3} | shaft torque at f_m {:.3e} N m, at 2 f_m {:.3e} N m",
-            fe.found_hz, fe.amplitude, kin.f_m, t1.amplitude, t2.amplitude
-        );
-        for (j, (name, f)) in kin.current_lines().iter().enumerate() {
-            let l = ia.line(*f);
+        std::thread::scope(|sc| {
+            for k in 0..4 {
+                sc.spawn(move || unequal(k));
+            }
+        });
+        for (k, rpm) in SPEEDS.iter().enumerate() {
+            let r = unequal(k);
+            let kin = Kin::of(r);
+            let fs = r.sample_rate_hz;
+            let ia = Dft::new(ch(r, "i_a"), None, fs);
+            let fe = ia.line(kin.f_e);
+            let torque = Dft::new(ch(r, "shaft_torque_motor_sun"), None, fs);
+            let t1 = torque.line(kin.f_m);
+            let t2 = torque.line(2.0 * kin.f_m);
+            let vib = Dft::new(ch(r, "ring_acc_y"), None, fs);
+            let (f_vib, a_vib) = vib.strongest(50.0, 1000.0, 0.1);
             eprintln!(
-                "Unequal spacing 600 rpm | {name} | expected {:.3} | found {:.3} ({:.3e} A, {:.1} dB re f_e, {:.1} dB above floor, local max: {}) | present: {}",
-                f,
-                l.found_hz,
-                l.amplitude,
-                20.0 * (l.amplitude / fe.amplitude).log10(),
-                l.snr_db(),
-                l.is_peak,
-                l.present()
+                "Unequal spacing {rpm} rpm | {:.3} rpm | f_e {:.3} Hz ({:.3} A) | f_m {:.3} | shaft torque at f_m {:.3e} N m, at 2 f_m {:.3e} N m | strongest ring_acc_y line {f_vib:.3} Hz ({a_vib:.4} m/s^2)",
+                kin.rpm, fe.found_hz, fe.amplitude, kin.f_m, t1.amplitude, t2.amplitude
             );
-            if j < 2 {
-                assert!(l.present(), "{name}: {l:?}");
-                assert!(l.snr_db() > 20.0);
+            assert!(fe.present() && (fe.found_hz - kin.f_e).abs() <= 1.0);
+            assert!(t1.amplitude > 1e-2);
+            for (j, (name, f)) in kin.current_lines().iter().enumerate() {
+                let l = ia.line(*f);
+                eprintln!(
+                    "Unequal spacing {rpm} rpm | {name} | expected {:.3} | found {:.3} ({:.3e} A, {:.1} dB re f_e, {:.1} dB above floor, local max: {}) | present: {}",
+                    f,
+                    l.found_hz,
+                    l.amplitude,
+                    20.0 * (l.amplitude / fe.amplitude).log10(),
+                    l.snr_db(),
+                    l.is_peak,
+                    l.present()
+                );
+                // The first-order sidebands are checked; the second-order ones are
+                // reported (the 2 f_m torque still largely cancels for this spacing).
+                if j < 2 {
+                    assert!(l.present(), "{rpm} rpm {name}: {l:?}");
+                    assert!(l.snr_db() > 20.0);
+                }
             }
         }
-        assert!(t1.amplitude > 1e-2);
     }
 }
 
@@ -687,6 +710,14 @@ mod faults {
             .collect();
         let te_jump = max_abs(w("torque_e", 2.0, 2.1));
         eprintln!(
+            "Arm open | mean T_e 2.0-2.2 s {:.3} N m, 2.2-2.4 s {:.3} N m | mean i_sq 2.0-2.2 s {:.3} A | mean psi_r 2.0-2.2 s {:.4} Wb (before {:.4})",
+            mean(w("torque_e", 2.0, 2.2)),
+            mean(w("torque_e", 2.2, 2.4)),
+            mean(w("i_sq", 2.0, 2.2)),
+            mean(w("psi_r", 2.0, 2.2)),
+            mean(w("psi_r", 1.5, 2.0))
+        );
+        eprintln!(
             "Arm open | max |i_a| after 2.05 s {:.3e} A | max |i_b + i_c| {:.3e} A | peak |i_b| before {:.3} after {:.3} A | speed at 2.5/3/4 s {:.2}/{:.2}/{:.2} rpm, below 1100 rpm from {:?} s | T_e mean before {:.3}, max |T_e| 2.0-2.1 s {:.3} N m | RMS ring_acc_y 1.5-2.0 s {:.4}, then per 0.5 s {:?}",
             max_abs(ia),
             max_abs(&sum),
@@ -822,6 +853,17 @@ mod convergence {
         ];
         for j in 0..7 {
             let rel = (b[j] - a[j]) / a[j];
+            if j >= 3 {
+                // Sidebands at the noise floor: reported, not checked (below).
+                eprintln!(
+                    "Convergence 1200 rpm | {} | {:.6e} -> {:.6e} ({:+.2} %, noise)",
+                    names[j],
+                    a[j],
+                    b[j],
+                    100.0 * rel
+                );
+                continue;
+            }
             eprintln!(
                 "Convergence 1200 rpm | {} | h {:.4e} s: {:.6e} | h {:.4e} s: {:.6e} | change {:+.4} %",
                 names[j],
@@ -831,9 +873,27 @@ mod convergence {
                 b[j],
                 100.0 * rel
             );
-            // The sidebands are at the numerical noise floor (see table3): their amplitude
-            // is noise, not a converged quantity; only the resolved lines are checked.
-            if j < 3 {
+            assert!(rel.abs() < 0.01, "{}: {rel}", names[j]);
+        }
+        // The sidebands themselves, where they exist: unequal planet spacing, 600 rpm.
+        let mut s = built("steady-600");
+        s.solver.step_s = 5e-6;
+        let fine = run_with(&unequal_spacing(), &s);
+        let coarse = unequal(0);
+        let a = table3_amplitudes(coarse);
+        let b = table3_amplitudes(&fine);
+        for j in 0..7 {
+            let rel = (b[j] - a[j]) / a[j];
+            eprintln!(
+                "Convergence unequal spacing 600 rpm | {} | h {:.4e} s: {:.6e} | h {:.4e} s: {:.6e} | change {:+.4} %",
+                names[j],
+                coarse.step_s,
+                a[j],
+                fine.step_s,
+                b[j],
+                100.0 * rel
+            );
+            if j < 5 {
                 assert!(rel.abs() < 0.01, "{}: {rel}", names[j]);
             }
         }
