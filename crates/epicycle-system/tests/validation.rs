@@ -677,6 +677,22 @@ mod faults {
         );
         assert!(h0 > 0.95 && h0 < 1.05);
         assert!(h1 < 0.05);
+        // The small negative part is in the solver's own samples too, not a ringing of
+        // the anti-alias filter: rerun the first 0.3 s after the fault at full rate.
+        let mut s = built("switch-open");
+        s.duration_s = 1.3;
+        s.output.from_s = 1.1;
+        s.output.full_rate = true;
+        s.output.channels = vec!["i_a".into()];
+        let full = run(&s);
+        let ia_full = ch(&full, "i_a");
+        eprintln!(
+            "Switch open | full rate (unfiltered) i_a 1.1-1.3 s: min {:.3} max {:.3} A, negative/positive charge {:.4}",
+            min(ia_full),
+            max(ia_full),
+            half(ia_full)
+        );
+        assert!(half(ia_full) < 0.05);
         assert!(max(ia1) > 2.0 * max(ia0));
         assert!(max_abs(ib1) > 1.2 * max_abs(ib0) && max_abs(ic1) > 1.2 * max_abs(ic0));
         // The speed oscillates about (a little below) its reference.
