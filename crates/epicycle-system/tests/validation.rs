@@ -759,7 +759,7 @@ mod faults {
 
 mod load_series {
     use super::*;
-    use epicycle_analysis_free::indices;
+    use time_indices::indices;
 
     /// Figs. 33-34 scaled to this rig: at 600 rpm, current indices against the load.
     #[test]
@@ -821,9 +821,9 @@ mod load_series {
     }
 }
 
-/// Time-domain indices without pulling in another crate: RMS, peak, crest, impulse,
-/// margin and kurtosis, as `epicycle_analysis::time_indices` defines them.
-mod epicycle_analysis_free {
+/// Time-domain indices (RMS, peak, crest, impulse, margin, kurtosis) with the definitions of
+/// `epicycle_analysis::time_indices`, which is not a dependency of this crate.
+mod time_indices {
     pub fn indices(x: &[f64]) -> [f64; 6] {
         let n = x.len() as f64;
         let m = x.iter().sum::<f64>() / n;
@@ -848,7 +848,8 @@ mod convergence {
     use super::*;
 
     /// Halving the solver step (5e-6 s instead of 1e-5 s, same 12.8 kHz output) changes the
-    /// Table 3 line amplitudes by less than 1 % (1200 rpm).
+    /// amplitudes of the resolved Table 3 lines by less than 1 %: at 1200 rpm (vibration
+    /// and f_e) and at 600 rpm with unequal planet spacing (also f_e +- f_m).
     #[test]
     fn halving_the_step_changes_the_table3_lines_by_less_than_one_percent() {
         let mut s = built("steady-1200");
