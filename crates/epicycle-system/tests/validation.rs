@@ -821,25 +821,17 @@ mod load_series {
     }
 }
 
-/// Time-domain indices (RMS, peak, crest, impulse, margin, kurtosis) with the definitions of
-/// `epicycle_analysis::time_indices`, which is not a dependency of this crate.
+/// Time-domain indices (RMS, peak, crest, impulse, margin, kurtosis) of the analysis crate.
 mod time_indices {
     pub fn indices(x: &[f64]) -> [f64; 6] {
-        let n = x.len() as f64;
-        let m = x.iter().sum::<f64>() / n;
-        let rms = (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
-        let peak = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let abs_mean = x.iter().map(|v| v.abs()).sum::<f64>() / n;
-        let sqrt_mean = x.iter().map(|v| v.abs().sqrt()).sum::<f64>() / n;
-        let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n;
-        let kurt = x.iter().map(|v| (v - m).powi(4)).sum::<f64>() / n / (var * var);
+        let t = epicycle_analysis::time_indices(x).expect("enough finite samples");
         [
-            rms,
-            peak,
-            peak / rms,
-            peak / abs_mean,
-            peak / (sqrt_mean * sqrt_mean),
-            kurt,
+            t.rms,
+            t.peak,
+            t.crest_factor,
+            t.impulse_factor,
+            t.margin_factor,
+            t.kurtosis,
         ]
     }
 }
