@@ -9,9 +9,8 @@ fn main() {
     divan::main();
 }
 
-#[divan::bench]
-fn rhs_18_dof(b: divan::Bencher) {
-    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+fn bench_rhs(b: divan::Bencher, cfg: &Config) {
+    let m = PlanetaryModel::from_config(cfg).unwrap();
     let mut x = rigid_rotation(&m, 62.8);
     // Some deflection so that meshes and bearing balls are loaded.
     x[3 * 2 + 1] = -1e-6;
@@ -36,6 +35,11 @@ fn rhs_18_dof(b: divan::Bencher) {
     });
 }
 
+#[divan::bench]
+fn rhs_18_dof(b: divan::Bencher) {
+    bench_rhs(b, &Config::default());
+}
+
 /// The same without the Hertz bearing (the sun on linear springs): the bearing's share.
 #[divan::bench]
 fn rhs_18_dof_without_hertz_bearing(b: divan::Bencher) {
@@ -43,22 +47,5 @@ fn rhs_18_dof_without_hertz_bearing(b: divan::Bencher) {
     cfg.sun_bearing.model = epicycle_params::BearingModel::None;
     cfg.supports.sun.kx_n_per_m = 1e8;
     cfg.supports.sun.ky_n_per_m = 1e8;
-    let m = PlanetaryModel::from_config(&cfg).unwrap();
-    let mut x = rigid_rotation(&m, 62.8);
-    let mut dx = vec![0.0; m.state_len()];
-    let mut t = 0.0;
-    b.bench_local(|| {
-        t += 1e-5;
-        x[3 * 2 + 2] = 62.8 * t;
-        m.rhs(
-            divan::black_box(&x),
-            Ports {
-                sun_torque: 2.0,
-                carrier_torque: -12.0,
-            },
-            &mut dx,
-            None,
-        );
-        divan::black_box(&dx);
-    });
+    bench_rhs(b, &cfg);
 }

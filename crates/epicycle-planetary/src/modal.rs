@@ -92,6 +92,35 @@ pub fn linearised(model: &PlanetaryModel) -> PlanetaryModel {
     m
 }
 
+/// Central-difference Jacobian of the state derivative about `x0`: the given `rows` of the
+/// derivative against the first `cols` state entries (steps 1e-9 for positions, 1e-6 for
+/// velocities; the linearised model is linear, so the differences are exact to rounding).
+fn jacobian(
+    lin: &PlanetaryModel,
+    x0: &[f64],
+    rows: std::ops::Range<usize>,
+    cols: usize,
+) -> DMatrix<f64> {
+    let len = lin.state_len();
+    let dof = lin.dof();
+    let mut a = DMatrix::zeros(rows.len(), cols);
+    let (mut fp, mut fm) = (vec![0.0; len], vec![0.0; len]);
+    let (mut xp, mut xm) = (x0.to_vec(), x0.to_vec());
+    for j in 0..cols {
+        let h = if j < dof { 1e-9 } else { 1e-6 };
+        xp[j] = x0[j] + h;
+        xm[j] = x0[j] - h;
+        lin.rhs(&xp, Ports::default(), &mut fp, None);
+        lin.rhs(&xm, Ports::default(), &mut fm, None);
+        xp[j] = x0[j];
+        xm[j] = x0[j];
+        for (r, i) in rows.clone().enumerate() {
+            a[(r, j)] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    a
+}
+
 /// Mass matrix of the rotating-frame kinetic energy at rest at the nominal positions.
 pub fn mass_matrix(model: &PlanetaryModel) -> DMatrix<f64> {
     let n = model.dof();
@@ -119,22 +148,8 @@ pub fn mass_matrix(model: &PlanetaryModel) -> DMatrix<f64> {
 /// Stiffness matrix of the linearised model, from its right-hand side.
 pub fn stiffness_matrix(lin: &PlanetaryModel) -> DMatrix<f64> {
     let n = lin.dof();
-    let len = lin.state_len();
-    let x0 = vec![0.0; len];
-    let mut a = DMatrix::zeros(n, n);
-    let (mut fp, mut fm) = (vec![0.0; len], vec![0.0; len]);
-    for j in 0..n {
-        let h = 1e-9;
-        let mut xp = x0.clone();
-        xp[j] += h;
-        let mut xm = x0.clone();
-        xm[j] -= h;
-        lin.rhs(&xp, Ports::default(), &mut fp, None);
-        lin.rhs(&xm, Ports::default(), &mut fm, None);
-        for i in 0..n {
-            a[(i, j)] = (fp[n + i] - fm[n + i]) / (2.0 * h);
-        }
-    }
+    // d(acceleration)/dq: rows n..2n of the state derivative, columns of the positions.
+    let a = jacobian(lin, &vec![0.0; lin.state_len()], n..2 * n, n);
     let k = -(mass_matrix(lin) * a);
     (&k + k.transpose()) * 0.5
 }
@@ -278,25 +293,11 @@ pub fn modes(model: &PlanetaryModel) -> ModalAnalysis {
 pub fn frequencies_at_speed(model: &PlanetaryModel, carrier_speed: f64) -> Vec<f64> {
     let lin = linearised(model);
     let len = lin.state_len();
-    let dof = lin.dof();
     let zs = lin.set.sun.teeth as f64;
     let zr = lin.set.ring.teeth as f64;
     let ws = carrier_speed * (zs + zr) / zs;
     let x0 = crate::driver::rigid_rotation(&lin, ws);
-    let mut a = DMatrix::zeros(len, len);
-    let (mut fp, mut fm) = (vec![0.0; len], vec![0.0; len]);
-    for j in 0..len {
-        let h = if j < dof { 1e-9 } else { 1e-6 };
-        let mut xp = x0.clone();
-        xp[j] += h;
-        let mut xm = x0.clone();
-        xm[j] -= h;
-        lin.rhs(&xp, Ports::default(), &mut fp, None);
-        lin.rhs(&xm, Ports::default(), &mut fm, None);
-        for i in 0..len {
-            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
-        }
-    }
+    let a = jacobian(&lin, &x0, 0..len, len);
     let ev = a.complex_eigenvalues();
     let mut f: Vec<f64> = ev
         .iter()
