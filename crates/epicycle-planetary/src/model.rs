@@ -342,6 +342,9 @@ impl PlanetaryModel {
         let (sr, cr) = trig.sin_cos(ring_rel);
         let e = &self.errors;
 
+        // The central bodies collect their mesh and bearing forces in registers (no chain of
+        // loads and stores through `dv` across planets); `dv` is still zero there.
+        let mut central = [0.0f64; 9];
         for (n, pg) in self.planet.iter().enumerate() {
             let p = 3 + n;
             let (xp, yp, tp) = (q[3 * p], q[3 * p + 1], q[3 * p + 2]);
@@ -374,13 +377,13 @@ impl PlanetaryModel {
                 - err_s_rate;
             let k_s = self.sun_mesh.stiffness.eval(tau_s);
             let f_s = contact(d_s, dd_s, k_s, self.sun_mesh.damping, self.backlash);
-            dv[3 * SUN] -= f_s * nx;
-            dv[3 * SUN + 1] -= f_s * ny;
-            dv[3 * SUN + THETA] -= f_s * rbs;
+            central[3 * SUN] -= f_s * nx;
+            central[3 * SUN + 1] -= f_s * ny;
+            central[3 * SUN + THETA] -= f_s * rbs;
             dv[3 * p] += f_s * nx;
             dv[3 * p + 1] += f_s * ny;
             dv[3 * p + THETA] -= f_s * rbp;
-            dv[3 * CARRIER + THETA] += f_s * (rbs + rbp);
+            central[3 * CARRIER + THETA] += f_s * (rbs + rbp);
 
             // Ring-planet mesh.
             let err_r = e.ring_mesh.at(smr, cmr)
@@ -402,10 +405,10 @@ impl PlanetaryModel {
             dv[3 * p] -= f_r * mx;
             dv[3 * p + 1] -= f_r * my;
             dv[3 * p + THETA] += f_r * rbp;
-            dv[3 * RING] += f_r * mx;
-            dv[3 * RING + 1] += f_r * my;
-            dv[3 * RING + THETA] -= f_r * rbr;
-            dv[3 * CARRIER + THETA] += f_r * (rbr - rbp);
+            central[3 * RING] += f_r * mx;
+            central[3 * RING + 1] += f_r * my;
+            central[3 * RING + THETA] -= f_r * rbr;
+            central[3 * CARRIER + THETA] += f_r * (rbr - rbp);
 
             // Planet bearing, in the carrier frame.
             let pb = &self.planet_bearing;
@@ -413,8 +416,8 @@ impl PlanetaryModel {
             let fy = -pb.ky * (yp - q[3 * CARRIER + 1]) - pb.cy * (vyp - v[3 * CARRIER + 1]);
             dv[3 * p] += fx;
             dv[3 * p + 1] += fy;
-            dv[3 * CARRIER] -= fx;
-            dv[3 * CARRIER + 1] -= fy;
+            central[3 * CARRIER] -= fx;
+            central[3 * CARRIER + 1] -= fy;
 
             if let Some(o) = out.as_deref_mut() {
                 o.sun_mesh_force[n] = f_s;
@@ -425,6 +428,8 @@ impl PlanetaryModel {
                 o.ring_mesh_deflection[n] = d_r;
             }
         }
+
+        dv[..9].copy_from_slice(&central);
 
         // Housing supports (fixed frame), the sun bearing and gravity. A force F (fixed
         // frame) on body b has rotating-frame components R^T F and, because the body's
