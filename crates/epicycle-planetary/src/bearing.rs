@@ -23,8 +23,8 @@ pub struct HertzBearing {
     pub damping: f64,
     /// Cage angle per radian of inner-ring rotation [-].
     pub cage_ratio: f64,
-    /// cos and sin of the ball spacing 2 pi / N_b.
-    step: (f64, f64),
+    /// cos and sin of each ball's offset 2 pi (i - 1) / N_b from the cage angle.
+    offsets: Vec<(f64, f64)>,
 }
 
 /// Force of the bearing on the shaft and its equivalent stiffness (Eq. 13), fixed frame.
@@ -49,6 +49,10 @@ impl HertzBearing {
             return None;
         }
         let step = std::f64::consts::TAU / p.balls as f64;
+        let offsets = (0..p.balls)
+            .map(|i| (step * i as f64).sin_cos())
+            .map(|(s, c)| (c, s))
+            .collect();
         Some(Self {
             balls: p.balls as usize,
             contact_stiffness: p.contact_stiffness_n_per_m1_5,
@@ -58,7 +62,7 @@ impl HertzBearing {
                 * (1.0
                     - p.ball_diameter_mm / p.pitch_diameter_mm
                         * p.contact_angle_deg.to_radians().cos()),
-            step: (step.cos(), step.sin()),
+            offsets,
         })
     }
 
@@ -72,10 +76,13 @@ impl HertzBearing {
     /// [`Self::force`] with the (sin, cos) of the cage angle given.
     #[inline]
     pub fn force_at(&self, x: f64, y: f64, vx: f64, vy: f64, cage: (f64, f64)) -> BearingForce {
-        let (mut s, mut c) = cage;
-        let (cs, ss) = self.step;
+        let (sc, cc) = cage;
         let mut out = BearingForce::default();
-        for _ in 0..self.balls {
+        // Each ball's angle from the cage angle and its fixed offset: independent of the
+        // other balls (no recurrence), so the loop pipelines.
+        for &(co, so) in &self.offsets {
+            let c = cc * co - sc * so;
+            let s = sc * co + cc * so;
             let d = x * c + y * s - self.clearance;
             if d > 0.0 {
                 let r = d.sqrt();
@@ -87,10 +94,6 @@ impl HertzBearing {
                 out.ky += k * s * s;
                 out.loaded += 1;
             }
-            // Rotate (c, s) by the ball spacing.
-            let nc = c * cs - s * ss;
-            s = s * cs + c * ss;
-            c = nc;
         }
         out.fx -= self.damping * vx;
         out.fy -= self.damping * vy;
