@@ -3,10 +3,12 @@
 //!
 //! A prescribed speed is applied through a stiff torsional spring-damper between the sun
 //! and a reference angle that turns at the given speed (an ideal speed source behind a
-//! shaft), so that the sun keeps its dynamic degree of freedom.
+//! shaft), so that the sun keeps its dynamic degree of freedom. The integration is the
+//! project's fixed-step RK4 (`epicycle-solver`).
 
 use crate::model::{Outputs, PlanetaryModel, Ports};
 use crate::state::{CARRIER, SUN, THETA};
+use epicycle_solver::{Hybrid, Rk4};
 
 /// What drives the sun.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,19 +82,36 @@ fn ports(model: &PlanetaryModel, x: &[f64], t: f64, run: &Run) -> Ports {
     }
 }
 
+/// The gearbox with its input and load as a system for the integrator.
+struct Driven<'a> {
+    model: &'a PlanetaryModel,
+    run: &'a Run,
+}
+
+impl Hybrid for Driven<'_> {
+    fn dim(&self) -> usize {
+        self.model.state_len()
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.model
+            .rhs(x, ports(self.model, x, t, self.run), dx, None);
+    }
+
+    fn next_event(&self, _t: f64) -> f64 {
+        f64::INFINITY
+    }
+
+    fn on_event(&mut self, _t: f64, _x: &mut [f64]) {}
+}
+
 /// Integrate from `x0` and record.
 pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
     let len = model.state_len();
     let dof = model.dof();
     let n = model.planets;
     let mut x = x0.to_vec();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-    );
+    let mut k1 = vec![0.0; len];
     let mut out = Outputs::new(n);
     let mut rec = Record {
         sun_mesh_force: vec![Vec::new(); n],
@@ -101,8 +120,10 @@ pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
     };
     let steps = (run.duration / run.step).round() as usize;
     let h = run.step;
+    let mut sys = Driven { model, run };
+    let mut rk = Rk4::new(len, 0, h);
+    let mut t = 0.0;
     for i in 0..=steps {
-        let t = i as f64 * h;
         if i % run.every.max(1) == 0 {
             model.rhs(&x, ports(model, &x, t, run), &mut k1, Some(&mut out));
             rec.time.push(t);
@@ -121,22 +142,7 @@ pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
         if i == steps {
             break;
         }
-        model.rhs(&x, ports(model, &x, t, run), &mut k1, None);
-        for j in 0..len {
-            tmp[j] = x[j] + 0.5 * h * k1[j];
-        }
-        model.rhs(&tmp, ports(model, &tmp, t + 0.5 * h, run), &mut k2, None);
-        for j in 0..len {
-            tmp[j] = x[j] + 0.5 * h * k2[j];
-        }
-        model.rhs(&tmp, ports(model, &tmp, t + 0.5 * h, run), &mut k3, None);
-        for j in 0..len {
-            tmp[j] = x[j] + h * k3[j];
-        }
-        model.rhs(&tmp, ports(model, &tmp, t + h, run), &mut k4, None);
-        for j in 0..len {
-            x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-        }
+        t = rk.advance(&mut sys, t, &mut x, (i + 1) as f64 * h);
     }
     rec
 }
