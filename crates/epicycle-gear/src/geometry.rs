@@ -107,6 +107,18 @@ impl GearGeometry {
         }
     }
 
+    /// A gear of the parameter file (mm converted to m) with profile shift `shift`.
+    fn of(kind: Kind, p: &epicycle_params::Gear, shift: f64, ts: &ToothSystem) -> Self {
+        Self::new(
+            kind,
+            p.teeth,
+            shift,
+            p.face_width_mm * 1e-3,
+            p.body_radius_mm * 1e-3,
+            ts,
+        )
+    }
+
     /// Half of the angular tooth thickness at radius `radius` (on the involute) [rad].
     ///
     /// External teeth narrow outwards: psi = s/(2r) + inv alpha - inv alpha_y.
@@ -437,30 +449,9 @@ impl PlanetarySet {
             }
         };
 
-        let mut sun = GearGeometry::new(
-            Kind::External,
-            g.sun.teeth,
-            xs,
-            g.sun.face_width_mm * 1e-3,
-            g.sun.body_radius_mm * 1e-3,
-            &ts,
-        );
-        let mut planet = GearGeometry::new(
-            Kind::External,
-            g.planet.teeth,
-            xp,
-            g.planet.face_width_mm * 1e-3,
-            g.planet.body_radius_mm * 1e-3,
-            &ts,
-        );
-        let mut ring = GearGeometry::new(
-            Kind::Internal,
-            g.ring.teeth,
-            xr,
-            g.ring.face_width_mm * 1e-3,
-            g.ring.body_radius_mm * 1e-3,
-            &ts,
-        );
+        let mut sun = GearGeometry::of(Kind::External, &g.sun, xs, &ts);
+        let mut planet = GearGeometry::of(Kind::External, &g.planet, xp, &ts);
+        let mut ring = GearGeometry::of(Kind::Internal, &g.ring, xr, &ts);
 
         // Tip shortening: keep the bottom clearance in both meshes.
         let c = ts.clearance();

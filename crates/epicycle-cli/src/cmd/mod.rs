@@ -53,6 +53,23 @@ pub fn load_config(path: Option<&Path>) -> miette::Result<Config> {
     Ok(load(path)?.config)
 }
 
+/// Print a command's summary: as JSON with `--json`, else as the text `text` renders.
+pub fn emit<T: serde::Serialize>(
+    json: bool,
+    value: &T,
+    text: impl FnOnce(&T) -> String,
+) -> miette::Result<()> {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(value).map_err(|e| miette::miette!("{e}"))?
+        );
+    } else {
+        print!("{}", text(value));
+    }
+    Ok(())
+}
+
 /// Create an output directory (and its parents).
 pub fn create_dir(dir: &Path) -> miette::Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| {

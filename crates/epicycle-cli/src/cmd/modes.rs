@@ -167,15 +167,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         crossings,
         files,
     };
-    if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(|e| miette::miette!("{e}"))?
-        );
-    } else {
-        print!("{}", text(&summary));
-    }
-    Ok(())
+    super::emit(a.json, &summary, text)
 }
 
 /// Natural frequencies below this are rigid-body modes (left out of the diagram) [Hz].

@@ -146,15 +146,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         ring_sun_phase_cycles: phases.ring_sun,
         files,
     };
-    if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(|e| miette::miette!("{e}"))?
-        );
-    } else {
-        print!("{}", text(&summary));
-    }
-    Ok(())
+    super::emit(a.json, &summary, text)
 }
 
 /// `stiffness.svg` and `stiffness.png`: stiffness against planet angle over a few mesh
