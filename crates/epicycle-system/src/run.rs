@@ -263,7 +263,7 @@ pub fn simulate(
     let nch = chosen.len();
     let rows = out.len() / nch.max(1);
     let mut data = vec![Vec::with_capacity(rows.saturating_sub(skip)); nch];
-    for r in skip..rows {
+    for r in skip.min(rows)..rows {
         for (c, col) in data.iter_mut().enumerate() {
             col.push(out[r * nch + c]);
         }
