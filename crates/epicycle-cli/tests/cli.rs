@@ -522,6 +522,22 @@ mod simulate {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("output.sample_rate_hz"), "{err}");
         assert!(!run.exists());
+        // A duration shorter than the scenario's recording start names the field and the option.
+        let out = epicycle(&[
+            "simulate",
+            "steady-600",
+            "--duration",
+            "0.3",
+            "--out",
+            run.to_str().unwrap(),
+        ]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("output.from_s") && err.contains("--from"),
+            "{err}"
+        );
+        assert!(!run.exists());
         let out = epicycle(&["simulate", "no-such-scenario"]);
         assert!(!out.status.success());
         assert!(String::from_utf8_lossy(&out.stderr).contains("steady-1200"));

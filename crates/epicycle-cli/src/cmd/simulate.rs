@@ -30,6 +30,9 @@ pub struct Args {
     /// Override the scenario's duration [s].
     #[arg(long)]
     duration: Option<f64>,
+    /// Override the start of the recorded window [s] (`output.from_s`).
+    #[arg(long, value_name = "S")]
+    from: Option<f64>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -94,12 +97,18 @@ pub fn run(a: Args) -> miette::Result<()> {
     let mut scenario = resolve(&a.scenario)?;
     if let Some(d) = a.duration {
         scenario.duration_s = d;
+    }
+    if let Some(f) = a.from {
+        scenario.output.from_s = f;
+    }
+    if a.duration.is_some() || a.from.is_some() {
         if let Some(e) = scenario.check(is_known_channel).into_iter().next() {
-            return Err(miette::miette!(
-                help = e.help.clone(),
-                "--duration {d}: {}",
-                e.rule
-            ));
+            let help = if e.path == "output.from_s" {
+                format!("{}; on the command line: --from S", e.help)
+            } else {
+                e.help.clone()
+            };
+            return Err(miette::miette!(help = help, "`{}`: {}", e.path, e.rule));
         }
     }
     let mut formats = Vec::new();
