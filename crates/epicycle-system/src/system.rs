@@ -136,6 +136,24 @@ impl DriveTrain {
         (t_ms, t_cl)
     }
 
+    /// The gearbox's derivative with the shaft torques (motor-sun, carrier-load) at its
+    /// ports: the motor shaft drives the sun, the load shaft holds the carrier back.
+    #[inline]
+    fn gear_rhs(
+        &self,
+        x: &[f64],
+        (t_ms, t_cl): (f64, f64),
+        dx: &mut [f64],
+        out: Option<&mut Outputs>,
+    ) {
+        let n = self.gear.state_len();
+        let ports = Ports {
+            sun_torque: t_ms,
+            carrier_torque: -t_cl,
+        };
+        self.gear.rhs(&x[GEAR..GEAR + n], ports, dx, out);
+    }
+
     /// All recorded quantities at (t, x); `scratch` holds at least the gearbox state length.
     pub fn snapshot(&self, t: f64, x: &[f64], snap: &mut Snapshot, scratch: &mut [f64]) {
         let w = x[MOTOR_SPEED];
@@ -145,15 +163,7 @@ impl DriveTrain {
             snap.gear = Outputs::new(self.gear.planets);
         }
         let n = self.gear.state_len();
-        self.gear.rhs(
-            &x[GEAR..GEAR + n],
-            Ports {
-                sun_torque: t_ms,
-                carrier_torque: -t_cl,
-            },
-            &mut scratch[..n],
-            Some(&mut snap.gear),
-        );
+        self.gear_rhs(x, (t_ms, t_cl), &mut scratch[..n], Some(&mut snap.gear));
         snap.shaft_motor_sun = t_ms;
         snap.shaft_carrier_load = t_cl;
         snap.load_torque = self.load.torque_at(t, x[self.load_angle() + 1]);
@@ -194,15 +204,7 @@ impl Hybrid for DriveTrain {
         dx[MOTOR_ANGLE] = w;
         dx[MOTOR_SPEED] = (te - t_ms - self.motor_friction * w) / self.motor_inertia;
         let n = self.gear.state_len();
-        self.gear.rhs(
-            &x[GEAR..GEAR + n],
-            Ports {
-                sun_torque: t_ms,
-                carrier_torque: -t_cl,
-            },
-            &mut dx[GEAR..GEAR + n],
-            None,
-        );
+        self.gear_rhs(x, (t_ms, t_cl), &mut dx[GEAR..GEAR + n], None);
         let l = self.load_angle();
         let wl = x[l + 1];
         dx[l] = wl;
