@@ -149,9 +149,23 @@ impl Rk4 {
     pub fn advance<S: Hybrid + ?Sized>(
         &mut self,
         sys: &mut S,
+        t: f64,
+        x: &mut [f64],
+        t_end: f64,
+    ) -> f64 {
+        self.advance_observed(sys, t, x, t_end, |_, _, _| {})
+    }
+
+    /// [`Rk4::advance`], calling `observe(sys, t, x)` at the end of every step (after the
+    /// event or the mode change that ended it): a caller sees the solution at every
+    /// switching instant without stopping the integration there itself.
+    pub fn advance_observed<S: Hybrid + ?Sized>(
+        &mut self,
+        sys: &mut S,
         mut t: f64,
         x: &mut [f64],
         t_end: f64,
+        mut observe: impl FnMut(&S, f64, &[f64]),
     ) -> f64 {
         debug_assert_eq!(sys.dim(), self.n);
         let eps = 1e-12 * t_end.abs().max(1.0);
@@ -187,6 +201,7 @@ impl Rk4 {
                     t = tc;
                     sys.on_guard(t, x, i);
                     self.stats.crossings += 1;
+                    observe(&*sys, t, x);
                     continue;
                 }
             }
@@ -195,6 +210,7 @@ impl Rk4 {
                 sys.on_event(t, x);
                 self.stats.events += 1;
             }
+            observe(&*sys, t, x);
         }
         t
     }

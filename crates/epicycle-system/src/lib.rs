@@ -7,8 +7,10 @@
 //!   piecewise-smooth system for the integrator, with the state layout documented there;
 //! - [`scenario`]: scenarios as TOML files (speed reference, load, faults, supply, solver,
 //!   outputs) and the paper's cases built in;
-//! - [`run`]: initial conditions (from rest or from the operating point), fixed-step RK4
-//!   with the inverter's switching instants as events, divergence checks;
+//! - [`run`]: initial conditions (from rest or from the operating point), the fixed-step
+//!   integration with the inverter's switching instants as events, divergence checks;
+//! - [`multirate`]: the default scheme: the electrical states stop at every switching
+//!   instant, the mechanics take the regular step;
 //! - [`rundir`]: run directories (signals as CSV, NPZ and MAT, `run.json`, figures),
 //!   complete or absent;
 //! - [`record`]: the channels and the anti-alias filtering and decimation to the output
@@ -18,6 +20,7 @@
 // on the error path does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod multirate;
 pub mod record;
 pub mod run;
 pub mod rundir;
@@ -26,7 +29,7 @@ pub mod system;
 
 pub use record::{Channel, is_known_channel};
 pub use run::{Recording, simulate};
-pub use scenario::Scenario;
+pub use scenario::{Scenario, Scheme};
 pub use system::DriveTrain;
 
 /// Why a run cannot be made or did not finish.

@@ -192,19 +192,48 @@ pub fn anti_alias_taps(factor: usize, atten_db: f64) -> Vec<f64> {
 }
 
 /// Zero-phase FIR decimator over rows of `channels` values.
+///
+/// Each channel keeps its last `taps.len()` samples twice, in a ring of twice that length,
+/// so the window of every output is one contiguous slice per channel, read front to back
+/// (the access pattern the prefetcher follows; a row-major window of all channels spans
+/// more than the L1 cache and was twice as slow).
 #[derive(Debug, Clone)]
 pub struct Decimator {
     taps: Vec<f64>,
     factor: usize,
     channels: usize,
-    /// Ring buffer of the last `taps.len()` rows, row-major.
+    /// Channel c's history at `ring[c * 2 len ..][.. 2 len]`: sample r at r mod len and at
+    /// that plus len.
     ring: Vec<f64>,
-    /// Number of rows pushed.
+    /// Number of samples per channel pushed (padding of `push` and `finish` included).
     pushed: usize,
-    /// First row, for padding before the start.
-    first: Vec<f64>,
+    /// Samples that were real input.
+    real: usize,
     /// Next output index.
     next_out: usize,
+    /// One output row.
+    acc: Vec<f64>,
+    /// The last input row (for the padding after the end).
+    last: Vec<f64>,
+}
+
+/// Dot product with eight partial sums (the compiler keeps them in vector registers and
+/// does not reorder a floating-point sum by itself).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..8 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
 impl Decimator {
@@ -220,10 +249,12 @@ impl Decimator {
             taps,
             factor: factor.max(1),
             channels,
-            ring: vec![0.0; len * channels],
+            ring: vec![0.0; 2 * len * channels],
             pushed: 0,
-            first: Vec::new(),
+            real: 0,
             next_out: 0,
+            acc: vec![0.0; channels],
+            last: vec![0.0; channels],
         }
     }
 
@@ -237,58 +268,66 @@ impl Decimator {
         (self.taps.len() - 1) / 2
     }
 
-    /// Row i of the input (clamped to what exists: padding at both ends).
-    fn row(&self, i: isize, last: usize) -> &[f64] {
-        if i < 0 {
-            return &self.first;
-        }
-        let i = (i as usize).min(last);
+    /// The output centred on the sample `pushed - 1 - half`, from the last `len` samples.
+    fn emit(&mut self, sink: &mut impl FnMut(&[f64])) {
         let len = self.taps.len();
-        let slot = i % len;
-        &self.ring[slot * self.channels..(slot + 1) * self.channels]
-    }
-
-    fn emit(&mut self, last: usize, out: &mut Vec<f64>) {
-        let j = self.next_out;
-        let centre = (j * self.factor) as isize;
-        let h = self.half() as isize;
-        let start = out.len();
-        out.resize(start + self.channels, 0.0);
-        for (k, w) in self.taps.iter().enumerate() {
-            let r = self.row(centre - h + k as isize, last);
-            for (o, v) in out[start..].iter_mut().zip(r) {
-                *o += w * v;
-            }
+        // The window starts at sample pushed - len; from its slot the second copy keeps
+        // it contiguous.
+        let first = (self.pushed - len) % len;
+        for (c, o) in self.acc.iter_mut().enumerate() {
+            let hist = &self.ring[c * 2 * len..(c + 1) * 2 * len];
+            *o = dot(&self.taps, &hist[first..first + len]);
         }
+        sink(&self.acc);
         self.next_out += 1;
     }
 
-    /// Push one input row; append any finished output rows to `out` (row-major).
-    pub fn push(&mut self, row: &[f64], out: &mut Vec<f64>) {
-        debug_assert_eq!(row.len(), self.channels);
-        if self.pushed == 0 {
-            self.first = row.to_vec();
-        }
+    fn store(&mut self, row: &[f64]) {
         let len = self.taps.len();
         let slot = self.pushed % len;
-        self.ring[slot * self.channels..(slot + 1) * self.channels].copy_from_slice(row);
+        for (c, v) in row.iter().enumerate() {
+            let base = c * 2 * len + slot;
+            self.ring[base] = *v;
+            self.ring[base + len] = *v;
+        }
         self.pushed += 1;
-        // Output j needs inputs up to j * factor + half.
-        while self.next_out * self.factor + self.half() < self.pushed {
-            self.emit(self.pushed - 1, out);
+    }
+
+    /// Push one input row; hand every finished output row to `sink`.
+    pub fn push(&mut self, row: &[f64], mut sink: impl FnMut(&[f64])) {
+        debug_assert_eq!(row.len(), self.channels);
+        if self.pushed == 0 {
+            // Before the start the first row repeats: `half` copies of it precede it.
+            for _ in 0..self.half() {
+                self.store(row);
+            }
+        }
+        self.store(row);
+        self.last.copy_from_slice(row);
+        self.real += 1;
+        self.emit_ready(&mut sink);
+    }
+
+    /// Output j is centred on input row j factor, which is sample j factor + half counting
+    /// the padding; its window ends `half` samples later. It is emitted as soon as that
+    /// sample is in.
+    fn emit_ready(&mut self, sink: &mut impl FnMut(&[f64])) {
+        while self.next_out * self.factor + self.taps.len() <= self.pushed {
+            self.emit(sink);
         }
     }
 
-    /// Flush the outputs whose windows reach past the last input (padding with it).
-    pub fn finish(&mut self, out: &mut Vec<f64>) {
-        if self.pushed == 0 {
+    /// Flush the outputs whose windows reach past the last input (the last row repeats).
+    pub fn finish(&mut self, mut sink: impl FnMut(&[f64])) {
+        if self.real == 0 {
             return;
         }
-        let last = self.pushed - 1;
-        while self.next_out * self.factor <= last {
-            // The ring still holds the last `len` rows; rows beyond `last` repeat it.
-            self.emit(last, out);
+        let last = std::mem::take(&mut self.last);
+        while self.next_out * self.factor < self.real {
+            self.store(&last);
+            self.emit_ready(&mut sink);
         }
+        self.last = last;
     }
 }
 
@@ -330,14 +369,15 @@ mod tests {
         let n = 102_400;
         let mut dec = Decimator::new(d, 2);
         let mut out = Vec::new();
+        let mut sink = |r: &[f64]| out.extend_from_slice(r);
         for i in 0..n {
             let t = i as f64 / fs;
             // 1 kHz tone (kept) and a 10 kHz "PWM" tone (would alias to 2.8 kHz).
             let a = (std::f64::consts::TAU * 1000.0 * t).sin();
             let b = (std::f64::consts::TAU * 10_000.0 * t).sin();
-            dec.push(&[a, b], &mut out);
+            dec.push(&[a, b], &mut sink);
         }
-        dec.finish(&mut out);
+        dec.finish(&mut sink);
         assert_eq!(out.len() / 2, n / d);
         // Compare with the ideal samples away from the ends.
         let fo = fs / d as f64;
@@ -350,6 +390,60 @@ mod tests {
                 "alias at {j}: {}",
                 out[2 * j + 1]
             );
+        }
+    }
+
+    /// The direct definition: output j = sum_k h_k x[clamp(j factor - half + k)].
+    fn reference(x: &[Vec<f64>], factor: usize) -> Vec<Vec<f64>> {
+        let h = anti_alias_taps(factor, 90.0);
+        let half = (h.len() - 1) / 2;
+        let last = x.len() - 1;
+        (0..x.len().div_ceil(factor))
+            .map(|j| {
+                let mut o = vec![0.0; x[0].len()];
+                for (k, w) in h.iter().enumerate() {
+                    let i = (j * factor + k).saturating_sub(half).min(last);
+                    let i = if j * factor + k < half { 0 } else { i };
+                    for (o, v) in o.iter_mut().zip(&x[i]) {
+                        *o += w * v;
+                    }
+                }
+                o
+            })
+            .collect()
+    }
+
+    #[test]
+    fn decimator_matches_the_direct_convolution_to_rounding() {
+        // 19 channels (two full blocks and a partial one), lengths around the filter's.
+        let ch = 19;
+        for (factor, n) in [(8, 1001), (8, 100), (4, 37), (16, 3000), (8, 1)] {
+            let x: Vec<Vec<f64>> = (0..n)
+                .map(|i| {
+                    (0..ch)
+                        .map(|c| ((i * 7 + c * 13) as f64 * 0.37).sin() * (1.0 + c as f64))
+                        .collect()
+                })
+                .collect();
+            let want = reference(&x, factor);
+            let mut got = Vec::new();
+            let mut dec = Decimator::new(factor, ch);
+            for r in &x {
+                dec.push(r, |o: &[f64]| got.push(o.to_vec()));
+            }
+            dec.finish(|o: &[f64]| got.push(o.to_vec()));
+            assert_eq!(got.len(), want.len(), "factor {factor}, n {n}");
+            for (j, (g, w)) in got.iter().zip(&want).enumerate() {
+                for c in 0..ch {
+                    let scale = 1.0 + c as f64;
+                    assert!(
+                        (g[c] - w[c]).abs() <= 1e-14 * scale,
+                        "factor {factor}, n {n}, output {j}, channel {c}: {} vs {}",
+                        g[c],
+                        w[c]
+                    );
+                }
+            }
         }
     }
 

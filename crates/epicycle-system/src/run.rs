@@ -2,8 +2,9 @@
 //! integration with the switching events, divergence checks and the recorder.
 
 use crate::SystemError;
+use crate::multirate::Multirate;
 use crate::record::{Channel, Decimator, channels};
-use crate::scenario::{Initial, Scenario};
+use crate::scenario::{Initial, Scenario, Scheme};
 use crate::system::{DriveTrain, GEAR, Load, MOTOR_ANGLE, MOTOR_SPEED, RPM, Snapshot};
 use epicycle_drive::DriveChain;
 use epicycle_params::Config;
@@ -26,10 +27,16 @@ pub struct Recording {
     pub data: Vec<Vec<f64>>,
     /// Solver step used [s].
     pub step_s: f64,
-    /// Integrator statistics.
+    /// Integration scheme.
+    pub scheme: Scheme,
+    /// RK4 steps of the mechanics (monolithic: of the whole chain).
     pub steps: u64,
-    /// Right-hand-side evaluations.
+    /// Evaluations of the gearbox right-hand side, the recorder's excluded (monolithic:
+    /// of the whole chain).
     pub rhs_evals: u64,
+    /// RK4 steps of the electrical states, split at the switching instants (monolithic:
+    /// the same as `steps`).
+    pub electrical_steps: u64,
     /// Scheduled events handled (PWM edges, controller samples, faults).
     pub events: u64,
     /// State events located (diode currents reaching zero).
@@ -154,13 +161,13 @@ pub fn selected_channels(scenario: &Scenario, planets: usize) -> (Vec<Channel>, 
 }
 
 /// Fill a full recorder row from a snapshot.
-fn fill_row(train: &DriveTrain, x: &[f64], s: &Snapshot, t: f64, row: &mut Vec<f64>) {
-    let sp = train.speeds(x);
+fn fill_row(train: &DriveTrain, s: &Snapshot, row: &mut Vec<f64>) {
+    let sp = s.speeds;
     let d = &s.drive;
     let g = &s.gear;
     row.clear();
     row.extend_from_slice(&[
-        train.speed_ref.at(t),
+        s.speed_ref_rpm,
         sp[0] / RPM,
         sp[1] / RPM,
         sp[2] / RPM,
@@ -216,28 +223,66 @@ pub fn simulate(
     let skip = (i_from - i_start) / per_sample;
     let total = (scenario.duration_s / h).round() as usize;
 
-    let mut rk = Rk4::new(train.dim(), DriveChain::N_GUARDS, h);
+    let mut stepper = match scenario.solver.scheme {
+        Scheme::Monolithic => Stepper::Monolithic(Rk4::new(train.dim(), DriveChain::N_GUARDS, h)),
+        Scheme::Multirate => Stepper::Multirate(Box::new(Multirate::new(&train, h))),
+    };
     let mut snap = Snapshot::default();
     let mut scratch = vec![0.0; train.gear.state_len()];
     let mut full = Vec::new();
     let mut row = Vec::new();
-    let mut out = Vec::new();
+    // The decimated rows go straight into the channel columns (no second copy of the
+    // signals); the first `skip` outputs only centre the filter and are dropped.
+    let nch = chosen.len();
+    let expected = (total + 1).saturating_sub(i_from) / per_sample + 1;
+    let mut data: Vec<Vec<f64>> = (0..nch).map(|_| Vec::with_capacity(expected)).collect();
+    let mut emitted = 0usize;
+    let mut sink = |r: &[f64]| {
+        if emitted >= skip {
+            for (col, v) in data.iter_mut().zip(r) {
+                col.push(*v);
+            }
+        }
+        emitted += 1;
+    };
     let e0 = train.kinetic_energy(&x).max(1.0);
     let report_every = (total / 200).max(1);
     let mut t = 0.0;
     for i in 0..=total {
-        if i >= i_start {
-            train.snapshot(t, &x, &mut snap, &mut scratch);
-            fill_row(&train, &x, &snap, t, &mut full);
+        let record = i >= i_start;
+        let target = (i + 1) as f64 * h;
+        // The sample at grid point i, then the step to i + 1.
+        match &mut stepper {
+            Stepper::Multirate(m) if i < total => {
+                let reached = m.step(
+                    &mut train,
+                    t,
+                    target - t,
+                    &mut x,
+                    record.then_some(&mut snap),
+                );
+                t = if reached > t { target } else { t };
+            }
+            _ => {
+                if record {
+                    train.snapshot(t, &x, &mut snap, &mut scratch);
+                }
+                if let Stepper::Monolithic(rk) = &mut stepper
+                    && i < total
+                {
+                    t = rk.advance(&mut train, t, &mut x, target);
+                }
+            }
+        }
+        if record {
+            fill_row(&train, &snap, &mut full);
             row.clear();
             row.extend(idx.iter().map(|&k| full[k]));
-            dec.push(&row, &mut out);
+            dec.push(&row, &mut sink);
         }
         if i == total {
             break;
         }
-        let target = (i + 1) as f64 * h;
-        t = rk.advance(&mut train, t, &mut x, target);
         if i % report_every == 0 {
             if !x.iter().all(|v| v.is_finite()) {
                 return Err(SystemError::Diverged {
@@ -259,27 +304,31 @@ pub fn simulate(
             }
         }
     }
-    dec.finish(&mut out);
-    let nch = chosen.len();
-    let rows = out.len() / nch.max(1);
-    let mut data = vec![Vec::with_capacity(rows.saturating_sub(skip)); nch];
-    for r in skip.min(rows)..rows {
-        for (c, col) in data.iter_mut().enumerate() {
-            col.push(out[r * nch + c]);
-        }
-    }
+    dec.finish(&mut sink);
     let sample_rate_hz = 1.0 / (h * per_sample as f64);
+    let (stats, electrical) = match &stepper {
+        Stepper::Monolithic(rk) => (rk.stats, rk.stats),
+        Stepper::Multirate(m) => (m.mechanical, m.electrical()),
+    };
     Ok(Recording {
         channels: chosen,
         sample_rate_hz,
         start_s: i_from as f64 * h,
         data,
         step_s: h,
-        steps: rk.stats.steps,
-        rhs_evals: rk.stats.rhs_evals,
-        events: rk.stats.events,
-        crossings: rk.stats.crossings,
+        scheme: scenario.solver.scheme,
+        steps: stats.steps,
+        rhs_evals: stats.rhs_evals,
+        electrical_steps: electrical.steps,
+        events: electrical.events,
+        crossings: electrical.crossings,
     })
+}
+
+/// The integrator of a run.
+enum Stepper {
+    Monolithic(Rk4),
+    Multirate(Box<Multirate>),
 }
 
 fn suggestion(h: f64) -> String {

@@ -155,6 +155,23 @@ pub struct SolverSpec {
     /// output sample period not above it.
     #[serde(default = "default_step")]
     pub step_s: f64,
+    /// How the electrical and mechanical states share the step.
+    #[serde(default)]
+    pub scheme: Scheme,
+}
+
+/// Integration scheme of the drive chain.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// The electrical states stop at every switching instant, the mechanics take the
+    /// regular step (see `epicycle_system::multirate`): the gearbox is evaluated four
+    /// times per step, not four times per switching interval.
+    #[default]
+    Multirate,
+    /// One RK4 over the whole chain, every step ending at every switching instant: the
+    /// reference the multirate scheme is checked against.
+    Monolithic,
 }
 
 fn default_step() -> f64 {
@@ -165,6 +182,7 @@ impl Default for SolverSpec {
     fn default() -> Self {
         Self {
             step_s: default_step(),
+            scheme: Scheme::default(),
         }
     }
 }

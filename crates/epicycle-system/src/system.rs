@@ -96,6 +96,10 @@ pub struct Snapshot {
     pub shaft_carrier_load: f64,
     /// Load torque [N m].
     pub load_torque: f64,
+    /// Speeds of motor, sun, carrier and load [rad/s].
+    pub speeds: [f64; 4],
+    /// Motor speed reference [rpm].
+    pub speed_ref_rpm: f64,
 }
 
 impl DriveTrain {
@@ -154,19 +158,44 @@ impl DriveTrain {
         self.gear.rhs(&x[GEAR..GEAR + n], ports, dx, out);
     }
 
+    /// Derivative of the mechanical states (`x[4..]`: motor rotor, gearbox, load) for the
+    /// electromagnetic torque `te` [N m], written to `dx[4..]`; `dx[..4]` is not touched.
+    /// `out`, when given, receives the gearbox outputs. Never allocates.
+    #[inline]
+    pub fn mech_rhs(&self, t: f64, x: &[f64], te: f64, dx: &mut [f64], out: Option<&mut Outputs>) {
+        let w = x[MOTOR_SPEED];
+        let (t_ms, t_cl) = self.shaft_torques(x);
+        dx[MOTOR_ANGLE] = w;
+        dx[MOTOR_SPEED] = (te - t_ms - self.motor_friction * w) / self.motor_inertia;
+        let n = self.gear.state_len();
+        self.gear_rhs(x, (t_ms, t_cl), &mut dx[GEAR..GEAR + n], out);
+        let l = self.load_angle();
+        let wl = x[l + 1];
+        dx[l] = wl;
+        dx[l + 1] = (t_cl + self.load.torque_at(t, wl)) / self.load_inertia;
+    }
+
+    /// The recorded quantities at (t, x) except the gearbox's, which the caller has
+    /// already written into `snap.gear` (from an evaluation at the same state).
+    pub fn snapshot_without_gear(&self, t: f64, x: &[f64], snap: &mut Snapshot) {
+        snap.drive = self.drive.outputs(t, &x[..4], x[MOTOR_SPEED]);
+        let (t_ms, t_cl) = self.shaft_torques(x);
+        snap.shaft_motor_sun = t_ms;
+        snap.shaft_carrier_load = t_cl;
+        snap.load_torque = self.load.torque_at(t, x[self.load_angle() + 1]);
+        snap.speeds = self.speeds(x);
+        snap.speed_ref_rpm = self.speed_ref.at(t);
+    }
+
     /// All recorded quantities at (t, x); `scratch` holds at least the gearbox state length.
     pub fn snapshot(&self, t: f64, x: &[f64], snap: &mut Snapshot, scratch: &mut [f64]) {
-        let w = x[MOTOR_SPEED];
-        snap.drive = self.drive.outputs(t, &x[..4], w);
-        let (t_ms, t_cl) = self.shaft_torques(x);
         if snap.gear.sun_mesh_force.len() != self.gear.planets {
             snap.gear = Outputs::new(self.gear.planets);
         }
         let n = self.gear.state_len();
-        self.gear_rhs(x, (t_ms, t_cl), &mut scratch[..n], Some(&mut snap.gear));
-        snap.shaft_motor_sun = t_ms;
-        snap.shaft_carrier_load = t_cl;
-        snap.load_torque = self.load.torque_at(t, x[self.load_angle() + 1]);
+        let shafts = self.shaft_torques(x);
+        self.gear_rhs(x, shafts, &mut scratch[..n], Some(&mut snap.gear));
+        self.snapshot_without_gear(t, x, snap);
     }
 
     /// Speeds (rad/s) of motor, sun, carrier, load.
@@ -198,17 +227,8 @@ impl Hybrid for DriveTrain {
 
     #[inline]
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
-        let w = x[MOTOR_SPEED];
-        let te = self.drive.rhs(t, &x[..4], w, &mut dx[..4]);
-        let (t_ms, t_cl) = self.shaft_torques(x);
-        dx[MOTOR_ANGLE] = w;
-        dx[MOTOR_SPEED] = (te - t_ms - self.motor_friction * w) / self.motor_inertia;
-        let n = self.gear.state_len();
-        self.gear_rhs(x, (t_ms, t_cl), &mut dx[GEAR..GEAR + n], None);
-        let l = self.load_angle();
-        let wl = x[l + 1];
-        dx[l] = wl;
-        dx[l + 1] = (t_cl + self.load.torque_at(t, wl)) / self.load_inertia;
+        let te = self.drive.rhs(t, &x[..4], x[MOTOR_SPEED], &mut dx[..4]);
+        self.mech_rhs(t, x, te, dx, None);
     }
 
     fn next_event(&self, t: f64) -> f64 {

@@ -57,8 +57,10 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
         start_s: 0.0,
         data: vec![vec![1.0, 2.0, 3.0]],
         step_s: 0.1,
+        scheme: epicycle_system::Scheme::Multirate,
         steps: 0,
         rhs_evals: 0,
+        electrical_steps: 0,
         events: 0,
         crossings: 0,
     };

@@ -1,0 +1,221 @@
+//! The multirate integration of the drive chain: the electrical states on a fine grid that
+//! stops at every switching instant, the mechanics (motor rotor, shafts, gearbox, load) on
+//! the regular solver grid.
+//!
+//! Why: the inverter's switching instants (about 80 000 per simulated second with the
+//! switch-level SVPWM) make the electrical right-hand side discontinuous, so a single RK4
+//! over the whole chain must end a step at each of them, and every such step costs four
+//! evaluations of the 18-DOF gearbox. The mechanics never see the voltage steps directly:
+//! they are driven by the electromagnetic torque, which is a continuous function of the
+//! electrical state. Here the gearbox is evaluated four times per regular step only.
+//!
+//! One step from t to t + h:
+//!
+//! 1. the mechanics' first RK4 stage at (t, x), with the torque T_e(t) of the electrical
+//!    state at t (the recorder's snapshot is taken from this evaluation);
+//! 2. the motor speed over the step is predicted from w(t) and the acceleration of stage 1
+//!    (the angle by its integral). A quadratic term from the previous step's acceleration
+//!    was tried and was slightly worse against a half-step reference: the acceleration
+//!    carries the torque ripple of the switching, which does not extrapolate;
+//! 3. the electrical states are integrated from t to t + h/2 and on to t + h with RK4,
+//!    split at every scheduled event and located state event exactly as in the monolithic
+//!    scheme, with the predicted speed in the back-EMF, the controller and the guards;
+//!    T_e(t + h/2) and T_e(t + h) are taken from the states reached;
+//! 4. the mechanics' stages 2-4 use those torques: a classical RK4 for the mechanics with
+//!    the torque as a known function of time.
+//!
+//! The scheme differs from the monolithic one at the level of the truncation error: the
+//! speed prediction (third order in h) and the kinks of T_e(t) at the switching instants
+//! inside a mechanical step. `tests/system.rs` compares the two schemes; the figures are in
+//! `docs/performance.md`.
+
+use crate::system::{DriveTrain, MOTOR_ANGLE, MOTOR_SPEED, RPM, Snapshot};
+use epicycle_drive::DriveChain;
+use epicycle_planetary::Outputs;
+use epicycle_solver::{Hybrid, Rk4, Stats};
+
+/// The motor speed and angle over one mechanical step, predicted from its start.
+#[derive(Debug, Clone, Copy, Default)]
+struct MotorPrediction {
+    t0: f64,
+    theta0: f64,
+    w0: f64,
+    /// Acceleration at t0 [rad/s^2].
+    a: f64,
+}
+
+impl MotorPrediction {
+    #[inline]
+    fn speed(&self, t: f64) -> f64 {
+        let s = t - self.t0;
+        self.w0 + s * self.a
+    }
+
+    #[inline]
+    fn angle(&self, t: f64) -> f64 {
+        let s = t - self.t0;
+        self.theta0 + s * (self.w0 + 0.5 * s * self.a)
+    }
+}
+
+/// The electrical part as a piecewise-smooth system of its own, with the motor speed
+/// prescribed by the prediction.
+struct Electrical<'a> {
+    drive: &'a mut DriveChain,
+    speed_ref: &'a crate::scenario::Profile,
+    motor: MotorPrediction,
+}
+
+impl Hybrid for Electrical<'_> {
+    fn dim(&self) -> usize {
+        DriveChain::N_STATES
+    }
+
+    #[inline]
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.drive.rhs(t, x, self.motor.speed(t), dx);
+    }
+
+    fn next_event(&self, t: f64) -> f64 {
+        self.drive.next_event(t)
+    }
+
+    fn on_event(&mut self, t: f64, x: &mut [f64]) {
+        self.drive.set_speed_ref(self.speed_ref.at(t) * RPM);
+        let (w, th) = (self.motor.speed(t), self.motor.angle(t));
+        self.drive.on_event(t, x, w, th);
+    }
+
+    fn guards(&self, t: f64, x: &[f64], g: &mut [f64]) -> usize {
+        self.drive.guards(x, self.motor.speed(t), g)
+    }
+
+    fn on_guard(&mut self, t: f64, x: &mut [f64], i: usize) {
+        self.drive.on_guard(t, x, self.motor.speed(t), i);
+    }
+}
+
+/// The multirate stepper; all buffers preallocated, a step never allocates.
+#[derive(Debug, Clone)]
+pub struct Multirate {
+    electrical: Rk4,
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+    /// Mechanical steps and gearbox evaluations (`steps`, `rhs_evals`).
+    pub mechanical: Stats,
+}
+
+/// First mechanical state.
+const MECH: usize = DriveChain::N_STATES;
+
+impl Multirate {
+    /// A stepper for `train` with the regular step `h` [s].
+    pub fn new(train: &DriveTrain, h: f64) -> Self {
+        let n = train.len();
+        let v = || vec![0.0; n];
+        Self {
+            electrical: Rk4::new(DriveChain::N_STATES, DriveChain::N_GUARDS, h),
+            k1: v(),
+            k2: v(),
+            k3: v(),
+            k4: v(),
+            tmp: v(),
+            mechanical: Stats::default(),
+        }
+    }
+
+    /// Counters of the electrical sub-integration (steps, events, located crossings).
+    pub fn electrical(&self) -> Stats {
+        self.electrical.stats
+    }
+
+    /// Advance `x` from `t` by `dt`; when `snap` is given it receives the recorded
+    /// quantities at (t, x), from the step's first stage. Returns the time reached:
+    /// `t + dt`, or `t` if the step produced a non-finite state.
+    pub fn step(
+        &mut self,
+        train: &mut DriveTrain,
+        t: f64,
+        dt: f64,
+        x: &mut [f64],
+        snap: Option<&mut Snapshot>,
+    ) -> f64 {
+        let n = x.len();
+        // Stage 1 of the mechanics, at the step start.
+        let te0 = train.drive.motor.torque(&x[..MECH]);
+        match snap {
+            Some(s) => {
+                if s.gear.sun_mesh_force.len() != train.gear.planets {
+                    s.gear = Outputs::new(train.gear.planets);
+                }
+                train.mech_rhs(t, x, te0, &mut self.k1, Some(&mut s.gear));
+                train.snapshot_without_gear(t, x, s);
+            }
+            None => train.mech_rhs(t, x, te0, &mut self.k1, None),
+        }
+        let a = self.k1[MOTOR_SPEED];
+
+        // The electrical states across the step, from one scheduled event to the next.
+        let (t_mid, t_end) = (t + 0.5 * dt, t + dt);
+        let (te_mid, te_end) = {
+            let DriveTrain {
+                drive, speed_ref, ..
+            } = &mut *train;
+            let mut e = Electrical {
+                drive,
+                speed_ref,
+                motor: MotorPrediction {
+                    t0: t,
+                    theta0: x[MOTOR_ANGLE],
+                    w0: x[MOTOR_SPEED],
+                    a,
+                },
+            };
+            let xe = &mut x[..MECH];
+            let (mut ta, mut te_a) = (t, te0);
+            let mut te_mid = te0;
+            // T_e is smooth between switching instants: its midpoint value by linear
+            // interpolation within the electrical step that holds the midpoint.
+            let reached = self
+                .electrical
+                .advance_observed(&mut e, t, xe, t_end, |e, tb, xb| {
+                    let te_b = e.drive.motor.torque(xb);
+                    if ta < t_mid && tb >= t_mid {
+                        te_mid = te_a + (te_b - te_a) * ((t_mid - ta) / (tb - ta));
+                    }
+                    (ta, te_a) = (tb, te_b);
+                });
+            if !xe.iter().all(|v| v.is_finite()) || reached < t {
+                return t;
+            }
+            (te_mid, e.drive.motor.torque(xe))
+        };
+
+        // Stages 2-4 of the mechanics with the torques of the electrical trajectory.
+        let train = &*train;
+        for i in MECH..n {
+            self.tmp[i] = x[i] + 0.5 * dt * self.k1[i];
+        }
+        train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k2, None);
+        for i in MECH..n {
+            self.tmp[i] = x[i] + 0.5 * dt * self.k2[i];
+        }
+        train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k3, None);
+        for i in MECH..n {
+            self.tmp[i] = x[i] + dt * self.k3[i];
+        }
+        train.mech_rhs(t_end, &self.tmp, te_end, &mut self.k4, None);
+        for i in MECH..n {
+            x[i] += dt / 6.0 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        }
+        self.mechanical.steps += 1;
+        self.mechanical.rhs_evals += 4;
+        if !x.iter().all(|v| v.is_finite()) {
+            return t;
+        }
+        t_end
+    }
+}
