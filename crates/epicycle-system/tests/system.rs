@@ -134,3 +134,72 @@ fn operating_point_start_is_steady() {
     assert_eq!(rec.sample_rate_hz, 12_800.0);
     assert!((rec.step_s - 1.0 / 12_800.0 / 8.0).abs() < 1e-18);
 }
+
+/// RMS of the difference of channel `name` between two recordings, and the RMS of the
+/// channel's variation about its mean in `reference`.
+fn rms_difference(a: &Recording, reference: &Recording, name: &str) -> (f64, f64) {
+    let (x, r) = (a.channel(name).unwrap(), reference.channel(name).unwrap());
+    assert_eq!(x.len(), r.len());
+    let n = r.len() as f64;
+    let mean = r.iter().sum::<f64>() / n;
+    let d = (x.iter().zip(r).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
+    let s = (r.iter().map(|b| (b - mean).powi(2)).sum::<f64>() / n).sqrt();
+    (d, s)
+}
+
+/// The multirate scheme against the monolithic one at the same step, with the monolithic
+/// scheme's own step error (against half the step) as the yardstick: a steady run and a
+/// run through an open-switch fault (diode conduction, state events).
+#[test]
+fn multirate_scheme_agrees_with_the_monolithic_one() {
+    use epicycle_system::Scheme;
+    let cfg = Config::default();
+    let mut steady = short("steady-1200", 0.3);
+    steady.output.from_s = 0.05;
+    let mut fault = short("switch-open", 0.3);
+    fault.initial = epicycle_system::scenario::Initial::OperatingPoint;
+    fault.faults[0].time_s = 0.1;
+    fault.output.from_s = 0.05;
+    for s in [steady, fault] {
+        let run = |scheme: Scheme, step: f64| {
+            let mut s = s.clone();
+            s.solver.scheme = scheme;
+            s.solver.step_s = step;
+            simulate(&cfg, &s, &mut |_| true).unwrap()
+        };
+        let multi = run(Scheme::Multirate, 1e-5);
+        let mono = run(Scheme::Monolithic, 1e-5);
+        let fine = run(Scheme::Monolithic, 5e-6);
+        // Measured (RMS of the difference): speeds 1.0e-4 rpm; currents and T_e 1e-5 to
+        // 3e-4 A or N m (the step error of the recorded currents, 6e-3 A, is mostly the
+        // PWM ripple aliased differently at the two solver rates); shaft torque 1.2e-5 N m;
+        // ring acceleration and mesh forces equal to the monolithic step error within 3 %;
+        // bearing force 1.3e-4 N.
+        let absolute = [
+            ("motor_speed_rpm", 1e-3),
+            ("carrier_speed_rpm", 1e-3),
+            ("i_a", 1e-3),
+            ("i_b", 1e-3),
+            ("torque_e", 2e-3),
+            ("shaft_torque_motor_sun", 1e-4),
+            ("bearing_fy", 1e-3),
+        ];
+        for (name, bound) in absolute {
+            let (d, scale) = rms_difference(&multi, &mono, name);
+            assert!(
+                d < bound,
+                "{}: {name} differs by {d:.3e} (RMS) between the schemes, bound {bound:e} (variation {scale:.3e})",
+                s.name
+            );
+        }
+        for name in ["ring_acc_y", "sun_mesh_force_1", "ring_mesh_force_2"] {
+            let (d, _) = rms_difference(&multi, &mono, name);
+            let (step, _) = rms_difference(&mono, &fine, name);
+            assert!(
+                d < 1.5 * step,
+                "{}: {name} differs by {d:.3e} between the schemes, more than the step error {step:.3e}",
+                s.name
+            );
+        }
+    }
+}
