@@ -194,22 +194,27 @@ impl Multirate {
             (te_mid, e.drive.motor.torque(xe))
         };
 
-        // Stages 2-4 of the mechanics with the torques of the electrical trajectory.
+        // Stages 2-4 of the mechanics with the torques of the electrical trajectory (the
+        // loops run over zipped slices, so the compiler vectorises them).
         let train = &*train;
-        for i in MECH..n {
-            self.tmp[i] = x[i] + 0.5 * dt * self.k1[i];
-        }
+        let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
+            for ((y, x0), k) in tmp[MECH..n].iter_mut().zip(&x[MECH..n]).zip(&k[MECH..n]) {
+                *y = x0 + c * k;
+            }
+        };
+        stage(&mut self.tmp, &self.k1, 0.5 * dt);
         train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k2, None);
-        for i in MECH..n {
-            self.tmp[i] = x[i] + 0.5 * dt * self.k2[i];
-        }
+        stage(&mut self.tmp, &self.k2, 0.5 * dt);
         train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k3, None);
-        for i in MECH..n {
-            self.tmp[i] = x[i] + dt * self.k3[i];
-        }
+        stage(&mut self.tmp, &self.k3, dt);
         train.mech_rhs(t_end, &self.tmp, te_end, &mut self.k4, None);
-        for i in MECH..n {
-            x[i] += dt / 6.0 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        let ks = self.k1[MECH..n]
+            .iter()
+            .zip(&self.k2[MECH..n])
+            .zip(&self.k3[MECH..n])
+            .zip(&self.k4[MECH..n]);
+        for (y, (((k1, k2), k3), k4)) in x[MECH..n].iter_mut().zip(ks) {
+            *y += dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
         }
         self.mechanical.steps += 1;
         self.mechanical.rhs_evals += 4;

@@ -39,6 +39,11 @@ pub struct Recording {
     pub electrical_steps: u64,
     /// Scheduled events handled (PWM edges, controller samples, faults).
     pub events: u64,
+    /// Wall time of the model construction (mesh stiffness by the energy method, the
+    /// operating point) [s].
+    pub setup_wall_s: f64,
+    /// Wall time of the integration and recording after it [s].
+    pub integration_wall_s: f64,
     /// State events located (diode currents reaching zero).
     pub crossings: u64,
 }
@@ -210,8 +215,11 @@ pub fn simulate(
     scenario: &Scenario,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Recording, SystemError> {
+    let t0 = std::time::Instant::now();
     let mut train = build(cfg, scenario)?;
     let mut x = initial_state(&mut train, scenario);
+    let setup_wall_s = t0.elapsed().as_secs_f64();
+    let t0 = std::time::Instant::now();
     let (h, per_sample) = scenario.step_plan();
     let (chosen, idx) = selected_channels(scenario, train.gear.planets);
     let mut dec = Decimator::new(per_sample, chosen.len());
@@ -224,7 +232,9 @@ pub fn simulate(
     let total = (scenario.duration_s / h).round() as usize;
 
     let mut stepper = match scenario.solver.scheme {
-        Scheme::Monolithic => Stepper::Monolithic(Rk4::new(train.dim(), DriveChain::N_GUARDS, h)),
+        Scheme::Monolithic => {
+            Stepper::Monolithic(Box::new(Rk4::new(train.dim(), DriveChain::N_GUARDS, h)))
+        }
         Scheme::Multirate => Stepper::Multirate(Box::new(Multirate::new(&train, h))),
     };
     let mut snap = Snapshot::default();
@@ -322,12 +332,14 @@ pub fn simulate(
         electrical_steps: electrical.steps,
         events: electrical.events,
         crossings: electrical.crossings,
+        setup_wall_s,
+        integration_wall_s: t0.elapsed().as_secs_f64(),
     })
 }
 
 /// The integrator of a run.
 enum Stepper {
-    Monolithic(Rk4),
+    Monolithic(Box<Rk4>),
     Multirate(Box<Multirate>),
 }
 

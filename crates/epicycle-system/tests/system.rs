@@ -62,6 +62,8 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
         rhs_evals: 0,
         electrical_steps: 0,
         events: 0,
+        setup_wall_s: 0.0,
+        integration_wall_s: 0.0,
         crossings: 0,
     };
     // Channels of unequal length make the CSV writer fail after NPZ and MAT were written.

@@ -19,7 +19,15 @@ pub struct Args {
     /// Simulated seconds per run.
     #[arg(long, default_value_t = 1.0)]
     duration: f64,
-    /// Skip the 10 s memory run.
+    /// Also measure the full and averaged models for these planet counts (comma list),
+    /// e.g. `--planets 3,4,5,6`.
+    #[arg(long, value_delimiter = ',')]
+    planets: Vec<usize>,
+    /// Also measure them for these requested solver steps [s] (comma list), e.g.
+    /// `--steps 1e-5,5e-6,2e-5`.
+    #[arg(long, value_delimiter = ',')]
+    steps: Vec<f64>,
+    /// Skip the memory runs (5 s and 10 s of the full model).
     #[arg(long)]
     no_memory: bool,
     /// Print as JSON.
@@ -29,18 +37,33 @@ pub struct Args {
 
 #[derive(Serialize)]
 struct Row {
-    model: &'static str,
+    model: String,
+    /// Tooth counts sun / planet / ring.
+    gear_set: &'static str,
+    planets: usize,
+    step_s: f64,
+    /// Simulated s per wall s of the integration and recording (median).
     real_time_factor_median: f64,
     real_time_factor_runs: Vec<f64>,
+    /// The same with the model construction counted in.
+    real_time_factor_with_setup: f64,
     wall_s_per_simulated_s: f64,
+    setup_wall_s: f64,
+}
+
+#[derive(Serialize)]
+struct Memory {
+    peak_5s_mib: f64,
+    peak_10s_mib: f64,
+    growth_mib_per_s: f64,
+    signals_mib_per_s: f64,
 }
 
 #[derive(Serialize)]
 struct Report {
     duration_s: f64,
-    step_s: f64,
     rows: Vec<Row>,
-    peak_memory_10s_mib: Option<f64>,
+    memory: Option<Memory>,
     memory_note: &'static str,
 }
 
@@ -64,15 +87,51 @@ fn peak_rss_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-fn coupled(supply: SupplyKind, duration: f64) -> miette::Result<f64> {
+/// One timed run: (integration wall time, setup wall time, step used, channel count).
+fn coupled(
+    supply: SupplyKind,
+    planets: usize,
+    step: f64,
+    duration: f64,
+) -> miette::Result<(f64, f64, f64, usize)> {
     let mut s = Scenario::built_in("steady-1200", is_known_channel).expect("built in")?;
     s.duration_s = duration;
     s.output.from_s = 0.0;
     s.drive = Some(supply);
-    let cfg = epicycle_params::Config::default();
-    let t0 = Instant::now();
-    simulate(&cfg, &s, &mut |_| true).map_err(|e| miette::miette!("{e}"))?;
-    Ok(duration / t0.elapsed().as_secs_f64())
+    s.solver.step_s = step;
+    let mut cfg = epicycle_params::Config::default();
+    if planets > 4 {
+        // The paper's planets (34 teeth on a 53 mm centre distance) leave room for four.
+        cfg.gear.sun.teeth = 36;
+        cfg.gear.planet.teeth = 18;
+        cfg.gear.ring.teeth = 72;
+        cfg.gear.planet.profile_shift = Some(0.3);
+        cfg.gear.working_center_distance_mm = Some(54.0);
+    }
+    cfg.planets.count = planets as u32;
+    cfg.planets.angles_deg = assembling_angles(&cfg, planets);
+    let r = simulate(&cfg, &s, &mut |_| true).map_err(|e| miette::miette!("{e}"))?;
+    Ok((
+        r.integration_wall_s,
+        r.setup_wall_s,
+        r.step_s,
+        r.channels.len(),
+    ))
+}
+
+/// Planet angles for N planets: equally spaced when (z_s + z_r) / N is an integer, else
+/// the nearest angles that assemble (multiples of 360 / (z_s + z_r) degrees).
+fn assembling_angles(cfg: &epicycle_params::Config, n: usize) -> Option<Vec<f64>> {
+    let sum = (cfg.gear.sun.teeth + cfg.gear.ring.teeth) as usize;
+    if sum % n == 0 {
+        return None;
+    }
+    let pitch = 360.0 / sum as f64;
+    Some(
+        (0..n)
+            .map(|i| (sum as f64 * i as f64 / n as f64).round() * pitch)
+            .collect(),
+    )
 }
 
 fn drive_alone(duration: f64) -> miette::Result<f64> {
@@ -86,6 +145,9 @@ fn drive_alone(duration: f64) -> miette::Result<f64> {
     Ok(duration / t0.elapsed().as_secs_f64())
 }
 
+const FULL: &str = "full (switch-level inverter, RFOC, gearbox)";
+const AVERAGED: &str = "averaged inverter (RFOC, gearbox)";
+
 /// Measure and report.
 pub fn run(a: Args) -> miette::Result<()> {
     if a.runs == 0 || !(a.duration.is_finite() && a.duration > 0.0) {
@@ -94,64 +156,139 @@ pub fn run(a: Args) -> miette::Result<()> {
             "--runs must be at least 1 and --duration positive"
         ));
     }
-    let peak = if a.no_memory {
+    if let Some(n) = a.planets.iter().find(|n| !(3..=8).contains(*n)) {
+        return Err(miette::miette!(
+            help = "e.g. --planets 3,4,5,6",
+            "--planets {n}: the model takes 3 to 8 planets"
+        ));
+    }
+    if let Some(h) = a
+        .steps
+        .iter()
+        .find(|h| !(h.is_finite() && **h > 0.0 && **h <= 1e-4))
+    {
+        return Err(miette::miette!(
+            help = "e.g. --steps 1e-5,5e-6,2e-5",
+            "--steps {h}: a step must be positive and at most 1e-4 s"
+        ));
+    }
+    let memory = if a.no_memory {
         None
     } else {
-        coupled(SupplyKind::FocSwitching, 10.0)?;
-        peak_rss_mib()
+        let (_, _, _, channels) = coupled(SupplyKind::FocSwitching, 3, 1e-5, 5.0)?;
+        let p5 = peak_rss_mib();
+        coupled(SupplyKind::FocSwitching, 3, 1e-5, 10.0)?;
+        let p10 = peak_rss_mib();
+        p5.zip(p10).map(|(p5, p10)| Memory {
+            peak_5s_mib: p5,
+            peak_10s_mib: p10,
+            growth_mib_per_s: (p10 - p5) / 5.0,
+            signals_mib_per_s: channels as f64 * 12_800.0 * 8.0 / (1024.0 * 1024.0),
+        })
     };
-    let mut rows = Vec::new();
-    type Model = fn(f64) -> miette::Result<f64>;
-    let models: [(&'static str, Model); 3] = [
-        ("full (switch-level inverter, RFOC, 18-DOF gearbox)", |d| {
-            coupled(SupplyKind::FocSwitching, d)
-        }),
-        ("averaged inverter (RFOC, 18-DOF gearbox)", |d| {
-            coupled(SupplyKind::FocAveraged, d)
-        }),
-        (
-            "drive alone (switch-level inverter, RFOC, inertia)",
-            drive_alone,
-        ),
+    let mut cases: Vec<(&str, SupplyKind, usize, f64)> = vec![
+        (FULL, SupplyKind::FocSwitching, 3, 1e-5),
+        (AVERAGED, SupplyKind::FocAveraged, 3, 1e-5),
     ];
-    for (name, f) in models {
-        let runs: Vec<f64> = (0..a.runs)
-            .map(|_| f(a.duration))
-            .collect::<miette::Result<_>>()?;
+    let planets = if a.planets.is_empty() {
+        vec![3]
+    } else {
+        a.planets.clone()
+    };
+    let steps = if a.steps.is_empty() {
+        vec![1e-5]
+    } else {
+        a.steps.clone()
+    };
+    for &n in &planets {
+        for &h in &steps {
+            if (n, h) != (3, 1e-5) {
+                cases.push((FULL, SupplyKind::FocSwitching, n, h));
+                cases.push((AVERAGED, SupplyKind::FocAveraged, n, h));
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    for (name, supply, n, h) in cases {
+        let mut runs = Vec::new();
+        let (mut setup, mut step) = (Vec::new(), 0.0);
+        for _ in 0..a.runs {
+            let (wall, s, used, _) = coupled(supply, n, h, a.duration)?;
+            runs.push(a.duration / wall);
+            setup.push(s);
+            step = used;
+        }
         let m = median(runs.clone());
+        let setup = median(setup);
         rows.push(Row {
-            model: name,
+            model: name.to_string(),
+            gear_set: if n > 4 { "36/18/72" } else { "17/34/88" },
+            planets: n,
+            step_s: step,
             real_time_factor_median: m,
             real_time_factor_runs: runs,
+            real_time_factor_with_setup: a.duration / (a.duration / m + setup),
             wall_s_per_simulated_s: 1.0 / m,
+            setup_wall_s: setup,
         });
     }
+    let runs: Vec<f64> = (0..a.runs)
+        .map(|_| drive_alone(a.duration))
+        .collect::<miette::Result<_>>()?;
+    let m = median(runs.clone());
+    rows.push(Row {
+        model: "drive alone (switch-level inverter, RFOC, inertia)".into(),
+        gear_set: "-",
+        planets: 0,
+        step_s: 1.0 / 12_800.0 / 8.0,
+        real_time_factor_median: m,
+        real_time_factor_runs: runs,
+        real_time_factor_with_setup: m,
+        wall_s_per_simulated_s: 1.0 / m,
+        setup_wall_s: 0.0,
+    });
     let report = Report {
         duration_s: a.duration,
-        step_s: 1.0 / 12_800.0 / 8.0,
         rows,
-        peak_memory_10s_mib: peak,
-        memory_note: "peak resident set size of the process after a 10 s run of the full model (12.8 kHz, all channels)",
+        memory,
+        memory_note: "peak resident set size after a 5 s and a 10 s run of the full model (12.8 kHz, all channels); the growth per simulated second against the bytes of the recorded signals",
     };
     if a.json {
         println!(
             "{}",
             serde_json::to_string_pretty(&report).map_err(|e| miette::miette!("{e}"))?
         );
-    } else {
+        return Ok(());
+    }
+    println!(
+        "Real-time factor (simulated s per wall s, one core, median of {} runs of {} s; model construction apart):",
+        a.runs, a.duration
+    );
+    println!(
+        "  {:<44} {:>8} {:>2} {:>10}  {:>9}  {:>10}  {:>7}",
+        "model", "set", "N", "step [s]", "RTF", "wall/sim s", "setup s"
+    );
+    for r in &report.rows {
         println!(
-            "Real-time factor (simulated s per wall s, one core, median of {} runs of {} s, model construction included):",
-            a.runs, a.duration
+            "  {:<44} {:>8} {:>2} {:>10.4e}  {:>8.2}x  {:>10.4}  {:>7.3}",
+            r.model,
+            r.gear_set,
+            if r.planets == 0 {
+                "-".to_string()
+            } else {
+                r.planets.to_string()
+            },
+            r.step_s,
+            r.real_time_factor_median,
+            r.wall_s_per_simulated_s,
+            r.setup_wall_s
         );
-        for r in &report.rows {
-            println!(
-                "  {:<55} {:>8.2} x   ({:.3} s wall per simulated s)",
-                r.model, r.real_time_factor_median, r.wall_s_per_simulated_s
-            );
-        }
-        if let Some(p) = report.peak_memory_10s_mib {
-            println!("Peak memory of a 10 s full-model run: {p:.1} MiB");
-        }
+    }
+    if let Some(m) = &report.memory {
+        println!(
+            "Peak memory: {:.1} MiB after 5 s, {:.1} MiB after 10 s of the full model: {:.2} MiB per simulated s (the recorded signals: {:.2} MiB/s)",
+            m.peak_5s_mib, m.peak_10s_mib, m.growth_mib_per_s, m.signals_mib_per_s
+        );
     }
     Ok(())
 }
