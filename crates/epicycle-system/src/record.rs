@@ -196,7 +196,9 @@ pub fn anti_alias_taps(factor: usize, atten_db: f64) -> Vec<f64> {
 /// Each channel keeps its last `taps.len()` samples twice, in a ring of twice that length,
 /// so the window of every output is one contiguous slice per channel, read front to back
 /// (the access pattern the prefetcher follows; a row-major window of all channels spans
-/// more than the L1 cache and was twice as slow).
+/// more than the L1 cache and was twice as slow). A second ring holds the same samples in
+/// reverse order, so the symmetric taps weight the sum of the two samples they share with
+/// both read forwards (half the multiplications, and vectorised).
 #[derive(Debug, Clone)]
 pub struct Decimator {
     taps: Vec<f64>,
@@ -205,6 +207,8 @@ pub struct Decimator {
     /// Channel c's history at `ring[c * 2 len ..][.. 2 len]`: sample r at r mod len and at
     /// that plus len.
     ring: Vec<f64>,
+    /// The same in reverse: sample r at len - 1 - (r mod len) and at that plus len.
+    rev: Vec<f64>,
     /// Number of samples per channel pushed (padding of `push` and `finish` included).
     pushed: usize,
     /// Samples that were real input.
@@ -217,21 +221,21 @@ pub struct Decimator {
     last: Vec<f64>,
 }
 
-/// Dot product with eight partial sums (the compiler keeps them in vector registers and
-/// does not reorder a floating-point sum by itself).
+/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums (the compiler keeps them in
+/// vector registers and does not reorder a floating-point sum by itself).
 #[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+fn folded_dot(w: &[f64], a: &[f64], b: &[f64], w_h: f64, c: f64) -> f64 {
     let mut acc = [0.0f64; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
+    let (cw, ca, cb) = (w.chunks_exact(8), a.chunks_exact(8), b.chunks_exact(8));
+    let (rw, ra, rb) = (cw.remainder(), ca.remainder(), cb.remainder());
+    for ((w, a), b) in cw.zip(ca).zip(cb) {
         for i in 0..8 {
-            acc[i] += x[i] * y[i];
+            acc[i] += w[i] * (a[i] + b[i]);
         }
     }
-    let mut tail = 0.0;
-    for (x, y) in ra.iter().zip(rb) {
-        tail += x * y;
+    let mut tail = w_h * c;
+    for ((w, a), b) in rw.iter().zip(ra).zip(rb) {
+        tail += w * (a + b);
     }
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
@@ -250,6 +254,7 @@ impl Decimator {
             factor: factor.max(1),
             channels,
             ring: vec![0.0; 2 * len * channels],
+            rev: vec![0.0; 2 * len * channels],
             pushed: 0,
             real: 0,
             next_out: 0,
@@ -274,9 +279,14 @@ impl Decimator {
         // The window starts at sample pushed - len; from its slot the second copy keeps
         // it contiguous.
         let first = (self.pushed - len) % len;
+        // The reversed window starts with sample pushed - 1.
+        let rfirst = len - 1 - (self.pushed - 1) % len;
+        let h = self.half();
+        let (w, w_h) = (&self.taps[..h], self.taps[h]);
         for (c, o) in self.acc.iter_mut().enumerate() {
-            let hist = &self.ring[c * 2 * len..(c + 1) * 2 * len];
-            *o = dot(&self.taps, &hist[first..first + len]);
+            let fw = &self.ring[c * 2 * len + first..][..h + 1];
+            let rv = &self.rev[c * 2 * len + rfirst..][..h];
+            *o = folded_dot(w, &fw[..h], rv, w_h, fw[h]);
         }
         sink(&self.acc);
         self.next_out += 1;
@@ -289,6 +299,9 @@ impl Decimator {
             let base = c * 2 * len + slot;
             self.ring[base] = *v;
             self.ring[base + len] = *v;
+            let base = c * 2 * len + len - 1 - slot;
+            self.rev[base] = *v;
+            self.rev[base + len] = *v;
         }
         self.pushed += 1;
     }
