@@ -295,13 +295,17 @@ impl Decimator {
     fn store(&mut self, row: &[f64]) {
         let len = self.taps.len();
         let slot = self.pushed % len;
-        for (c, v) in row.iter().enumerate() {
-            let base = c * 2 * len + slot;
-            self.ring[base] = *v;
-            self.ring[base + len] = *v;
-            let base = c * 2 * len + len - 1 - slot;
-            self.rev[base] = *v;
-            self.rev[base + len] = *v;
+        let (fw, rv) = (
+            self.ring.chunks_exact_mut(2 * len),
+            self.rev.chunks_exact_mut(2 * len),
+        );
+        for ((v, fw), rv) in row.iter().zip(fw).zip(rv) {
+            let (lo, hi) = fw.split_at_mut(len);
+            lo[slot] = *v;
+            hi[slot] = *v;
+            let (lo, hi) = rv.split_at_mut(len);
+            lo[len - 1 - slot] = *v;
+            hi[len - 1 - slot] = *v;
         }
         self.pushed += 1;
     }
