@@ -152,6 +152,16 @@ impl PeriodicTable {
         self.n
     }
 
+    /// The values at the nodes tau_i = i / n.
+    pub fn values(&self) -> &[f64] {
+        &self.data[1..=self.n]
+    }
+
+    /// How the table interpolates.
+    pub fn interpolation(&self) -> Interpolation {
+        self.interpolation
+    }
+
     /// Always false: a table has at least 4 nodes.
     pub fn is_empty(&self) -> bool {
         false
