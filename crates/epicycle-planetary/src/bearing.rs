@@ -76,6 +76,20 @@ impl HertzBearing {
     /// [`Self::force`] with the (sin, cos) of the cage angle given.
     #[inline]
     pub fn force_at(&self, x: f64, y: f64, vx: f64, vy: f64, cage: (f64, f64)) -> BearingForce {
+        self.force_sum::<true>(x, y, vx, vy, cage)
+    }
+
+    /// [`Self::force_at`]; without `STIFFNESS` only the force (the right-hand side needs
+    /// the equivalent stiffness and the loaded balls only as outputs), the rest zero.
+    #[inline(always)]
+    pub(crate) fn force_sum<const STIFFNESS: bool>(
+        &self,
+        x: f64,
+        y: f64,
+        vx: f64,
+        vy: f64,
+        cage: (f64, f64),
+    ) -> BearingForce {
         let (sc, cc) = cage;
         let mut out = BearingForce::default();
         // Each ball's angle from the cage angle and its fixed offset: independent of the
@@ -87,12 +101,14 @@ impl HertzBearing {
             if d > 0.0 {
                 let r = d.sqrt();
                 let f = self.contact_stiffness * d * r;
-                let k = 1.5 * self.contact_stiffness * r;
                 out.fx -= f * c;
                 out.fy -= f * s;
-                out.kx += k * c * c;
-                out.ky += k * s * s;
-                out.loaded += 1;
+                if STIFFNESS {
+                    let k = 1.5 * self.contact_stiffness * r;
+                    out.kx += k * c * c;
+                    out.ky += k * s * s;
+                    out.loaded += 1;
+                }
             }
         }
         out.fx -= self.damping * vx;

@@ -315,18 +315,60 @@ impl PlanetaryModel {
 
     /// State derivative. `dx` must have the state's length; `out`, when given, receives
     /// mesh forces, stiffnesses, the ring acceleration and the bearing force. Never allocates.
-    pub fn rhs(&self, x: &[f64], ports: Ports, dx: &mut [f64], mut out: Option<&mut Outputs>) {
-        let nb = self.planets + 3;
+    pub fn rhs(&self, x: &[f64], ports: Ports, dx: &mut [f64], out: Option<&mut Outputs>) {
+        // One body, two instances: the common call without outputs carries no output work
+        // (no branches on `out` in the loops, no bearing stiffness).
+        match out {
+            Some(o) => self.rhs_impl::<true>(x, ports, dx, Some(o)),
+            None => self.rhs_impl::<false>(x, ports, dx, None),
+        }
+    }
+
+    /// [`Self::rhs`]; `OUT` tells whether `out` is given.
+    ///
+    /// The equations are those at the top of this file, arranged for speed:
+    ///
+    /// - one pass over the planets computes each planet's mesh, bearing and gravity forces
+    ///   and keeps the central bodies' sums in registers; a second, short pass turns
+    ///   forces into accelerations once the carrier's acceleration is known;
+    /// - forces given in the fixed frame (housing supports, the sun bearing, gravity) enter
+    ///   Q_theta_c with X Q_y - Y Q_x and the carrier equation removes exactly that again:
+    ///   both are left out, and the moment sum runs over the carrier-frame forces (meshes,
+    ///   planet bearings) only.
+    ///
+    /// Every expression that forms a mesh deflection keeps the order of its terms: with
+    /// large angles rbs (theta_s - theta_c) and rbp (theta_p - theta_c) cancel to a
+    /// micrometre, and any other rounding there would show in the force.
+    #[inline(always)]
+    fn rhs_impl<const OUT: bool>(
+        &self,
+        x: &[f64],
+        ports: Ports,
+        dx: &mut [f64],
+        mut out: Option<&mut Outputs>,
+    ) {
+        let np = self.planets;
+        let nb = np + 3;
         let dof = 3 * nb;
-        // One check up front lets the compiler drop the per-index bounds checks below.
-        assert!(x.len() == 2 * dof && dx.len() == 2 * dof && self.planet.len() == self.planets);
+        let e = &self.errors;
+        // Checks up front let the compiler drop the per-index bounds checks below.
+        assert!(x.len() == 2 * dof && dx.len() == 2 * dof && self.planet.len() == np);
+        assert!(
+            e.planet_sun.len() == np
+                && e.planet_ring.len() == np
+                && e.sun_runout.len() == np
+                && e.ring_runout.len() == np
+                && self.inv_mass.len() == nb
+                && self.inv_inertia.len() == nb
+        );
         let (q, v) = x.split_at(dof);
         let (dq, dv) = dx.split_at_mut(dof);
         dq.copy_from_slice(v);
-        // dv first collects the generalised forces Q.
-        dv.fill(0.0);
-        let tc = q[3 * CARRIER + THETA];
-        let w = v[3 * CARRIER + THETA];
+        let (qc, qp) = q.split_at(9);
+        let (vc, vp) = v.split_at(9);
+        let (dvc, dvp) = dv.split_at_mut(9);
+        let tc = qc[3 * CARRIER + THETA];
+        let w = vc[3 * CARRIER + THETA];
         let trig = &self.trig;
         let (sc, cc) = trig.sin_cos(tc);
         let (rbs, rbp, rbr) = self.rb;
@@ -334,176 +376,204 @@ impl PlanetaryModel {
         let zp_cycles = self.set.planet.teeth as f64 * (1.0 / TAU);
 
         // Sun and ring angles relative to the carrier, shared by all meshes' runout terms.
-        let sun_rel = q[3 * SUN + THETA] - tc;
-        let ring_rel = q[3 * RING + THETA] - tc;
-        let sun_rel_rate = v[3 * SUN + THETA] - w;
-        let ring_rel_rate = v[3 * RING + THETA] - w;
+        let sun_rel = qc[3 * SUN + THETA] - tc;
+        let ring_rel = qc[3 * RING + THETA] - tc;
+        let sun_rel_rate = vc[3 * SUN + THETA] - w;
+        let ring_rel_rate = vc[3 * RING + THETA] - w;
         let (ss, cs) = trig.sin_cos(sun_rel);
         let (sr, cr) = trig.sin_cos(ring_rel);
-        let e = &self.errors;
+        // The ring mesh position is the sun's shifted by a constant, so its mesh-frequency
+        // error is a harmonic of the sun mesh position with the phase shift folded in (once
+        // per call, not a rotation of (sin, cos) per planet).
+        let ring_mesh = {
+            let (sg, cg) = self.ring_sun_rotation;
+            let h = &e.ring_mesh;
+            Harmonic {
+                ac: cg * h.ac - sg * h.as_,
+                as_: sg * h.ac + cg * h.as_,
+            }
+        };
+        let (sun_k, ring_k) = (&self.sun_mesh.stiffness, &self.ring_mesh.stiffness);
+        let (sun_c, ring_c) = (self.sun_mesh.damping, self.ring_mesh.damping);
+        let backlash = self.backlash;
+        let pb = &self.planet_bearing;
+        // Gravity on a planet, in the carrier frame.
+        let to_rot = |fx: f64, fy: f64| (cc * fx + sc * fy, -sc * fx + cc * fy);
+        let (gx, gy) = to_rot(0.0, -self.mass[3] * self.gravity);
 
-        // The central bodies collect their mesh and bearing forces in registers (no chain of
-        // loads and stores through `dv` across planets); `dv` is still zero there.
-        let mut central = [0.0f64; 9];
-        for (n, pg) in self.planet.iter().enumerate() {
-            let p = 3 + n;
-            let (xp, yp, tp) = (q[3 * p], q[3 * p + 1], q[3 * p + 2]);
-            let (vxp, vyp, vtp) = (v[3 * p], v[3 * p + 1], v[3 * p + 2]);
+        let (xs, ys) = (qc[3 * SUN], qc[3 * SUN + 1]);
+        let (vxs, vys) = (vc[3 * SUN], vc[3 * SUN + 1]);
+        let (xr, yr) = (qc[3 * RING], qc[3 * RING + 1]);
+        let (vxr, vyr) = (vc[3 * RING], vc[3 * RING + 1]);
+        let (xc, yc) = (qc[3 * CARRIER], qc[3 * CARRIER + 1]);
+        let (vxc, vyc) = (vc[3 * CARRIER], vc[3 * CARRIER + 1]);
+        let sun_twist = rbs * sun_rel;
+        let ring_twist = rbr * ring_rel;
+        let sun_twist_rate = rbs * sun_rel_rate;
+        let ring_twist_rate = rbr * ring_rel_rate;
+
+        // Forces on the central bodies from the meshes and planet bearings, summed planet
+        // by planet in registers.
+        let (mut fsx, mut fsy, mut fst) = (0.0, 0.0, 0.0);
+        let (mut frx, mut fry, mut frt) = (0.0, 0.0, 0.0);
+        let (mut fcx, mut fcy, mut fct) = (0.0, 0.0, 0.0);
+        // Sum over the planets of X Q_y - Y Q_x of the carrier-frame forces.
+        let mut moment = 0.0;
+        let planets = self
+            .planet
+            .iter()
+            .zip(qp.chunks_exact(3))
+            .zip(vp.chunks_exact(3))
+            .zip(dvp.chunks_exact_mut(3))
+            .enumerate();
+        for (n, (((pg, qn), vn), dvn)) in planets {
+            let (xp, yp, tp) = (qn[0], qn[1], qn[2]);
+            let (vxp, vyp, vtp) = (vn[0], vn[1], vn[2]);
             let rel = tp - tc;
             let rel_rate = vtp - w;
             let tau_s = pg.sun_phase0 - zp_cycles * rel;
             let tau_r = tau_s + self.ring_sun_phase;
-            let tau_rate = -zp_cycles * rel_rate;
+            let tau_rate = TAU * (-zp_cycles * rel_rate);
             let (spn, cpn) = trig.sin_cos(rel);
             let (sms, cms) = trig.sin_cos_cycles(tau_s);
-            // The ring mesh position is the sun's shifted by a constant: rotate.
-            let (sg, cg) = self.ring_sun_rotation;
-            let (smr, cmr) = (sms * cg + cms * sg, cms * cg - sms * sg);
 
             // Sun-planet mesh.
             let err_s =
                 e.sun_mesh.at(sms, cms) + e.planet_sun[n].at(spn, cpn) + e.sun_runout[n].at(ss, cs);
-            let err_s_rate = e.sun_mesh.rate(sms, cms, TAU * tau_rate)
+            let err_s_rate = e.sun_mesh.rate(sms, cms, tau_rate)
                 + e.planet_sun[n].rate(spn, cpn, rel_rate)
                 + e.sun_runout[n].rate(ss, cs, sun_rel_rate);
             let (nx, ny) = pg.n_sun;
-            let d_s =
-                (q[3 * SUN] - xp) * nx + (q[3 * SUN + 1] - yp) * ny + rbs * sun_rel + rbp * rel
-                    - err_s;
-            let dd_s = (v[3 * SUN] - vxp) * nx
-                + (v[3 * SUN + 1] - vyp) * ny
-                + rbs * sun_rel_rate
-                + rbp * rel_rate
-                - err_s_rate;
-            let k_s = self.sun_mesh.stiffness.eval(tau_s);
-            let f_s = contact(d_s, dd_s, k_s, self.sun_mesh.damping, self.backlash);
-            central[3 * SUN] -= f_s * nx;
-            central[3 * SUN + 1] -= f_s * ny;
-            central[3 * SUN + THETA] -= f_s * rbs;
-            dv[3 * p] += f_s * nx;
-            dv[3 * p + 1] += f_s * ny;
-            dv[3 * p + THETA] -= f_s * rbp;
-            central[3 * CARRIER + THETA] += f_s * (rbs + rbp);
+            let d_s = (xs - xp) * nx + (ys - yp) * ny + sun_twist + rbp * rel - err_s;
+            let dd_s =
+                (vxs - vxp) * nx + (vys - vyp) * ny + sun_twist_rate + rbp * rel_rate - err_s_rate;
+            let k_s = sun_k.eval(tau_s);
+            let f_s = contact(d_s, dd_s, k_s, sun_c, backlash);
 
             // Ring-planet mesh.
-            let err_r = e.ring_mesh.at(smr, cmr)
+            let err_r = ring_mesh.at(sms, cms)
                 + e.planet_ring[n].at(spn, cpn)
                 + e.ring_runout[n].at(sr, cr);
-            let err_r_rate = e.ring_mesh.rate(smr, cmr, TAU * tau_rate)
+            let err_r_rate = ring_mesh.rate(sms, cms, tau_rate)
                 + e.planet_ring[n].rate(spn, cpn, rel_rate)
                 + e.ring_runout[n].rate(sr, cr, ring_rel_rate);
             let (mx, my) = pg.n_ring;
-            let d_r = (xp - q[3 * RING]) * mx + (yp - q[3 * RING + 1]) * my + rbr * ring_rel
-                - rbp * rel
-                - err_r;
+            let d_r = (xp - xr) * mx + (yp - yr) * my + ring_twist - rbp * rel - err_r;
             let dd_r =
-                (vxp - v[3 * RING]) * mx + (vyp - v[3 * RING + 1]) * my + rbr * ring_rel_rate
-                    - rbp * rel_rate
-                    - err_r_rate;
-            let k_r = self.ring_mesh.stiffness.eval(tau_r);
-            let f_r = contact(d_r, dd_r, k_r, self.ring_mesh.damping, self.backlash);
-            dv[3 * p] -= f_r * mx;
-            dv[3 * p + 1] -= f_r * my;
-            dv[3 * p + THETA] += f_r * rbp;
-            central[3 * RING] += f_r * mx;
-            central[3 * RING + 1] += f_r * my;
-            central[3 * RING + THETA] -= f_r * rbr;
-            central[3 * CARRIER + THETA] += f_r * (rbr - rbp);
+                (vxp - vxr) * mx + (vyp - vyr) * my + ring_twist_rate - rbp * rel_rate - err_r_rate;
+            let k_r = ring_k.eval(tau_r);
+            let f_r = contact(d_r, dd_r, k_r, ring_c, backlash);
 
             // Planet bearing, in the carrier frame.
-            let pb = &self.planet_bearing;
-            let fx = -pb.kx * (xp - q[3 * CARRIER]) - pb.cx * (vxp - v[3 * CARRIER]);
-            let fy = -pb.ky * (yp - q[3 * CARRIER + 1]) - pb.cy * (vyp - v[3 * CARRIER + 1]);
-            dv[3 * p] += fx;
-            dv[3 * p + 1] += fy;
-            central[3 * CARRIER] -= fx;
-            central[3 * CARRIER + 1] -= fy;
+            let fbx = -pb.kx * (xp - xc) - pb.cx * (vxp - vxc);
+            let fby = -pb.ky * (yp - yc) - pb.cy * (vyp - vyc);
 
-            if let Some(o) = out.as_deref_mut() {
-                o.sun_mesh_force[n] = f_s;
-                o.ring_mesh_force[n] = f_r;
-                o.sun_mesh_stiffness[n] = k_s;
-                o.ring_mesh_stiffness[n] = k_r;
-                o.sun_mesh_deflection[n] = d_s;
-                o.ring_mesh_deflection[n] = d_r;
+            fsx -= f_s * nx;
+            fsy -= f_s * ny;
+            fst -= f_s * rbs;
+            fct += f_s * (rbs + rbp);
+            frx += f_r * mx;
+            fry += f_r * my;
+            frt -= f_r * rbr;
+            fct += f_r * (rbr - rbp);
+            fcx -= fbx;
+            fcy -= fby;
+
+            let qx = f_s * nx - f_r * mx + fbx;
+            let qy = f_s * ny - f_r * my + fby;
+            let (xx, yy) = (pg.center.0 + xp, pg.center.1 + yp);
+            moment += xx * qy - yy * qx;
+            dvn[0] = qx + gx;
+            dvn[1] = qy + gy;
+            dvn[2] = -(f_s * rbp) + f_r * rbp;
+
+            if OUT {
+                if let Some(o) = out.as_deref_mut() {
+                    o.sun_mesh_force[n] = f_s;
+                    o.ring_mesh_force[n] = f_r;
+                    o.sun_mesh_stiffness[n] = k_s;
+                    o.ring_mesh_stiffness[n] = k_r;
+                    o.sun_mesh_deflection[n] = d_s;
+                    o.ring_mesh_deflection[n] = d_r;
+                }
             }
         }
+        moment += xc * fcy - yc * fcx + xr * fry - yr * frx + xs * fsy - ys * fsx;
 
-        dv[..9].copy_from_slice(&central);
-
-        // Housing supports (fixed frame), the sun bearing and gravity. A force F (fixed
-        // frame) on body b has rotating-frame components R^T F and, because the body's
-        // fixed-frame position depends on theta_c, the generalised force X Q_y - Y Q_x on
-        // theta_c, which the carrier equation below removes again.
-        let to_rot = |fx: f64, fy: f64| (cc * fx + sc * fy, -sc * fx + cc * fy);
-        for b in [CARRIER, RING, SUN] {
+        // Housing supports (fixed frame), the sun bearing and gravity on the central bodies:
+        // the force F in the fixed frame, rotated into the carrier frame, R^T F.
+        let support = |b: usize, extra: (f64, f64)| {
             let s = &self.support[b];
-            let (xb, yb) = (q[3 * b], q[3 * b + 1]);
-            let (vx, vy) = (v[3 * b] - w * yb, v[3 * b + 1] + w * xb);
+            let (xb, yb) = (qc[3 * b], qc[3 * b + 1]);
+            let (vx, vy) = (vc[3 * b] - w * yb, vc[3 * b + 1] + w * xb);
             let (dxf, dyf) = (cc * xb - sc * yb, sc * xb + cc * yb);
             let (vxf, vyf) = (cc * vx - sc * vy, sc * vx + cc * vy);
-            let mut fx = -s.kx * dxf - s.cx * vxf;
-            let mut fy = -s.ky * dyf - s.cy * vyf - self.mass[b] * self.gravity;
-            if b == SUN {
-                if let Some(bearing) = &self.sun_bearing {
-                    let cage = trig.sin_cos(bearing.cage_ratio * q[3 * SUN + THETA]);
-                    let bf = bearing.force_at(dxf, dyf, vxf, vyf, cage);
-                    fx += bf.fx;
-                    fy += bf.fy;
+            let fx = -s.kx * dxf - s.cx * vxf + extra.0;
+            let fy = -s.ky * dyf - s.cy * vyf - self.mass[b] * self.gravity + extra.1;
+            let torque = s.kt * qc[3 * b + THETA] + s.ct * vc[3 * b + THETA];
+            (to_rot(fx, fy), torque)
+        };
+        let ((qcx, qcy), tqc) = support(CARRIER, (0.0, 0.0));
+        let ((qrx, qry), tqr) = support(RING, (0.0, 0.0));
+        let bearing = match &self.sun_bearing {
+            Some(bearing) => {
+                let (dxf, dyf) = (cc * xs - sc * ys, sc * xs + cc * ys);
+                let (vx, vy) = (vxs - w * ys, vys + w * xs);
+                let (vxf, vyf) = (cc * vx - sc * vy, sc * vx + cc * vy);
+                let cage = trig.sin_cos(bearing.cage_ratio * qc[3 * SUN + THETA]);
+                let bf = bearing.force_sum::<OUT>(dxf, dyf, vxf, vyf, cage);
+                if OUT {
                     if let Some(o) = out.as_deref_mut() {
                         o.bearing = bf;
                     }
                 }
-                if let Some(o) = out.as_deref_mut() {
-                    o.sun_displacement = (dxf, dyf);
-                }
+                (bf.fx, bf.fy)
             }
-            let (qx, qy) = to_rot(fx, fy);
-            dv[3 * b] += qx;
-            dv[3 * b + 1] += qy;
-            dv[3 * CARRIER + THETA] += xb * qy - yb * qx;
-            let th = q[3 * b + THETA];
-            dv[3 * b + THETA] -= s.kt * th + s.ct * v[3 * b + THETA];
-        }
-        // Gravity on the planets.
-        if self.gravity != 0.0 {
-            let (gx, gy) = to_rot(0.0, -self.mass[3] * self.gravity);
-            for (n, pg) in self.planet.iter().enumerate() {
-                let p = 3 + n;
-                dv[3 * p] += gx;
-                dv[3 * p + 1] += gy;
-                let (xx, yy) = (pg.center.0 + q[3 * p], pg.center.1 + q[3 * p + 1]);
-                dv[3 * CARRIER + THETA] += xx * gy - yy * gx;
-            }
-        }
-        dv[3 * SUN + THETA] += ports.sun_torque;
-        dv[3 * CARRIER + THETA] += ports.carrier_torque;
+            None => (0.0, 0.0),
+        };
+        let ((qsx, qsy), tqs) = support(SUN, bearing);
 
-        // Accelerations.
-        let mut moment = 0.0;
-        for b in 0..nb {
-            let (x0, y0) = self.nominal(b);
-            moment += (x0 + q[3 * b]) * dv[3 * b + 1] - (y0 + q[3 * b + 1]) * dv[3 * b];
+        let wdot = (fct - tqc + ports.carrier_torque - moment) * self.inv_inertia[CARRIER];
+        let (w2, ww) = (2.0 * w, w * w);
+        // Rotating-frame accelerations of a body at (X, Y) under the force (fx, fy).
+        let accel = |fx: f64, fy: f64, xx: f64, yy: f64, vx: f64, vy: f64, inv_m: f64| {
+            (
+                fx * inv_m + w2 * vy + ww * xx + wdot * yy,
+                fy * inv_m - w2 * vx + ww * yy - wdot * xx,
+            )
+        };
+        let im = &self.inv_mass;
+        let ii = &self.inv_inertia;
+        (dvc[3 * CARRIER], dvc[3 * CARRIER + 1]) =
+            accel(fcx + qcx, fcy + qcy, xc, yc, vxc, vyc, im[CARRIER]);
+        dvc[3 * CARRIER + THETA] = wdot;
+        (dvc[3 * RING], dvc[3 * RING + 1]) =
+            accel(frx + qrx, fry + qry, xr, yr, vxr, vyr, im[RING]);
+        dvc[3 * RING + THETA] = (frt - tqr) * ii[RING];
+        (dvc[3 * SUN], dvc[3 * SUN + 1]) = accel(fsx + qsx, fsy + qsy, xs, ys, vxs, vys, im[SUN]);
+        dvc[3 * SUN + THETA] = (fst - tqs + ports.sun_torque) * ii[SUN];
+        let planets = self
+            .planet
+            .iter()
+            .zip(qp.chunks_exact(3))
+            .zip(vp.chunks_exact(3))
+            .zip(dvp.chunks_exact_mut(3))
+            .zip(&im[3..])
+            .zip(&ii[3..]);
+        for (((((pg, qn), vn), dvn), &inv_m), &inv_j) in planets {
+            let (xx, yy) = (pg.center.0 + qn[0], pg.center.1 + qn[1]);
+            (dvn[0], dvn[1]) = accel(dvn[0], dvn[1], xx, yy, vn[0], vn[1], inv_m);
+            dvn[2] *= inv_j;
         }
-        let wdot = (dv[3 * CARRIER + THETA] - moment) / self.inertia[CARRIER];
-        if let Some(o) = out {
-            let (ax, ay) = (
-                dv[3 * RING] / self.mass[RING],
-                dv[3 * RING + 1] / self.mass[RING],
-            );
-            o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
-            o.ring_acceleration_carrier = (ax, ay);
+
+        if OUT {
+            if let Some(o) = out {
+                let (ax, ay) = ((frx + qrx) / self.mass[RING], (fry + qry) / self.mass[RING]);
+                o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
+                o.ring_acceleration_carrier = (ax, ay);
+                o.sun_displacement = (cc * xs - sc * ys, sc * xs + cc * ys);
+            }
         }
-        for b in 0..nb {
-            let (x0, y0) = self.nominal(b);
-            let (xx, yy) = (x0 + q[3 * b], y0 + q[3 * b + 1]);
-            let inv_m = self.inv_mass[b];
-            let (vx, vy) = (v[3 * b], v[3 * b + 1]);
-            dv[3 * b] = dv[3 * b] * inv_m + 2.0 * w * vy + w * w * xx + wdot * yy;
-            dv[3 * b + 1] = dv[3 * b + 1] * inv_m - 2.0 * w * vx + w * w * yy - wdot * xx;
-            dv[3 * b + THETA] *= self.inv_inertia[b];
-        }
-        dv[3 * CARRIER + THETA] = wdot;
     }
 
     /// Kinetic energy in the fixed frame [J].
