@@ -8,6 +8,9 @@ use std::f64::consts::TAU;
 
 const N: usize = 256;
 
+/// 1.5 2^52: x + ROUND - ROUND is x rounded to the nearest integer (|x| < 2^51).
+const ROUND: f64 = 6_755_399_441_055_744.0;
+
 /// floor(x) for |x| < 2^52 without a libm call (the x86-64 baseline has no rounding
 /// instruction, so `f64::floor` is a function call there).
 #[inline]
@@ -42,10 +45,14 @@ impl FastTrig {
     #[inline]
     pub fn sin_cos_cycles(&self, cycles: f64) -> (f64, f64) {
         let x = cycles * N as f64;
-        let k = floor(x + 0.5);
+        // The nearest node k: adding 1.5 2^52 leaves x rounded to an integer, in the low
+        // bits of the sum (two's complement: the mask reduces negative node numbers
+        // correctly), without float-integer conversions. Exact for |x| < 2^51; a tie
+        // (x - k = 1/2) may go to either neighbour, which changes the result by rounding.
+        let y = x + ROUND;
+        let k = y - ROUND;
         let d = (x - k) * (TAU / N as f64);
-        // Two's complement: the mask reduces negative node numbers correctly.
-        let (sa, ca) = self.table[(k as i64 as usize) & (N - 1)];
+        let (sa, ca) = self.table[y.to_bits() as usize & (N - 1)];
         let d2 = d * d;
         let sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)));
         let cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
