@@ -11,6 +11,9 @@ use epicycle_params::StiffnessModel;
 use serde::Serialize;
 use std::f64::consts::TAU;
 
+/// 1.5 2^52: x + ROUND - ROUND is x rounded to the nearest integer (|x| < 2^51).
+const ROUND: f64 = 6_755_399_441_055_744.0;
+
 /// k(tau) = a_0 + sum_l [a_l cos(2 pi l tau) + b_l sin(2 pi l tau)], tau in mesh cycles.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FourierSeries {
@@ -100,6 +103,11 @@ pub enum Interpolation {
 pub struct PeriodicTable {
     /// Values with one node of padding before and two after, for branch-free lookups.
     data: Vec<f64>,
+    /// For cubic tables, the polynomial of each interval i (nodes i to i + 1) as
+    /// (a, b, c, value at node i), p(t) = ((a t + b) t + c) t + value: computed once from
+    /// `data`, so that a lookup is a load and a Horner evaluation.
+    #[serde(skip)]
+    cubic: Vec<[f64; 4]>,
     n: usize,
     interpolation: Interpolation,
 }
@@ -114,8 +122,22 @@ impl PeriodicTable {
         data.extend_from_slice(values);
         data.push(values[0]);
         data.push(values[1]);
+        let cubic = match interpolation {
+            Interpolation::Linear => Vec::new(),
+            Interpolation::Cubic => data
+                .windows(4)
+                .map(|d| {
+                    let (p0, p1, p2, p3) = (d[0], d[1], d[2], d[3]);
+                    let a = -0.5 * p0 + 1.5 * p1 - 1.5 * p2 + 0.5 * p3;
+                    let b = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3;
+                    let c = 0.5 * (p2 - p0);
+                    [a, b, c, p1]
+                })
+                .collect(),
+        };
         Self {
             data,
+            cubic,
             n,
             interpolation,
         }
@@ -127,21 +149,39 @@ impl PeriodicTable {
         Self::new(&values, interpolation)
     }
 
+    /// The interval i (nodes i and i + 1) that holds tau and the position t in [0, 1] in it.
+    #[inline]
+    fn locate(&self, tau: f64) -> (usize, f64) {
+        let n = self.n;
+        if n.is_power_of_two() {
+            // tau n is exact, so one floor of it gives the node; the mask reduces it modulo
+            // n (two's complement: negative node numbers too). The floor is the nearest
+            // integer from the 1.5 2^52 trick, less one where that lies above.
+            let x = tau * n as f64;
+            let y = x + ROUND;
+            let k = y - ROUND;
+            let above = k > x;
+            let i = (y.to_bits() as usize).wrapping_sub(above as usize) & (n - 1);
+            (i, x - if above { k - 1.0 } else { k })
+        } else {
+            let x = (tau - crate::trig::floor(tau)) * n as f64;
+            let i = (x as u32 as usize).min(n - 1);
+            (i, x - i as f64)
+        }
+    }
+
     /// Value at tau (any real; reduced modulo 1).
     #[inline]
     pub fn eval(&self, tau: f64) -> f64 {
-        let x = (tau - crate::trig::floor(tau)) * self.n as f64;
-        let i = (x as usize).min(self.n - 1);
-        let t = x - i as f64;
-        // data[i + 1] is node i.
-        let d = &self.data[i..i + 4];
+        let (i, t) = self.locate(tau);
         match self.interpolation {
-            Interpolation::Linear => d[1] + t * (d[2] - d[1]),
+            Interpolation::Linear => {
+                // data[i + 1] is node i.
+                let d = &self.data[i + 1..i + 3];
+                d[0] + t * (d[1] - d[0])
+            }
             Interpolation::Cubic => {
-                let (p0, p1, p2, p3) = (d[0], d[1], d[2], d[3]);
-                let a = -0.5 * p0 + 1.5 * p1 - 1.5 * p2 + 0.5 * p3;
-                let b = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3;
-                let c = 0.5 * (p2 - p0);
+                let [a, b, c, p1] = self.cubic[i];
                 ((a * t + b) * t + c) * t + p1
             }
         }
@@ -227,5 +267,49 @@ impl MeshStiffnessModel {
     #[inline]
     pub fn eval(&self, tau: f64) -> f64 {
         self.table.eval(tau)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lookup as first written: the fraction of tau, then the interval, then the
+    /// interpolation from the four nodes around it.
+    fn eval_from_nodes(t: &PeriodicTable, tau: f64) -> f64 {
+        let x = (tau - crate::trig::floor(tau)) * t.n as f64;
+        let i = (x as usize).min(t.n - 1);
+        let u = x - i as f64;
+        let d = &t.data[i..i + 4];
+        match t.interpolation {
+            Interpolation::Linear => d[1] + u * (d[2] - d[1]),
+            Interpolation::Cubic => {
+                let (p0, p1, p2, p3) = (d[0], d[1], d[2], d[3]);
+                let a = -0.5 * p0 + 1.5 * p1 - 1.5 * p2 + 0.5 * p3;
+                let b = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3;
+                let c = 0.5 * (p2 - p0);
+                ((a * u + b) * u + c) * u + p1
+            }
+        }
+    }
+
+    #[test]
+    fn lookups_match_the_interpolation_from_the_nodes() {
+        let f = |t: f64| 5e8 + 1e8 * (TAU * t).sin() + 3e7 * (TAU * 7.0 * t).cos();
+        for n in [4, 720, 1000, 8192] {
+            for interpolation in [Interpolation::Linear, Interpolation::Cubic] {
+                let table = PeriodicTable::from_fn(n, interpolation, f);
+                let mut worst: f64 = 0.0;
+                for i in 0..20_000 {
+                    // Negative and large mesh positions, nodes and interval ends included.
+                    let tau = -3.0e4 + i as f64 * 3.017_3 + (i % 7) as f64 * 0.25;
+                    for tau in [tau, tau / 1e4, (i as f64 - 1e4) / n as f64] {
+                        let (a, b) = (table.eval(tau), eval_from_nodes(&table, tau));
+                        worst = worst.max((a - b).abs() / 6.3e8);
+                    }
+                }
+                assert!(worst < 1e-14, "{n} nodes, {interpolation:?}: {worst:e}");
+            }
+        }
     }
 }
