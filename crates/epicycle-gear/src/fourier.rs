@@ -150,7 +150,7 @@ impl PeriodicTable {
     }
 
     /// The interval i (nodes i and i + 1) that holds tau and the position t in [0, 1] in it.
-    #[inline]
+    #[inline(always)]
     fn locate(&self, tau: f64) -> (usize, f64) {
         let n = self.n;
         if n.is_power_of_two() {
@@ -171,7 +171,7 @@ impl PeriodicTable {
     }
 
     /// Value at tau (any real; reduced modulo 1).
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, tau: f64) -> f64 {
         let (i, t) = self.locate(tau);
         match self.interpolation {

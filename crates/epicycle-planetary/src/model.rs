@@ -185,6 +185,39 @@ fn contact(delta: f64, rate: f64, k: f64, c: f64, backlash: f64) -> f64 {
     }
 }
 
+/// Fixed-frame displacement and velocity of a central body at (x, y) with velocity
+/// (vx, vy) in the carrier frame, the carrier at speed w and angle (sin, cos) `rot`.
+#[inline(always)]
+fn to_fixed(x: f64, y: f64, vx: f64, vy: f64, w: f64, rot: (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let (sc, cc) = rot;
+    let (vx, vy) = (vx - w * y, vy + w * x);
+    (
+        (cc * x - sc * y, sc * x + cc * y),
+        (cc * vx - sc * vy, sc * vx + cc * vy),
+    )
+}
+
+/// A housing support on a central body with position `q` and velocity `v` (x, y, theta):
+/// its force plus `extra` (fixed frame) and the weight `weight` [N], in carrier-frame
+/// components, and its restoring torque [N m].
+#[inline(always)]
+fn support_force(
+    s: &LinearSupport,
+    weight: f64,
+    q: &[f64],
+    v: &[f64],
+    w: f64,
+    rot: (f64, f64),
+    extra: (f64, f64),
+) -> ((f64, f64), f64) {
+    let (sc, cc) = rot;
+    let ((dxf, dyf), (vxf, vyf)) = to_fixed(q[0], q[1], v[0], v[1], w, rot);
+    let fx = -s.kx * dxf - s.cx * vxf + extra.0;
+    let fy = -s.ky * dyf - s.cy * vyf - weight + extra.1;
+    let torque = s.kt * q[2] + s.ct * v[2];
+    ((cc * fx + sc * fy, -sc * fx + cc * fy), torque)
+}
+
 impl PlanetaryModel {
     /// Build from the parameters (gear set, supports, bearing, meshes, errors).
     pub fn from_config(cfg: &Config) -> Result<Self, PlanetaryError> {
@@ -358,6 +391,7 @@ impl PlanetaryModel {
                 && e.planet_ring.len() == np
                 && e.sun_runout.len() == np
                 && e.ring_runout.len() == np
+                && self.mass.len() == nb
                 && self.inv_mass.len() == nb
                 && self.inv_inertia.len() == nb
         );
@@ -501,25 +535,33 @@ impl PlanetaryModel {
         moment += xc * fcy - yc * fcx + xr * fry - yr * frx + xs * fsy - ys * fsx;
 
         // Housing supports (fixed frame), the sun bearing and gravity on the central bodies:
-        // the force F in the fixed frame, rotated into the carrier frame, R^T F.
-        let support = |b: usize, extra: (f64, f64)| {
-            let s = &self.support[b];
-            let (xb, yb) = (qc[3 * b], qc[3 * b + 1]);
-            let (vx, vy) = (vc[3 * b] - w * yb, vc[3 * b + 1] + w * xb);
-            let (dxf, dyf) = (cc * xb - sc * yb, sc * xb + cc * yb);
-            let (vxf, vyf) = (cc * vx - sc * vy, sc * vx + cc * vy);
-            let fx = -s.kx * dxf - s.cx * vxf + extra.0;
-            let fy = -s.ky * dyf - s.cy * vyf - self.mass[b] * self.gravity + extra.1;
-            let torque = s.kt * qc[3 * b + THETA] + s.ct * vc[3 * b + THETA];
-            (to_rot(fx, fy), torque)
-        };
-        let ((qcx, qcy), tqc) = support(CARRIER, (0.0, 0.0));
-        let ((qrx, qry), tqr) = support(RING, (0.0, 0.0));
+        // the force F in the fixed frame, rotated into the carrier frame, R^T F; and the
+        // torsional support's torque.
+        let rot = (sc, cc);
+        let g = self.gravity;
+        let m = &self.mass;
+        let support = &self.support;
+        let ((qcx, qcy), tqc) = support_force(
+            &support[CARRIER],
+            m[CARRIER] * g,
+            &qc[0..3],
+            &vc[0..3],
+            w,
+            rot,
+            (0.0, 0.0),
+        );
+        let ((qrx, qry), tqr) = support_force(
+            &support[RING],
+            m[RING] * g,
+            &qc[3..6],
+            &vc[3..6],
+            w,
+            rot,
+            (0.0, 0.0),
+        );
         let bearing = match &self.sun_bearing {
             Some(bearing) => {
-                let (dxf, dyf) = (cc * xs - sc * ys, sc * xs + cc * ys);
-                let (vx, vy) = (vxs - w * ys, vys + w * xs);
-                let (vxf, vyf) = (cc * vx - sc * vy, sc * vx + cc * vy);
+                let ((dxf, dyf), (vxf, vyf)) = to_fixed(xs, ys, vxs, vys, w, rot);
                 let cage = trig.sin_cos(bearing.cage_ratio * qc[3 * SUN + THETA]);
                 let bf = bearing.force_sum::<OUT>(dxf, dyf, vxf, vyf, cage);
                 if OUT {
@@ -531,7 +573,15 @@ impl PlanetaryModel {
             }
             None => (0.0, 0.0),
         };
-        let ((qsx, qsy), tqs) = support(SUN, bearing);
+        let ((qsx, qsy), tqs) = support_force(
+            &support[SUN],
+            m[SUN] * g,
+            &qc[6..9],
+            &vc[6..9],
+            w,
+            rot,
+            bearing,
+        );
 
         let wdot = (fct - tqc + ports.carrier_torque - moment) * self.inv_inertia[CARRIER];
         let (w2, ww) = (2.0 * w, w * w);
