@@ -7,6 +7,7 @@
 //! polynomials, or the energy-method samples interpolated linearly, which keeps the jumps
 //! where pairs enter and leave contact sharp). A table lookup is a handful of flops.
 
+use crate::trig::F64x2;
 use epicycle_params::StiffnessModel;
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -110,6 +111,9 @@ pub struct PeriodicTable {
     cubic: Vec<[f64; 4]>,
     n: usize,
     interpolation: Interpolation,
+    /// Cubic with a power-of-two number of nodes: [`Self::eval_pair`] takes SIMD lanes.
+    #[serde(skip)]
+    paired: bool,
 }
 
 impl PeriodicTable {
@@ -140,6 +144,7 @@ impl PeriodicTable {
             cubic,
             n,
             interpolation,
+            paired: interpolation == Interpolation::Cubic && n.is_power_of_two(),
         }
     }
 
@@ -185,6 +190,28 @@ impl PeriodicTable {
                 ((a * t + b) * t + c) * t + p1
             }
         }
+    }
+
+    /// `first` at the first lane of tau and `second` at the second, the results of
+    /// [`Self::eval`] of each; for two cubic tables with power-of-two node counts (the
+    /// Fourier model) in SIMD lanes.
+    #[inline(always)]
+    pub fn eval_pair(first: &Self, second: &Self, tau: F64x2) -> F64x2 {
+        if !(first.paired && second.paired) {
+            return F64x2::new(first.eval(tau.lo()), second.eval(tau.hi()));
+        }
+        // As `locate`: tau n exact, the floor from the nearest integer, then masked.
+        let x = tau * F64x2::new(first.n as f64, second.n as f64);
+        let round = F64x2::splat(ROUND);
+        let k = (x + round) - round;
+        let floor = k.gt(x).select(k - F64x2::splat(1.0), k);
+        let t = x - floor;
+        let [b0, b1] = (floor + round).to_bits();
+        let [a0, b0, c0, p0] = first.cubic[b0 as usize & (first.n - 1)];
+        let [a1, b1, c1, p1] = second.cubic[b1 as usize & (second.n - 1)];
+        let (a, b) = (F64x2::new(a0, a1), F64x2::new(b0, b1));
+        let (c, p) = (F64x2::new(c0, c1), F64x2::new(p0, p1));
+        ((a * t + b) * t + c) * t + p
     }
 
     /// Number of nodes.
@@ -268,6 +295,12 @@ impl MeshStiffnessModel {
     pub fn eval(&self, tau: f64) -> f64 {
         self.table.eval(tau)
     }
+
+    /// `first` at the first lane of tau, `second` at the second [N/m].
+    #[inline(always)]
+    pub fn eval_pair(first: &Self, second: &Self, tau: F64x2) -> F64x2 {
+        PeriodicTable::eval_pair(&first.table, &second.table, tau)
+    }
 }
 
 #[cfg(test)]
@@ -306,6 +339,8 @@ mod tests {
                     for tau in [tau, tau / 1e4, (i as f64 - 1e4) / n as f64] {
                         let (a, b) = (table.eval(tau), eval_from_nodes(&table, tau));
                         worst = worst.max((a - b).abs() / 6.3e8);
+                        let pair = PeriodicTable::eval_pair(&table, &table, F64x2::new(tau, -tau));
+                        assert_eq!((pair.lo(), pair.hi()), (a, table.eval(-tau)));
                     }
                 }
                 assert!(worst < 1e-14, "{n} nodes, {interpolation:?}: {worst:e}");

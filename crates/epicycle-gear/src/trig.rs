@@ -22,7 +22,8 @@ pub fn floor(x: f64) -> f64 {
 /// Table of sin and cos at k 2 pi / 256.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FastTrig {
-    table: Vec<(f64, f64)>,
+    /// A fixed-size array: a masked index needs no bounds check.
+    table: Box<[(f64, f64); N]>,
 }
 
 impl Default for FastTrig {
@@ -34,10 +35,11 @@ impl Default for FastTrig {
 impl FastTrig {
     /// Build the table.
     pub fn new() -> Self {
+        let table: Vec<(f64, f64)> = (0..N)
+            .map(|k| (TAU * k as f64 / N as f64).sin_cos())
+            .collect();
         Self {
-            table: (0..N)
-                .map(|k| (TAU * k as f64 / N as f64).sin_cos())
-                .collect(),
+            table: table.into_boxed_slice().try_into().expect("N entries"),
         }
     }
 
@@ -59,10 +61,286 @@ impl FastTrig {
         (sa * cd + ca * sd, ca * cd - sa * sd)
     }
 
+    /// [`Self::sin_cos_cycles`] of two arguments at once (the same operations in two
+    /// SIMD lanes, so the same results): (sin, cos), lane by lane.
+    #[inline(always)]
+    pub fn sin_cos_cycles2(&self, cycles: F64x2) -> (F64x2, F64x2) {
+        let x = cycles * F64x2::splat(N as f64);
+        let y = x + F64x2::splat(ROUND);
+        let k = y - F64x2::splat(ROUND);
+        let d = (x - k) * F64x2::splat(TAU / N as f64);
+        let [b0, b1] = y.to_bits();
+        let (s0, c0) = self.table[b0 as usize & (N - 1)];
+        let (s1, c1) = self.table[b1 as usize & (N - 1)];
+        let (sa, ca) = (F64x2::new(s0, s1), F64x2::new(c0, c1));
+        let one = F64x2::splat(1.0);
+        let d2 = d * d;
+        let sd = d * (one - d2 * (F64x2::splat(1.0 / 6.0) - d2 * F64x2::splat(1.0 / 120.0)));
+        let cd = one
+            - d2 * (F64x2::splat(0.5)
+                - d2 * (F64x2::splat(1.0 / 24.0) - d2 * F64x2::splat(1.0 / 720.0)));
+        (sa * cd + ca * sd, ca * cd - sa * sd)
+    }
+
     /// (sin, cos) of an angle in radians.
     #[inline]
     pub fn sin_cos(&self, angle: f64) -> (f64, f64) {
         self.sin_cos_cycles(angle * (1.0 / TAU))
+    }
+}
+
+/// Two f64 lanes for the right-hand sides' paired computations: on x86-64 one SSE2
+/// register (SSE2 is part of the x86-64 baseline, so no CPU check is needed), elsewhere a
+/// plain pair. Every operation is the IEEE operation lane by lane, so results are those
+/// of the same scalar code.
+#[derive(Debug, Clone, Copy)]
+pub struct F64x2(Lanes);
+
+/// A lane mask from a comparison of [`F64x2`]s (all bits set where true).
+#[derive(Debug, Clone, Copy)]
+pub struct Mask2(Lanes);
+
+#[cfg(target_arch = "x86_64")]
+type Lanes = std::arch::x86_64::__m128d;
+#[cfg(not(target_arch = "x86_64"))]
+type Lanes = [f64; 2];
+
+/// SSE2 implementations. SAFETY (every `unsafe` block below): the intrinsics need only
+/// SSE2, which every x86-64 target has, and none of them touches memory.
+#[cfg(target_arch = "x86_64")]
+mod lanes {
+    use super::Lanes;
+    use std::arch::x86_64::*;
+
+    #[inline(always)]
+    pub fn new(lo: f64, hi: f64) -> Lanes {
+        unsafe { _mm_set_pd(hi, lo) }
+    }
+    #[inline(always)]
+    pub fn splat(v: f64) -> Lanes {
+        unsafe { _mm_set1_pd(v) }
+    }
+    #[inline(always)]
+    pub fn lo(a: Lanes) -> f64 {
+        unsafe { _mm_cvtsd_f64(a) }
+    }
+    #[inline(always)]
+    pub fn hi(a: Lanes) -> f64 {
+        unsafe { _mm_cvtsd_f64(_mm_unpackhi_pd(a, a)) }
+    }
+    #[inline(always)]
+    pub fn splat_lo(a: Lanes) -> Lanes {
+        unsafe { _mm_unpacklo_pd(a, a) }
+    }
+    #[inline(always)]
+    pub fn splat_hi(a: Lanes) -> Lanes {
+        unsafe { _mm_unpackhi_pd(a, a) }
+    }
+    #[inline(always)]
+    pub fn add(a: Lanes, b: Lanes) -> Lanes {
+        unsafe { _mm_add_pd(a, b) }
+    }
+    #[inline(always)]
+    pub fn sub(a: Lanes, b: Lanes) -> Lanes {
+        unsafe { _mm_sub_pd(a, b) }
+    }
+    #[inline(always)]
+    pub fn mul(a: Lanes, b: Lanes) -> Lanes {
+        unsafe { _mm_mul_pd(a, b) }
+    }
+    #[inline(always)]
+    pub fn sqrt(a: Lanes) -> Lanes {
+        unsafe { _mm_sqrt_pd(a) }
+    }
+    #[inline(always)]
+    pub fn gt(a: Lanes, b: Lanes) -> Lanes {
+        unsafe { _mm_cmpgt_pd(a, b) }
+    }
+    #[inline(always)]
+    pub fn and(a: Lanes, b: Lanes) -> Lanes {
+        unsafe { _mm_and_pd(a, b) }
+    }
+    #[inline(always)]
+    pub fn or(a: Lanes, b: Lanes) -> Lanes {
+        unsafe { _mm_or_pd(a, b) }
+    }
+    /// Where `m`, a; elsewhere b.
+    #[inline(always)]
+    pub fn select(m: Lanes, a: Lanes, b: Lanes) -> Lanes {
+        unsafe { _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)) }
+    }
+}
+
+/// Portable implementations, lane by lane.
+#[cfg(not(target_arch = "x86_64"))]
+mod lanes {
+    use super::Lanes;
+
+    #[inline(always)]
+    fn map2(a: Lanes, b: Lanes, f: impl Fn(f64, f64) -> f64) -> Lanes {
+        [f(a[0], b[0]), f(a[1], b[1])]
+    }
+    #[inline(always)]
+    fn bits2(a: Lanes, b: Lanes, f: impl Fn(u64, u64) -> u64) -> Lanes {
+        map2(a, b, |x, y| f64::from_bits(f(x.to_bits(), y.to_bits())))
+    }
+    #[inline(always)]
+    fn mask(v: bool) -> f64 {
+        f64::from_bits(if v { u64::MAX } else { 0 })
+    }
+    #[inline(always)]
+    pub fn new(lo: f64, hi: f64) -> Lanes {
+        [lo, hi]
+    }
+    #[inline(always)]
+    pub fn splat(v: f64) -> Lanes {
+        [v, v]
+    }
+    #[inline(always)]
+    pub fn lo(a: Lanes) -> f64 {
+        a[0]
+    }
+    #[inline(always)]
+    pub fn hi(a: Lanes) -> f64 {
+        a[1]
+    }
+    #[inline(always)]
+    pub fn splat_lo(a: Lanes) -> Lanes {
+        [a[0], a[0]]
+    }
+    #[inline(always)]
+    pub fn splat_hi(a: Lanes) -> Lanes {
+        [a[1], a[1]]
+    }
+    #[inline(always)]
+    pub fn add(a: Lanes, b: Lanes) -> Lanes {
+        map2(a, b, |x, y| x + y)
+    }
+    #[inline(always)]
+    pub fn sub(a: Lanes, b: Lanes) -> Lanes {
+        map2(a, b, |x, y| x - y)
+    }
+    #[inline(always)]
+    pub fn mul(a: Lanes, b: Lanes) -> Lanes {
+        map2(a, b, |x, y| x * y)
+    }
+    #[inline(always)]
+    pub fn sqrt(a: Lanes) -> Lanes {
+        [a[0].sqrt(), a[1].sqrt()]
+    }
+    #[inline(always)]
+    pub fn gt(a: Lanes, b: Lanes) -> Lanes {
+        map2(a, b, |x, y| mask(x > y))
+    }
+    #[inline(always)]
+    pub fn and(a: Lanes, b: Lanes) -> Lanes {
+        bits2(a, b, |x, y| x & y)
+    }
+    #[inline(always)]
+    pub fn or(a: Lanes, b: Lanes) -> Lanes {
+        bits2(a, b, |x, y| x | y)
+    }
+    #[inline(always)]
+    pub fn select(m: Lanes, a: Lanes, b: Lanes) -> Lanes {
+        or(and(m, a), bits2(m, b, |x, y| !x & y))
+    }
+}
+
+impl F64x2 {
+    /// (lo, hi).
+    #[inline(always)]
+    pub fn new(lo: f64, hi: f64) -> Self {
+        Self(lanes::new(lo, hi))
+    }
+    /// (v, v).
+    #[inline(always)]
+    pub fn splat(v: f64) -> Self {
+        Self(lanes::splat(v))
+    }
+    /// The first lane.
+    #[inline(always)]
+    pub fn lo(self) -> f64 {
+        lanes::lo(self.0)
+    }
+    /// The second lane.
+    #[inline(always)]
+    pub fn hi(self) -> f64 {
+        lanes::hi(self.0)
+    }
+    /// (lo, lo).
+    #[inline(always)]
+    pub fn splat_lo(self) -> Self {
+        Self(lanes::splat_lo(self.0))
+    }
+    /// (hi, hi).
+    #[inline(always)]
+    pub fn splat_hi(self) -> Self {
+        Self(lanes::splat_hi(self.0))
+    }
+    /// lo + hi.
+    #[inline(always)]
+    pub fn sum(self) -> f64 {
+        self.lo() + self.hi()
+    }
+    /// The bits of each lane.
+    #[inline(always)]
+    pub fn to_bits(self) -> [u64; 2] {
+        [self.lo().to_bits(), self.hi().to_bits()]
+    }
+    /// Square root of each lane.
+    #[inline(always)]
+    pub fn sqrt(self) -> Self {
+        Self(lanes::sqrt(self.0))
+    }
+    /// self > other, lane by lane (false for NaN).
+    #[inline(always)]
+    pub fn gt(self, other: Self) -> Mask2 {
+        Mask2(lanes::gt(self.0, other.0))
+    }
+}
+
+impl Mask2 {
+    /// `a` where true, `b` where false.
+    #[inline(always)]
+    pub fn select(self, a: F64x2, b: F64x2) -> F64x2 {
+        F64x2(lanes::select(self.0, a.0, b.0))
+    }
+    /// `a` where true, 0 where false.
+    #[inline(always)]
+    pub fn and(self, a: F64x2) -> F64x2 {
+        F64x2(lanes::and(self.0, a.0))
+    }
+}
+
+impl std::ops::BitOr for Mask2 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        Self(lanes::or(self.0, o.0))
+    }
+}
+
+impl std::ops::Add for F64x2 {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self(lanes::add(self.0, o.0))
+    }
+}
+
+impl std::ops::Sub for F64x2 {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self(lanes::sub(self.0, o.0))
+    }
+}
+
+impl std::ops::Mul for F64x2 {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Self(lanes::mul(self.0, o.0))
     }
 }
 
@@ -84,6 +362,14 @@ mod tests {
         assert!(worst < 2e-13, "{worst:e}");
         for x in [-3.5, -3.0, -2.7, -0.0, 0.0, 0.3, 1.0, 7.9999] {
             assert_eq!(floor(x), f64::floor(x), "{x}");
+        }
+        // The paired version gives the scalar results, bit for bit.
+        for i in 0..20_000 {
+            let (a, b) = (-300.0 + i as f64 * 0.031_7, 1e3 - i as f64 * 0.77);
+            let (s2, c2) = t.sin_cos_cycles2(F64x2::new(a, b));
+            let (sa, ca) = t.sin_cos_cycles(a);
+            let (sb, cb) = t.sin_cos_cycles(b);
+            assert_eq!([s2.lo(), c2.lo(), s2.hi(), c2.hi()], [sa, ca, sb, cb]);
         }
         let (s, c) = t.sin_cos_cycles(0.25);
         assert!((s - 1.0).abs() < 1e-15 && c.abs() < 1e-15);
