@@ -20,6 +20,7 @@ use crate::bearing::{BearingForce, HertzBearing};
 use crate::state::{self, CARRIER, RING, SUN, THETA};
 use epicycle_gear::mesh_error::Harmonic;
 use epicycle_gear::stiffness::mesh_stiffness;
+use epicycle_gear::trig::F64x2;
 use epicycle_gear::{MeshErrors, MeshPhases, MeshStiffnessModel, PlanetarySet};
 use epicycle_params::Config;
 use serde::Serialize;
@@ -172,17 +173,6 @@ pub struct PlanetaryModel {
     /// Table-based sine and cosine for the right-hand side.
     #[serde(skip)]
     pub trig: epicycle_gear::FastTrig,
-}
-
-#[inline]
-fn contact(delta: f64, rate: f64, k: f64, c: f64, backlash: f64) -> f64 {
-    if delta > 0.0 {
-        k * delta + c * rate
-    } else if delta < -backlash {
-        k * (delta + backlash) + c * rate
-    } else {
-        0.0
-    }
 }
 
 /// Fixed-frame displacement and velocity of a central body at (x, y) with velocity
@@ -428,8 +418,6 @@ impl PlanetaryModel {
             }
         };
         let (sun_k, ring_k) = (&self.sun_mesh.stiffness, &self.ring_mesh.stiffness);
-        let (sun_c, ring_c) = (self.sun_mesh.damping, self.ring_mesh.damping);
-        let backlash = self.backlash;
         let pb = &self.planet_bearing;
         // Gravity on a planet, in the carrier frame.
         let to_rot = |fx: f64, fy: f64| (cc * fx + sc * fy, -sc * fx + cc * fy);
@@ -441,15 +429,35 @@ impl PlanetaryModel {
         let (vxr, vyr) = (vc[3 * RING], vc[3 * RING + 1]);
         let (xc, yc) = (qc[3 * CARRIER], qc[3 * CARRIER + 1]);
         let (vxc, vyc) = (vc[3 * CARRIER], vc[3 * CARRIER + 1]);
-        let sun_twist = rbs * sun_rel;
-        let ring_twist = rbr * ring_rel;
-        let sun_twist_rate = rbs * sun_rel_rate;
-        let ring_twist_rate = rbr * ring_rel_rate;
+
+        // A planet's two meshes follow the same formulas: they are computed side by side in
+        // the two lanes of an F64x2, lane 0 the sun-planet and lane 1 the ring-planet mesh.
+        // The ring mesh is written with the signs moved so that both lanes are the same
+        // expression: (x_p - x_r) m_x = (x_r - x_p)(-m_x) and - r_bp theta = (-r_bp) theta
+        // exactly, so each lane gives the bits of the scalar formula.
+        let pair = F64x2::new;
+        let central_x = pair(xs, xr);
+        let central_y = pair(ys, yr);
+        let central_vx = pair(vxs, vxr);
+        let central_vy = pair(vys, vyr);
+        let twist = pair(rbs * sun_rel, rbr * ring_rel);
+        let twist_rate = pair(rbs * sun_rel_rate, rbr * ring_rel_rate);
+        let rbp_signed = pair(rbp, -rbp);
+        let mesh_ac = pair(e.sun_mesh.ac, ring_mesh.ac);
+        let mesh_as = pair(e.sun_mesh.as_, ring_mesh.as_);
+        let (runout_s, runout_c) = (pair(ss, sr), pair(cs, cr));
+        let runout_rate = pair(sun_rel_rate, ring_rel_rate);
+        let damping = pair(self.sun_mesh.damping, self.ring_mesh.damping);
+        let backlash = F64x2::splat(self.backlash);
+        let minus_backlash = F64x2::splat(-self.backlash);
+        let zero = F64x2::splat(0.0);
+        // Torque arms of the mesh forces on sun and ring, and on the carrier.
+        let central_arm = pair(rbs, rbr);
+        let carrier_arm = pair(rbs + rbp, rbr - rbp);
 
         // Forces on the central bodies from the meshes and planet bearings, summed planet
-        // by planet in registers.
-        let (mut fsx, mut fsy, mut fst) = (0.0, 0.0, 0.0);
-        let (mut frx, mut fry, mut frt) = (0.0, 0.0, 0.0);
+        // by planet in registers: (sun, ring) in lanes, the carrier's alone.
+        let (mut central_fx, mut central_fy, mut central_t) = (zero, zero, zero);
         let (mut fcx, mut fcy, mut fct) = (0.0, 0.0, 0.0);
         // Sum over the planets of X Q_y - Y Q_x of the carrier-frame forces.
         let mut moment = 0.0;
@@ -468,70 +476,82 @@ impl PlanetaryModel {
             let tau_s = pg.sun_phase0 - zp_cycles * rel;
             let tau_r = tau_s + self.ring_sun_phase;
             let tau_rate = TAU * (-zp_cycles * rel_rate);
-            let (spn, cpn) = trig.sin_cos(rel);
-            let (sms, cms) = trig.sin_cos_cycles(tau_s);
+            // (sin, cos) of the planet angle (lane 0) and the sun mesh phase (lane 1).
+            let (s, c) = trig.sin_cos_cycles2(pair(rel * (1.0 / TAU), tau_s));
+            let (spn, cpn, sms, cms) = (s.splat_lo(), c.splat_lo(), s.splat_hi(), c.splat_hi());
 
-            // Sun-planet mesh.
-            let err_s =
-                e.sun_mesh.at(sms, cms) + e.planet_sun[n].at(spn, cpn) + e.sun_runout[n].at(ss, cs);
-            let err_s_rate = e.sun_mesh.rate(sms, cms, tau_rate)
-                + e.planet_sun[n].rate(spn, cpn, rel_rate)
-                + e.sun_runout[n].rate(ss, cs, sun_rel_rate);
-            let (nx, ny) = pg.n_sun;
-            let d_s = (xs - xp) * nx + (ys - yp) * ny + sun_twist + rbp * rel - err_s;
-            let dd_s =
-                (vxs - vxp) * nx + (vys - vyp) * ny + sun_twist_rate + rbp * rel_rate - err_s_rate;
-            let k_s = sun_k.eval(tau_s);
-            let f_s = contact(d_s, dd_s, k_s, sun_c, backlash);
+            // Mesh errors (Harmonic::at and ::rate in lanes).
+            let (ps, pr) = (e.planet_sun[n], e.planet_ring[n]);
+            let (planet_ac, planet_as) = (pair(ps.ac, pr.ac), pair(ps.as_, pr.as_));
+            let (rs, rr) = (e.sun_runout[n], e.ring_runout[n]);
+            let (runout_ac, runout_as) = (pair(rs.ac, rr.ac), pair(rs.as_, rr.as_));
+            let err = (sms * mesh_ac + cms * mesh_as)
+                + (spn * planet_ac + cpn * planet_as)
+                + (runout_s * runout_ac + runout_c * runout_as);
+            let err_rate = (cms * mesh_ac - sms * mesh_as) * F64x2::splat(tau_rate)
+                + (cpn * planet_ac - spn * planet_as) * F64x2::splat(rel_rate)
+                + (runout_c * runout_ac - runout_s * runout_as) * runout_rate;
 
-            // Ring-planet mesh.
-            let err_r = ring_mesh.at(sms, cms)
-                + e.planet_ring[n].at(spn, cpn)
-                + e.ring_runout[n].at(sr, cr);
-            let err_r_rate = ring_mesh.rate(sms, cms, tau_rate)
-                + e.planet_ring[n].rate(spn, cpn, rel_rate)
-                + e.ring_runout[n].rate(sr, cr, ring_rel_rate);
-            let (mx, my) = pg.n_ring;
-            let d_r = (xp - xr) * mx + (yp - yr) * my + ring_twist - rbp * rel - err_r;
-            let dd_r =
-                (vxp - vxr) * mx + (vyp - vyr) * my + ring_twist_rate - rbp * rel_rate - err_r_rate;
-            let k_r = ring_k.eval(tau_r);
-            let f_r = contact(d_r, dd_r, k_r, ring_c, backlash);
+            // Deflections and their rates.
+            let normal_x = pair(pg.n_sun.0, -pg.n_ring.0);
+            let normal_y = pair(pg.n_sun.1, -pg.n_ring.1);
+            let d = (central_x - F64x2::splat(xp)) * normal_x
+                + (central_y - F64x2::splat(yp)) * normal_y
+                + twist
+                + rbp_signed * F64x2::splat(rel)
+                - err;
+            let dd = (central_vx - F64x2::splat(vxp)) * normal_x
+                + (central_vy - F64x2::splat(vyp)) * normal_y
+                + twist_rate
+                + rbp_signed * F64x2::splat(rel_rate)
+                - err_rate;
+
+            // Mesh forces without branches: k delta + c delta' in contact (delta > 0),
+            // k (delta + b) + c delta' in back-flank contact (delta < -b), none in the backlash.
+            let k = MeshStiffnessModel::eval_pair(sun_k, ring_k, pair(tau_s, tau_r));
+            let in_contact = d.gt(zero);
+            let squeezed = d + backlash;
+            let force = k * in_contact.select(d, squeezed) + damping * dd;
+            let f = (in_contact | minus_backlash.gt(d)).and(force);
 
             // Planet bearing, in the carrier frame.
             let fbx = -pb.kx * (xp - xc) - pb.cx * (vxp - vxc);
             let fby = -pb.ky * (yp - yc) - pb.cy * (vyp - vyc);
 
-            fsx -= f_s * nx;
-            fsy -= f_s * ny;
-            fst -= f_s * rbs;
-            fct += f_s * (rbs + rbp);
-            frx += f_r * mx;
-            fry += f_r * my;
-            frt -= f_r * rbr;
-            fct += f_r * (rbr - rbp);
+            // Lanes (f_s n_x, -f_r m_x) and (f_s n_y, -f_r m_y): minus the forces on sun and
+            // ring, and the two terms of the force on the planet.
+            let (fnx, fny) = (f * normal_x, f * normal_y);
+            central_fx = central_fx - fnx;
+            central_fy = central_fy - fny;
+            central_t = central_t - f * central_arm;
+            let carrier = f * carrier_arm;
+            fct = fct + carrier.lo() + carrier.hi();
             fcx -= fbx;
             fcy -= fby;
 
-            let qx = f_s * nx - f_r * mx + fbx;
-            let qy = f_s * ny - f_r * my + fby;
+            let qx = fnx.sum() + fbx;
+            let qy = fny.sum() + fby;
             let (xx, yy) = (pg.center.0 + xp, pg.center.1 + yp);
             moment += xx * qy - yy * qx;
             dvn[0] = qx + gx;
             dvn[1] = qy + gy;
-            dvn[2] = -(f_s * rbp) + f_r * rbp;
+            let planet_t = f * rbp_signed;
+            dvn[2] = -planet_t.lo() - planet_t.hi();
 
             if OUT {
                 if let Some(o) = out.as_deref_mut() {
-                    o.sun_mesh_force[n] = f_s;
-                    o.ring_mesh_force[n] = f_r;
-                    o.sun_mesh_stiffness[n] = k_s;
-                    o.ring_mesh_stiffness[n] = k_r;
-                    o.sun_mesh_deflection[n] = d_s;
-                    o.ring_mesh_deflection[n] = d_r;
+                    o.sun_mesh_force[n] = f.lo();
+                    o.ring_mesh_force[n] = f.hi();
+                    o.sun_mesh_stiffness[n] = k.lo();
+                    o.ring_mesh_stiffness[n] = k.hi();
+                    o.sun_mesh_deflection[n] = d.lo();
+                    o.ring_mesh_deflection[n] = d.hi();
                 }
             }
         }
+        let (fsx, frx) = (central_fx.lo(), central_fx.hi());
+        let (fsy, fry) = (central_fy.lo(), central_fy.hi());
+        let (fst, frt) = (central_t.lo(), central_t.hi());
         moment += xc * fcy - yc * fcx + xr * fry - yr * frx + xs * fsy - ys * fsx;
 
         // Housing supports (fixed frame), the sun bearing and gravity on the central bodies:
