@@ -7,6 +7,7 @@
 //! clearance c_r) and pushes back with K_c delta_i^(3/2) when delta_i > 0. The force enters
 //! the equations of motion directly; the equivalent stiffness of Eq. (13) is an output.
 
+use epicycle_gear::trig::F64x2;
 use epicycle_params::{BearingModel, SunBearing};
 use serde::Serialize;
 
@@ -25,6 +26,10 @@ pub struct HertzBearing {
     pub cage_ratio: f64,
     /// cos and sin of each ball's offset 2 pi (i - 1) / N_b from the cage angle.
     offsets: Vec<(f64, f64)>,
+    /// The same offsets two balls at a time, ([cos, cos], [sin, sin]), padded to an even
+    /// number of balls with a ball at (0, 0), which never touches: see `force_sum`.
+    #[serde(skip)]
+    pairs: Vec<[[f64; 2]; 2]>,
 }
 
 /// Force of the bearing on the shaft and its equivalent stiffness (Eq. 13), fixed frame.
@@ -49,9 +54,16 @@ impl HertzBearing {
             return None;
         }
         let step = std::f64::consts::TAU / p.balls as f64;
-        let offsets = (0..p.balls)
+        let offsets: Vec<(f64, f64)> = (0..p.balls)
             .map(|i| (step * i as f64).sin_cos())
             .map(|(s, c)| (c, s))
+            .collect();
+        let pairs = offsets
+            .chunks(2)
+            .map(|b| {
+                let (c1, s1) = b.get(1).copied().unwrap_or((0.0, 0.0));
+                [[b[0].0, c1], [b[0].1, s1]]
+            })
             .collect();
         Some(Self {
             balls: p.balls as usize,
@@ -63,6 +75,7 @@ impl HertzBearing {
                     - p.ball_diameter_mm / p.pitch_diameter_mm
                         * p.contact_angle_deg.to_radians().cos()),
             offsets,
+            pairs,
         })
     }
 
@@ -81,6 +94,12 @@ impl HertzBearing {
 
     /// [`Self::force_at`]; without `STIFFNESS` only the force (the right-hand side needs
     /// the equivalent stiffness and the loaded balls only as outputs), the rest zero.
+    ///
+    /// Ball i at phi_i = theta_cage + o_i is compressed by x cos phi_i + y sin phi_i - c_r
+    /// = x' cos o_i + y' sin o_i - c_r, (x', y') being the displacement in the frame that
+    /// turns with the cage: the force is summed in that frame and turned back once, two
+    /// balls at a time in SIMD lanes and without branches (an unloaded ball adds a zero
+    /// force). This sums in another order than ball by ball: the force changes by rounding.
     #[inline(always)]
     pub(crate) fn force_sum<const STIFFNESS: bool>(
         &self,
@@ -91,28 +110,41 @@ impl HertzBearing {
         cage: (f64, f64),
     ) -> BearingForce {
         let (sc, cc) = cage;
-        let mut out = BearingForce::default();
-        // Each ball's angle from the cage angle and its fixed offset: independent of the
-        // other balls (no recurrence), so the loop pipelines.
-        for &(co, so) in &self.offsets {
-            let c = cc * co - sc * so;
-            let s = sc * co + cc * so;
-            let d = x * c + y * s - self.clearance;
-            if d > 0.0 {
-                let r = d.sqrt();
-                let f = self.contact_stiffness * d * r;
-                out.fx -= f * c;
-                out.fy -= f * s;
-                if STIFFNESS {
-                    let k = 1.5 * self.contact_stiffness * r;
+        let xc = F64x2::splat(cc * x + sc * y);
+        let yc = F64x2::splat(cc * y - sc * x);
+        let (kc, cl) = (
+            F64x2::splat(self.contact_stiffness),
+            F64x2::splat(self.clearance),
+        );
+        let zero = F64x2::splat(0.0);
+        let (mut fx, mut fy) = (zero, zero);
+        for &[co, so] in &self.pairs {
+            let (co, so) = (F64x2::new(co[0], co[1]), F64x2::new(so[0], so[1]));
+            let d = xc * co + yc * so - cl;
+            let d = d.gt(zero).and(d);
+            let f = kc * d * d.sqrt();
+            fx = fx + f * co;
+            fy = fy + f * so;
+        }
+        let (fx, fy) = (fx.sum(), fy.sum());
+        let mut out = BearingForce {
+            fx: -(cc * fx - sc * fy) - self.damping * vx,
+            fy: -(sc * fx + cc * fy) - self.damping * vy,
+            ..BearingForce::default()
+        };
+        if STIFFNESS {
+            for &(co, so) in &self.offsets {
+                let c = cc * co - sc * so;
+                let s = sc * co + cc * so;
+                let d = x * c + y * s - self.clearance;
+                if d > 0.0 {
+                    let k = 1.5 * self.contact_stiffness * d.sqrt();
                     out.kx += k * c * c;
                     out.ky += k * s * s;
                     out.loaded += 1;
                 }
             }
         }
-        out.fx -= self.damping * vx;
-        out.fy -= self.damping * vy;
         out
     }
 }
