@@ -106,7 +106,7 @@ type Lanes = std::arch::x86_64::__m128d;
 type Lanes = [f64; 2];
 
 /// SSE2 implementations. SAFETY (every `unsafe` block below): the intrinsics need only
-/// SSE2, which every x86-64 target has, and none of them touches memory.
+/// SSE2, which every x86-64 target has, and touch no memory but where noted.
 #[cfg(target_arch = "x86_64")]
 mod lanes {
     use super::Lanes;
@@ -127,6 +127,20 @@ mod lanes {
     #[inline(always)]
     pub fn hi(a: Lanes) -> f64 {
         unsafe { _mm_cvtsd_f64(_mm_unpackhi_pd(a, a)) }
+    }
+    #[inline(always)]
+    pub fn load(v: &[f64; 2]) -> Lanes {
+        // SAFETY: also reads the two f64 that `v` refers to.
+        unsafe { _mm_loadu_pd(v.as_ptr()) }
+    }
+    #[inline(always)]
+    pub fn store(a: Lanes, v: &mut [f64; 2]) {
+        // SAFETY: also writes the two f64 that `v` refers to.
+        unsafe { _mm_storeu_pd(v.as_mut_ptr(), a) }
+    }
+    #[inline(always)]
+    pub fn swap(a: Lanes) -> Lanes {
+        unsafe { _mm_shuffle_pd::<1>(a, a) }
     }
     #[inline(always)]
     pub fn splat_lo(a: Lanes) -> Lanes {
@@ -205,6 +219,18 @@ mod lanes {
         a[1]
     }
     #[inline(always)]
+    pub fn load(v: &[f64; 2]) -> Lanes {
+        *v
+    }
+    #[inline(always)]
+    pub fn store(a: Lanes, v: &mut [f64; 2]) {
+        *v = a;
+    }
+    #[inline(always)]
+    pub fn swap(a: Lanes) -> Lanes {
+        [a[1], a[0]]
+    }
+    #[inline(always)]
     pub fn splat_lo(a: Lanes) -> Lanes {
         [a[0], a[0]]
     }
@@ -256,6 +282,31 @@ impl F64x2 {
     #[inline(always)]
     pub fn splat(v: f64) -> Self {
         Self(lanes::splat(v))
+    }
+    /// (v[0], v[1]).
+    #[inline(always)]
+    pub fn load(v: &[f64; 2]) -> Self {
+        Self(lanes::load(v))
+    }
+    /// The first two elements of `v` (which must have them).
+    #[inline(always)]
+    pub fn load_from(v: &[f64]) -> Self {
+        Self::load(v[..2].try_into().expect("two elements"))
+    }
+    /// Write the lanes to v[0], v[1].
+    #[inline(always)]
+    pub fn store(self, v: &mut [f64; 2]) {
+        lanes::store(self.0, v)
+    }
+    /// Write the lanes to the first two elements of `v` (which must have them).
+    #[inline(always)]
+    pub fn store_to(self, v: &mut [f64]) {
+        self.store((&mut v[..2]).try_into().expect("two elements"))
+    }
+    /// (hi, lo).
+    #[inline(always)]
+    pub fn swap(self) -> Self {
+        Self(lanes::swap(self.0))
     }
     /// The first lane.
     #[inline(always)]

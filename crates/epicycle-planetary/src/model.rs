@@ -175,37 +175,54 @@ pub struct PlanetaryModel {
     pub trig: epicycle_gear::FastTrig,
 }
 
-/// Fixed-frame displacement and velocity of a central body at (x, y) with velocity
-/// (vx, vy) in the carrier frame, the carrier at speed w and angle (sin, cos) `rot`.
+/// The rotation by the carrier angle, for (x, y) pairs in SIMD lanes.
+#[derive(Clone, Copy)]
+struct Rotation {
+    /// (cos, cos).
+    c: F64x2,
+    /// (-sin, sin).
+    s: F64x2,
+}
+
+impl Rotation {
+    /// Carrier-frame components to fixed-frame ones, R v = (c x - s y, s x + c y).
+    #[inline(always)]
+    fn to_fixed(self, v: F64x2) -> F64x2 {
+        self.c * v + self.s * v.swap()
+    }
+
+    /// Fixed-frame components to carrier-frame ones, R^T v = (c x + s y, -s x + c y).
+    #[inline(always)]
+    fn to_carrier(self, v: F64x2) -> F64x2 {
+        self.c * v - self.s * v.swap()
+    }
+}
+
+/// Fixed-frame displacement and velocity of a central body at `q` with velocity `v`
+/// (carrier-frame (x, y) lanes), the carrier turning at w; `w_cross` is (-w, w).
 #[inline(always)]
-fn to_fixed(x: f64, y: f64, vx: f64, vy: f64, w: f64, rot: (f64, f64)) -> ((f64, f64), (f64, f64)) {
-    let (sc, cc) = rot;
-    let (vx, vy) = (vx - w * y, vy + w * x);
-    (
-        (cc * x - sc * y, sc * x + cc * y),
-        (cc * vx - sc * vy, sc * vx + cc * vy),
-    )
+fn to_fixed(q: F64x2, v: F64x2, w_cross: F64x2, rot: Rotation) -> (F64x2, F64x2) {
+    (rot.to_fixed(q), rot.to_fixed(v + w_cross * q.swap()))
 }
 
 /// A housing support on a central body with position `q` and velocity `v` (x, y, theta):
-/// its force plus `extra` (fixed frame) and the weight `weight` [N], in carrier-frame
-/// components, and its restoring torque [N m].
+/// its force plus `extra` (fixed frame, (x, y) lanes) and the weight `weight` [N], in
+/// carrier-frame components, and its restoring torque [N m].
 #[inline(always)]
 fn support_force(
     s: &LinearSupport,
     weight: f64,
     q: &[f64],
     v: &[f64],
-    w: f64,
-    rot: (f64, f64),
-    extra: (f64, f64),
-) -> ((f64, f64), f64) {
-    let (sc, cc) = rot;
-    let ((dxf, dyf), (vxf, vyf)) = to_fixed(q[0], q[1], v[0], v[1], w, rot);
-    let fx = -s.kx * dxf - s.cx * vxf + extra.0;
-    let fy = -s.ky * dyf - s.cy * vyf - weight + extra.1;
+    w_cross: F64x2,
+    rot: Rotation,
+    extra: F64x2,
+) -> (F64x2, f64) {
+    let (d, vf) = to_fixed(F64x2::load_from(q), F64x2::load_from(v), w_cross, rot);
+    let f = F64x2::new(-s.kx, -s.ky) * d - F64x2::new(s.cx, s.cy) * vf - F64x2::new(0.0, weight)
+        + extra;
     let torque = s.kt * q[2] + s.ct * v[2];
-    ((cc * fx + sc * fy, -sc * fx + cc * fy), torque)
+    (rot.to_carrier(f), torque)
 }
 
 impl PlanetaryModel {
@@ -557,70 +574,82 @@ impl PlanetaryModel {
         // Housing supports (fixed frame), the sun bearing and gravity on the central bodies:
         // the force F in the fixed frame, rotated into the carrier frame, R^T F; and the
         // torsional support's torque.
-        let rot = (sc, cc);
+        let rot = Rotation {
+            c: F64x2::splat(cc),
+            s: F64x2::new(-sc, sc),
+        };
+        let w_cross = F64x2::new(-w, w);
         let g = self.gravity;
         let m = &self.mass;
         let support = &self.support;
-        let ((qcx, qcy), tqc) = support_force(
+        let no_force = F64x2::splat(0.0);
+        let (qc_f, tqc) = support_force(
             &support[CARRIER],
             m[CARRIER] * g,
             &qc[0..3],
             &vc[0..3],
-            w,
+            w_cross,
             rot,
-            (0.0, 0.0),
+            no_force,
         );
-        let ((qrx, qry), tqr) = support_force(
+        let (qr_f, tqr) = support_force(
             &support[RING],
             m[RING] * g,
             &qc[3..6],
             &vc[3..6],
-            w,
+            w_cross,
             rot,
-            (0.0, 0.0),
+            no_force,
         );
+        let (sun_q, sun_v) = (F64x2::new(xs, ys), F64x2::new(vxs, vys));
         let bearing = match &self.sun_bearing {
             Some(bearing) => {
-                let ((dxf, dyf), (vxf, vyf)) = to_fixed(xs, ys, vxs, vys, w, rot);
+                let (d, vf) = to_fixed(sun_q, sun_v, w_cross, rot);
                 let cage = trig.sin_cos(bearing.cage_ratio * qc[3 * SUN + THETA]);
-                let bf = bearing.force_sum::<OUT>(dxf, dyf, vxf, vyf, cage);
+                let bf = bearing.force_sum::<OUT>(d.lo(), d.hi(), vf.lo(), vf.hi(), cage);
                 if OUT {
                     if let Some(o) = out.as_deref_mut() {
                         o.bearing = bf;
                     }
                 }
-                (bf.fx, bf.fy)
+                F64x2::new(bf.fx, bf.fy)
             }
-            None => (0.0, 0.0),
+            None => no_force,
         };
-        let ((qsx, qsy), tqs) = support_force(
+        let (qs_f, tqs) = support_force(
             &support[SUN],
             m[SUN] * g,
             &qc[6..9],
             &vc[6..9],
-            w,
+            w_cross,
             rot,
             bearing,
         );
 
         let wdot = (fct - tqc + ports.carrier_torque - moment) * self.inv_inertia[CARRIER];
-        let (w2, ww) = (2.0 * w, w * w);
-        // Rotating-frame accelerations of a body at (X, Y) under the force (fx, fy).
-        let accel = |fx: f64, fy: f64, xx: f64, yy: f64, vx: f64, vy: f64, inv_m: f64| {
-            (
-                fx * inv_m + w2 * vy + ww * xx + wdot * yy,
-                fy * inv_m - w2 * vx + ww * yy - wdot * xx,
-            )
+        // Rotating-frame accelerations of a body at P = (X, Y) with velocity V under the
+        // force F, in (x, y) lanes:
+        //   F / m + 2 w (v_y, -v_x) + w^2 (X, Y) + w' (Y, -X).
+        let w2 = F64x2::new(2.0 * w, -(2.0 * w));
+        let ww = F64x2::splat(w * w);
+        let wd = F64x2::new(wdot, -wdot);
+        let accel = |f: F64x2, p: F64x2, v: F64x2, inv_m: f64| {
+            f * F64x2::splat(inv_m) + w2 * v.swap() + ww * p + wd * p.swap()
         };
         let im = &self.inv_mass;
         let ii = &self.inv_inertia;
-        (dvc[3 * CARRIER], dvc[3 * CARRIER + 1]) =
-            accel(fcx + qcx, fcy + qcy, xc, yc, vxc, vyc, im[CARRIER]);
+        let carrier_f = F64x2::new(fcx, fcy) + qc_f;
+        let ring_f = F64x2::new(frx, fry) + qr_f;
+        let sun_f = F64x2::new(fsx, fsy) + qs_f;
+        let carrier_q = F64x2::new(xc, yc);
+        let carrier_v = F64x2::new(vxc, vyc);
+        let ring_q = F64x2::new(xr, yr);
+        let ring_v = F64x2::new(vxr, vyr);
+        accel(carrier_f, carrier_q, carrier_v, im[CARRIER]).store_to(&mut dvc[0..2]);
         dvc[3 * CARRIER + THETA] = wdot;
-        (dvc[3 * RING], dvc[3 * RING + 1]) =
-            accel(frx + qrx, fry + qry, xr, yr, vxr, vyr, im[RING]);
+        accel(ring_f, ring_q, ring_v, im[RING]).store_to(&mut dvc[3..5]);
         dvc[3 * RING + THETA] = (frt - tqr) * ii[RING];
-        (dvc[3 * SUN], dvc[3 * SUN + 1]) = accel(fsx + qsx, fsy + qsy, xs, ys, vxs, vys, im[SUN]);
+        accel(sun_f, sun_q, sun_v, im[SUN]).store_to(&mut dvc[6..8]);
         dvc[3 * SUN + THETA] = (fst - tqs + ports.sun_torque) * ii[SUN];
         let planets = self
             .planet
@@ -631,17 +660,19 @@ impl PlanetaryModel {
             .zip(&im[3..])
             .zip(&ii[3..]);
         for (((((pg, qn), vn), dvn), &inv_m), &inv_j) in planets {
-            let (xx, yy) = (pg.center.0 + qn[0], pg.center.1 + qn[1]);
-            (dvn[0], dvn[1]) = accel(dvn[0], dvn[1], xx, yy, vn[0], vn[1], inv_m);
+            let p = F64x2::new(pg.center.0, pg.center.1) + F64x2::load_from(qn);
+            let f = F64x2::load_from(dvn);
+            accel(f, p, F64x2::load_from(vn), inv_m).store_to(dvn);
             dvn[2] *= inv_j;
         }
 
         if OUT {
             if let Some(o) = out {
-                let (ax, ay) = ((frx + qrx) / self.mass[RING], (fry + qry) / self.mass[RING]);
+                let (ax, ay) = (ring_f.lo() / m[RING], ring_f.hi() / m[RING]);
                 o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
                 o.ring_acceleration_carrier = (ax, ay);
-                o.sun_displacement = (cc * xs - sc * ys, sc * xs + cc * ys);
+                let d = rot.to_fixed(sun_q);
+                o.sun_displacement = (d.lo(), d.hi());
             }
         }
     }
