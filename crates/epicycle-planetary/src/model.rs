@@ -411,7 +411,12 @@ impl PlanetaryModel {
         let tc = qc[3 * CARRIER + THETA];
         let w = vc[3 * CARRIER + THETA];
         let trig = &self.trig;
-        let (sc, cc) = trig.sin_cos(tc);
+        // (sin, cos) of the carrier angle and of the sun bearing's cage angle, in one pair.
+        let cage_ratio = self.sun_bearing.as_ref().map_or(0.0, |b| b.cage_ratio);
+        let cage_angle = cage_ratio * qc[3 * SUN + THETA];
+        let (s, c) = trig.sin_cos_cycles2(F64x2::new(tc * (1.0 / TAU), cage_angle * (1.0 / TAU)));
+        let (sc, cc) = (s.lo(), c.lo());
+        let cage = (s.hi(), c.hi());
         let (rbs, rbp, rbr) = self.rb;
         // Planet teeth per radian of planet rotation, in mesh cycles.
         let zp_cycles = self.set.planet.teeth as f64 * (1.0 / TAU);
@@ -421,8 +426,8 @@ impl PlanetaryModel {
         let ring_rel = qc[3 * RING + THETA] - tc;
         let sun_rel_rate = vc[3 * SUN + THETA] - w;
         let ring_rel_rate = vc[3 * RING + THETA] - w;
-        let (ss, cs) = trig.sin_cos(sun_rel);
-        let (sr, cr) = trig.sin_cos(ring_rel);
+        let (runout_s, runout_c) =
+            trig.sin_cos_cycles2(F64x2::new(sun_rel * (1.0 / TAU), ring_rel * (1.0 / TAU)));
         // The ring mesh position is the sun's shifted by a constant, so its mesh-frequency
         // error is a harmonic of the sun mesh position with the phase shift folded in (once
         // per call, not a rotation of (sin, cos) per planet).
@@ -462,7 +467,6 @@ impl PlanetaryModel {
         let rbp_signed = pair(rbp, -rbp);
         let mesh_ac = pair(e.sun_mesh.ac, ring_mesh.ac);
         let mesh_as = pair(e.sun_mesh.as_, ring_mesh.as_);
-        let (runout_s, runout_c) = (pair(ss, sr), pair(cs, cr));
         let runout_rate = pair(sun_rel_rate, ring_rel_rate);
         let damping = pair(self.sun_mesh.damping, self.ring_mesh.damping);
         let backlash = F64x2::splat(self.backlash);
@@ -605,7 +609,6 @@ impl PlanetaryModel {
         let bearing = match &self.sun_bearing {
             Some(bearing) => {
                 let (d, vf) = to_fixed(sun_q, sun_v, w_cross, rot);
-                let cage = trig.sin_cos(bearing.cage_ratio * qc[3 * SUN + THETA]);
                 let bf = bearing.force_sum::<OUT>(d.lo(), d.hi(), vf.lo(), vf.hi(), cage);
                 if OUT {
                     if let Some(o) = out.as_deref_mut() {
