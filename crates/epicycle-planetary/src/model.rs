@@ -404,10 +404,13 @@ impl PlanetaryModel {
         );
         let (q, v) = x.split_at(dof);
         let (dq, dv) = dx.split_at_mut(dof);
-        dq.copy_from_slice(v);
         let (qc, qp) = q.split_at(9);
         let (vc, vp) = v.split_at(9);
+        let (dqc, dqp) = dq.split_at_mut(9);
         let (dvc, dvp) = dv.split_at_mut(9);
+        // dq = v, body by body where the velocities are read anyway (fixed lengths: no
+        // call to memcpy).
+        dqc.copy_from_slice(vc);
         let tc = qc[3 * CARRIER + THETA];
         let w = vc[3 * CARRIER + THETA];
         let trig = &self.trig;
@@ -660,9 +663,11 @@ impl PlanetaryModel {
             .zip(qp.chunks_exact(3))
             .zip(vp.chunks_exact(3))
             .zip(dvp.chunks_exact_mut(3))
+            .zip(dqp.chunks_exact_mut(3))
             .zip(&im[3..])
             .zip(&ii[3..]);
-        for (((((pg, qn), vn), dvn), &inv_m), &inv_j) in planets {
+        for ((((((pg, qn), vn), dvn), dqn), &inv_m), &inv_j) in planets {
+            dqn.copy_from_slice(vn);
             let p = F64x2::new(pg.center.0, pg.center.1) + F64x2::load_from(qn);
             let f = F64x2::load_from(dvn);
             accel(f, p, F64x2::load_from(vn), inv_m).store_to(dvn);
