@@ -470,6 +470,10 @@ impl PlanetaryModel {
         let rbp_signed = pair(rbp, -rbp);
         let mesh_ac = pair(e.sun_mesh.ac, ring_mesh.ac);
         let mesh_as = pair(e.sun_mesh.as_, ring_mesh.as_);
+        // d(2 pi tau)/dt = -z_p (theta_p - theta_c)': the mesh-frequency error's rate is
+        // the planet rate times these, the factor taken into the amplitudes once.
+        let tau_per_rel = F64x2::splat(TAU * -zp_cycles);
+        let (mesh_rate_ac, mesh_rate_as) = (mesh_ac * tau_per_rel, mesh_as * tau_per_rel);
         let runout_rate = pair(sun_rel_rate, ring_rel_rate);
         let damping = pair(self.sun_mesh.damping, self.ring_mesh.damping);
         let backlash = F64x2::splat(self.backlash);
@@ -499,7 +503,6 @@ impl PlanetaryModel {
             let rel_rate = vtp - w;
             let tau_s = pg.sun_phase0 - zp_cycles * rel;
             let tau_r = tau_s + self.ring_sun_phase;
-            let tau_rate = TAU * (-zp_cycles * rel_rate);
             // (sin, cos) of the planet angle (lane 0) and the sun mesh phase (lane 1).
             let (s, c) = trig.sin_cos_cycles2(pair(rel * (1.0 / TAU), tau_s));
             let (spn, cpn, sms, cms) = (s.splat_lo(), c.splat_lo(), s.splat_hi(), c.splat_hi());
@@ -512,8 +515,9 @@ impl PlanetaryModel {
             let err = (sms * mesh_ac + cms * mesh_as)
                 + (spn * planet_ac + cpn * planet_as)
                 + (runout_s * runout_ac + runout_c * runout_as);
-            let err_rate = (cms * mesh_ac - sms * mesh_as) * F64x2::splat(tau_rate)
-                + (cpn * planet_ac - spn * planet_as) * F64x2::splat(rel_rate)
+            let err_rate = ((cms * mesh_rate_ac - sms * mesh_rate_as)
+                + (cpn * planet_ac - spn * planet_as))
+                * F64x2::splat(rel_rate)
                 + (runout_c * runout_ac - runout_s * runout_as) * runout_rate;
 
             // Deflections and their rates.
