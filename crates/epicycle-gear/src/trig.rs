@@ -183,6 +183,11 @@ mod lanes {
     pub fn select(m: Lanes, a: Lanes, b: Lanes) -> Lanes {
         unsafe { _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)) }
     }
+    /// Whether any lane of the mask is set.
+    #[inline(always)]
+    pub fn any(m: Lanes) -> bool {
+        unsafe { _mm_movemask_pd(m) != 0 }
+    }
 }
 
 /// Portable implementations, lane by lane.
@@ -269,6 +274,10 @@ mod lanes {
     #[inline(always)]
     pub fn select(m: Lanes, a: Lanes, b: Lanes) -> Lanes {
         or(and(m, a), bits2(m, b, |x, y| !x & y))
+    }
+    #[inline(always)]
+    pub fn any(m: Lanes) -> bool {
+        m[0].to_bits() != 0 || m[1].to_bits() != 0
     }
 }
 
@@ -360,6 +369,11 @@ impl Mask2 {
     #[inline(always)]
     pub fn and(self, a: F64x2) -> F64x2 {
         F64x2(lanes::and(self.0, a.0))
+    }
+    /// Whether any lane is true.
+    #[inline(always)]
+    pub fn any(self) -> bool {
+        lanes::any(self.0)
     }
 }
 

@@ -98,8 +98,9 @@ impl HertzBearing {
     /// Ball i at phi_i = theta_cage + o_i is compressed by x cos phi_i + y sin phi_i - c_r
     /// = x' cos o_i + y' sin o_i - c_r, (x', y') being the displacement in the frame that
     /// turns with the cage: the force is summed in that frame and turned back once, two
-    /// balls at a time in SIMD lanes and without branches (an unloaded ball adds a zero
-    /// force). This sums in another order than ball by ball: the force changes by rounding.
+    /// balls at a time in SIMD lanes (an unloaded ball of a loaded pair adds a zero
+    /// force). This sums in another order than ball by ball: the force changes by
+    /// rounding.
     #[inline(always)]
     pub(crate) fn force_sum<const STIFFNESS: bool>(
         &self,
@@ -121,7 +122,13 @@ impl HertzBearing {
         for &[co, so] in &self.pairs {
             let (co, so) = (F64x2::new(co[0], co[1]), F64x2::new(so[0], so[1]));
             let d = xc * co + yc * so - cl;
-            let d = d.gt(zero).and(d);
+            let loaded = d.gt(zero);
+            // The loaded balls change slowly with the cage angle, so this branch predicts
+            // well, and it saves the square roots of unloaded pairs.
+            if !loaded.any() {
+                continue;
+            }
+            let d = loaded.and(d);
             let f = kc * d * d.sqrt();
             fx = fx + f * co;
             fy = fy + f * so;
