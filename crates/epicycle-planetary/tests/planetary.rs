@@ -1033,5 +1033,8 @@ fn rhs_matches_the_reference_to_rounding() {
 }
 
 /// Largest difference allowed between `PlanetaryModel::rhs` and the reference, relative to
-/// each component's scale.
+/// each component's scale. Worst observed: 5.5e-14, in the carrier's angular acceleration
+/// (N = 4, back-flank deflections), which no longer forms and removes the moments of the
+/// fixed-frame forces; mesh forces, deflections and stiffnesses and the other outputs agree
+/// within 2e-15.
 const RHS_TOLERANCE: f64 = 1e-12;
