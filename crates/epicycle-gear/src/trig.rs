@@ -3,6 +3,10 @@
 //! accurate to a few ulp (error below 1e-15 in absolute terms). Written here because the
 //! models need many sin/cos pairs of angles that are known only at run time, and no crate
 //! offers a table-based pair with this accuracy.
+//!
+//! [`F64x2`] holds two f64 lanes (SSE2 on x86-64, the baseline, so portable there; a plain
+//! pair elsewhere), for right-hand sides that compute two like quantities side by side;
+//! [`FastTrig::sin_cos_cycles2`] takes two arguments at once with the scalar results.
 
 use std::f64::consts::TAU;
 
