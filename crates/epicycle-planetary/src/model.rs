@@ -20,6 +20,7 @@ use crate::bearing::{BearingForce, HertzBearing};
 use crate::state::{self, CARRIER, RING, SUN, THETA};
 use epicycle_gear::mesh_error::Harmonic;
 use epicycle_gear::stiffness::mesh_stiffness;
+use epicycle_gear::trig::F64x2;
 use epicycle_gear::{MeshErrors, MeshPhases, MeshStiffnessModel, PlanetarySet};
 use epicycle_params::Config;
 use serde::Serialize;
@@ -174,15 +175,54 @@ pub struct PlanetaryModel {
     pub trig: epicycle_gear::FastTrig,
 }
 
-#[inline]
-fn contact(delta: f64, rate: f64, k: f64, c: f64, backlash: f64) -> f64 {
-    if delta > 0.0 {
-        k * delta + c * rate
-    } else if delta < -backlash {
-        k * (delta + backlash) + c * rate
-    } else {
-        0.0
+/// The rotation by the carrier angle, for (x, y) pairs in SIMD lanes.
+#[derive(Clone, Copy)]
+struct Rotation {
+    /// (cos, cos).
+    c: F64x2,
+    /// (-sin, sin).
+    s: F64x2,
+}
+
+impl Rotation {
+    /// Carrier-frame components to fixed-frame ones, R v = (c x - s y, s x + c y).
+    #[inline(always)]
+    fn to_fixed(self, v: F64x2) -> F64x2 {
+        self.c * v + self.s * v.swap()
     }
+
+    /// Fixed-frame components to carrier-frame ones, R^T v = (c x + s y, -s x + c y).
+    #[inline(always)]
+    fn to_carrier(self, v: F64x2) -> F64x2 {
+        self.c * v - self.s * v.swap()
+    }
+}
+
+/// Fixed-frame displacement and velocity of a central body at `q` with velocity `v`
+/// (carrier-frame (x, y) lanes), the carrier turning at w; `w_cross` is (-w, w).
+#[inline(always)]
+fn to_fixed(q: F64x2, v: F64x2, w_cross: F64x2, rot: Rotation) -> (F64x2, F64x2) {
+    (rot.to_fixed(q), rot.to_fixed(v + w_cross * q.swap()))
+}
+
+/// A housing support on a central body with position `q` and velocity `v` (x, y, theta):
+/// its force plus `extra` (fixed frame, (x, y) lanes) and the weight `weight` [N], in
+/// carrier-frame components, and its restoring torque [N m].
+#[inline(always)]
+fn support_force(
+    s: &LinearSupport,
+    weight: f64,
+    q: &[f64],
+    v: &[f64],
+    w_cross: F64x2,
+    rot: Rotation,
+    extra: F64x2,
+) -> (F64x2, f64) {
+    let (d, vf) = to_fixed(F64x2::load_from(q), F64x2::load_from(v), w_cross, rot);
+    let f = F64x2::new(-s.kx, -s.ky) * d - F64x2::new(s.cx, s.cy) * vf - F64x2::new(0.0, weight)
+        + extra;
+    let torque = s.kt * q[2] + s.ct * v[2];
+    (rot.to_carrier(f), torque)
 }
 
 impl PlanetaryModel {
@@ -315,195 +355,338 @@ impl PlanetaryModel {
 
     /// State derivative. `dx` must have the state's length; `out`, when given, receives
     /// mesh forces, stiffnesses, the ring acceleration and the bearing force. Never allocates.
-    pub fn rhs(&self, x: &[f64], ports: Ports, dx: &mut [f64], mut out: Option<&mut Outputs>) {
-        let nb = self.planets + 3;
+    pub fn rhs(&self, x: &[f64], ports: Ports, dx: &mut [f64], out: Option<&mut Outputs>) {
+        // One body, two instances: the common call without outputs carries no output work
+        // (no branches on `out` in the loops, no bearing stiffness).
+        match out {
+            Some(o) => self.rhs_impl::<true>(x, ports, dx, Some(o)),
+            None => self.rhs_impl::<false>(x, ports, dx, None),
+        }
+    }
+
+    /// [`Self::rhs`]; `OUT` tells whether `out` is given.
+    ///
+    /// The equations are those at the top of this file, arranged for speed:
+    ///
+    /// - one pass over the planets computes each planet's mesh, bearing and gravity forces
+    ///   and keeps the central bodies' sums in registers; a second, short pass turns
+    ///   forces into accelerations once the carrier's acceleration is known;
+    /// - forces given in the fixed frame (housing supports, the sun bearing, gravity) enter
+    ///   Q_theta_c with X Q_y - Y Q_x and the carrier equation removes exactly that again:
+    ///   both are left out, and the moment sum runs over the carrier-frame forces (meshes,
+    ///   planet bearings) only.
+    ///
+    /// Every expression that forms a mesh deflection keeps the order of its terms: with
+    /// large angles rbs (theta_s - theta_c) and rbp (theta_p - theta_c) cancel to a
+    /// micrometre, and any other rounding there would show in the force.
+    #[inline(always)]
+    fn rhs_impl<const OUT: bool>(
+        &self,
+        x: &[f64],
+        ports: Ports,
+        dx: &mut [f64],
+        mut out: Option<&mut Outputs>,
+    ) {
+        let np = self.planets;
+        let nb = np + 3;
         let dof = 3 * nb;
-        // One check up front lets the compiler drop the per-index bounds checks below.
-        assert!(x.len() == 2 * dof && dx.len() == 2 * dof && self.planet.len() == self.planets);
+        let e = &self.errors;
+        // Checks up front let the compiler drop the per-index bounds checks below.
+        assert!(x.len() == 2 * dof && dx.len() == 2 * dof && self.planet.len() == np);
+        assert!(
+            e.planet_sun.len() == np
+                && e.planet_ring.len() == np
+                && e.sun_runout.len() == np
+                && e.ring_runout.len() == np
+                && self.mass.len() == nb
+                && self.inv_mass.len() == nb
+                && self.inv_inertia.len() == nb
+        );
         let (q, v) = x.split_at(dof);
         let (dq, dv) = dx.split_at_mut(dof);
-        dq.copy_from_slice(v);
-        // dv first collects the generalised forces Q.
-        dv.fill(0.0);
-        let tc = q[3 * CARRIER + THETA];
-        let w = v[3 * CARRIER + THETA];
+        let (qc, qp) = q.split_at(9);
+        let (vc, vp) = v.split_at(9);
+        let (dqc, dqp) = dq.split_at_mut(9);
+        let (dvc, dvp) = dv.split_at_mut(9);
+        // dq = v, body by body where the velocities are read anyway (fixed lengths: no
+        // call to memcpy).
+        dqc.copy_from_slice(vc);
+        let tc = qc[3 * CARRIER + THETA];
+        let w = vc[3 * CARRIER + THETA];
         let trig = &self.trig;
-        let (sc, cc) = trig.sin_cos(tc);
+        // (sin, cos) of the carrier angle and of the sun bearing's cage angle, in one pair.
+        let cage_ratio = self.sun_bearing.as_ref().map_or(0.0, |b| b.cage_ratio);
+        let cage_angle = cage_ratio * qc[3 * SUN + THETA];
+        let (s, c) = trig.sin_cos_cycles2(F64x2::new(tc * (1.0 / TAU), cage_angle * (1.0 / TAU)));
+        let (sc, cc) = (s.lo(), c.lo());
+        let cage = (s.hi(), c.hi());
         let (rbs, rbp, rbr) = self.rb;
         // Planet teeth per radian of planet rotation, in mesh cycles.
         let zp_cycles = self.set.planet.teeth as f64 * (1.0 / TAU);
 
         // Sun and ring angles relative to the carrier, shared by all meshes' runout terms.
-        let sun_rel = q[3 * SUN + THETA] - tc;
-        let ring_rel = q[3 * RING + THETA] - tc;
-        let sun_rel_rate = v[3 * SUN + THETA] - w;
-        let ring_rel_rate = v[3 * RING + THETA] - w;
-        let (ss, cs) = trig.sin_cos(sun_rel);
-        let (sr, cr) = trig.sin_cos(ring_rel);
-        let e = &self.errors;
+        let sun_rel = qc[3 * SUN + THETA] - tc;
+        let ring_rel = qc[3 * RING + THETA] - tc;
+        let sun_rel_rate = vc[3 * SUN + THETA] - w;
+        let ring_rel_rate = vc[3 * RING + THETA] - w;
+        let (runout_s, runout_c) =
+            trig.sin_cos_cycles2(F64x2::new(sun_rel * (1.0 / TAU), ring_rel * (1.0 / TAU)));
+        // The ring mesh position is the sun's shifted by a constant, so its mesh-frequency
+        // error is a harmonic of the sun mesh position with the phase shift folded in (once
+        // per call, not a rotation of (sin, cos) per planet).
+        let ring_mesh = {
+            let (sg, cg) = self.ring_sun_rotation;
+            let h = &e.ring_mesh;
+            Harmonic {
+                ac: cg * h.ac - sg * h.as_,
+                as_: sg * h.ac + cg * h.as_,
+            }
+        };
+        let (sun_k, ring_k) = (&self.sun_mesh.stiffness, &self.ring_mesh.stiffness);
+        let pb = &self.planet_bearing;
+        // Gravity on a planet, in the carrier frame.
+        let to_rot = |fx: f64, fy: f64| (cc * fx + sc * fy, -sc * fx + cc * fy);
+        let (gx, gy) = to_rot(0.0, -self.mass[3] * self.gravity);
 
-        // The central bodies collect their mesh and bearing forces in registers (no chain of
-        // loads and stores through `dv` across planets); `dv` is still zero there.
-        let mut central = [0.0f64; 9];
-        for (n, pg) in self.planet.iter().enumerate() {
-            let p = 3 + n;
-            let (xp, yp, tp) = (q[3 * p], q[3 * p + 1], q[3 * p + 2]);
-            let (vxp, vyp, vtp) = (v[3 * p], v[3 * p + 1], v[3 * p + 2]);
+        let (xs, ys) = (qc[3 * SUN], qc[3 * SUN + 1]);
+        let (vxs, vys) = (vc[3 * SUN], vc[3 * SUN + 1]);
+        let (xr, yr) = (qc[3 * RING], qc[3 * RING + 1]);
+        let (vxr, vyr) = (vc[3 * RING], vc[3 * RING + 1]);
+        let (xc, yc) = (qc[3 * CARRIER], qc[3 * CARRIER + 1]);
+        let (vxc, vyc) = (vc[3 * CARRIER], vc[3 * CARRIER + 1]);
+
+        // A planet's two meshes follow the same formulas: they are computed side by side in
+        // the two lanes of an F64x2, lane 0 the sun-planet and lane 1 the ring-planet mesh.
+        // The ring mesh is written with the signs moved so that both lanes are the same
+        // expression: (x_p - x_r) m_x = (x_r - x_p)(-m_x) and - r_bp theta = (-r_bp) theta
+        // exactly, so each lane gives the bits of the scalar formula.
+        let pair = F64x2::new;
+        let central_x = pair(xs, xr);
+        let central_y = pair(ys, yr);
+        let central_vx = pair(vxs, vxr);
+        let central_vy = pair(vys, vyr);
+        let twist = pair(rbs * sun_rel, rbr * ring_rel);
+        let twist_rate = pair(rbs * sun_rel_rate, rbr * ring_rel_rate);
+        let rbp_signed = pair(rbp, -rbp);
+        let mesh_ac = pair(e.sun_mesh.ac, ring_mesh.ac);
+        let mesh_as = pair(e.sun_mesh.as_, ring_mesh.as_);
+        // d(2 pi tau)/dt = -z_p (theta_p - theta_c)': the mesh-frequency error's rate is
+        // the planet rate times these, the factor taken into the amplitudes once.
+        let tau_per_rel = F64x2::splat(TAU * -zp_cycles);
+        let (mesh_rate_ac, mesh_rate_as) = (mesh_ac * tau_per_rel, mesh_as * tau_per_rel);
+        let runout_rate = pair(sun_rel_rate, ring_rel_rate);
+        let damping = pair(self.sun_mesh.damping, self.ring_mesh.damping);
+        let backlash = F64x2::splat(self.backlash);
+        let minus_backlash = F64x2::splat(-self.backlash);
+        let zero = F64x2::splat(0.0);
+        // Torque arms of the mesh forces on sun and ring, and on the carrier.
+        let central_arm = pair(rbs, rbr);
+        let carrier_arm = pair(rbs + rbp, rbr - rbp);
+
+        // Forces on the central bodies from the meshes and planet bearings, summed planet
+        // by planet in registers: (sun, ring) in lanes, the carrier's alone.
+        let (mut central_fx, mut central_fy, mut central_t) = (zero, zero, zero);
+        let (mut fcx, mut fcy, mut fct) = (0.0, 0.0, 0.0);
+        // Sum over the planets of X Q_y - Y Q_x of the carrier-frame forces.
+        let mut moment = 0.0;
+        let planets = self
+            .planet
+            .iter()
+            .zip(qp.chunks_exact(3))
+            .zip(vp.chunks_exact(3))
+            .zip(dvp.chunks_exact_mut(3))
+            .enumerate();
+        for (n, (((pg, qn), vn), dvn)) in planets {
+            let (xp, yp, tp) = (qn[0], qn[1], qn[2]);
+            let (vxp, vyp, vtp) = (vn[0], vn[1], vn[2]);
             let rel = tp - tc;
             let rel_rate = vtp - w;
             let tau_s = pg.sun_phase0 - zp_cycles * rel;
             let tau_r = tau_s + self.ring_sun_phase;
-            let tau_rate = -zp_cycles * rel_rate;
-            let (spn, cpn) = trig.sin_cos(rel);
-            let (sms, cms) = trig.sin_cos_cycles(tau_s);
-            // The ring mesh position is the sun's shifted by a constant: rotate.
-            let (sg, cg) = self.ring_sun_rotation;
-            let (smr, cmr) = (sms * cg + cms * sg, cms * cg - sms * sg);
+            // (sin, cos) of the planet angle (lane 0) and the sun mesh phase (lane 1).
+            let (s, c) = trig.sin_cos_cycles2(pair(rel * (1.0 / TAU), tau_s));
+            let (spn, cpn, sms, cms) = (s.splat_lo(), c.splat_lo(), s.splat_hi(), c.splat_hi());
 
-            // Sun-planet mesh.
-            let err_s =
-                e.sun_mesh.at(sms, cms) + e.planet_sun[n].at(spn, cpn) + e.sun_runout[n].at(ss, cs);
-            let err_s_rate = e.sun_mesh.rate(sms, cms, TAU * tau_rate)
-                + e.planet_sun[n].rate(spn, cpn, rel_rate)
-                + e.sun_runout[n].rate(ss, cs, sun_rel_rate);
-            let (nx, ny) = pg.n_sun;
-            let d_s =
-                (q[3 * SUN] - xp) * nx + (q[3 * SUN + 1] - yp) * ny + rbs * sun_rel + rbp * rel
-                    - err_s;
-            let dd_s = (v[3 * SUN] - vxp) * nx
-                + (v[3 * SUN + 1] - vyp) * ny
-                + rbs * sun_rel_rate
-                + rbp * rel_rate
-                - err_s_rate;
-            let k_s = self.sun_mesh.stiffness.eval(tau_s);
-            let f_s = contact(d_s, dd_s, k_s, self.sun_mesh.damping, self.backlash);
-            central[3 * SUN] -= f_s * nx;
-            central[3 * SUN + 1] -= f_s * ny;
-            central[3 * SUN + THETA] -= f_s * rbs;
-            dv[3 * p] += f_s * nx;
-            dv[3 * p + 1] += f_s * ny;
-            dv[3 * p + THETA] -= f_s * rbp;
-            central[3 * CARRIER + THETA] += f_s * (rbs + rbp);
+            // Mesh errors (Harmonic::at and ::rate in lanes).
+            let (ps, pr) = (e.planet_sun[n], e.planet_ring[n]);
+            let (planet_ac, planet_as) = (pair(ps.ac, pr.ac), pair(ps.as_, pr.as_));
+            let (rs, rr) = (e.sun_runout[n], e.ring_runout[n]);
+            let (runout_ac, runout_as) = (pair(rs.ac, rr.ac), pair(rs.as_, rr.as_));
+            let err = (sms * mesh_ac + cms * mesh_as)
+                + (spn * planet_ac + cpn * planet_as)
+                + (runout_s * runout_ac + runout_c * runout_as);
+            let err_rate = ((cms * mesh_rate_ac - sms * mesh_rate_as)
+                + (cpn * planet_ac - spn * planet_as))
+                * F64x2::splat(rel_rate)
+                + (runout_c * runout_ac - runout_s * runout_as) * runout_rate;
 
-            // Ring-planet mesh.
-            let err_r = e.ring_mesh.at(smr, cmr)
-                + e.planet_ring[n].at(spn, cpn)
-                + e.ring_runout[n].at(sr, cr);
-            let err_r_rate = e.ring_mesh.rate(smr, cmr, TAU * tau_rate)
-                + e.planet_ring[n].rate(spn, cpn, rel_rate)
-                + e.ring_runout[n].rate(sr, cr, ring_rel_rate);
-            let (mx, my) = pg.n_ring;
-            let d_r = (xp - q[3 * RING]) * mx + (yp - q[3 * RING + 1]) * my + rbr * ring_rel
-                - rbp * rel
-                - err_r;
-            let dd_r =
-                (vxp - v[3 * RING]) * mx + (vyp - v[3 * RING + 1]) * my + rbr * ring_rel_rate
-                    - rbp * rel_rate
-                    - err_r_rate;
-            let k_r = self.ring_mesh.stiffness.eval(tau_r);
-            let f_r = contact(d_r, dd_r, k_r, self.ring_mesh.damping, self.backlash);
-            dv[3 * p] -= f_r * mx;
-            dv[3 * p + 1] -= f_r * my;
-            dv[3 * p + THETA] += f_r * rbp;
-            central[3 * RING] += f_r * mx;
-            central[3 * RING + 1] += f_r * my;
-            central[3 * RING + THETA] -= f_r * rbr;
-            central[3 * CARRIER + THETA] += f_r * (rbr - rbp);
+            // Deflections and their rates.
+            let normal_x = pair(pg.n_sun.0, -pg.n_ring.0);
+            let normal_y = pair(pg.n_sun.1, -pg.n_ring.1);
+            let d = (central_x - F64x2::splat(xp)) * normal_x
+                + (central_y - F64x2::splat(yp)) * normal_y
+                + twist
+                + rbp_signed * F64x2::splat(rel)
+                - err;
+            let dd = (central_vx - F64x2::splat(vxp)) * normal_x
+                + (central_vy - F64x2::splat(vyp)) * normal_y
+                + twist_rate
+                + rbp_signed * F64x2::splat(rel_rate)
+                - err_rate;
+
+            // Mesh forces without branches: k delta + c delta' in contact (delta > 0),
+            // k (delta + b) + c delta' in back-flank contact (delta < -b), none in the backlash.
+            let k = MeshStiffnessModel::eval_pair(sun_k, ring_k, pair(tau_s, tau_r));
+            let in_contact = d.gt(zero);
+            let squeezed = d + backlash;
+            let force = k * in_contact.select(d, squeezed) + damping * dd;
+            let f = (in_contact | minus_backlash.gt(d)).and(force);
 
             // Planet bearing, in the carrier frame.
-            let pb = &self.planet_bearing;
-            let fx = -pb.kx * (xp - q[3 * CARRIER]) - pb.cx * (vxp - v[3 * CARRIER]);
-            let fy = -pb.ky * (yp - q[3 * CARRIER + 1]) - pb.cy * (vyp - v[3 * CARRIER + 1]);
-            dv[3 * p] += fx;
-            dv[3 * p + 1] += fy;
-            central[3 * CARRIER] -= fx;
-            central[3 * CARRIER + 1] -= fy;
+            let fbx = -pb.kx * (xp - xc) - pb.cx * (vxp - vxc);
+            let fby = -pb.ky * (yp - yc) - pb.cy * (vyp - vyc);
 
-            if let Some(o) = out.as_deref_mut() {
-                o.sun_mesh_force[n] = f_s;
-                o.ring_mesh_force[n] = f_r;
-                o.sun_mesh_stiffness[n] = k_s;
-                o.ring_mesh_stiffness[n] = k_r;
-                o.sun_mesh_deflection[n] = d_s;
-                o.ring_mesh_deflection[n] = d_r;
+            // Lanes (f_s n_x, -f_r m_x) and (f_s n_y, -f_r m_y): minus the forces on sun and
+            // ring, and the two terms of the force on the planet.
+            let (fnx, fny) = (f * normal_x, f * normal_y);
+            central_fx = central_fx - fnx;
+            central_fy = central_fy - fny;
+            central_t = central_t - f * central_arm;
+            let carrier = f * carrier_arm;
+            fct = fct + carrier.lo() + carrier.hi();
+            fcx -= fbx;
+            fcy -= fby;
+
+            let qx = fnx.sum() + fbx;
+            let qy = fny.sum() + fby;
+            let (xx, yy) = (pg.center.0 + xp, pg.center.1 + yp);
+            moment += xx * qy - yy * qx;
+            dvn[0] = qx + gx;
+            dvn[1] = qy + gy;
+            let planet_t = f * rbp_signed;
+            dvn[2] = -planet_t.lo() - planet_t.hi();
+
+            if OUT {
+                if let Some(o) = out.as_deref_mut() {
+                    o.sun_mesh_force[n] = f.lo();
+                    o.ring_mesh_force[n] = f.hi();
+                    o.sun_mesh_stiffness[n] = k.lo();
+                    o.ring_mesh_stiffness[n] = k.hi();
+                    o.sun_mesh_deflection[n] = d.lo();
+                    o.ring_mesh_deflection[n] = d.hi();
+                }
             }
         }
+        let (fsx, frx) = (central_fx.lo(), central_fx.hi());
+        let (fsy, fry) = (central_fy.lo(), central_fy.hi());
+        let (fst, frt) = (central_t.lo(), central_t.hi());
+        moment += xc * fcy - yc * fcx + xr * fry - yr * frx + xs * fsy - ys * fsx;
 
-        dv[..9].copy_from_slice(&central);
-
-        // Housing supports (fixed frame), the sun bearing and gravity. A force F (fixed
-        // frame) on body b has rotating-frame components R^T F and, because the body's
-        // fixed-frame position depends on theta_c, the generalised force X Q_y - Y Q_x on
-        // theta_c, which the carrier equation below removes again.
-        let to_rot = |fx: f64, fy: f64| (cc * fx + sc * fy, -sc * fx + cc * fy);
-        for b in [CARRIER, RING, SUN] {
-            let s = &self.support[b];
-            let (xb, yb) = (q[3 * b], q[3 * b + 1]);
-            let (vx, vy) = (v[3 * b] - w * yb, v[3 * b + 1] + w * xb);
-            let (dxf, dyf) = (cc * xb - sc * yb, sc * xb + cc * yb);
-            let (vxf, vyf) = (cc * vx - sc * vy, sc * vx + cc * vy);
-            let mut fx = -s.kx * dxf - s.cx * vxf;
-            let mut fy = -s.ky * dyf - s.cy * vyf - self.mass[b] * self.gravity;
-            if b == SUN {
-                if let Some(bearing) = &self.sun_bearing {
-                    let cage = trig.sin_cos(bearing.cage_ratio * q[3 * SUN + THETA]);
-                    let bf = bearing.force_at(dxf, dyf, vxf, vyf, cage);
-                    fx += bf.fx;
-                    fy += bf.fy;
+        // Housing supports (fixed frame), the sun bearing and gravity on the central bodies:
+        // the force F in the fixed frame, rotated into the carrier frame, R^T F; and the
+        // torsional support's torque.
+        let rot = Rotation {
+            c: F64x2::splat(cc),
+            s: F64x2::new(-sc, sc),
+        };
+        let w_cross = F64x2::new(-w, w);
+        let g = self.gravity;
+        let m = &self.mass;
+        let support = &self.support;
+        let no_force = F64x2::splat(0.0);
+        let (qc_f, tqc) = support_force(
+            &support[CARRIER],
+            m[CARRIER] * g,
+            &qc[0..3],
+            &vc[0..3],
+            w_cross,
+            rot,
+            no_force,
+        );
+        let (qr_f, tqr) = support_force(
+            &support[RING],
+            m[RING] * g,
+            &qc[3..6],
+            &vc[3..6],
+            w_cross,
+            rot,
+            no_force,
+        );
+        let (sun_q, sun_v) = (F64x2::new(xs, ys), F64x2::new(vxs, vys));
+        let bearing = match &self.sun_bearing {
+            Some(bearing) => {
+                let (d, vf) = to_fixed(sun_q, sun_v, w_cross, rot);
+                let bf = bearing.force_sum::<OUT>(d.lo(), d.hi(), vf.lo(), vf.hi(), cage);
+                if OUT {
                     if let Some(o) = out.as_deref_mut() {
                         o.bearing = bf;
                     }
                 }
-                if let Some(o) = out.as_deref_mut() {
-                    o.sun_displacement = (dxf, dyf);
-                }
+                F64x2::new(bf.fx, bf.fy)
             }
-            let (qx, qy) = to_rot(fx, fy);
-            dv[3 * b] += qx;
-            dv[3 * b + 1] += qy;
-            dv[3 * CARRIER + THETA] += xb * qy - yb * qx;
-            let th = q[3 * b + THETA];
-            dv[3 * b + THETA] -= s.kt * th + s.ct * v[3 * b + THETA];
-        }
-        // Gravity on the planets.
-        if self.gravity != 0.0 {
-            let (gx, gy) = to_rot(0.0, -self.mass[3] * self.gravity);
-            for (n, pg) in self.planet.iter().enumerate() {
-                let p = 3 + n;
-                dv[3 * p] += gx;
-                dv[3 * p + 1] += gy;
-                let (xx, yy) = (pg.center.0 + q[3 * p], pg.center.1 + q[3 * p + 1]);
-                dv[3 * CARRIER + THETA] += xx * gy - yy * gx;
-            }
-        }
-        dv[3 * SUN + THETA] += ports.sun_torque;
-        dv[3 * CARRIER + THETA] += ports.carrier_torque;
+            None => no_force,
+        };
+        let (qs_f, tqs) = support_force(
+            &support[SUN],
+            m[SUN] * g,
+            &qc[6..9],
+            &vc[6..9],
+            w_cross,
+            rot,
+            bearing,
+        );
 
-        // Accelerations.
-        let mut moment = 0.0;
-        for b in 0..nb {
-            let (x0, y0) = self.nominal(b);
-            moment += (x0 + q[3 * b]) * dv[3 * b + 1] - (y0 + q[3 * b + 1]) * dv[3 * b];
+        let wdot = (fct - tqc + ports.carrier_torque - moment) * self.inv_inertia[CARRIER];
+        // Rotating-frame accelerations of a body at P = (X, Y) with velocity V under the
+        // force F, in (x, y) lanes:
+        //   F / m + 2 w (v_y, -v_x) + w^2 (X, Y) + w' (Y, -X).
+        let w2 = F64x2::new(2.0 * w, -(2.0 * w));
+        let ww = F64x2::splat(w * w);
+        let wd = F64x2::new(wdot, -wdot);
+        let accel = |f: F64x2, p: F64x2, v: F64x2, inv_m: f64| {
+            f * F64x2::splat(inv_m) + w2 * v.swap() + ww * p + wd * p.swap()
+        };
+        let im = &self.inv_mass;
+        let ii = &self.inv_inertia;
+        let carrier_f = F64x2::new(fcx, fcy) + qc_f;
+        let ring_f = F64x2::new(frx, fry) + qr_f;
+        let sun_f = F64x2::new(fsx, fsy) + qs_f;
+        let carrier_q = F64x2::new(xc, yc);
+        let carrier_v = F64x2::new(vxc, vyc);
+        let ring_q = F64x2::new(xr, yr);
+        let ring_v = F64x2::new(vxr, vyr);
+        accel(carrier_f, carrier_q, carrier_v, im[CARRIER]).store_to(&mut dvc[0..2]);
+        dvc[3 * CARRIER + THETA] = wdot;
+        accel(ring_f, ring_q, ring_v, im[RING]).store_to(&mut dvc[3..5]);
+        dvc[3 * RING + THETA] = (frt - tqr) * ii[RING];
+        accel(sun_f, sun_q, sun_v, im[SUN]).store_to(&mut dvc[6..8]);
+        dvc[3 * SUN + THETA] = (fst - tqs + ports.sun_torque) * ii[SUN];
+        let planets = self
+            .planet
+            .iter()
+            .zip(qp.chunks_exact(3))
+            .zip(vp.chunks_exact(3))
+            .zip(dvp.chunks_exact_mut(3))
+            .zip(dqp.chunks_exact_mut(3))
+            .zip(&im[3..])
+            .zip(&ii[3..]);
+        for ((((((pg, qn), vn), dvn), dqn), &inv_m), &inv_j) in planets {
+            dqn.copy_from_slice(vn);
+            let p = F64x2::new(pg.center.0, pg.center.1) + F64x2::load_from(qn);
+            let f = F64x2::load_from(dvn);
+            accel(f, p, F64x2::load_from(vn), inv_m).store_to(dvn);
+            dvn[2] *= inv_j;
         }
-        let wdot = (dv[3 * CARRIER + THETA] - moment) / self.inertia[CARRIER];
-        if let Some(o) = out {
-            let (ax, ay) = (
-                dv[3 * RING] / self.mass[RING],
-                dv[3 * RING + 1] / self.mass[RING],
-            );
-            o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
-            o.ring_acceleration_carrier = (ax, ay);
+
+        if OUT {
+            if let Some(o) = out {
+                let (ax, ay) = (ring_f.lo() / m[RING], ring_f.hi() / m[RING]);
+                o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
+                o.ring_acceleration_carrier = (ax, ay);
+                let d = rot.to_fixed(sun_q);
+                o.sun_displacement = (d.lo(), d.hi());
+            }
         }
-        for b in 0..nb {
-            let (x0, y0) = self.nominal(b);
-            let (xx, yy) = (x0 + q[3 * b], y0 + q[3 * b + 1]);
-            let inv_m = self.inv_mass[b];
-            let (vx, vy) = (v[3 * b], v[3 * b + 1]);
-            dv[3 * b] = dv[3 * b] * inv_m + 2.0 * w * vy + w * w * xx + wdot * yy;
-            dv[3 * b + 1] = dv[3 * b + 1] * inv_m - 2.0 * w * vx + w * w * yy - wdot * xx;
-            dv[3 * b + THETA] *= self.inv_inertia[b];
-        }
-        dv[3 * CARRIER + THETA] = wdot;
     }
 
     /// Kinetic energy in the fixed frame [J].
