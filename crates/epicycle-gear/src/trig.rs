@@ -105,92 +105,90 @@ pub struct F64x2(Lanes);
 pub struct Mask2(Lanes);
 
 #[cfg(target_arch = "x86_64")]
-type Lanes = std::arch::x86_64::__m128d;
+type Lanes = safe_arch::m128d;
 #[cfg(not(target_arch = "x86_64"))]
 type Lanes = [f64; 2];
 
-/// SSE2 implementations. SAFETY (every `unsafe` block below): the intrinsics need only
-/// SSE2, which every x86-64 target has, and touch no memory but where noted.
+/// SSE2 implementations through `safe_arch`'s safe wrappers of the intrinsics (SSE2 is
+/// part of the x86-64 baseline).
 #[cfg(target_arch = "x86_64")]
 mod lanes {
     use super::Lanes;
-    use std::arch::x86_64::*;
+    use safe_arch::*;
 
     #[inline(always)]
     pub fn new(lo: f64, hi: f64) -> Lanes {
-        unsafe { _mm_set_pd(hi, lo) }
+        m128d::from_array([lo, hi])
     }
     #[inline(always)]
     pub fn splat(v: f64) -> Lanes {
-        unsafe { _mm_set1_pd(v) }
+        set_splat_m128d(v)
     }
     #[inline(always)]
     pub fn lo(a: Lanes) -> f64 {
-        unsafe { _mm_cvtsd_f64(a) }
+        get_f64_from_m128d_s(a)
     }
     #[inline(always)]
     pub fn hi(a: Lanes) -> f64 {
-        unsafe { _mm_cvtsd_f64(_mm_unpackhi_pd(a, a)) }
+        get_f64_from_m128d_s(unpack_high_m128d(a, a))
     }
     #[inline(always)]
     pub fn load(v: &[f64; 2]) -> Lanes {
-        // SAFETY: also reads the two f64 that `v` refers to.
-        unsafe { _mm_loadu_pd(v.as_ptr()) }
+        load_unaligned_m128d(v)
     }
     #[inline(always)]
     pub fn store(a: Lanes, v: &mut [f64; 2]) {
-        // SAFETY: also writes the two f64 that `v` refers to.
-        unsafe { _mm_storeu_pd(v.as_mut_ptr(), a) }
+        store_unaligned_m128d(v, a)
     }
     #[inline(always)]
     pub fn swap(a: Lanes) -> Lanes {
-        unsafe { _mm_shuffle_pd::<1>(a, a) }
+        shuffle_abi_f64_all_m128d::<1>(a, a)
     }
     #[inline(always)]
     pub fn splat_lo(a: Lanes) -> Lanes {
-        unsafe { _mm_unpacklo_pd(a, a) }
+        unpack_low_m128d(a, a)
     }
     #[inline(always)]
     pub fn splat_hi(a: Lanes) -> Lanes {
-        unsafe { _mm_unpackhi_pd(a, a) }
+        unpack_high_m128d(a, a)
     }
     #[inline(always)]
     pub fn add(a: Lanes, b: Lanes) -> Lanes {
-        unsafe { _mm_add_pd(a, b) }
+        add_m128d(a, b)
     }
     #[inline(always)]
     pub fn sub(a: Lanes, b: Lanes) -> Lanes {
-        unsafe { _mm_sub_pd(a, b) }
+        sub_m128d(a, b)
     }
     #[inline(always)]
     pub fn mul(a: Lanes, b: Lanes) -> Lanes {
-        unsafe { _mm_mul_pd(a, b) }
+        mul_m128d(a, b)
     }
     #[inline(always)]
     pub fn sqrt(a: Lanes) -> Lanes {
-        unsafe { _mm_sqrt_pd(a) }
+        sqrt_m128d(a)
     }
     #[inline(always)]
     pub fn gt(a: Lanes, b: Lanes) -> Lanes {
-        unsafe { _mm_cmpgt_pd(a, b) }
+        cmp_gt_mask_m128d(a, b)
     }
     #[inline(always)]
     pub fn and(a: Lanes, b: Lanes) -> Lanes {
-        unsafe { _mm_and_pd(a, b) }
+        bitand_m128d(a, b)
     }
     #[inline(always)]
     pub fn or(a: Lanes, b: Lanes) -> Lanes {
-        unsafe { _mm_or_pd(a, b) }
+        bitor_m128d(a, b)
     }
     /// Where `m`, a; elsewhere b.
     #[inline(always)]
     pub fn select(m: Lanes, a: Lanes, b: Lanes) -> Lanes {
-        unsafe { _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)) }
+        bitor_m128d(bitand_m128d(m, a), bitandnot_m128d(m, b))
     }
     /// Whether any lane of the mask is set.
     #[inline(always)]
     pub fn any(m: Lanes) -> bool {
-        unsafe { _mm_movemask_pd(m) != 0 }
+        move_mask_m128d(m) != 0
     }
 }
 
