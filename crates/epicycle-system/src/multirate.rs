@@ -194,12 +194,15 @@ impl Multirate {
             (te_mid, e.drive.motor.torque(xe))
         };
 
-        // Stages 2-4 of the mechanics with the torques of the electrical trajectory (the
-        // loops run over zipped slices, so the compiler vectorises them).
+        // Stages 2-4 of the mechanics with the torques of the electrical trajectory. The
+        // loops index slices of one checked length, so the compiler vectorises them.
         let train = &*train;
+        let m = n - MECH;
+        let x0 = &x[MECH..n];
         let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
-            for ((y, x0), k) in tmp[MECH..n].iter_mut().zip(&x[MECH..n]).zip(&k[MECH..n]) {
-                *y = x0 + c * k;
+            let (y, k) = (&mut tmp[MECH..n], &k[MECH..n]);
+            for i in 0..m {
+                y[i] = x0[i] + c * k[i];
             }
         };
         stage(&mut self.tmp, &self.k1, 0.5 * dt);
@@ -208,13 +211,11 @@ impl Multirate {
         train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k3, None);
         stage(&mut self.tmp, &self.k3, dt);
         train.mech_rhs(t_end, &self.tmp, te_end, &mut self.k4, None);
-        let ks = self.k1[MECH..n]
-            .iter()
-            .zip(&self.k2[MECH..n])
-            .zip(&self.k3[MECH..n])
-            .zip(&self.k4[MECH..n]);
-        for (y, (((k1, k2), k3), k4)) in x[MECH..n].iter_mut().zip(ks) {
-            *y += dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
+        let (k1, k2) = (&self.k1[MECH..n], &self.k2[MECH..n]);
+        let (k3, k4) = (&self.k3[MECH..n], &self.k4[MECH..n]);
+        let y = &mut x[MECH..n];
+        for i in 0..m {
+            y[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         self.mechanical.steps += 1;
         self.mechanical.rhs_evals += 4;
