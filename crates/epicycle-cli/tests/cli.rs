@@ -451,6 +451,47 @@ mod simulate {
     use super::*;
 
     #[test]
+    fn a_load_series_gives_the_same_files_with_one_job_or_two() {
+        let base = tmp_dir("simulate");
+        let run = |jobs: &str| {
+            let dir = base.join(format!("series-{jobs}"));
+            let out = epicycle(&[
+                "simulate",
+                "load-series",
+                "--duration",
+                "0.2",
+                "--from",
+                "0.1",
+                "--jobs",
+                jobs,
+                "--no-figures",
+                "--format",
+                "npz",
+                "--out",
+                dir.to_str().unwrap(),
+                "--json",
+            ]);
+            let v = json(&out);
+            assert_eq!(v.as_array().map(Vec::len), Some(5), "five loads");
+            dir
+        };
+        let (one, two) = (run("1"), run("2"));
+        let mut compared = 0;
+        for e in std::fs::read_dir(&one).unwrap() {
+            let name = e.unwrap().file_name();
+            let (a, b) = (one.join(&name), two.join(&name));
+            if a.is_dir() {
+                let fa = std::fs::read(a.join("signals.npz")).unwrap();
+                let fb = std::fs::read(b.join("signals.npz")).unwrap();
+                assert!(fa == fb, "{name:?} differs between --jobs 1 and --jobs 2");
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 5);
+        assert!(two.join("series.json").is_file());
+    }
+
+    #[test]
     fn short_steady_run_writes_a_complete_run_directory() {
         let dir = tmp_dir("simulate").join("steady");
         let out = epicycle(&[

@@ -33,6 +33,10 @@ pub struct Args {
     /// Override the start of the recorded window [s] (`output.from_s`).
     #[arg(long, value_name = "S")]
     from: Option<f64>,
+    /// Runs of a series simulated at the same time (default: one per core). Each run
+    /// uses one core; the signals do not depend on this.
+    #[arg(long, value_name = "N")]
+    jobs: Option<usize>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -147,36 +151,85 @@ pub fn run(a: Args) -> miette::Result<()> {
     } else {
         None
     };
-    for level in &levels {
-        let mut sc = scenario.clone();
-        if let Some(l) = level {
-            sc.load.torque = Profile::constant(*l);
+    let scenarios: Vec<Scenario> = levels
+        .iter()
+        .map(|level| {
+            let mut sc = scenario.clone();
+            if let Some(l) = level {
+                sc.load.torque = Profile::constant(*l);
+            }
+            sc
+        })
+        .collect();
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, scenarios.len().max(1));
+    let bars = indicatif::MultiProgress::new();
+    // The runs of a series are independent: `jobs` threads take them in turn; the results
+    // keep the series' order, and the directories are written one after the other.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut results: Vec<Option<miette::Result<(Recording, f64)>>> =
+        (0..scenarios.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::SeqCst);
+                        let Some(sc) = scenarios.get(i) else { break };
+                        let label = levels[i].map(|l| format!("{} at {l} N m", sc.name));
+                        done.push((i, run_one(&loaded, sc, &stop, label.as_deref(), &bars)));
+                        if stop.load(Ordering::SeqCst) {
+                            break;
+                        }
+                    }
+                    done
+                })
+            })
+            .collect();
+        for w in workers {
+            // A worker that panicked has left its runs out; they are reported below.
+            for (i, r) in w.join().unwrap_or_default() {
+                results[i] = Some(r);
+            }
         }
-        let rec = run_one(
-            &loaded,
-            &sc,
-            &stop,
-            level.map(|l| format!("{} at {l} N m", sc.name)).as_deref(),
-        )?;
+    });
+    let discard = |tmp: &Option<PathBuf>| {
+        if let Some(t) = tmp {
+            let _ = std::fs::remove_dir_all(t);
+        }
+    };
+    if stop.load(Ordering::SeqCst) {
+        discard(&series_tmp);
+        return Err(miette::miette!("interrupted: no run directory was written"));
+    }
+    for ((sc, level), rec) in scenarios.iter().zip(&levels).zip(results) {
+        let rec = match rec {
+            Some(Ok(r)) => r,
+            Some(Err(e)) => {
+                discard(&series_tmp);
+                return Err(e);
+            }
+            None => {
+                discard(&series_tmp);
+                return Err(miette::miette!("a run of the series did not finish"));
+            }
+        };
         let dir = match (&series_tmp, level) {
             (Some(tmp), Some(l)) => tmp.join(format!("load-{l:05.1}Nm")),
             _ => out.clone(),
         };
         reports.push(write(
             &loaded,
-            &sc,
+            sc,
             &rec,
             &dir,
             &formats,
             !a.no_figures,
             *level,
         )?);
-        if stop.load(Ordering::SeqCst) {
-            if let Some(t) = &series_tmp {
-                let _ = std::fs::remove_dir_all(t);
-            }
-            return Err(miette::miette!("interrupted: no run directory was written"));
-        }
     }
     if let Some(tmp) = series_tmp {
         let table: Vec<_> = reports
@@ -244,9 +297,10 @@ fn run_one(
     sc: &Scenario,
     stop: &AtomicBool,
     label: Option<&str>,
+    bars: &indicatif::MultiProgress,
 ) -> miette::Result<(Recording, f64)> {
     let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        let b = indicatif::ProgressBar::new((sc.duration_s * 1000.0) as u64);
+        let b = bars.add(indicatif::ProgressBar::new((sc.duration_s * 1000.0) as u64));
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{msg} [{bar:40}] {pos}/{len} ms simulated, {elapsed} elapsed, eta {eta}",
