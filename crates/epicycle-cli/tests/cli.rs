@@ -610,3 +610,45 @@ mod simulate {
         }
     }
 }
+
+mod bench {
+    use super::*;
+
+    #[test]
+    fn bench_reports_every_model_planet_count_and_step() {
+        let out = epicycle(&[
+            "bench",
+            "--runs",
+            "1",
+            "--duration",
+            "0.05",
+            "--planets",
+            "3,5",
+            "--steps",
+            "2e-5",
+            "--no-memory",
+            "--json",
+        ]);
+        let v = json(&out);
+        let rows = v["rows"].as_array().unwrap();
+        // Full and averaged for (3, 1e-5), (3, 2e-5), (5, 2e-5), then the drive alone.
+        assert_eq!(rows.len(), 7, "{rows:?}");
+        for r in rows {
+            assert!(r["real_time_factor_median"].as_f64().unwrap() > 0.0, "{r}");
+        }
+        let five: Vec<_> = rows.iter().filter(|r| r["planets"] == 5).collect();
+        assert_eq!(five.len(), 2);
+        assert_eq!(five[0]["gear_set"], "36/18/72");
+        let h = five[0]["step_s"].as_f64().unwrap();
+        assert!((h - 1.0 / 12_800.0 / 4.0).abs() < 1e-15, "{h}");
+        assert!(v["memory"].is_null());
+    }
+
+    #[test]
+    fn bench_refuses_a_planet_count_out_of_range() {
+        let out = epicycle(&["bench", "--planets", "9", "--no-memory"]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--planets 9"), "{err}");
+    }
+}

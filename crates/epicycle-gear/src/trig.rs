@@ -379,37 +379,23 @@ impl Mask2 {
     }
 }
 
-impl std::ops::BitOr for Mask2 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitor(self, o: Self) -> Self {
-        Self(lanes::or(self.0, o.0))
-    }
+/// The lane-wise binary operators: `impl $trait for $ty` through `lanes::$lane`.
+macro_rules! lane_op {
+    ($ty:ident, $trait:ident, $method:ident, $lane:ident) => {
+        impl std::ops::$trait for $ty {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, o: Self) -> Self {
+                Self(lanes::$lane(self.0, o.0))
+            }
+        }
+    };
 }
 
-impl std::ops::Add for F64x2 {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: Self) -> Self {
-        Self(lanes::add(self.0, o.0))
-    }
-}
-
-impl std::ops::Sub for F64x2 {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, o: Self) -> Self {
-        Self(lanes::sub(self.0, o.0))
-    }
-}
-
-impl std::ops::Mul for F64x2 {
-    type Output = Self;
-    #[inline(always)]
-    fn mul(self, o: Self) -> Self {
-        Self(lanes::mul(self.0, o.0))
-    }
-}
+lane_op!(Mask2, BitOr, bitor, or);
+lane_op!(F64x2, Add, add, add);
+lane_op!(F64x2, Sub, sub, sub);
+lane_op!(F64x2, Mul, mul, mul);
 
 #[cfg(test)]
 mod tests {
