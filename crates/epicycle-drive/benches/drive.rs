@@ -68,3 +68,23 @@ fn rhs_floating_phase(b: Bencher) {
         black_box(dx)
     });
 }
+
+/// One scheduled event of the switch-level drive: find the next (PWM edge, end of dead
+/// time or controller sample) and apply it (leg modes, the controller's sample and duty
+/// cycles when due). The state is held fixed, so this is the event handling alone.
+#[divan::bench]
+fn next_event_and_apply(b: Bencher) {
+    let mut h = harness(SupplyKind::FocSwitching);
+    let mut x = h.start(1200.0 * PI / 30.0);
+    let mut rk = Rk4::new(DIM, 3, 1e-5);
+    rk.advance(&mut h, 0.0, &mut x, 0.05);
+    let x0 = x;
+    let mut t = 0.05;
+    b.bench_local(|| {
+        let te = h.next_event(t);
+        x = x0;
+        h.on_event(te, &mut x);
+        t = te;
+        black_box(&x);
+    });
+}
