@@ -13,10 +13,14 @@
 //!
 //! 1. the mechanics' first RK4 stage at (t, x), with the torque T_e(t) of the electrical
 //!    state at t (the recorder's snapshot is taken from this evaluation);
-//! 2. the motor speed over the step is predicted from w(t) and the acceleration of stage 1
-//!    (the angle by its integral). A quadratic term from the previous step's acceleration
-//!    was tried and was slightly worse against a half-step reference: the acceleration
-//!    carries the torque ripple of the switching, which does not extrapolate;
+//! 2. the motor speed seen by the electrical states (back-EMF, controller, guards) is a
+//!    predictor integrated with them: J_M w' = T_e - T_ms - c w, with T_e from the
+//!    electrical states themselves and the motor-sun shaft torque T_ms extrapolated
+//!    linearly from the step start (its value and rate from stage 1); the predictor is
+//!    dropped at the step end, where the mechanics give the speed. Against a half-step
+//!    monolithic reference this cut the motor-speed difference of a plain linear
+//!    extrapolation of the speed by a factor of 3.5 and its mean offset from 9e-5 to
+//!    5e-7 rpm (the speed controller samples it);
 //! 3. the electrical states are integrated from t to t + h/2 and on to t + h with RK4,
 //!    split at every scheduled event and located state event exactly as in the monolithic
 //!    scheme, with the predicted speed in the back-EMF, the controller and the guards;
@@ -25,8 +29,8 @@
 //!    the torque as a known function of time.
 //!
 //! The scheme differs from the monolithic one at the level of the truncation error: the
-//! speed prediction (third order in h) and the kinks of T_e(t) at the switching instants
-//! inside a mechanical step. `tests/system.rs` compares the two schemes; the figures are in
+//! shaft-torque extrapolation in the speed predictor and the kinks of T_e(t) at the
+//! switching instants inside a mechanical step. `tests/system.rs` compares the two schemes; the figures are in
 //! `docs/performance.md`.
 
 use crate::system::{DriveTrain, MOTOR_ANGLE, MOTOR_SPEED, RPM, Snapshot};
@@ -34,7 +38,8 @@ use epicycle_drive::DriveChain;
 use epicycle_planetary::Outputs;
 use epicycle_solver::{Hybrid, Rk4, Stats};
 
-/// The motor speed and angle over one mechanical step, predicted from its start.
+/// The motor angle over one mechanical step, predicted from its start (the controller
+/// takes it; the speed is the electrical part's predictor state).
 #[derive(Debug, Clone, Copy, Default)]
 struct MotorPrediction {
     t0: f64,
@@ -46,34 +51,36 @@ struct MotorPrediction {
 
 impl MotorPrediction {
     #[inline]
-    fn speed(&self, t: f64) -> f64 {
-        let s = t - self.t0;
-        self.w0 + s * self.a
-    }
-
-    #[inline]
     fn angle(&self, t: f64) -> f64 {
         let s = t - self.t0;
         self.theta0 + s * (self.w0 + 0.5 * s * self.a)
     }
 }
 
-/// The electrical part as a piecewise-smooth system of its own, with the motor speed
-/// prescribed by the prediction.
+/// The electrical part as a piecewise-smooth system of its own: the four electrical
+/// states and, as a fifth, a predictor of the motor speed driven by the electrical torque
+/// and the motor-sun shaft torque extrapolated from the step start.
 struct Electrical<'a> {
     drive: &'a mut DriveChain,
     speed_ref: &'a crate::scenario::Profile,
     motor: MotorPrediction,
+    /// Shaft torque at the step start [N m] and its rate [N m/s].
+    shaft: (f64, f64),
+    /// Motor inertia [kg m^2] and friction [N m s/rad].
+    rotor: (f64, f64),
 }
 
 impl Hybrid for Electrical<'_> {
     fn dim(&self) -> usize {
-        DriveChain::N_STATES
+        DriveChain::N_STATES + 1
     }
 
     #[inline]
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.drive.rhs(t, x, self.motor.speed(t), dx);
+        let w = x[MECH];
+        let te = self.drive.rhs(t, &x[..MECH], w, &mut dx[..MECH]);
+        let shaft = self.shaft.0 + self.shaft.1 * (t - self.motor.t0);
+        dx[MECH] = (te - shaft - self.rotor.1 * w) / self.rotor.0;
     }
 
     fn next_event(&self, t: f64) -> f64 {
@@ -82,16 +89,17 @@ impl Hybrid for Electrical<'_> {
 
     fn on_event(&mut self, t: f64, x: &mut [f64]) {
         self.drive.set_speed_ref(self.speed_ref.at(t) * RPM);
-        let (w, th) = (self.motor.speed(t), self.motor.angle(t));
-        self.drive.on_event(t, x, w, th);
+        let (w, th) = (x[MECH], self.motor.angle(t));
+        self.drive.on_event(t, &mut x[..MECH], w, th);
     }
 
-    fn guards(&self, t: f64, x: &[f64], g: &mut [f64]) -> usize {
-        self.drive.guards(x, self.motor.speed(t), g)
+    fn guards(&self, _t: f64, x: &[f64], g: &mut [f64]) -> usize {
+        self.drive.guards(&x[..MECH], x[MECH], g)
     }
 
     fn on_guard(&mut self, t: f64, x: &mut [f64], i: usize) {
-        self.drive.on_guard(t, x, self.motor.speed(t), i);
+        let w = x[MECH];
+        self.drive.on_guard(t, &mut x[..MECH], w, i);
     }
 }
 
@@ -104,6 +112,8 @@ pub struct Multirate {
     k3: Vec<f64>,
     k4: Vec<f64>,
     tmp: Vec<f64>,
+    /// The electrical states and the motor-speed predictor.
+    xe: [f64; MECH + 1],
     /// Mechanical steps and gearbox evaluations (`steps`, `rhs_evals`).
     pub mechanical: Stats,
 }
@@ -117,7 +127,8 @@ impl Multirate {
         let n = train.len();
         let v = || vec![0.0; n];
         Self {
-            electrical: Rk4::new(DriveChain::N_STATES, DriveChain::N_GUARDS, h),
+            electrical: Rk4::new(MECH + 1, DriveChain::N_GUARDS, h),
+            xe: [0.0; MECH + 1],
             k1: v(),
             k2: v(),
             k3: v(),
@@ -157,6 +168,9 @@ impl Multirate {
             None => train.mech_rhs(t, x, te0, &mut self.k1, None),
         }
         let a = self.k1[MOTOR_SPEED];
+        // The shaft torque's rate is the shaft law applied to the state's derivative.
+        let shaft = (train.shaft_torques(x).0, train.shaft_torques(&self.k1).0);
+        let rotor = (train.motor_inertia, train.motor_friction);
 
         // The electrical states across the step, from one scheduled event to the next.
         let (t_mid, t_end) = (t + 0.5 * dt, t + dt);
@@ -173,8 +187,12 @@ impl Multirate {
                     w0: x[MOTOR_SPEED],
                     a,
                 },
+                shaft,
+                rotor,
             };
-            let xe = &mut x[..MECH];
+            self.xe[..MECH].copy_from_slice(&x[..MECH]);
+            self.xe[MECH] = x[MOTOR_SPEED];
+            let xe = &mut self.xe;
             let (mut ta, mut te_a) = (t, te0);
             let mut te_mid = te0;
             // T_e is smooth between switching instants: its midpoint value by linear
@@ -182,7 +200,7 @@ impl Multirate {
             let reached = self
                 .electrical
                 .advance_observed(&mut e, t, xe, t_end, |e, tb, xb| {
-                    let te_b = e.drive.motor.torque(xb);
+                    let te_b = e.drive.motor.torque(&xb[..MECH]);
                     if ta < t_mid && tb >= t_mid {
                         te_mid = te_a + (te_b - te_a) * ((t_mid - ta) / (tb - ta));
                     }
@@ -191,7 +209,8 @@ impl Multirate {
             if !xe.iter().all(|v| v.is_finite()) || reached < t {
                 return t;
             }
-            (te_mid, e.drive.motor.torque(xe))
+            x[..MECH].copy_from_slice(&xe[..MECH]);
+            (te_mid, e.drive.motor.torque(&xe[..MECH]))
         };
 
         // Stages 2-4 of the mechanics with the torques of the electrical trajectory. The

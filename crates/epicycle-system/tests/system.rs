@@ -172,22 +172,26 @@ fn multirate_scheme_agrees_with_the_monolithic_one() {
         let multi = run(Scheme::Multirate, 1e-5);
         let mono = run(Scheme::Monolithic, 1e-5);
         let fine = run(Scheme::Monolithic, 5e-6);
-        // Measured (RMS of the difference): speeds 1.0e-4 rpm; currents and T_e 1e-5 to
-        // 3e-4 A or N m (the step error of the recorded currents, 6e-3 A, is mostly the
-        // PWM ripple aliased differently at the two solver rates); shaft torque 1.2e-5 N m;
-        // ring acceleration and mesh forces equal to the monolithic step error within 3 %;
-        // bearing force 1.3e-4 N.
+        // Measured (RMS of the difference): speeds 2.7e-5 to 6.6e-5 rpm; currents and T_e
+        // 3e-5 to 1e-4 A or N m (the step error of the recorded currents, 6e-3 A, is
+        // mostly the PWM ripple aliased differently at the two solver rates); shaft torque
+        // 1.0e-5 N m; bearing force 2.5e-5 to 3.3e-5 N; ring acceleration and mesh forces
+        // equal to the monolithic step error within 3 %.
         let absolute = [
-            ("motor_speed_rpm", 1e-3),
-            ("carrier_speed_rpm", 1e-3),
-            ("i_a", 1e-3),
-            ("i_b", 1e-3),
-            ("torque_e", 2e-3),
+            ("motor_speed_rpm", 3e-4),
+            ("carrier_speed_rpm", 1e-4),
+            ("i_a", 3e-4),
+            ("i_b", 3e-4),
+            ("torque_e", 1e-3),
             ("shaft_torque_motor_sun", 1e-4),
-            ("bearing_fy", 1e-3),
+            ("bearing_fy", 3e-4),
         ];
         for (name, bound) in absolute {
             let (d, scale) = rms_difference(&multi, &mono, name);
+            println!(
+                "{} {name}: RMS difference {d:.3e} (variation {scale:.3e})",
+                s.name
+            );
             assert!(
                 d < bound,
                 "{}: {name} differs by {d:.3e} (RMS) between the schemes, bound {bound:e} (variation {scale:.3e})",
@@ -197,6 +201,10 @@ fn multirate_scheme_agrees_with_the_monolithic_one() {
         for name in ["ring_acc_y", "sun_mesh_force_1", "ring_mesh_force_2"] {
             let (d, _) = rms_difference(&multi, &mono, name);
             let (step, _) = rms_difference(&mono, &fine, name);
+            println!(
+                "{} {name}: RMS difference {d:.3e}, step error {step:.3e}",
+                s.name
+            );
             assert!(
                 d < 1.5 * step,
                 "{}: {name} differs by {d:.3e} between the schemes, more than the step error {step:.3e}",
