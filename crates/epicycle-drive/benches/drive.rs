@@ -22,6 +22,14 @@ fn harness(supply: SupplyKind) -> Harness {
     h
 }
 
+/// The drive after 0.05 s at 1200 rpm (past the start transient).
+fn settled(mut h: Harness) -> (Harness, [f64; DIM]) {
+    let mut x = h.start(1200.0 * PI / 30.0);
+    let mut rk = Rk4::new(DIM, 3, 1e-5);
+    rk.advance(&mut h, 0.0, &mut x, 0.05);
+    (h, x)
+}
+
 /// 0.1 s of simulated time at 1200 rpm, 2 N m (10 kHz PWM, h = 1e-5 s).
 #[divan::bench(args = [SupplyKind::FocSwitching, SupplyKind::FocAveraged], sample_count = 10)]
 fn simulate_0_1_s(b: Bencher, supply: SupplyKind) {
@@ -37,10 +45,7 @@ fn simulate_0_1_s(b: Bencher, supply: SupplyKind) {
 /// One right-hand-side evaluation (switch-level stage, all legs switch-clamped).
 #[divan::bench]
 fn rhs(b: Bencher) {
-    let mut h = harness(SupplyKind::FocSwitching);
-    let mut x = h.start(1200.0 * PI / 30.0);
-    let mut rk = Rk4::new(DIM, 3, 1e-5);
-    rk.advance(&mut h, 0.0, &mut x, 0.05);
+    let (h, x) = settled(harness(SupplyKind::FocSwitching));
     let mut dx = [0.0; DIM];
     b.bench_local(|| {
         h.rhs(black_box(0.05), black_box(&x), &mut dx);
@@ -59,9 +64,7 @@ fn rhs_floating_phase(b: Bencher) {
     )
     .unwrap();
     h.speed_steps = vec![(0.0, 1200.0 * PI / 30.0)];
-    let mut x = h.start(1200.0 * PI / 30.0);
-    let mut rk = Rk4::new(DIM, 3, 1e-5);
-    rk.advance(&mut h, 0.0, &mut x, 0.05);
+    let (h, x) = settled(h);
     let mut dx = [0.0; DIM];
     b.bench_local(|| {
         h.rhs(black_box(0.05), black_box(&x), &mut dx);
@@ -74,11 +77,8 @@ fn rhs_floating_phase(b: Bencher) {
 /// cycles when due). The state is held fixed, so this is the event handling alone.
 #[divan::bench]
 fn next_event_and_apply(b: Bencher) {
-    let mut h = harness(SupplyKind::FocSwitching);
-    let mut x = h.start(1200.0 * PI / 30.0);
-    let mut rk = Rk4::new(DIM, 3, 1e-5);
-    rk.advance(&mut h, 0.0, &mut x, 0.05);
-    let x0 = x;
+    let (mut h, x0) = settled(harness(SupplyKind::FocSwitching));
+    let mut x = x0;
     let mut t = 0.05;
     b.bench_local(|| {
         let te = h.next_event(t);
