@@ -21,17 +21,18 @@
 //!    monolithic reference this cut the motor-speed difference of a plain linear
 //!    extrapolation of the speed by a factor of 3.5 and its mean offset from 9e-5 to
 //!    5e-7 rpm (the speed controller samples it);
-//! 3. the electrical states are integrated from t to t + h/2 and on to t + h with RK4,
+//! 3. the electrical states (with the predictor) are integrated from t to t + h with RK4,
 //!    split at every scheduled event and located state event exactly as in the monolithic
-//!    scheme, with the predicted speed in the back-EMF, the controller and the guards;
-//!    T_e(t + h/2) and T_e(t + h) are taken from the states reached;
+//!    scheme; T_e(t + h) is taken from the state reached and T_e(t + h/2) by linear
+//!    interpolation within the electrical step that holds the midpoint (T_e is smooth
+//!    between switching instants, and the electrical steps end at every one of them);
 //! 4. the mechanics' stages 2-4 use those torques: a classical RK4 for the mechanics with
 //!    the torque as a known function of time.
 //!
 //! The scheme differs from the monolithic one at the level of the truncation error: the
-//! shaft-torque extrapolation in the speed predictor and the kinks of T_e(t) at the
-//! switching instants inside a mechanical step. `tests/system.rs` compares the two schemes; the figures are in
-//! `docs/performance.md`.
+//! shaft-torque extrapolation in the speed predictor, the midpoint interpolation and the
+//! kinks of T_e(t) at the switching instants inside a mechanical step. `tests/system.rs`
+//! compares the two schemes; the figures are in `docs/scenarios.md` ("Solver").
 
 use crate::system::{DriveTrain, MOTOR_ANGLE, MOTOR_SPEED, RPM, Snapshot};
 use epicycle_drive::DriveChain;
