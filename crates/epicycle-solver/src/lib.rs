@@ -122,23 +122,27 @@ impl Rk4 {
 
     /// One RK4 step of length `dt` from (`t`, `x0`) into `x`.
     fn rk4<S: Hybrid + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, x: &mut [f64]) {
+        // Slices of one checked length: no bounds checks and no reloads of the buffers'
+        // pointers in the loops.
         let n = self.n;
-        let x0 = &self.x0;
+        let x0 = &self.x0[..n];
+        let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
+            let (tmp, k) = (&mut tmp[..n], &k[..n]);
+            for i in 0..n {
+                tmp[i] = x0[i] + c * k[i];
+            }
+        };
         sys.rhs(t, x0, &mut self.k1);
-        for i in 0..n {
-            self.tmp[i] = x0[i] + 0.5 * dt * self.k1[i];
-        }
+        stage(&mut self.tmp, &self.k1, 0.5 * dt);
         sys.rhs(t + 0.5 * dt, &self.tmp, &mut self.k2);
-        for i in 0..n {
-            self.tmp[i] = x0[i] + 0.5 * dt * self.k2[i];
-        }
+        stage(&mut self.tmp, &self.k2, 0.5 * dt);
         sys.rhs(t + 0.5 * dt, &self.tmp, &mut self.k3);
-        for i in 0..n {
-            self.tmp[i] = x0[i] + dt * self.k3[i];
-        }
+        stage(&mut self.tmp, &self.k3, dt);
         sys.rhs(t + dt, &self.tmp, &mut self.k4);
+        let (k1, k2, k3, k4) = (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n]);
+        let x = &mut x[..n];
         for i in 0..n {
-            x[i] = x0[i] + dt / 6.0 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+            x[i] = x0[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         self.stats.rhs_evals += 4;
     }
