@@ -222,6 +222,10 @@ pub fn simulate(
     let t0 = std::time::Instant::now();
     let (h, per_sample) = scenario.step_plan();
     let (chosen, idx) = selected_channels(scenario, train.gear.planets);
+    let all_channels = idx
+        .iter()
+        .copied()
+        .eq(0..channels(train.gear.planets).len());
     let mut dec = Decimator::new(per_sample, chosen.len());
     let half = dec.delay();
     // Start feeding the filter early enough to centre it on the first output.
@@ -286,9 +290,13 @@ pub fn simulate(
         }
         if record {
             fill_row(&train, &snap, &mut full);
-            row.clear();
-            row.extend(idx.iter().map(|&k| full[k]));
-            dec.push(&row, &mut sink);
+            if all_channels {
+                dec.push(&full, &mut sink);
+            } else {
+                row.clear();
+                row.extend(idx.iter().map(|&k| full[k]));
+                dec.push(&row, &mut sink);
+            }
         }
         if i == total {
             break;
