@@ -122,28 +122,17 @@ impl Rk4 {
 
     /// One RK4 step of length `dt` from (`t`, `x0`) into `x`.
     fn rk4<S: Hybrid + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, x: &mut [f64]) {
-        // Slices of one checked length: no bounds checks and no reloads of the buffers'
-        // pointers in the loops.
-        let n = self.n;
-        let x0 = &self.x0[..n];
-        let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
-            let (tmp, k) = (&mut tmp[..n], &k[..n]);
-            for i in 0..n {
-                tmp[i] = x0[i] + c * k[i];
-            }
-        };
+        let x0 = &self.x0;
         sys.rhs(t, x0, &mut self.k1);
-        stage(&mut self.tmp, &self.k1, 0.5 * dt);
+        rk4_stage(&mut self.tmp, x0, &self.k1, 0.5 * dt);
         sys.rhs(t + 0.5 * dt, &self.tmp, &mut self.k2);
-        stage(&mut self.tmp, &self.k2, 0.5 * dt);
+        rk4_stage(&mut self.tmp, x0, &self.k2, 0.5 * dt);
         sys.rhs(t + 0.5 * dt, &self.tmp, &mut self.k3);
-        stage(&mut self.tmp, &self.k3, dt);
+        rk4_stage(&mut self.tmp, x0, &self.k3, dt);
         sys.rhs(t + dt, &self.tmp, &mut self.k4);
-        let (k1, k2, k3, k4) = (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n]);
-        let x = &mut x[..n];
-        for i in 0..n {
-            x[i] = x0[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        // `x` may hold a trial state of the guard search: restart from x0.
+        x.copy_from_slice(x0);
+        rk4_update(x, [&self.k1, &self.k2, &self.k3, &self.k4], dt);
         self.stats.rhs_evals += 4;
     }
 
@@ -282,6 +271,30 @@ impl Rk4 {
         }
         self.rk4(sys, t, b, x);
         (t + b, ib)
+    }
+}
+
+/// An RK4 stage state: `y = x0 + c k`, over the length of `y` (which the other slices must
+/// have at least). Shared by [`Rk4`] and by steppers that run the classical stages
+/// themselves; slices of one checked length keep the loop free of bounds checks, so it
+/// vectorises.
+#[inline]
+pub fn rk4_stage(y: &mut [f64], x0: &[f64], k: &[f64], c: f64) {
+    let n = y.len();
+    let (x0, k) = (&x0[..n], &k[..n]);
+    for i in 0..n {
+        y[i] = x0[i] + c * k[i];
+    }
+}
+
+/// The RK4 update in place: `x += dt / 6 (k1 + 2 (k2 + k3) + k4)`, over the length of `x`
+/// (`x` holds the step's start state).
+#[inline]
+pub fn rk4_update(x: &mut [f64], [k1, k2, k3, k4]: [&[f64]; 4], dt: f64) {
+    let n = x.len();
+    let (k1, k2, k3, k4) = (&k1[..n], &k2[..n], &k3[..n], &k4[..n]);
+    for i in 0..n {
+        x[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }
 }
 

@@ -36,8 +36,7 @@
 
 use crate::system::{DriveTrain, MOTOR_ANGLE, MOTOR_SPEED, RPM, Snapshot};
 use epicycle_drive::DriveChain;
-use epicycle_planetary::Outputs;
-use epicycle_solver::{Hybrid, Rk4, Stats};
+use epicycle_solver::{Hybrid, Rk4, Stats, rk4_stage, rk4_update};
 
 /// The motor angle over one mechanical step, predicted from its start (the controller
 /// takes it; the speed is the electrical part's predictor state).
@@ -160,10 +159,7 @@ impl Multirate {
         let te0 = train.drive.motor.torque(&x[..MECH]);
         match snap {
             Some(s) => {
-                if s.gear.sun_mesh_force.len() != train.gear.planets {
-                    s.gear = Outputs::new(train.gear.planets);
-                }
-                train.mech_rhs(t, x, te0, &mut self.k1, Some(&mut s.gear));
+                train.mech_rhs(t, x, te0, &mut self.k1, Some(train.gear_outputs(s)));
                 train.snapshot_without_gear(t, x, s);
             }
             None => train.mech_rhs(t, x, te0, &mut self.k1, None),
@@ -214,29 +210,37 @@ impl Multirate {
             (te_mid, e.drive.motor.torque(&xe[..MECH]))
         };
 
-        // Stages 2-4 of the mechanics with the torques of the electrical trajectory. The
-        // loops index slices of one checked length, so the compiler vectorises them.
+        // Stages 2-4 of the mechanics with the torques of the electrical trajectory.
         let train = &*train;
-        let m = n - MECH;
-        let x0 = &x[MECH..n];
-        let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
-            let (y, k) = (&mut tmp[MECH..n], &k[MECH..n]);
-            for i in 0..m {
-                y[i] = x0[i] + c * k[i];
-            }
-        };
-        stage(&mut self.tmp, &self.k1, 0.5 * dt);
+        let m = MECH..n;
+        rk4_stage(
+            &mut self.tmp[m.clone()],
+            &x[m.clone()],
+            &self.k1[m.clone()],
+            0.5 * dt,
+        );
         train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k2, None);
-        stage(&mut self.tmp, &self.k2, 0.5 * dt);
+        rk4_stage(
+            &mut self.tmp[m.clone()],
+            &x[m.clone()],
+            &self.k2[m.clone()],
+            0.5 * dt,
+        );
         train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k3, None);
-        stage(&mut self.tmp, &self.k3, dt);
+        rk4_stage(
+            &mut self.tmp[m.clone()],
+            &x[m.clone()],
+            &self.k3[m.clone()],
+            dt,
+        );
         train.mech_rhs(t_end, &self.tmp, te_end, &mut self.k4, None);
-        let (k1, k2) = (&self.k1[MECH..n], &self.k2[MECH..n]);
-        let (k3, k4) = (&self.k3[MECH..n], &self.k4[MECH..n]);
-        let y = &mut x[MECH..n];
-        for i in 0..m {
-            y[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        let ks = [
+            &self.k1[m.clone()],
+            &self.k2[m.clone()],
+            &self.k3[m.clone()],
+            &self.k4[m.clone()],
+        ];
+        rk4_update(&mut x[m], ks, dt);
         self.mechanical.steps += 1;
         self.mechanical.rhs_evals += 4;
         if !x.iter().all(|v| v.is_finite()) {

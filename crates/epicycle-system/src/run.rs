@@ -265,9 +265,15 @@ pub fn simulate(
     for i in 0..=total {
         let record = i >= i_start;
         let target = (i + 1) as f64 * h;
-        // The sample at grid point i, then the step to i + 1.
+        // The sample at grid point i, then the step to i + 1 (the multirate step takes the
+        // sample from its first stage).
         match &mut stepper {
-            Stepper::Multirate(m) if i < total => {
+            _ if i == total => {
+                if record {
+                    train.snapshot(t, &x, &mut snap, &mut scratch);
+                }
+            }
+            Stepper::Multirate(m) => {
                 let reached = m.step(
                     &mut train,
                     t,
@@ -277,15 +283,11 @@ pub fn simulate(
                 );
                 t = if reached > t { target } else { t };
             }
-            _ => {
+            Stepper::Monolithic(rk) => {
                 if record {
                     train.snapshot(t, &x, &mut snap, &mut scratch);
                 }
-                if let Stepper::Monolithic(rk) = &mut stepper
-                    && i < total
-                {
-                    t = rk.advance(&mut train, t, &mut x, target);
-                }
+                t = rk.advance(&mut train, t, &mut x, target);
             }
         }
         if record {

@@ -187,14 +187,20 @@ impl DriveTrain {
         snap.speed_ref_rpm = self.speed_ref.at(t);
     }
 
-    /// All recorded quantities at (t, x); `scratch` holds at least the gearbox state length.
-    pub fn snapshot(&self, t: f64, x: &[f64], snap: &mut Snapshot, scratch: &mut [f64]) {
+    /// The snapshot's gearbox outputs, sized for this train's planets (allocates only the
+    /// first time, or when the snapshot was sized for another train).
+    pub fn gear_outputs<'s>(&self, snap: &'s mut Snapshot) -> &'s mut Outputs {
         if snap.gear.sun_mesh_force.len() != self.gear.planets {
             snap.gear = Outputs::new(self.gear.planets);
         }
+        &mut snap.gear
+    }
+
+    /// All recorded quantities at (t, x); `scratch` holds at least the gearbox state length.
+    pub fn snapshot(&self, t: f64, x: &[f64], snap: &mut Snapshot, scratch: &mut [f64]) {
         let n = self.gear.state_len();
         let shafts = self.shaft_torques(x);
-        self.gear_rhs(x, shafts, &mut scratch[..n], Some(&mut snap.gear));
+        self.gear_rhs(x, shafts, &mut scratch[..n], Some(self.gear_outputs(snap)));
         self.snapshot_without_gear(t, x, snap);
     }
 
