@@ -217,8 +217,6 @@ pub struct Decimator {
     next_out: usize,
     /// One output row.
     acc: Vec<f64>,
-    /// The last input row (for the padding after the end).
-    last: Vec<f64>,
 }
 
 /// sum_k w_k (a_k + b_k) + w_h c with eight partial sums (the compiler keeps them in
@@ -259,7 +257,6 @@ impl Decimator {
             real: 0,
             next_out: 0,
             acc: vec![0.0; channels],
-            last: vec![0.0; channels],
         }
     }
 
@@ -320,7 +317,6 @@ impl Decimator {
             }
         }
         self.store(row);
-        self.last.copy_from_slice(row);
         self.real += 1;
         self.emit_ready(&mut sink);
     }
@@ -339,12 +335,14 @@ impl Decimator {
         if self.real == 0 {
             return;
         }
-        let last = std::mem::take(&mut self.last);
+        // The last row, read back from the histories.
+        let len = self.taps.len();
+        let slot = (self.pushed - 1) % len;
+        let last: Vec<f64> = self.ring.chunks_exact(2 * len).map(|h| h[slot]).collect();
         while self.next_out * self.factor < self.real {
             self.store(&last);
             self.emit_ready(&mut sink);
         }
-        self.last = last;
     }
 }
 

@@ -87,10 +87,30 @@ fn peak_rss_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// The parameters of a benchmark with N planets and the label of their gear set: the
+/// paper's set (its planets, 34 teeth on a 53 mm centre distance, leave room for four),
+/// or a 36/18/72 set for more.
+fn bench_config(planets: usize) -> (epicycle_params::Config, &'static str) {
+    let mut cfg = epicycle_params::Config::default();
+    let label = if planets > 4 {
+        cfg.gear.sun.teeth = 36;
+        cfg.gear.planet.teeth = 18;
+        cfg.gear.ring.teeth = 72;
+        cfg.gear.planet.profile_shift = Some(0.3);
+        cfg.gear.working_center_distance_mm = Some(54.0);
+        "36/18/72"
+    } else {
+        "17/34/88"
+    };
+    cfg.planets.count = planets as u32;
+    cfg.planets.angles_deg = assembling_angles(&cfg, planets);
+    (cfg, label)
+}
+
 /// One timed run: (integration wall time, setup wall time, step used, channel count).
 fn coupled(
+    cfg: &epicycle_params::Config,
     supply: SupplyKind,
-    planets: usize,
     step: f64,
     duration: f64,
 ) -> miette::Result<(f64, f64, f64, usize)> {
@@ -99,18 +119,7 @@ fn coupled(
     s.output.from_s = 0.0;
     s.drive = Some(supply);
     s.solver.step_s = step;
-    let mut cfg = epicycle_params::Config::default();
-    if planets > 4 {
-        // The paper's planets (34 teeth on a 53 mm centre distance) leave room for four.
-        cfg.gear.sun.teeth = 36;
-        cfg.gear.planet.teeth = 18;
-        cfg.gear.ring.teeth = 72;
-        cfg.gear.planet.profile_shift = Some(0.3);
-        cfg.gear.working_center_distance_mm = Some(54.0);
-    }
-    cfg.planets.count = planets as u32;
-    cfg.planets.angles_deg = assembling_angles(&cfg, planets);
-    let r = simulate(&cfg, &s, &mut |_| true).map_err(|e| miette::miette!("{e}"))?;
+    let r = simulate(cfg, &s, &mut |_| true).map_err(|e| miette::miette!("{e}"))?;
     Ok((
         r.integration_wall_s,
         r.setup_wall_s,
@@ -175,9 +184,10 @@ pub fn run(a: Args) -> miette::Result<()> {
     let memory = if a.no_memory {
         None
     } else {
-        let (_, _, _, channels) = coupled(SupplyKind::FocSwitching, 3, 1e-5, 5.0)?;
+        let (cfg, _) = bench_config(3);
+        let (_, _, _, channels) = coupled(&cfg, SupplyKind::FocSwitching, 1e-5, 5.0)?;
         let p5 = peak_rss_mib();
-        coupled(SupplyKind::FocSwitching, 3, 1e-5, 10.0)?;
+        coupled(&cfg, SupplyKind::FocSwitching, 1e-5, 10.0)?;
         let p10 = peak_rss_mib();
         p5.zip(p10).map(|(p5, p10)| Memory {
             peak_5s_mib: p5,
@@ -210,10 +220,11 @@ pub fn run(a: Args) -> miette::Result<()> {
     }
     let mut rows = Vec::new();
     for (name, supply, n, h) in cases {
+        let (cfg, gear_set) = bench_config(n);
         let mut runs = Vec::new();
         let (mut setup, mut step) = (Vec::new(), 0.0);
         for _ in 0..a.runs {
-            let (wall, s, used, _) = coupled(supply, n, h, a.duration)?;
+            let (wall, s, used, _) = coupled(&cfg, supply, h, a.duration)?;
             runs.push(a.duration / wall);
             setup.push(s);
             step = used;
@@ -222,7 +233,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         let setup = median(setup);
         rows.push(Row {
             model: name.to_string(),
-            gear_set: if n > 4 { "36/18/72" } else { "17/34/88" },
+            gear_set,
             planets: n,
             step_s: step,
             real_time_factor_median: m,
