@@ -213,33 +213,16 @@ impl Multirate {
         // Stages 2-4 of the mechanics with the torques of the electrical trajectory.
         let train = &*train;
         let m = MECH..n;
-        rk4_stage(
-            &mut self.tmp[m.clone()],
-            &x[m.clone()],
-            &self.k1[m.clone()],
-            0.5 * dt,
-        );
+        let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
+            rk4_stage(&mut tmp[m.clone()], &x[m.clone()], &k[m.clone()], c);
+        };
+        stage(&mut self.tmp, &self.k1, 0.5 * dt);
         train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k2, None);
-        rk4_stage(
-            &mut self.tmp[m.clone()],
-            &x[m.clone()],
-            &self.k2[m.clone()],
-            0.5 * dt,
-        );
+        stage(&mut self.tmp, &self.k2, 0.5 * dt);
         train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k3, None);
-        rk4_stage(
-            &mut self.tmp[m.clone()],
-            &x[m.clone()],
-            &self.k3[m.clone()],
-            dt,
-        );
+        stage(&mut self.tmp, &self.k3, dt);
         train.mech_rhs(t_end, &self.tmp, te_end, &mut self.k4, None);
-        let ks = [
-            &self.k1[m.clone()],
-            &self.k2[m.clone()],
-            &self.k3[m.clone()],
-            &self.k4[m.clone()],
-        ];
+        let ks = [&self.k1, &self.k2, &self.k3, &self.k4].map(|k| &k[m.clone()]);
         rk4_update(&mut x[m], ks, dt);
         self.mechanical.steps += 1;
         self.mechanical.rhs_evals += 4;
