@@ -17,6 +17,26 @@
 
 #![warn(missing_docs)]
 
+/// Numbers of type `$t` (`$n` bytes each, big-endian when `$big`) in the byte slice
+/// `$bytes`, as f64: the element decoding shared by the MAT and NPZ readers (a macro, since
+/// `from_be_bytes` / `from_le_bytes` belong to no trait). A trailing partial element is
+/// ignored.
+macro_rules! decode_numbers {
+    ($bytes:expr, $t:ty, $n:expr, $big:expr) => {
+        $bytes
+            .chunks_exact($n)
+            .map(|c| {
+                let a: [u8; $n] = c.try_into().unwrap_or([0; $n]);
+                (if $big {
+                    <$t>::from_be_bytes(a)
+                } else {
+                    <$t>::from_le_bytes(a)
+                }) as f64
+            })
+            .collect::<Vec<f64>>()
+    };
+}
+
 pub mod csv;
 pub mod error;
 pub mod mat;

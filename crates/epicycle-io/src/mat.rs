@@ -160,16 +160,7 @@ impl Reader<'_> {
         let big = self.big;
         macro_rules! conv {
             ($t:ty, $n:expr) => {
-                data.chunks_exact($n)
-                    .map(|c| {
-                        let a: [u8; $n] = c.try_into().unwrap_or([0; $n]);
-                        (if big {
-                            <$t>::from_be_bytes(a)
-                        } else {
-                            <$t>::from_le_bytes(a)
-                        }) as f64
-                    })
-                    .collect()
+                decode_numbers!(data, $t, $n, big)
             };
         }
         Ok(match ty {

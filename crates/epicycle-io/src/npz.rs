@@ -111,17 +111,7 @@ pub fn parse_npy(path: &Path, what: &str, b: &[u8]) -> Result<NpyArray> {
                     body.len()
                 )));
             }
-            body[..count * $n]
-                .chunks_exact($n)
-                .map(|c| {
-                    let a: [u8; $n] = c.try_into().unwrap_or([0; $n]);
-                    (if big {
-                        <$t>::from_be_bytes(a)
-                    } else {
-                        <$t>::from_le_bytes(a)
-                    }) as f64
-                })
-                .collect::<Vec<f64>>()
+            decode_numbers!(body[..count * $n], $t, $n, big)
         }};
     }
     let mut data = match code {
