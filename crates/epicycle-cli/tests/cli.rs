@@ -10,10 +10,26 @@ fn epicycle(args: &[&str]) -> Output {
         .expect("run epicycle")
 }
 
-fn tmp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("epicycle-cli-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory of its own for one test, removed when it goes out of scope.
+///
+/// Its name is random, not derived from the process id: two checkouts tested at once on
+/// one machine (or in containers sharing `/tmp`, where the ids repeat) must not share it.
+struct TestDir(tempfile::TempDir);
+
+impl std::ops::Deref for TestDir {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        self.0.path()
+    }
+}
+
+fn tmp_dir(name: &str) -> TestDir {
+    TestDir(
+        tempfile::Builder::new()
+            .prefix(&format!("epicycle-cli-{name}-"))
+            .tempdir()
+            .expect("create a temporary directory"),
+    )
 }
 
 fn json(out: &Output) -> serde_json::Value {
@@ -49,7 +65,7 @@ mod analyze {
 
     /// A gear-mesh-like CSV: the paper's gearbox at 600 rpm, fm = 142.476 Hz with its
     /// second harmonic and carrier sidebands.
-    fn write_mesh_csv() -> PathBuf {
+    fn write_mesh_csv(dir: &std::path::Path) -> PathBuf {
         let fs = 12_800.0;
         let fm = 10.0 * 17.0 * 88.0 / 105.0;
         let fc = 10.0 * 17.0 / 105.0;
@@ -61,14 +77,15 @@ mod analyze {
                 + 0.2 * (tau * 2.0 * fm * t).sin();
             text.push_str(&format!("{t},{x}\n"));
         }
-        let p = tmp_dir("csv").join("mesh.csv");
+        let p = dir.join("mesh.csv");
         std::fs::write(&p, text).unwrap();
         p
     }
 
     #[test]
     fn generated_csv_with_kinematics_and_figures() {
-        let csv = write_mesh_csv();
+        let dir = tmp_dir("csv");
+        let csv = write_mesh_csv(&dir);
         let out_dir = tmp_dir("figs");
         let out = epicycle(&[
             "analyze",
@@ -185,7 +202,8 @@ mod analyze {
 
     #[test]
     fn bad_arguments_give_messages_not_panics() {
-        let csv = write_mesh_csv();
+        let dir = tmp_dir("csv");
+        let csv = write_mesh_csv(&dir);
         let c = csv.to_str().unwrap();
         for (args, needle) in [
             (vec!["analyze", "/nonexistent/x.csv"], "/nonexistent/x.csv"),
@@ -493,7 +511,8 @@ mod simulate {
 
     #[test]
     fn short_steady_run_writes_a_complete_run_directory() {
-        let dir = tmp_dir("simulate").join("steady");
+        let base = tmp_dir("simulate");
+        let dir = base.join("steady");
         let out = epicycle(&[
             "simulate",
             "steady-600",
@@ -544,7 +563,6 @@ mod simulate {
             }
             _ => eprintln!("note: numpy/scipy not installed; the Python read-back was not checked"),
         }
-        std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
     }
 
     #[test]
@@ -582,7 +600,6 @@ mod simulate {
         let out = epicycle(&["simulate", "no-such-scenario"]);
         assert!(!out.status.success());
         assert!(String::from_utf8_lossy(&out.stderr).contains("steady-1200"));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -21,10 +21,26 @@ fn measured_dir() -> PathBuf {
     dir
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("epicycle-io-test-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+/// A file name in a fresh directory of its own, removed with the value.
+struct TestFile {
+    _dir: tempfile::TempDir,
+    path: PathBuf,
+}
+
+impl std::ops::Deref for TestFile {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.path
+    }
+}
+
+fn tmp(name: &str) -> TestFile {
+    let dir = tempfile::Builder::new()
+        .prefix("epicycle-io-")
+        .tempdir()
+        .expect("create a temporary directory");
+    let path = dir.path().join(name);
+    TestFile { _dir: dir, path }
 }
 
 mod measured {

@@ -979,14 +979,20 @@ pub fn panels(path: &Path, fig: &Figure, panels: &[Panel]) -> Result<()> {
 mod tests {
     use super::*;
 
-    fn out(name: &str) -> std::path::PathBuf {
-        let d = std::env::temp_dir().join(format!("epicycle-plot-test-{}", std::process::id()));
-        std::fs::create_dir_all(&d).unwrap();
-        d.join(name)
+    /// A fresh directory for one test (removed when the guard drops) and a function naming
+    /// files in it.
+    fn scratch() -> (tempfile::TempDir, impl Fn(&str) -> std::path::PathBuf) {
+        let d = tempfile::Builder::new()
+            .prefix("epicycle-plot-")
+            .tempdir()
+            .expect("create a temporary directory");
+        let p = d.path().to_path_buf();
+        (d, move |name| p.join(name))
     }
 
     #[test]
     fn all_figures_in_both_formats() {
+        let (_dir, out) = scratch();
         let fs = 2000.0;
         let x: Vec<f64> = (0..20_000)
             .map(|i| (i as f64 * 0.3).sin() + 0.2 * (i as f64 * 0.05).cos())
@@ -1068,6 +1074,7 @@ mod tests {
 
     #[test]
     fn bad_requests_are_errors() {
+        let (_dir, out) = scratch();
         let e = waveform(&out("x.jpg"), &Figure::new("", "", ""), 1.0, &[1.0, 2.0]).unwrap_err();
         assert!(matches!(e, PlotError::UnknownFormat { .. }));
         let e = spectrum(
@@ -1108,6 +1115,7 @@ mod tests {
 
     #[test]
     fn lines_and_panels_in_both_formats() {
+        let (_dir, out) = scratch();
         let x: Vec<f64> = (0..5000).map(|i| i as f64 * 1e-3).collect();
         let a: Vec<f64> = x.iter().map(|t| (40.0 * t).sin()).collect();
         let b: Vec<f64> = x.iter().map(|t| 3.0 * t).collect();
@@ -1178,6 +1186,7 @@ mod tests {
 
     #[test]
     fn bad_series_are_typed_errors() {
+        let (_dir, out) = scratch();
         let fig = Figure::new("", "x", "y");
         let (x, y) = ([0.0, 1.0, 2.0], [1.0, 2.0]);
         for ext in ["svg", "png"] {

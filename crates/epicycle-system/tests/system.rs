@@ -29,7 +29,11 @@ fn same_inputs_give_byte_identical_signal_files() {
     let cfg = Config::default();
     let a = simulate(&cfg, &s, &mut |_| true).unwrap();
     let b = simulate(&cfg, &s, &mut |_| true).unwrap();
-    let tmp = std::env::temp_dir().join(format!("epicycle-ident-{}", std::process::id()));
+    let guard = tempfile::Builder::new()
+        .prefix("epicycle-ident-")
+        .tempdir()
+        .expect("create a temporary directory");
+    let tmp = guard.path();
     let meta = serde_json::json!({});
     let formats = [Format::Csv, Format::Npz, Format::Mat];
     write_run_dir(&tmp.join("a"), &a, &files(&meta, &formats)).unwrap();
@@ -40,13 +44,15 @@ fn same_inputs_give_byte_identical_signal_files() {
         assert!(x.len() > 1000, "{f} is empty");
         assert!(x == y, "{f} differs between two identical runs");
     }
-    std::fs::remove_dir_all(&tmp).unwrap();
 }
 
 #[test]
 fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
-    let tmp = std::env::temp_dir().join(format!("epicycle-atomic-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
+    let guard = tempfile::Builder::new()
+        .prefix("epicycle-atomic-")
+        .tempdir()
+        .expect("create a temporary directory");
+    let tmp = guard.path();
     let good = Recording {
         channels: vec![Channel {
             name: "x".into(),
@@ -81,7 +87,7 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
     assert!(matches!(e, SystemError::Output { .. }), "{e}");
     assert!(!dir.exists(), "a half-written run directory was left");
     assert_eq!(
-        std::fs::read_dir(&tmp).unwrap().count(),
+        std::fs::read_dir(tmp).unwrap().count(),
         0,
         "temporary files were left"
     );
@@ -90,7 +96,6 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
     let before = std::fs::read(dir.join("signals.csv")).unwrap();
     assert!(write_run_dir(&dir, &bad, &files(&meta, &formats)).is_err());
     assert_eq!(std::fs::read(dir.join("signals.csv")).unwrap(), before);
-    std::fs::remove_dir_all(&tmp).unwrap();
 }
 
 #[test]
