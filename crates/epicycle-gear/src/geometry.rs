@@ -124,11 +124,28 @@ impl GearGeometry {
     /// External teeth narrow outwards: psi = s/(2r) + inv alpha - inv alpha_y.
     /// Internal (ring) teeth widen outwards: psi = s/(2r) - inv alpha + inv alpha_y.
     pub fn half_angle(&self, radius: f64) -> f64 {
-        let ay = (self.base_radius / radius).clamp(-1.0, 1.0).acos();
+        self.half_angle_after(self.half_angle_offset(), radius)
+    }
+
+    /// The part of [`Self::half_angle`] that does not depend on the radius,
+    /// s/(2r) + inv alpha (external) or s/(2r) - inv alpha (internal) [rad].
+    pub fn half_angle_offset(&self) -> f64 {
         let s0 = self.reference_thickness / (2.0 * self.reference_radius);
         match self.kind {
-            Kind::External => s0 + inv(self.pressure_angle) - inv(ay),
-            Kind::Internal => s0 - inv(self.pressure_angle) + inv(ay),
+            Kind::External => s0 + inv(self.pressure_angle),
+            Kind::Internal => s0 - inv(self.pressure_angle),
+        }
+    }
+
+    /// [`Self::half_angle`] from its radius-free part `offset` (of
+    /// [`Self::half_angle_offset`]), for loops over many radii: the same bits, one tangent
+    /// fewer per radius.
+    #[inline]
+    pub fn half_angle_after(&self, offset: f64, radius: f64) -> f64 {
+        let ay = (self.base_radius / radius).clamp(-1.0, 1.0).acos();
+        match self.kind {
+            Kind::External => offset - inv(ay),
+            Kind::Internal => offset + inv(ay),
         }
     }
 

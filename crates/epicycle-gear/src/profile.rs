@@ -122,6 +122,8 @@ pub struct ToothBeam {
     g: f64,
     width: f64,
     rule: GaussLegendre,
+    /// The gear's [`GearGeometry::half_angle_offset`] [rad].
+    half_angle_offset: f64,
 }
 
 impl ToothBeam {
@@ -133,6 +135,7 @@ impl ToothBeam {
             g: youngs / (2.0 * (1.0 + poisson)),
             width,
             rule: GaussLegendre::new(24),
+            half_angle_offset: gear.half_angle_offset(),
         }
     }
 
@@ -144,7 +147,7 @@ impl ToothBeam {
     /// Point of the involute flank at radius r, in tooth coordinates (x along the
     /// centreline from the gear centre, y the half thickness).
     fn point(&self, r: f64) -> (f64, f64) {
-        let psi = self.gear.half_angle(r);
+        let psi = self.gear.half_angle_after(self.half_angle_offset, r);
         (r * psi.cos(), r * psi.sin())
     }
 
@@ -156,7 +159,7 @@ impl ToothBeam {
     /// [`Self::point`] and [`Self::tangent`] with the half angle computed once.
     fn point_and_tangent(&self, r: f64) -> ((f64, f64), (f64, f64)) {
         let rb = self.gear.base_radius;
-        let psi = self.gear.half_angle(r);
+        let psi = self.gear.half_angle_after(self.half_angle_offset, r);
         let (sp, cp) = (psi.sin(), psi.cos());
         let point = (r * cp, r * sp);
         let dpsi = (r * r - rb * rb).max(0.0).sqrt() / (rb * r);

@@ -226,6 +226,28 @@ mod stiffness {
         }
     }
 
+    #[test]
+    fn memo_gives_the_computed_stiffness_and_tells_gear_sets_apart() {
+        use epicycle_gear::stiffness::compute_mesh_stiffness;
+        let (cfg, s) = paper_set();
+        let direct = compute_mesh_stiffness(&s, &cfg.mesh);
+        // First call (computed or, with other tests in this process, found) and a repeat.
+        assert_eq!(mesh_stiffness(&s, &cfg.mesh), direct);
+        assert_eq!(mesh_stiffness(&s, &cfg.mesh), direct);
+        // A parameter that changes the stiffness is not answered from the memo.
+        let mut other = cfg.clone();
+        other.mesh.internal_foundation = !cfg.mesh.internal_foundation;
+        let (_, rp_other) = mesh_stiffness(&s, &other.mesh);
+        assert_eq!(rp_other, compute_mesh_stiffness(&s, &other.mesh).1);
+        assert_ne!(rp_other, direct.1);
+        let mut harmonics = cfg.clone();
+        harmonics.mesh.harmonics = cfg.mesh.harmonics / 2;
+        let (sp_h, _) = mesh_stiffness(&s, &harmonics.mesh);
+        assert_ne!(sp_h.model.series.cos.len(), direct.0.model.series.cos.len());
+        epicycle_gear::stiffness::clear_stiffness_memo();
+        assert_eq!(mesh_stiffness(&s, &cfg.mesh), direct);
+    }
+
     /// Mean stiffness per face width in N/(mm um) (1 N/(mm um) = 1e6 N/m per mm).
     fn per_width(c: &epicycle_gear::MeshStiffnessCurve) -> f64 {
         c.mean() / (c.face_width * 1e3) / 1e6

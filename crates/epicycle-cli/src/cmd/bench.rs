@@ -48,7 +48,11 @@ struct Row {
     /// The same with the model construction counted in.
     real_time_factor_with_setup: f64,
     wall_s_per_simulated_s: f64,
+    /// Model construction with the mesh stiffness computed (median) [s].
     setup_wall_s: f64,
+    /// Model construction when the stiffness of the same gear set was computed before in the
+    /// process (a load series, a sweep) [s].
+    setup_repeat_wall_s: f64,
 }
 
 #[derive(Serialize)]
@@ -224,6 +228,8 @@ pub fn run(a: Args) -> miette::Result<()> {
         let mut runs = Vec::new();
         let (mut setup, mut step) = (Vec::new(), 0.0);
         for _ in 0..a.runs {
+            // Every timed run builds its model from scratch, stiffness curves included.
+            epicycle_gear::stiffness::clear_stiffness_memo();
             let (wall, s, used, _) = coupled(&cfg, supply, h, a.duration)?;
             runs.push(a.duration / wall);
             setup.push(s);
@@ -231,6 +237,8 @@ pub fn run(a: Args) -> miette::Result<()> {
         }
         let m = median(runs.clone());
         let setup = median(setup);
+        // A short run right after: the same gear set, its stiffness taken from the memo.
+        let (_, setup_repeat, _, _) = coupled(&cfg, supply, h, 0.01)?;
         rows.push(Row {
             model: name.to_string(),
             gear_set,
@@ -241,6 +249,7 @@ pub fn run(a: Args) -> miette::Result<()> {
             real_time_factor_with_setup: a.duration / (a.duration / m + setup),
             wall_s_per_simulated_s: 1.0 / m,
             setup_wall_s: setup,
+            setup_repeat_wall_s: setup_repeat,
         });
     }
     let runs: Vec<f64> = (0..a.runs)
@@ -257,6 +266,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         real_time_factor_with_setup: m,
         wall_s_per_simulated_s: 1.0 / m,
         setup_wall_s: 0.0,
+        setup_repeat_wall_s: 0.0,
     });
     let report = Report {
         duration_s: a.duration,
@@ -272,16 +282,16 @@ pub fn run(a: Args) -> miette::Result<()> {
         return Ok(());
     }
     println!(
-        "Real-time factor (simulated s per wall s, one core, median of {} runs of {} s; model construction apart):",
+        "Real-time factor (simulated s per wall s, one core, median of {} runs of {} s; model construction apart: setup computes the mesh stiffness, repeat finds it computed for the same gears earlier in the process):",
         a.runs, a.duration
     );
     println!(
-        "  {:<44} {:>8} {:>2} {:>10}  {:>9}  {:>10}  {:>7}",
-        "model", "set", "N", "step [s]", "RTF", "wall/sim s", "setup s"
+        "  {:<44} {:>8} {:>2} {:>10}  {:>9}  {:>10}  {:>7}  {:>8}",
+        "model", "set", "N", "step [s]", "RTF", "wall/sim s", "setup s", "repeat s"
     );
     for r in &report.rows {
         println!(
-            "  {:<44} {:>8} {:>2} {:>10.4e}  {:>8.2}x  {:>10.4}  {:>7.3}",
+            "  {:<44} {:>8} {:>2} {:>10.4e}  {:>8.2}x  {:>10.4}  {:>7.3}  {:>8.3}",
             r.model,
             r.gear_set,
             if r.planets == 0 {
@@ -292,7 +302,8 @@ pub fn run(a: Args) -> miette::Result<()> {
             r.step_s,
             r.real_time_factor_median,
             r.wall_s_per_simulated_s,
-            r.setup_wall_s
+            r.setup_wall_s,
+            r.setup_repeat_wall_s
         );
     }
     if let Some(m) = &report.memory {
