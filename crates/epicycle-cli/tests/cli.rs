@@ -652,6 +652,9 @@ mod bench {
         assert_eq!(rows.len(), 7, "{rows:?}");
         for r in rows {
             assert!(r["real_time_factor_median"].as_f64().unwrap() > 0.0, "{r}");
+            // Model construction, cold and with the stiffness memo, both reported.
+            assert!(r["setup_wall_s"].as_f64().unwrap() >= 0.0, "{r}");
+            assert!(r["setup_repeat_wall_s"].as_f64().unwrap() >= 0.0, "{r}");
         }
         let five: Vec<_> = rows.iter().filter(|r| r["planets"] == 5).collect();
         assert_eq!(five.len(), 2);
