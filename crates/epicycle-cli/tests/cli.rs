@@ -510,6 +510,41 @@ mod simulate {
     }
 
     #[test]
+    fn a_series_with_a_diverging_run_writes_nothing() {
+        let dir = tmp_dir("series-bad");
+        let file = dir.join("series.toml");
+        // The middle load (1e12 N m) makes its run diverge at once; the others are fine.
+        std::fs::write(
+            &file,
+            "name = \"bad-series\"\nduration_s = 0.2\n[speed]\npoints = [[0.0, 600.0]]\n[load]\nmodel = \"brake\"\ntorque = { points = [[0.0, 12.0]] }\n[series]\nload_n_m = [6.0, 1e12, 12.0]\n",
+        )
+        .unwrap();
+        let run = dir.join("run");
+        for jobs in ["1", "2"] {
+            let out = epicycle(&[
+                "simulate",
+                file.to_str().unwrap(),
+                "--jobs",
+                jobs,
+                "--no-figures",
+                "--format",
+                "npz",
+                "--out",
+                run.to_str().unwrap(),
+            ]);
+            assert!(!out.status.success());
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains("diverged"), "{err}");
+            // Neither the series nor a partial directory beside it.
+            let left: Vec<_> = std::fs::read_dir(&*dir)
+                .unwrap()
+                .map(|e| e.unwrap().file_name())
+                .collect();
+            assert_eq!(left, vec![std::ffi::OsString::from("series.toml")]);
+        }
+    }
+
+    #[test]
     fn short_steady_run_writes_a_complete_run_directory() {
         let base = tmp_dir("simulate");
         let dir = base.join("steady");

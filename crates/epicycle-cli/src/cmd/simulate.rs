@@ -166,10 +166,20 @@ pub fn run(a: Args) -> miette::Result<()> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .clamp(1, scenarios.len().max(1));
     let bars = indicatif::MultiProgress::new();
-    // The runs of a series are independent: `jobs` threads take them in turn; the results
-    // keep the series' order, and the directories are written one after the other.
+    let dirs: Vec<PathBuf> = levels
+        .iter()
+        .map(|level| match (&series_tmp, level) {
+            (Some(tmp), Some(l)) => tmp.join(format!("load-{l:05.1}Nm")),
+            _ => out.clone(),
+        })
+        .collect();
+    // The runs of a series are independent: `jobs` threads take them in turn, and each
+    // writes its run directory as soon as it has finished, so that no more than `jobs`
+    // recordings are held at a time however long the series. The reports keep the series'
+    // order.
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut results: Vec<Option<miette::Result<(Recording, f64)>>> =
+    let failed = AtomicBool::new(false);
+    let mut results: Vec<Option<miette::Result<RunReport>>> =
         (0..scenarios.len()).map(|_| None).collect();
     std::thread::scope(|scope| {
         let workers: Vec<_> = (0..jobs)
@@ -180,8 +190,25 @@ pub fn run(a: Args) -> miette::Result<()> {
                         let i = next.fetch_add(1, Ordering::SeqCst);
                         let Some(sc) = scenarios.get(i) else { break };
                         let label = levels[i].map(|l| format!("{} at {l} N m", sc.name));
-                        done.push((i, run_one(&loaded, sc, &stop, label.as_deref(), &bars)));
-                        if stop.load(Ordering::SeqCst) {
+                        let report =
+                            run_one(&loaded, sc, &stop, label.as_deref(), &bars).and_then(|rec| {
+                                write(
+                                    &loaded,
+                                    sc,
+                                    &rec,
+                                    &dirs[i],
+                                    &formats,
+                                    !a.no_figures,
+                                    levels[i],
+                                )
+                            });
+                        if report.is_err() {
+                            // The series is discarded: no new run starts, the running
+                            // ones finish.
+                            failed.store(true, Ordering::SeqCst);
+                        }
+                        done.push((i, report));
+                        if failed.load(Ordering::SeqCst) || stop.load(Ordering::SeqCst) {
                             break;
                         }
                     }
@@ -201,35 +228,25 @@ pub fn run(a: Args) -> miette::Result<()> {
             let _ = std::fs::remove_dir_all(t);
         }
     };
+    // The first error in the series' order (an interrupted run's included).
+    if let Some(i) = results.iter().position(|r| matches!(r, Some(Err(_)))) {
+        discard(&series_tmp);
+        if let Some(Err(e)) = results.swap_remove(i) {
+            return Err(e);
+        }
+    }
     if stop.load(Ordering::SeqCst) {
         discard(&series_tmp);
         return Err(miette::miette!("interrupted: no run directory was written"));
     }
-    for ((sc, level), rec) in scenarios.iter().zip(&levels).zip(results) {
-        let rec = match rec {
-            Some(Ok(r)) => r,
-            Some(Err(e)) => {
-                discard(&series_tmp);
-                return Err(e);
-            }
-            None => {
+    for r in results {
+        match r {
+            Some(Ok(report)) => reports.push(report),
+            _ => {
                 discard(&series_tmp);
                 return Err(miette::miette!("a run of the series did not finish"));
             }
-        };
-        let dir = match (&series_tmp, level) {
-            (Some(tmp), Some(l)) => tmp.join(format!("load-{l:05.1}Nm")),
-            _ => out.clone(),
-        };
-        reports.push(write(
-            &loaded,
-            sc,
-            &rec,
-            &dir,
-            &formats,
-            !a.no_figures,
-            *level,
-        )?);
+        }
     }
     if let Some(tmp) = series_tmp {
         let table: Vec<_> = reports
