@@ -510,6 +510,57 @@ mod simulate {
     }
 
     #[test]
+    fn a_speed_and_load_grid_runs_every_combination() {
+        let dir = tmp_dir("grid");
+        let file = dir.join("grid.toml");
+        std::fs::write(
+            &file,
+            "name = \"grid\"\nduration_s = 0.25\n[speed]\npoints = [[0.0, 600.0]]\n[load]\nmodel = \"brake\"\ntorque = { points = [[0.0, 12.0]] }\n[output]\nfrom_s = 0.1\n[series]\nspeed_rpm = [600.0, 900.0]\nload_n_m = [6.0, 18.0]\n",
+        )
+        .unwrap();
+        let run = dir.join("run");
+        let v = json(&epicycle(&[
+            "simulate",
+            file.to_str().unwrap(),
+            "--jobs",
+            "2",
+            "--no-figures",
+            "--format",
+            "npz",
+            "--out",
+            run.to_str().unwrap(),
+            "--json",
+        ]));
+        let reports = v.as_array().expect("one report per run");
+        assert_eq!(reports.len(), 4);
+        let table: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(run.join("series.json")).unwrap()).unwrap();
+        let rows = table.as_array().unwrap();
+        let mut seen = Vec::new();
+        for (r, row) in reports.iter().zip(rows) {
+            let (speed, load) = (
+                r["speed_rpm"].as_f64().unwrap(),
+                r["load_n_m"].as_f64().unwrap(),
+            );
+            seen.push((speed, load));
+            assert_eq!(row["speed_rpm"], r["speed_rpm"]);
+            assert_eq!(row["load_n_m"], r["load_n_m"]);
+            let name = row["run"].as_str().unwrap();
+            assert!(run.join(name).join("signals.npz").is_file(), "{name}");
+            // Each run holds its own speed (the operating point starts it there).
+            let rpm = r["summary"]["motor_speed_rpm"].as_f64().unwrap();
+            assert!((rpm - speed).abs() < 0.5, "{name}: {rpm} rpm");
+        }
+        assert_eq!(
+            seen,
+            vec![(600.0, 6.0), (600.0, 18.0), (900.0, 6.0), (900.0, 18.0)]
+        );
+        // More load, more torque at the same speed.
+        let torque = |i: usize| reports[i]["summary"]["torque_n_m"].as_f64().unwrap();
+        assert!(torque(1) > torque(0) && torque(3) > torque(2));
+    }
+
+    #[test]
     fn a_series_with_a_diverging_run_writes_nothing() {
         let dir = tmp_dir("series-bad");
         let file = dir.join("series.toml");

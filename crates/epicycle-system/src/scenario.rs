@@ -220,12 +220,58 @@ impl Default for OutputSpec {
     }
 }
 
-/// Run the same scenario for several load levels (the paper's load series, Figs. 33-34).
+/// Run the same scenario for several constant load levels (the paper's load series, Figs.
+/// 33-34), several constant speeds, or every combination of the two.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SeriesSpec {
-    /// Constant load torques of the series [N m].
+    /// Constant load torques of the series [N m]; empty: the scenario's own load.
+    #[serde(default)]
     pub load_n_m: Vec<f64>,
+    /// Constant motor speed references of the series [rpm]; empty: the scenario's own
+    /// speed profile.
+    #[serde(default)]
+    pub speed_rpm: Vec<f64>,
+}
+
+/// One run of a series: the levels that replace the scenario's speed and load.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SeriesPoint {
+    /// Constant motor speed reference [rpm], if the series sets it.
+    pub speed_rpm: Option<f64>,
+    /// Constant load torque [N m], if the series sets it.
+    pub load_n_m: Option<f64>,
+}
+
+impl SeriesPoint {
+    /// The run's name within its series: `load-012.0Nm`, `speed-1200.0rpm` or
+    /// `speed-1200.0rpm-load-012.0Nm` (zero-padded, so that names sort by level).
+    pub fn dir_name(&self) -> String {
+        let speed = self.speed_rpm.map(|v| format!("speed-{v:06.1}rpm"));
+        let load = self.load_n_m.map(|v| format!("load-{v:05.1}Nm"));
+        match (speed, load) {
+            (Some(s), Some(l)) => format!("{s}-{l}"),
+            (Some(s), None) => s,
+            (None, Some(l)) => l,
+            (None, None) => "run".into(),
+        }
+    }
+
+    /// "at 1200 rpm, 12 N m", for progress bars and summaries ("" for no levels).
+    pub fn label(&self) -> String {
+        let parts: Vec<String> = [
+            self.speed_rpm.map(|v| format!("{v} rpm")),
+            self.load_n_m.map(|v| format!("{v} N m")),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        if parts.is_empty() {
+            String::new()
+        } else {
+            format!("at {}", parts.join(", "))
+        }
+    }
 }
 
 /// A scenario.
@@ -316,6 +362,48 @@ pub const BUILT_IN: &[(&str, &str)] = &[
 pub type ChannelCheck = fn(&str) -> bool;
 
 impl Scenario {
+    /// The runs of this scenario: one without levels, or one per speed and load of its
+    /// series (every speed with every load, speeds outermost).
+    pub fn series_points(&self) -> Vec<SeriesPoint> {
+        let Some(s) = &self.series else {
+            return vec![SeriesPoint {
+                speed_rpm: None,
+                load_n_m: None,
+            }];
+        };
+        let levels = |v: &[f64]| -> Vec<Option<f64>> {
+            if v.is_empty() {
+                vec![None]
+            } else {
+                v.iter().copied().map(Some).collect()
+            }
+        };
+        let loads = levels(&s.load_n_m);
+        levels(&s.speed_rpm)
+            .into_iter()
+            .flat_map(|speed_rpm| {
+                loads.iter().map(move |&load_n_m| SeriesPoint {
+                    speed_rpm,
+                    load_n_m,
+                })
+            })
+            .collect()
+    }
+
+    /// This scenario with the levels of `point` in place of its speed profile and load, and
+    /// without the series.
+    pub fn at_point(&self, point: &SeriesPoint) -> Scenario {
+        let mut sc = self.clone();
+        sc.series = None;
+        if let Some(v) = point.speed_rpm {
+            sc.speed = Profile::constant(v);
+        }
+        if let Some(v) = point.load_n_m {
+            sc.load.torque = Profile::constant(v);
+        }
+        sc
+    }
+
     /// Parse and check a scenario text (`name` for messages).
     pub fn parse(text: &str, name: &str, known_channel: ChannelCheck) -> Result<Self, ConfigError> {
         let source = ConfigSource::new(name, text);
@@ -432,11 +520,28 @@ impl Scenario {
             }
         }
         if let Some(s) = &self.series {
-            if s.load_n_m.is_empty() || s.load_n_m.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+            if s.load_n_m.is_empty() && s.speed_rpm.is_empty() {
+                e.push(FieldError::new(
+                    "series",
+                    "a series needs load levels, speed levels or both",
+                    "e.g. load_n_m = [6.0, 12.0, 18.0] and/or speed_rpm = [600.0, 900.0, 1200.0]",
+                ));
+            }
+            if s.load_n_m.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
                 e.push(FieldError::new(
                     "series.load_n_m",
-                    "give one or more non-negative load torques",
+                    "give non-negative load torques",
                     "e.g. load_n_m = [5.0, 10.0, 15.0, 20.0]",
+                ));
+            }
+            if s.speed_rpm
+                .iter()
+                .any(|v| !(v.is_finite() && v.abs() <= 1e5))
+            {
+                e.push(FieldError::new(
+                    "series.speed_rpm",
+                    "give finite motor speed references of at most 100 000 rpm",
+                    "e.g. speed_rpm = [600.0, 900.0, 1200.0]",
                 ));
             }
         }
@@ -527,6 +632,43 @@ mod tests {
             matches!(e, ConfigError::UnknownKey { ref nearest, .. } if nearest.as_deref() == Some("duration_s")),
             "{e:?}"
         );
+    }
+
+    #[test]
+    fn a_series_runs_every_speed_with_every_load() {
+        let text = "name = \"grid\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0], [0.5, 900.0]]\n[series]\nspeed_rpm = [600.0, 1200.0]\nload_n_m = [6.0, 12.0, 18.0]\n";
+        let s = Scenario::parse(text, "grid.toml", any).unwrap();
+        let pts = s.series_points();
+        assert_eq!(pts.len(), 6);
+        assert_eq!(pts[0].dir_name(), "speed-0600.0rpm-load-006.0Nm");
+        assert_eq!(pts[5].dir_name(), "speed-1200.0rpm-load-018.0Nm");
+        assert_eq!(pts[4].label(), "at 1200 rpm, 12 N m");
+        let run = s.at_point(&pts[4]);
+        assert_eq!(run.speed, Profile::constant(1200.0));
+        assert_eq!(run.load.torque, Profile::constant(12.0));
+        assert!(run.series.is_none());
+        // Loads alone keep the scenario's speed profile and the old directory names.
+        let loads = Scenario::built_in("load-series", any).unwrap().unwrap();
+        let pts = loads.series_points();
+        assert_eq!(pts.len(), 5);
+        assert_eq!(pts[1].dir_name(), "load-012.0Nm");
+        assert_eq!(loads.at_point(&pts[1]).speed, loads.speed);
+        // No series: one run, the scenario itself.
+        let one = Scenario::built_in("steady-600", any).unwrap().unwrap();
+        let pts = one.series_points();
+        assert_eq!(pts.len(), 1);
+        assert_eq!(one.at_point(&pts[0]), one);
+        // An empty series and a bad speed name their fields.
+        for (series, field) in [
+            ("[series]\n", "series"),
+            ("[series]\nspeed_rpm = [1e9]\n", "series.speed_rpm"),
+        ] {
+            let t = format!(
+                "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n{series}"
+            );
+            let e = Scenario::parse(&t, "x.toml", any).unwrap_err();
+            assert_eq!(e.field_path(), Some(field), "{e:?}");
+        }
     }
 
     #[test]

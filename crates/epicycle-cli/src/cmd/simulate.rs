@@ -2,7 +2,7 @@
 
 use epicycle_analysis as an;
 use epicycle_system::rundir::{Format, RunFiles, Summary, summarise, write_run_dir};
-use epicycle_system::scenario::{BUILT_IN, Profile};
+use epicycle_system::scenario::{BUILT_IN, SeriesPoint};
 use epicycle_system::{Recording, Scenario, SystemError, is_known_channel, simulate};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -46,6 +46,9 @@ pub struct Args {
 struct RunReport {
     scenario: String,
     run_dir: String,
+    /// The series' speed level of this run [rpm].
+    speed_rpm: Option<f64>,
+    /// The series' load level of this run [N m].
     load_n_m: Option<f64>,
     simulated_s: f64,
     wall_time_s: f64,
@@ -141,36 +144,24 @@ pub fn run(a: Args) -> miette::Result<()> {
         });
     }
 
-    let levels: Vec<Option<f64>> = match &scenario.series {
-        Some(s) => s.load_n_m.iter().map(|v| Some(*v)).collect(),
-        None => vec![None],
-    };
+    let points = scenario.series_points();
     let mut reports = Vec::new();
-    let series_tmp = if levels.len() > 1 {
+    let series_tmp = if points.len() > 1 {
         Some(series_dir(&out)?)
     } else {
         None
     };
-    let scenarios: Vec<Scenario> = levels
-        .iter()
-        .map(|level| {
-            let mut sc = scenario.clone();
-            if let Some(l) = level {
-                sc.load.torque = Profile::constant(*l);
-            }
-            sc
-        })
-        .collect();
+    let scenarios: Vec<Scenario> = points.iter().map(|p| scenario.at_point(p)).collect();
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .clamp(1, scenarios.len().max(1));
     let bars = indicatif::MultiProgress::new();
-    let dirs: Vec<PathBuf> = levels
+    let dirs: Vec<PathBuf> = points
         .iter()
-        .map(|level| match (&series_tmp, level) {
-            (Some(tmp), Some(l)) => tmp.join(format!("load-{l:05.1}Nm")),
-            _ => out.clone(),
+        .map(|p| match &series_tmp {
+            Some(tmp) => tmp.join(p.dir_name()),
+            None => out.clone(),
         })
         .collect();
     // The runs of a series are independent: `jobs` threads take them in turn, and each
@@ -189,9 +180,9 @@ pub fn run(a: Args) -> miette::Result<()> {
                     loop {
                         let i = next.fetch_add(1, Ordering::SeqCst);
                         let Some(sc) = scenarios.get(i) else { break };
-                        let label = levels[i].map(|l| format!("{} at {l} N m", sc.name));
+                        let label = format!("{} {}", sc.name, points[i].label());
                         let report =
-                            run_one(&loaded, sc, &stop, label.as_deref(), &bars).and_then(|rec| {
+                            run_one(&loaded, sc, &stop, label.trim_end(), &bars).and_then(|rec| {
                                 write(
                                     &loaded,
                                     sc,
@@ -199,7 +190,7 @@ pub fn run(a: Args) -> miette::Result<()> {
                                     &dirs[i],
                                     &formats,
                                     !a.no_figures,
-                                    levels[i],
+                                    points[i],
                                 )
                             });
                         if report.is_err() {
@@ -251,7 +242,15 @@ pub fn run(a: Args) -> miette::Result<()> {
     if let Some(tmp) = series_tmp {
         let table: Vec<_> = reports
             .iter()
-            .map(|r| (r.load_n_m, r.current_indices, r.summary.clone()))
+            .map(|r| {
+                serde_json::json!({
+                    "run": Path::new(&r.run_dir).file_name().map(|n| n.to_string_lossy()),
+                    "speed_rpm": r.speed_rpm,
+                    "load_n_m": r.load_n_m,
+                    "current_indices": r.current_indices,
+                    "summary": r.summary,
+                })
+            })
             .collect();
         let p = tmp.join("series.json");
         std::fs::write(
@@ -313,7 +312,7 @@ fn run_one(
     loaded: &super::Loaded,
     sc: &Scenario,
     stop: &AtomicBool,
-    label: Option<&str>,
+    label: &str,
     bars: &indicatif::MultiProgress,
 ) -> miette::Result<(Recording, f64)> {
     let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
@@ -324,7 +323,7 @@ fn run_one(
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
-        b.set_message(label.unwrap_or(&sc.name).to_string());
+        b.set_message(label.to_string());
         Some(b)
     } else {
         None
@@ -357,7 +356,7 @@ fn write(
     dir: &Path,
     formats: &[Format],
     figures: bool,
-    level: Option<f64>,
+    point: SeriesPoint,
 ) -> miette::Result<RunReport> {
     let cfg = &loaded.config;
     let summary = summarise(
@@ -413,7 +412,8 @@ fn write(
     Ok(RunReport {
         scenario: sc.name.clone(),
         run_dir: dir.display().to_string(),
-        load_n_m: level,
+        speed_rpm: point.speed_rpm,
+        load_n_m: point.load_n_m,
         simulated_s: sc.duration_s,
         wall_time_s: *wall,
         real_time_factor: rtf,
@@ -429,13 +429,11 @@ fn write(
 fn print_text(reports: &[RunReport]) {
     for r in reports {
         let s = &r.summary;
-        println!(
-            "{}{}",
-            r.scenario,
-            r.load_n_m
-                .map(|l| format!(" at {l} N m"))
-                .unwrap_or_default()
-        );
+        let point = SeriesPoint {
+            speed_rpm: r.speed_rpm,
+            load_n_m: r.load_n_m,
+        };
+        println!("{} {}", r.scenario, point.label());
         println!(
             "  simulated {:.3} s in {:.2} s ({:.2} x real time), step {:.4e} s, {} samples at {} Hz",
             r.simulated_s, r.wall_time_s, r.real_time_factor, r.step_s, r.samples, r.sample_rate_hz
@@ -460,16 +458,25 @@ fn print_text(reports: &[RunReport]) {
         println!("  written to {} ({} files)", r.run_dir, r.files.len());
     }
     if reports.len() > 1 {
-        println!("\nPhase a current indices against load (Figs. 33-34):");
+        println!("\nPhase a current indices of the series (against load: Figs. 33-34):");
         println!(
-            "  {:>8} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
-            "load", "RMS [A]", "peak [A]", "p-p [A]", "crest", "impulse", "margin"
+            "  {:>11} {:>10} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
+            "speed [rpm]",
+            "load [N m]",
+            "RMS [A]",
+            "peak [A]",
+            "p-p [A]",
+            "crest",
+            "impulse",
+            "margin"
         );
+        let level = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
         for r in reports {
-            if let (Some(l), Some(i)) = (r.load_n_m, &r.current_indices) {
+            if let Some(i) = &r.current_indices {
                 println!(
-                    "  {:>6.1} N m {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
-                    l,
+                    "  {:>11} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
+                    level(r.speed_rpm),
+                    level(r.load_n_m),
                     i.rms,
                     i.peak,
                     i.peak_to_peak,
