@@ -468,27 +468,39 @@ mod drive {
 mod simulate {
     use super::*;
 
+    /// `epicycle simulate SCENARIO --no-figures --format npz --out OUT` and `extra`.
+    fn simulate_npz(scenario: &str, out: &std::path::Path, extra: &[&str]) -> Output {
+        let mut args = vec![
+            "simulate",
+            scenario,
+            "--no-figures",
+            "--format",
+            "npz",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        epicycle(&args)
+    }
+
     #[test]
     fn a_load_series_gives_the_same_files_with_one_job_or_two() {
         let base = tmp_dir("simulate");
         let run = |jobs: &str| {
             let dir = base.join(format!("series-{jobs}"));
-            let out = epicycle(&[
-                "simulate",
+            let out = simulate_npz(
                 "load-series",
-                "--duration",
-                "0.2",
-                "--from",
-                "0.1",
-                "--jobs",
-                jobs,
-                "--no-figures",
-                "--format",
-                "npz",
-                "--out",
-                dir.to_str().unwrap(),
-                "--json",
-            ]);
+                &dir,
+                &[
+                    "--duration",
+                    "0.2",
+                    "--from",
+                    "0.1",
+                    "--jobs",
+                    jobs,
+                    "--json",
+                ],
+            );
             let v = json(&out);
             assert_eq!(v.as_array().map(Vec::len), Some(5), "five loads");
             dir
@@ -519,18 +531,11 @@ mod simulate {
         )
         .unwrap();
         let run = dir.join("run");
-        let v = json(&epicycle(&[
-            "simulate",
+        let v = json(&simulate_npz(
             file.to_str().unwrap(),
-            "--jobs",
-            "2",
-            "--no-figures",
-            "--format",
-            "npz",
-            "--out",
-            run.to_str().unwrap(),
-            "--json",
-        ]));
+            &run,
+            &["--jobs", "2", "--json"],
+        ));
         let reports = v.as_array().expect("one report per run");
         assert_eq!(reports.len(), 4);
         let table: serde_json::Value =
@@ -572,17 +577,7 @@ mod simulate {
         .unwrap();
         let run = dir.join("run");
         for jobs in ["1", "2"] {
-            let out = epicycle(&[
-                "simulate",
-                file.to_str().unwrap(),
-                "--jobs",
-                jobs,
-                "--no-figures",
-                "--format",
-                "npz",
-                "--out",
-                run.to_str().unwrap(),
-            ]);
+            let out = simulate_npz(file.to_str().unwrap(), &run, &["--jobs", jobs]);
             assert!(!out.status.success());
             let err = String::from_utf8_lossy(&out.stderr);
             assert!(err.contains("diverged"), "{err}");
