@@ -566,6 +566,38 @@ mod simulate {
     }
 
     #[test]
+    fn a_fault_series_runs_the_healthy_and_the_faulty_inverter() {
+        let dir = tmp_dir("faults");
+        let file = dir.join("faults.toml");
+        std::fs::write(
+            &file,
+            "name = \"faults\"\nduration_s = 0.25\ndrive = \"foc-switching\"\n[speed]\npoints = [[0.0, 600.0]]\n[output]\nfrom_s = 0.1\n[series]\nfaults = [[], [{ time_s = 0.12, switch = \"a-lower\" }]]\n",
+        )
+        .unwrap();
+        let run = dir.join("run");
+        let v = json(&simulate_npz(
+            file.to_str().unwrap(),
+            &run,
+            &["--jobs", "2", "--json"],
+        ));
+        let reports = v.as_array().unwrap();
+        assert_eq!(reports.len(), 2);
+        assert!(run.join("healthy").join("signals.npz").is_file());
+        assert!(run.join("a-lower-at-0.120s").join("signals.npz").is_file());
+        assert_eq!(reports[0]["faults"], serde_json::json!([]));
+        assert_eq!(reports[1]["faults"][0]["switch"], "a-lower");
+        // The open lower switch cuts phase a's negative half-waves: its crest factor rises
+        // from the sine's 1.41.
+        let crest = |i: usize| {
+            reports[i]["current_indices"]["crest_factor"]
+                .as_f64()
+                .unwrap()
+        };
+        assert!((crest(0) - 2f64.sqrt()).abs() < 0.05, "{}", crest(0));
+        assert!(crest(1) > 2.0, "{}", crest(1));
+    }
+
+    #[test]
     fn a_series_with_a_diverging_run_writes_nothing() {
         let dir = tmp_dir("series-bad");
         let file = dir.join("series.toml");

@@ -221,7 +221,7 @@ impl Default for OutputSpec {
 }
 
 /// Run the same scenario for several constant load levels (the paper's load series, Figs.
-/// 33-34), several constant speeds, or every combination of the two.
+/// 33-34), several constant speeds, several sets of inverter faults, or every combination.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SeriesSpec {
@@ -232,36 +232,62 @@ pub struct SeriesSpec {
     /// speed profile.
     #[serde(default)]
     pub speed_rpm: Vec<f64>,
+    /// Sets of inverter faults, each replacing the scenario's `faults` (an empty set: the
+    /// healthy inverter); empty: the scenario's own faults.
+    #[serde(default)]
+    pub faults: Vec<Vec<FaultSpec>>,
 }
 
-/// One run of a series: the levels that replace the scenario's speed and load.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// One run of a series: the levels that replace the scenario's speed, load and faults.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SeriesPoint {
     /// Constant motor speed reference [rpm], if the series sets it.
     pub speed_rpm: Option<f64>,
     /// Constant load torque [N m], if the series sets it.
     pub load_n_m: Option<f64>,
+    /// The inverter faults, if the series sets them (empty: healthy).
+    pub faults: Option<Vec<FaultSpec>>,
 }
 
 impl SeriesPoint {
-    /// The run's name within its series: `load-012.0Nm`, `speed-1200.0rpm` or
-    /// `speed-1200.0rpm-load-012.0Nm` (zero-padded, so that names sort by level).
+    /// The faults in a name: `healthy`, or `a-lower-at-0.500s` (several joined by `+`).
+    pub fn faults_name(faults: &[FaultSpec]) -> String {
+        if faults.is_empty() {
+            return "healthy".into();
+        }
+        let names: Vec<String> = faults
+            .iter()
+            .map(|f| format!("{}-at-{:.3}s", f.switch, f.time_s))
+            .collect();
+        names.join("+")
+    }
+
+    /// The run's name within its series: its levels joined by `-`, e.g. `load-012.0Nm`,
+    /// `speed-1200.0rpm-load-012.0Nm` or `speed-1200.0rpm-a-lower-at-0.500s` (zero-padded,
+    /// so that names sort by level).
     pub fn dir_name(&self) -> String {
-        let speed = self.speed_rpm.map(|v| format!("speed-{v:06.1}rpm"));
-        let load = self.load_n_m.map(|v| format!("load-{v:05.1}Nm"));
-        match (speed, load) {
-            (Some(s), Some(l)) => format!("{s}-{l}"),
-            (Some(s), None) => s,
-            (None, Some(l)) => l,
-            (None, None) => "run".into(),
+        let parts: Vec<String> = [
+            self.speed_rpm.map(|v| format!("speed-{v:06.1}rpm")),
+            self.load_n_m.map(|v| format!("load-{v:05.1}Nm")),
+            self.faults.as_deref().map(Self::faults_name),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        if parts.is_empty() {
+            "run".into()
+        } else {
+            parts.join("-")
         }
     }
 
-    /// "at 1200 rpm, 12 N m", for progress bars and summaries ("" for no levels).
+    /// "at 1200 rpm, 12 N m, a-lower-at-0.500s", for progress bars and summaries ("" for no
+    /// levels).
     pub fn label(&self) -> String {
         let parts: Vec<String> = [
             self.speed_rpm.map(|v| format!("{v} rpm")),
             self.load_n_m.map(|v| format!("{v} N m")),
+            self.faults.as_deref().map(Self::faults_name),
         ]
         .into_iter()
         .flatten()
@@ -362,32 +388,38 @@ pub const BUILT_IN: &[(&str, &str)] = &[
 pub type ChannelCheck = fn(&str) -> bool;
 
 impl Scenario {
-    /// The runs of this scenario: one without levels, or one per speed and load of its
-    /// series (every speed with every load, speeds outermost).
+    /// The runs of this scenario: one without levels, or one per combination of its
+    /// series' speeds, loads and fault sets (speeds outermost, fault sets innermost).
     pub fn series_points(&self) -> Vec<SeriesPoint> {
         let Some(s) = &self.series else {
             return vec![SeriesPoint {
                 speed_rpm: None,
                 load_n_m: None,
+                faults: None,
             }];
         };
-        let levels = |v: &[f64]| -> Vec<Option<f64>> {
+        fn levels<T: Clone>(v: &[T]) -> Vec<Option<T>> {
             if v.is_empty() {
                 vec![None]
             } else {
-                v.iter().copied().map(Some).collect()
+                v.iter().cloned().map(Some).collect()
             }
-        };
-        let loads = levels(&s.load_n_m);
-        levels(&s.speed_rpm)
-            .into_iter()
-            .flat_map(|speed_rpm| {
-                loads.iter().map(move |&load_n_m| SeriesPoint {
-                    speed_rpm,
-                    load_n_m,
-                })
-            })
-            .collect()
+        }
+        let (speeds, loads, faults) =
+            (levels(&s.speed_rpm), levels(&s.load_n_m), levels(&s.faults));
+        let mut points = Vec::with_capacity(speeds.len() * loads.len() * faults.len());
+        for &speed_rpm in &speeds {
+            for &load_n_m in &loads {
+                for f in &faults {
+                    points.push(SeriesPoint {
+                        speed_rpm,
+                        load_n_m,
+                        faults: f.clone(),
+                    });
+                }
+            }
+        }
+        points
     }
 
     /// This scenario with the levels of `point` in place of its speed profile and load, and
@@ -400,6 +432,9 @@ impl Scenario {
         }
         if let Some(v) = point.load_n_m {
             sc.load.torque = Profile::constant(v);
+        }
+        if let Some(f) = &point.faults {
+            sc.faults = f.clone();
         }
         sc
     }
@@ -420,6 +455,30 @@ impl Scenario {
             .iter()
             .find(|(n, _)| *n == name)
             .map(|(n, text)| Self::parse(text, &format!("<built-in {n}>"), known_channel))
+    }
+
+    /// The checks of one list of inverter faults, named from `path` (`faults`,
+    /// `series.faults.K`).
+    fn check_faults(&self, faults: &[FaultSpec], path: &str, e: &mut Vec<FieldError>) {
+        for (i, f) in faults.iter().enumerate() {
+            if let Err(err) = epicycle_drive::parse_faults(&format!("{}@{}", f.switch, f.time_s)) {
+                e.push(FieldError::new(
+                    format!("{path}.{i}.switch"),
+                    err.to_string(),
+                    "write the switch as LEG-SWITCH, e.g. \"a-lower\" (open lower switch of phase a) or \"a-arm\" (phase a leg open)",
+                ));
+            }
+            if !(f.time_s.is_finite() && f.time_s >= 0.0 && f.time_s <= self.duration_s) {
+                e.push(FieldError::new(
+                    format!("{path}.{i}.time_s"),
+                    format!(
+                        "the fault time {} s lies outside the run (0 to {} s)",
+                        f.time_s, self.duration_s
+                    ),
+                    "give a time within the duration",
+                ));
+            }
+        }
     }
 
     /// Every rule on the scenario's fields.
@@ -449,26 +508,13 @@ impl Scenario {
                 "a few rpm makes the brake torque pass smoothly through zero speed",
             ));
         }
-        for (i, f) in self.faults.iter().enumerate() {
-            if let Err(err) = epicycle_drive::parse_faults(&format!("{}@{}", f.switch, f.time_s)) {
-                e.push(FieldError::new(
-                    format!("faults.{i}.switch"),
-                    err.to_string(),
-                    "write the switch as LEG-SWITCH, e.g. \"a-lower\" (open lower switch of phase a) or \"a-arm\" (phase a leg open)",
-                ));
-            }
-            if !(f.time_s.is_finite() && f.time_s >= 0.0 && f.time_s <= self.duration_s) {
-                e.push(FieldError::new(
-                    format!("faults.{i}.time_s"),
-                    format!(
-                        "the fault time {} s lies outside the run (0 to {} s)",
-                        f.time_s, self.duration_s
-                    ),
-                    "give a time within the duration",
-                ));
-            }
+        self.check_faults(&self.faults, "faults", &mut e);
+        let series_faults = self.series.as_ref().map_or(&[][..], |s| &s.faults[..]);
+        for (k, set) in series_faults.iter().enumerate() {
+            self.check_faults(set, &format!("series.faults.{k}"), &mut e);
         }
-        if !self.faults.is_empty() && self.drive.is_some_and(|d| d != SupplyKind::FocSwitching) {
+        let any_fault = !self.faults.is_empty() || series_faults.iter().any(|f| !f.is_empty());
+        if any_fault && self.drive.is_some_and(|d| d != SupplyKind::FocSwitching) {
             e.push(FieldError::new(
                 "drive",
                 "inverter faults need the switch-level inverter",
@@ -520,11 +566,11 @@ impl Scenario {
             }
         }
         if let Some(s) = &self.series {
-            if s.load_n_m.is_empty() && s.speed_rpm.is_empty() {
+            if s.load_n_m.is_empty() && s.speed_rpm.is_empty() && s.faults.is_empty() {
                 e.push(FieldError::new(
                     "series",
-                    "a series needs load levels, speed levels or both",
-                    "e.g. load_n_m = [6.0, 12.0, 18.0] and/or speed_rpm = [600.0, 900.0, 1200.0]",
+                    "a series needs load levels, speed levels, fault sets or a combination",
+                    "e.g. load_n_m = [6.0, 12.0, 18.0], speed_rpm = [600.0, 1200.0], faults = [[], [{ time_s = 0.5, switch = \"a-lower\" }]]",
                 ));
             }
             if s.load_n_m.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
@@ -658,13 +704,49 @@ mod tests {
         let pts = one.series_points();
         assert_eq!(pts.len(), 1);
         assert_eq!(one.at_point(&pts[0]), one);
-        // An empty series and a bad speed name their fields.
-        for (series, field) in [
-            ("[series]\n", "series"),
-            ("[series]\nspeed_rpm = [1e9]\n", "series.speed_rpm"),
+        // Fault sets, innermost: the healthy inverter and an open switch at each load.
+        let text = "name = \"f\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[[faults]]\ntime_s = 0.2\nswitch = \"c-upper\"\n[series]\nload_n_m = [6.0, 12.0]\nfaults = [[], [{ time_s = 0.5, switch = \"a-lower\" }, { time_s = 0.7, switch = \"b-arm\" }]]\n";
+        let s = Scenario::parse(text, "f.toml", any).unwrap();
+        let pts = s.series_points();
+        assert_eq!(pts.len(), 4);
+        assert_eq!(pts[0].dir_name(), "load-006.0Nm-healthy");
+        assert_eq!(
+            pts[1].dir_name(),
+            "load-006.0Nm-a-lower-at-0.500s+b-arm-at-0.700s"
+        );
+        assert_eq!(pts[2].label(), "at 12 N m, healthy");
+        // The set replaces the scenario's own faults, the healthy set removes them.
+        assert!(s.at_point(&pts[0]).faults.is_empty());
+        assert_eq!(s.at_point(&pts[1]).faults.len(), 2);
+        assert_eq!(s.at_point(&pts[1]).drive_faults().len(), 2);
+        // An empty series, a bad speed, a bad switch or a late fault in a set, and faults
+        // with the averaged inverter name their fields.
+        let fault = |t: f64, sw: &str| format!("{{ time_s = {t}, switch = \"{sw}\" }}");
+        for (top, series, field) in [
+            ("", "[series]\n".to_string(), "series"),
+            (
+                "",
+                "[series]\nspeed_rpm = [1e9]\n".to_string(),
+                "series.speed_rpm",
+            ),
+            (
+                "",
+                format!("[series]\nfaults = [[], [{}]]\n", fault(0.5, "d-lower")),
+                "series.faults.1.0.switch",
+            ),
+            (
+                "",
+                format!("[series]\nfaults = [[{}]]\n", fault(5.0, "a-lower")),
+                "series.faults.0.0.time_s",
+            ),
+            (
+                "drive = \"foc-averaged\"\n",
+                format!("[series]\nfaults = [[{}]]\n", fault(0.5, "a-lower")),
+                "drive",
+            ),
         ] {
             let t = format!(
-                "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n{series}"
+                "name = \"x\"\nduration_s = 1.0\n{top}[speed]\npoints = [[0.0, 600.0]]\n{series}"
             );
             let e = Scenario::parse(&t, "x.toml", any).unwrap_err();
             assert_eq!(e.field_path(), Some(field), "{e:?}");

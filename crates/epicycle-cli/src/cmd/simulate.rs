@@ -50,6 +50,8 @@ struct RunReport {
     speed_rpm: Option<f64>,
     /// The series' load level of this run [N m].
     load_n_m: Option<f64>,
+    /// The series' inverter faults of this run (empty: healthy).
+    faults: Option<Vec<epicycle_system::scenario::FaultSpec>>,
     simulated_s: f64,
     wall_time_s: f64,
     real_time_factor: f64,
@@ -190,7 +192,7 @@ pub fn run(a: Args) -> miette::Result<()> {
                                     &dirs[i],
                                     &formats,
                                     !a.no_figures,
-                                    points[i],
+                                    &points[i],
                                 )
                             });
                         if report.is_err() {
@@ -247,6 +249,7 @@ pub fn run(a: Args) -> miette::Result<()> {
                     "run": Path::new(&r.run_dir).file_name().map(|n| n.to_string_lossy()),
                     "speed_rpm": r.speed_rpm,
                     "load_n_m": r.load_n_m,
+                    "faults": r.faults,
                     "current_indices": r.current_indices,
                     "summary": r.summary,
                 })
@@ -356,7 +359,7 @@ fn write(
     dir: &Path,
     formats: &[Format],
     figures: bool,
-    point: SeriesPoint,
+    point: &SeriesPoint,
 ) -> miette::Result<RunReport> {
     let cfg = &loaded.config;
     let summary = summarise(
@@ -414,6 +417,7 @@ fn write(
         run_dir: dir.display().to_string(),
         speed_rpm: point.speed_rpm,
         load_n_m: point.load_n_m,
+        faults: point.faults.clone(),
         simulated_s: sc.duration_s,
         wall_time_s: *wall,
         real_time_factor: rtf,
@@ -432,6 +436,7 @@ fn print_text(reports: &[RunReport]) {
         let point = SeriesPoint {
             speed_rpm: r.speed_rpm,
             load_n_m: r.load_n_m,
+            faults: r.faults.clone(),
         };
         println!("{} {}", r.scenario, point.label());
         println!(
@@ -460,7 +465,7 @@ fn print_text(reports: &[RunReport]) {
     if reports.len() > 1 {
         println!("\nPhase a current indices of the series (against load: Figs. 33-34):");
         println!(
-            "  {:>11} {:>10} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
+            "  {:>11} {:>10} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}  faults",
             "speed [rpm]",
             "load [N m]",
             "RMS [A]",
@@ -474,7 +479,7 @@ fn print_text(reports: &[RunReport]) {
         for r in reports {
             if let Some(i) = &r.current_indices {
                 println!(
-                    "  {:>11} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
+                    "  {:>11} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}  {}",
                     level(r.speed_rpm),
                     level(r.load_n_m),
                     i.rms,
@@ -482,7 +487,10 @@ fn print_text(reports: &[RunReport]) {
                     i.peak_to_peak,
                     i.crest_factor,
                     i.impulse_factor,
-                    i.margin_factor
+                    i.margin_factor,
+                    r.faults
+                        .as_deref()
+                        .map_or("-".to_string(), SeriesPoint::faults_name)
                 );
             }
         }
