@@ -598,6 +598,52 @@ mod simulate {
     }
 
     #[test]
+    fn a_parameter_series_runs_each_value_over_the_parameter_file() {
+        let dir = tmp_dir("parameters");
+        let cfg = dir.join("rig.toml");
+        std::fs::write(&cfg, "[sun_bearing]\nclearance_um = 5.0\n").unwrap();
+        let file = dir.join("runout.toml");
+        let scenario = |key: &str| {
+            format!(
+                "name = \"runout\"\nduration_s = 0.2\n[speed]\npoints = [[0.0, 600.0]]\n[output]\nfrom_s = 0.1\n[series.parameters]\n\"{key}\" = [2.0, 20.0]\n"
+            )
+        };
+        std::fs::write(&file, scenario("mesh_error.planet_runout_um")).unwrap();
+        let run = dir.join("run");
+        let v = json(&simulate_npz(
+            file.to_str().unwrap(),
+            &run,
+            &["--config", cfg.to_str().unwrap(), "--json"],
+        ));
+        assert_eq!(v.as_array().unwrap().len(), 2);
+        for (name, runout) in [
+            ("mesh_error.planet_runout_um-2", 2.0),
+            ("mesh_error.planet_runout_um-20", 20.0),
+        ] {
+            let meta: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(run.join(name).join("run.json")).unwrap())
+                    .unwrap();
+            let p = &meta["parameters"];
+            assert_eq!(p["mesh_error"]["planet_runout_um"], runout, "{name}");
+            // The parameter file's own values stay.
+            assert_eq!(p["sun_bearing"]["clearance_um"], 5.0, "{name}");
+        }
+        let table: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(run.join("series.json")).unwrap()).unwrap();
+        assert_eq!(table[1]["parameters"]["mesh_error.planet_runout_um"], 20.0);
+        // A misspelt key is refused before any run, with the nearest key.
+        std::fs::write(&file, scenario("mesh_error.planet_runot_um")).unwrap();
+        let out = simulate_npz(file.to_str().unwrap(), &dir.join("run2"), &[]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("series.parameters") && err.contains("planet_runout_um"),
+            "{err}"
+        );
+        assert!(!dir.join("run2").exists());
+    }
+
+    #[test]
     fn a_series_with_a_diverging_run_writes_nothing() {
         let dir = tmp_dir("series-bad");
         let file = dir.join("series.toml");

@@ -45,10 +45,26 @@ impl ConfigSource {
     /// wrong types and unknown keys are reported with their place in this file; then the
     /// user's tables are merged key by key over the defaults and the result deserialised.
     pub fn parse(&self) -> Result<Config, ConfigError> {
+        self.parse_with(&[])
+    }
+
+    /// [`Self::parse`] with some numeric parameters replaced after the merge: each
+    /// (dotted path, value) pair, e.g. `("mesh_error.planet_runout_um", 10.0)`, sets that
+    /// key (an integer key takes an integral value as an integer). Used for the series of
+    /// a scenario that sweeps parameters.
+    ///
+    /// A path that names no parameter, or a parameter that is not a number, is an error
+    /// naming the path (and the nearest key, when one is close); a value the rules refuse
+    /// is reported like a value of the file.
+    pub fn parse_with(&self, values: &[(&str, f64)]) -> Result<Config, ConfigError> {
         let user: toml::Table = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
         let _structure: Config = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
         let mut merged: toml::Table = toml::from_str(crate::DEFAULTS_TOML).expect("defaults parse");
         merge(&mut merged, user);
+        for &(path, v) in values {
+            set_number(&mut merged, path, v)
+                .map_err(|(rule, help)| self.locate(&FieldError::new(path, rule, help)))?;
+        }
         let config: Config = toml::Value::Table(merged)
             .try_into()
             .map_err(|e| self.de_error(&e))?;
@@ -190,6 +206,56 @@ impl ConfigSource {
         }
         "the top level".to_string()
     }
+}
+
+/// Set the number at the dotted `path` of the merged parameters: every table on the way
+/// must exist; the key itself may be absent (an optional parameter) but, if present, must
+/// hold a number. Errors are (rule, help).
+fn set_number(table: &mut toml::Table, path: &str, v: f64) -> Result<(), (String, String)> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let (leaf, tables) = parts.split_last().expect("split gives one part at least");
+    let mut t = table;
+    let mut walked = String::new();
+    for part in tables {
+        let keys: Vec<String> = t.keys().cloned().collect();
+        t = match t.get_mut(*part) {
+            Some(toml::Value::Table(next)) => next,
+            _ => {
+                let help = match nearest(part, &keys) {
+                    Some(n) => {
+                        format!("did you mean `{walked}{n}`? (`epicycle params` lists them)")
+                    }
+                    None => "`epicycle params` lists the parameters".to_string(),
+                };
+                return Err((
+                    format!("`{walked}{part}` is not a table of parameters"),
+                    help,
+                ));
+            }
+        };
+        walked.push_str(part);
+        walked.push('.');
+    }
+    let value = match t.get(*leaf) {
+        Some(toml::Value::Integer(_)) if v.fract() == 0.0 && v.abs() < 9.0e15 => {
+            toml::Value::Integer(v as i64)
+        }
+        Some(toml::Value::Integer(_)) => {
+            return Err((
+                format!("`{path}` takes an integer, got {v}"),
+                "give whole numbers for it".to_string(),
+            ));
+        }
+        Some(toml::Value::Float(_)) | None => toml::Value::Float(v),
+        Some(_) => {
+            return Err((
+                format!("`{path}` is not a number"),
+                "a series sweeps numeric parameters only".to_string(),
+            ));
+        }
+    };
+    t.insert(leaf.to_string(), value);
+    Ok(())
 }
 
 /// Overlay `over` on `base`: tables merge key by key, any other value replaces.

@@ -216,3 +216,34 @@ fn located_field_error_without_key_in_file() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn parse_with_sets_numbers_over_the_file_and_names_bad_paths() {
+    let src = ConfigSource::new("user.toml", "[mesh_error]\nplanet_runout_um = 3.0\n");
+    let c = src
+        .parse_with(&[
+            ("mesh_error.planet_runout_um", 10.0),
+            ("gear.sun.teeth", 19.0),
+            ("sun_bearing.clearance_um", 5.0),
+        ])
+        .unwrap();
+    assert_eq!(c.mesh_error.planet_runout_um, 10.0);
+    assert_eq!(c.gear.sun.teeth, 19);
+    assert_eq!(c.sun_bearing.clearance_um, 5.0);
+    // The rest is the file over the defaults, as with `parse`.
+    assert_eq!(src.parse_with(&[]).unwrap(), src.parse().unwrap());
+    // Bad paths, non-numbers, non-integers for integers and refused values.
+    let field = |path: &str, v: f64| match src.parse_with(&[(path, v)]).unwrap_err() {
+        ConfigError::Invalid { path, rule, .. } => format!("{path}: {rule}"),
+        ConfigError::UnknownKey { key, .. } => format!("unknown {key}"),
+        other => format!("{other}"),
+    };
+    assert!(field("mesh_eror.planet_runout_um", 1.0).contains("`mesh_eror` is not a table"));
+    assert_eq!(
+        field("mesh_error.planet_runot_um", 1.0),
+        "unknown planet_runot_um"
+    );
+    assert!(field("drive.supply", 1.0).contains("not a number"));
+    assert!(field("gear.sun.teeth", 19.5).contains("takes an integer"));
+    assert!(field("sun_bearing.clearance_um", -1.0).starts_with("sun_bearing.clearance_um"));
+}

@@ -3,6 +3,7 @@
 
 use epicycle_params::{ConfigError, ConfigSource, FieldError, SupplyKind};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// Where a run starts.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -221,7 +222,8 @@ impl Default for OutputSpec {
 }
 
 /// Run the same scenario for several constant load levels (the paper's load series, Figs.
-/// 33-34), several constant speeds, several sets of inverter faults, or every combination.
+/// 33-34), several constant speeds, several sets of inverter faults, several values of
+/// numeric parameters, or every combination.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SeriesSpec {
@@ -236,6 +238,10 @@ pub struct SeriesSpec {
     /// healthy inverter); empty: the scenario's own faults.
     #[serde(default)]
     pub faults: Vec<Vec<FaultSpec>>,
+    /// Values of parameters of the parameter file, by dotted path (e.g.
+    /// `"mesh_error.planet_runout_um" = [1.0, 10.0, 20.0]`), each replacing the file's value.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, Vec<f64>>,
 }
 
 /// One run of a series: the levels that replace the scenario's speed, load and faults.
@@ -247,6 +253,8 @@ pub struct SeriesPoint {
     pub load_n_m: Option<f64>,
     /// The inverter faults, if the series sets them (empty: healthy).
     pub faults: Option<Vec<FaultSpec>>,
+    /// Parameter values by dotted path (empty: the parameter file's own).
+    pub parameters: BTreeMap<String, f64>,
 }
 
 impl SeriesPoint {
@@ -273,6 +281,7 @@ impl SeriesPoint {
         ]
         .into_iter()
         .flatten()
+        .chain(self.parameters.iter().map(|(k, v)| format!("{k}-{v}")))
         .collect();
         if parts.is_empty() {
             "run".into()
@@ -291,6 +300,7 @@ impl SeriesPoint {
         ]
         .into_iter()
         .flatten()
+        .chain(self.parameters.iter().map(|(k, v)| format!("{k} = {v}")))
         .collect();
         if parts.is_empty() {
             String::new()
@@ -337,6 +347,18 @@ pub struct Scenario {
     /// Optional load series.
     #[serde(default)]
     pub series: Option<SeriesSpec>,
+}
+
+/// A parameter file's complaint about one series value, in a line.
+fn parameter_error(e: &ConfigError, v: f64) -> String {
+    match e {
+        ConfigError::Invalid { rule, .. } => format!("{v}: {rule}"),
+        ConfigError::UnknownKey { key, nearest, .. } => match nearest {
+            Some(n) => format!("no parameter `{key}` (did you mean `{n}`?)"),
+            None => format!("no parameter `{key}`"),
+        },
+        other => format!("{v}: {other}"),
+    }
 }
 
 /// The built-in scenarios: (name, TOML text).
@@ -396,6 +418,7 @@ impl Scenario {
                 speed_rpm: None,
                 load_n_m: None,
                 faults: None,
+                parameters: BTreeMap::new(),
             }];
         };
         fn levels<T: Clone>(v: &[T]) -> Vec<Option<T>> {
@@ -407,15 +430,32 @@ impl Scenario {
         }
         let (speeds, loads, faults) =
             (levels(&s.speed_rpm), levels(&s.load_n_m), levels(&s.faults));
-        let mut points = Vec::with_capacity(speeds.len() * loads.len() * faults.len());
+        // Every combination of the parameter values, the first key outermost.
+        let mut parameters = vec![BTreeMap::new()];
+        for (key, values) in &s.parameters {
+            parameters = parameters
+                .iter()
+                .flat_map(|p| {
+                    values.iter().map(move |v| {
+                        let mut p = p.clone();
+                        p.insert(key.clone(), *v);
+                        p
+                    })
+                })
+                .collect();
+        }
+        let mut points = Vec::new();
         for &speed_rpm in &speeds {
             for &load_n_m in &loads {
                 for f in &faults {
-                    points.push(SeriesPoint {
-                        speed_rpm,
-                        load_n_m,
-                        faults: f.clone(),
-                    });
+                    for p in &parameters {
+                        points.push(SeriesPoint {
+                            speed_rpm,
+                            load_n_m,
+                            faults: f.clone(),
+                            parameters: p.clone(),
+                        });
+                    }
                 }
             }
         }
@@ -566,12 +606,38 @@ impl Scenario {
             }
         }
         if let Some(s) = &self.series {
-            if s.load_n_m.is_empty() && s.speed_rpm.is_empty() && s.faults.is_empty() {
+            if s.load_n_m.is_empty()
+                && s.speed_rpm.is_empty()
+                && s.faults.is_empty()
+                && s.parameters.is_empty()
+            {
                 e.push(FieldError::new(
                     "series",
-                    "a series needs load levels, speed levels, fault sets or a combination",
+                    "a series needs load levels, speed levels, fault sets, parameter values or a combination",
                     "e.g. load_n_m = [6.0, 12.0, 18.0], speed_rpm = [600.0, 1200.0], faults = [[], [{ time_s = 0.5, switch = \"a-lower\" }]]",
                 ));
+            }
+            // Each parameter value must be one the defaults accept (the user's file is
+            // checked again with the values when the series runs).
+            let defaults = ConfigSource::builtin();
+            for (key, values) in &s.parameters {
+                let bad = if values.is_empty() {
+                    Some("give one or more values".to_string())
+                } else {
+                    values.iter().find_map(|&v| {
+                        defaults
+                            .parse_with(&[(key.as_str(), v)])
+                            .err()
+                            .map(|err| parameter_error(&err, v))
+                    })
+                };
+                if let Some(rule) = bad {
+                    e.push(FieldError::new(
+                        "series.parameters",
+                        format!("`{key}`: {rule}"),
+                        "keys are dotted paths of `epicycle params`, e.g. \"mesh_error.planet_runout_um\" = [1.0, 10.0]",
+                    ));
+                }
             }
             if s.load_n_m.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
                 e.push(FieldError::new(
@@ -719,8 +785,23 @@ mod tests {
         assert!(s.at_point(&pts[0]).faults.is_empty());
         assert_eq!(s.at_point(&pts[1]).faults.len(), 2);
         assert_eq!(s.at_point(&pts[1]).drive_faults().len(), 2);
-        // An empty series, a bad speed, a bad switch or a late fault in a set, and faults
-        // with the averaged inverter name their fields.
+        // Parameter values: every combination, the first key (in sorted order) outermost.
+        let text = "name = \"p\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nload_n_m = [6.0]\n[series.parameters]\n\"sun_bearing.clearance_um\" = [0.0, 10.0]\n\"mesh_error.planet_runout_um\" = [1.0, 20.0, 40.0]\n";
+        let s = Scenario::parse(text, "p.toml", any).unwrap();
+        let pts = s.series_points();
+        assert_eq!(pts.len(), 6);
+        assert_eq!(
+            pts[1].dir_name(),
+            "load-006.0Nm-mesh_error.planet_runout_um-1-sun_bearing.clearance_um-10"
+        );
+        assert_eq!(pts[4].parameters["mesh_error.planet_runout_um"], 40.0);
+        assert_eq!(
+            pts[5].label(),
+            "at 6 N m, mesh_error.planet_runout_um = 40, sun_bearing.clearance_um = 10"
+        );
+        // An empty series, a bad speed, a bad switch or a late fault in a set, faults with
+        // the averaged inverter, and parameters that are no parameter, are not numbers or
+        // are refused name their fields.
         let fault = |t: f64, sw: &str| format!("{{ time_s = {t}, switch = \"{sw}\" }}");
         for (top, series, field) in [
             ("", "[series]\n".to_string(), "series"),
@@ -743,6 +824,26 @@ mod tests {
                 "drive = \"foc-averaged\"\n",
                 format!("[series]\nfaults = [[{}]]\n", fault(0.5, "a-lower")),
                 "drive",
+            ),
+            (
+                "",
+                "[series.parameters]\n\"mesh_error.planet_runot_um\" = [1.0]\n".to_string(),
+                "series.parameters",
+            ),
+            (
+                "",
+                "[series.parameters]\n\"drive.supply\" = [1.0]\n".to_string(),
+                "series.parameters",
+            ),
+            (
+                "",
+                "[series.parameters]\n\"sun_bearing.clearance_um\" = [5.0, -1.0]\n".to_string(),
+                "series.parameters",
+            ),
+            (
+                "",
+                "[series.parameters]\n\"gear.sun.teeth\" = []\n".to_string(),
+                "series.parameters",
             ),
         ] {
             let t = format!(

@@ -52,6 +52,8 @@ struct RunReport {
     load_n_m: Option<f64>,
     /// The series' inverter faults of this run (empty: healthy).
     faults: Option<Vec<epicycle_system::scenario::FaultSpec>>,
+    /// The series' parameter values of this run, by dotted path.
+    parameters: std::collections::BTreeMap<String, f64>,
     simulated_s: f64,
     wall_time_s: f64,
     real_time_factor: f64,
@@ -154,6 +156,28 @@ pub fn run(a: Args) -> miette::Result<()> {
         None
     };
     let scenarios: Vec<Scenario> = points.iter().map(|p| scenario.at_point(p)).collect();
+    // The parameters of each run: the file's, or the file's with the series' values (all
+    // checked before the first run starts).
+    let configs: Vec<Option<super::Loaded>> = points
+        .iter()
+        .map(|p| {
+            if p.parameters.is_empty() {
+                return Ok(None);
+            }
+            let values: Vec<(&str, f64)> =
+                p.parameters.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+            let config = loaded.source.parse_with(&values).map_err(|e| {
+                miette::Report::new(e).wrap_err(format!(
+                    "the series' parameters {} do not make a valid parameter set",
+                    p.label().trim_start_matches("at ")
+                ))
+            })?;
+            Ok(Some(super::Loaded {
+                config,
+                source: loaded.source.clone(),
+            }))
+        })
+        .collect::<miette::Result<_>>()?;
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -183,10 +207,11 @@ pub fn run(a: Args) -> miette::Result<()> {
                         let i = next.fetch_add(1, Ordering::SeqCst);
                         let Some(sc) = scenarios.get(i) else { break };
                         let label = format!("{} {}", sc.name, points[i].label());
+                        let loaded = configs[i].as_ref().unwrap_or(&loaded);
                         let report =
-                            run_one(&loaded, sc, &stop, label.trim_end(), &bars).and_then(|rec| {
+                            run_one(loaded, sc, &stop, label.trim_end(), &bars).and_then(|rec| {
                                 write(
-                                    &loaded,
+                                    loaded,
                                     sc,
                                     &rec,
                                     &dirs[i],
@@ -250,6 +275,7 @@ pub fn run(a: Args) -> miette::Result<()> {
                     "speed_rpm": r.speed_rpm,
                     "load_n_m": r.load_n_m,
                     "faults": r.faults,
+                    "parameters": r.parameters,
                     "current_indices": r.current_indices,
                     "summary": r.summary,
                 })
@@ -418,6 +444,7 @@ fn write(
         speed_rpm: point.speed_rpm,
         load_n_m: point.load_n_m,
         faults: point.faults.clone(),
+        parameters: point.parameters.clone(),
         simulated_s: sc.duration_s,
         wall_time_s: *wall,
         real_time_factor: rtf,
@@ -437,6 +464,7 @@ fn print_text(reports: &[RunReport]) {
             speed_rpm: r.speed_rpm,
             load_n_m: r.load_n_m,
             faults: r.faults.clone(),
+            parameters: r.parameters.clone(),
         };
         println!("{} {}", r.scenario, point.label());
         println!(
@@ -465,7 +493,7 @@ fn print_text(reports: &[RunReport]) {
     if reports.len() > 1 {
         println!("\nPhase a current indices of the series (against load: Figs. 33-34):");
         println!(
-            "  {:>11} {:>10} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}  faults",
+            "  {:>11} {:>10} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}  run",
             "speed [rpm]",
             "load [N m]",
             "RMS [A]",
@@ -488,9 +516,9 @@ fn print_text(reports: &[RunReport]) {
                     i.crest_factor,
                     i.impulse_factor,
                     i.margin_factor,
-                    r.faults
-                        .as_deref()
-                        .map_or("-".to_string(), SeriesPoint::faults_name)
+                    Path::new(&r.run_dir)
+                        .file_name()
+                        .map_or(String::new(), |n| n.to_string_lossy().to_string())
                 );
             }
         }
