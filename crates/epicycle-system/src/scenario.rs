@@ -270,19 +270,34 @@ impl SeriesPoint {
         names.join("+")
     }
 
+    /// The levels one by one, as a file name's parts (`speed-1200.0rpm`, zero-padded so
+    /// that names sort by level) or as words (`1200 rpm`).
+    fn parts(&self, for_name: bool) -> Vec<String> {
+        let speed = self.speed_rpm.map(|v| match for_name {
+            true => format!("speed-{v:06.1}rpm"),
+            false => format!("{v} rpm"),
+        });
+        let load = self.load_n_m.map(|v| match for_name {
+            true => format!("load-{v:05.1}Nm"),
+            false => format!("{v} N m"),
+        });
+        let faults = self.faults.as_deref().map(Self::faults_name);
+        let separator = if for_name { "-" } else { " = " };
+        [speed, load, faults]
+            .into_iter()
+            .flatten()
+            .chain(
+                self.parameters
+                    .iter()
+                    .map(|(k, v)| format!("{k}{separator}{v}")),
+            )
+            .collect()
+    }
+
     /// The run's name within its series: its levels joined by `-`, e.g. `load-012.0Nm`,
-    /// `speed-1200.0rpm-load-012.0Nm` or `speed-1200.0rpm-a-lower-at-0.500s` (zero-padded,
-    /// so that names sort by level).
+    /// `speed-1200.0rpm-load-012.0Nm` or `speed-1200.0rpm-a-lower-at-0.500s`.
     pub fn dir_name(&self) -> String {
-        let parts: Vec<String> = [
-            self.speed_rpm.map(|v| format!("speed-{v:06.1}rpm")),
-            self.load_n_m.map(|v| format!("load-{v:05.1}Nm")),
-            self.faults.as_deref().map(Self::faults_name),
-        ]
-        .into_iter()
-        .flatten()
-        .chain(self.parameters.iter().map(|(k, v)| format!("{k}-{v}")))
-        .collect();
+        let parts = self.parts(true);
         if parts.is_empty() {
             "run".into()
         } else {
@@ -293,15 +308,7 @@ impl SeriesPoint {
     /// "at 1200 rpm, 12 N m, a-lower-at-0.500s", for progress bars and summaries ("" for no
     /// levels).
     pub fn label(&self) -> String {
-        let parts: Vec<String> = [
-            self.speed_rpm.map(|v| format!("{v} rpm")),
-            self.load_n_m.map(|v| format!("{v} N m")),
-            self.faults.as_deref().map(Self::faults_name),
-        ]
-        .into_iter()
-        .flatten()
-        .chain(self.parameters.iter().map(|(k, v)| format!("{k} = {v}")))
-        .collect();
+        let parts = self.parts(false);
         if parts.is_empty() {
             String::new()
         } else {
