@@ -483,6 +483,17 @@ mod simulate {
         epicycle(&args)
     }
 
+    /// Write `dir/series.toml`: a 600 rpm scenario of `duration` seconds with `top` before
+    /// its tables and `tables` after them; its path.
+    fn series_file(dir: &std::path::Path, duration: f64, top: &str, tables: &str) -> String {
+        let p = dir.join("series.toml");
+        let text = format!(
+            "name = \"series\"\nduration_s = {duration}\n{top}[speed]\npoints = [[0.0, 600.0]]\n{tables}"
+        );
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    }
+
     #[test]
     fn a_load_series_gives_the_same_files_with_one_job_or_two() {
         let base = tmp_dir("simulate");
@@ -524,18 +535,14 @@ mod simulate {
     #[test]
     fn a_speed_and_load_grid_runs_every_combination() {
         let dir = tmp_dir("grid");
-        let file = dir.join("grid.toml");
-        std::fs::write(
-            &file,
-            "name = \"grid\"\nduration_s = 0.25\n[speed]\npoints = [[0.0, 600.0]]\n[load]\nmodel = \"brake\"\ntorque = { points = [[0.0, 12.0]] }\n[output]\nfrom_s = 0.1\n[series]\nspeed_rpm = [600.0, 900.0]\nload_n_m = [6.0, 18.0]\n",
-        )
-        .unwrap();
+        let file = series_file(
+            &dir,
+            0.25,
+            "",
+            "[output]\nfrom_s = 0.1\n[series]\nspeed_rpm = [600.0, 900.0]\nload_n_m = [6.0, 18.0]\n",
+        );
         let run = dir.join("run");
-        let v = json(&simulate_npz(
-            file.to_str().unwrap(),
-            &run,
-            &["--jobs", "2", "--json"],
-        ));
+        let v = json(&simulate_npz(&file, &run, &["--jobs", "2", "--json"]));
         let reports = v.as_array().expect("one report per run");
         assert_eq!(reports.len(), 4);
         let table: serde_json::Value =
@@ -568,18 +575,14 @@ mod simulate {
     #[test]
     fn a_fault_series_runs_the_healthy_and_the_faulty_inverter() {
         let dir = tmp_dir("faults");
-        let file = dir.join("faults.toml");
-        std::fs::write(
-            &file,
-            "name = \"faults\"\nduration_s = 0.25\ndrive = \"foc-switching\"\n[speed]\npoints = [[0.0, 600.0]]\n[output]\nfrom_s = 0.1\n[series]\nfaults = [[], [{ time_s = 0.12, switch = \"a-lower\" }]]\n",
-        )
-        .unwrap();
+        let file = series_file(
+            &dir,
+            0.25,
+            "drive = \"foc-switching\"\n",
+            "[output]\nfrom_s = 0.1\n[series]\nfaults = [[], [{ time_s = 0.12, switch = \"a-lower\" }]]\n",
+        );
         let run = dir.join("run");
-        let v = json(&simulate_npz(
-            file.to_str().unwrap(),
-            &run,
-            &["--jobs", "2", "--json"],
-        ));
+        let v = json(&simulate_npz(&file, &run, &["--jobs", "2", "--json"]));
         let reports = v.as_array().unwrap();
         assert_eq!(reports.len(), 2);
         assert!(run.join("healthy").join("signals.npz").is_file());
@@ -602,16 +605,15 @@ mod simulate {
         let dir = tmp_dir("parameters");
         let cfg = dir.join("rig.toml");
         std::fs::write(&cfg, "[sun_bearing]\nclearance_um = 5.0\n").unwrap();
-        let file = dir.join("runout.toml");
         let scenario = |key: &str| {
-            format!(
-                "name = \"runout\"\nduration_s = 0.2\n[speed]\npoints = [[0.0, 600.0]]\n[output]\nfrom_s = 0.1\n[series.parameters]\n\"{key}\" = [2.0, 20.0]\n"
-            )
+            let tables =
+                format!("[output]\nfrom_s = 0.1\n[series.parameters]\n\"{key}\" = [2.0, 20.0]\n");
+            series_file(&dir, 0.2, "", &tables)
         };
-        std::fs::write(&file, scenario("mesh_error.planet_runout_um")).unwrap();
+        let file = scenario("mesh_error.planet_runout_um");
         let run = dir.join("run");
         let v = json(&simulate_npz(
-            file.to_str().unwrap(),
+            &file,
             &run,
             &["--config", cfg.to_str().unwrap(), "--json"],
         ));
@@ -632,8 +634,8 @@ mod simulate {
             serde_json::from_slice(&std::fs::read(run.join("series.json")).unwrap()).unwrap();
         assert_eq!(table[1]["parameters"]["mesh_error.planet_runout_um"], 20.0);
         // A misspelt key is refused before any run, with the nearest key.
-        std::fs::write(&file, scenario("mesh_error.planet_runot_um")).unwrap();
-        let out = simulate_npz(file.to_str().unwrap(), &dir.join("run2"), &[]);
+        let file = scenario("mesh_error.planet_runot_um");
+        let out = simulate_npz(&file, &dir.join("run2"), &[]);
         assert!(!out.status.success());
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(
@@ -646,16 +648,11 @@ mod simulate {
     #[test]
     fn a_series_with_a_diverging_run_writes_nothing() {
         let dir = tmp_dir("series-bad");
-        let file = dir.join("series.toml");
         // The middle load (1e12 N m) makes its run diverge at once; the others are fine.
-        std::fs::write(
-            &file,
-            "name = \"bad-series\"\nduration_s = 0.2\n[speed]\npoints = [[0.0, 600.0]]\n[load]\nmodel = \"brake\"\ntorque = { points = [[0.0, 12.0]] }\n[series]\nload_n_m = [6.0, 1e12, 12.0]\n",
-        )
-        .unwrap();
+        let file = series_file(&dir, 0.2, "", "[series]\nload_n_m = [6.0, 1e12, 12.0]\n");
         let run = dir.join("run");
         for jobs in ["1", "2"] {
-            let out = simulate_npz(file.to_str().unwrap(), &run, &["--jobs", jobs]);
+            let out = simulate_npz(&file, &run, &["--jobs", jobs]);
             assert!(!out.status.success());
             let err = String::from_utf8_lossy(&out.stderr);
             assert!(err.contains("diverged"), "{err}");
