@@ -183,6 +183,18 @@ pub fn run(a: Args) -> miette::Result<()> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .clamp(1, scenarios.len().max(1));
     let bars = indicatif::MultiProgress::new();
+    // A series shows its runs done above the bars of the runs under way.
+    let overall =
+        (points.len() > 1 && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
+            let b = bars.add(indicatif::ProgressBar::new(points.len() as u64));
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "series [{bar:40}] {pos}/{len} runs written, {elapsed} elapsed, eta {eta}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b
+        });
     let dirs: Vec<PathBuf> = points
         .iter()
         .map(|p| match &series_tmp {
@@ -225,6 +237,9 @@ pub fn run(a: Args) -> miette::Result<()> {
                             // ones finish.
                             failed.store(true, Ordering::SeqCst);
                         }
+                        if let Some(b) = &overall {
+                            b.inc(1);
+                        }
                         done.push((i, report));
                         if failed.load(Ordering::SeqCst) || stop.load(Ordering::SeqCst) {
                             break;
@@ -241,6 +256,9 @@ pub fn run(a: Args) -> miette::Result<()> {
             }
         }
     });
+    if let Some(b) = overall {
+        b.finish_and_clear();
+    }
     let discard = |tmp: &Option<PathBuf>| {
         if let Some(t) = tmp {
             let _ = std::fs::remove_dir_all(t);
