@@ -484,7 +484,7 @@ fn print_text(reports: &[RunReport]) {
             faults: r.faults.clone(),
             parameters: r.parameters.clone(),
         };
-        println!("{} {}", r.scenario, point.label());
+        println!("{}", format!("{} {}", r.scenario, point.label()).trim_end());
         println!(
             "  simulated {:.3} s in {:.2} s ({:.2} x real time), step {:.4e} s, {} samples at {} Hz",
             r.simulated_s, r.wall_time_s, r.real_time_factor, r.step_s, r.samples, r.sample_rate_hz
