@@ -15,6 +15,9 @@ use crate::model::{PlanetaryModel, Ports};
 use crate::state::{CARRIER, THETA, pos};
 use nalgebra::{DMatrix, DVector};
 
+/// Newton steps of the search at most.
+const MAX_ITERATIONS: usize = 50;
+
 /// Result of the operating-point search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OperatingPoint {
@@ -51,22 +54,54 @@ pub fn operating_point(model: &PlanetaryModel, sun_speed: f64, sun_torque: f64) 
         };
     };
     let mut dx = vec![0.0; len];
-    let mut residual = f64::INFINITY;
-    let mut iterations = 0;
-    for it in 0..50 {
-        iterations = it + 1;
-        model.rhs(&x, ports, &mut dx, None);
-        // Generalised forces left over: M times the accelerations (velocity part of dx).
-        let acc = DVector::from_column_slice(&dx[n..]);
-        let f = &m * acc;
+    // The largest generalised force left over at `x` (M times the accelerations, the held
+    // carrier rotation excepted; infinite when not finite), and those forces.
+    let mut residual_at = |x: &[f64]| {
+        model.rhs(x, ports, &mut dx, None);
+        let f = &m * DVector::from_column_slice(&dx[n..]);
         let fr = DVector::from_fn(keep.len(), |i, _| f[keep[i]]);
-        residual = fr.amax();
-        if residual < 1e-9 * (1.0 + sun_torque.abs() * 1e3) {
-            break;
-        }
+        let r = fr.amax();
+        (if r.is_finite() { r } else { f64::INFINITY }, fr)
+    };
+    let tolerance = 1e-9 * (1.0 + sun_torque.abs() * 1e3);
+    let (mut residual, mut fr) = residual_at(&x);
+    let mut best = (residual, x.clone());
+    let mut iterations = 0;
+    let mut trial = x.clone();
+    while residual >= tolerance && iterations < MAX_ITERATIONS {
+        iterations += 1;
         let step = lu.solve(&fr).unwrap_or_else(|| DVector::zeros(keep.len()));
-        for (i, &c) in keep.iter().enumerate() {
-            x[c] += step[i];
+        // The Jacobian is the stiffness with every mesh in contact. Where mesh errors
+        // larger than the static deflection open meshes (the default 1 um runouts at a
+        // light load), it does not describe the system: the iteration stalls above the
+        // tolerance (about 35 N for the defaults at 600 rpm, 12 N m, then a transient
+        // settles the rest), and with larger errors full steps run away until the state
+        // overflows. A step that raises the residual above ten times the best so far is
+        // therefore halved until it does not; steps that stay below are kept as they are.
+        let mut scale = 1.0;
+        let accepted = loop {
+            trial.copy_from_slice(&x);
+            for (i, &c) in keep.iter().enumerate() {
+                trial[c] += scale * step[i];
+            }
+            let (r, f) = residual_at(&trial);
+            if r <= 10.0 * best.0 {
+                break Some((r, f));
+            }
+            scale *= 0.5;
+            if scale < 1e-6 {
+                break None;
+            }
+        };
+        let Some((r, f)) = accepted else {
+            // No step keeps the residual down: the best state reached is the answer.
+            (residual, x) = best;
+            break;
+        };
+        x.copy_from_slice(&trial);
+        (residual, fr) = (r, f);
+        if residual < best.0 {
+            best = (residual, x.clone());
         }
     }
     OperatingPoint {

@@ -411,6 +411,47 @@ mod modal {
 }
 
 #[test]
+fn operating_point_search_does_not_run_away_when_errors_open_the_meshes() {
+    // 20 um planet runouts at different phases, against a static mesh deflection of about
+    // 0.1 um at this load: full Newton steps with the all-in-contact Jacobian ran away and
+    // overflowed (the run then stopped at t = 0 as diverged).
+    let mut c = Config::default();
+    c.mesh_error.planet_runout_um = 20.0;
+    c.mesh_error.planet_runout_phase_deg = vec![0.0, 120.0, 240.0];
+    let m = PlanetaryModel::from_config(&c).unwrap();
+    let ws = 600.0 / 60.0 * std::f64::consts::TAU;
+    let op = epicycle_planetary::operating_point::operating_point(&m, ws, 2.0);
+    assert!(op.state.iter().all(|v| v.is_finite()));
+    // No worse than the rigid rotation it starts from.
+    let start = epicycle_planetary::driver::rigid_rotation(&m, ws);
+    let ports = Ports {
+        sun_torque: 2.0,
+        carrier_torque: -2.0 * m.set.ratio(),
+    };
+    let force = |x: &[f64]| {
+        let mut dx = vec![0.0; m.state_len()];
+        m.rhs(x, ports, &mut dx, None);
+        let dof = m.dof();
+        (0..dof)
+            .filter(|&i| i != pos(CARRIER, THETA))
+            .map(|i| {
+                let inertia = if i % 3 == THETA {
+                    m.inertia[i / 3]
+                } else {
+                    m.mass[i / 3]
+                };
+                (dx[dof + i] * inertia).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        op.residual.is_finite() && op.residual <= force(&start),
+        "{}",
+        op.residual
+    );
+}
+
+#[test]
 fn operating_point_is_static() {
     // From the operating point, a constant-torque run stays put: no transient. (Mesh errors
     // off: at this light load a 1 um runout moves the load sharing by several per cent.)
