@@ -25,7 +25,7 @@ pub struct OperatingPoint {
     pub state: Vec<f64>,
     /// Largest remaining generalised force [N or N m].
     pub residual: f64,
-    /// Iterations used.
+    /// Newton steps taken.
     pub iterations: usize,
 }
 

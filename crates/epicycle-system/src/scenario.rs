@@ -244,7 +244,8 @@ pub struct SeriesSpec {
     pub parameters: BTreeMap<String, Vec<f64>>,
 }
 
-/// One run of a series: the levels that replace the scenario's speed, load and faults.
+/// One run of a series: the levels that replace the scenario's speed, load and faults and
+/// the parameter file's values.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SeriesPoint {
     /// Constant motor speed reference [rpm], if the series sets it.
@@ -418,7 +419,8 @@ pub type ChannelCheck = fn(&str) -> bool;
 
 impl Scenario {
     /// The runs of this scenario: one without levels, or one per combination of its
-    /// series' speeds, loads and fault sets (speeds outermost, fault sets innermost).
+    /// series' speeds, loads, fault sets and parameter values (in that order, speeds
+    /// outermost).
     pub fn series_points(&self) -> Vec<SeriesPoint> {
         let Some(s) = &self.series else {
             return vec![SeriesPoint {
@@ -469,8 +471,9 @@ impl Scenario {
         points
     }
 
-    /// This scenario with the levels of `point` in place of its speed profile and load, and
-    /// without the series.
+    /// This scenario with the levels of `point` in place of its speed profile, load and
+    /// faults, and without the series (the parameter values apply to the parameter file:
+    /// `ConfigSource::parse_with`).
     pub fn at_point(&self, point: &SeriesPoint) -> Scenario {
         let mut sc = self.clone();
         sc.series = None;

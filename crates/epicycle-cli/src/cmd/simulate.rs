@@ -46,14 +46,9 @@ pub struct Args {
 struct RunReport {
     scenario: String,
     run_dir: String,
-    /// The series' speed level of this run [rpm].
-    speed_rpm: Option<f64>,
-    /// The series' load level of this run [N m].
-    load_n_m: Option<f64>,
-    /// The series' inverter faults of this run (empty: healthy).
-    faults: Option<Vec<epicycle_system::scenario::FaultSpec>>,
-    /// The series' parameter values of this run, by dotted path.
-    parameters: std::collections::BTreeMap<String, f64>,
+    /// The series' levels of this run (speed, load, faults, parameter values).
+    #[serde(flatten)]
+    point: SeriesPoint,
     simulated_s: f64,
     wall_time_s: f64,
     real_time_factor: f64,
@@ -218,20 +213,19 @@ pub fn run(a: Args) -> miette::Result<()> {
                     loop {
                         let i = next.fetch_add(1, Ordering::SeqCst);
                         let Some(sc) = scenarios.get(i) else { break };
-                        let label = format!("{} {}", sc.name, points[i].label());
+                        let label = run_title(&sc.name, &points[i]);
                         let loaded = configs[i].as_ref().unwrap_or(&loaded);
-                        let report =
-                            run_one(loaded, sc, &stop, label.trim_end(), &bars).and_then(|rec| {
-                                write(
-                                    loaded,
-                                    sc,
-                                    &rec,
-                                    &dirs[i],
-                                    &formats,
-                                    !a.no_figures,
-                                    &points[i],
-                                )
-                            });
+                        let report = run_one(loaded, sc, &stop, &label, &bars).and_then(|rec| {
+                            write(
+                                loaded,
+                                sc,
+                                &rec,
+                                &dirs[i],
+                                &formats,
+                                !a.no_figures,
+                                &points[i],
+                            )
+                        });
                         if report.is_err() {
                             // The series is discarded: no new run starts, the running
                             // ones finish.
@@ -289,11 +283,11 @@ pub fn run(a: Args) -> miette::Result<()> {
             .iter()
             .map(|r| {
                 serde_json::json!({
-                    "run": Path::new(&r.run_dir).file_name().map(|n| n.to_string_lossy()),
-                    "speed_rpm": r.speed_rpm,
-                    "load_n_m": r.load_n_m,
-                    "faults": r.faults,
-                    "parameters": r.parameters,
+                    "run": r.point.dir_name(),
+                    "speed_rpm": r.point.speed_rpm,
+                    "load_n_m": r.point.load_n_m,
+                    "faults": r.point.faults,
+                    "parameters": r.point.parameters,
                     "current_indices": r.current_indices,
                     "summary": r.summary,
                 })
@@ -459,10 +453,7 @@ fn write(
     Ok(RunReport {
         scenario: sc.name.clone(),
         run_dir: dir.display().to_string(),
-        speed_rpm: point.speed_rpm,
-        load_n_m: point.load_n_m,
-        faults: point.faults.clone(),
-        parameters: point.parameters.clone(),
+        point: point.clone(),
         simulated_s: sc.duration_s,
         wall_time_s: *wall,
         real_time_factor: rtf,
@@ -475,16 +466,17 @@ fn write(
     })
 }
 
+/// "steady-600", or "load-series at 12 N m" for a run of a series.
+fn run_title(scenario: &str, point: &SeriesPoint) -> String {
+    format!("{scenario} {}", point.label())
+        .trim_end()
+        .to_string()
+}
+
 fn print_text(reports: &[RunReport]) {
     for r in reports {
         let s = &r.summary;
-        let point = SeriesPoint {
-            speed_rpm: r.speed_rpm,
-            load_n_m: r.load_n_m,
-            faults: r.faults.clone(),
-            parameters: r.parameters.clone(),
-        };
-        println!("{}", format!("{} {}", r.scenario, point.label()).trim_end());
+        println!("{}", run_title(&r.scenario, &r.point));
         println!(
             "  simulated {:.3} s in {:.2} s ({:.2} x real time), step {:.4e} s, {} samples at {} Hz",
             r.simulated_s, r.wall_time_s, r.real_time_factor, r.step_s, r.samples, r.sample_rate_hz
@@ -526,17 +518,15 @@ fn print_text(reports: &[RunReport]) {
             if let Some(i) = &r.current_indices {
                 println!(
                     "  {:>11} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}  {}",
-                    level(r.speed_rpm),
-                    level(r.load_n_m),
+                    level(r.point.speed_rpm),
+                    level(r.point.load_n_m),
                     i.rms,
                     i.peak,
                     i.peak_to_peak,
                     i.crest_factor,
                     i.impulse_factor,
                     i.margin_factor,
-                    Path::new(&r.run_dir)
-                        .file_name()
-                        .map_or(String::new(), |n| n.to_string_lossy().to_string())
+                    r.point.dir_name()
                 );
             }
         }
