@@ -4,11 +4,24 @@
 //! A prescribed speed is applied through a stiff torsional spring-damper between the sun
 //! and a reference angle that turns at the given speed (an ideal speed source behind a
 //! shaft), so that the sun keeps its dynamic degree of freedom. The integration is the
-//! project's fixed-step RK4 (`epicycle-solver`).
+//! project's fixed-step RK4 (`epicycle-solver`), or its exponential variant with the fast
+//! modes propagated exactly ([`crate::fast_modes`]).
 
+use crate::fast_modes::{FastModes, ModalWork, Stage};
 use crate::model::{Outputs, PlanetaryModel, Ports};
 use crate::state::{CARRIER, SUN, THETA};
-use epicycle_solver::{Hybrid, Rk4};
+use epicycle_solver::{Hybrid, Rk4, rk4_stage, rk4_update};
+
+/// The fixed-step integrator of a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Integrator {
+    /// The classical RK4.
+    #[default]
+    Rk4,
+    /// RK4 with the modes of omega h >= [`crate::fast_modes::FAST_OMEGA_H`] propagated
+    /// exactly (exponential RK4).
+    Exponential,
+}
 
 /// What drives the sun.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +53,8 @@ pub struct Run {
     pub step: f64,
     /// Record every `every` steps.
     pub every: usize,
+    /// The integrator.
+    pub integrator: Integrator,
 }
 
 /// Recorded signals.
@@ -105,6 +120,53 @@ impl Hybrid for Driven<'_> {
     fn on_event(&mut self, _t: f64, _x: &mut [f64]) {}
 }
 
+/// One exponential RK4 step of the driven gearbox; buffers preallocated.
+struct ExponentialStep {
+    fast: FastModes,
+    work: ModalWork,
+    k: [Vec<f64>; 4],
+    y: Vec<f64>,
+}
+
+impl ExponentialStep {
+    fn new(model: &PlanetaryModel, h: f64) -> Self {
+        let fast = FastModes::new(model, h);
+        let len = model.state_len();
+        Self {
+            work: fast.work(),
+            fast,
+            k: std::array::from_fn(|_| vec![0.0; len]),
+            y: vec![0.0; len],
+        }
+    }
+
+    fn step(&mut self, model: &PlanetaryModel, run: &Run, t: f64, x: &mut [f64]) {
+        let (h, dof) = (self.fast.step(), model.dof());
+        let Self { fast, work, k, y } = self;
+        let rhs = |t: f64, y: &[f64], dy: &mut [f64]| model.rhs(y, ports(model, y, t, run), dy, None);
+        fast.start(work, &x[..dof], &x[dof..]);
+        rhs(t, x, &mut k[0]);
+        fast.forcing(work, Stage::U, &k[0][dof..]);
+        for (i, (stage, c, ts)) in [
+            (Stage::A, 0.5 * h, t + 0.5 * h),
+            (Stage::B, 0.5 * h, t + 0.5 * h),
+            (Stage::C, h, t + h),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            rk4_stage(y, x, &k[i], c);
+            let (q, v) = y.split_at_mut(dof);
+            fast.stage(work, stage, q, v);
+            rhs(ts, y, &mut k[i + 1]);
+            fast.forcing(work, stage, &k[i + 1][dof..]);
+        }
+        rk4_update(x, [&k[0], &k[1], &k[2], &k[3]], h);
+        let (q, v) = x.split_at_mut(dof);
+        fast.update(work, q, v);
+    }
+}
+
 /// Integrate from `x0` and record.
 pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
     let len = model.state_len();
@@ -122,6 +184,7 @@ pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
     let h = run.step;
     let mut sys = Driven { model, run };
     let mut rk = Rk4::new(len, 0, h);
+    let mut exp = (run.integrator == Integrator::Exponential).then(|| ExponentialStep::new(model, h));
     let mut t = 0.0;
     for i in 0..=steps {
         if i % run.every.max(1) == 0 {
@@ -142,7 +205,13 @@ pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
         if i == steps {
             break;
         }
-        t = rk.advance(&mut sys, t, &mut x, (i + 1) as f64 * h);
+        t = match &mut exp {
+            Some(e) => {
+                e.step(model, run, t, &mut x);
+                (i + 1) as f64 * h
+            }
+            None => rk.advance(&mut sys, t, &mut x, (i + 1) as f64 * h),
+        };
     }
     rec
 }

@@ -12,14 +12,17 @@
 //! - [`bearing`]: the sun's nonlinear Hertz bearing (Eqs. 10-13);
 //! - [`modal`]: natural frequencies, mode shapes and types (Lin and Parker 1999), Campbell
 //!   diagram data;
+//! - [`fast_modes`]: the modes too fast for the step, propagated exactly (the linear part
+//!   of the exponential integrator);
 //! - [`operating_point`]: static deflections under a steady torque and speed;
 //! - [`driver`]: a mechanical test driver (prescribed input speed or torque, load torque,
-//!   fixed-step RK4).
+//!   fixed-step RK4 or its exponential variant).
 //!
 //! The right-hand side [`PlanetaryModel::rhs`] never allocates.
 
 pub mod bearing;
 pub mod driver;
+pub mod fast_modes;
 pub mod modal;
 pub mod model;
 pub mod operating_point;

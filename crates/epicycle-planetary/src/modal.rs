@@ -229,8 +229,11 @@ fn dominant(model: &PlanetaryModel, phi: &DVector<f64>, mass: &DMatrix<f64>) -> 
         .collect()
 }
 
-/// Natural modes at zero carrier speed.
-pub fn modes(model: &PlanetaryModel) -> ModalAnalysis {
+/// The undamped normal modes of the linearised model at rest, by increasing frequency:
+/// the squared circular frequencies w^2 [1/s^2] (negative rounding of the rigid-body
+/// mode clipped to zero), the mass-normalised shapes as columns (phi^T M phi = I,
+/// phi^T K phi = diag(w^2)), and the mass matrix M.
+pub fn normal_modes(model: &PlanetaryModel) -> (Vec<f64>, DMatrix<f64>, DMatrix<f64>) {
     let lin = linearised(model);
     let m = mass_matrix(&lin);
     let k = stiffness_matrix(&lin);
@@ -249,17 +252,27 @@ pub fn modes(model: &PlanetaryModel) -> ModalAnalysis {
     let eig = a.symmetric_eigen();
     let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let freqs: Vec<f64> = order
+    let w2 = order.iter().map(|&i| eig.eigenvalues[i].max(0.0)).collect();
+    let psi = DMatrix::from_fn(m.nrows(), order.len(), |r, c| {
+        eig.eigenvectors[(r, order[c])]
+    });
+    (w2, linv.transpose() * psi, m)
+}
+
+/// Natural modes at zero carrier speed.
+pub fn modes(model: &PlanetaryModel) -> ModalAnalysis {
+    let lin = linearised(model);
+    let (w2, shapes, m) = normal_modes(model);
+    let freqs: Vec<f64> = w2
         .iter()
-        .map(|&i| eig.eigenvalues[i].max(0.0).sqrt() / std::f64::consts::TAU)
+        .map(|w2| w2.sqrt() / std::f64::consts::TAU)
         .collect();
     let fmax = freqs.iter().copied().fold(0.0, f64::max);
-    let mut modes: Vec<Mode> = order
+    let mut modes: Vec<Mode> = freqs
         .iter()
-        .zip(&freqs)
-        .map(|(&i, &f)| {
-            let psi = eig.eigenvectors.column(i).into_owned();
-            let phi = linv.transpose() * psi;
+        .enumerate()
+        .map(|(i, &f)| {
+            let phi = shapes.column(i).into_owned();
             let shape = reporting_shape(&lin, &phi);
             Mode {
                 frequency_hz: f,

@@ -1,7 +1,7 @@
 //! Behaviour of the planetary model: kinematics, load sharing, energy, spectrum, refusals.
 
 use epicycle_params::{BearingModel, Config, StiffnessModel};
-use epicycle_planetary::driver::{Input, Run, rigid_rotation, simulate};
+use epicycle_planetary::driver::{Input, Integrator, Run, rigid_rotation, simulate};
 use epicycle_planetary::state::{CARRIER, SUN, THETA, pos};
 use epicycle_planetary::{PlanetaryModel, Ports};
 
@@ -81,6 +81,7 @@ fn stiff_meshes_with_fixed_ring_give_ratio_one_plus_zr_over_zs() {
         duration: 0.05,
         step: 2e-6,
         every: 1000,
+        integrator: Integrator::Rk4,
     };
     let rec = simulate(&m, &x0, &run);
     let last = rec.time.len() - 1;
@@ -106,6 +107,7 @@ fn static_load_sharing_is_equal() {
         duration: 0.3,
         step: 5e-6,
         every: 100,
+        integrator: Integrator::Rk4,
     };
     let rec = simulate(&m, &x0, &run);
     let expected = ts / (3.0 * m.rb.0);
@@ -160,6 +162,7 @@ fn free_vibration_conserves_energy_without_damping() {
         duration: 0.05,
         step: 1e-6,
         every: 500,
+        integrator: Integrator::Rk4,
     };
     let rec = simulate(&m, &x0, &run);
     let e0 = rec.energy[0];
@@ -223,6 +226,7 @@ fn ring_vibration_peaks_at_the_mesh_frequency() {
         duration: 1.2,
         step: h,
         every,
+        integrator: Integrator::Rk4,
     };
     let rec = simulate(&m, &x0, &run);
     let start = rec.time.iter().position(|t| *t >= 0.2).unwrap();
@@ -1079,3 +1083,97 @@ fn rhs_matches_the_reference_to_rounding() {
 /// fixed-frame forces; mesh forces, deflections and stiffnesses and the other outputs agree
 /// within 2e-15.
 const RHS_TOLERANCE: f64 = 1e-12;
+
+/// Relative RMS difference of `a` from `reference` (against the reference's own
+/// fluctuation).
+fn relative_rms_error(a: &[f64], reference: &[f64]) -> f64 {
+    let n = a.len().min(reference.len());
+    let mean = reference[..n].iter().sum::<f64>() / n as f64;
+    let d: f64 = (0..n).map(|i| (a[i] - reference[i]).powi(2)).sum();
+    let s: f64 = (0..n).map(|i| (reference[i] - mean).powi(2)).sum();
+    (d / s).sqrt()
+}
+
+#[test]
+fn exponential_integrator_carries_the_fastest_mode_exactly() {
+    // The linearised gearbox (mean stiffness, no errors, no damping) vibrating in its
+    // fastest mode (18.3 kHz) at a step of omega h = 2.2: the exponential integrator takes
+    // the mode exactly, RK4 (near its stability limit 2.83) does not.
+    let m = epicycle_planetary::modal::linearised(
+        &PlanetaryModel::from_config(&Config::default()).unwrap(),
+    );
+    let (w2, shapes, _) = epicycle_planetary::modal::normal_modes(&m);
+    let top = w2.len() - 1;
+    let omega = w2[top].sqrt();
+    assert!((omega / std::f64::consts::TAU - 18.3e3).abs() < 0.1e3, "{omega}");
+    let mut x0 = vec![0.0; m.state_len()];
+    // A small amplitude: the rotating-frame terms are quadratic in it.
+    let scale = 1e-12 / shapes.column(top).amax();
+    for (i, v) in shapes.column(top).iter().enumerate() {
+        x0[i] = v * scale;
+    }
+    let h = 1.0 / 51_200.0;
+    let err = |integrator| {
+        let run = Run {
+            input: Input::Torque(0.0),
+            carrier_torque: 0.0,
+            duration: 0.02,
+            step: h,
+            every: 1,
+            integrator,
+        };
+        let rec = simulate(&m, &x0, &run);
+        let f0 = rec.sun_mesh_force[0][0];
+        let exact: Vec<f64> = rec.time.iter().map(|t| f0 * (omega * t).cos()).collect();
+        relative_rms_error(&rec.sun_mesh_force[0], &exact)
+    };
+    let (exp, rk4) = (err(Integrator::Exponential), err(Integrator::Rk4));
+    // Measured: 3.3e-13 and 1.0.
+    assert!(exp < 1e-9, "exponential: {exp:e}");
+    assert!(rk4 > 0.1, "RK4: {rk4:e}");
+}
+
+#[test]
+fn exponential_integrator_at_twice_the_step_beats_rk4() {
+    // The paper's gearbox with its mesh errors at 1200 rpm and 12 N m, started at its
+    // operating point: ring acceleration and sun-mesh force over 0.1-0.3 s, against RK4 at
+    // an eighth of the step.
+    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    let ws = 1200.0 / 60.0 * std::f64::consts::TAU;
+    let ratio = m.set.ratio();
+    let op = epicycle_planetary::operating_point::operating_point(&m, ws, 12.0 / ratio);
+    let h0 = 1.0 / 102_400.0;
+    let run = |step: f64, integrator| {
+        let r = Run {
+            input: Input::Torque(12.0 / ratio),
+            carrier_torque: -12.0,
+            duration: 0.3,
+            step,
+            every: (4.0 * h0 / step).round() as usize,
+            integrator,
+        };
+        let rec = simulate(&m, &op.state, &r);
+        let from = rec.time.iter().position(|&t| t >= 0.1).unwrap();
+        (
+            rec.ring_accel_y[from..].to_vec(),
+            rec.sun_mesh_force[0][from..].to_vec(),
+        )
+    };
+    let reference = run(h0 / 8.0, Integrator::Rk4);
+    let err = |(ring, force): (Vec<f64>, Vec<f64>)| {
+        (
+            relative_rms_error(&ring, &reference.0),
+            relative_rms_error(&force, &reference.1),
+        )
+    };
+    let rk4 = err(run(h0, Integrator::Rk4));
+    let rk4_double = err(run(2.0 * h0, Integrator::Rk4));
+    let exp_double = err(run(2.0 * h0, Integrator::Exponential));
+    let exp = err(run(h0, Integrator::Exponential));
+    // Measured: RK4 8.4e-2 / 1.3e-2 at h0 and 0.54 / 0.13 at 2 h0; exponential 4.1e-2 /
+    // 7.0e-3 at 2 h0 and 2.0e-3 / 3.3e-4 at h0.
+    assert!(exp_double.0 < 0.6 * rk4.0, "ring: {exp_double:?} vs RK4 {rk4:?}");
+    assert!(exp_double.1 < 0.6 * rk4.1, "force: {exp_double:?} vs RK4 {rk4:?}");
+    assert!(rk4_double.0 > 5.0 * exp_double.0, "{rk4_double:?}");
+    assert!(exp.0 < 0.05 * rk4.0 && exp.1 < 0.05 * rk4.1, "{exp:?} vs {rk4:?}");
+}
