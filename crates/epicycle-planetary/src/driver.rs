@@ -143,7 +143,8 @@ impl ExponentialStep {
     fn step(&mut self, model: &PlanetaryModel, run: &Run, t: f64, x: &mut [f64]) {
         let (h, dof) = (self.fast.step(), model.dof());
         let Self { fast, work, k, y } = self;
-        let rhs = |t: f64, y: &[f64], dy: &mut [f64]| model.rhs(y, ports(model, y, t, run), dy, None);
+        let rhs =
+            |t: f64, y: &[f64], dy: &mut [f64]| model.rhs(y, ports(model, y, t, run), dy, None);
         fast.start(work, &x[..dof], &x[dof..]);
         rhs(t, x, &mut k[0]);
         fast.forcing(work, Stage::U, &k[0][dof..]);
@@ -184,7 +185,8 @@ pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
     let h = run.step;
     let mut sys = Driven { model, run };
     let mut rk = Rk4::new(len, 0, h);
-    let mut exp = (run.integrator == Integrator::Exponential).then(|| ExponentialStep::new(model, h));
+    let mut exp =
+        (run.integrator == Integrator::Exponential).then(|| ExponentialStep::new(model, h));
     let mut t = 0.0;
     for i in 0..=steps {
         if i % run.every.max(1) == 0 {

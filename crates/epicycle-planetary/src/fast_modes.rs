@@ -29,9 +29,19 @@
 //! its torques exactly as for RK4.
 //!
 //! Cost per step: six projections and four corrections, each a k x 3(N+3) product (k = 6
-//! modes for the paper's three planets): about a fifth of one gearbox evaluation. Measured
-//! on `steady-1200` (ring vibration, sun-mesh force): at 1.95e-5 s it is as accurate as RK4
-//! at 9.77e-6 s or better (`docs/performance.md`).
+//! modes for the paper's three planets).
+//!
+//! What it buys, measured on the paper's gearbox with its mesh errors at 1200 rpm and 12 N m
+//! (`tests/planetary.rs`, against RK4 at an eighth of the step): the fast modes are carried
+//! exactly (a free vibration of the fastest mode at omega h = 2.2: error 3e-13, RK4 1.0),
+//! and the whole ring-acceleration signal, dominated by the 10-18 kHz response, is 40 times
+//! closer to the reference than RK4's at the same step. But the mesh line in the recorded
+//! band (f_m - f_c) has a fourth-order error 2.5 times RK4's (+0.40 % against +0.16 % at
+//! 9.77e-6 s, +5.7 % against +2.4 % at 1.95e-5 s), with the damping, the gyroscopic terms
+//! or the stiffness at the current mesh phase in the linear part as well. So it does not
+//! allow a larger step for the recorded signals, and the drive chain keeps RK4; it is
+//! offered by the mechanical driver ([`crate::driver::Integrator::Exponential`]) for the
+//! response above the recorded band.
 
 use crate::PlanetaryModel;
 use crate::modal::normal_modes;

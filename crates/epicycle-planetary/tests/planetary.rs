@@ -1105,7 +1105,10 @@ fn exponential_integrator_carries_the_fastest_mode_exactly() {
     let (w2, shapes, _) = epicycle_planetary::modal::normal_modes(&m);
     let top = w2.len() - 1;
     let omega = w2[top].sqrt();
-    assert!((omega / std::f64::consts::TAU - 18.3e3).abs() < 0.1e3, "{omega}");
+    assert!(
+        (omega / std::f64::consts::TAU - 18.3e3).abs() < 0.1e3,
+        "{omega}"
+    );
     let mut x0 = vec![0.0; m.state_len()];
     // A small amplitude: the rotating-frame terms are quadratic in it.
     let scale = 1e-12 / shapes.column(top).amax();
@@ -1133,47 +1136,71 @@ fn exponential_integrator_carries_the_fastest_mode_exactly() {
     assert!(rk4 > 0.1, "RK4: {rk4:e}");
 }
 
+/// Amplitude of the strongest line in [lo, hi] Hz (Hann window, 0.05 Hz grid).
+fn line_amplitude(sig: &[f64], fs: f64, lo: f64, hi: f64) -> f64 {
+    let n = sig.len() as f64;
+    let mean = sig.iter().sum::<f64>() / n;
+    let w = |i: usize| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / n).cos();
+    let wsum: f64 = (0..sig.len()).map(w).sum();
+    let steps = ((hi - lo) / 0.05).round() as usize;
+    (0..=steps)
+        .map(|k| {
+            let f = lo + 0.05 * k as f64;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (i, y) in sig.iter().enumerate() {
+                let ph = std::f64::consts::TAU * f * i as f64 / fs;
+                re += w(i) * (y - mean) * ph.cos();
+                im += w(i) * (y - mean) * ph.sin();
+            }
+            2.0 * (re * re + im * im).sqrt() / wsum
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
-fn exponential_integrator_at_twice_the_step_beats_rk4() {
+fn exponential_integrator_is_exact_above_the_band_but_not_in_it() {
     // The paper's gearbox with its mesh errors at 1200 rpm and 12 N m, started at its
-    // operating point: ring acceleration and sun-mesh force over 0.1-0.3 s, against RK4 at
-    // an eighth of the step.
+    // operating point; ring acceleration over 0.1-1.1 s against RK4 at an eighth of the
+    // step. The exponential integrator carries the 10-18 kHz modes exactly, so the whole
+    // signal (dominated by them) is far closer to the reference than RK4's; the mesh line
+    // in the band (f_m - f_c = 281.5 Hz) is not: its fourth-order error is 2.5 times RK4's.
+    // This is why the drive chain keeps RK4 (`docs/performance.md`).
     let m = PlanetaryModel::from_config(&Config::default()).unwrap();
     let ws = 1200.0 / 60.0 * std::f64::consts::TAU;
     let ratio = m.set.ratio();
     let op = epicycle_planetary::operating_point::operating_point(&m, ws, 12.0 / ratio);
     let h0 = 1.0 / 102_400.0;
+    let fs = 1.0 / (4.0 * h0);
     let run = |step: f64, integrator| {
         let r = Run {
             input: Input::Torque(12.0 / ratio),
             carrier_torque: -12.0,
-            duration: 0.3,
+            duration: 1.1,
             step,
             every: (4.0 * h0 / step).round() as usize,
             integrator,
         };
         let rec = simulate(&m, &op.state, &r);
         let from = rec.time.iter().position(|&t| t >= 0.1).unwrap();
-        (
-            rec.ring_accel_y[from..].to_vec(),
-            rec.sun_mesh_force[0][from..].to_vec(),
-        )
+        rec.ring_accel_y[from..].to_vec()
     };
     let reference = run(h0 / 8.0, Integrator::Rk4);
-    let err = |(ring, force): (Vec<f64>, Vec<f64>)| {
+    let line0 = line_amplitude(&reference, fs, 280.5, 282.5);
+    let err = |ring: Vec<f64>| {
         (
-            relative_rms_error(&ring, &reference.0),
-            relative_rms_error(&force, &reference.1),
+            relative_rms_error(&ring, &reference),
+            line_amplitude(&ring, fs, 280.5, 282.5) / line0 - 1.0,
         )
     };
     let rk4 = err(run(h0, Integrator::Rk4));
-    let rk4_double = err(run(2.0 * h0, Integrator::Rk4));
-    let exp_double = err(run(2.0 * h0, Integrator::Exponential));
     let exp = err(run(h0, Integrator::Exponential));
-    // Measured: RK4 8.4e-2 / 1.3e-2 at h0 and 0.54 / 0.13 at 2 h0; exponential 4.1e-2 /
-    // 7.0e-3 at 2 h0 and 2.0e-3 / 3.3e-4 at h0.
-    assert!(exp_double.0 < 0.6 * rk4.0, "ring: {exp_double:?} vs RK4 {rk4:?}");
-    assert!(exp_double.1 < 0.6 * rk4.1, "force: {exp_double:?} vs RK4 {rk4:?}");
-    assert!(rk4_double.0 > 5.0 * exp_double.0, "{rk4_double:?}");
-    assert!(exp.0 < 0.05 * rk4.0 && exp.1 < 0.05 * rk4.1, "{exp:?} vs {rk4:?}");
+    let exp_half = err(run(0.5 * h0, Integrator::Exponential));
+    // Measured: whole signal 8.4e-2 (RK4) and 2.0e-3 (exponential); the line +0.155 %
+    // (RK4), +0.395 % (exponential) and +0.023 % (exponential at half the step).
+    assert!(exp.0 < 0.05 * rk4.0, "whole signal: {exp:?} vs RK4 {rk4:?}");
+    assert!(
+        rk4.1 > 0.0 && exp.1 > 2.0 * rk4.1,
+        "line: {exp:?} vs RK4 {rk4:?}"
+    );
+    assert!(exp_half.1.abs() < exp.1 / 10.0, "converges: {exp_half:?}");
 }

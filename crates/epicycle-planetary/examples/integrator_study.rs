@@ -1,0 +1,247 @@
+//! Which integrator allows a larger mechanical step? The table of `docs/performance.md`
+//! ("Larger steps with other integrators"):
+//! `cargo run --release --example integrator_study -p epicycle-planetary`.
+//!
+//! The gearbox alone (the paper's set with its mesh errors, 1200 rpm, 12 N m, from its
+//! operating point), ring acceleration over 0.1-1.1 s, against RK4 at an eighth of the
+//! 9.77e-6 s step: the error of the mesh line f_m - f_c (281.5 Hz) and the relative RMS
+//! difference of the whole signal, for RK4, the Cox-Matthews exponential RK4 with the fast
+//! modes exact (`fast_modes`), the same with the full linear part at the current mesh phase
+//! (dense, tabulated over one mesh cycle), and the 5-stage exponential RK of stiff order 4
+//! of Hochbruck and Ostermann (2005) with the full mean-stiffness linear part (dense).
+
+use epicycle_params::Config;
+use epicycle_planetary::driver::{Input, Integrator, Run, rigid_rotation, simulate};
+use epicycle_planetary::operating_point::operating_point;
+use epicycle_planetary::state::{CARRIER, THETA, planet, pos};
+use epicycle_planetary::{Outputs, PlanetaryModel, Ports, modal};
+use nalgebra::{DMatrix, DVector};
+
+const DURATION: f64 = 1.1;
+const FROM: f64 = 0.1;
+const H0: f64 = 1.0 / 102_400.0;
+/// Recording interval [s]: a whole number of steps for every step compared.
+const DT: f64 = 12.0 * H0;
+
+/// Amplitude of the strongest line within 1 Hz of 281.5 Hz (Hann, 0.05 Hz grid).
+fn line(x: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let w = |i: usize| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / n).cos();
+    let wsum: f64 = (0..x.len()).map(w).sum();
+    (-20..=20)
+        .map(|k| {
+            let f = 281.5 + 0.05 * k as f64;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (i, v) in x.iter().enumerate() {
+                let ph = std::f64::consts::TAU * f * i as f64 * DT;
+                re += w(i) * (v - mean) * ph.cos();
+                im += w(i) * (v - mean) * ph.sin();
+            }
+            2.0 * (re * re + im * im).sqrt() / wsum
+        })
+        .fold(0.0, f64::max)
+}
+
+fn rms_error(a: &[f64], r: &[f64]) -> f64 {
+    let n = a.len().min(r.len());
+    let mean = r[..n].iter().sum::<f64>() / n as f64;
+    let d: f64 = (0..n).map(|i| (a[i] - r[i]).powi(2)).sum();
+    let s: f64 = (0..n).map(|i| (r[i] - mean).powi(2)).sum();
+    (d / s).sqrt()
+}
+
+/// exp(A h), phi_1(A h), phi_2(A h), phi_3(A h) from one augmented exponential.
+fn phis(a: &DMatrix<f64>, h: f64) -> [DMatrix<f64>; 4] {
+    let n = a.nrows();
+    let mut b = DMatrix::zeros(4 * n, 4 * n);
+    b.view_mut((0, 0), (n, n)).copy_from(&(a * h));
+    for k in 0..3 {
+        for i in 0..n {
+            b[(k * n + i, (k + 1) * n + i)] = 1.0;
+        }
+    }
+    let e = b.exp();
+    std::array::from_fn(|k| e.view((0, k * n), (n, n)).into_owned())
+}
+
+/// Jacobian of `model`'s state derivative at `x0` (central differences, no port torques).
+fn jacobian(model: &PlanetaryModel, x0: &[f64]) -> DMatrix<f64> {
+    let (len, dof) = (model.state_len(), model.dof());
+    let mut a = DMatrix::zeros(len, len);
+    let (mut fp, mut fm) = (vec![0.0; len], vec![0.0; len]);
+    for j in 0..len {
+        let d = if j < dof { 1e-9 } else { 1e-6 };
+        let (mut xp, mut xm) = (x0.to_vec(), x0.to_vec());
+        xp[j] += d;
+        xm[j] -= d;
+        model.rhs(&xp, Ports::default(), &mut fp, None);
+        model.rhs(&xm, Ports::default(), &mut fm, None);
+        for i in 0..len {
+            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * d);
+        }
+    }
+    a
+}
+
+/// A dense exponential integrator: `linear(x)` picks the linear part for the step from x.
+enum Dense<'a> {
+    CoxMatthews(&'a dyn Fn(&[f64]) -> usize, Vec<DMatrix<f64>>),
+    HochbruckOstermann(DMatrix<f64>),
+}
+
+fn dense_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64, method: &Dense) -> Vec<f64> {
+    let len = x0.len();
+    let steps = (DURATION / h).round() as usize;
+    let every = (DT / h).round() as usize;
+    let mut out = Outputs::new(m.planets);
+    let mut dx = vec![0.0; len];
+    let mut ring = Vec::new();
+    let mut x = DVector::from_column_slice(x0);
+    let coefficients = |a: &DMatrix<f64>| (phis(a, h), phis(a, h / 2.0));
+    let tables: Vec<_> = match method {
+        Dense::CoxMatthews(_, a) => a.iter().map(|a| (a.clone(), coefficients(a))).collect(),
+        Dense::HochbruckOstermann(a) => vec![(a.clone(), coefficients(a))],
+    };
+    for i in 0..steps {
+        if i % every == 0 && i as f64 * h >= FROM - 1e-12 {
+            m.rhs(x.as_slice(), p, &mut dx, Some(&mut out));
+            ring.push(out.ring_acceleration.1);
+        }
+        let (a, ([e, p1, p2, p3], [e2, q1, q2, q3])) = match method {
+            Dense::CoxMatthews(pick, _) => &tables[pick(x.as_slice())],
+            Dense::HochbruckOstermann(_) => &tables[0],
+        };
+        let nl = |y: &DVector<f64>| -> DVector<f64> {
+            let mut d = vec![0.0; len];
+            m.rhs(y.as_slice(), p, &mut d, None);
+            DVector::from_vec(d) - a * y
+        };
+        let n1 = nl(&x);
+        let ex2 = e2 * &x;
+        x = match method {
+            Dense::CoxMatthews(..) => {
+                let q = q1 * (h / 2.0);
+                let av = &ex2 + &q * &n1;
+                let na = nl(&av);
+                let bv = &ex2 + &q * &na;
+                let nb = nl(&bv);
+                let cv = e2 * &av + &q * (&nb * 2.0 - &n1);
+                let nc = nl(&cv);
+                let f1 = (p1 - p2 * 3.0 + p3 * 4.0) * h;
+                let f2 = (p2 - p3 * 2.0) * h;
+                let f3 = (-p2 + p3 * 4.0) * h;
+                e * &x + f1 * &n1 + f2 * (&na + &nb) * 2.0 + f3 * &nc
+            }
+            Dense::HochbruckOstermann(_) => {
+                let a52 = q2 * 0.5 - p3 + p2 * 0.25 - q3 * 0.5;
+                let a54 = q2 * 0.25 - &a52;
+                let a51 = q1 * 0.5 - &a52 * 2.0 - &a54;
+                let u2 = &ex2 + (q1 * 0.5 * &n1) * h;
+                let n2 = nl(&u2);
+                let u3 = &ex2 + ((q1 * 0.5 - q2) * &n1 + q2 * &n2) * h;
+                let n3 = nl(&u3);
+                let u4 = e * &x + ((p1 - p2 * 2.0) * &n1 + p2 * (&n2 + &n3)) * h;
+                let n4 = nl(&u4);
+                let u5 = &ex2 + (&a51 * &n1 + &a52 * (&n2 + &n3) + &a54 * &n4) * h;
+                let n5 = nl(&u5);
+                let b1 = p1 - p2 * 3.0 + p3 * 4.0;
+                let b4 = -p2 + p3 * 4.0;
+                let b5 = p2 * 4.0 - p3 * 8.0;
+                e * &x + (b1 * &n1 + b4 * &n4 + b5 * &n5) * h
+            }
+        };
+    }
+    ring
+}
+
+fn main() {
+    let m = PlanetaryModel::from_config(&Config::default()).expect("default config");
+    let ws = 1200.0 / 60.0 * std::f64::consts::TAU;
+    let ts = 12.0 / m.set.ratio();
+    let p = Ports {
+        sun_torque: ts,
+        carrier_torque: -12.0,
+    };
+    let x0 = operating_point(&m, ws, ts).state;
+    let driver = |step: f64, integrator| {
+        let run = Run {
+            input: Input::Torque(ts),
+            carrier_torque: -12.0,
+            duration: DURATION,
+            step,
+            every: (DT / step).round() as usize,
+            integrator,
+        };
+        let rec = simulate(&m, &x0, &run);
+        let from = rec.time.iter().position(|&t| t >= FROM).unwrap_or(0);
+        rec.ring_accel_y[from..].to_vec()
+    };
+    let reference = driver(H0 / 8.0, Integrator::Rk4);
+    let line0 = line(&reference);
+
+    // The full linear part: mean stiffness, and at 64 phases of one mesh cycle.
+    let lin = modal::linearised(&m);
+    let mean = jacobian(&lin, &vec![0.0; m.state_len()]);
+    let mut phased = lin.clone();
+    phased.sun_mesh.stiffness = m.sun_mesh.stiffness.clone();
+    phased.ring_mesh.stiffness = m.ring_mesh.stiffness.clone();
+    let rigid = rigid_rotation(&m, ws);
+    let dof = m.dof();
+    let phase = |x: &[f64]| m.mesh_positions(x, 0).0.rem_euclid(1.0);
+    // One mesh cycle: the planet turns one tooth relative to the carrier.
+    let (tc, tp) = (pos(CARRIER, THETA), pos(planet(0), THETA));
+    let rel = (rigid[dof + tp] - rigid[dof + tc]).abs();
+    let cycle = std::f64::consts::TAU / (m.set.planet.teeth as f64 * rel);
+    const PHASES: usize = 64;
+    let mut phase0 = 0.0;
+    let tables: Vec<DMatrix<f64>> = (0..PHASES)
+        .map(|i| {
+            let t = cycle * i as f64 / PHASES as f64;
+            let mut xi = vec![0.0; m.state_len()];
+            for c in 0..dof {
+                xi[c] = rigid[dof + c] * t;
+            }
+            if i == 0 {
+                phase0 = phase(&xi);
+            }
+            jacobian(&phased, &xi)
+        })
+        .collect();
+    let pick =
+        |x: &[f64]| ((phase(x) - phase0).rem_euclid(1.0) * PHASES as f64).round() as usize % PHASES;
+
+    println!(
+        "mesh line f_m - f_c: {line0:.6} m/s^2 (RK4 at {:.3e} s)",
+        H0 / 8.0
+    );
+    println!(
+        "{:<46} {:>10} {:>10} {:>10}",
+        "integrator", "step [s]", "line", "whole"
+    );
+    for k in [0.5, 1.0, 2.0, 3.0] {
+        let h = k * H0;
+        let runs: [(&str, Vec<f64>); 4] = [
+            ("RK4", driver(h, Integrator::Rk4)),
+            (
+                "Cox-Matthews, fast modes exact",
+                driver(h, Integrator::Exponential),
+            ),
+            (
+                "Cox-Matthews, linear part at the mesh phase",
+                dense_run(&m, &x0, p, h, &Dense::CoxMatthews(&pick, tables.clone())),
+            ),
+            (
+                "Hochbruck-Ostermann 5-stage, mean stiffness",
+                dense_run(&m, &x0, p, h, &Dense::HochbruckOstermann(mean.clone())),
+            ),
+        ];
+        for (name, ring) in runs {
+            let e = 100.0 * (line(&ring) / line0 - 1.0);
+            println!(
+                "{name:<46} {h:>10.3e} {e:>+9.3}% {:>10.2e}",
+                rms_error(&ring, &reference)
+            );
+        }
+    }
+}
