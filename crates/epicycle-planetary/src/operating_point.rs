@@ -7,7 +7,10 @@
 //! held (it is the free rotation of the train). The residual is driven to zero by a
 //! quasi-Newton iteration with the linearised stiffness of [`crate::modal`] as Jacobian, on
 //! the full nonlinear right-hand side (actual mesh stiffness at the current mesh positions,
-//! Hertz bearing, gravity, centrifugal loads).
+//! Hertz bearing, gravity, centrifugal loads). Where mesh errors open meshes (light loads)
+//! that Jacobian is wrong and the iteration stalls; the search then goes on with Newton
+//! steps on a central-difference Jacobian of the residual itself, which has the meshes'
+//! actual contact states (a semismooth Newton iteration).
 
 use crate::driver::rigid_rotation;
 use crate::modal::{linearised, mass_matrix, stiffness_matrix};
@@ -15,8 +18,10 @@ use crate::model::{PlanetaryModel, Ports};
 use crate::state::{CARRIER, THETA, pos};
 use nalgebra::{DMatrix, DVector};
 
-/// Newton steps of the search at most.
+/// Quasi-Newton steps of the search at most.
 const MAX_ITERATIONS: usize = 50;
+/// Newton steps on the difference Jacobian at most, after a stalled quasi-Newton search.
+const MAX_NEWTON: usize = 20;
 
 /// Result of the operating-point search.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,12 +77,12 @@ pub fn operating_point(model: &PlanetaryModel, sun_speed: f64, sun_torque: f64) 
         iterations += 1;
         let step = lu.solve(&fr).unwrap_or_else(|| DVector::zeros(keep.len()));
         // The Jacobian is the stiffness with every mesh in contact. Where mesh errors
-        // larger than the static deflection open meshes (the default 1 um runouts at a
-        // light load), it does not describe the system: the iteration stalls above the
-        // tolerance (about 35 N for the defaults at 600 rpm, 12 N m, then a transient
-        // settles the rest), and with larger errors full steps run away until the state
-        // overflows. A step that raises the residual above ten times the best so far is
-        // therefore halved until it does not; steps that stay below are kept as they are.
+        // larger than the static deflection open meshes (light loads: 0.5 N m on the sun
+        // at 600 rpm with the default 1 um runouts), it does not describe the system: the
+        // iteration stalls above the tolerance (12 N there), and with larger errors full
+        // steps run away until the state overflows. A step that raises the residual above
+        // ten times the best so far is therefore halved until it does not; steps that stay
+        // below are kept as they are.
         let mut scale = 1.0;
         let accepted = loop {
             trial.copy_from_slice(&x);
@@ -95,13 +100,67 @@ pub fn operating_point(model: &PlanetaryModel, sun_speed: f64, sun_torque: f64) 
         };
         let Some((r, f)) = accepted else {
             // No step keeps the residual down: the best state reached is the answer.
-            (residual, x) = best;
+            (residual, x) = (best.0, best.1.clone());
             break;
         };
         x.copy_from_slice(&trial);
         (residual, fr) = (r, f);
         if residual < best.0 {
             best = (residual, x.clone());
+        }
+    }
+    if residual >= tolerance && residual.is_finite() {
+        // Newton on the residual's own Jacobian (central differences, 1e-10 m or rad),
+        // from the best state, each step halved until the residual falls.
+        if best.0 < residual {
+            (residual, x) = best;
+        }
+        let kn = keep.len();
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        let mut jac = DMatrix::zeros(kn, kn);
+        for _ in 0..MAX_NEWTON {
+            if residual < tolerance {
+                break;
+            }
+            iterations += 1;
+            let d = 1e-10;
+            for (jj, &j) in keep.iter().enumerate() {
+                xp.copy_from_slice(&x);
+                xm.copy_from_slice(&x);
+                xp[j] += d;
+                xm[j] -= d;
+                let (_, fp) = residual_at(&xp);
+                let (_, fm) = residual_at(&xm);
+                jac.set_column(jj, &((fp - fm) / (2.0 * d)));
+            }
+            let (_, f) = residual_at(&x);
+            // Least squares through the SVD: a planet out of contact on both meshes leaves
+            // its rotation free, and the Jacobian singular.
+            let svd = jac.clone().svd(true, true);
+            let eps = 1e-12 * svd.singular_values.max();
+            let Ok(step) = svd.solve(&f, eps) else {
+                break;
+            };
+            let mut scale = 1.0;
+            let improved = loop {
+                trial.copy_from_slice(&x);
+                for (i, &c) in keep.iter().enumerate() {
+                    trial[c] -= scale * step[i];
+                }
+                let (r, _) = residual_at(&trial);
+                if r < residual {
+                    break Some(r);
+                }
+                scale *= 0.5;
+                if scale < 1e-4 {
+                    break None;
+                }
+            };
+            let Some(r) = improved else {
+                break;
+            };
+            x.copy_from_slice(&trial);
+            residual = r;
         }
     }
     OperatingPoint {

@@ -456,6 +456,29 @@ fn operating_point_search_does_not_run_away_when_errors_open_the_meshes() {
 }
 
 #[test]
+fn operating_point_converges_where_mesh_errors_open_the_meshes() {
+    // The default 1 um runouts at a light load (0.5 N m on the sun, 600 rpm) open meshes:
+    // the all-in-contact quasi-Newton iteration stalled at 12 N; the Newton steps on the
+    // residual's own Jacobian that follow it converge. So do 20 um runouts at per-planet
+    // phases (from 10^2 N).
+    let ws = 600.0 / 60.0 * std::f64::consts::TAU;
+    let mut big = Config::default();
+    big.mesh_error.planet_runout_um = 20.0;
+    big.mesh_error.planet_runout_phase_deg = vec![0.0, 120.0, 240.0];
+    for (c, ts) in [(Config::default(), 0.5), (big, 2.0)] {
+        let m = PlanetaryModel::from_config(&c).unwrap();
+        let op = epicycle_planetary::operating_point::operating_point(&m, ws, ts);
+        let tolerance = 1e-9 * (1.0 + ts * 1e3);
+        assert!(
+            op.residual < tolerance,
+            "{ts} N m: residual {} N after {} steps",
+            op.residual,
+            op.iterations
+        );
+    }
+}
+
+#[test]
 fn operating_point_is_static() {
     // From the operating point, a constant-torque run stays put: no transient. (Mesh errors
     // off: at this light load a 1 um runout moves the load sharing by several per cent.)

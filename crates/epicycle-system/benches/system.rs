@@ -24,7 +24,7 @@ fn steady() -> Scenario {
 fn multirate_step(b: divan::Bencher, record: bool) {
     let s = steady();
     let mut train = build(&Config::default(), &s).expect("builds");
-    let mut x = initial_state(&mut train, &s);
+    let (mut x, _) = initial_state(&mut train, &s);
     let (h, _) = s.step_plan();
     let mut m = Multirate::new(&train, h);
     let mut snap = Snapshot::default();

@@ -46,6 +46,9 @@ pub struct Recording {
     pub integration_wall_s: f64,
     /// State events located (diode currents reaching zero).
     pub crossings: u64,
+    /// Largest generalised force left in the gearbox at the operating-point start [N or
+    /// N m] (`None` for a start from rest): how static the start is.
+    pub start_residual: Option<f64>,
 }
 
 impl Recording {
@@ -119,9 +122,11 @@ pub fn build(cfg: &Config, scenario: &Scenario) -> Result<DriveTrain, SystemErro
     })
 }
 
-/// The initial state of `train` for `scenario` (and the first discrete update at t = 0).
-pub fn initial_state(train: &mut DriveTrain, scenario: &Scenario) -> Vec<f64> {
+/// The initial state of `train` for `scenario` (and the first discrete update at t = 0),
+/// with the residual of the operating-point search when the scenario starts from one.
+pub fn initial_state(train: &mut DriveTrain, scenario: &Scenario) -> (Vec<f64>, Option<f64>) {
     let mut x = vec![0.0; train.len()];
+    let mut residual = None;
     if scenario.initial == Initial::OperatingPoint {
         let ratio = train.gear.set.ratio();
         let w = scenario.speed.at(0.0) * RPM;
@@ -129,6 +134,7 @@ pub fn initial_state(train: &mut DriveTrain, scenario: &Scenario) -> Vec<f64> {
         let t_load = -train.load.torque_at(0.0, wc);
         let t_sun = t_load / ratio;
         let op = operating_point(&train.gear, w, t_sun);
+        residual = Some(op.residual);
         let n = train.gear.state_len();
         x[GEAR..GEAR + n].copy_from_slice(&op.state);
         let dof = train.gear.dof();
@@ -143,7 +149,7 @@ pub fn initial_state(train: &mut DriveTrain, scenario: &Scenario) -> Vec<f64> {
         train.drive.preset_operating_point(&mut x[..4], w, te);
     }
     train.on_event(0.0, &mut x);
-    x
+    (x, residual)
 }
 
 /// Names of the channels recorded by `scenario` (all when its list is empty), with their
@@ -217,7 +223,7 @@ pub fn simulate(
 ) -> Result<Recording, SystemError> {
     let t0 = std::time::Instant::now();
     let mut train = build(cfg, scenario)?;
-    let mut x = initial_state(&mut train, scenario);
+    let (mut x, start_residual) = initial_state(&mut train, scenario);
     let setup_wall_s = t0.elapsed().as_secs_f64();
     let t0 = std::time::Instant::now();
     let (h, per_sample) = scenario.step_plan();
@@ -342,6 +348,7 @@ pub fn simulate(
         electrical_steps: electrical.steps,
         events: electrical.events,
         crossings: electrical.crossings,
+        start_residual,
         setup_wall_s,
         integration_wall_s: t0.elapsed().as_secs_f64(),
     })

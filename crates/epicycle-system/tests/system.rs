@@ -71,6 +71,7 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
         setup_wall_s: 0.0,
         integration_wall_s: 0.0,
         crossings: 0,
+        start_residual: None,
     };
     // Channels of unequal length make the CSV writer fail after NPZ and MAT were written.
     let mut bad = good.clone();

@@ -435,6 +435,7 @@ fn write(
             "electrical_steps": rec.electrical_steps,
             "events": rec.events,
             "state_events": rec.crossings,
+            "start_residual": rec.start_residual,
             "setup_wall_s": rec.setup_wall_s,
             "integration_wall_s": rec.integration_wall_s,
         },
