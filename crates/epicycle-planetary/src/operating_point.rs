@@ -30,7 +30,7 @@ pub struct OperatingPoint {
     pub state: Vec<f64>,
     /// Largest remaining generalised force [N or N m].
     pub residual: f64,
-    /// Newton steps taken.
+    /// Steps taken: quasi-Newton, then Newton on the difference Jacobian if needed.
     pub iterations: usize,
 }
 
@@ -109,7 +109,7 @@ pub fn operating_point(model: &PlanetaryModel, sun_speed: f64, sun_torque: f64) 
             best = (residual, x.clone());
         }
     }
-    if residual >= tolerance && residual.is_finite() {
+    if residual >= tolerance && best.0.is_finite() {
         // Newton on the residual's own Jacobian (central differences, 1e-10 m or rad),
         // from the best state, each step halved until the residual falls.
         if best.0 < residual {
