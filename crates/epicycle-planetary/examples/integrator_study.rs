@@ -9,9 +9,12 @@
 //! modes exact (`fast_modes`), the same with the full linear part at the current mesh phase
 //! (dense, tabulated over one mesh cycle), and the 5-stage exponential RK of stiff order 4
 //! of Hochbruck and Ostermann (2005) with the full mean-stiffness linear part (dense).
+//! Last, the model itself changed: the same fast modes condensed quasi-statically (their
+//! modal accelerations held at zero by a Newton solve at every evaluation), RK4 on the rest.
 
 use epicycle_params::Config;
 use epicycle_planetary::driver::{Input, Integrator, Run, rigid_rotation, simulate};
+use epicycle_planetary::fast_modes::FAST_OMEGA_H;
 use epicycle_planetary::operating_point::operating_point;
 use epicycle_planetary::state::{CARRIER, THETA, planet, pos};
 use epicycle_planetary::{Outputs, PlanetaryModel, Ports, modal};
@@ -155,6 +158,91 @@ fn dense_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64, method: &Dense) -
     ring
 }
 
+/// RK4 with the fast modes (omega H0 >= FAST_OMEGA_H) condensed: at every evaluation their
+/// modal coordinates are solved so that their modal accelerations vanish (Newton on a
+/// difference Jacobian), their velocities are zero, and the rest moves on.
+fn quasi_static_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64) -> Vec<f64> {
+    let (w2, phi, mass) = modal::normal_modes(m);
+    let (len, dof) = (m.state_len(), m.dof());
+    let fast: Vec<usize> = (0..dof)
+        .filter(|&i| w2[i].sqrt() * H0 >= FAST_OMEGA_H)
+        .collect();
+    let shapes = DMatrix::from_fn(dof, fast.len(), |r, c| phi[(r, fast[c])]);
+    let projector = shapes.transpose() * &mass;
+    let project = |v: &[f64]| &projector * DVector::from_column_slice(&v[..dof]);
+    let add = |x: &mut [f64], eta: &DVector<f64>| {
+        let d = &shapes * eta;
+        for (x, d) in x.iter_mut().zip(d.iter()) {
+            *x += d;
+        }
+    };
+    // Solve the fast coordinates of x in place; dx gets the slow derivative.
+    let solve = |x: &mut [f64], dx: &mut [f64]| {
+        let mut probe = vec![0.0; len];
+        let mut dprobe = vec![0.0; len];
+        for _ in 0..12 {
+            m.rhs(x, p, dx, None);
+            let g = project(&dx[dof..]);
+            let scale = g.iter().zip(&fast).map(|(g, &i)| (g / w2[i]).abs());
+            if scale.fold(0.0, f64::max) < 1e-16 {
+                break;
+            }
+            let d = 1e-11;
+            let jac = DMatrix::from_fn(fast.len(), fast.len(), |_, _| 0.0);
+            let mut jac = jac;
+            for c in 0..fast.len() {
+                probe.copy_from_slice(x);
+                let mut e = DVector::zeros(fast.len());
+                e[c] = d;
+                add(&mut probe, &e);
+                m.rhs(&probe, p, &mut dprobe, None);
+                jac.set_column(c, &((project(&dprobe[dof..]) - &g) / d));
+            }
+            let Some(step) = jac.lu().solve(&g) else {
+                break;
+            };
+            add(x, &-step);
+        }
+        m.rhs(x, p, dx, None);
+        // The slow parts of the velocity and of the acceleration.
+        let (dq, dv) = dx.split_at_mut(dof);
+        for part in [dq, dv] {
+            let e = project(part);
+            let d = &shapes * e;
+            for (v, d) in part.iter_mut().zip(d.iter()) {
+                *v -= d;
+            }
+        }
+    };
+    let mut x = x0.to_vec();
+    let v_fast = project(&x[dof..]);
+    add(&mut x[dof..], &-v_fast);
+    let steps = (DURATION / h).round() as usize;
+    let every = (DT / h).round() as usize;
+    let mut k: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; len]);
+    let mut y = vec![0.0; len];
+    let mut out = Outputs::new(m.planets);
+    let mut dx = vec![0.0; len];
+    let mut ring = Vec::new();
+    for i in 0..steps {
+        solve(&mut x, &mut k[0]);
+        if i % every == 0 && i as f64 * h >= FROM - 1e-12 {
+            m.rhs(&x, p, &mut dx, Some(&mut out));
+            ring.push(out.ring_acceleration.1);
+        }
+        for (s, c) in [(1, 0.5 * h), (2, 0.5 * h), (3, h)] {
+            for j in 0..len {
+                y[j] = x[j] + c * k[s - 1][j];
+            }
+            solve(&mut y, &mut k[s]);
+        }
+        for j in 0..len {
+            x[j] += h / 6.0 * (k[0][j] + 2.0 * (k[1][j] + k[2][j]) + k[3][j]);
+        }
+    }
+    ring
+}
+
 fn main() {
     let m = PlanetaryModel::from_config(&Config::default()).expect("default config");
     let ws = 1200.0 / 60.0 * std::f64::consts::TAU;
@@ -243,5 +331,15 @@ fn main() {
                 rms_error(&ring, &reference)
             );
         }
+    }
+    for k in [2.0, 4.0] {
+        let h = k * H0;
+        let ring = quasi_static_run(&m, &x0, p, h);
+        let e = 100.0 * (line(&ring) / line0 - 1.0);
+        let name = "fast modes condensed (another model)";
+        println!(
+            "{name:<46} {h:>10.3e} {e:>+9.3}% {:>10.2e}",
+            rms_error(&ring, &reference)
+        );
     }
 }
