@@ -14,7 +14,7 @@
 
 use epicycle_params::Config;
 use epicycle_planetary::driver::{Input, Integrator, Run, rigid_rotation, simulate};
-use epicycle_planetary::fast_modes::FAST_OMEGA_H;
+use epicycle_planetary::fast_modes::{FAST_OMEGA_H, phi_functions};
 use epicycle_planetary::operating_point::operating_point;
 use epicycle_planetary::state::{CARRIER, THETA, planet, pos};
 use epicycle_planetary::{Outputs, PlanetaryModel, Ports, modal};
@@ -54,43 +54,63 @@ fn rms_error(a: &[f64], r: &[f64]) -> f64 {
     (d / s).sqrt()
 }
 
-/// exp(A h), phi_1(A h), phi_2(A h), phi_3(A h) from one augmented exponential.
-fn phis(a: &DMatrix<f64>, h: f64) -> [DMatrix<f64>; 4] {
-    let n = a.nrows();
-    let mut b = DMatrix::zeros(4 * n, 4 * n);
-    b.view_mut((0, 0), (n, n)).copy_from(&(a * h));
-    for k in 0..3 {
-        for i in 0..n {
-            b[(k * n + i, (k + 1) * n + i)] = 1.0;
-        }
-    }
-    let e = b.exp();
-    std::array::from_fn(|k| e.view((0, k * n), (n, n)).into_owned())
-}
-
-/// Jacobian of `model`'s state derivative at `x0` (central differences, no port torques).
-fn jacobian(model: &PlanetaryModel, x0: &[f64]) -> DMatrix<f64> {
-    let (len, dof) = (model.state_len(), model.dof());
-    let mut a = DMatrix::zeros(len, len);
-    let (mut fp, mut fm) = (vec![0.0; len], vec![0.0; len]);
-    for j in 0..len {
-        let d = if j < dof { 1e-9 } else { 1e-6 };
-        let (mut xp, mut xm) = (x0.to_vec(), x0.to_vec());
-        xp[j] += d;
-        xm[j] -= d;
-        model.rhs(&xp, Ports::default(), &mut fp, None);
-        model.rhs(&xm, Ports::default(), &mut fm, None);
-        for i in 0..len {
-            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * d);
-        }
-    }
-    a
-}
-
-/// A dense exponential integrator: `linear(x)` picks the linear part for the step from x.
+/// A dense exponential integrator with its step's weight matrices (all of the step h;
+/// `half` those of h/2).
 enum Dense<'a> {
+    /// Cox-Matthews ETDRK4; `pick` chooses the linear part of the step from the state.
     CoxMatthews(&'a dyn Fn(&[f64]) -> usize, Vec<DMatrix<f64>>),
+    /// Hochbruck-Ostermann's 5-stage method with one linear part.
     HochbruckOstermann(DMatrix<f64>),
+}
+
+/// The matrices one step of either method applies, for one linear part `a`.
+struct Weights {
+    a: DMatrix<f64>,
+    e: DMatrix<f64>,
+    e_half: DMatrix<f64>,
+    /// Cox-Matthews: (h/2) phi_1(A h/2) and the final weights f1, f2, f3 (times h).
+    /// Hochbruck-Ostermann: a21, a31, a32, a41, a42, a51, a52, a54, b1, b4, b5 (times h).
+    w: Vec<DMatrix<f64>>,
+}
+
+impl Weights {
+    fn new(a: &DMatrix<f64>, h: f64, cox_matthews: bool) -> Self {
+        let [e, p1, p2, p3] = phi_functions(a, h);
+        let [e_half, q1, q2, q3] = phi_functions(a, h / 2.0);
+        let w = if cox_matthews {
+            vec![
+                &q1 * (h / 2.0),
+                (&p1 - &p2 * 3.0 + &p3 * 4.0) * h,
+                (&p2 - &p3 * 2.0) * h,
+                (-&p2 + &p3 * 4.0) * h,
+            ]
+        } else {
+            let a52 = &q2 * 0.5 - &p3 + &p2 * 0.25 - &q3 * 0.5;
+            let a54 = &q2 * 0.25 - &a52;
+            let a51 = &q1 * 0.5 - &a52 * 2.0 - &a54;
+            [
+                &q1 * 0.5,
+                &q1 * 0.5 - &q2,
+                q2.clone(),
+                &p1 - &p2 * 2.0,
+                p2.clone(),
+                a51,
+                a52,
+                a54,
+                &p1 - &p2 * 3.0 + &p3 * 4.0,
+                -&p2 + &p3 * 4.0,
+                &p2 * 4.0 - &p3 * 8.0,
+            ]
+            .map(|m| m * h)
+            .into()
+        };
+        Self {
+            a: a.clone(),
+            e,
+            e_half,
+            w,
+        }
+    }
 }
 
 fn dense_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64, method: &Dense) -> Vec<f64> {
@@ -101,57 +121,51 @@ fn dense_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64, method: &Dense) -
     let mut dx = vec![0.0; len];
     let mut ring = Vec::new();
     let mut x = DVector::from_column_slice(x0);
-    let coefficients = |a: &DMatrix<f64>| (phis(a, h), phis(a, h / 2.0));
-    let tables: Vec<_> = match method {
-        Dense::CoxMatthews(_, a) => a.iter().map(|a| (a.clone(), coefficients(a))).collect(),
-        Dense::HochbruckOstermann(a) => vec![(a.clone(), coefficients(a))],
+    let tables: Vec<Weights> = match method {
+        Dense::CoxMatthews(_, a) => a.iter().map(|a| Weights::new(a, h, true)).collect(),
+        Dense::HochbruckOstermann(a) => vec![Weights::new(a, h, false)],
     };
     for i in 0..steps {
         if i % every == 0 && i as f64 * h >= FROM - 1e-12 {
             m.rhs(x.as_slice(), p, &mut dx, Some(&mut out));
             ring.push(out.ring_acceleration.1);
         }
-        let (a, ([e, p1, p2, p3], [e2, q1, q2, q3])) = match method {
+        let t = match method {
             Dense::CoxMatthews(pick, _) => &tables[pick(x.as_slice())],
             Dense::HochbruckOstermann(_) => &tables[0],
         };
+        let (e, e2, w) = (&t.e, &t.e_half, &t.w);
         let nl = |y: &DVector<f64>| -> DVector<f64> {
             let mut d = vec![0.0; len];
             m.rhs(y.as_slice(), p, &mut d, None);
-            DVector::from_vec(d) - a * y
+            DVector::from_vec(d) - &t.a * y
         };
         let n1 = nl(&x);
         let ex2 = e2 * &x;
         x = match method {
             Dense::CoxMatthews(..) => {
-                let q = q1 * (h / 2.0);
-                let av = &ex2 + &q * &n1;
+                let q = &w[0];
+                let av = &ex2 + q * &n1;
                 let na = nl(&av);
-                let bv = &ex2 + &q * &na;
+                let bv = &ex2 + q * &na;
                 let nb = nl(&bv);
-                let cv = e2 * &av + &q * (&nb * 2.0 - &n1);
+                let cv = e2 * &av + q * (&nb * 2.0 - &n1);
                 let nc = nl(&cv);
-                let f1 = (p1 - p2 * 3.0 + p3 * 4.0) * h;
-                let f2 = (p2 - p3 * 2.0) * h;
-                let f3 = (-p2 + p3 * 4.0) * h;
-                e * &x + f1 * &n1 + f2 * (&na + &nb) * 2.0 + f3 * &nc
+                e * &x + &w[1] * &n1 + &w[2] * (&na + &nb) * 2.0 + &w[3] * &nc
             }
             Dense::HochbruckOstermann(_) => {
-                let a52 = q2 * 0.5 - p3 + p2 * 0.25 - q3 * 0.5;
-                let a54 = q2 * 0.25 - &a52;
-                let a51 = q1 * 0.5 - &a52 * 2.0 - &a54;
-                let u2 = &ex2 + (q1 * 0.5 * &n1) * h;
+                let [a21, a31, a32, a41, a42, a51, a52, a54, b1, b4, b5] = &w[..] else {
+                    unreachable!("eleven weights")
+                };
+                let u2 = &ex2 + a21 * &n1;
                 let n2 = nl(&u2);
-                let u3 = &ex2 + ((q1 * 0.5 - q2) * &n1 + q2 * &n2) * h;
+                let u3 = &ex2 + a31 * &n1 + a32 * &n2;
                 let n3 = nl(&u3);
-                let u4 = e * &x + ((p1 - p2 * 2.0) * &n1 + p2 * (&n2 + &n3)) * h;
+                let u4 = e * &x + a41 * &n1 + a42 * (&n2 + &n3);
                 let n4 = nl(&u4);
-                let u5 = &ex2 + (&a51 * &n1 + &a52 * (&n2 + &n3) + &a54 * &n4) * h;
+                let u5 = &ex2 + a51 * &n1 + a52 * (&n2 + &n3) + a54 * &n4;
                 let n5 = nl(&u5);
-                let b1 = p1 - p2 * 3.0 + p3 * 4.0;
-                let b4 = -p2 + p3 * 4.0;
-                let b5 = p2 * 4.0 - p3 * 8.0;
-                e * &x + (b1 * &n1 + b4 * &n4 + b5 * &n5) * h
+                e * &x + b1 * &n1 + b4 * &n4 + b5 * &n5
             }
         };
     }
@@ -270,7 +284,8 @@ fn main() {
 
     // The full linear part: mean stiffness, and at 64 phases of one mesh cycle.
     let lin = modal::linearised(&m);
-    let mean = jacobian(&lin, &vec![0.0; m.state_len()]);
+    let len = m.state_len();
+    let mean = modal::jacobian(&lin, &vec![0.0; len], 0..len, len);
     let mut phased = lin.clone();
     phased.sun_mesh.stiffness = m.sun_mesh.stiffness.clone();
     phased.ring_mesh.stiffness = m.ring_mesh.stiffness.clone();
@@ -293,7 +308,7 @@ fn main() {
             if i == 0 {
                 phase0 = phase(&xi);
             }
-            jacobian(&phased, &xi)
+            modal::jacobian(&phased, &xi, 0..len, len)
         })
         .collect();
     let pick =

@@ -81,32 +81,33 @@ pub struct FastModes {
     coef: Vec<ModeStep>,
 }
 
-/// First block row of exp([[A h, I, 0, 0], [0, 0, I, 0], [0, 0, 0, I], [0, 0, 0, 0]]):
-/// exp(A h), phi_1(A h), phi_2(A h), phi_3(A h) for the 2 x 2 oscillator A.
-fn phi_functions(omega2: f64, h: f64) -> [[f64; 4]; 4] {
-    let n = 2;
-    let mut b = DMatrix::<f64>::zeros(4 * n, 4 * n);
-    b[(0, 1)] = h;
-    b[(1, 0)] = -omega2 * h;
+/// The first block row of exp([[A h, I, 0, 0], [0, 0, I, 0], [0, 0, 0, I], [0, 0, 0, 0]]):
+/// exp(A h), phi_1(A h), phi_2(A h), phi_3(A h), for any square A (Saad's augmented
+/// matrix; one scaling-and-squaring Pade exponential).
+pub fn phi_functions(a: &DMatrix<f64>, h: f64) -> [DMatrix<f64>; 4] {
+    let n = a.nrows();
+    let mut b = DMatrix::zeros(4 * n, 4 * n);
+    b.view_mut((0, 0), (n, n)).copy_from(&(a * h));
     for k in 0..3 {
         for i in 0..n {
             b[(k * n + i, (k + 1) * n + i)] = 1.0;
         }
     }
     let e = b.exp();
-    std::array::from_fn(|k| {
-        let c = k * n;
-        [e[(0, c)], e[(0, c + 1)], e[(1, c)], e[(1, c + 1)]]
-    })
+    std::array::from_fn(|k| e.view((0, k * n), (n, n)).into_owned())
 }
 
 impl ModeStep {
     fn new(omega2: f64, h: f64) -> Self {
-        let [full, p1, p2, p3] = phi_functions(omega2, h);
-        let [half, q1, _, _] = phi_functions(omega2, 0.5 * h);
+        // The oscillator eta'' = -omega^2 eta as a first-order system.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -omega2, 0.0]);
+        let [full, p1, p2, p3] = phi_functions(&a, h);
+        let [half, q1, _, _] = phi_functions(&a, 0.5 * h);
+        let row_major = |m: &DMatrix<f64>| [m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]];
+        let (full, half) = (row_major(&full), row_major(&half));
         // Second columns (a forcing of zeta).
-        let col = |m: [f64; 4]| [m[1], m[3]];
-        let (p1, p2, p3, q1) = (col(p1), col(p2), col(p3), col(q1));
+        let col = |m: &DMatrix<f64>| [m[(0, 1)], m[(1, 1)]];
+        let (p1, p2, p3, q1) = (col(&p1), col(&p2), col(&p3), col(&q1));
         let w = |a: f64, b: f64, c: f64| -> [f64; 2] {
             std::array::from_fn(|i| h * (a * p1[i] + b * p2[i] + c * p3[i]))
         };
@@ -183,22 +184,9 @@ impl FastModes {
         }
     }
 
-    /// Number of fast modes.
-    pub fn count(&self) -> usize {
-        self.count
-    }
-
     /// The step the propagation is for [s].
     pub fn step(&self) -> f64 {
         self.step
-    }
-
-    /// Frequencies of the fast modes [Hz], ascending.
-    pub fn frequencies_hz(&self) -> Vec<f64> {
-        self.omega2
-            .iter()
-            .map(|w2| w2.sqrt() / std::f64::consts::TAU)
-            .collect()
     }
 
     /// Buffers for [`FastModes`]' stage methods.
@@ -263,33 +251,28 @@ impl FastModes {
         for j in 0..self.count {
             let (c, w2) = (&self.coef[j], self.omega2[j]);
             let (eu, zu, gu) = (w.eta[0][j], w.zeta[0][j], w.force[0][j]);
-            // The exponential stage, and the RK4 stage's modal coordinates.
-            let ((e, z), (er, zr)) = match stage {
+            let (ea, za, ga) = (w.eta[1][j], w.zeta[1][j], w.force[1][j]);
+            let (eb, zb, gb) = (w.eta[2][j], w.zeta[2][j], w.force[2][j]);
+            // The state exp(A h/2) acts on, the forcing, and the RK4 stage's modal
+            // coordinates.
+            let ((e0, z0), g, (er, zr)) = match stage {
                 Stage::A => (
-                    ModeStep::apply(c.half, eu, zu),
+                    (eu, zu),
+                    gu,
                     (eu + 0.5 * h * zu, zu + 0.5 * h * (gu - w2 * eu)),
                 ),
-                Stage::B => {
-                    let (ea, za, ga) = (w.eta[1][j], w.zeta[1][j], w.force[1][j]);
-                    (
-                        ModeStep::apply(c.half, eu, zu),
-                        (eu + 0.5 * h * za, zu + 0.5 * h * (ga - w2 * ea)),
-                    )
-                }
-                _ => {
-                    let (ea, za) = (w.eta[1][j], w.zeta[1][j]);
-                    let (eb, zb, gb) = (w.eta[2][j], w.zeta[2][j], w.force[2][j]);
-                    (
-                        ModeStep::apply(c.half, ea, za),
-                        (eu + h * zb, zu + h * (gb - w2 * eb)),
-                    )
-                }
+                Stage::B => (
+                    (eu, zu),
+                    ga,
+                    (eu + 0.5 * h * za, zu + 0.5 * h * (ga - w2 * ea)),
+                ),
+                _ => (
+                    (ea, za),
+                    2.0 * gb - gu,
+                    (eu + h * zb, zu + h * (gb - w2 * eb)),
+                ),
             };
-            let g = match stage {
-                Stage::A => gu,
-                Stage::B => w.force[1][j],
-                _ => 2.0 * w.force[2][j] - gu,
-            };
+            let (e, z) = ModeStep::apply(c.half, e0, z0);
             let (e, z) = (e + c.kick[0] * g, z + c.kick[1] * g);
             w.eta[s][j] = e;
             w.zeta[s][j] = z;

@@ -92,10 +92,11 @@ pub fn linearised(model: &PlanetaryModel) -> PlanetaryModel {
     m
 }
 
-/// Central-difference Jacobian of the state derivative about `x0`: the given `rows` of the
-/// derivative against the first `cols` state entries (steps 1e-9 for positions, 1e-6 for
-/// velocities; the linearised model is linear, so the differences are exact to rounding).
-fn jacobian(
+/// Central-difference Jacobian of the state derivative about `x0` (no port torques): the
+/// given `rows` of the derivative against the first `cols` state entries (steps 1e-9 for
+/// positions, 1e-6 for velocities; for the linearised model, which is linear, the
+/// differences are exact to rounding).
+pub fn jacobian(
     lin: &PlanetaryModel,
     x0: &[f64],
     rows: std::ops::Range<usize>,
