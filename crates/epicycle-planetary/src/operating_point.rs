@@ -23,6 +23,35 @@ const MAX_ITERATIONS: usize = 50;
 /// Newton steps on the difference Jacobian at most, after a stalled quasi-Newton search.
 const MAX_NEWTON: usize = 20;
 
+/// `x + scale step` in the coordinates `keep` into `trial`, the scale halved from 1 until
+/// `accept` takes the residual there or it falls below `min_scale` (then `None`). Returns
+/// the residual and forces at the accepted `trial`.
+fn backtrack(
+    residual_at: &mut impl FnMut(&[f64]) -> (f64, DVector<f64>),
+    x: &[f64],
+    keep: &[usize],
+    step: &DVector<f64>,
+    trial: &mut [f64],
+    min_scale: f64,
+    accept: impl Fn(f64) -> bool,
+) -> Option<(f64, DVector<f64>)> {
+    let mut scale = 1.0;
+    loop {
+        trial.copy_from_slice(x);
+        for (i, &c) in keep.iter().enumerate() {
+            trial[c] += scale * step[i];
+        }
+        let (r, f) = residual_at(trial);
+        if accept(r) {
+            return Some((r, f));
+        }
+        scale *= 0.5;
+        if scale < min_scale {
+            return None;
+        }
+    }
+}
+
 /// Result of the operating-point search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OperatingPoint {
@@ -70,7 +99,8 @@ pub fn operating_point(model: &PlanetaryModel, sun_speed: f64, sun_torque: f64) 
     };
     let tolerance = 1e-9 * (1.0 + sun_torque.abs() * 1e3);
     let (mut residual, mut fr) = residual_at(&x);
-    let mut best = (residual, x.clone());
+    // The best state so far, with its residual and forces.
+    let mut best = (residual, x.clone(), fr.clone());
     let mut iterations = 0;
     let mut trial = x.clone();
     while residual >= tolerance && iterations < MAX_ITERATIONS {
@@ -83,47 +113,36 @@ pub fn operating_point(model: &PlanetaryModel, sun_speed: f64, sun_torque: f64) 
         // steps run away until the state overflows. A step that raises the residual above
         // ten times the best so far is therefore halved until it does not; steps that stay
         // below are kept as they are.
-        let mut scale = 1.0;
-        let accepted = loop {
-            trial.copy_from_slice(&x);
-            for (i, &c) in keep.iter().enumerate() {
-                trial[c] += scale * step[i];
-            }
-            let (r, f) = residual_at(&trial);
-            if r <= 10.0 * best.0 {
-                break Some((r, f));
-            }
-            scale *= 0.5;
-            if scale < 1e-6 {
-                break None;
-            }
-        };
+        let bound = 10.0 * best.0;
+        let accepted = backtrack(&mut residual_at, &x, &keep, &step, &mut trial, 1e-6, |r| {
+            r <= bound
+        });
         let Some((r, f)) = accepted else {
             // No step keeps the residual down: the best state reached is the answer.
-            (residual, x) = (best.0, best.1.clone());
+            (residual, x, fr) = best.clone();
             break;
         };
         x.copy_from_slice(&trial);
         (residual, fr) = (r, f);
         if residual < best.0 {
-            best = (residual, x.clone());
+            best = (residual, x.clone(), fr.clone());
         }
     }
     if residual >= tolerance && best.0.is_finite() {
         // Newton on the residual's own Jacobian (central differences, 1e-10 m or rad),
         // from the best state, each step halved until the residual falls.
         if best.0 < residual {
-            (residual, x) = best;
+            (residual, x, fr) = best;
         }
         let kn = keep.len();
         let (mut xp, mut xm) = (x.clone(), x.clone());
-        let mut jac = DMatrix::zeros(kn, kn);
         for _ in 0..MAX_NEWTON {
             if residual < tolerance {
                 break;
             }
             iterations += 1;
             let d = 1e-10;
+            let mut jac = DMatrix::zeros(kn, kn);
             for (jj, &j) in keep.iter().enumerate() {
                 xp.copy_from_slice(&x);
                 xm.copy_from_slice(&x);
@@ -133,34 +152,22 @@ pub fn operating_point(model: &PlanetaryModel, sun_speed: f64, sun_torque: f64) 
                 let (_, fm) = residual_at(&xm);
                 jac.set_column(jj, &((fp - fm) / (2.0 * d)));
             }
-            let (_, f) = residual_at(&x);
             // Least squares through the SVD: a planet out of contact on both meshes leaves
             // its rotation free, and the Jacobian singular.
-            let svd = jac.clone().svd(true, true);
+            let svd = jac.svd(true, true);
             let eps = 1e-12 * svd.singular_values.max();
-            let Ok(step) = svd.solve(&f, eps) else {
+            let Ok(step) = svd.solve(&fr, eps) else {
                 break;
             };
-            let mut scale = 1.0;
-            let improved = loop {
-                trial.copy_from_slice(&x);
-                for (i, &c) in keep.iter().enumerate() {
-                    trial[c] -= scale * step[i];
-                }
-                let (r, _) = residual_at(&trial);
-                if r < residual {
-                    break Some(r);
-                }
-                scale *= 0.5;
-                if scale < 1e-4 {
-                    break None;
-                }
-            };
-            let Some(r) = improved else {
+            let current = residual;
+            let improved = backtrack(&mut residual_at, &x, &keep, &-step, &mut trial, 1e-4, |r| {
+                r < current
+            });
+            let Some((r, f)) = improved else {
                 break;
             };
             x.copy_from_slice(&trial);
-            residual = r;
+            (residual, fr) = (r, f);
         }
     }
     OperatingPoint {
