@@ -181,31 +181,29 @@ fn free_vibration_conserves_energy_without_damping() {
     assert!(rec.carrier_speed[0] > 10.0);
 }
 
-/// Strongest line of a Hann-windowed DFT on a 0.25 Hz grid in [lo, hi] Hz.
-fn strongest_line(sig: &[f64], fs: f64, lo: f64, hi: f64) -> f64 {
-    let mean = sig.iter().sum::<f64>() / sig.len() as f64;
-    let nsig = sig.len() as f64;
-    let amp = |f: f64| {
-        let (mut re, mut im) = (0.0, 0.0);
-        for (i, y) in sig.iter().enumerate() {
-            let w = 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / nsig).cos();
-            let ph = std::f64::consts::TAU * f * i as f64 / fs;
-            re += w * (y - mean) * ph.cos();
-            im += w * (y - mean) * ph.sin();
-        }
-        (re * re + im * im).sqrt()
-    };
-    let (mut best_f, mut best_a) = (0.0, 0.0);
-    let mut f = lo;
-    while f <= hi {
-        let a = amp(f);
-        if a > best_a {
-            best_a = a;
-            best_f = f;
-        }
-        f += 0.25;
-    }
-    best_f
+/// The strongest line of a Hann-windowed DFT on a grid of `df` Hz in [lo, hi] Hz: its
+/// frequency [Hz] and amplitude (the amplitude of the sine it stands for).
+fn strongest_line(sig: &[f64], fs: f64, lo: f64, hi: f64, df: f64) -> (f64, f64) {
+    let n = sig.len() as f64;
+    let mean = sig.iter().sum::<f64>() / n;
+    let w = |i: usize| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / n).cos();
+    let wsum: f64 = (0..sig.len()).map(w).sum();
+    let steps = ((hi - lo) / df).round() as usize;
+    (0..=steps)
+        .map(|k| {
+            let f = lo + df * k as f64;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (i, y) in sig.iter().enumerate() {
+                let ph = std::f64::consts::TAU * f * i as f64 / fs;
+                re += w(i) * (y - mean) * ph.cos();
+                im += w(i) * (y - mean) * ph.sin();
+            }
+            (f, 2.0 * (re * re + im * im).sqrt() / wsum)
+        })
+        .fold(
+            (0.0, 0.0),
+            |best, line| if line.1 > best.1 { line } else { best },
+        )
 }
 
 #[test]
@@ -234,7 +232,7 @@ fn ring_vibration_peaks_at_the_mesh_frequency() {
     let fm = 10.0 * 17.0 * 88.0 / 105.0;
     let fc = 10.0 * 17.0 / 105.0;
     // In the carrier frame the ring is excited at the mesh frequency itself.
-    let f_rot = strongest_line(&rec.ring_accel_carrier_y[start..], fs, 50.0, 1000.0);
+    let f_rot = strongest_line(&rec.ring_accel_carrier_y[start..], fs, 50.0, 1000.0, 0.25).0;
     assert!(
         (f_rot - fm).abs() < 0.5,
         "carrier frame: strongest line at {f_rot} Hz, fm = {fm} Hz"
@@ -242,7 +240,7 @@ fn ring_vibration_peaks_at_the_mesh_frequency() {
     // A fixed sensor sees the planets pass: with sequentially phased planets the line
     // appears at the multiple of N f_c nearest to f_m = z_r f_c (McFadden and Smith 1985),
     // here 87 f_c = f_m - f_c.
-    let f_fix = strongest_line(&rec.ring_accel_y[start..], fs, 50.0, 1000.0);
+    let f_fix = strongest_line(&rec.ring_accel_y[start..], fs, 50.0, 1000.0, 0.25).0;
     let expected = (fm / (3.0 * fc)).round() * 3.0 * fc;
     assert!(
         (f_fix - expected).abs() < 0.5,
@@ -1159,27 +1157,6 @@ fn exponential_integrator_carries_the_fastest_mode_exactly() {
     assert!(rk4 > 0.1, "RK4: {rk4:e}");
 }
 
-/// Amplitude of the strongest line in [lo, hi] Hz (Hann window, 0.05 Hz grid).
-fn line_amplitude(sig: &[f64], fs: f64, lo: f64, hi: f64) -> f64 {
-    let n = sig.len() as f64;
-    let mean = sig.iter().sum::<f64>() / n;
-    let w = |i: usize| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / n).cos();
-    let wsum: f64 = (0..sig.len()).map(w).sum();
-    let steps = ((hi - lo) / 0.05).round() as usize;
-    (0..=steps)
-        .map(|k| {
-            let f = lo + 0.05 * k as f64;
-            let (mut re, mut im) = (0.0, 0.0);
-            for (i, y) in sig.iter().enumerate() {
-                let ph = std::f64::consts::TAU * f * i as f64 / fs;
-                re += w(i) * (y - mean) * ph.cos();
-                im += w(i) * (y - mean) * ph.sin();
-            }
-            2.0 * (re * re + im * im).sqrt() / wsum
-        })
-        .fold(0.0, f64::max)
-}
-
 #[test]
 fn exponential_integrator_is_exact_above_the_band_but_not_in_it() {
     // The paper's gearbox with its mesh errors at 1200 rpm and 12 N m, started at its
@@ -1208,11 +1185,11 @@ fn exponential_integrator_is_exact_above_the_band_but_not_in_it() {
         rec.ring_accel_y[from..].to_vec()
     };
     let reference = run(h0 / 8.0, Integrator::Rk4);
-    let line0 = line_amplitude(&reference, fs, 280.5, 282.5);
+    let line0 = strongest_line(&reference, fs, 280.5, 282.5, 0.05).1;
     let err = |ring: Vec<f64>| {
         (
             relative_rms_error(&ring, &reference),
-            line_amplitude(&ring, fs, 280.5, 282.5) / line0 - 1.0,
+            strongest_line(&ring, fs, 280.5, 282.5, 0.05).1 / line0 - 1.0,
         )
     };
     let rk4 = err(run(h0, Integrator::Rk4));
