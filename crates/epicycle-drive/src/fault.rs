@@ -21,7 +21,12 @@ pub enum FaultSwitch {
 }
 
 /// One open-circuit fault.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// In a scenario file it is the table `{ time_s = 1.0, switch = "a-lower" }`: it
+/// deserialises straight into this type (a bad `switch` is reported at its value) and
+/// serialises back to the same form, the switch in its canonical spelling.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(from = "FaultEntry", into = "FaultEntry")]
 pub struct Fault {
     /// Time from which the switch is open [s].
     pub time: f64,
@@ -31,15 +36,113 @@ pub struct Fault {
     pub switch: FaultSwitch,
 }
 
+impl Fault {
+    /// The failed switch.
+    pub fn open_switch(&self) -> OpenSwitch {
+        OpenSwitch {
+            leg: self.leg,
+            switch: self.switch,
+        }
+    }
+}
+
 impl std::fmt::Display for Fault {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let leg = ["a", "b", "c"][self.leg];
+        write!(f, "{}@{}", self.open_switch(), self.time)
+    }
+}
+
+/// A leg and one of its switches, written `LEG-SWITCH` (`a-lower`, `b-arm`, ...).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub struct OpenSwitch {
+    /// Leg 0 = a, 1 = b, 2 = c.
+    pub leg: usize,
+    /// Which switch.
+    pub switch: FaultSwitch,
+}
+
+impl std::str::FromStr for OpenSwitch {
+    type Err = String;
+
+    /// `LEG-SWITCH`, case-insensitive; `up`/`high`/`top`, `low`/`bottom` and
+    /// `leg`/`both`/`open` are accepted for upper, lower and arm.
+    fn from_str(what: &str) -> Result<Self, String> {
+        let (leg, sw) = what
+            .split_once('-')
+            .ok_or("expected LEG-SWITCH, e.g. `a-lower`")?;
+        let leg = match leg.trim().to_ascii_lowercase().as_str() {
+            "a" => 0,
+            "b" => 1,
+            "c" => 2,
+            _ => return Err("the leg must be a, b or c".into()),
+        };
+        let switch = match sw.trim().to_ascii_lowercase().as_str() {
+            "upper" | "up" | "high" | "top" => FaultSwitch::Upper,
+            "lower" | "low" | "bottom" => FaultSwitch::Lower,
+            "arm" | "leg" | "both" | "open" => FaultSwitch::Arm,
+            _ => return Err("the switch must be upper, lower or arm".into()),
+        };
+        Ok(Self { leg, switch })
+    }
+}
+
+impl TryFrom<String> for OpenSwitch {
+    type Error = String;
+
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse().map_err(|reason| {
+            format!(
+                "`{s}` is not a switch: {reason}; write LEG-SWITCH, e.g. \"a-lower\" (open lower switch of phase a) or \"a-arm\" (phase a leg open)"
+            )
+        })
+    }
+}
+
+impl std::fmt::Display for OpenSwitch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let leg = ["a", "b", "c"].get(self.leg).copied().unwrap_or("?");
         let sw = match self.switch {
             FaultSwitch::Upper => "upper",
             FaultSwitch::Lower => "lower",
             FaultSwitch::Arm => "arm",
         };
-        write!(f, "{leg}-{sw}@{}", self.time)
+        write!(f, "{leg}-{sw}")
+    }
+}
+
+impl From<OpenSwitch> for String {
+    fn from(s: OpenSwitch) -> String {
+        s.to_string()
+    }
+}
+
+/// The file form of a [`Fault`].
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FaultEntry {
+    /// Time from which the switch is open [s].
+    time_s: f64,
+    /// `LEG-SWITCH`.
+    switch: OpenSwitch,
+}
+
+impl From<FaultEntry> for Fault {
+    fn from(e: FaultEntry) -> Self {
+        Fault {
+            time: e.time_s,
+            leg: e.switch.leg,
+            switch: e.switch.switch,
+        }
+    }
+}
+
+impl From<Fault> for FaultEntry {
+    fn from(f: Fault) -> Self {
+        FaultEntry {
+            time_s: f.time,
+            switch: f.open_switch(),
+        }
     }
 }
 
@@ -68,21 +171,7 @@ pub fn parse_faults(spec: &str) -> Result<Vec<Fault>, DriveError> {
             }
             None => (item, 0.0),
         };
-        let (leg, sw) = what
-            .split_once('-')
-            .ok_or_else(|| err("expected LEG-SWITCH, e.g. `a-lower`"))?;
-        let leg = match leg.trim().to_ascii_lowercase().as_str() {
-            "a" => 0,
-            "b" => 1,
-            "c" => 2,
-            _ => return Err(err("the leg must be a, b or c")),
-        };
-        let switch = match sw.trim().to_ascii_lowercase().as_str() {
-            "upper" | "up" | "high" | "top" => FaultSwitch::Upper,
-            "lower" | "low" | "bottom" => FaultSwitch::Lower,
-            "arm" | "leg" | "both" | "open" => FaultSwitch::Arm,
-            _ => return Err(err("the switch must be upper, lower or arm")),
-        };
+        let OpenSwitch { leg, switch } = what.parse().map_err(|r: String| err(&r))?;
         out.push(Fault { time, leg, switch });
     }
     out.sort_by(|a, b| a.time.total_cmp(&b.time));

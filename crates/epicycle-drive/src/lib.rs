@@ -41,5 +41,5 @@ pub mod svpwm;
 
 pub use epicycle_params::SupplyKind;
 pub use error::DriveError;
-pub use fault::{Fault, FaultSwitch, parse_faults};
+pub use fault::{Fault, FaultSwitch, OpenSwitch, parse_faults};
 pub use supply::{DriveChain, DriveOutputs};

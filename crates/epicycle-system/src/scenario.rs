@@ -1,6 +1,7 @@
 //! Scenarios: what a run does over time (speed reference, load, faults, supply, solver,
 //! outputs), as TOML files. The paper's cases are built in under stable names.
 
+use epicycle_drive::Fault;
 use epicycle_params::{ConfigError, ConfigSource, FieldError, SupplyKind};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -138,16 +139,6 @@ impl Default for LoadSpec {
     }
 }
 
-/// An inverter fault from a time.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FaultSpec {
-    /// Time from which the switch is open [s].
-    pub time_s: f64,
-    /// `LEG-SWITCH`: leg a, b or c; switch upper, lower or arm (both: phase loss).
-    pub switch: String,
-}
-
 /// Integrator settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -237,7 +228,7 @@ pub struct SeriesSpec {
     /// Sets of inverter faults, each replacing the scenario's `faults` (an empty set: the
     /// healthy inverter); empty: the scenario's own faults.
     #[serde(default)]
-    pub faults: Vec<Vec<FaultSpec>>,
+    pub faults: Vec<Vec<Fault>>,
     /// Values of parameters of the parameter file, by dotted path (e.g.
     /// `"mesh_error.planet_runout_um" = [1.0, 10.0, 20.0]`), each replacing the file's value.
     #[serde(default)]
@@ -253,20 +244,20 @@ pub struct SeriesPoint {
     /// Constant load torque [N m], if the series sets it.
     pub load_n_m: Option<f64>,
     /// The inverter faults, if the series sets them (empty: healthy).
-    pub faults: Option<Vec<FaultSpec>>,
+    pub faults: Option<Vec<Fault>>,
     /// Parameter values by dotted path (empty: the parameter file's own).
     pub parameters: BTreeMap<String, f64>,
 }
 
 impl SeriesPoint {
     /// The faults in a name: `healthy`, or `a-lower-at-0.500s` (several joined by `+`).
-    pub fn faults_name(faults: &[FaultSpec]) -> String {
+    pub fn faults_name(faults: &[Fault]) -> String {
         if faults.is_empty() {
             return "healthy".into();
         }
         let names: Vec<String> = faults
             .iter()
-            .map(|f| format!("{}-at-{:.3}s", f.switch, f.time_s))
+            .map(|f| format!("{}-at-{:.3}s", f.open_switch(), f.time))
             .collect();
         names.join("+")
     }
@@ -343,9 +334,9 @@ pub struct Scenario {
     /// Load.
     #[serde(default)]
     pub load: LoadSpec,
-    /// Inverter faults.
+    /// Inverter faults: `[[faults]]` tables of `time_s` and `switch` (`LEG-SWITCH`).
     #[serde(default)]
-    pub faults: Vec<FaultSpec>,
+    pub faults: Vec<Fault>,
     /// Integrator.
     #[serde(default)]
     pub solver: SolverSpec,
@@ -509,21 +500,14 @@ impl Scenario {
 
     /// The checks of one list of inverter faults, named from `path` (`faults`,
     /// `series.faults.K`).
-    fn check_faults(&self, faults: &[FaultSpec], path: &str, e: &mut Vec<FieldError>) {
+    fn check_faults(&self, faults: &[Fault], path: &str, e: &mut Vec<FieldError>) {
         for (i, f) in faults.iter().enumerate() {
-            if let Err(err) = epicycle_drive::parse_faults(&format!("{}@{}", f.switch, f.time_s)) {
-                e.push(FieldError::new(
-                    format!("{path}.{i}.switch"),
-                    err.to_string(),
-                    "write the switch as LEG-SWITCH, e.g. \"a-lower\" (open lower switch of phase a) or \"a-arm\" (phase a leg open)",
-                ));
-            }
-            if !(f.time_s.is_finite() && f.time_s >= 0.0 && f.time_s <= self.duration_s) {
+            if !(f.time.is_finite() && f.time >= 0.0 && f.time <= self.duration_s) {
                 e.push(FieldError::new(
                     format!("{path}.{i}.time_s"),
                     format!(
                         "the fault time {} s lies outside the run (0 to {} s)",
-                        f.time_s, self.duration_s
+                        f.time, self.duration_s
                     ),
                     "give a time within the duration",
                 ));
@@ -670,14 +654,11 @@ impl Scenario {
         e
     }
 
-    /// The fault list in the drive's form.
-    pub fn drive_faults(&self) -> Vec<epicycle_drive::Fault> {
-        let spec: Vec<String> = self
-            .faults
-            .iter()
-            .map(|f| format!("{}@{}", f.switch, f.time_s))
-            .collect();
-        epicycle_drive::parse_faults(&spec.join(",")).unwrap_or_default()
+    /// The inverter faults, sorted by time, as the drive takes them.
+    pub fn drive_faults(&self) -> Vec<Fault> {
+        let mut f = self.faults.clone();
+        f.sort_by(|a, b| a.time.total_cmp(&b.time));
+        f
     }
 
     /// Solver step and number of steps per output sample: the largest step not above the
@@ -748,7 +729,12 @@ mod tests {
             any,
         )
         .unwrap_err();
-        assert_eq!(e.field_path(), Some("faults.0.switch"));
+        // A switch that is no switch fails as the fault is read, at its value.
+        assert!(
+            matches!(&e, ConfigError::Syntax { message, location: Some((7, 10)), .. }
+                if message.contains("`d-lower` is not a switch: the leg must be a, b or c")),
+            "{e:?}"
+        );
         let e = Scenario::parse("name = \"x\"\nduraton_s = 1.0\n", "x.toml", any).unwrap_err();
         assert!(
             matches!(e, ConfigError::UnknownKey { ref nearest, .. } if nearest.as_deref() == Some("duration_s")),
@@ -809,7 +795,7 @@ mod tests {
             pts[5].label(),
             "at 6 N m, mesh_error.planet_runout_um = 40, sun_bearing.clearance_um = 10"
         );
-        // An empty series, a bad speed, a bad switch or a late fault in a set, faults with
+        // An empty series, a bad speed, a late fault in a set, faults with
         // the averaged inverter, and parameters that are no parameter, are not numbers or
         // are refused name their fields.
         let fault = |t: f64, sw: &str| format!("{{ time_s = {t}, switch = \"{sw}\" }}");
@@ -819,11 +805,6 @@ mod tests {
                 "",
                 "[series]\nspeed_rpm = [1e9]\n".to_string(),
                 "series.speed_rpm",
-            ),
-            (
-                "",
-                format!("[series]\nfaults = [[], [{}]]\n", fault(0.5, "d-lower")),
-                "series.faults.1.0.switch",
             ),
             (
                 "",
@@ -862,6 +843,17 @@ mod tests {
             let e = Scenario::parse(&t, "x.toml", any).unwrap_err();
             assert_eq!(e.field_path(), Some(field), "{e:?}");
         }
+        // A bad switch in a set is reported where it is written.
+        let t = format!(
+            "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nfaults = [[], [{}]]\n",
+            fault(0.5, "d-lower")
+        );
+        let e = Scenario::parse(&t, "x.toml", any).unwrap_err();
+        assert!(
+            matches!(&e, ConfigError::Syntax { message, location: Some((6, _)), .. }
+                if message.contains("`d-lower` is not a switch")),
+            "{e:?}"
+        );
     }
 
     #[test]
