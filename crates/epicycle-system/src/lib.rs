@@ -13,13 +13,15 @@
 //!   instant, the mechanics take the regular step;
 //! - [`rundir`]: run directories (signals as CSV, NPZ and MAT, `run.json`, figures),
 //!   complete or absent;
-//! - [`record`]: the channels and the anti-alias filtering and decimation to the output
-//!   rate.
+//! - [`channels`]: the channel table (name, unit, meaning, how each value is read), the
+//!   one source of every channel list;
+//! - [`record`]: the anti-alias filtering and decimation to the output rate.
 
 // Scenario errors carry the file text for their diagnostic; built once per run, their size
 // on the error path does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod channels;
 pub mod multirate;
 pub mod record;
 pub mod run;
@@ -27,7 +29,7 @@ pub mod rundir;
 pub mod scenario;
 pub mod system;
 
-pub use record::{Channel, is_known_channel};
+pub use channels::{Channel, is_known_channel};
 pub use run::{Recording, simulate};
 pub use scenario::{Scenario, Scheme};
 pub use system::DriveTrain;

@@ -1,6 +1,6 @@
-//! The recorder: named channels sampled on the solver grid, anti-alias filtered and
-//! decimated to the output rate as a data-acquisition system would (or kept at the full
-//! solver rate).
+//! The recorder's filter: the channels of [`crate::channels`], sampled on the solver
+//! grid, are anti-alias filtered and decimated to the output rate as a data-acquisition
+//! system would (or kept at the full solver rate).
 //!
 //! The anti-alias filter is a linear-phase FIR low-pass designed with a Kaiser window
 //! (written here: the design is a few lines and no well-kept crate offers it): pass band to
@@ -8,139 +8,6 @@
 //! the pass band survives (the 0.4-0.5 f_out band is not protected, as in a real DAQ's
 //! "alias-free bandwidth"). It is applied centred on each output instant (zero phase), with
 //! the first and last input values repeated at the ends of the run.
-
-use serde::Serialize;
-
-/// One recorded quantity.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Channel {
-    /// Name (also the column / variable name in the files).
-    pub name: String,
-    /// Unit.
-    pub unit: &'static str,
-    /// Meaning.
-    pub description: String,
-}
-
-fn ch(name: impl Into<String>, unit: &'static str, description: impl Into<String>) -> Channel {
-    Channel {
-        name: name.into(),
-        unit,
-        description: description.into(),
-    }
-}
-
-/// Every channel of a run with N planets, in the order of a recorded row.
-pub fn channels(planets: usize) -> Vec<Channel> {
-    let mut c = vec![
-        ch("speed_ref_rpm", "rpm", "motor speed reference"),
-        ch("motor_speed_rpm", "rpm", "motor rotor speed"),
-        ch("sun_speed_rpm", "rpm", "sun gear speed"),
-        ch("carrier_speed_rpm", "rpm", "carrier (output) speed"),
-        ch("load_speed_rpm", "rpm", "load rotor speed"),
-        ch("i_a", "A", "stator phase a current"),
-        ch("i_b", "A", "stator phase b current"),
-        ch("i_c", "A", "stator phase c current"),
-        ch(
-            "i_sd",
-            "A",
-            "stator current, d axis of the rotor-flux frame",
-        ),
-        ch(
-            "i_sq",
-            "A",
-            "stator current, q axis of the rotor-flux frame",
-        ),
-        ch("psi_r", "Wb", "rotor flux magnitude"),
-        ch("torque_e", "N m", "electromagnetic torque"),
-        ch("v_ab", "V", "line voltage a-b at the motor terminals"),
-        ch("f_supply", "Hz", "supply (stator) frequency"),
-        ch(
-            "shaft_torque_motor_sun",
-            "N m",
-            "torque in the motor-sun shaft",
-        ),
-        ch(
-            "shaft_torque_carrier_load",
-            "N m",
-            "torque in the carrier-load shaft",
-        ),
-        ch(
-            "load_torque",
-            "N m",
-            "load torque on the load rotor (negative: braking)",
-        ),
-        ch("ring_acc_x", "m/s^2", "ring acceleration, fixed-frame X"),
-        ch(
-            "ring_acc_y",
-            "m/s^2",
-            "ring acceleration, fixed-frame Y (the paper's vibration signal)",
-        ),
-        ch("sun_x", "m", "sun centre displacement, fixed-frame X"),
-        ch("sun_y", "m", "sun centre displacement, fixed-frame Y"),
-        ch(
-            "bearing_fx",
-            "N",
-            "sun bearing force on the sun, fixed-frame X",
-        ),
-        ch(
-            "bearing_fy",
-            "N",
-            "sun bearing force on the sun, fixed-frame Y",
-        ),
-        ch(
-            "bearing_kx",
-            "N/m",
-            "sun bearing equivalent stiffness in X (Eq. 13)",
-        ),
-        ch(
-            "bearing_ky",
-            "N/m",
-            "sun bearing equivalent stiffness in Y (Eq. 13)",
-        ),
-    ];
-    for n in 1..=planets {
-        c.push(ch(
-            format!("sun_mesh_force_{n}"),
-            "N",
-            format!("sun-planet {n} mesh force"),
-        ));
-        c.push(ch(
-            format!("ring_mesh_force_{n}"),
-            "N",
-            format!("ring-planet {n} mesh force"),
-        ));
-        c.push(ch(
-            format!("sun_mesh_stiffness_{n}"),
-            "N/m",
-            format!("sun-planet {n} mesh stiffness"),
-        ));
-        c.push(ch(
-            format!("ring_mesh_stiffness_{n}"),
-            "N/m",
-            format!("ring-planet {n} mesh stiffness"),
-        ));
-    }
-    c
-}
-
-/// Whether `name` is a channel of some run (planet-indexed names for any planet count).
-pub fn is_known_channel(name: &str) -> bool {
-    if channels(0).iter().any(|c| c.name == name) {
-        return true;
-    }
-    [
-        "sun_mesh_force_",
-        "ring_mesh_force_",
-        "sun_mesh_stiffness_",
-        "ring_mesh_stiffness_",
-    ]
-    .iter()
-    .any(|p| {
-        name.strip_prefix(p)
-            .is_some_and(|n| n.parse::<usize>().is_ok_and(|n| (1..=16).contains(&n)))
-    })
-}
 
 /// Modified Bessel function I0 (series), for the Kaiser window.
 fn bessel_i0(x: f64) -> f64 {
@@ -460,14 +327,5 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn channel_names() {
-        assert!(is_known_channel("ring_acc_y"));
-        assert!(is_known_channel("sun_mesh_force_3"));
-        assert!(!is_known_channel("sun_mesh_force_0"));
-        assert!(!is_known_channel("ring_acc"));
-        assert_eq!(channels(3).len(), 25 + 12);
     }
 }

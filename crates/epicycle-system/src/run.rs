@@ -2,8 +2,9 @@
 //! integration with the switching events, divergence checks and the recorder.
 
 use crate::SystemError;
+use crate::channels::{Channel, channels};
 use crate::multirate::Multirate;
-use crate::record::{Channel, Decimator, channels};
+use crate::record::Decimator;
 use crate::scenario::{Initial, Scenario, Scheme};
 use crate::system::{DriveTrain, GEAR, Load, MOTOR_ANGLE, MOTOR_SPEED, RPM, Snapshot};
 use epicycle_drive::DriveChain;
@@ -152,66 +153,17 @@ pub fn initial_state(train: &mut DriveTrain, scenario: &Scenario) -> (Vec<f64>, 
     (x, residual)
 }
 
-/// Names of the channels recorded by `scenario` (all when its list is empty), with their
-/// indices in a full row.
-pub fn selected_channels(scenario: &Scenario, planets: usize) -> (Vec<Channel>, Vec<usize>) {
-    let all = channels(planets);
+/// The channels recorded by `scenario` (all when its list is empty), in its order.
+pub fn selected_channels(scenario: &Scenario, planets: usize) -> Vec<Channel> {
     if scenario.output.channels.is_empty() {
-        let idx = (0..all.len()).collect();
-        return (all, idx);
+        return channels(planets);
     }
-    let mut chosen = Vec::new();
-    let mut idx = Vec::new();
-    for name in &scenario.output.channels {
-        if let Some(i) = all.iter().position(|c| &c.name == name) {
-            chosen.push(all[i].clone());
-            idx.push(i);
-        }
-    }
-    (chosen, idx)
-}
-
-/// Fill a full recorder row from a snapshot.
-fn fill_row(train: &DriveTrain, s: &Snapshot, row: &mut Vec<f64>) {
-    let sp = s.speeds;
-    let d = &s.drive;
-    let g = &s.gear;
-    row.clear();
-    row.extend_from_slice(&[
-        s.speed_ref_rpm,
-        sp[0] / RPM,
-        sp[1] / RPM,
-        sp[2] / RPM,
-        sp[3] / RPM,
-        d.i_abc[0],
-        d.i_abc[1],
-        d.i_abc[2],
-        d.i_sd,
-        d.i_sq,
-        d.psi_r,
-        d.torque,
-        d.v_ab,
-        d.f_supply,
-        s.shaft_motor_sun,
-        s.shaft_carrier_load,
-        s.load_torque,
-        g.ring_acceleration.0,
-        g.ring_acceleration.1,
-        g.sun_displacement.0,
-        g.sun_displacement.1,
-        g.bearing.fx,
-        g.bearing.fy,
-        g.bearing.kx,
-        g.bearing.ky,
-    ]);
-    for n in 0..train.gear.planets {
-        row.extend_from_slice(&[
-            g.sun_mesh_force[n],
-            g.ring_mesh_force[n],
-            g.sun_mesh_stiffness[n],
-            g.ring_mesh_stiffness[n],
-        ]);
-    }
+    scenario
+        .output
+        .channels
+        .iter()
+        .filter_map(|name| Channel::named(name, planets))
+        .collect()
 }
 
 /// Simulate `scenario` with the parameters `cfg`. `progress` is called now and then with
@@ -227,11 +179,7 @@ pub fn simulate(
     let setup_wall_s = t0.elapsed().as_secs_f64();
     let t0 = std::time::Instant::now();
     let (h, per_sample) = scenario.step_plan();
-    let (chosen, idx) = selected_channels(scenario, train.gear.planets);
-    let all_channels = idx
-        .iter()
-        .copied()
-        .eq(0..channels(train.gear.planets).len());
+    let chosen = selected_channels(scenario, train.gear.planets);
     let mut dec = Decimator::new(per_sample, chosen.len());
     let half = dec.delay();
     // Start feeding the filter early enough to centre it on the first output.
@@ -249,8 +197,7 @@ pub fn simulate(
     };
     let mut snap = Snapshot::default();
     let mut scratch = vec![0.0; train.gear.state_len()];
-    let mut full = Vec::new();
-    let mut row = Vec::new();
+    let mut row = Vec::with_capacity(chosen.len());
     // The decimated rows go straight into the channel columns (no second copy of the
     // signals); the first `skip` outputs only centre the filter and are dropped.
     let nch = chosen.len();
@@ -297,14 +244,9 @@ pub fn simulate(
             }
         }
         if record {
-            fill_row(&train, &snap, &mut full);
-            if all_channels {
-                dec.push(&full, &mut sink);
-            } else {
-                row.clear();
-                row.extend(idx.iter().map(|&k| full[k]));
-                dec.push(&row, &mut sink);
-            }
+            row.clear();
+            row.extend(chosen.iter().map(|c| c.read(&snap)));
+            dec.push(&row, &mut sink);
         }
         if i == total {
             break;

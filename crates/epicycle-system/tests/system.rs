@@ -2,7 +2,7 @@
 //! `validation.rs`).
 
 use epicycle_params::Config;
-use epicycle_system::record::Channel;
+use epicycle_system::Channel;
 use epicycle_system::rundir::{Format, RunFiles, write_run_dir};
 use epicycle_system::{Recording, Scenario, SystemError, is_known_channel, simulate};
 

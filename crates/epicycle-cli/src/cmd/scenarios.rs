@@ -1,6 +1,6 @@
 //! `epicycle scenarios`: the built-in scenarios, one line each (and the channel names).
 
-use epicycle_system::record::channels;
+use epicycle_system::channels::channels;
 use epicycle_system::scenario::BUILT_IN;
 use epicycle_system::{Scenario, is_known_channel};
 use serde::Serialize;

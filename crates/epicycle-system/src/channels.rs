@@ -1,0 +1,320 @@
+//! The channel table: every quantity a run can record, with its name, unit, meaning and
+//! how its value is read from a [`Snapshot`] of the drive train.
+//!
+//! This table is the one place where channels are defined. The recorder's rows, the
+//! column order of the signal files, their headers and units, `run.json`'s channel list,
+//! `epicycle scenarios --channels` and the check of a scenario's `output.channels` all come
+//! from it, so a channel added here appears everywhere at once and cannot shift another's
+//! column.
+//!
+//! Channels of the whole train come first, in table order; then, for planet 1, 2, ... N,
+//! the per-planet channels in table order, named `<name>_<n>` (`sun_mesh_force_2`).
+
+use crate::system::{RPM, Snapshot};
+use serde::Serialize;
+
+/// How a channel's value is read from a snapshot.
+#[derive(Clone, Copy)]
+pub enum Read {
+    /// A quantity of the train as a whole.
+    Train(fn(&Snapshot) -> f64),
+    /// A quantity of planet `n` (0-based index into the per-planet outputs).
+    Planet(fn(&Snapshot, usize) -> f64),
+}
+
+/// One row of the channel table.
+pub struct ChannelDef {
+    /// Name; for a per-planet channel the stem, `_<n>` is appended (1-based).
+    pub name: &'static str,
+    /// Unit of the recorded value.
+    pub unit: &'static str,
+    /// Meaning; `{n}` stands for the planet number in a per-planet channel.
+    pub description: &'static str,
+    /// How the value is read.
+    pub read: Read,
+}
+
+impl ChannelDef {
+    /// Whether the channel exists once per planet.
+    pub fn per_planet(&self) -> bool {
+        matches!(self.read, Read::Planet(_))
+    }
+}
+
+const fn train(
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    read: fn(&Snapshot) -> f64,
+) -> ChannelDef {
+    ChannelDef {
+        name,
+        unit,
+        description,
+        read: Read::Train(read),
+    }
+}
+
+const fn planet(
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    read: fn(&Snapshot, usize) -> f64,
+) -> ChannelDef {
+    ChannelDef {
+        name,
+        unit,
+        description,
+        read: Read::Planet(read),
+    }
+}
+
+/// Every channel, in the order of a recorded row (train channels, then per planet).
+pub static TABLE: &[ChannelDef] = &[
+    train("speed_ref_rpm", "rpm", "motor speed reference", |s| {
+        s.speed_ref_rpm
+    }),
+    train("motor_speed_rpm", "rpm", "motor rotor speed", |s| {
+        s.speeds[0] / RPM
+    }),
+    train("sun_speed_rpm", "rpm", "sun gear speed", |s| {
+        s.speeds[1] / RPM
+    }),
+    train("carrier_speed_rpm", "rpm", "carrier (output) speed", |s| {
+        s.speeds[2] / RPM
+    }),
+    train("load_speed_rpm", "rpm", "load rotor speed", |s| {
+        s.speeds[3] / RPM
+    }),
+    train("i_a", "A", "stator phase a current", |s| s.drive.i_abc[0]),
+    train("i_b", "A", "stator phase b current", |s| s.drive.i_abc[1]),
+    train("i_c", "A", "stator phase c current", |s| s.drive.i_abc[2]),
+    train(
+        "i_sd",
+        "A",
+        "stator current, d axis of the rotor-flux frame",
+        |s| s.drive.i_sd,
+    ),
+    train(
+        "i_sq",
+        "A",
+        "stator current, q axis of the rotor-flux frame",
+        |s| s.drive.i_sq,
+    ),
+    train("psi_r", "Wb", "rotor flux magnitude", |s| s.drive.psi_r),
+    train("torque_e", "N m", "electromagnetic torque", |s| {
+        s.drive.torque
+    }),
+    train(
+        "v_ab",
+        "V",
+        "line voltage a-b at the motor terminals",
+        |s| s.drive.v_ab,
+    ),
+    train("f_supply", "Hz", "supply (stator) frequency", |s| {
+        s.drive.f_supply
+    }),
+    train(
+        "shaft_torque_motor_sun",
+        "N m",
+        "torque in the motor-sun shaft",
+        |s| s.shaft_motor_sun,
+    ),
+    train(
+        "shaft_torque_carrier_load",
+        "N m",
+        "torque in the carrier-load shaft",
+        |s| s.shaft_carrier_load,
+    ),
+    train(
+        "load_torque",
+        "N m",
+        "load torque on the load rotor (negative: braking)",
+        |s| s.load_torque,
+    ),
+    train(
+        "ring_acc_x",
+        "m/s^2",
+        "ring acceleration, fixed-frame X",
+        |s| s.gear.ring_acceleration.0,
+    ),
+    train(
+        "ring_acc_y",
+        "m/s^2",
+        "ring acceleration, fixed-frame Y (the paper's vibration signal)",
+        |s| s.gear.ring_acceleration.1,
+    ),
+    train(
+        "sun_x",
+        "m",
+        "sun centre displacement, fixed-frame X",
+        |s| s.gear.sun_displacement.0,
+    ),
+    train(
+        "sun_y",
+        "m",
+        "sun centre displacement, fixed-frame Y",
+        |s| s.gear.sun_displacement.1,
+    ),
+    train(
+        "bearing_fx",
+        "N",
+        "sun bearing force on the sun, fixed-frame X",
+        |s| s.gear.bearing.fx,
+    ),
+    train(
+        "bearing_fy",
+        "N",
+        "sun bearing force on the sun, fixed-frame Y",
+        |s| s.gear.bearing.fy,
+    ),
+    train(
+        "bearing_kx",
+        "N/m",
+        "sun bearing equivalent stiffness in X (Eq. 13)",
+        |s| s.gear.bearing.kx,
+    ),
+    train(
+        "bearing_ky",
+        "N/m",
+        "sun bearing equivalent stiffness in Y (Eq. 13)",
+        |s| s.gear.bearing.ky,
+    ),
+    planet(
+        "sun_mesh_force",
+        "N",
+        "sun-planet {n} mesh force",
+        |s, n| s.gear.sun_mesh_force[n],
+    ),
+    planet(
+        "ring_mesh_force",
+        "N",
+        "ring-planet {n} mesh force",
+        |s, n| s.gear.ring_mesh_force[n],
+    ),
+    planet(
+        "sun_mesh_stiffness",
+        "N/m",
+        "sun-planet {n} mesh stiffness",
+        |s, n| s.gear.sun_mesh_stiffness[n],
+    ),
+    planet(
+        "ring_mesh_stiffness",
+        "N/m",
+        "ring-planet {n} mesh stiffness",
+        |s, n| s.gear.ring_mesh_stiffness[n],
+    ),
+];
+
+/// Planet numbers a per-planet channel name may carry (the largest planet count a
+/// parameter file accepts).
+pub const MAX_PLANETS: usize = 16;
+
+/// One recorded quantity of a run: a row of the table, for one planet if per planet.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Channel {
+    /// Name (also the column / variable name in the files).
+    pub name: String,
+    /// Unit.
+    pub unit: &'static str,
+    /// Meaning.
+    pub description: String,
+    /// Row of [`TABLE`].
+    #[serde(skip)]
+    def: usize,
+    /// Planet index (0-based) of a per-planet channel.
+    #[serde(skip)]
+    planet: usize,
+}
+
+impl Channel {
+    fn new(def: usize, planet: usize) -> Self {
+        let d = &TABLE[def];
+        let (name, description) = if d.per_planet() {
+            let n = (planet + 1).to_string();
+            (format!("{}_{n}", d.name), d.description.replace("{n}", &n))
+        } else {
+            (d.name.to_string(), d.description.to_string())
+        };
+        Self {
+            name,
+            unit: d.unit,
+            description,
+            def,
+            planet,
+        }
+    }
+
+    /// The channel called `name` in a run with `planets` planets, if there is one.
+    pub fn named(name: &str, planets: usize) -> Option<Self> {
+        let (def, planet) = lookup(name)?;
+        (planet < planets.max(1) || !TABLE[def].per_planet()).then(|| Self::new(def, planet))
+    }
+
+    /// The value of this channel in `s`.
+    #[inline]
+    pub fn read(&self, s: &Snapshot) -> f64 {
+        match TABLE[self.def].read {
+            Read::Train(f) => f(s),
+            Read::Planet(f) => f(s, self.planet),
+        }
+    }
+}
+
+/// (row of the table, planet index) of a channel name, for any planet count up to
+/// [`MAX_PLANETS`].
+fn lookup(name: &str) -> Option<(usize, usize)> {
+    TABLE.iter().enumerate().find_map(|(i, d)| {
+        if !d.per_planet() {
+            return (d.name == name).then_some((i, 0));
+        }
+        let n: usize = name.strip_prefix(d.name)?.strip_prefix('_')?.parse().ok()?;
+        (1..=MAX_PLANETS).contains(&n).then_some((i, n - 1))
+    })
+}
+
+/// Every channel of a run with N planets, in the order of a recorded row.
+pub fn channels(planets: usize) -> Vec<Channel> {
+    let train = (0..TABLE.len()).filter(|&i| !TABLE[i].per_planet());
+    let mut c: Vec<Channel> = train.map(|i| Channel::new(i, 0)).collect();
+    for n in 0..planets {
+        c.extend(
+            (0..TABLE.len())
+                .filter(|&i| TABLE[i].per_planet())
+                .map(|i| Channel::new(i, n)),
+        );
+    }
+    c
+}
+
+/// Whether `name` is a channel of some run (planet-indexed names for any planet count up
+/// to [`MAX_PLANETS`]).
+pub fn is_known_channel(name: &str) -> bool {
+    lookup(name).is_some()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn channel_names() {
+        assert!(is_known_channel("ring_acc_y"));
+        assert!(is_known_channel("sun_mesh_force_3"));
+        assert!(is_known_channel("ring_mesh_stiffness_16"));
+        assert!(!is_known_channel("sun_mesh_force_0"));
+        assert!(!is_known_channel("sun_mesh_force_17"));
+        assert!(!is_known_channel("sun_mesh_force"));
+        assert!(!is_known_channel("ring_acc"));
+        assert_eq!(channels(3).len(), 25 + 12);
+        // Names are unique and every listed name is found again.
+        let all = channels(MAX_PLANETS);
+        for (i, c) in all.iter().enumerate() {
+            assert_eq!(Channel::named(&c.name, MAX_PLANETS).as_ref(), Some(c));
+            assert!(all[..i].iter().all(|o| o.name != c.name), "{}", c.name);
+        }
+        assert_eq!(channels(3)[26].name, "ring_mesh_force_1");
+        assert_eq!(channels(3)[26].description, "ring-planet 1 mesh force");
+        assert!(Channel::named("sun_mesh_force_4", 3).is_none());
+    }
+}
