@@ -3,18 +3,18 @@
 //! recorder's anti-alias decimator.
 
 use epicycle_params::Config;
+use epicycle_system::Scenario;
 use epicycle_system::multirate::Multirate;
 use epicycle_system::record::Decimator;
 use epicycle_system::run::{build, initial_state};
 use epicycle_system::system::Snapshot;
-use epicycle_system::{Scenario, is_known_channel};
 
 fn main() {
     divan::main();
 }
 
 fn steady() -> Scenario {
-    Scenario::built_in("steady-1200", is_known_channel)
+    Scenario::built_in("steady-1200")
         .expect("built in")
         .expect("valid")
 }

@@ -405,9 +405,6 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ),
 ];
 
-/// Known channel names are checked by the recorder; this list is filled in there.
-pub type ChannelCheck = fn(&str) -> bool;
-
 impl Scenario {
     /// The runs of this scenario: one without levels, or one per combination of its
     /// series' speeds, loads, fault sets and parameter values (in that order, speeds
@@ -481,21 +478,21 @@ impl Scenario {
     }
 
     /// Parse and check a scenario text (`name` for messages).
-    pub fn parse(text: &str, name: &str, known_channel: ChannelCheck) -> Result<Self, ConfigError> {
+    pub fn parse(text: &str, name: &str) -> Result<Self, ConfigError> {
         let source = ConfigSource::new(name, text);
         let s: Scenario = source.deserialize()?;
-        match source.locate_all(s.check(known_channel)) {
+        match source.locate_all(s.check()) {
             Some(e) => Err(e),
             None => Ok(s),
         }
     }
 
     /// A built-in scenario by name.
-    pub fn built_in(name: &str, known_channel: ChannelCheck) -> Option<Result<Self, ConfigError>> {
+    pub fn built_in(name: &str) -> Option<Result<Self, ConfigError>> {
         BUILT_IN
             .iter()
             .find(|(n, _)| *n == name)
-            .map(|(n, text)| Self::parse(text, &format!("<built-in {n}>"), known_channel))
+            .map(|(n, text)| Self::parse(text, &format!("<built-in {n}>")))
     }
 
     /// The checks of one list of inverter faults, named from `path` (`faults`,
@@ -516,7 +513,7 @@ impl Scenario {
     }
 
     /// Every rule on the scenario's fields.
-    pub fn check(&self, known_channel: ChannelCheck) -> Vec<FieldError> {
+    pub fn check(&self) -> Vec<FieldError> {
         let mut e = Vec::new();
         if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
             e.push(FieldError::new(
@@ -591,7 +588,7 @@ impl Scenario {
             ));
         }
         for (i, c) in self.output.channels.iter().enumerate() {
-            if !known_channel(c) {
+            if !crate::channels::is_known_channel(c) {
                 e.push(FieldError::new(
                     format!("output.channels.{i}"),
                     format!("unknown channel `{c}`"),
@@ -679,10 +676,6 @@ impl Scenario {
 mod tests {
     use super::*;
 
-    fn any(_: &str) -> bool {
-        true
-    }
-
     #[test]
     fn profile_steps_and_ramps() {
         let p = Profile {
@@ -702,7 +695,7 @@ mod tests {
     #[test]
     fn every_built_in_parses() {
         for (name, _) in BUILT_IN {
-            let s = Scenario::built_in(name, any).unwrap().unwrap();
+            let s = Scenario::built_in(name).unwrap().unwrap();
             assert_eq!(&s.name, name);
         }
     }
@@ -712,21 +705,18 @@ mod tests {
         let e = Scenario::parse(
             "name = \"x\"\nduration_s = -1.0\n[speed]\npoints = [[0.0, 600.0]]\n",
             "x.toml",
-            any,
         )
         .unwrap_err();
         assert_eq!(e.field_path(), Some("duration_s"));
         let e = Scenario::parse(
             "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[1.0, 600.0], [0.5, 700.0]]\n",
             "x.toml",
-            any,
         )
         .unwrap_err();
         assert_eq!(e.field_path(), Some("speed.points.1"));
         let e = Scenario::parse(
             "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[[faults]]\ntime_s = 0.5\nswitch = \"d-lower\"\n",
             "x.toml",
-            any,
         )
         .unwrap_err();
         // A switch that is no switch fails as the fault is read, at its value.
@@ -735,7 +725,7 @@ mod tests {
                 if message.contains("`d-lower` is not a switch: the leg must be a, b or c")),
             "{e:?}"
         );
-        let e = Scenario::parse("name = \"x\"\nduraton_s = 1.0\n", "x.toml", any).unwrap_err();
+        let e = Scenario::parse("name = \"x\"\nduraton_s = 1.0\n", "x.toml").unwrap_err();
         assert!(
             matches!(e, ConfigError::UnknownKey { ref nearest, .. } if nearest.as_deref() == Some("duration_s")),
             "{e:?}"
@@ -745,7 +735,7 @@ mod tests {
     #[test]
     fn a_series_runs_every_speed_with_every_load() {
         let text = "name = \"grid\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0], [0.5, 900.0]]\n[series]\nspeed_rpm = [600.0, 1200.0]\nload_n_m = [6.0, 12.0, 18.0]\n";
-        let s = Scenario::parse(text, "grid.toml", any).unwrap();
+        let s = Scenario::parse(text, "grid.toml").unwrap();
         let pts = s.series_points();
         assert_eq!(pts.len(), 6);
         assert_eq!(pts[0].dir_name(), "speed-0600.0rpm-load-006.0Nm");
@@ -756,19 +746,19 @@ mod tests {
         assert_eq!(run.load.torque, Profile::constant(12.0));
         assert!(run.series.is_none());
         // Loads alone keep the scenario's speed profile and the old directory names.
-        let loads = Scenario::built_in("load-series", any).unwrap().unwrap();
+        let loads = Scenario::built_in("load-series").unwrap().unwrap();
         let pts = loads.series_points();
         assert_eq!(pts.len(), 5);
         assert_eq!(pts[1].dir_name(), "load-012.0Nm");
         assert_eq!(loads.at_point(&pts[1]).speed, loads.speed);
         // No series: one run, the scenario itself.
-        let one = Scenario::built_in("steady-600", any).unwrap().unwrap();
+        let one = Scenario::built_in("steady-600").unwrap().unwrap();
         let pts = one.series_points();
         assert_eq!(pts.len(), 1);
         assert_eq!(one.at_point(&pts[0]), one);
         // Fault sets, innermost: the healthy inverter and an open switch at each load.
         let text = "name = \"f\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[[faults]]\ntime_s = 0.2\nswitch = \"c-upper\"\n[series]\nload_n_m = [6.0, 12.0]\nfaults = [[], [{ time_s = 0.5, switch = \"a-lower\" }, { time_s = 0.7, switch = \"b-arm\" }]]\n";
-        let s = Scenario::parse(text, "f.toml", any).unwrap();
+        let s = Scenario::parse(text, "f.toml").unwrap();
         let pts = s.series_points();
         assert_eq!(pts.len(), 4);
         assert_eq!(pts[0].dir_name(), "load-006.0Nm-healthy");
@@ -783,7 +773,7 @@ mod tests {
         assert_eq!(s.at_point(&pts[1]).drive_faults().len(), 2);
         // Parameter values: every combination, the first key (in sorted order) outermost.
         let text = "name = \"p\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nload_n_m = [6.0]\n[series.parameters]\n\"sun_bearing.clearance_um\" = [0.0, 10.0]\n\"mesh_error.planet_runout_um\" = [1.0, 20.0, 40.0]\n";
-        let s = Scenario::parse(text, "p.toml", any).unwrap();
+        let s = Scenario::parse(text, "p.toml").unwrap();
         let pts = s.series_points();
         assert_eq!(pts.len(), 6);
         assert_eq!(
@@ -840,7 +830,7 @@ mod tests {
             let t = format!(
                 "name = \"x\"\nduration_s = 1.0\n{top}[speed]\npoints = [[0.0, 600.0]]\n{series}"
             );
-            let e = Scenario::parse(&t, "x.toml", any).unwrap_err();
+            let e = Scenario::parse(&t, "x.toml").unwrap_err();
             assert_eq!(e.field_path(), Some(field), "{e:?}");
         }
         // A bad switch in a set is reported where it is written.
@@ -848,7 +838,7 @@ mod tests {
             "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nfaults = [[], [{}]]\n",
             fault(0.5, "d-lower")
         );
-        let e = Scenario::parse(&t, "x.toml", any).unwrap_err();
+        let e = Scenario::parse(&t, "x.toml").unwrap_err();
         assert!(
             matches!(&e, ConfigError::Syntax { message, location: Some((6, _)), .. }
                 if message.contains("`d-lower` is not a switch")),
@@ -858,7 +848,7 @@ mod tests {
 
     #[test]
     fn step_divides_the_output_period() {
-        let s = Scenario::built_in("steady-1200", any).unwrap().unwrap();
+        let s = Scenario::built_in("steady-1200").unwrap().unwrap();
         let (h, n) = s.step_plan();
         assert_eq!(n, 8);
         assert!((h * n as f64 - 1.0 / 12_800.0).abs() < 1e-18);

@@ -4,10 +4,10 @@
 use epicycle_params::Config;
 use epicycle_system::Channel;
 use epicycle_system::rundir::{Format, RunFiles, write_run_dir};
-use epicycle_system::{Recording, Scenario, SystemError, is_known_channel, simulate};
+use epicycle_system::{Recording, Scenario, SystemError, simulate};
 
 fn short(name: &str, duration: f64) -> Scenario {
-    let mut s = Scenario::built_in(name, is_known_channel).unwrap().unwrap();
+    let mut s = Scenario::built_in(name).unwrap().unwrap();
     s.duration_s = duration;
     s.output.from_s = 0.0;
     s
@@ -54,11 +54,7 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
         .expect("create a temporary directory");
     let tmp = guard.path();
     let good = Recording {
-        channels: vec![Channel {
-            name: "x".into(),
-            unit: "m",
-            description: "test".into(),
-        }],
+        channels: vec![Channel::named("sun_x", 3).unwrap()],
         sample_rate_hz: 10.0,
         start_s: 0.0,
         data: vec![vec![1.0, 2.0, 3.0]],
@@ -75,11 +71,7 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
     };
     // Channels of unequal length make the CSV writer fail after NPZ and MAT were written.
     let mut bad = good.clone();
-    bad.channels.push(Channel {
-        name: "y".into(),
-        unit: "m",
-        description: "short".into(),
-    });
+    bad.channels.push(Channel::named("sun_y", 3).unwrap());
     bad.data.push(vec![1.0]);
     let meta = serde_json::json!({"run": 1});
     let formats = [Format::Npz, Format::Mat, Format::Csv];
@@ -166,7 +158,7 @@ fn multirate_scheme_agrees_with_the_monolithic_one() {
     steady.output.from_s = 0.05;
     let mut fault = short("switch-open", 0.3);
     fault.initial = epicycle_system::scenario::Initial::OperatingPoint;
-    fault.faults[0].time_s = 0.1;
+    fault.faults[0].time = 0.1;
     fault.output.from_s = 0.05;
     for s in [steady, fault] {
         let run = |scheme: Scheme, step: f64| {
@@ -226,7 +218,6 @@ fn the_documented_fault_data_set_example_is_valid() {
     let s = Scenario::parse(
         include_str!("../../../docs/examples/fault-dataset.toml"),
         "docs/examples/fault-dataset.toml",
-        is_known_channel,
     )
     .unwrap();
     let points = s.series_points();

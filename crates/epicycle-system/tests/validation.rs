@@ -9,7 +9,7 @@
 
 use epicycle_params::Config;
 use epicycle_system::scenario::Profile;
-use epicycle_system::{Recording, Scenario, is_known_channel, simulate};
+use epicycle_system::{Recording, Scenario, simulate};
 use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
@@ -19,7 +19,7 @@ const ZR: f64 = 88.0;
 const PLANETS: f64 = 3.0;
 
 fn built(name: &str) -> Scenario {
-    Scenario::built_in(name, is_known_channel)
+    Scenario::built_in(name)
         .expect("built-in scenario")
         .expect("built-in scenario parses")
 }

@@ -6,7 +6,7 @@
 //! anything else runs.
 
 use epicycle_params::SupplyKind;
-use epicycle_system::{Scenario, is_known_channel, simulate};
+use epicycle_system::{Scenario, simulate};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -118,7 +118,7 @@ fn coupled(
     step: f64,
     duration: f64,
 ) -> miette::Result<(f64, f64, f64, usize)> {
-    let mut s = Scenario::built_in("steady-1200", is_known_channel).expect("built in")?;
+    let mut s = Scenario::built_in("steady-1200").expect("built in")?;
     s.duration_s = duration;
     s.output.from_s = 0.0;
     s.drive = Some(supply);

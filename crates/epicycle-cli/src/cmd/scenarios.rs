@@ -1,8 +1,8 @@
 //! `epicycle scenarios`: the built-in scenarios, one line each (and the channel names).
 
+use epicycle_system::Scenario;
 use epicycle_system::channels::channels;
 use epicycle_system::scenario::BUILT_IN;
-use epicycle_system::{Scenario, is_known_channel};
 use serde::Serialize;
 
 /// Arguments of `epicycle scenarios`.
@@ -56,7 +56,7 @@ pub fn run(a: Args) -> miette::Result<()> {
     }
     let mut rows = Vec::new();
     for (name, _) in BUILT_IN {
-        let s: Scenario = Scenario::built_in(name, is_known_channel).expect("listed")?;
+        let s: Scenario = Scenario::built_in(name).expect("listed")?;
         rows.push(Row {
             name: s.name,
             duration_s: s.duration_s,

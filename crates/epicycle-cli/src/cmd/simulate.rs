@@ -3,7 +3,7 @@
 use epicycle_analysis as an;
 use epicycle_system::rundir::{Format, RunFiles, Summary, summarise, write_run_dir};
 use epicycle_system::scenario::{BUILT_IN, SeriesPoint};
-use epicycle_system::{Recording, Scenario, SystemError, is_known_channel, simulate};
+use epicycle_system::{Recording, Scenario, SystemError, simulate};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -61,14 +61,14 @@ struct RunReport {
 }
 
 fn resolve(name: &str) -> miette::Result<Scenario> {
-    if let Some(s) = Scenario::built_in(name, is_known_channel) {
+    if let Some(s) = Scenario::built_in(name) {
         return Ok(s?);
     }
     let path = Path::new(name);
     if path.exists() {
         let text = std::fs::read_to_string(path)
             .map_err(|e| miette::miette!("cannot read `{name}`: {e}"))?;
-        return Ok(Scenario::parse(&text, name, is_known_channel)?);
+        return Ok(Scenario::parse(&text, name)?);
     }
     let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
     Err(miette::miette!(
@@ -108,7 +108,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         scenario.output.from_s = f;
     }
     if a.duration.is_some() || a.from.is_some() {
-        if let Some(e) = scenario.check(is_known_channel).into_iter().next() {
+        if let Some(e) = scenario.check().into_iter().next() {
             let help = if e.path == "output.from_s" {
                 format!("{}; on the command line: --from S", e.help)
             } else {
