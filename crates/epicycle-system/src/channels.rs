@@ -269,7 +269,7 @@ fn lookup(name: &str) -> Option<(usize, usize)> {
             return (d.name == name).then_some((i, 0));
         }
         let n: usize = name.strip_prefix(d.name)?.strip_prefix('_')?.parse().ok()?;
-        (1..=MAX_PLANETS).contains(&n).then_some((i, n - 1))
+        (1..=MAX_PLANETS).contains(&n).then(|| (i, n - 1))
     })
 }
 

@@ -11,8 +11,9 @@
 //!   integration with the inverter's switching instants as events, divergence checks;
 //! - [`multirate`]: the default scheme: the electrical states stop at every switching
 //!   instant, the mechanics take the regular step;
-//! - [`rundir`]: run directories (signals as CSV, NPZ and MAT, `run.json`, figures),
-//!   complete or absent;
+//! - [`series`]: a scenario's series expanded into runs, run on a pool of workers, each
+//!   run's directory committed as it finishes (what is written is up to the caller:
+//!   `epicycle-report` writes the signal files and figures);
 //! - [`channels`]: the channel table (name, unit, meaning, how each value is read), the
 //!   one source of every channel list;
 //! - [`record`]: the anti-alias filtering and decimation to the output rate.
@@ -25,8 +26,8 @@ pub mod channels;
 pub mod multirate;
 pub mod record;
 pub mod run;
-pub mod rundir;
 pub mod scenario;
+pub mod series;
 pub mod system;
 
 pub use channels::{Channel, is_known_channel};
@@ -66,5 +67,40 @@ pub enum SystemError {
     Interrupted {
         /// Time [s].
         time: f64,
+    },
+    /// A series stopped on request before all its runs had started.
+    #[error("interrupted after {done} of {runs} runs")]
+    SeriesInterrupted {
+        /// Runs finished.
+        done: usize,
+        /// Runs in the series.
+        runs: usize,
+    },
+    /// A series' parameter values make a parameter set the rules refuse.
+    #[error("the series' parameters {levels} do not make a valid parameter set")]
+    SeriesParameters {
+        /// The point's levels, e.g. `mesh_error.planet_runout_um = 40`.
+        levels: String,
+        /// What the parameter file's rules say.
+        #[source]
+        error: Box<epicycle_params::ConfigError>,
+    },
+    /// Two points of a series would write the same run directory.
+    #[error("two runs of the series are both named `{name}` ({first}; {second})")]
+    DuplicateRun {
+        /// The directory name.
+        name: String,
+        /// The first point's levels.
+        first: String,
+        /// The second point's levels.
+        second: String,
+    },
+    /// A run index past the end of the series.
+    #[error("the series has {runs} runs; there is no run {index}")]
+    NoSuchRun {
+        /// The index asked for (0-based).
+        index: usize,
+        /// Runs in the series.
+        runs: usize,
     },
 }

@@ -1,9 +1,7 @@
-//! Runs, run directories and failures of the coupled system (the paper's validation is in
-//! `validation.rs`).
+//! Runs, series and failures of the coupled system (the paper's validation is in
+//! `validation.rs`; run directories in `epicycle-report`).
 
 use epicycle_params::Config;
-use epicycle_system::Channel;
-use epicycle_system::rundir::{Format, RunFiles, write_run_dir};
 use epicycle_system::{Recording, Scenario, SystemError, simulate};
 
 fn short(name: &str, duration: f64) -> Scenario {
@@ -11,84 +9,6 @@ fn short(name: &str, duration: f64) -> Scenario {
     s.duration_s = duration;
     s.output.from_s = 0.0;
     s
-}
-
-fn files<'a>(meta: &'a serde_json::Value, formats: &'a [Format]) -> RunFiles<'a> {
-    RunFiles {
-        metadata: meta,
-        formats,
-        steady: true,
-        lines: (100.0, 1.0, 20.0),
-        figures: false,
-    }
-}
-
-#[test]
-fn same_inputs_give_byte_identical_signal_files() {
-    let s = short("steady-600", 0.1);
-    let cfg = Config::default();
-    let a = simulate(&cfg, &s, &mut |_| true).unwrap();
-    let b = simulate(&cfg, &s, &mut |_| true).unwrap();
-    let guard = tempfile::Builder::new()
-        .prefix("epicycle-ident-")
-        .tempdir()
-        .expect("create a temporary directory");
-    let tmp = guard.path();
-    let meta = serde_json::json!({});
-    let formats = [Format::Csv, Format::Npz, Format::Mat];
-    write_run_dir(&tmp.join("a"), &a, &files(&meta, &formats)).unwrap();
-    write_run_dir(&tmp.join("b"), &b, &files(&meta, &formats)).unwrap();
-    for f in ["signals.csv", "signals.npz", "signals.mat"] {
-        let x = std::fs::read(tmp.join("a").join(f)).unwrap();
-        let y = std::fs::read(tmp.join("b").join(f)).unwrap();
-        assert!(x.len() > 1000, "{f} is empty");
-        assert!(x == y, "{f} differs between two identical runs");
-    }
-}
-
-#[test]
-fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
-    let guard = tempfile::Builder::new()
-        .prefix("epicycle-atomic-")
-        .tempdir()
-        .expect("create a temporary directory");
-    let tmp = guard.path();
-    let good = Recording {
-        channels: vec![Channel::named("sun_x", 3).unwrap()],
-        sample_rate_hz: 10.0,
-        start_s: 0.0,
-        data: vec![vec![1.0, 2.0, 3.0]],
-        step_s: 0.1,
-        scheme: epicycle_system::Scheme::Multirate,
-        steps: 0,
-        rhs_evals: 0,
-        electrical_steps: 0,
-        events: 0,
-        setup_wall_s: 0.0,
-        integration_wall_s: 0.0,
-        crossings: 0,
-        start_residual: None,
-    };
-    // Channels of unequal length make the CSV writer fail after NPZ and MAT were written.
-    let mut bad = good.clone();
-    bad.channels.push(Channel::named("sun_y", 3).unwrap());
-    bad.data.push(vec![1.0]);
-    let meta = serde_json::json!({"run": 1});
-    let formats = [Format::Npz, Format::Mat, Format::Csv];
-    let dir = tmp.join("run");
-    let e = write_run_dir(&dir, &bad, &files(&meta, &formats)).unwrap_err();
-    assert!(matches!(e, SystemError::Output { .. }), "{e}");
-    assert!(!dir.exists(), "a half-written run directory was left");
-    assert_eq!(
-        std::fs::read_dir(tmp).unwrap().count(),
-        0,
-        "temporary files were left"
-    );
-    // An existing run survives a failed rewrite.
-    write_run_dir(&dir, &good, &files(&meta, &formats)).unwrap();
-    let before = std::fs::read(dir.join("signals.csv")).unwrap();
-    assert!(write_run_dir(&dir, &bad, &files(&meta, &formats)).is_err());
-    assert_eq!(std::fs::read(dir.join("signals.csv")).unwrap(), before);
 }
 
 #[test]
@@ -224,4 +144,169 @@ fn the_documented_fault_data_set_example_is_valid() {
     assert_eq!(points.len(), 3 * 3 * 3 * 2);
     let names: std::collections::BTreeSet<String> = points.iter().map(|p| p.dir_name()).collect();
     assert_eq!(names.len(), points.len(), "run names are unique");
+}
+
+mod series {
+    use epicycle_params::ConfigSource;
+    use epicycle_system::series::{self, CommitRun, NoProgress, PlannedRun, Series};
+    use epicycle_system::{Recording, Scenario, SystemError};
+    use std::path::Path;
+    use std::sync::atomic::AtomicBool;
+
+    /// Two loads at 600 rpm, 0.05 s each.
+    fn two_loads(extra: &str) -> Scenario {
+        let text = format!(
+            "name = \"pair\"\nduration_s = 0.05\n[speed]\npoints = [[0.0, 600.0]]\n[output]\nchannels = [\"i_a\", \"ring_acc_y\"]\n[series]\nload_n_m = [6.0, 12.0]\n{extra}"
+        );
+        Scenario::parse(&text, "pair.toml").unwrap()
+    }
+
+    fn plan(s: &Scenario) -> Result<Series, SystemError> {
+        plan_with(s, ConfigSource::builtin())
+    }
+
+    fn plan_with(s: &Scenario, source: ConfigSource) -> Result<Series, SystemError> {
+        Series::new(s, &source, &source.parse().unwrap())
+    }
+
+    /// The first samples of a run's phase current.
+    #[derive(Debug, serde::Serialize)]
+    struct First {
+        i_a: Vec<f64>,
+    }
+
+    /// Writes the run's name into `dir/run.txt` and reports its first samples; fails on
+    /// the run named `fail`.
+    struct Marker {
+        fail: Option<&'static str>,
+    }
+
+    impl CommitRun for Marker {
+        type Report = First;
+
+        fn commit(
+            &self,
+            run: &PlannedRun,
+            rec: &Recording,
+            _wall_s: f64,
+            dir: &Path,
+        ) -> Result<First, SystemError> {
+            if self.fail == Some(run.name.as_str()) {
+                return Err(SystemError::Output {
+                    path: dir.display().to_string(),
+                    message: "refused by the test".into(),
+                });
+            }
+            std::fs::create_dir_all(dir).unwrap();
+            std::fs::write(dir.join("run.txt"), &run.name).unwrap();
+            Ok(First {
+                i_a: rec.channel("i_a").unwrap()[..4].to_vec(),
+            })
+        }
+    }
+
+    #[test]
+    fn a_series_expands_into_checked_runs_with_their_parameters() {
+        let s = two_loads("[series.parameters]\n\"mesh_error.planet_runout_um\" = [1.0, 20.0]\n");
+        let p = plan(&s).unwrap();
+        assert!(p.is_series());
+        assert_eq!(p.len(), 4);
+        let r = &p.runs()[3];
+        assert_eq!(r.index, 3);
+        assert_eq!(r.name, "load-012.0Nm-mesh_error.planet_runout_um-20");
+        assert_eq!(r.title, "pair at 12 N m, mesh_error.planet_runout_um = 20");
+        assert_eq!(r.config.mesh_error.planet_runout_um, 20.0);
+        assert_eq!(p.runs()[0].config.mesh_error.planet_runout_um, 1.0);
+        assert!(r.scenario.series.is_none());
+        // A scenario without a series is one run.
+        let one = plan(&Scenario::built_in("steady-600").unwrap().unwrap()).unwrap();
+        assert!(!one.is_series());
+        assert_eq!(one.len(), 1);
+        assert!(matches!(
+            one.simulate_point(1, &mut |_| true),
+            Err(SystemError::NoSuchRun { index: 1, runs: 1 })
+        ));
+    }
+
+    #[test]
+    fn runs_that_would_share_a_directory_are_refused_before_the_first_run() {
+        let text = "name = \"d\"\nduration_s = 0.05\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nspeed_rpm = [600.0, 600.04]\n";
+        let s = Scenario::parse(text, "d.toml").unwrap();
+        let e = plan(&s).unwrap_err();
+        assert!(
+            matches!(&e, SystemError::DuplicateRun { name, .. } if name == "speed-0600.0rpm"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_parameter_value_the_rules_refuse_names_the_run() {
+        // Four planets are accepted by the defaults, not by a file with three angles.
+        let s = two_loads("[series.parameters]\n\"planets.count\" = [3.0, 4.0]\n");
+        let file = ConfigSource::new(
+            "three.toml",
+            "[planets]\nangles_deg = [0.0, 120.0, 240.0]\n",
+        );
+        let e = plan_with(&s, file).unwrap_err();
+        assert!(
+            matches!(&e, SystemError::SeriesParameters { levels, error }
+                if levels == "6 N m, planets.count = 4"
+                    && error.field_path() == Some("planets.angles_deg")),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn a_series_commits_every_run_in_order_and_matches_a_run_alone() {
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join("pair");
+        let p = plan(&two_loads("")).unwrap();
+        let stop = AtomicBool::new(false);
+        let report = series::run(&p, &out, &Marker { fail: None }, 2, &stop, &NoProgress).unwrap();
+        assert!(report.is_series);
+        let names: Vec<&str> = report.runs.iter().map(|r| r.run.as_str()).collect();
+        assert_eq!(names, ["load-006.0Nm", "load-012.0Nm"]);
+        for r in &report.runs {
+            assert_eq!(r.dir, out.join(&r.run));
+            assert_eq!(
+                std::fs::read_to_string(r.dir.join("run.txt")).unwrap(),
+                r.run
+            );
+        }
+        let listed: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("series.json")).unwrap())
+                .unwrap();
+        assert_eq!(listed[1]["run"], "load-012.0Nm");
+        assert_eq!(listed[1]["load_n_m"], 12.0);
+        // Nothing else beside the series directory.
+        assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 1);
+        // A point run alone gives the same signals as in the series.
+        let (rec, _) = p.simulate_point(1, &mut |_| true).unwrap();
+        assert_eq!(
+            rec.channel("i_a").unwrap()[..4],
+            report.runs[1].report.i_a[..]
+        );
+        assert_eq!(listed[1]["i_a"].as_array().unwrap().len(), 4);
+    }
+
+    #[test]
+    fn a_failed_or_stopped_series_leaves_nothing() {
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join("pair");
+        let p = plan(&two_loads("")).unwrap();
+        let stop = AtomicBool::new(false);
+        let fail = Marker {
+            fail: Some("load-012.0Nm"),
+        };
+        let e = series::run(&p, &out, &fail, 1, &stop, &NoProgress).unwrap_err();
+        assert!(matches!(e, SystemError::Output { .. }), "{e}");
+        assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 0);
+        let stop = AtomicBool::new(true);
+        let e = series::run(&p, &out, &Marker { fail: None }, 2, &stop, &NoProgress).unwrap_err();
+        assert!(
+            matches!(e, SystemError::SeriesInterrupted { done: 0, runs: 2 }),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 0);
+    }
 }

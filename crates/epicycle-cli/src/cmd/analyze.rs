@@ -1,6 +1,7 @@
 //! `epicycle analyze`: indices, peaks, kinematic line match and figures of a measured
 //! (or simulated) signal file.
 
+use epicycle_report::figures::{self, db_label};
 use std::path::{Path, PathBuf};
 
 use epicycle_analysis as an;
@@ -363,14 +364,6 @@ fn kinematics(a: &Args, rpm: f64, spec: &an::Spectrum) -> miette::Result<Kinemat
     })
 }
 
-fn unit_db(unit: &str) -> String {
-    if unit.is_empty() {
-        "amplitude [dB re 1]".into()
-    } else {
-        format!("amplitude [dB re 1 {unit}]")
-    }
-}
-
 #[allow(clippy::too_many_arguments)]
 fn draw_figures(
     dir: &Path,
@@ -443,7 +436,7 @@ fn draw_figures(
     let p = dir.join(format!("spectrum.{ext}"));
     plot::spectrum(
         &p,
-        &plot::Figure::new(title, "frequency [Hz]", unit_db(&sig.unit)),
+        &plot::Figure::new(title, "frequency [Hz]", db_label(&sig.unit)),
         &freqs,
         &db,
         &markers,
@@ -502,21 +495,13 @@ fn draw_figures(
     }
 
     if let Some(s) = stft {
-        let vals: Vec<f64> = s.amplitude.iter().map(|&v| an::to_db(v, 1.0)).collect();
-        let h = plot::Heatmap {
-            times_s: &s.times_s,
-            df_hz: s.df_hz,
-            n_bins: s.n_bins,
-            values_db: &vals,
-            max_freq_hz: None,
-            range_db: 80.0,
-        };
         let p = dir.join(format!("spectrogram.{ext}"));
-        plot::spectrogram(
+        figures::spectrogram(
             &p,
             &plot::Figure::new(format!("Spectrogram: {name}"), "time [s]", "frequency [Hz]"),
-            &h,
-            &unit_db(&sig.unit),
+            s,
+            &sig.unit,
+            None,
         )
         .into_diagnostic()?;
         push(p);

@@ -1,0 +1,158 @@
+//! # epicycle-report
+//!
+//! What a run leaves for people and scripts, kept out of the physics crates:
+//!
+//! - [`rundir`]: run directories (signals as CSV, NPZ and MAT, `run.json`, figures),
+//!   complete or absent;
+//! - [`summary`]: the steady-state summary of a run;
+//! - [`figures`]: the figures of a run directory and the figure helpers `epicycle analyze`
+//!   shares with it;
+//! - [`RunDirWriter`]: the [`CommitRun`] that `epicycle simulate` (and any other caller of
+//!   [`epicycle_system::series::run`]) uses to write each finished run.
+
+#![warn(missing_docs)]
+
+pub mod figures;
+pub mod rundir;
+pub mod summary;
+
+pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
+pub use summary::{Summary, summarise};
+
+use epicycle_analysis as an;
+use epicycle_system::series::{CommitRun, PlannedRun};
+use epicycle_system::{Recording, Scenario, SystemError};
+use serde::Serialize;
+use std::path::Path;
+
+/// The report of one written run (also its entry in `series.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// Simulated time [s].
+    pub simulated_s: f64,
+    /// Wall time of the simulation [s].
+    pub wall_time_s: f64,
+    /// Simulated time over wall time.
+    pub real_time_factor: f64,
+    /// Samples per channel.
+    pub samples: usize,
+    /// Output sample rate [Hz].
+    pub sample_rate_hz: f64,
+    /// Solver step [s].
+    pub step_s: f64,
+    /// Steady-state summary.
+    pub summary: Summary,
+    /// Indices of the phase a current (when recorded).
+    pub current_indices: Option<an::TimeIndices>,
+    /// The files written, relative to the run directory.
+    pub files: Vec<String>,
+}
+
+/// Writes each finished run as a run directory.
+#[derive(Debug, Clone)]
+pub struct RunDirWriter {
+    /// Signal file formats.
+    pub formats: Vec<Format>,
+    /// Whether to draw the figures.
+    pub figures: bool,
+    /// Name of the parameter file the runs use (for `run.json`).
+    pub parameter_source: String,
+}
+
+/// Whether a scenario runs at one operating point throughout (constant speed reference
+/// and load, no faults): its figures are spectra with the expected lines.
+pub fn is_steady(sc: &Scenario) -> bool {
+    sc.faults.is_empty()
+        && sc.speed.points.windows(2).all(|w| w[0][1] == w[1][1])
+        && sc.load.torque.points.windows(2).all(|w| w[0][1] == w[1][1])
+}
+
+impl RunDirWriter {
+    /// Write the run directory `dir` of `run` and report it.
+    pub fn write(
+        &self,
+        run: &PlannedRun,
+        rec: &Recording,
+        wall_s: f64,
+        dir: &Path,
+    ) -> Result<RunReport, SystemError> {
+        let (cfg, sc) = (&run.config, &run.scenario);
+        let summary = summarise(
+            rec,
+            cfg.motor.pole_pairs as f64,
+            (cfg.gear.sun.teeth, cfg.gear.ring.teeth),
+        );
+        let fc = summary.mesh_hz / cfg.gear.ring.teeth as f64;
+        let current_indices = rec.channel("i_a").and_then(|x| an::time_indices(x).ok());
+        let rtf = sc.duration_s / wall_s.max(1e-9);
+        let meta = serde_json::json!({
+            "epicycle_version": env!("CARGO_PKG_VERSION"),
+            "scenario": sc,
+            "parameters": cfg,
+            "parameter_source": self.parameter_source,
+            "seed": sc.seed,
+            "supply": sc.drive.unwrap_or(cfg.drive.supply),
+            "step_s": rec.step_s,
+            "sample_rate_hz": rec.sample_rate_hz,
+            "start_s": rec.start_s,
+            "samples": rec.len(),
+            "simulated_s": sc.duration_s,
+            "wall_time_s": wall_s,
+            "real_time_factor": rtf,
+            "solver": {
+                "scheme": rec.scheme,
+                "mechanical_steps": rec.steps,
+                "gearbox_evaluations": rec.rhs_evals,
+                "electrical_steps": rec.electrical_steps,
+                "events": rec.events,
+                "state_events": rec.crossings,
+                "start_residual": rec.start_residual,
+                "setup_wall_s": rec.setup_wall_s,
+                "integration_wall_s": rec.integration_wall_s,
+            },
+            "channels": rec.channels,
+            "summary": summary,
+            "current_indices": current_indices,
+        });
+        let files = RunFiles {
+            metadata: &meta,
+            formats: &self.formats,
+            steady: is_steady(sc),
+            lines: (summary.mesh_hz, fc, summary.supply_hz),
+            figures: self.figures,
+        };
+        let written = write_run_dir(dir, rec, &files)?;
+        Ok(RunReport {
+            scenario: sc.name.clone(),
+            simulated_s: sc.duration_s,
+            wall_time_s: wall_s,
+            real_time_factor: rtf,
+            samples: rec.len(),
+            sample_rate_hz: rec.sample_rate_hz,
+            step_s: rec.step_s,
+            summary,
+            current_indices,
+            files: written
+                .iter()
+                .filter_map(|p| p.file_name())
+                .map(|n| n.to_string_lossy().into_owned())
+                .collect(),
+        })
+    }
+}
+
+impl CommitRun for RunDirWriter {
+    type Report = RunReport;
+
+    fn commit(
+        &self,
+        run: &PlannedRun,
+        rec: &Recording,
+        wall_s: f64,
+        dir: &Path,
+    ) -> Result<RunReport, SystemError> {
+        self.write(run, rec, wall_s, dir)
+    }
+}

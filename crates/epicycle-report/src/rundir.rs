@@ -1,0 +1,151 @@
+//! Run directories: the recorded signals as CSV, NumPy `.npz` and MATLAB `.mat`, the
+//! metadata `run.json`, and the figures. A directory is written under a temporary name
+//! beside its destination and renamed into place only when complete, so a run directory is
+//! complete or absent. The signal files depend only on the inputs (no time stamps), so the
+//! same inputs give byte-identical files.
+
+use epicycle_io::{Signal, SignalSet};
+use epicycle_system::{Recording, SystemError};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// A signal file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Format {
+    /// Comma-separated values with a header of `name [unit]`.
+    Csv,
+    /// NumPy `.npz`: one array per channel plus `time_s`.
+    Npz,
+    /// MATLAB v5 `.mat`: one column vector per channel plus `time_s`.
+    Mat,
+}
+
+impl Format {
+    /// Parse `csv`, `npz` or `mat`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "csv" => Some(Format::Csv),
+            "npz" => Some(Format::Npz),
+            "mat" => Some(Format::Mat),
+            _ => None,
+        }
+    }
+}
+
+/// The recording as a signal set with a leading `time_s` channel.
+pub fn signal_set(rec: &Recording) -> SignalSet {
+    let fs = rec.sample_rate_hz;
+    let mut signals = vec![Signal {
+        name: "time_s".into(),
+        unit: "s".into(),
+        fs_hz: fs,
+        samples: rec.time(),
+    }];
+    for (c, d) in rec.channels.iter().zip(&rec.data) {
+        signals.push(Signal {
+            name: c.name.clone(),
+            unit: c.unit.to_string(),
+            fs_hz: fs,
+            samples: d.clone(),
+        });
+    }
+    SignalSet {
+        fs_hz: fs,
+        signals,
+        scalars: Vec::new(),
+    }
+}
+
+pub(crate) fn out_err(path: &Path, e: impl std::fmt::Display) -> SystemError {
+    SystemError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// What to put in a run directory besides the signals.
+pub struct RunFiles<'a> {
+    /// `run.json` contents.
+    pub metadata: &'a serde_json::Value,
+    /// Signal formats.
+    pub formats: &'a [Format],
+    /// Steady run: spectra with the expected lines; otherwise spectrograms.
+    pub steady: bool,
+    /// Mesh frequency, carrier frequency and supply frequency for the spectrum markers [Hz].
+    pub lines: (f64, f64, f64),
+    /// Whether to draw the figures.
+    pub figures: bool,
+}
+
+/// Write a complete run directory at `dir` (replacing an older one); returns the files.
+pub fn write_run_dir(
+    dir: &Path,
+    rec: &Recording,
+    files: &RunFiles,
+) -> Result<Vec<PathBuf>, SystemError> {
+    let parent = dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(|e| out_err(parent, e))?;
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "run".into());
+    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    if tmp.exists() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    std::fs::create_dir(&tmp).map_err(|e| out_err(&tmp, e))?;
+    let result = fill(&tmp, rec, files);
+    let written = match result {
+        Ok(w) => w,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+    };
+    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+    if dir.exists() {
+        std::fs::rename(dir, &old).map_err(|e| out_err(dir, e))?;
+    }
+    if let Err(e) = std::fs::rename(&tmp, dir) {
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(out_err(dir, e));
+    }
+    if old.exists() {
+        let _ = std::fs::remove_dir_all(&old);
+    }
+    Ok(written
+        .into_iter()
+        .map(|p| dir.join(p.file_name().expect("a file")))
+        .collect())
+}
+
+fn fill(tmp: &Path, rec: &Recording, files: &RunFiles) -> Result<Vec<PathBuf>, SystemError> {
+    let set = signal_set(rec);
+    let mut written = Vec::new();
+    for f in files.formats {
+        let p = tmp.join(match f {
+            Format::Csv => "signals.csv",
+            Format::Npz => "signals.npz",
+            Format::Mat => "signals.mat",
+        });
+        match f {
+            Format::Csv => epicycle_io::csv::write_csv(&p, &set),
+            Format::Npz => epicycle_io::npz::write_npz_signals(&p, &set),
+            Format::Mat => epicycle_io::mat::write_mat_signals(&p, &set),
+        }
+        .map_err(|e| out_err(&p, e))?;
+        written.push(p);
+    }
+    let p = tmp.join("run.json");
+    let text = serde_json::to_string_pretty(files.metadata).map_err(|e| out_err(&p, e))?;
+    std::fs::write(&p, text + "\n").map_err(|e| out_err(&p, e))?;
+    written.push(p);
+    if files.figures {
+        crate::figures::run_figures(tmp, rec, files, &mut written)?;
+    }
+    Ok(written)
+}
