@@ -9,7 +9,7 @@
 //! | module | content |
 //! |---|---|
 //! | [`window`] | [`Window`] (rectangular, Hann, flat-top), gains, closed-form kernel |
-//! | [`spectrum`] | [`amplitude_spectrum`], [`welch_psd`], [`zoom_spectrum`] (chirp-z band), [`Spectrum`] |
+//! | [`spectrum`] | [`amplitude_spectrum`], [`welch_psd`], [`zoom_spectrum`] (chirp-z band), [`Spectrum`]; [`ToneDft`] and [`tone_amplitude`] (single-frequency DFT at any frequency, also of a complex signal) |
 //! | [`stft`] | [`stft()`](stft::stft) short-time Fourier transform, [`Stft`] |
 //! | [`envelope`] | [`analytic_signal`], [`envelope()`](envelope::envelope), [`envelope_spectrum`] |
 //! | [`indices`] | [`time_indices`]: mean, RMS, peak, crest, impulse, margin, shape, skewness, kurtosis |
@@ -55,8 +55,8 @@ pub use kinematics::{
 };
 pub use peaks::{Interpolation, Peak, PeakOptions, find_peaks, interpolate_peak};
 pub use spectrum::{
-    Psd, Spectrum, SpectrumOptions, WelchOptions, amplitude_spectrum, amplitude_spectrum_with,
-    to_db, welch_psd, zoom_spectrum,
+    Psd, Spectrum, SpectrumOptions, ToneDft, WelchOptions, amplitude_spectrum,
+    amplitude_spectrum_with, to_db, tone_amplitude, welch_psd, zoom_spectrum,
 };
 pub use stft::{Stft, StftOptions};
 pub use window::Window;

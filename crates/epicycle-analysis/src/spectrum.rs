@@ -380,6 +380,129 @@ pub fn zoom_spectrum(
     })
 }
 
+/// A windowed record prepared for its discrete-time Fourier transform at any frequency,
+/// one frequency at a time (a single-frequency DFT, as in Goertzel's algorithm).
+///
+/// Where [`zoom_spectrum`] gives a whole band at once on an even grid, this evaluates
+/// exact, arbitrary frequencies, also negative ones of a complex signal `x + i y` (a
+/// vector turning clockwise), at `O(N)` per frequency. The mean is removed and the window
+/// applied once, when the record is prepared.
+///
+/// Scaling as [`amplitude_spectrum`]: a real tone `A sin(2 pi f t)` shows `A` at `+-f`; a
+/// complex vector of length `A` turning at `f` (negative: clockwise) shows `A` at `f`.
+#[derive(Debug, Clone)]
+pub struct ToneDft {
+    re: Vec<f64>,
+    im: Option<Vec<f64>>,
+    fs_hz: f64,
+    gain: f64,
+}
+
+impl ToneDft {
+    /// Prepare the real signal `x` sampled at `fs_hz`: mean removed, `window` applied.
+    pub fn real(x: &[f64], fs_hz: f64, window: Window) -> Result<Self> {
+        check_samples(x)?;
+        check_fs(fs_hz)?;
+        let w = window.coefficients(x.len());
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        // A real tone splits between +f and -f.
+        let gain = 0.5 * w.iter().sum::<f64>();
+        Ok(Self {
+            re: x.iter().zip(&w).map(|(v, w)| w * (v - mean)).collect(),
+            im: None,
+            fs_hz,
+            gain,
+        })
+    }
+
+    /// Prepare the complex signal `re + i im` (of equal lengths) sampled at `fs_hz`: the
+    /// mean of each part removed, `window` applied.
+    pub fn complex(re: &[f64], im: &[f64], fs_hz: f64, window: Window) -> Result<Self> {
+        check_samples(re)?;
+        check_samples(im)?;
+        check_fs(fs_hz)?;
+        if re.len() != im.len() {
+            return Err(invalid(
+                "imaginary part",
+                format!("has {} samples, the real part {}", im.len(), re.len()),
+            ));
+        }
+        let w = window.coefficients(re.len());
+        let prepared = |x: &[f64]| -> Vec<f64> {
+            let mean = x.iter().sum::<f64>() / x.len() as f64;
+            x.iter().zip(&w).map(|(v, w)| w * (v - mean)).collect()
+        };
+        Ok(Self {
+            re: prepared(re),
+            im: Some(prepared(im)),
+            fs_hz,
+            gain: w.iter().sum::<f64>(),
+        })
+    }
+
+    /// Sampling rate of the record \[Hz\].
+    pub fn fs_hz(&self) -> f64 {
+        self.fs_hz
+    }
+
+    /// Number of samples of the record.
+    pub fn len(&self) -> usize {
+        self.re.len()
+    }
+
+    /// True when the record has no samples (never: construction refuses them).
+    pub fn is_empty(&self) -> bool {
+        self.re.is_empty()
+    }
+
+    /// Amplitude at `f_hz` (any real frequency; negative ones matter for a complex
+    /// signal, a real one is symmetric).
+    ///
+    /// The phasor `exp(-i 2 pi f n / fs)` turns by recurrence, renormalised every 1024
+    /// samples: the values agree with a direct evaluation to about `1e-12` relative.
+    pub fn amplitude(&self, f_hz: f64) -> f64 {
+        let d = -std::f64::consts::TAU * f_hz / self.fs_hz;
+        let (ds, dc) = d.sin_cos();
+        let (mut c, mut s) = (1.0, 0.0);
+        let (mut ar, mut ai) = (0.0, 0.0);
+        let turn = |i: usize, c: &mut f64, s: &mut f64| {
+            let nc = *c * dc - *s * ds;
+            *s = *s * dc + *c * ds;
+            *c = nc;
+            if i % 1024 == 1023 {
+                let g = 1.0 / (*c * *c + *s * *s).sqrt();
+                *c *= g;
+                *s *= g;
+            }
+        };
+        match &self.im {
+            None => {
+                for (i, &xr) in self.re.iter().enumerate() {
+                    ar += xr * c;
+                    ai += xr * s;
+                    turn(i, &mut c, &mut s);
+                }
+            }
+            Some(im) => {
+                for (i, (&xr, &xi)) in self.re.iter().zip(im).enumerate() {
+                    ar += xr * c - xi * s;
+                    ai += xr * s + xi * c;
+                    turn(i, &mut c, &mut s);
+                }
+            }
+        }
+        (ar * ar + ai * ai).sqrt() / self.gain
+    }
+}
+
+/// Amplitude of the real signal `x` (sampled at `fs_hz`, mean removed, `window` applied)
+/// at the single frequency `f_hz`, on or between bins: [`ToneDft::amplitude`] of a record
+/// prepared for one frequency. A sine of amplitude `A` at `f_hz` shows `A` (within the
+/// window's leakage of other lines).
+pub fn tone_amplitude(x: &[f64], fs_hz: f64, window: Window, f_hz: f64) -> Result<f64> {
+    Ok(ToneDft::real(x, fs_hz, window)?.amplitude(f_hz))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -452,7 +575,10 @@ mod tests {
         let n = 1000;
         let x = tone(n, fs, 123.37, 1.0);
         let full = amplitude_spectrum(&x, fs, Window::Hann).unwrap();
-        let z = zoom_spectrum(&x, fs, Window::Hann, 120.0, 126.0, 601).unwrap();
+        // the zoom spectrum keeps the mean: give it the record without
+        let m = x.iter().sum::<f64>() / x.len() as f64;
+        let xm: Vec<f64> = x.iter().map(|v| v - m).collect();
+        let z = zoom_spectrum(&xm, fs, Window::Hann, 120.0, 126.0, 601).unwrap();
         // on-bin values agree with the FFT
         for f in [120.0, 123.0, 124.0, 126.0] {
             let a = full.amplitude[full.index_of(f).unwrap()];
@@ -472,6 +598,57 @@ mod tests {
             z.freq_hz(k)
         );
         assert!((a - 1.0).abs() < 1e-3, "{a}");
+    }
+
+    #[test]
+    fn tone_dft_agrees_with_the_zoom_spectrum_and_a_direct_sum() {
+        let fs = 1000.0;
+        let x: Vec<f64> = tone(3000, fs, 123.37, 1.0)
+            .iter()
+            .zip(tone(3000, fs, 301.1, 0.25))
+            .map(|(a, b)| a + b + 0.7)
+            .collect();
+        let t = ToneDft::real(&x, fs, Window::Hann).unwrap();
+        // the zoom spectrum keeps the mean: give it the record without
+        let m = x.iter().sum::<f64>() / x.len() as f64;
+        let xm: Vec<f64> = x.iter().map(|v| v - m).collect();
+        let z = zoom_spectrum(&xm, fs, Window::Hann, 120.0, 126.0, 601).unwrap();
+        for k in (0..601).step_by(37) {
+            let (a, b) = (t.amplitude(z.freq_hz(k)), z.amplitude[k]);
+            assert!((a - b).abs() < 1e-9, "{}: {a} {b}", z.freq_hz(k));
+        }
+        // a direct sum at an off-grid frequency, mean removed
+        let f = 301.1;
+        let w = Window::Hann.coefficients(x.len());
+        let (mut re, mut im) = (0.0, 0.0);
+        for (i, (v, w)) in x.iter().zip(&w).enumerate() {
+            let ph = std::f64::consts::TAU * f * i as f64 / fs;
+            re += w * (v - m) * ph.cos();
+            im -= w * (v - m) * ph.sin();
+        }
+        let direct = 2.0 * re.hypot(im) / w.iter().sum::<f64>();
+        assert!((t.amplitude(f) - direct).abs() < 1e-12, "{direct}");
+        assert!((t.amplitude(f) - 0.25).abs() < 1e-3);
+        assert!((t.amplitude(-f) - t.amplitude(f)).abs() < 1e-12);
+        let one = tone_amplitude(&x, fs, Window::Rectangular, 123.37).unwrap();
+        assert!((one - 1.0).abs() < 1e-2, "{one}");
+        assert_eq!(t.len(), 3000);
+    }
+
+    #[test]
+    fn complex_tone_dft_tells_the_turning_direction() {
+        let (fs, f, a) = (1000.0, -47.3, 2.0);
+        let (re, im): (Vec<f64>, Vec<f64>) = (0..4000)
+            .map(|i| {
+                let ph = std::f64::consts::TAU * f * i as f64 / fs;
+                (a * ph.cos(), a * ph.sin())
+            })
+            .unzip();
+        let t = ToneDft::complex(&re, &im, fs, Window::Hann).unwrap();
+        assert!((t.amplitude(f) - a).abs() < 1e-9, "{}", t.amplitude(f));
+        assert!(t.amplitude(-f) < 1e-6 * a, "{}", t.amplitude(-f));
+        assert!(ToneDft::complex(&re, &im[1..], fs, Window::Hann).is_err());
+        assert!(ToneDft::real(&[], fs, Window::Hann).is_err());
     }
 
     #[test]
