@@ -1,0 +1,17 @@
+//! # epicycle-testkit
+//!
+//! What the integration tests of several epicycle crates share, in one place. It is a
+//! development dependency only (`[dev-dependencies]`, `publish = false`) and depends on
+//! nothing of the workspace but `epicycle-analysis`, so any crate's tests can use it.
+//!
+//! | module | content |
+//! |---|---|
+//! | [`alloc`] | [`CountingAlloc`](alloc::CountingAlloc), the global allocator of the no-allocation tests, and [`count_allocations`](alloc::count_allocations) on the current thread |
+//! | [`measured`] | [`measured_dir`](measured::measured_dir): the measured rig files (`EPICYCLE_MEASURED_DIR` or `shared/data/measured` beside the checkout) |
+//! | [`rng`] | [`SplitMix64`](rng::SplitMix64): a small seeded generator, uniform numbers and vectors in a range |
+//! | [`lines`] | [`Lines`](lines::Lines): the strongest line in a band and the amplitude at a frequency, on `epicycle_analysis`'s single-frequency DFT |
+
+pub mod alloc;
+pub mod lines;
+pub mod measured;
+pub mod rng;
