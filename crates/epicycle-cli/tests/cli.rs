@@ -44,24 +44,7 @@ fn json(out: &Output) -> serde_json::Value {
 
 mod analyze {
     use super::*;
-
-    /// The measured-data folder: `EPICYCLE_MEASURED_DIR`, or `shared/` beside the clone.
-    fn measured_dir() -> PathBuf {
-        let dir = std::env::var_os("EPICYCLE_MEASURED_DIR")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| {
-                PathBuf::from(concat!(
-                    env!("CARGO_MANIFEST_DIR"),
-                    "/../../../shared/data/measured"
-                ))
-            });
-        assert!(
-            dir.join("README.md").is_file(),
-            "measured data not found at {} (place shared/ beside the clone or set EPICYCLE_MEASURED_DIR)",
-            dir.display()
-        );
-        dir
-    }
+    use epicycle_testkit::measured::measured_dir;
 
     /// A gear-mesh-like CSV: the paper's gearbox at 600 rpm, fm = 142.476 Hz with its
     /// second harmonic and carrier sidebands.

@@ -3,6 +3,7 @@
 use epicycle_drive::harness::{Harness, Sample};
 use epicycle_drive::{DriveChain, DriveError, SupplyKind, parse_faults};
 use epicycle_params::Config;
+use epicycle_testkit::lines::Lines;
 use std::f64::consts::PI;
 
 fn rpm(w: f64) -> f64 {
@@ -31,17 +32,6 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 fn std(v: &[f64]) -> f64 {
     let m = mean(v.iter().copied());
     mean(v.iter().map(|x| (x - m).powi(2))).sqrt()
-}
-
-/// Magnitude of the DFT of `x` (sampled every `dt`) at frequency `f`.
-fn dft(x: &[f64], dt: f64, f: f64) -> f64 {
-    let (mut re, mut im) = (0.0, 0.0);
-    for (k, v) in x.iter().enumerate() {
-        let a = 2.0 * PI * f * k as f64 * dt;
-        re += v * a.cos();
-        im -= v * a.sin();
-    }
-    2.0 * re.hypot(im) / x.len() as f64
 }
 
 mod grid {
@@ -426,12 +416,13 @@ mod faults {
         let te: Vec<f64> = tail.iter().map(|r| r.out.torque).collect();
         let m = mean(te.iter().copied());
         let te: Vec<f64> = te.iter().map(|v| v - m).collect();
-        let a2 = dft(&te, dt, 2.0 * f);
+        let lines = Lines::rectangular(&te, 1.0 / dt);
+        let a2 = lines.amplitude(2.0 * f);
         let mut other = (0.0f64, 0.0);
         let mut fr = 5.0;
         while fr < 2000.0 {
             if (fr - 2.0 * f).abs() > 5.0 {
-                let a = dft(&te, dt, fr);
+                let a = lines.amplitude(fr);
                 if a > other.0 {
                     other = (a, fr);
                 }
@@ -525,28 +516,10 @@ mod allocation {
     use super::*;
     use epicycle_drive::harness::DIM;
     use epicycle_solver::Rk4;
-    use std::alloc::{GlobalAlloc, Layout, System};
-    use std::cell::Cell;
-    use std::sync::atomic::{AtomicUsize, Ordering};
+    use epicycle_testkit::alloc::{CountingAlloc, count_allocations};
 
-    struct Counting;
-    static COUNT: AtomicUsize = AtomicUsize::new(0);
-    thread_local! {
-        static WATCH: Cell<bool> = const { Cell::new(false) };
-    }
-    unsafe impl GlobalAlloc for Counting {
-        unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-            if WATCH.with(|w| w.get()) {
-                COUNT.fetch_add(1, Ordering::Relaxed);
-            }
-            unsafe { System.alloc(l) }
-        }
-        unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-            unsafe { System.dealloc(p, l) }
-        }
-    }
     #[global_allocator]
-    static A: Counting = Counting;
+    static A: CountingAlloc = CountingAlloc;
 
     #[test]
     fn integration_does_not_allocate() {
@@ -558,10 +531,7 @@ mod allocation {
         h.load_steps = vec![(0.0, 2.0)];
         let mut x = h.start(rad(1200.0));
         let mut rk = Rk4::new(DIM, 3, 1e-5);
-        WATCH.with(|w| w.set(true));
-        rk.advance(&mut h, 0.0, &mut x, 0.06);
-        WATCH.with(|w| w.set(false));
-        let n = COUNT.load(Ordering::Relaxed);
+        let (_, n) = count_allocations(|| rk.advance(&mut h, 0.0, &mut x, 0.06));
         eprintln!(
             "allocations during 0.06 s of integration: {n}; {:?}",
             rk.stats

@@ -1,25 +1,8 @@
 //! Integration tests of the readers and writers: the real measured files of
 //! `shared/data/measured` and round trips (with numpy / scipy when available).
 
+use epicycle_testkit::measured::measured_dir;
 use std::path::PathBuf;
-
-/// The measured-data folder: `EPICYCLE_MEASURED_DIR`, or `shared/` beside the clone.
-fn measured_dir() -> PathBuf {
-    let dir = std::env::var_os("EPICYCLE_MEASURED_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/data/measured"
-            ))
-        });
-    assert!(
-        dir.join("README.md").is_file(),
-        "measured data not found at {} (place shared/ beside the clone or set EPICYCLE_MEASURED_DIR)",
-        dir.display()
-    );
-    dir
-}
 
 /// A file name in a fresh directory of its own, removed with the value.
 struct TestFile {
