@@ -18,9 +18,9 @@
 //!    electrical states themselves and the motor-sun shaft torque T_ms extrapolated
 //!    linearly from the step start (its value and rate from stage 1); the predictor is
 //!    dropped at the step end, where the mechanics give the speed. Against a half-step
-//!    monolithic reference this cut the motor-speed difference of a plain linear
-//!    extrapolation of the speed by a factor of 3.5 and its mean offset from 9e-5 to
-//!    5e-7 rpm (the speed controller samples it);
+//!    monolithic reference its motor-speed difference is 3.5 times smaller than that of a
+//!    plain linear extrapolation of the speed, and its mean offset 5e-7 rpm instead of
+//!    9e-5 rpm (the speed controller samples it);
 //! 3. the electrical states (with the predictor) are integrated from t to t + h with RK4,
 //!    split at every scheduled event and located state event exactly as in the monolithic
 //!    scheme; T_e(t + h) is taken from the state reached and T_e(t + h/2) by linear

@@ -1,5 +1,5 @@
 //! Runs, series and failures of the coupled system (the paper's validation is in
-//! `validation.rs`; run directories in `epicycle-report`).
+//! `validation/`; run directories in `epicycle-report`).
 
 use epicycle_params::Config;
 use epicycle_system::{Recording, Scenario, SystemError, simulate};
