@@ -88,3 +88,43 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
     assert!(write_run_dir(&dir, &bad, &files(&meta, &formats)).is_err());
     assert_eq!(std::fs::read(dir.join("signals.csv")).unwrap(), before);
 }
+
+#[test]
+fn a_series_written_by_the_run_directory_writer() {
+    use epicycle_params::ConfigSource;
+    use epicycle_report::RunDirWriter;
+    use epicycle_system::series::{self, NoProgress, Series};
+    let text = "name = \"pair\"\nduration_s = 0.05\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nload_n_m = [6.0, 12.0]\n";
+    let scenario = Scenario::parse(text, "pair.toml").unwrap();
+    let source = ConfigSource::builtin();
+    let plan = Series::new(&scenario, &source, &source.parse().unwrap()).unwrap();
+    let writer = RunDirWriter {
+        formats: vec![Format::Npz],
+        figures: false,
+        parameter_source: source.name().into(),
+    };
+    let guard = tempfile::tempdir().unwrap();
+    let out = guard.path().join("pair");
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let report = series::run(&plan, &out, &writer, 2, &stop, &NoProgress).unwrap();
+    assert_eq!(report.runs.len(), 2);
+    for r in &report.runs {
+        assert_eq!(r.report.files, ["signals.npz", "run.json"]);
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(r.dir.join("run.json")).unwrap())
+                .unwrap();
+        assert_eq!(
+            meta["scenario"]["load"]["torque"]["points"][0][1],
+            r.point.load_n_m.unwrap()
+        );
+        assert_eq!(meta["parameter_source"], "<built-in defaults>");
+        assert!(r.report.summary.motor_speed_rpm > 590.0);
+    }
+    let listed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("series.json")).unwrap()).unwrap();
+    assert_eq!(listed[0]["run"], "load-006.0Nm");
+    assert_eq!(
+        listed[1]["summary"]["motor_speed_rpm"],
+        report.runs[1].report.summary.motor_speed_rpm
+    );
+}
