@@ -811,3 +811,50 @@ mod bench {
         assert!(err.contains("--planets 9"), "{err}");
     }
 }
+
+mod output {
+    use std::process::{Command, Stdio};
+
+    /// The commands' output into a pipe closed before the first line: a quiet end with
+    /// status 0, no panic (Rust's `println!` panics with "failed printing to stdout").
+    #[test]
+    fn a_closed_pipe_ends_the_output_quietly() {
+        for args in [
+            &["scenarios", "--channels"][..],
+            &["params"],
+            &["stiffness", "--json"],
+        ] {
+            let mut child = Command::new(env!("CARGO_BIN_EXE_epicycle"))
+                .args(args)
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .expect("run epicycle");
+            drop(child.stdout.take());
+            let out = child.wait_with_output().expect("wait for epicycle");
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+            assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        }
+    }
+
+    /// A full disk behind standard output is an error naming it.
+    #[test]
+    fn a_full_disk_is_an_error_naming_standard_output() {
+        let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+            eprintln!("no /dev/full on this system: nothing to test");
+            return;
+        };
+        let out = Command::new(env!("CARGO_BIN_EXE_epicycle"))
+            .args(["params"])
+            .stdout(full)
+            .output()
+            .expect("run epicycle");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(
+            stderr.contains("cannot write to standard output") && !stderr.contains("panicked"),
+            "{stderr}"
+        );
+    }
+}

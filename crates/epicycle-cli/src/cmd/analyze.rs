@@ -301,12 +301,12 @@ pub fn run(a: Args) -> miette::Result<()> {
         figures,
     };
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&report).into_diagnostic()?
         );
     } else {
-        print_summary(&report);
+        print_summary(&report)?;
     }
     Ok(())
 }
@@ -509,8 +509,8 @@ fn draw_figures(
     Ok(())
 }
 
-fn print_summary(r: &Report) {
-    println!(
+fn print_summary(r: &Report) -> miette::Result<()> {
+    outln!(
         "{}: channel `{}`{} of {}",
         r.file,
         r.channel,
@@ -521,7 +521,7 @@ fn print_summary(r: &Report) {
         },
         r.channels.join(", ")
     );
-    println!(
+    outln!(
         "  {} samples at {} Hz ({:.3} s), resolution {:.4} Hz, {} window",
         r.samples,
         r.fs_hz,
@@ -530,32 +530,46 @@ fn print_summary(r: &Report) {
         r.window.name()
     );
     let i = &r.indices;
-    println!("indices:");
-    println!(
+    outln!("indices:");
+    outln!(
         "  mean {:.6e}  RMS {:.6e}  peak {:.6e}  peak-to-peak {:.6e}",
-        i.mean, i.rms, i.peak, i.peak_to_peak
+        i.mean,
+        i.rms,
+        i.peak,
+        i.peak_to_peak
     );
-    println!(
+    outln!(
         "  crest {:.4}  impulse {:.4}  margin {:.4}  shape {:.4}  skewness {:.4}  kurtosis {:.4}",
-        i.crest_factor, i.impulse_factor, i.margin_factor, i.shape_factor, i.skewness, i.kurtosis
+        i.crest_factor,
+        i.impulse_factor,
+        i.margin_factor,
+        i.shape_factor,
+        i.skewness,
+        i.kurtosis
     );
     match r.band_hz {
-        Some((lo, hi)) => println!("strongest peaks in {lo}..{hi} Hz:"),
-        None => println!("strongest peaks:"),
+        Some((lo, hi)) => outln!("strongest peaks in {lo}..{hi} Hz:"),
+        None => outln!("strongest peaks:"),
     }
     for p in &r.peaks {
-        println!(
+        outln!(
             "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
-            p.freq_hz, p.amplitude, p.amplitude_db
+            p.freq_hz,
+            p.amplitude,
+            p.amplitude_db
         );
     }
     if let Some(k) = &r.kinematics {
         let t = &k.table;
-        println!(
+        outln!(
             "kinematics at {} rpm (Zs {}, Zp {}, Zr {}, N {}):",
-            k.rpm, t.teeth.sun, t.teeth.planet, t.teeth.ring, t.teeth.planets
+            k.rpm,
+            t.teeth.sun,
+            t.teeth.planet,
+            t.teeth.ring,
+            t.teeth.planets
         );
-        println!(
+        outln!(
             "  f_sun {:.4} Hz  f_carrier {:.4} Hz  f_planet rel {:.4} / abs {:.4} Hz  fm {:.4} Hz  planet pass {:.4} Hz",
             t.sun_hz,
             t.carrier_hz,
@@ -564,7 +578,7 @@ fn print_summary(r: &Report) {
             t.mesh_hz,
             t.planet_pass_hz
         );
-        println!(
+        outln!(
             "  faults: sun {:.4} Hz  planet {:.4} Hz (both flanks {:.4})  ring {:.4} Hz{}",
             t.sun_fault_hz,
             t.planet_fault_hz,
@@ -574,16 +588,21 @@ fn print_summary(r: &Report) {
                 .map(|f| format!("  supply {f:.4} Hz"))
                 .unwrap_or_default()
         );
-        println!(
+        outln!(
             "  {} of {} expected lines found within ±{:.4} Hz:",
-            k.found, k.expected, k.tolerance_hz
+            k.found,
+            k.expected,
+            k.tolerance_hz
         );
-        println!(
+        outln!(
             "  {:<22} {:>12} {:>12} {:>9}  found",
-            "line", "expected Hz", "found Hz", "dB"
+            "line",
+            "expected Hz",
+            "found Hz",
+            "dB"
         );
         for m in &k.matches {
-            println!(
+            outln!(
                 "  {:<22} {:>12.4} {:>12} {:>9}  {}",
                 m.name,
                 m.expected_hz,
@@ -598,21 +617,27 @@ fn print_summary(r: &Report) {
         }
     }
     if let Some(e) = &r.envelope_peaks {
-        println!("envelope spectrum peaks:");
+        outln!("envelope spectrum peaks:");
         for p in e {
-            println!(
+            outln!(
                 "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
-                p.freq_hz, p.amplitude, p.amplitude_db
+                p.freq_hz,
+                p.amplitude,
+                p.amplitude_db
             );
         }
     }
     if let Some(s) = &r.stft {
-        println!(
+        outln!(
             "STFT: {} frames of {} samples, hop {}, {:.4} Hz lines",
-            s.frames, s.segment_len, s.hop, s.df_hz
+            s.frames,
+            s.segment_len,
+            s.hop,
+            s.df_hz
         );
     }
     for f in &r.figures {
-        println!("wrote {f}");
+        outln!("wrote {f}");
     }
+    Ok(())
 }

@@ -275,22 +275,30 @@ pub fn run(a: Args) -> miette::Result<()> {
         memory_note: "peak resident set size after a 5 s and a 10 s run of the full model (12.8 kHz, all channels); the growth per simulated second against the bytes of the recorded signals",
     };
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&report).map_err(|e| miette::miette!("{e}"))?
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "Real-time factor (simulated s per wall s, one core, median of {} runs of {} s; model construction apart: setup computes the mesh stiffness, repeat finds it computed for the same gears earlier in the process):",
-        a.runs, a.duration
+        a.runs,
+        a.duration
     );
-    println!(
+    outln!(
         "  {:<44} {:>8} {:>2} {:>10}  {:>9}  {:>10}  {:>7}  {:>8}",
-        "model", "set", "N", "step [s]", "RTF", "wall/sim s", "setup s", "repeat s"
+        "model",
+        "set",
+        "N",
+        "step [s]",
+        "RTF",
+        "wall/sim s",
+        "setup s",
+        "repeat s"
     );
     for r in &report.rows {
-        println!(
+        outln!(
             "  {:<44} {:>8} {:>2} {:>10.4e}  {:>8.2}x  {:>10.4}  {:>7.3}  {:>8.3}",
             r.model,
             r.gear_set,
@@ -307,9 +315,12 @@ pub fn run(a: Args) -> miette::Result<()> {
         );
     }
     if let Some(m) = &report.memory {
-        println!(
+        outln!(
             "Peak memory: {:.1} MiB after 5 s, {:.1} MiB after 10 s of the full model: {:.2} MiB per simulated s (the recorded signals: {:.2} MiB/s)",
-            m.peak_5s_mib, m.peak_10s_mib, m.growth_mib_per_s, m.signals_mib_per_s
+            m.peak_5s_mib,
+            m.peak_10s_mib,
+            m.growth_mib_per_s,
+            m.signals_mib_per_s
         );
     }
     Ok(())

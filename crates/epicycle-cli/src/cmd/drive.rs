@@ -178,35 +178,42 @@ pub fn run(a: Args) -> miette::Result<()> {
         outputs,
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&s).into_diagnostic()?);
+        outln!("{}", serde_json::to_string_pretty(&s).into_diagnostic()?);
     } else {
-        println!(
+        outln!(
             "epicycle drive: supply {}, {:.3} s simulated; steady state over {:.3}..{:.3} s",
-            s.supply, t1, t0, t1
+            s.supply,
+            t1,
+            t0,
+            t1
         );
         if !s.faults.is_empty() {
-            println!("  faults          {}", s.faults.join(", "));
+            outln!("  faults          {}", s.faults.join(", "));
         }
         match s.speed_ref_rpm {
-            Some(r) => println!(
+            Some(r) => outln!(
                 "  speed           {:.2} rpm (reference {r:.1} rpm)",
                 s.speed_rpm
             ),
-            None => println!("  speed           {:.2} rpm", s.speed_rpm),
+            None => outln!("  speed           {:.2} rpm", s.speed_rpm),
         }
-        println!("  slip            {:.4}", s.slip);
-        println!(
+        outln!("  slip            {:.4}", s.slip);
+        outln!(
             "  torque          {:.3} N m (ripple std {:.3} N m, load {:.3} N m)",
-            s.torque_n_m, s.torque_ripple_std_n_m, s.load_n_m
+            s.torque_n_m,
+            s.torque_ripple_std_n_m,
+            s.load_n_m
         );
-        println!(
+        outln!(
             "  RMS currents    a {:.3} A, b {:.3} A, c {:.3} A",
-            s.current_rms_a[0], s.current_rms_a[1], s.current_rms_a[2]
+            s.current_rms_a[0],
+            s.current_rms_a[1],
+            s.current_rms_a[2]
         );
-        println!("  rotor flux      {:.4} Wb", s.rotor_flux_wb);
-        println!("  supply freq.    {:.3} Hz", s.supply_frequency_hz);
+        outln!("  rotor flux      {:.4} Wb", s.rotor_flux_wb);
+        outln!("  supply freq.    {:.3} Hz", s.supply_frequency_hz);
         for o in &s.outputs {
-            println!("  wrote           {o}");
+            outln!("  wrote           {o}");
         }
     }
     Ok(())

@@ -1,6 +1,25 @@
 //! One module per subcommand, and what they share: loading the parameters and turning a
 //! model crate's field error into a diagnostic that points into the user's file.
 
+/// `println!` for the commands' output: a closed pipe (`epicycle ... | head`) ends the
+/// program quietly with status 0, any other failure (a full disk) is an error naming
+/// standard output. Used inside functions that return `miette::Result`.
+macro_rules! outln {
+    () => {
+        $crate::cmd::write_stdout(format_args!("\n"))?
+    };
+    ($($t:tt)*) => {
+        $crate::cmd::write_stdout(format_args!("{}\n", format_args!($($t)*)))?
+    };
+}
+
+/// `print!` for the commands' output, as [`outln!`].
+macro_rules! out {
+    ($($t:tt)*) => {
+        $crate::cmd::write_stdout(format_args!($($t)*))?
+    };
+}
+
 pub mod analyze;
 pub mod bench;
 pub mod drive;
@@ -53,6 +72,16 @@ pub fn load_config(path: Option<&Path>) -> miette::Result<Config> {
     Ok(load(path)?.config)
 }
 
+/// Write to standard output (see [`outln!`]).
+pub fn write_stdout(args: std::fmt::Arguments) -> miette::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_fmt(args) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => Err(miette::miette!("cannot write to standard output: {e}")),
+    }
+}
+
 /// Print a command's summary: as JSON with `--json`, else as the text `text` renders.
 pub fn emit<T: serde::Serialize>(
     json: bool,
@@ -60,12 +89,12 @@ pub fn emit<T: serde::Serialize>(
     text: impl FnOnce(&T) -> String,
 ) -> miette::Result<()> {
     if json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(value).map_err(|e| miette::miette!("{e}"))?
         );
     } else {
-        print!("{}", text(value));
+        out!("{}", text(value));
     }
     Ok(())
 }

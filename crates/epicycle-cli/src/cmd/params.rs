@@ -17,14 +17,14 @@ pub struct Args {
 pub fn run(a: Args) -> miette::Result<()> {
     let cfg = super::load_config(a.config.as_deref())?;
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&cfg).map_err(|e| miette::miette!("{e}"))?
         );
     } else if a.config.is_some() {
-        print!("{}", cfg.to_toml());
+        out!("{}", cfg.to_toml());
     } else {
-        print!("{}", epicycle_params::DEFAULTS_TOML);
+        out!("{}", epicycle_params::DEFAULTS_TOML);
     }
     Ok(())
 }

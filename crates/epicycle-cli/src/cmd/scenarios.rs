@@ -36,20 +36,20 @@ pub fn run(a: Args) -> miette::Result<()> {
                 "no built-in scenario `{name}`"
             ));
         };
-        print!("{text}");
+        out!("{text}");
         return Ok(());
     }
     if a.channels {
         let list = channels(3);
         if a.json {
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&list).map_err(|e| miette::miette!("{e}"))?
             );
         } else {
-            println!("Recorder channels (planet-indexed ones shown for 3 planets):");
+            outln!("Recorder channels (planet-indexed ones shown for 3 planets):");
             for c in list {
-                println!("  {:<28} {:<6} {}", c.name, c.unit, c.description);
+                outln!("  {:<28} {:<6} {}", c.name, c.unit, c.description);
             }
         }
         return Ok(());
@@ -64,16 +64,18 @@ pub fn run(a: Args) -> miette::Result<()> {
         });
     }
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&rows).map_err(|e| miette::miette!("{e}"))?
         );
     } else {
-        println!("Built-in scenarios (run one with `epicycle simulate NAME`):");
+        outln!("Built-in scenarios (run one with `epicycle simulate NAME`):");
         for r in rows {
-            println!(
+            outln!(
                 "  {:<16} {:>5.1} s  {}",
-                r.name, r.duration_s, r.description
+                r.name,
+                r.duration_s,
+                r.description
             );
         }
     }

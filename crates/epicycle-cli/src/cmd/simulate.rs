@@ -181,13 +181,13 @@ pub fn run(a: Args) -> miette::Result<()> {
         } else {
             serde_json::to_value(&written)
         };
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&v.map_err(|e| miette::miette!("{e}"))?)
                 .map_err(|e| miette::miette!("{e}"))?
         );
     } else {
-        print_text(&report.runs);
+        print_text(&report.runs)?;
     }
     Ok(())
 }
@@ -277,19 +277,26 @@ fn run_title(scenario: &str, point: &SeriesPoint) -> String {
         .to_string()
 }
 
-fn print_text(runs: &[RunEntry<RunReport>]) {
+fn print_text(runs: &[RunEntry<RunReport>]) -> miette::Result<()> {
     for e in runs {
         let (r, s) = (&e.report, &e.report.summary);
-        println!("{}", run_title(&r.scenario, &e.point));
-        println!(
+        outln!("{}", run_title(&r.scenario, &e.point));
+        outln!(
             "  simulated {:.3} s in {:.2} s ({:.2} x real time), step {:.4e} s, {} samples at {} Hz",
-            r.simulated_s, r.wall_time_s, r.real_time_factor, r.step_s, r.samples, r.sample_rate_hz
+            r.simulated_s,
+            r.wall_time_s,
+            r.real_time_factor,
+            r.step_s,
+            r.samples,
+            r.sample_rate_hz
         );
-        println!(
+        outln!(
             "  last quarter: motor {:.2} rpm (reference {:.2}), carrier {:.3} rpm",
-            s.motor_speed_rpm, s.speed_ref_rpm, s.carrier_speed_rpm
+            s.motor_speed_rpm,
+            s.speed_ref_rpm,
+            s.carrier_speed_rpm
         );
-        println!(
+        outln!(
             "  supply {:.3} Hz, slip {:.4}, torque {:.3} N m, RMS currents {:.3} / {:.3} / {:.3} A",
             s.supply_hz,
             s.slip,
@@ -298,15 +305,16 @@ fn print_text(runs: &[RunEntry<RunReport>]) {
             s.current_rms_a[1],
             s.current_rms_a[2]
         );
-        println!(
+        outln!(
             "  mesh frequency {:.2} Hz, ring vibration RMS {:.4} m/s^2",
-            s.mesh_hz, s.vibration_rms_m_s2
+            s.mesh_hz,
+            s.vibration_rms_m_s2
         );
-        println!("  written to {} ({} files)", e.dir.display(), r.files.len());
+        outln!("  written to {} ({} files)", e.dir.display(), r.files.len());
     }
     if runs.len() > 1 {
-        println!("\nPhase a current indices of the series (against load: Figs. 33-34):");
-        println!(
+        outln!("\nPhase a current indices of the series (against load: Figs. 33-34):");
+        outln!(
             "  {:>11} {:>10} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}  run",
             "speed [rpm]",
             "load [N m]",
@@ -320,7 +328,7 @@ fn print_text(runs: &[RunEntry<RunReport>]) {
         let level = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
         for e in runs {
             if let Some(i) = &e.report.current_indices {
-                println!(
+                outln!(
                     "  {:>11} {:>10} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}  {}",
                     level(e.point.speed_rpm),
                     level(e.point.load_n_m),
@@ -335,4 +343,5 @@ fn print_text(runs: &[RunEntry<RunReport>]) {
             }
         }
     }
+    Ok(())
 }
