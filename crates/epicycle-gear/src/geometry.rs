@@ -701,4 +701,83 @@ impl PlanetarySet {
     pub fn ratio(&self) -> f64 {
         1.0 + self.ring.teeth as f64 / self.sun.teeth as f64
     }
+
+    // Kinematics with the ring fixed (Willis). Speeds are in any one unit (rad/s, Hz,
+    // rpm): each helper returns the unit it is given. Frequencies are rotation
+    // frequencies in Hz; signs follow the sun's sense of rotation.
+
+    /// Tooth counts (z_s, z_p, z_r) as floats.
+    fn teeth(&self) -> (f64, f64, f64) {
+        (
+            self.sun.teeth as f64,
+            self.planet.teeth as f64,
+            self.ring.teeth as f64,
+        )
+    }
+
+    /// Carrier speed w_c = w_s z_s / (z_s + z_r) for the sun speed `sun_speed` (same unit).
+    pub fn carrier_speed(&self, sun_speed: f64) -> f64 {
+        let (zs, _, zr) = self.teeth();
+        sun_speed * zs / (zs + zr)
+    }
+
+    /// Sun speed w_s = w_c (z_s + z_r) / z_s for the carrier speed `carrier_speed` (same
+    /// unit).
+    pub fn sun_speed(&self, carrier_speed: f64) -> f64 {
+        let (zs, _, zr) = self.teeth();
+        carrier_speed * (zs + zr) / zs
+    }
+
+    /// Planet speed relative to the carrier, -(z_s / z_p)(w_s - w_c) = -w_c z_r / z_p, for
+    /// the sun speed `sun_speed` (same unit; opposite in sense to the sun).
+    pub fn planet_speed_relative(&self, sun_speed: f64) -> f64 {
+        let (zs, zp, _) = self.teeth();
+        -(zs / zp * (sun_speed - self.carrier_speed(sun_speed)))
+    }
+
+    /// Absolute planet speed w_c + [`Self::planet_speed_relative`] for the sun speed
+    /// `sun_speed` (same unit).
+    pub fn planet_speed(&self, sun_speed: f64) -> f64 {
+        self.carrier_speed(sun_speed) + self.planet_speed_relative(sun_speed)
+    }
+
+    /// Mesh frequency f_m = f_s z_s z_r / (z_s + z_r) = z_r f_c [Hz] (teeth meeting per
+    /// second, the same at both meshes) for the sun rotation frequency `sun_hz` [Hz]
+    /// (rpm / 60, or rad/s over 2 pi).
+    pub fn mesh_frequency(&self, sun_hz: f64) -> f64 {
+        let (zs, _, zr) = self.teeth();
+        sun_hz * zs * zr / (zs + zr)
+    }
+
+    /// Planet-pass frequency N f_c [Hz] for the sun rotation frequency `sun_hz` [Hz].
+    pub fn planet_pass_frequency(&self, sun_hz: f64) -> f64 {
+        self.planet_count() as f64 * self.carrier_speed(sun_hz)
+    }
+
+    /// Local sun-tooth fault frequency N f_m / z_s [Hz] (a sun tooth meets the N
+    /// planets) for the sun rotation frequency `sun_hz` [Hz].
+    pub fn sun_fault_frequency(&self, sun_hz: f64) -> f64 {
+        let (zs, _, _) = self.teeth();
+        self.mesh_frequency(sun_hz) * self.planet_count() as f64 / zs
+    }
+
+    /// Local planet-tooth fault frequency, one flank, f_m / z_p [Hz] (the tooth meets the
+    /// sun, or the ring), for the sun rotation frequency `sun_hz` [Hz].
+    pub fn planet_fault_frequency(&self, sun_hz: f64) -> f64 {
+        let (_, zp, _) = self.teeth();
+        self.mesh_frequency(sun_hz) / zp
+    }
+
+    /// Local planet-tooth fault frequency, both flanks, 2 f_m / z_p [Hz] (the tooth meets
+    /// sun and ring), for the sun rotation frequency `sun_hz` [Hz].
+    pub fn planet_fault_frequency_both_flanks(&self, sun_hz: f64) -> f64 {
+        2.0 * self.planet_fault_frequency(sun_hz)
+    }
+
+    /// Local ring-tooth fault frequency N f_m / z_r = N f_c [Hz] (a ring tooth is passed
+    /// by the N planets) for the sun rotation frequency `sun_hz` [Hz].
+    pub fn ring_fault_frequency(&self, sun_hz: f64) -> f64 {
+        let (_, _, zr) = self.teeth();
+        self.mesh_frequency(sun_hz) * self.planet_count() as f64 / zr
+    }
 }

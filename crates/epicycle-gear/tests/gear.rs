@@ -92,6 +92,37 @@ mod geometry {
         assert!((eps - by_hand).abs() < 1e-9, "{eps} vs {by_hand}");
         assert!((eps - 1.635).abs() < 1e-3);
     }
+
+    #[test]
+    fn kinematic_speeds_and_fault_frequencies_of_the_paper_set() {
+        // z_s 17, z_p 34, z_r 88, N 3, at 600 rpm: f_s = 10 Hz.
+        let (_, s) = paper_set();
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * b.abs().max(1.0);
+        let fc = 10.0 * 17.0 / 105.0;
+        let fm = 10.0 * 17.0 * 88.0 / 105.0;
+        assert!(close(s.carrier_speed(10.0), fc));
+        assert!(close(s.sun_speed(s.carrier_speed(10.0)), 10.0));
+        assert!(close(s.carrier_speed(10.0) * s.ratio(), 10.0));
+        assert!(close(s.planet_speed_relative(10.0), -fc * 88.0 / 34.0));
+        assert!(close(s.planet_speed(10.0), fc * (34.0 - 88.0) / 34.0));
+        assert!(close(s.mesh_frequency(10.0), fm));
+        assert!(close(s.mesh_frequency(10.0), 88.0 * fc));
+        // Both meshes meet teeth at f_m: the sun and the planet relative to the carrier.
+        assert!(close((10.0 - fc) * 17.0, fm));
+        assert!(close(-s.planet_speed_relative(10.0) * 34.0, fm));
+        assert!(close(s.planet_pass_frequency(10.0), 3.0 * fc));
+        assert!(close(s.sun_fault_frequency(10.0), 3.0 * fm / 17.0));
+        assert!(close(s.planet_fault_frequency(10.0), fm / 34.0));
+        assert!(close(
+            s.planet_fault_frequency_both_flanks(10.0),
+            2.0 * fm / 34.0
+        ));
+        assert!(close(s.ring_fault_frequency(10.0), 3.0 * fm / 88.0));
+        assert!(close(
+            s.ring_fault_frequency(10.0),
+            s.planet_pass_frequency(10.0)
+        ));
+    }
 }
 
 mod checks {
