@@ -2,7 +2,6 @@
 //! stiffness (Fourier model), mesh errors and the nonlinear sun bearing.
 
 use epicycle_params::Config;
-use epicycle_planetary::driver::rigid_rotation;
 use epicycle_planetary::{PlanetaryModel, Ports};
 
 fn main() {
@@ -11,7 +10,7 @@ fn main() {
 
 fn bench_rhs(b: divan::Bencher, cfg: &Config) {
     let m = PlanetaryModel::from_config(cfg).unwrap();
-    let mut x = rigid_rotation(&m, 62.8);
+    let mut x = m.rigid_rotation(62.8);
     // Some deflection so that meshes and bearing balls are loaded.
     x[3 * 2 + 1] = -1e-6;
     for n in 0..3 {

@@ -1,6 +1,6 @@
 //! Which integrator allows a larger mechanical step? The table of `docs/performance.md`
 //! ("Larger steps with other integrators"):
-//! `cargo run --release --example integrator_study -p epicycle-planetary`.
+//! `cargo run --release --example integrator_study -p epicycle-planetary --features study`.
 //!
 //! The gearbox alone (the paper's set with its mesh errors, 1200 rpm, 12 N m, from its
 //! operating point), ring acceleration over 0.1-1.1 s, against RK4 at an eighth of the
@@ -13,8 +13,8 @@
 //! modal accelerations held at zero by a Newton solve at every evaluation), RK4 on the rest.
 
 use epicycle_params::Config;
-use epicycle_planetary::driver::{Input, Integrator, Run, rigid_rotation, simulate};
-use epicycle_planetary::fast_modes::{FAST_OMEGA_H, phi_functions};
+use epicycle_planetary::driver::{Input, Integrator, Run, simulate};
+use epicycle_planetary::fast_modes::{FAST_OMEGA_H, linear_part, phi_functions};
 use epicycle_planetary::operating_point::operating_point;
 use epicycle_planetary::state::{CARRIER, THETA, planet, pos};
 use epicycle_planetary::{Outputs, PlanetaryModel, Ports, modal};
@@ -117,7 +117,7 @@ fn dense_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64, method: &Dense) -
     let len = x0.len();
     let steps = (DURATION / h).round() as usize;
     let every = (DT / h).round() as usize;
-    let mut out = Outputs::new(m.planets);
+    let mut out = Outputs::new(m.planets());
     let mut dx = vec![0.0; len];
     let mut ring = Vec::new();
     let mut x = DVector::from_column_slice(x0);
@@ -235,7 +235,7 @@ fn quasi_static_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64) -> Vec<f64
     let every = (DT / h).round() as usize;
     let mut k: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; len]);
     let mut y = vec![0.0; len];
-    let mut out = Outputs::new(m.planets);
+    let mut out = Outputs::new(m.planets());
     let mut dx = vec![0.0; len];
     let mut ring = Vec::new();
     for i in 0..steps {
@@ -260,7 +260,7 @@ fn quasi_static_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64) -> Vec<f64
 fn main() {
     let m = PlanetaryModel::from_config(&Config::default()).expect("default config");
     let ws = 1200.0 / 60.0 * std::f64::consts::TAU;
-    let ts = 12.0 / m.set.ratio();
+    let ts = 12.0 / m.set().ratio();
     let p = Ports {
         sun_torque: ts,
         carrier_torque: -12.0,
@@ -285,17 +285,17 @@ fn main() {
     // The full linear part: mean stiffness, and at 64 phases of one mesh cycle.
     let lin = modal::linearised(&m);
     let len = m.state_len();
-    let mean = modal::jacobian(&lin, &vec![0.0; len], 0..len, len);
+    let mean = linear_part(&lin, &vec![0.0; len]);
     let mut phased = lin.clone();
     phased.sun_mesh.stiffness = m.sun_mesh.stiffness.clone();
     phased.ring_mesh.stiffness = m.ring_mesh.stiffness.clone();
-    let rigid = rigid_rotation(&m, ws);
+    let rigid = m.rigid_rotation(ws);
     let dof = m.dof();
     let phase = |x: &[f64]| m.mesh_positions(x, 0).0.rem_euclid(1.0);
     // One mesh cycle: the planet turns one tooth relative to the carrier.
     let (tc, tp) = (pos(CARRIER, THETA), pos(planet(0), THETA));
     let rel = (rigid[dof + tp] - rigid[dof + tc]).abs();
-    let cycle = std::f64::consts::TAU / (m.set.planet.teeth as f64 * rel);
+    let cycle = std::f64::consts::TAU / (m.set().planet.teeth as f64 * rel);
     const PHASES: usize = 64;
     let mut phase0 = 0.0;
     let tables: Vec<DMatrix<f64>> = (0..PHASES)
@@ -308,7 +308,7 @@ fn main() {
             if i == 0 {
                 phase0 = phase(&xi);
             }
-            modal::jacobian(&phased, &xi, 0..len, len)
+            linear_part(&phased, &xi)
         })
         .collect();
     let pick =

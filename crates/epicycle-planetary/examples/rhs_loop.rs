@@ -7,7 +7,6 @@
 //! wall time per call.
 
 use epicycle_params::Config;
-use epicycle_planetary::driver::rigid_rotation;
 use epicycle_planetary::{PlanetaryModel, Ports};
 
 fn main() {
@@ -16,7 +15,7 @@ fn main() {
     let moving = args.next().as_deref() == Some("moving");
     let m = PlanetaryModel::from_config(&Config::default()).expect("default config");
     let ws = 62.8;
-    let mut x = rigid_rotation(&m, ws);
+    let mut x = m.rigid_rotation(ws);
     x[3 * 2 + 1] = -1e-6;
     let speeds: Vec<f64> = x[m.dof()..].to_vec();
     let mut dx = vec![0.0; m.state_len()];
@@ -26,7 +25,7 @@ fn main() {
         let t = i as f64 * 1e-5;
         if moving {
             // Every body at its rigid-rotation angle (planets a little behind, so loaded).
-            for b in 0..m.planets + 3 {
+            for b in 0..m.planets() + 3 {
                 x[3 * b + 2] = speeds[3 * b + 2] * t - if b >= 3 { 1e-6 } else { 0.0 };
             }
         } else {

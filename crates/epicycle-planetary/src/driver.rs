@@ -172,7 +172,7 @@ impl ExponentialStep {
 pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
     let len = model.state_len();
     let dof = model.dof();
-    let n = model.planets;
+    let n = model.planets();
     let mut x = x0.to_vec();
     let mut k1 = vec![0.0; len];
     let mut out = Outputs::new(n);
@@ -216,27 +216,4 @@ pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
         };
     }
     rec
-}
-
-/// A state at rest with every body at its nominal position.
-pub fn rest(model: &PlanetaryModel) -> Vec<f64> {
-    vec![0.0; model.state_len()]
-}
-
-/// A state turning as a rigid body: sun at `sun_speed`, ring fixed, carrier and planets at
-/// their kinematic speeds.
-pub fn rigid_rotation(model: &PlanetaryModel, sun_speed: f64) -> Vec<f64> {
-    let mut x = rest(model);
-    let dof = model.dof();
-    let zs = model.set.sun.teeth as f64;
-    let zr = model.set.ring.teeth as f64;
-    let zp = model.set.planet.teeth as f64;
-    let wc = sun_speed * zs / (zs + zr);
-    x[dof + 3 * SUN + THETA] = sun_speed;
-    x[dof + 3 * CARRIER + THETA] = wc;
-    for n in 0..model.planets {
-        // Planet relative to carrier: -(z_s / z_p)(w_s - w_c).
-        x[dof + 3 * (3 + n) + THETA] = wc - zs / zp * (sun_speed - wc);
-    }
-    x
 }

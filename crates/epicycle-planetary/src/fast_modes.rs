@@ -32,8 +32,9 @@
 //! modes for the paper's three planets).
 //!
 //! What it buys, measured on the paper's gearbox with its mesh errors at 1200 rpm and 12 N m
-//! (`tests/planetary.rs`, against RK4 at an eighth of the step): the fast modes are carried
-//! exactly (a free vibration of the fastest mode at omega h = 2.2: error 3e-13, RK4 1.0),
+//! (`tests/planetary/integrators.rs`, against RK4 at an eighth of the step): the fast modes
+//! are carried exactly (a free vibration of the fastest mode at omega h = 2.2: error 3e-13,
+//! RK4 1.0),
 //! and the whole ring-acceleration signal, dominated by the 10-18 kHz response, is 40 times
 //! closer to the reference than RK4's at the same step. But the mesh line in the recorded
 //! band (f_m - f_c) has a fourth-order error 2.5 times RK4's (+0.40 % against +0.16 % at
@@ -46,6 +47,14 @@
 use crate::PlanetaryModel;
 use crate::modal::normal_modes;
 use nalgebra::DMatrix;
+
+/// The Jacobian of the whole state derivative of `lin` about `x0` (central differences, no
+/// port torques): the linear part A of x' = A x + ... for the dense exponential
+/// integrators of the integrator study.
+pub fn linear_part(lin: &PlanetaryModel, x0: &[f64]) -> DMatrix<f64> {
+    let len = lin.state_len();
+    crate::modal::jacobian(lin, x0, 0..len, len)
+}
 
 /// Modes whose omega h (h the step) is at least this are propagated exactly. The next mode
 /// below the paper's fast set (2.9 kHz) has omega h = 0.36 at 1.95e-5 s, where the plain

@@ -96,7 +96,7 @@ pub fn linearised(model: &PlanetaryModel) -> PlanetaryModel {
 /// given `rows` of the derivative against the first `cols` state entries (steps 1e-9 for
 /// positions, 1e-6 for velocities; for the linearised model, which is linear, the
 /// differences are exact to rounding).
-pub fn jacobian(
+pub(crate) fn jacobian(
     lin: &PlanetaryModel,
     x0: &[f64],
     rows: std::ops::Range<usize>,
@@ -307,10 +307,7 @@ pub fn modes(model: &PlanetaryModel) -> ModalAnalysis {
 pub fn frequencies_at_speed(model: &PlanetaryModel, carrier_speed: f64) -> Vec<f64> {
     let lin = linearised(model);
     let len = lin.state_len();
-    let zs = lin.set.sun.teeth as f64;
-    let zr = lin.set.ring.teeth as f64;
-    let ws = carrier_speed * (zs + zr) / zs;
-    let x0 = crate::driver::rigid_rotation(&lin, ws);
+    let x0 = lin.rigid_rotation(lin.set.sun_speed(carrier_speed));
     let a = jacobian(&lin, &x0, 0..len, len);
     let ev = a.complex_eigenvalues();
     let mut f: Vec<f64> = ev
@@ -336,15 +333,13 @@ pub struct Campbell {
 
 /// Campbell data over sun speeds `speeds_rpm` with `harmonics` mesh harmonics.
 pub fn campbell(model: &PlanetaryModel, speeds_rpm: &[f64], harmonics: usize) -> Campbell {
-    let zs = model.set.sun.teeth as f64;
-    let zr = model.set.ring.teeth as f64;
     let mut natural = Vec::new();
     let mut mesh = Vec::new();
     for &rpm in speeds_rpm {
         let fs = rpm / 60.0;
-        let wc = fs * std::f64::consts::TAU * zs / (zs + zr);
+        let wc = model.set.carrier_speed(fs * std::f64::consts::TAU);
         natural.push(frequencies_at_speed(model, wc));
-        let fm = fs * zs * zr / (zs + zr);
+        let fm = model.set.mesh_frequency(fs);
         mesh.push((1..=harmonics).map(|h| h as f64 * fm).collect());
     }
     Campbell {

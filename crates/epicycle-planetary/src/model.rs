@@ -17,6 +17,10 @@
 
 use crate::PlanetaryError;
 use crate::bearing::{BearingForce, HertzBearing};
+use crate::mesh::{
+    Central, mesh_deflections, mesh_energy, mesh_forces, ring_planet_deflection,
+    sun_planet_deflection,
+};
 use crate::state::{self, CARRIER, RING, SUN, THETA};
 use epicycle_gear::mesh_error::Harmonic;
 use epicycle_gear::stiffness::mesh_stiffness;
@@ -132,30 +136,36 @@ impl Outputs {
 }
 
 /// The translational-torsional planetary model.
+///
+/// The gear set, the bodies' masses and inertias and what is derived from them (base
+/// radii, planet geometry, mesh phases, inverse masses) are read through getters: they are
+/// fixed when the model is built, so that they stay consistent with each other. Mesh
+/// stiffness and damping, errors, backlash, supports, bearings and gravity are public
+/// fields (the modal analysis linearises a copy by setting them).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanetaryModel {
     /// The gear set.
-    pub set: PlanetarySet,
+    pub(crate) set: PlanetarySet,
     /// Number of planets N.
-    pub planets: usize,
+    pub(crate) planets: usize,
     /// Mass of each body [kg], in state order.
-    pub mass: Vec<f64>,
+    pub(crate) mass: Vec<f64>,
     /// Polar inertia of each body [kg m^2], in state order.
-    pub inertia: Vec<f64>,
+    pub(crate) inertia: Vec<f64>,
     /// 1 / mass, in state order.
     inv_mass: Vec<f64>,
     /// 1 / inertia, in state order.
     inv_inertia: Vec<f64>,
     /// Base radii of sun, planet and ring [m].
-    pub rb: (f64, f64, f64),
+    pub(crate) rb: (f64, f64, f64),
     /// Per-planet geometry.
-    pub planet: Vec<PlanetGeometry>,
+    pub(crate) planet: Vec<PlanetGeometry>,
     /// Sun-planet meshes.
     pub sun_mesh: MeshKind,
     /// Ring-planet meshes.
     pub ring_mesh: MeshKind,
     /// Ring mesh position minus sun mesh position [cycles].
-    pub ring_sun_phase: f64,
+    pub(crate) ring_sun_phase: f64,
     /// Mesh errors.
     pub errors: MeshErrors,
     /// Backlash of each mesh along the line of action [m].
@@ -169,10 +179,10 @@ pub struct PlanetaryModel {
     /// Gravity along -Y [m/s^2].
     pub gravity: f64,
     /// (sin, cos) of 2 pi times the ring-sun phase.
-    pub ring_sun_rotation: (f64, f64),
+    pub(crate) ring_sun_rotation: (f64, f64),
     /// Table-based sine and cosine for the right-hand side.
     #[serde(skip)]
-    pub trig: epicycle_gear::FastTrig,
+    pub(crate) trig: epicycle_gear::FastTrig,
 }
 
 /// The rotation by the carrier angle, for (x, y) pairs in SIMD lanes.
@@ -196,6 +206,60 @@ impl Rotation {
     fn to_carrier(self, v: F64x2) -> F64x2 {
         self.c * v - self.s * v.swap()
     }
+}
+
+/// What every planet's meshes share in one evaluation; lanes: 0 sun-planet, 1 ring-planet.
+#[derive(Clone, Copy)]
+struct MeshShared {
+    /// Sun and ring positions and twists r_b (theta - theta_c).
+    position: Central,
+    /// Their velocities and twist rates.
+    velocity: Central,
+    /// (r_bp, -r_bp): the planet's twist enters the ring mesh with the minus sign.
+    rbp_signed: F64x2,
+    /// Planet teeth per radian of planet rotation, in mesh cycles.
+    zp_cycles: f64,
+    /// Mesh-frequency error amplitudes (the ring's with the ring-sun phase folded in).
+    mesh_ac: F64x2,
+    mesh_as: F64x2,
+    /// The same times d(2 pi tau)/d(theta_p - theta_c) = -z_p.
+    mesh_rate_ac: F64x2,
+    mesh_rate_as: F64x2,
+    /// (sin, cos) of the sun and ring angles relative to the carrier (runouts).
+    runout_s: F64x2,
+    runout_c: F64x2,
+    /// Sun and ring rates relative to the carrier.
+    runout_rate: F64x2,
+    /// Mesh damping [N s/m].
+    damping: F64x2,
+    /// Torque arms of the mesh forces on sun and ring (r_bs, r_br), and on the carrier
+    /// (r_bs + r_bp, r_br - r_bp).
+    central_arm: F64x2,
+    carrier_arm: F64x2,
+}
+
+/// What the planet pass leaves for the central bodies: forces (carrier frame, (x, y)
+/// lanes) and torques of the meshes and planet bearings, and the sum over the planets of
+/// X Q_y - Y Q_x of the carrier-frame forces (with the central bodies' share).
+struct PlanetSums {
+    carrier: F64x2,
+    ring: F64x2,
+    sun: F64x2,
+    carrier_torque: f64,
+    ring_torque: f64,
+    sun_torque: f64,
+    moment: f64,
+}
+
+/// Housing supports, sun bearing and weight on the central bodies: forces in
+/// carrier-frame (x, y) lanes and the torsional supports' restoring torques.
+struct SupportForces {
+    carrier: F64x2,
+    ring: F64x2,
+    sun: F64x2,
+    carrier_torque: f64,
+    ring_torque: f64,
+    sun_torque: f64,
 }
 
 /// Fixed-frame displacement and velocity of a central body at `q` with velocity `v`
@@ -326,6 +390,62 @@ impl PlanetaryModel {
         }
     }
 
+    /// The gear set.
+    pub fn set(&self) -> &PlanetarySet {
+        &self.set
+    }
+
+    /// Number of planets N.
+    pub fn planets(&self) -> usize {
+        self.planets
+    }
+
+    /// Mass of each body [kg], in state order.
+    pub fn mass(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// Polar inertia of each body [kg m^2], in state order.
+    pub fn inertia(&self) -> &[f64] {
+        &self.inertia
+    }
+
+    /// Base radii of sun, planet and ring [m].
+    pub fn base_radii(&self) -> (f64, f64, f64) {
+        self.rb
+    }
+
+    /// Per-planet geometry, planet by planet.
+    pub fn planet_geometry(&self) -> &[PlanetGeometry] {
+        &self.planet
+    }
+
+    /// Ring mesh position minus sun mesh position [cycles].
+    pub fn ring_sun_phase(&self) -> f64 {
+        self.ring_sun_phase
+    }
+
+    /// A state at rest with every body at its nominal position.
+    pub fn rest(&self) -> Vec<f64> {
+        vec![0.0; self.state_len()]
+    }
+
+    /// A state turning as a rigid body: sun at `sun_speed` [rad/s], ring fixed, carrier and
+    /// planets at their kinematic speeds ([`PlanetarySet::carrier_speed`],
+    /// [`PlanetarySet::planet_speed_relative`]), every body at its nominal position.
+    pub fn rigid_rotation(&self, sun_speed: f64) -> Vec<f64> {
+        let mut x = self.rest();
+        let dof = self.dof();
+        let wc = self.set.carrier_speed(sun_speed);
+        let planet_rel = self.set.planet_speed_relative(sun_speed);
+        x[dof + 3 * SUN + THETA] = sun_speed;
+        x[dof + 3 * CARRIER + THETA] = wc;
+        for n in 0..self.planets {
+            x[dof + 3 * state::planet(n) + THETA] = wc + planet_rel;
+        }
+        x
+    }
+
     /// Length of the state vector.
     pub fn state_len(&self) -> usize {
         state::state_len(self.planets)
@@ -366,19 +486,30 @@ impl PlanetaryModel {
 
     /// [`Self::rhs`]; `OUT` tells whether `out` is given.
     ///
-    /// The equations are those at the top of this file, arranged for speed:
+    /// The equations are those at the top of this file, arranged for speed in three stages:
     ///
-    /// - one pass over the planets computes each planet's mesh, bearing and gravity forces
-    ///   and keeps the central bodies' sums in registers; a second, short pass turns
-    ///   forces into accelerations once the carrier's acceleration is known;
-    /// - forces given in the fixed frame (housing supports, the sun bearing, gravity) enter
-    ///   Q_theta_c with X Q_y - Y Q_x and the carrier equation removes exactly that again:
-    ///   both are left out, and the moment sum runs over the carrier-frame forces (meshes,
-    ///   planet bearings) only.
+    /// 1. [`Self::planet_pass`]: one pass over the planets computes each planet's mesh,
+    ///    bearing and gravity forces and keeps the central bodies' sums in registers;
+    /// 2. [`Self::central_supports`]: the housing supports, the sun bearing and gravity on
+    ///    carrier, ring and sun;
+    /// 3. [`Self::accelerations`]: forces into accelerations once the carrier's angular
+    ///    acceleration is known.
     ///
-    /// Every expression that forms a mesh deflection keeps the order of its terms: with
-    /// large angles rbs (theta_s - theta_c) and rbp (theta_p - theta_c) cancel to a
-    /// micrometre, and any other rounding there would show in the force.
+    /// Forces given in the fixed frame (housing supports, the sun bearing, gravity) enter
+    /// Q_theta_c with X Q_y - Y Q_x and the carrier equation removes exactly that again:
+    /// both are left out, and the moment sum runs over the carrier-frame forces (meshes,
+    /// planet bearings) only.
+    ///
+    /// A planet's two meshes are computed side by side in the two lanes of an `F64x2`:
+    /// lane 0 is the sun-planet mesh, lane 1 the ring-planet mesh (see [`crate::mesh`]).
+    ///
+    /// The order of the terms is load-bearing: the results must stay bit-identical to the
+    /// scalar formulas (every lane gives the bits of its scalar expression) and to the
+    /// signals recorded so far, and with large angles r_bs (theta_s - theta_c) and
+    /// r_bp (theta_p - theta_c) cancel to a micrometre, so any other rounding there would
+    /// show in the force. The agreement with the scalar reference model
+    /// ([`crate::reference`]) is guarded by the test `rhs_matches_the_reference_to_rounding`
+    /// (`tests/planetary/rhs.rs`).
     #[inline(always)]
     fn rhs_impl<const OUT: bool>(
         &self,
@@ -413,13 +544,48 @@ impl PlanetaryModel {
         dqc.copy_from_slice(vc);
         let tc = qc[3 * CARRIER + THETA];
         let w = vc[3 * CARRIER + THETA];
-        let trig = &self.trig;
         // (sin, cos) of the carrier angle and of the sun bearing's cage angle, in one pair.
         let cage_ratio = self.sun_bearing.as_ref().map_or(0.0, |b| b.cage_ratio);
         let cage_angle = cage_ratio * qc[3 * SUN + THETA];
-        let (s, c) = trig.sin_cos_cycles2(F64x2::new(tc * (1.0 / TAU), cage_angle * (1.0 / TAU)));
+        let (s, c) = self
+            .trig
+            .sin_cos_cycles2(F64x2::new(tc * (1.0 / TAU), cage_angle * (1.0 / TAU)));
         let (sc, cc) = (s.lo(), c.lo());
         let cage = (s.hi(), c.hi());
+
+        let shared = self.mesh_shared(qc, vc);
+        let sums =
+            self.planet_pass::<OUT>(&shared, (sc, cc), qc, vc, qp, vp, dvp, out.as_deref_mut());
+
+        let rot = Rotation {
+            c: F64x2::splat(cc),
+            s: F64x2::new(-sc, sc),
+        };
+        let w_cross = F64x2::new(-w, w);
+        let supports = self.central_supports::<OUT>(qc, vc, rot, w_cross, cage, out.as_deref_mut());
+
+        let ring_f = self.accelerations(&sums, &supports, ports, qc, vc, qp, vp, dvc, dvp, dqp);
+
+        if OUT {
+            if let Some(o) = out {
+                let m = &self.mass;
+                let (ax, ay) = (ring_f.lo() / m[RING], ring_f.hi() / m[RING]);
+                o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
+                o.ring_acceleration_carrier = (ax, ay);
+                let d = rot.to_fixed(F64x2::load_from(&qc[3 * SUN..]));
+                o.sun_displacement = (d.lo(), d.hi());
+            }
+        }
+    }
+
+    /// What every planet's meshes share in one evaluation, from the central bodies'
+    /// positions `qc` and velocities `vc` (lane 0 sun-planet, lane 1 ring-planet).
+    #[inline(always)]
+    fn mesh_shared(&self, qc: &[f64], vc: &[f64]) -> MeshShared {
+        let e = &self.errors;
+        let trig = &self.trig;
+        let tc = qc[3 * CARRIER + THETA];
+        let w = vc[3 * CARRIER + THETA];
         let (rbs, rbp, rbr) = self.rb;
         // Planet teeth per radian of planet rotation, in mesh cycles.
         let zp_cycles = self.set.planet.teeth as f64 * (1.0 / TAU);
@@ -442,46 +608,97 @@ impl PlanetaryModel {
                 as_: sg * h.ac + cg * h.as_,
             }
         };
-        let (sun_k, ring_k) = (&self.sun_mesh.stiffness, &self.ring_mesh.stiffness);
-        let pb = &self.planet_bearing;
-        // Gravity on a planet, in the carrier frame.
-        let to_rot = |fx: f64, fy: f64| (cc * fx + sc * fy, -sc * fx + cc * fy);
-        let (gx, gy) = to_rot(0.0, -self.mass[3] * self.gravity);
-
-        let (xs, ys) = (qc[3 * SUN], qc[3 * SUN + 1]);
-        let (vxs, vys) = (vc[3 * SUN], vc[3 * SUN + 1]);
-        let (xr, yr) = (qc[3 * RING], qc[3 * RING + 1]);
-        let (vxr, vyr) = (vc[3 * RING], vc[3 * RING + 1]);
-        let (xc, yc) = (qc[3 * CARRIER], qc[3 * CARRIER + 1]);
-        let (vxc, vyc) = (vc[3 * CARRIER], vc[3 * CARRIER + 1]);
-
-        // A planet's two meshes follow the same formulas: they are computed side by side in
-        // the two lanes of an F64x2, lane 0 the sun-planet and lane 1 the ring-planet mesh.
-        // The ring mesh is written with the signs moved so that both lanes are the same
-        // expression: (x_p - x_r) m_x = (x_r - x_p)(-m_x) and - r_bp theta = (-r_bp) theta
-        // exactly, so each lane gives the bits of the scalar formula.
         let pair = F64x2::new;
-        let central_x = pair(xs, xr);
-        let central_y = pair(ys, yr);
-        let central_vx = pair(vxs, vxr);
-        let central_vy = pair(vys, vyr);
-        let twist = pair(rbs * sun_rel, rbr * ring_rel);
-        let twist_rate = pair(rbs * sun_rel_rate, rbr * ring_rel_rate);
-        let rbp_signed = pair(rbp, -rbp);
         let mesh_ac = pair(e.sun_mesh.ac, ring_mesh.ac);
         let mesh_as = pair(e.sun_mesh.as_, ring_mesh.as_);
         // d(2 pi tau)/dt = -z_p (theta_p - theta_c)': the mesh-frequency error's rate is
         // the planet rate times these, the factor taken into the amplitudes once.
         let tau_per_rel = F64x2::splat(TAU * -zp_cycles);
-        let (mesh_rate_ac, mesh_rate_as) = (mesh_ac * tau_per_rel, mesh_as * tau_per_rel);
-        let runout_rate = pair(sun_rel_rate, ring_rel_rate);
-        let damping = pair(self.sun_mesh.damping, self.ring_mesh.damping);
-        let backlash = F64x2::splat(self.backlash);
-        let minus_backlash = F64x2::splat(-self.backlash);
+        MeshShared {
+            position: Central {
+                x: pair(qc[3 * SUN], qc[3 * RING]),
+                y: pair(qc[3 * SUN + 1], qc[3 * RING + 1]),
+                twist: pair(rbs * sun_rel, rbr * ring_rel),
+            },
+            velocity: Central {
+                x: pair(vc[3 * SUN], vc[3 * RING]),
+                y: pair(vc[3 * SUN + 1], vc[3 * RING + 1]),
+                twist: pair(rbs * sun_rel_rate, rbr * ring_rel_rate),
+            },
+            rbp_signed: pair(rbp, -rbp),
+            zp_cycles,
+            mesh_ac,
+            mesh_as,
+            mesh_rate_ac: mesh_ac * tau_per_rel,
+            mesh_rate_as: mesh_as * tau_per_rel,
+            runout_s,
+            runout_c,
+            runout_rate: pair(sun_rel_rate, ring_rel_rate),
+            damping: pair(self.sun_mesh.damping, self.ring_mesh.damping),
+            central_arm: pair(rbs, rbr),
+            carrier_arm: pair(rbs + rbp, rbr - rbp),
+        }
+    }
+
+    /// Mesh errors of planet `n` and their rates (lane 0 sun-planet, lane 1 ring-planet:
+    /// `Harmonic::at` and `Harmonic::rate` in lanes), from (sin, cos) of the planet angle
+    /// (`spn`, `cpn`) and of the sun mesh phase (`sms`, `cms`), all splat.
+    #[inline(always)]
+    fn mesh_errors(
+        &self,
+        shared: &MeshShared,
+        n: usize,
+        (spn, cpn): (F64x2, F64x2),
+        (sms, cms): (F64x2, F64x2),
+        rel_rate: f64,
+    ) -> (F64x2, F64x2) {
+        let e = &self.errors;
+        let pair = F64x2::new;
+        let (ps, pr) = (e.planet_sun[n], e.planet_ring[n]);
+        let (planet_ac, planet_as) = (pair(ps.ac, pr.ac), pair(ps.as_, pr.as_));
+        let (rs, rr) = (e.sun_runout[n], e.ring_runout[n]);
+        let (runout_ac, runout_as) = (pair(rs.ac, rr.ac), pair(rs.as_, rr.as_));
+        let (runout_s, runout_c) = (shared.runout_s, shared.runout_c);
+        let err = (sms * shared.mesh_ac + cms * shared.mesh_as)
+            + (spn * planet_ac + cpn * planet_as)
+            + (runout_s * runout_ac + runout_c * runout_as);
+        let err_rate = ((cms * shared.mesh_rate_ac - sms * shared.mesh_rate_as)
+            + (cpn * planet_ac - spn * planet_as))
+            * F64x2::splat(rel_rate)
+            + (runout_c * runout_ac - runout_s * runout_as) * shared.runout_rate;
+        (err, err_rate)
+    }
+
+    /// Stage 1, the planet pass: each planet's two mesh forces (lane 0 sun-planet, lane 1
+    /// ring-planet), its bearing force on the carrier pin and its weight. The forces on
+    /// each planet go into its acceleration slots `dvp` (divided by mass and inertia in
+    /// stage 3); the reactions on sun, ring and carrier and the moment sum are returned.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn planet_pass<const OUT: bool>(
+        &self,
+        shared: &MeshShared,
+        (sc, cc): (f64, f64),
+        qc: &[f64],
+        vc: &[f64],
+        qp: &[f64],
+        vp: &[f64],
+        dvp: &mut [f64],
+        mut out: Option<&mut Outputs>,
+    ) -> PlanetSums {
+        let trig = &self.trig;
+        let tc = qc[3 * CARRIER + THETA];
+        let w = vc[3 * CARRIER + THETA];
+        let zp_cycles = shared.zp_cycles;
+        let (sun_k, ring_k) = (&self.sun_mesh.stiffness, &self.ring_mesh.stiffness);
+        let pb = &self.planet_bearing;
+        // Gravity on a planet, in the carrier frame.
+        let to_rot = |fx: f64, fy: f64| (cc * fx + sc * fy, -sc * fx + cc * fy);
+        let (gx, gy) = to_rot(0.0, -self.mass[3] * self.gravity);
+        let (xc, yc) = (qc[3 * CARRIER], qc[3 * CARRIER + 1]);
+        let (vxc, vyc) = (vc[3 * CARRIER], vc[3 * CARRIER + 1]);
+        let pair = F64x2::new;
         let zero = F64x2::splat(0.0);
-        // Torque arms of the mesh forces on sun and ring, and on the carrier.
-        let central_arm = pair(rbs, rbr);
-        let carrier_arm = pair(rbs + rbp, rbr - rbp);
 
         // Forces on the central bodies from the meshes and planet bearings, summed planet
         // by planet in registers: (sun, ring) in lanes, the carrier's alone.
@@ -505,42 +722,34 @@ impl PlanetaryModel {
             let tau_r = tau_s + self.ring_sun_phase;
             // (sin, cos) of the planet angle (lane 0) and the sun mesh phase (lane 1).
             let (s, c) = trig.sin_cos_cycles2(pair(rel * (1.0 / TAU), tau_s));
-            let (spn, cpn, sms, cms) = (s.splat_lo(), c.splat_lo(), s.splat_hi(), c.splat_hi());
+            let planet_angle = (s.splat_lo(), c.splat_lo());
+            let mesh_phase = (s.splat_hi(), c.splat_hi());
+            let (err, err_rate) = self.mesh_errors(shared, n, planet_angle, mesh_phase, rel_rate);
 
-            // Mesh errors (Harmonic::at and ::rate in lanes).
-            let (ps, pr) = (e.planet_sun[n], e.planet_ring[n]);
-            let (planet_ac, planet_as) = (pair(ps.ac, pr.ac), pair(ps.as_, pr.as_));
-            let (rs, rr) = (e.sun_runout[n], e.ring_runout[n]);
-            let (runout_ac, runout_as) = (pair(rs.ac, rr.ac), pair(rs.as_, rr.as_));
-            let err = (sms * mesh_ac + cms * mesh_as)
-                + (spn * planet_ac + cpn * planet_as)
-                + (runout_s * runout_ac + runout_c * runout_as);
-            let err_rate = ((cms * mesh_rate_ac - sms * mesh_rate_as)
-                + (cpn * planet_ac - spn * planet_as))
-                * F64x2::splat(rel_rate)
-                + (runout_c * runout_ac - runout_s * runout_as) * runout_rate;
-
-            // Deflections and their rates.
+            // Deflections and their rates, then the forces.
             let normal_x = pair(pg.n_sun.0, -pg.n_ring.0);
             let normal_y = pair(pg.n_sun.1, -pg.n_ring.1);
-            let d = (central_x - F64x2::splat(xp)) * normal_x
-                + (central_y - F64x2::splat(yp)) * normal_y
-                + twist
-                + rbp_signed * F64x2::splat(rel)
-                - err;
-            let dd = (central_vx - F64x2::splat(vxp)) * normal_x
-                + (central_vy - F64x2::splat(vyp)) * normal_y
-                + twist_rate
-                + rbp_signed * F64x2::splat(rel_rate)
-                - err_rate;
-
-            // Mesh forces without branches: k delta + c delta' in contact (delta > 0),
-            // k (delta + b) + c delta' in back-flank contact (delta < -b), none in the backlash.
+            let rbp_signed = shared.rbp_signed;
+            let d = mesh_deflections(
+                shared.position,
+                normal_x,
+                normal_y,
+                (xp, yp),
+                rbp_signed,
+                rel,
+                err,
+            );
+            let dd = mesh_deflections(
+                shared.velocity,
+                normal_x,
+                normal_y,
+                (vxp, vyp),
+                rbp_signed,
+                rel_rate,
+                err_rate,
+            );
             let k = MeshStiffnessModel::eval_pair(sun_k, ring_k, pair(tau_s, tau_r));
-            let in_contact = d.gt(zero);
-            let squeezed = d + backlash;
-            let force = k * in_contact.select(d, squeezed) + damping * dd;
-            let f = (in_contact | minus_backlash.gt(d)).and(force);
+            let f = mesh_forces(d, dd, k, shared.damping, self.backlash);
 
             // Planet bearing, in the carrier frame.
             let fbx = -pb.kx * (xp - xc) - pb.cx * (vxp - vxc);
@@ -551,8 +760,8 @@ impl PlanetaryModel {
             let (fnx, fny) = (f * normal_x, f * normal_y);
             central_fx = central_fx - fnx;
             central_fy = central_fy - fny;
-            central_t = central_t - f * central_arm;
-            let carrier = f * carrier_arm;
+            central_t = central_t - f * shared.central_arm;
+            let carrier = f * shared.carrier_arm;
             fct = fct + carrier.lo() + carrier.hi();
             fcx -= fbx;
             fcy -= fby;
@@ -580,21 +789,38 @@ impl PlanetaryModel {
         let (fsx, frx) = (central_fx.lo(), central_fx.hi());
         let (fsy, fry) = (central_fy.lo(), central_fy.hi());
         let (fst, frt) = (central_t.lo(), central_t.hi());
+        let (xs, ys) = (qc[3 * SUN], qc[3 * SUN + 1]);
+        let (xr, yr) = (qc[3 * RING], qc[3 * RING + 1]);
         moment += xc * fcy - yc * fcx + xr * fry - yr * frx + xs * fsy - ys * fsx;
+        PlanetSums {
+            carrier: F64x2::new(fcx, fcy),
+            ring: F64x2::new(frx, fry),
+            sun: F64x2::new(fsx, fsy),
+            carrier_torque: fct,
+            ring_torque: frt,
+            sun_torque: fst,
+            moment,
+        }
+    }
 
-        // Housing supports (fixed frame), the sun bearing and gravity on the central bodies:
-        // the force F in the fixed frame, rotated into the carrier frame, R^T F; and the
-        // torsional support's torque.
-        let rot = Rotation {
-            c: F64x2::splat(cc),
-            s: F64x2::new(-sc, sc),
-        };
-        let w_cross = F64x2::new(-w, w);
+    /// Stage 2, supports and bearing: the housing supports (fixed frame), the sun bearing
+    /// and gravity on carrier, ring and sun, each as the force F in the fixed frame rotated
+    /// into the carrier frame, R^T F, and the torsional support's torque.
+    #[inline(always)]
+    fn central_supports<const OUT: bool>(
+        &self,
+        qc: &[f64],
+        vc: &[f64],
+        rot: Rotation,
+        w_cross: F64x2,
+        cage: (f64, f64),
+        out: Option<&mut Outputs>,
+    ) -> SupportForces {
         let g = self.gravity;
         let m = &self.mass;
         let support = &self.support;
         let no_force = F64x2::splat(0.0);
-        let (qc_f, tqc) = support_force(
+        let (carrier, carrier_torque) = support_force(
             &support[CARRIER],
             m[CARRIER] * g,
             &qc[0..3],
@@ -603,7 +829,7 @@ impl PlanetaryModel {
             rot,
             no_force,
         );
-        let (qr_f, tqr) = support_force(
+        let (ring, ring_torque) = support_force(
             &support[RING],
             m[RING] * g,
             &qc[3..6],
@@ -612,13 +838,14 @@ impl PlanetaryModel {
             rot,
             no_force,
         );
-        let (sun_q, sun_v) = (F64x2::new(xs, ys), F64x2::new(vxs, vys));
         let bearing = match &self.sun_bearing {
             Some(bearing) => {
+                let sun_q = F64x2::load_from(&qc[3 * SUN..]);
+                let sun_v = F64x2::load_from(&vc[3 * SUN..]);
                 let (d, vf) = to_fixed(sun_q, sun_v, w_cross, rot);
                 let bf = bearing.force_sum::<OUT>(d.lo(), d.hi(), vf.lo(), vf.hi(), cage);
                 if OUT {
-                    if let Some(o) = out.as_deref_mut() {
+                    if let Some(o) = out {
                         o.bearing = bf;
                     }
                 }
@@ -626,7 +853,7 @@ impl PlanetaryModel {
             }
             None => no_force,
         };
-        let (qs_f, tqs) = support_force(
+        let (sun, sun_torque) = support_force(
             &support[SUN],
             m[SUN] * g,
             &qc[6..9],
@@ -635,8 +862,39 @@ impl PlanetaryModel {
             rot,
             bearing,
         );
+        SupportForces {
+            carrier,
+            ring,
+            sun,
+            carrier_torque,
+            ring_torque,
+            sun_torque,
+        }
+    }
 
-        let wdot = (fct - tqc + ports.carrier_torque - moment) * self.inv_inertia[CARRIER];
+    /// Stage 3, accelerations: the carrier's angular acceleration from its equation, then
+    /// every body's rotating-frame accelerations from the forces of stages 1 and 2 (the
+    /// planets' forces are read from, and replaced in, `dvp`). Returns the total force on
+    /// the ring (carrier frame), for the outputs.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn accelerations(
+        &self,
+        sums: &PlanetSums,
+        supports: &SupportForces,
+        ports: Ports,
+        qc: &[f64],
+        vc: &[f64],
+        qp: &[f64],
+        vp: &[f64],
+        dvc: &mut [f64],
+        dvp: &mut [f64],
+        dqp: &mut [f64],
+    ) -> F64x2 {
+        let w = vc[3 * CARRIER + THETA];
+        let wdot = (sums.carrier_torque - supports.carrier_torque + ports.carrier_torque
+            - sums.moment)
+            * self.inv_inertia[CARRIER];
         // Rotating-frame accelerations of a body at P = (X, Y) with velocity V under the
         // force F, in (x, y) lanes:
         //   F / m + 2 w (v_y, -v_x) + w^2 (X, Y) + w' (Y, -X).
@@ -648,19 +906,24 @@ impl PlanetaryModel {
         };
         let im = &self.inv_mass;
         let ii = &self.inv_inertia;
-        let carrier_f = F64x2::new(fcx, fcy) + qc_f;
-        let ring_f = F64x2::new(frx, fry) + qr_f;
-        let sun_f = F64x2::new(fsx, fsy) + qs_f;
-        let carrier_q = F64x2::new(xc, yc);
-        let carrier_v = F64x2::new(vxc, vyc);
-        let ring_q = F64x2::new(xr, yr);
-        let ring_v = F64x2::new(vxr, vyr);
+        let carrier_f = sums.carrier + supports.carrier;
+        let ring_f = sums.ring + supports.ring;
+        let sun_f = sums.sun + supports.sun;
+        let body = |b: usize| {
+            (
+                F64x2::load_from(&qc[3 * b..]),
+                F64x2::load_from(&vc[3 * b..]),
+            )
+        };
+        let (carrier_q, carrier_v) = body(CARRIER);
+        let (ring_q, ring_v) = body(RING);
+        let (sun_q, sun_v) = body(SUN);
         accel(carrier_f, carrier_q, carrier_v, im[CARRIER]).store_to(&mut dvc[0..2]);
         dvc[3 * CARRIER + THETA] = wdot;
         accel(ring_f, ring_q, ring_v, im[RING]).store_to(&mut dvc[3..5]);
-        dvc[3 * RING + THETA] = (frt - tqr) * ii[RING];
+        dvc[3 * RING + THETA] = (sums.ring_torque - supports.ring_torque) * ii[RING];
         accel(sun_f, sun_q, sun_v, im[SUN]).store_to(&mut dvc[6..8]);
-        dvc[3 * SUN + THETA] = (fst - tqs + ports.sun_torque) * ii[SUN];
+        dvc[3 * SUN + THETA] = (sums.sun_torque - supports.sun_torque + ports.sun_torque) * ii[SUN];
         let planets = self
             .planet
             .iter()
@@ -677,18 +940,8 @@ impl PlanetaryModel {
             accel(f, p, F64x2::load_from(vn), inv_m).store_to(dvn);
             dvn[2] *= inv_j;
         }
-
-        if OUT {
-            if let Some(o) = out {
-                let (ax, ay) = (ring_f.lo() / m[RING], ring_f.hi() / m[RING]);
-                o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
-                o.ring_acceleration_carrier = (ax, ay);
-                let d = rot.to_fixed(sun_q);
-                o.sun_displacement = (d.lo(), d.hi());
-            }
-        }
+        ring_f
     }
-
     /// Kinetic energy in the fixed frame [J].
     pub fn kinetic_energy(&self, x: &[f64]) -> f64 {
         let nb = self.planets + 3;
@@ -715,29 +968,17 @@ impl PlanetaryModel {
         let (rbs, rbp, rbr) = self.rb;
         let zp = self.set.planet.teeth as f64;
         let mut u = 0.0;
-        let spring = |d: f64, k: f64, b: f64| {
-            if d > 0.0 {
-                0.5 * k * d * d
-            } else if d < -b {
-                0.5 * k * (d + b).powi(2)
-            } else {
-                0.0
-            }
-        };
+        let at = |b: usize| (q[3 * b], q[3 * b + 1]);
         for (n, pg) in self.planet.iter().enumerate() {
             let p = 3 + n;
             let rel = q[3 * p + THETA] - tc;
             let tau_s = pg.sun_phase0 - zp * rel / TAU;
-            let d_s = (q[3 * SUN] - q[3 * p]) * pg.n_sun.0
-                + (q[3 * SUN + 1] - q[3 * p + 1]) * pg.n_sun.1
-                + rbs * (q[3 * SUN + THETA] - tc)
-                + rbp * rel;
-            let d_r = (q[3 * p] - q[3 * RING]) * pg.n_ring.0
-                + (q[3 * p + 1] - q[3 * RING + 1]) * pg.n_ring.1
-                + rbr * (q[3 * RING + THETA] - tc)
-                - rbp * rel;
-            u += spring(d_s, self.sun_mesh.stiffness.eval(tau_s), self.backlash);
-            u += spring(
+            let sun_twist = rbs * (q[3 * SUN + THETA] - tc);
+            let ring_twist = rbr * (q[3 * RING + THETA] - tc);
+            let d_s = sun_planet_deflection(pg.n_sun, at(SUN), at(p), sun_twist, rbp * rel);
+            let d_r = ring_planet_deflection(pg.n_ring, at(RING), at(p), ring_twist, rbp * rel);
+            u += mesh_energy(d_s, self.sun_mesh.stiffness.eval(tau_s), self.backlash);
+            u += mesh_energy(
                 d_r,
                 self.ring_mesh.stiffness.eval(tau_s + self.ring_sun_phase),
                 self.backlash,

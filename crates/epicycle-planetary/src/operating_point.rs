@@ -12,7 +12,6 @@
 //! steps on a central-difference Jacobian of the residual itself, which has the meshes'
 //! actual contact states (a semismooth Newton iteration).
 
-use crate::driver::rigid_rotation;
 use crate::modal::{linearised, mass_matrix, stiffness_matrix};
 use crate::model::{PlanetaryModel, Ports};
 use crate::state::{CARRIER, THETA, pos};
@@ -73,7 +72,7 @@ pub fn operating_point(model: &PlanetaryModel, sun_speed: f64, sun_torque: f64) 
         sun_torque,
         carrier_torque: -sun_torque * ratio,
     };
-    let mut x = rigid_rotation(model, sun_speed);
+    let mut x = model.rigid_rotation(sun_speed);
     let lin = linearised(model);
     let m = mass_matrix(model);
     let k = stiffness_matrix(&lin);

@@ -80,13 +80,13 @@ impl Recording {
 
 /// Total inertia seen by the motor shaft, for the speed-loop tuning [kg m^2].
 pub fn reflected_inertia(cfg: &Config, gear: &PlanetaryModel) -> f64 {
-    let ratio = gear.set.ratio();
-    let zs = gear.set.sun.teeth as f64;
-    let zp = gear.set.planet.teeth as f64;
+    let ratio = gear.set().ratio();
+    let zs = gear.set().sun.teeth as f64;
+    let zp = gear.set().planet.teeth as f64;
     let wc = 1.0 / ratio;
     let wp = wc - zs / zp * (1.0 - wc);
-    let n = gear.planets as f64;
-    let rc = gear.set.center_distance;
+    let n = gear.planets() as f64;
+    let rc = gear.set().center_distance;
     cfg.motor.rotor_inertia_kg_m2
         + cfg.gear.sun.inertia_kg_m2
         + (cfg.carrier.inertia_kg_m2
@@ -128,7 +128,7 @@ pub fn initial_state(train: &mut DriveTrain, scenario: &Scenario) -> (Vec<f64>, 
     let mut x = vec![0.0; train.len()];
     let mut residual = None;
     if scenario.initial == Initial::OperatingPoint {
-        let ratio = train.gear.set.ratio();
+        let ratio = train.gear.set().ratio();
         let w = scenario.speed.at(0.0) * RPM;
         let wc = w / ratio;
         let t_load = -train.load.torque_at(0.0, wc);
@@ -204,7 +204,7 @@ fn fill_row(train: &DriveTrain, s: &Snapshot, row: &mut Vec<f64>) {
         g.bearing.kx,
         g.bearing.ky,
     ]);
-    for n in 0..train.gear.planets {
+    for n in 0..train.gear.planets() {
         row.extend_from_slice(&[
             g.sun_mesh_force[n],
             g.ring_mesh_force[n],
@@ -227,11 +227,11 @@ pub fn simulate(
     let setup_wall_s = t0.elapsed().as_secs_f64();
     let t0 = std::time::Instant::now();
     let (h, per_sample) = scenario.step_plan();
-    let (chosen, idx) = selected_channels(scenario, train.gear.planets);
+    let (chosen, idx) = selected_channels(scenario, train.gear.planets());
     let all_channels = idx
         .iter()
         .copied()
-        .eq(0..channels(train.gear.planets).len());
+        .eq(0..channels(train.gear.planets()).len());
     let mut dec = Decimator::new(per_sample, chosen.len());
     let half = dec.delay();
     // Start feeding the filter early enough to centre it on the first output.

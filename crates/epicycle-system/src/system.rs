@@ -190,8 +190,8 @@ impl DriveTrain {
     /// The snapshot's gearbox outputs, sized for this train's planets (allocates only the
     /// first time, or when the snapshot was sized for another train).
     pub fn gear_outputs<'s>(&self, snap: &'s mut Snapshot) -> &'s mut Outputs {
-        if snap.gear.sun_mesh_force.len() != self.gear.planets {
-            snap.gear = Outputs::new(self.gear.planets);
+        if snap.gear.sun_mesh_force.len() != self.gear.planets() {
+            snap.gear = Outputs::new(self.gear.planets());
         }
         &mut snap.gear
     }

@@ -87,8 +87,8 @@ pub fn run(a: Args) -> miette::Result<()> {
     let model =
         PlanetaryModel::from_config(&loaded.config).map_err(|e| loaded.field_error(e.field()))?;
     let analysis = modes(&model);
-    let zs = model.set.sun.teeth as f64;
-    let zr = model.set.ring.teeth as f64;
+    let zs = model.set().sun.teeth as f64;
+    let zr = model.set().ring.teeth as f64;
     let at_speed = a.speed.map(|rpm| {
         frequencies_at_speed(&model, rpm / 60.0 * std::f64::consts::TAU * zs / (zs + zr))
     });
@@ -133,7 +133,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         &curves,
         &crossings,
         a.max_freq,
-        model.planets,
+        model.planets(),
     )?);
 
     let elastic: Vec<f64> = analysis
@@ -161,7 +161,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         })
         .collect();
     let summary = Summary {
-        planets: model.planets,
+        planets: model.planets(),
         speed_rpm: a.speed,
         modes: rows,
         crossings,

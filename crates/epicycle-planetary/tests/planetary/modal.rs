@@ -1,0 +1,112 @@
+//! Natural modes (Lin and Parker), the free train's rigid-body mode, gyroscopic
+//! frequencies and Campbell data.
+
+use epicycle_params::{BearingModel, Config, load_str};
+use epicycle_planetary::PlanetaryModel;
+use epicycle_planetary::modal::{ModeKind, campbell, frequencies_at_speed, modes};
+
+/// A standard set z_s = 40, z_p = 20, z_r = 80 (m = 2, a = 60 mm) that assembles with
+/// 3, 4 and 5 equally spaced planets, on isotropic linear supports as in Lin and Parker.
+fn lin_parker_like(n: u32) -> PlanetaryModel {
+    let mut c: Config = load_str(
+        &format!(
+            "[gear]\nworking_center_distance_mm = 60.0\n[gear.sun]\nteeth = 40\n[gear.planet]\nteeth = 20\nprofile_shift = 0.0\n[gear.ring]\nteeth = 80\n[planets]\ncount = {n}\n[mesh]\nsun_planet_stiffness_n_per_m = 5.0e8\nring_planet_stiffness_n_per_m = 5.0e8\n"
+        ),
+        "lp.toml",
+    )
+    .unwrap();
+    c.sun_bearing.model = BearingModel::None;
+    c.supports.gravity_m_per_s2 = 0.0;
+    c.supports.sun.kx_n_per_m = 1e8;
+    c.supports.sun.ky_n_per_m = 1e8;
+    c.supports.sun.ku_n_per_m = 1e8;
+    c.supports.carrier.ku_n_per_m = 1e8;
+    PlanetaryModel::from_config(&c).unwrap()
+}
+
+#[test]
+fn modal_structure_of_lin_and_parker_for_3_4_5_planets() {
+    for n in [3usize, 4, 5] {
+        let m = lin_parker_like(n as u32);
+        let a = modes(&m);
+        assert_eq!(a.modes.len(), 3 * (n + 3), "N = {n}");
+        let count = |k: ModeKind| a.modes.iter().filter(|m| m.kind == k).count();
+        assert_eq!(
+            count(ModeKind::Mixed),
+            0,
+            "N = {n}: {:?}",
+            a.modes
+                .iter()
+                .map(|m| (m.frequency_hz, m.kind))
+                .collect::<Vec<_>>()
+        );
+        assert_eq!(count(ModeKind::RigidBody), 0);
+        assert_eq!(count(ModeKind::Rotational), 6, "N = {n}");
+        assert_eq!(count(ModeKind::Translational), 12, "N = {n}");
+        assert_eq!(count(ModeKind::Planet), 3 * (n - 3), "N = {n}");
+        for mode in &a.modes {
+            let expected = match mode.kind {
+                ModeKind::Rotational => 1,
+                ModeKind::Translational => 2,
+                ModeKind::Planet => n - 3,
+                _ => unreachable!(),
+            };
+            assert_eq!(
+                mode.multiplicity, expected,
+                "N = {n}, {} Hz {:?}",
+                mode.frequency_hz, mode.kind
+            );
+            // Central members: translation only in translational modes, rotation only in rotational ones.
+            let s = &mode.shape;
+            let norm = s.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let trans = (0..3)
+                .map(|b| s[3 * b].hypot(s[3 * b + 1]))
+                .fold(0.0, f64::max)
+                / norm;
+            let rot = (0..3).map(|b| s[3 * b + 2].abs()).fold(0.0, f64::max) / norm;
+            match mode.kind {
+                ModeKind::Rotational => assert!(trans < 1e-5),
+                ModeKind::Translational => assert!(rot < 1e-5),
+                ModeKind::Planet => assert!(trans < 1e-5 && rot < 1e-5),
+                _ => {}
+            }
+        }
+    }
+}
+
+#[test]
+fn free_train_has_one_rigid_body_mode() {
+    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    let a = modes(&m);
+    assert_eq!(a.modes.len(), 18);
+    assert_eq!(
+        a.modes
+            .iter()
+            .filter(|m| m.kind == ModeKind::RigidBody)
+            .count(),
+        1
+    );
+    assert!(a.modes[1].frequency_hz > 10.0);
+}
+
+#[test]
+fn gyroscopic_frequencies_reduce_to_the_static_ones_at_zero_speed() {
+    let m = lin_parker_like(3);
+    let f0: Vec<f64> = modes(&m).modes.iter().map(|m| m.frequency_hz).collect();
+    let fz = frequencies_at_speed(&m, 0.0);
+    assert_eq!(fz.len(), f0.len());
+    for (a, b) in f0.iter().zip(&fz) {
+        assert!((a - b).abs() < 1e-4 * a.max(1.0), "{a} vs {b}");
+    }
+    // At speed the translational pairs split (gyroscopic coupling).
+    let fs = frequencies_at_speed(&m, 150.0);
+    let split = f0
+        .iter()
+        .zip(&fs)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(split > 1e-3, "no speed effect: {split}");
+    let c = campbell(&m, &[0.0, 1500.0], 3);
+    assert_eq!(c.mesh_harmonics_hz[1].len(), 3);
+    assert!((c.mesh_harmonics_hz[1][0] - 25.0 * 40.0 * 80.0 / 120.0).abs() < 1e-9);
+}

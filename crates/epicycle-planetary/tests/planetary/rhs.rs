@@ -1,0 +1,189 @@
+//! The right-hand side: it never allocates, and it agrees with the scalar reference model
+//! ([`epicycle_planetary::reference`]) to rounding.
+
+use crate::common::{ALLOCATIONS, COUNTING, clean_config};
+use epicycle_params::{BearingModel, Config, StiffnessModel};
+use epicycle_planetary::reference::{self, SplitMix, flatten, random_state};
+use epicycle_planetary::{PlanetaryModel, Ports};
+
+#[test]
+fn rhs_does_not_allocate_and_has_the_state_length() {
+    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    assert_eq!(m.state_len(), 36);
+    let x = m.rigid_rotation(50.0);
+    let mut dx = vec![0.0; 36];
+    let mut out = epicycle_planetary::Outputs::new(3);
+    COUNTING.with(|c| c.set(true));
+    for _ in 0..100 {
+        m.rhs(&x, Ports::default(), &mut dx, None);
+        m.rhs(&x, Ports::default(), &mut dx, Some(&mut out));
+    }
+    COUNTING.with(|c| c.set(false));
+    assert_eq!(
+        ALLOCATIONS.load(std::sync::atomic::Ordering::SeqCst),
+        0,
+        "the right-hand side allocated"
+    );
+    assert!(dx.iter().all(|v| v.is_finite()));
+}
+
+/// Every model the comparison with the reference runs on: N = 3 to 6, the three stiffness
+/// models, with and without the Hertz bearing (with and without clearance), with and
+/// without gravity, and the linearised model of the modal analysis.
+fn comparison_models() -> Vec<(String, PlanetaryModel)> {
+    let mut v = Vec::new();
+    let mut add = |name: &str, c: Config| {
+        v.push((name.to_string(), PlanetaryModel::from_config(&c).unwrap()));
+    };
+    add("default", Config::default());
+    let mut c = Config::default();
+    c.sun_bearing.clearance_um = 3.0;
+    add("bearing clearance", c);
+    let mut c = Config::default();
+    c.sun_bearing.model = BearingModel::None;
+    c.supports.sun.kx_n_per_m = 1e8;
+    c.supports.sun.ky_n_per_m = 1e8;
+    c.supports.sun.ku_n_per_m = 1e7;
+    c.supports.sun.damping_ratio = 0.05;
+    c.supports.carrier.ku_n_per_m = 1e6;
+    add("no hertz bearing", c);
+    let mut c = Config::default();
+    c.mesh.stiffness_model = StiffnessModel::Table;
+    c.supports.gravity_m_per_s2 = 0.0;
+    add("table stiffness, no gravity", c);
+    let mut c = clean_config();
+    c.supports.gravity_m_per_s2 = 9.81;
+    c.sun_bearing.clearance_um = 1.0;
+    add("mean stiffness, no errors", c);
+    for n in [3u32, 4, 5, 6] {
+        let mut c: Config = epicycle_params::load_str(
+            &format!(
+                "[gear]\nworking_center_distance_mm = 60.0\n[gear.sun]\nteeth = 40\n[gear.planet]\nteeth = 20\nprofile_shift = 0.0\n[gear.ring]\nteeth = 80\n[planets]\ncount = {n}\n"
+            ),
+            "set.toml",
+        )
+        .unwrap();
+        c.mesh_error.planet_runout_phase_deg = (0..n).map(|i| 10.0 + 65.0 * i as f64).collect();
+        c.mesh_error.sun_planet_mesh_phase_deg = 30.0;
+        c.mesh_error.ring_planet_mesh_phase_deg = -50.0;
+        if n % 2 == 0 {
+            c.sun_bearing.clearance_um = 2.0;
+        } else {
+            c.sun_bearing.model = BearingModel::None;
+            c.supports.sun.kx_n_per_m = 2e8;
+            c.supports.sun.ky_n_per_m = 1e8;
+        }
+        if n == 5 {
+            c.mesh.stiffness_model = StiffnessModel::Table;
+        }
+        add(&format!("N = {n}"), c);
+    }
+    let lin = epicycle_planetary::modal::linearised(&v[0].1);
+    v.push(("linearised".to_string(), lin));
+    v
+}
+
+/// The right-hand side agrees with the reference (the algorithm before it was restructured
+/// for speed) to rounding on random states: meshes in contact, in the backlash and in
+/// back-flank contact, bearing balls in and out of contact, several speeds, angles and
+/// port torques, with and without outputs. Each component is compared relative to its
+/// scale, the largest magnitude it takes over the samples of the same model and
+/// deflection class. Worst difference observed: see `RHS_TOLERANCE`.
+#[test]
+fn rhs_matches_the_reference_to_rounding() {
+    let mut rng = SplitMix(0x5EED_1234_ABCD_0001);
+    let mut worst = (0.0f64, String::new());
+    let mut back_contact = 0usize;
+    let mut in_backlash = 0usize;
+    let mut partly_loaded = 0usize;
+    for (name, m) in comparison_models() {
+        let reference = reference::Reference::new(&m);
+        let len = m.state_len();
+        for amp in [3e-7, 3e-6, 3e-5, 1.5e-4] {
+            let mut samples = Vec::new();
+            for i in 0..240 {
+                let ws = [0.0, 62.8, -150.0, 300.0][i % 4];
+                let angle = [0.5, 50.0, 2000.0][i % 3];
+                let x = random_state(&m, &mut rng, ws, angle, amp);
+                let ports = Ports {
+                    sun_torque: 30.0 * rng.sym(),
+                    carrier_torque: 200.0 * rng.sym(),
+                };
+                let with_outputs = i % 2 == 0;
+                let (mut dx_ref, mut dx) = (vec![0.0; len], vec![f64::NAN; len]);
+                let mut o_ref = epicycle_planetary::Outputs::new(m.planets());
+                let mut o = epicycle_planetary::Outputs::new(m.planets());
+                if with_outputs {
+                    reference.rhs(&m, &x, ports, &mut dx_ref, Some(&mut o_ref));
+                    m.rhs(&x, ports, &mut dx, Some(&mut o));
+                    if let Some(b) = &m.sun_bearing {
+                        let l = o_ref.bearing.loaded;
+                        partly_loaded += usize::from(l > 0 && l < b.balls);
+                    }
+                    for d in o_ref
+                        .sun_mesh_deflection
+                        .iter()
+                        .chain(&o_ref.ring_mesh_deflection)
+                    {
+                        if *d < -m.backlash {
+                            back_contact += 1;
+                        } else if *d < 0.0 {
+                            in_backlash += 1;
+                        }
+                    }
+                } else {
+                    reference.rhs(&m, &x, ports, &mut dx_ref, None);
+                    m.rhs(&x, ports, &mut dx, None);
+                }
+                let (a, b) = if with_outputs {
+                    (flatten(&dx_ref, Some(&o_ref)), flatten(&dx, Some(&o)))
+                } else {
+                    (flatten(&dx_ref, None), flatten(&dx, None))
+                };
+                samples.push((a, b));
+            }
+            let width = samples.iter().map(|s| s.0.len()).max().unwrap();
+            let mut scale = vec![0.0f64; width];
+            for (a, _) in &samples {
+                for (s, v) in scale.iter_mut().zip(a) {
+                    *s = s.max(v.abs());
+                }
+            }
+            for (a, b) in &samples {
+                for (j, (u, v)) in a.iter().zip(b).enumerate() {
+                    let err = if u == v {
+                        0.0
+                    } else {
+                        (u - v).abs() / scale[j]
+                    };
+                    assert!(
+                        err <= RHS_TOLERANCE,
+                        "{name}, deflections {amp:e} m, component {j}: {v:e} vs reference {u:e} \
+                         (scale {:e}, relative difference {err:e})",
+                        scale[j]
+                    );
+                    if err > worst.0 {
+                        worst = (err, format!("{name}, deflections {amp:e} m, component {j}"));
+                    }
+                }
+            }
+        }
+    }
+    // The samples do reach every branch: back-flank contact, the backlash, and bearings
+    // with some balls loaded and others not.
+    assert!(
+        back_contact > 100 && in_backlash > 100 && partly_loaded > 100,
+        "{back_contact} {in_backlash} {partly_loaded}"
+    );
+    println!(
+        "worst relative difference against the reference: {:e} ({}); {back_contact} {in_backlash} {partly_loaded}",
+        worst.0, worst.1
+    );
+}
+
+/// Largest difference allowed between `PlanetaryModel::rhs` and the reference, relative to
+/// each component's scale. Worst observed: 5.5e-14, in the carrier's angular acceleration
+/// (N = 4, back-flank deflections), which no longer forms and removes the moments of the
+/// fixed-frame forces; mesh forces, deflections and stiffnesses and the other outputs agree
+/// within 2e-15.
+const RHS_TOLERANCE: f64 = 1e-12;
