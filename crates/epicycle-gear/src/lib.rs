@@ -6,7 +6,9 @@
 //! - [`geometry`]: the tooth system, each gear (ISO 21771 / DIN 3960; the internal ring
 //!   included), the sun-planet and ring-planet pairs (working pressure angle, centre
 //!   distance, path of contact, contact ratio) and the planetary checks (coaxiality,
-//!   assembly, neighbouring planets, undercut, interference, pointed tips);
+//!   assembly, neighbouring planets, undercut, interference, pointed tips), and the set's
+//!   kinematics with the ring fixed (`PlanetarySet::carrier_speed`, `mesh_frequency`, the
+//!   planet-pass and local tooth fault frequencies);
 //! - [`profile`] and [`stiffness`]: mesh stiffness along the line of action by the
 //!   potential energy method (Hertz, bending, shear, axial compression of both teeth, the
 //!   fillet foundation of Sainsot et al. 2004 in [`foundation`]); teeth whose root circle
