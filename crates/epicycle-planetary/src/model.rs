@@ -508,7 +508,7 @@ impl PlanetaryModel {
     /// signals recorded so far, and with large angles r_bs (theta_s - theta_c) and
     /// r_bp (theta_p - theta_c) cancel to a micrometre, so any other rounding there would
     /// show in the force. The agreement with the scalar reference model
-    /// ([`crate::reference`]) is guarded by the test `rhs_matches_the_reference_to_rounding`
+    /// (`reference.rs`) is guarded by the test `rhs_matches_the_reference_to_rounding`
     /// (`tests/planetary/rhs.rs`).
     #[inline(always)]
     fn rhs_impl<const OUT: bool>(
