@@ -1,0 +1,26 @@
+//! What the behaviours share: the clean test gearbox, and from `epicycle-testkit` the
+//! counting allocator (installed here for the whole binary) and the strongest-line finder.
+
+use epicycle_params::{Config, StiffnessModel};
+
+/// The paper's gearbox with constant (mean) mesh stiffness, no errors and no gravity.
+pub fn clean_config() -> Config {
+    let mut c = Config::default();
+    c.mesh.stiffness_model = StiffnessModel::Mean;
+    c.supports.gravity_m_per_s2 = 0.0;
+    for e in [
+        &mut c.mesh_error.sun_planet_mesh_um,
+        &mut c.mesh_error.ring_planet_mesh_um,
+        &mut c.mesh_error.planet_runout_um,
+        &mut c.mesh_error.sun_runout_um,
+        &mut c.mesh_error.ring_runout_um,
+    ] {
+        *e = 0.0;
+    }
+    c
+}
+
+#[global_allocator]
+static GLOBAL: epicycle_testkit::alloc::CountingAlloc = epicycle_testkit::alloc::CountingAlloc;
+
+pub use epicycle_testkit::lines::strongest_line;
