@@ -20,6 +20,7 @@ pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
 pub use summary::{Summary, summarise};
 
 use epicycle_analysis as an;
+use epicycle_gear::PlanetarySet;
 use epicycle_system::series::{CommitRun, PlannedRun};
 use epicycle_system::{Recording, Scenario, SystemError};
 use serde::Serialize;
@@ -79,12 +80,15 @@ impl RunDirWriter {
         dir: &Path,
     ) -> Result<RunReport, SystemError> {
         let (cfg, sc) = (&run.config, &run.scenario);
-        let summary = summarise(
-            rec,
-            cfg.motor.pole_pairs as f64,
-            (cfg.gear.sun.teeth, cfg.gear.ring.teeth),
-        );
-        let fc = summary.mesh_hz / cfg.gear.ring.teeth as f64;
+        // The run has built this gear set from the same parameters, so it cannot fail here.
+        let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).map_err(|e| {
+            SystemError::Output {
+                path: dir.display().to_string(),
+                message: format!("the gear set of the run: {e}"),
+            }
+        })?;
+        let summary = summarise(rec, cfg.motor.pole_pairs as f64, &set);
+        let fc = set.carrier_speed(summary.sun_speed_rpm / 60.0);
         let current_indices = rec.channel("i_a").and_then(|x| an::time_indices(x).ok());
         let rtf = sc.duration_s / wall_s.max(1e-9);
         let meta = serde_json::json!({

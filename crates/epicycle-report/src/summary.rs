@@ -1,5 +1,6 @@
 //! The summary of a run: steady-state figures over the last quarter of the recording.
 
+use epicycle_gear::PlanetarySet;
 use epicycle_system::Recording;
 use serde::Serialize;
 
@@ -10,6 +11,8 @@ pub struct Summary {
     pub motor_speed_rpm: f64,
     /// Mean speed reference [rpm].
     pub speed_ref_rpm: f64,
+    /// Mean sun speed [rpm].
+    pub sun_speed_rpm: f64,
     /// Mean carrier speed [rpm].
     pub carrier_speed_rpm: f64,
     /// Mean supply frequency [Hz].
@@ -44,23 +47,23 @@ fn rms(x: &[f64]) -> f64 {
 }
 
 /// Summary over the last quarter of `rec` (NaN for channels not recorded).
-pub fn summarise(rec: &Recording, pole_pairs: f64, teeth: (u32, u32)) -> Summary {
+pub fn summarise(rec: &Recording, pole_pairs: f64, set: &PlanetarySet) -> Summary {
     let n = rec.len();
     let from = n - n / 4;
     let tail = |name: &str| rec.channel(name).map(|c| &c[from..]).unwrap_or(&[]);
     let w = mean(tail("motor_speed_rpm"));
     let sun = mean(tail("sun_speed_rpm"));
     let fe = mean(tail("f_supply"));
-    let (zs, zr) = (teeth.0 as f64, teeth.1 as f64);
     Summary {
         motor_speed_rpm: w,
         speed_ref_rpm: mean(tail("speed_ref_rpm")),
+        sun_speed_rpm: sun,
         carrier_speed_rpm: mean(tail("carrier_speed_rpm")),
         supply_hz: fe,
         slip: (fe - pole_pairs * w / 60.0) / fe,
         torque_n_m: mean(tail("torque_e")),
         current_rms_a: [rms(tail("i_a")), rms(tail("i_b")), rms(tail("i_c"))],
         vibration_rms_m_s2: rms_about_mean(tail("ring_acc_y")),
-        mesh_hz: sun / 60.0 * zs * zr / (zs + zr),
+        mesh_hz: set.mesh_frequency(sun / 60.0),
     }
 }

@@ -81,11 +81,9 @@ impl Recording {
 
 /// Total inertia seen by the motor shaft, for the speed-loop tuning [kg m^2].
 pub fn reflected_inertia(cfg: &Config, gear: &PlanetaryModel) -> f64 {
-    let ratio = gear.set().ratio();
-    let zs = gear.set().sun.teeth as f64;
-    let zp = gear.set().planet.teeth as f64;
-    let wc = 1.0 / ratio;
-    let wp = wc - zs / zp * (1.0 - wc);
+    // Carrier and planet speeds per unit sun speed.
+    let wc = gear.set().carrier_speed(1.0);
+    let wp = gear.set().planet_speed(1.0);
     let n = gear.planets() as f64;
     let rc = gear.set().center_distance;
     cfg.motor.rotor_inertia_kg_m2

@@ -87,10 +87,11 @@ pub fn run(a: Args) -> miette::Result<()> {
     let model =
         PlanetaryModel::from_config(&loaded.config).map_err(|e| loaded.field_error(e.field()))?;
     let analysis = modes(&model);
-    let zs = model.set().sun.teeth as f64;
-    let zr = model.set().ring.teeth as f64;
     let at_speed = a.speed.map(|rpm| {
-        frequencies_at_speed(&model, rpm / 60.0 * std::f64::consts::TAU * zs / (zs + zr))
+        let carrier = model
+            .set()
+            .carrier_speed(rpm / 60.0 * std::f64::consts::TAU);
+        frequencies_at_speed(&model, carrier)
     });
 
     super::create_dir(&a.out)?;
