@@ -466,6 +466,158 @@ mod simulate {
         epicycle(&args)
     }
 
+    /// A diagnostic as one line: miette's wrapping and margins removed.
+    fn flat(s: &str) -> String {
+        s.replace('│', " ")
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    /// Everything in `dir`, sorted, hidden entries included.
+    fn listing(dir: &std::path::Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_directory_or_file_that_is_no_run_is_never_replaced_without_force() {
+        let dir = tmp_dir("keep");
+        let mine = dir.join("thesis");
+        std::fs::create_dir(&mine).unwrap();
+        std::fs::write(mine.join("chapter1.tex"), "years of work").unwrap();
+        let out = simulate_npz("steady-600", &mine, &["--duration", "0.02", "--from", "0"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        assert!(
+            flat(&stderr).contains("is a directory that is not an epicycle run"),
+            "{stderr}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(mine.join("chapter1.tex")).unwrap(),
+            "years of work"
+        );
+        let file = dir.join("notes.txt");
+        std::fs::write(&file, "keep me").unwrap();
+        let out = simulate_npz("steady-600", &file, &["--duration", "0.02", "--from", "0"]);
+        assert!(!out.status.success());
+        assert!(String::from_utf8_lossy(&out.stderr).contains("is a file"));
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
+        assert_eq!(
+            listing(&dir),
+            ["notes.txt", "thesis"],
+            "nothing hidden was left"
+        );
+        // An earlier run is replaced; with --force anything is.
+        let run = dir.join("run");
+        for _ in 0..2 {
+            let out = simulate_npz("steady-600", &run, &["--duration", "0.02", "--from", "0"]);
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        let out = simulate_npz(
+            "steady-600",
+            &mine,
+            &["--duration", "0.02", "--from", "0", "--force"],
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(mine.join("run.json").exists() && !mine.join("chapter1.tex").exists());
+        assert_eq!(listing(&dir), ["notes.txt", "run", "thesis"]);
+    }
+
+    #[test]
+    fn a_scenario_name_that_is_no_plain_directory_name_is_refused() {
+        let dir = tmp_dir("names");
+        for name in ["", "/tmp/elsewhere", "../../x"] {
+            let p = dir.join("s.toml");
+            std::fs::write(
+                &p,
+                format!("name = {name:?}\nduration_s = 0.02\n[speed]\npoints = [[0.0, 600.0]]\n"),
+            )
+            .unwrap();
+            let out = epicycle(&["simulate", p.to_str().unwrap(), "--no-figures"]);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{name:?}");
+            assert!(
+                flat(&stderr).contains("invalid value for `name`: the name")
+                    && flat(&stderr).contains("is not a plain directory name"),
+                "{name:?}: {stderr}"
+            );
+        }
+        assert_eq!(listing(&dir), ["s.toml"]);
+    }
+
+    #[test]
+    fn leftovers_of_dead_processes_are_removed_and_a_live_writer_is_not_disturbed() {
+        let dir = tmp_dir("stale");
+        let out = dir.join("x");
+        // No process has an id this large (above the kernel's pid_max).
+        let dead = u32::MAX - 1;
+        for kind in ["partial", "old"] {
+            std::fs::create_dir(dir.join(format!(".x.{kind}-{dead}"))).unwrap();
+        }
+        let o = simulate_npz("steady-600", &out, &["--duration", "0.02", "--from", "0"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        if std::path::Path::new("/proc").is_dir() {
+            assert_eq!(listing(&dir), ["x"]);
+        }
+        // A lock held by a live process (this test's) refuses a second writer.
+        std::fs::write(dir.join(".x.lock"), std::process::id().to_string()).unwrap();
+        let o = simulate_npz("steady-600", &out, &["--duration", "0.02", "--from", "0"]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success());
+        assert!(
+            stderr.contains(&format!("being written by process {}", std::process::id())),
+            "{stderr}"
+        );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn sigterm_stops_a_run_like_ctrl_c_and_leaves_nothing() {
+        let dir = tmp_dir("term");
+        let out = dir.join("long");
+        let child = std::process::Command::new(env!("CARGO_BIN_EXE_epicycle"))
+            .args([
+                "simulate",
+                "steady-600",
+                "--duration",
+                "60",
+                "--no-figures",
+                "--out",
+            ])
+            .arg(&out)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let killed = std::process::Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let o = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{stderr}");
+        assert!(
+            stderr.contains("interrupted") && stderr.contains("no run directory was written"),
+            "{stderr}"
+        );
+        assert!(listing(&dir).is_empty(), "{:?}", listing(&dir));
+    }
+
     /// Write `dir/series.toml`: a 600 rpm scenario of `duration` seconds with `top` before
     /// its tables and `tables` after them; its path.
     fn series_file(dir: &std::path::Path, duration: f64, top: &str, tables: &str) -> String {

@@ -60,6 +60,8 @@ pub struct RunDirWriter {
     pub figures: bool,
     /// Name of the parameter file the runs use (for `run.json`).
     pub parameter_source: String,
+    /// Replace whatever is at a run's destination, not only an earlier epicycle result.
+    pub force: bool,
 }
 
 /// Whether a scenario runs at one operating point throughout (constant speed reference
@@ -126,6 +128,7 @@ impl RunDirWriter {
             steady: is_steady(sc),
             lines: (summary.mesh_hz, fc, summary.supply_hz),
             figures: self.figures,
+            force: self.force,
         };
         let written = write_run_dir(dir, rec, &files)?;
         Ok(RunReport {

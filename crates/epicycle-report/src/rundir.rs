@@ -5,7 +5,7 @@
 //! same inputs give byte-identical files.
 
 use epicycle_io::{Signal, SignalSet};
-use epicycle_system::{Recording, SystemError};
+use epicycle_system::{Recording, SystemError, output};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -76,50 +76,38 @@ pub struct RunFiles<'a> {
     pub lines: (f64, f64, f64),
     /// Whether to draw the figures.
     pub figures: bool,
+    /// Replace whatever is at the destination, not only an earlier epicycle result (see
+    /// `epicycle_system::output`).
+    pub force: bool,
 }
 
-/// Write a complete run directory at `dir` (replacing an older one); returns the files.
+/// Write a complete run directory at `dir`; returns the files. It replaces only what
+/// `epicycle_system::output::check_replaceable` allows (an earlier run, an empty
+/// directory) unless `files.force`, and is complete or absent.
 pub fn write_run_dir(
     dir: &Path,
     rec: &Recording,
     files: &RunFiles,
 ) -> Result<Vec<PathBuf>, SystemError> {
-    let parent = dir
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let parent = output::parent_of(dir);
     std::fs::create_dir_all(parent).map_err(|e| out_err(parent, e))?;
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_else(|| "run".into());
-    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    output::check_replaceable(dir, files.force)?;
+    let tmp = output::beside(dir, "partial");
     if tmp.exists() {
         let _ = std::fs::remove_dir_all(&tmp);
     }
     std::fs::create_dir(&tmp).map_err(|e| out_err(&tmp, e))?;
-    let result = fill(&tmp, rec, files);
-    let written = match result {
+    let written = match fill(&tmp, rec, files) {
         Ok(w) => w,
         Err(e) => {
             let _ = std::fs::remove_dir_all(&tmp);
             return Err(e);
         }
     };
-    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-    if dir.exists() {
-        std::fs::rename(dir, &old).map_err(|e| out_err(dir, e))?;
-    }
-    if let Err(e) = std::fs::rename(&tmp, dir) {
-        let _ = std::fs::remove_dir_all(&tmp);
-        return Err(out_err(dir, e));
-    }
-    if old.exists() {
-        let _ = std::fs::remove_dir_all(&old);
-    }
+    output::commit(&tmp, dir, files.force)?;
     Ok(written
         .into_iter()
-        .map(|p| dir.join(p.file_name().expect("a file")))
+        .filter_map(|p| p.file_name().map(|n| dir.join(n)))
         .collect())
 }
 

@@ -18,6 +18,7 @@ fn files<'a>(meta: &'a serde_json::Value, formats: &'a [Format]) -> RunFiles<'a>
         steady: true,
         lines: (100.0, 1.0, 20.0),
         figures: false,
+        force: false,
     }
 }
 
@@ -102,11 +103,17 @@ fn a_series_written_by_the_run_directory_writer() {
         formats: vec![Format::Npz],
         figures: false,
         parameter_source: source.name().into(),
+        force: false,
     };
     let guard = tempfile::tempdir().unwrap();
     let out = guard.path().join("pair");
     let stop = std::sync::atomic::AtomicBool::new(false);
-    let report = series::run(&plan, &out, &writer, 2, &stop, &NoProgress).unwrap();
+    let options = series::Options {
+        jobs: 2,
+        force: false,
+        stop: &stop,
+    };
+    let report = series::run(&plan, &out, &writer, &options, &NoProgress).unwrap();
     assert_eq!(report.runs.len(), 2);
     for r in &report.runs {
         assert_eq!(r.report.files, ["signals.npz", "run.json"]);

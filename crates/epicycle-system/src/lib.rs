@@ -11,6 +11,7 @@
 //!   integration with the inverter's switching instants as events, divergence checks;
 //! - [`multirate`]: the default scheme: the electrical states stop at every switching
 //!   instant, the mechanics take the regular step;
+//! - [`output`]: what a result may replace, temporary names, one writer per destination;
 //! - [`series`]: a scenario's series expanded into runs, run on a pool of workers, each
 //!   run's directory committed as it finishes (what is written is up to the caller:
 //!   `epicycle-report` writes the signal files and figures);
@@ -24,6 +25,7 @@
 
 pub mod channels;
 pub mod multirate;
+pub mod output;
 pub mod record;
 pub mod run;
 pub mod scenario;
@@ -61,6 +63,22 @@ pub enum SystemError {
         path: String,
         /// What went wrong.
         message: String,
+    },
+    /// The destination holds something epicycle did not write.
+    #[error("`{path}` exists and is {what}: nothing was written")]
+    OutputExists {
+        /// The destination.
+        path: String,
+        /// What is there.
+        what: String,
+    },
+    /// Another process is writing to the destination.
+    #[error("`{path}` is being written by process {pid}: nothing was written")]
+    OutputBusy {
+        /// The destination.
+        path: String,
+        /// The process holding its lock.
+        pid: u32,
     },
     /// Stopped on request (Ctrl-C).
     #[error("interrupted at t = {time:.3} s")]

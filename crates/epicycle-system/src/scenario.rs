@@ -515,6 +515,22 @@ impl Scenario {
     /// Every rule on the scenario's fields.
     pub fn check(&self) -> Vec<FieldError> {
         let mut e = Vec::new();
+        // The name becomes a directory under runs/: one plain path segment.
+        let plain = |c: char| c.is_ascii_alphanumeric() || "._-+".contains(c);
+        if self.name.is_empty()
+            || self.name.len() > 100
+            || self.name.starts_with('.')
+            || !self.name.chars().all(plain)
+        {
+            e.push(FieldError::new(
+                "name",
+                format!(
+                    "the name {:?} is not a plain directory name (it names the run directory under runs/)",
+                    self.name
+                ),
+                "use letters, digits, `-`, `_`, `.` and `+`, not starting with `.`, at most 100 characters, e.g. name = \"my-run\"",
+            ));
+        }
         if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
             e.push(FieldError::new(
                 "duration_s",
@@ -725,6 +741,14 @@ mod tests {
                 if message.contains("`d-lower` is not a switch: the leg must be a, b or c")),
             "{e:?}"
         );
+        for bad in ["", "/abs/path", "../../x", ".hidden", "a/b", "tab\\there"] {
+            let e = Scenario::parse(
+                &format!("name = {bad:?}\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n"),
+                "x.toml",
+            )
+            .unwrap_err();
+            assert_eq!(e.field_path(), Some("name"), "{bad:?}: {e:?}");
+        }
         let e = Scenario::parse("name = \"x\"\nduraton_s = 1.0\n", "x.toml").unwrap_err();
         assert!(
             matches!(e, ConfigError::UnknownKey { ref nearest, .. } if nearest.as_deref() == Some("duration_s")),

@@ -15,6 +15,7 @@
 //! a series is one run, committed at the destination itself.
 
 use crate::SystemError;
+use crate::output;
 use crate::run::{Recording, simulate};
 use crate::scenario::{Scenario, SeriesPoint};
 use epicycle_params::{Config, ConfigSource};
@@ -200,18 +201,39 @@ pub struct SeriesReport<R> {
     pub runs: Vec<RunEntry<R>>,
 }
 
-/// Run every point of `series` on `jobs` threads (at least one) and commit the results at
-/// `out`. A run that fails stops new runs from starting (those under way finish) and the
-/// series leaves nothing; so does setting `stop`, which also ends the runs under way
-/// ([`SystemError::Interrupted`]). The first error in the series' order is returned.
+/// How a series runs.
+#[derive(Debug, Clone, Copy)]
+pub struct Options<'a> {
+    /// Runs simulated at the same time (at least one).
+    pub jobs: usize,
+    /// Replace whatever is at the destination, not only an earlier epicycle result.
+    pub force: bool,
+    /// Set to stop: no new run starts and the runs under way end.
+    pub stop: &'a AtomicBool,
+}
+
+/// Run every point of `series` on `options.jobs` threads and commit the results at `out`.
+///
+/// Before the first run the destination is checked ([`crate::output`]: only an absent
+/// place, an empty directory or an earlier epicycle result is replaced unless
+/// `options.force`; its folder must take new files; no other process may be writing
+/// there), and temporary directories that dead processes left beside it are removed. A
+/// run that fails stops new runs from starting (those under way finish) and the series
+/// leaves nothing; so does `stop`, which also ends the runs under way. The first error in
+/// the series' order is returned. Once every run has finished, the result is committed
+/// even if `stop` is set meanwhile.
 pub fn run<C: CommitRun>(
     series: &Series,
     out: &Path,
     commit: &C,
-    jobs: usize,
-    stop: &AtomicBool,
+    options: &Options,
     progress: &dyn Progress,
 ) -> Result<SeriesReport<C::Report>, SystemError> {
+    let stop = options.stop;
+    output::check_replaceable(out, options.force)?;
+    let _lock = output::lock(out)?;
+    output::clean_stale(out);
+    output::probe_writable(out)?;
     let staging = if series.is_series() {
         Some(staging_dir(out)?)
     } else {
@@ -225,7 +247,7 @@ pub fn run<C: CommitRun>(
             None => out.to_path_buf(),
         })
         .collect();
-    let jobs = jobs.clamp(1, series.len().max(1));
+    let jobs = options.jobs.clamp(1, series.len().max(1));
     let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     // The runs are independent: each worker takes the next one and commits it as soon as
@@ -291,7 +313,7 @@ pub fn run<C: CommitRun>(
             None => missing = true,
         }
     }
-    if missing || stop.load(Ordering::SeqCst) {
+    if missing {
         discard();
         return Err(SystemError::SeriesInterrupted {
             done: reports.len(),
@@ -314,21 +336,14 @@ pub fn run<C: CommitRun>(
         .collect();
     if let Some(s) = &staging {
         let p = s.join("series.json");
-        let text = serde_json::to_string_pretty(&runs).map_err(|e| output_error(&p, e))?;
-        if let Err(e) = std::fs::write(&p, text + "\n") {
+        let written = serde_json::to_string_pretty(&runs)
+            .map_err(|e| e.to_string())
+            .and_then(|text| std::fs::write(&p, text + "\n").map_err(|e| e.to_string()));
+        if let Err(e) = written {
             discard();
             return Err(output_error(&p, e));
         }
-        if out.exists()
-            && let Err(e) = std::fs::remove_dir_all(out)
-        {
-            discard();
-            return Err(output_error(out, e));
-        }
-        if let Err(e) = std::fs::rename(s, out) {
-            discard();
-            return Err(output_error(out, e));
-        }
+        output::commit(s, out, options.force)?;
     }
     Ok(SeriesReport {
         dir: out.to_path_buf(),
@@ -346,16 +361,7 @@ fn output_error(path: &Path, e: impl std::fmt::Display) -> SystemError {
 
 /// A fresh temporary directory beside `out`, where the series is built.
 fn staging_dir(out: &Path) -> Result<PathBuf, SystemError> {
-    let parent = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).map_err(|e| output_error(parent, e))?;
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_else(|| "series".into());
-    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    let tmp = output::beside(out, "partial");
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir(&tmp).map_err(|e| output_error(&tmp, e))?;
     Ok(tmp)

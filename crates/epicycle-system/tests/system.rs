@@ -161,6 +161,14 @@ mod series {
         Scenario::parse(&text, "pair.toml").unwrap()
     }
 
+    fn opts(jobs: usize, stop: &AtomicBool) -> series::Options<'_> {
+        series::Options {
+            jobs,
+            force: false,
+            stop,
+        }
+    }
+
     fn plan(s: &Scenario) -> Result<Series, SystemError> {
         plan_with(s, ConfigSource::builtin())
     }
@@ -262,7 +270,14 @@ mod series {
         let out = guard.path().join("pair");
         let p = plan(&two_loads("")).unwrap();
         let stop = AtomicBool::new(false);
-        let report = series::run(&p, &out, &Marker { fail: None }, 2, &stop, &NoProgress).unwrap();
+        let report = series::run(
+            &p,
+            &out,
+            &Marker { fail: None },
+            &opts(2, &stop),
+            &NoProgress,
+        )
+        .unwrap();
         assert!(report.is_series);
         let names: Vec<&str> = report.runs.iter().map(|r| r.run.as_str()).collect();
         assert_eq!(names, ["load-006.0Nm", "load-012.0Nm"]);
@@ -298,15 +313,79 @@ mod series {
         let fail = Marker {
             fail: Some("load-012.0Nm"),
         };
-        let e = series::run(&p, &out, &fail, 1, &stop, &NoProgress).unwrap_err();
+        let e = series::run(&p, &out, &fail, &opts(1, &stop), &NoProgress).unwrap_err();
         assert!(matches!(e, SystemError::Output { .. }), "{e}");
         assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 0);
         let stop = AtomicBool::new(true);
-        let e = series::run(&p, &out, &Marker { fail: None }, 2, &stop, &NoProgress).unwrap_err();
+        let e = series::run(
+            &p,
+            &out,
+            &Marker { fail: None },
+            &opts(2, &stop),
+            &NoProgress,
+        )
+        .unwrap_err();
         assert!(
             matches!(e, SystemError::SeriesInterrupted { done: 0, runs: 2 }),
             "{e}"
         );
         assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 0);
+    }
+
+    /// Sets the stop flag as it commits a run, like a Ctrl-C during the writing.
+    struct StopWhileWriting<'a>(&'a AtomicBool);
+
+    impl CommitRun for StopWhileWriting<'_> {
+        type Report = First;
+
+        fn commit(
+            &self,
+            run: &PlannedRun,
+            rec: &Recording,
+            wall_s: f64,
+            dir: &Path,
+        ) -> Result<First, SystemError> {
+            let r = Marker { fail: None }.commit(run, rec, wall_s, dir);
+            self.0.store(true, std::sync::atomic::Ordering::SeqCst);
+            r
+        }
+    }
+
+    #[test]
+    fn a_stop_after_the_last_run_was_written_keeps_what_was_written() {
+        let guard = tempfile::tempdir().unwrap();
+        let stop = AtomicBool::new(false);
+        // A single run: written, so reported as written.
+        let one = Scenario::parse(
+            "name = \"one\"\nduration_s = 0.02\n[speed]\npoints = [[0.0, 600.0]]\n",
+            "one.toml",
+        )
+        .unwrap();
+        let out = guard.path().join("one");
+        let r = series::run(
+            &plan(&one).unwrap(),
+            &out,
+            &StopWhileWriting(&stop),
+            &opts(1, &stop),
+            &NoProgress,
+        );
+        assert!(r.is_ok(), "{:?}", r.err());
+        assert!(out.join("run.txt").exists());
+        // A series stopped after its first run: nothing is kept, and it says so.
+        let stop = AtomicBool::new(false);
+        let out = guard.path().join("pair");
+        let e = series::run(
+            &plan(&two_loads("")).unwrap(),
+            &out,
+            &StopWhileWriting(&stop),
+            &opts(1, &stop),
+            &NoProgress,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, SystemError::SeriesInterrupted { done: 1, runs: 2 }),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 1);
     }
 }

@@ -36,6 +36,11 @@ pub struct Args {
     /// uses one core; the signals do not depend on this.
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
+    /// Replace whatever is at the output location. Without it only an earlier run or
+    /// series directory (one with run.json or series.json) or an empty directory is
+    /// replaced
+    #[arg(long)]
+    force: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -138,7 +143,9 @@ pub fn run(a: Args) -> miette::Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        // A second Ctrl-C ends the process at once; the first lets the run clean up.
+        // Ctrl-C or SIGTERM (SIGHUP) lets the run clean up and leave nothing; a second one
+        // ends the process at once, and the next run into the same place removes what is
+        // left.
         let _ = ctrlc::set_handler(move || {
             if stop.swap(true, Ordering::SeqCst) {
                 std::process::exit(130);
@@ -155,9 +162,15 @@ pub fn run(a: Args) -> miette::Result<()> {
         formats,
         figures: !a.no_figures,
         parameter_source: loaded.source.name().to_string(),
+        force: a.force,
     };
     let bars = Bars::new(&series);
-    let result = series::run(&series, &out, &writer, jobs, &stop, &bars);
+    let options = series::Options {
+        jobs,
+        force: a.force,
+        stop: &stop,
+    };
+    let result = series::run(&series, &out, &writer, &options, &bars);
     bars.clear();
     let report = result.map_err(|e| render(e, &loaded))?;
     let written: Vec<Written> = report
