@@ -5,9 +5,9 @@
 //! | module | reads | writes |
 //! |---|---|---|
 //! | [`csv`] | CSV / semicolon / tab, named columns, time column or given rate | CSV with a header |
-//! | [`mat`] | MATLAB MAT v5 numeric arrays (compressed or not, both byte orders) | MAT v5 double arrays |
+//! | [`mat`] | MATLAB MAT v5 numeric arrays (compressed or not, both byte orders) | MAT v5 double arrays, `units` struct |
 //! | [`uff`] | Universal File Format 58 (ASCII) and 58b (binary) | - |
-//! | [`npz`] | NumPy `.npy` / `.npz` | `.npz` of `<f8` arrays |
+//! | [`npz`] | NumPy `.npy` / `.npz` | `.npz` of `<f8` arrays, `channels`/`units` string arrays |
 //!
 //! Every reader gives a [`SignalSet`] (channels at one sampling rate, [`Signal`] =
 //! name, unit, `fs_hz`, samples as f64); [`read_signals`] picks the reader from the

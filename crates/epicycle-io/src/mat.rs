@@ -6,10 +6,13 @@
 //! `miCOMPRESSED` elements (zlib, decompressed with flate2). The stored element type
 //! may be narrower than the class (MATLAB stores a `double` array of small integers as
 //! `miUINT8`): every value is converted to f64. Char, cell, struct, sparse and object
-//! arrays are skipped.
+//! arrays are skipped, except the 1x1 struct `units` of char fields that
+//! [`read_mat_signals`] takes the channel units from.
 //!
 //! Writing: uncompressed level 5, little-endian, `double` matrices, readable by MATLAB,
-//! Octave and `scipy.io.loadmat`.
+//! Octave and `scipy.io.loadmat`, and 1x1 structs of char row vectors
+//! ([`MatTextStruct`]; [`write_mat_signals`] writes the units so: `units.i_a` in
+//! MATLAB).
 
 use std::io::Read;
 use std::path::Path;
@@ -46,12 +49,36 @@ pub fn read_mat(path: &Path) -> Result<Vec<MatVariable>> {
 }
 
 /// Read a MAT file as channels: every numeric vector with at least two values becomes a
-/// [`Signal`] (unit unknown), every scalar goes to [`SignalSet::scalars`]. MAT files do
+/// [`Signal`], every scalar goes to [`SignalSet::scalars`]. A channel's unit is the text
+/// of its field in a 1x1 struct `units` of char fields (as [`write_mat_signals`] writes
+/// it), empty when there is none; a `units` struct that is not of that form, or has a
+/// field naming no variable of the file, is an [`IoError::Format`] error. MAT files do
 /// not store a sampling rate: `fs_hz` is used when given, otherwise a scalar variable
 /// named `fs_hz`, `fs`, `Fs`, `sample_rate` or `sampling_rate` \[Hz\]; without either
 /// this is an [`IoError::SamplingRate`] error.
 pub fn read_mat_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
-    let vars = read_mat(path)?;
+    let buf = read_bytes(path)?;
+    let (vars, units) = parse_mat_with_units(path, &buf)?;
+    if let Some(f) = units
+        .iter()
+        .flatten()
+        .find(|(f, _)| vars.iter().all(|v| &v.name != f))
+    {
+        return Err(format_err(
+            path,
+            FMT,
+            None,
+            format!("struct `units`: field `{}` names no numeric variable", f.0),
+        ));
+    }
+    let unit_of = |n: &str| {
+        units
+            .iter()
+            .flatten()
+            .find(|(f, _)| f == n)
+            .map(|(_, u)| u.clone())
+            .unwrap_or_default()
+    };
     let mut scalars = Vec::new();
     let mut vectors = Vec::new();
     for v in vars {
@@ -77,8 +104,8 @@ pub fn read_mat_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
     let signals = vectors
         .into_iter()
         .map(|v| Signal {
+            unit: unit_of(&v.name),
             name: v.name,
-            unit: String::new(),
             fs_hz: fs,
             samples: v.data,
         })
@@ -185,8 +212,9 @@ impl Reader<'_> {
         })
     }
 
-    /// Parse a miMATRIX body; `None` when it is not a numeric array.
-    fn matrix(&self, start: usize, end: usize) -> Result<Option<MatVariable>> {
+    /// Parse a miMATRIX body; `None` when it is not a numeric array (nor, with
+    /// `want_units`, the `units` struct).
+    fn matrix(&self, start: usize, end: usize, want_units: bool) -> Result<Option<Element>> {
         if end == start {
             return Ok(None); // empty placeholder
         }
@@ -228,6 +256,9 @@ impl Reader<'_> {
             ));
         }
         let name = String::from_utf8_lossy(&self.b[d..d + n]).into_owned();
+        if want_units && class == 2 && name == "units" {
+            return self.text_struct(&name, &dims, next3, end).map(Some);
+        }
         if !(6..=15).contains(&class) {
             return Ok(None); // char, cell, struct, sparse, object...
         }
@@ -261,14 +292,138 @@ impl Reader<'_> {
         } else {
             None
         };
-        Ok(Some(MatVariable {
+        Ok(Some(Element::Numeric(MatVariable {
             name,
             dims,
             data,
             imag,
-        }))
+        })))
+    }
+
+    /// The fields of a 1x1 struct of char arrays whose field-name length element starts
+    /// at `at` (the body ends at `end`): (field name, text).
+    fn text_struct(&self, name: &str, dims: &[usize], at: usize, end: usize) -> Result<Element> {
+        let err = |m: String| format_err(self.path, FMT, None, format!("struct `{name}`: {m}"));
+        if dims.iter().any(|&d| d != 1) {
+            return Err(err(format!("dimensions {dims:?}, 1x1 expected")));
+        }
+        let (ty, n, d, next) = self.tag(at)?;
+        if ty != 5 || n != 4 {
+            return Err(err(format!("field-name length expected at byte {at}")));
+        }
+        let len = self.u32_at(d)? as usize;
+        if len == 0 || len > 4096 {
+            return Err(err(format!("field-name length {len}")));
+        }
+        let (ty, n, d, mut at) = self.tag(next)?;
+        if ty != 1 || n % len != 0 {
+            return Err(err(format!("field names expected at byte {next}")));
+        }
+        let names: Vec<String> = self.b[d..d + n]
+            .chunks_exact(len)
+            .map(|c| {
+                let c = c.split(|&b| b == 0).next().unwrap_or(&[]);
+                String::from_utf8_lossy(c).into_owned()
+            })
+            .collect();
+        let mut fields = Vec::with_capacity(names.len());
+        for f in names {
+            if at + 8 > end {
+                return Err(err(format!("field `{f}` missing")));
+            }
+            let (ty, n, d, next) = self.tag(at)?;
+            if ty != 14 || d + n > end {
+                return Err(err(format!("field `{f}`: no array at byte {at}")));
+            }
+            let text = self
+                .char_array(d, d + n)
+                .map_err(|m| err(format!("field `{f}`: {m}")))?;
+            fields.push((f, text));
+            at = next;
+        }
+        Ok(Element::Units(fields))
+    }
+
+    /// The text of a char row (or column) vector in the miMATRIX body `start..end`; an
+    /// empty body (MATLAB's `[]`) is empty text. The message says what is wrong.
+    fn char_array(&self, start: usize, end: usize) -> std::result::Result<String, String> {
+        if start == end {
+            return Ok(String::new());
+        }
+        let e = |r: IoError| r.to_string();
+        let (ty, n, d, next) = self.tag(start).map_err(e)?;
+        if ty != 6 || n < 8 {
+            return Err("array flags expected".into());
+        }
+        let class = self.u32_at(d).map_err(e)? & 0xff;
+        if class != 4 {
+            return Err(format!("class {class} is not text (mxCHAR_CLASS)"));
+        }
+        let (ty, n, d, next) = self.tag(next).map_err(e)?;
+        if ty != 5 {
+            return Err("dimensions expected".into());
+        }
+        let dims: Vec<usize> = (0..n / 4)
+            .map(|i| self.u32_at(d + 4 * i).map(|v| v as usize))
+            .collect::<Result<_>>()
+            .map_err(e)?;
+        if dims.iter().filter(|&&d| d > 1).count() > 1 {
+            return Err(format!("a {dims:?} char array is not one text"));
+        }
+        let count = dims
+            .iter()
+            .try_fold(1usize, |acc, &d| acc.checked_mul(d))
+            .ok_or_else(|| format!("dimensions {dims:?} overflow"))?;
+        let (ty, _, _, next) = self.tag(next).map_err(e)?;
+        if ty != 1 {
+            return Err("array name expected".into());
+        }
+        if count == 0 {
+            return Ok(String::new());
+        }
+        let (ty, n, d, _) = self.tag(next).map_err(e)?;
+        let raw = &self.b[d..d + n];
+        let big = self.big;
+        let text = match ty {
+            // miUINT16 (MATLAB's own) and miUTF16: UTF-16 code units
+            4 | 17 => {
+                let units: Vec<u16> = raw
+                    .chunks_exact(2)
+                    .map(|c| {
+                        if big {
+                            u16::from_be_bytes([c[0], c[1]])
+                        } else {
+                            u16::from_le_bytes([c[0], c[1]])
+                        }
+                    })
+                    .collect();
+                String::from_utf16(&units).map_err(|_| "invalid UTF-16 text".to_string())?
+            }
+            // miUTF8 (scipy's)
+            16 => String::from_utf8(raw.to_vec()).map_err(|_| "invalid UTF-8 text".to_string())?,
+            // miINT8 / miUINT8: one byte per character
+            1 | 2 => raw.iter().map(|&b| b as char).collect(),
+            t => return Err(format!("text stored as element type {t}")),
+        };
+        if ty != 16 && text.encode_utf16().count() != count {
+            return Err(format!(
+                "{count} characters expected from its dimensions, {} stored",
+                text.encode_utf16().count()
+            ));
+        }
+        Ok(text)
     }
 }
+
+/// What a top-level miMATRIX holds, among what is read.
+enum Element {
+    Numeric(MatVariable),
+    /// The `units` struct: (field name, text).
+    Units(Units),
+}
+
+/// The fields of the `units` struct: (field name, text).
+type Units = Vec<(String, String)>;
 
 /// Parse MAT v5 content in memory (`path` only names the file in errors).
 pub fn parse_mat(path: &Path, buf: &[u8]) -> Result<Vec<MatVariable>> {
@@ -300,8 +455,20 @@ pub fn parse_mat(path: &Path, buf: &[u8]) -> Result<Vec<MatVariable>> {
         }
     };
     let mut vars = Vec::new();
-    parse_elements(path, buf, 128, big, &mut vars, 0)?;
+    parse_elements(path, buf, 128, big, &mut vars, &mut None, 0)?;
     Ok(vars)
+}
+
+/// [`parse_mat`], plus the fields of the `units` struct (see [`write_mat_signals`]) when
+/// the file has one: a `units` struct that is not 1x1, has a field that is not text, or
+/// is damaged, is an error.
+fn parse_mat_with_units(path: &Path, buf: &[u8]) -> Result<(Vec<MatVariable>, Option<Units>)> {
+    parse_mat(path, &buf[..buf.len().min(128)])?; // the header checks
+    let big = &buf[126..128] == b"MI";
+    let mut vars = Vec::new();
+    let mut units = None;
+    parse_elements(path, buf, 128, big, &mut vars, &mut Some(&mut units), 0)?;
+    Ok((vars, units))
 }
 
 fn parse_elements(
@@ -310,17 +477,22 @@ fn parse_elements(
     mut at: usize,
     big: bool,
     vars: &mut Vec<MatVariable>,
+    units: &mut Option<&mut Option<Units>>,
     depth: u32,
 ) -> Result<()> {
     let r = Reader { path, b: buf, big };
     while at + 8 <= buf.len() {
         let (ty, n, d, next) = r.tag(at)?;
         match ty {
-            14 => {
-                if let Some(v) = r.matrix(d, d + n)? {
-                    vars.push(v);
+            14 => match r.matrix(d, d + n, units.is_some())? {
+                Some(Element::Numeric(v)) => vars.push(v),
+                Some(Element::Units(f)) => {
+                    if let Some(u) = units.as_deref_mut() {
+                        *u = Some(f);
+                    }
                 }
-            }
+                None => {}
+            },
             15 => {
                 if depth > 0 {
                     return Err(format_err(path, FMT, None, "nested compressed element"));
@@ -336,7 +508,7 @@ fn parse_elements(
                             format!("compressed element at byte {at}: {e}"),
                         )
                     })?;
-                parse_elements(path, &out, 0, big, vars, depth + 1)?;
+                parse_elements(path, &out, 0, big, vars, units, depth + 1)?;
             }
             _ => {}
         }
@@ -380,8 +552,104 @@ pub fn is_matlab_identifier(name: &str) -> bool {
             .all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
 }
 
+/// A 1x1 struct variable whose fields are char row vectors (text), written after the
+/// numeric arrays by [`write_mat_with_structs`]: `name.field` in MATLAB is the text.
+#[derive(Debug, Clone)]
+pub struct MatTextStruct<'a> {
+    /// Variable name: a MATLAB identifier.
+    pub name: &'a str,
+    /// (field name, text): field names are MATLAB identifiers of at most
+    /// [`MAX_FIELD_NAME`] characters, all different.
+    pub fields: Vec<(&'a str, &'a str)>,
+}
+
+/// The longest struct field name [`write_mat_with_structs`] writes: 63 characters, with
+/// a field-name length of 64 (MATLAB's own value, 63 characters and a NUL).
+pub const MAX_FIELD_NAME: usize = 63;
+
+/// Append `st` as a miMATRIX of class mxSTRUCT_CLASS, dimensions 1x1: array flags,
+/// dimensions, name, field-name length (64), the field names (64 bytes each,
+/// NUL-padded), then per field a miMATRIX of class mxCHAR_CLASS, dimensions 1xN (0x0 when
+/// empty), no name, UTF-16 code units as miUINT16.
+fn text_struct(path: &Path, out: &mut Vec<u8>, st: &MatTextStruct) -> Result<()> {
+    let bad = |m: String| IoError::InvalidData {
+        path: path.to_path_buf(),
+        message: m,
+    };
+    if !is_matlab_identifier(st.name) {
+        return Err(bad(format!("`{}` is not a MATLAB variable name", st.name)));
+    }
+    const LEN: usize = MAX_FIELD_NAME + 1;
+    let mut names = Vec::with_capacity(st.fields.len() * LEN);
+    for (i, (f, _)) in st.fields.iter().enumerate() {
+        if !is_matlab_identifier(f) || f.len() > MAX_FIELD_NAME {
+            return Err(bad(format!(
+                "`{}.{f}`: `{f}` is not a MATLAB field name (a letter, then letters, digits \
+                 or `_`, at most {MAX_FIELD_NAME} characters)",
+                st.name
+            )));
+        }
+        if st.fields[..i].iter().any(|(g, _)| g == f) {
+            return Err(bad(format!("`{}.{f}`: field given twice", st.name)));
+        }
+        let mut n = f.as_bytes().to_vec();
+        n.resize(LEN, 0);
+        names.extend(n);
+    }
+    let mut body = Vec::new();
+    element(&mut body, 6, &[2u8, 0, 0, 0, 0, 0, 0, 0]); // flags: mxSTRUCT_CLASS
+    element(&mut body, 5, &[1, 0, 0, 0, 1, 0, 0, 0]); // 1 x 1
+    element(&mut body, 1, st.name.as_bytes());
+    // field-name length: a small data element (miINT32, 4 bytes)
+    body.extend(((4u32 << 16) | 5).to_le_bytes());
+    body.extend((LEN as i32).to_le_bytes());
+    element(&mut body, 1, &names);
+    for (_, text) in &st.fields {
+        let units: Vec<u16> = text.encode_utf16().collect();
+        let mut field = Vec::new();
+        element(&mut field, 6, &[4u8, 0, 0, 0, 0, 0, 0, 0]); // flags: mxCHAR_CLASS
+        if units.len() > i32::MAX as usize {
+            return Err(bad(format!(
+                "`{}`: a text longer than 2^31 characters",
+                st.name
+            )));
+        }
+        let (rows, cols) = if units.is_empty() {
+            (0i32, 0i32)
+        } else {
+            (1, units.len() as i32)
+        };
+        let mut dims = Vec::new();
+        dims.extend(rows.to_le_bytes());
+        dims.extend(cols.to_le_bytes());
+        element(&mut field, 5, &dims);
+        element(&mut field, 1, &[]); // fields have no name
+        let data: Vec<u8> = units.iter().flat_map(|u| u.to_le_bytes()).collect();
+        element(&mut field, 4, &data); // miUINT16
+        body.extend(14u32.to_le_bytes());
+        body.extend((field.len() as u32).to_le_bytes());
+        body.extend(field);
+    }
+    if body.len() > u32::MAX as usize {
+        return Err(bad(format!("`{}` is larger than 4 GiB", st.name)));
+    }
+    out.extend(14u32.to_le_bytes());
+    out.extend((body.len() as u32).to_le_bytes());
+    out.extend(body);
+    Ok(())
+}
+
 /// Write `arrays` to an uncompressed little-endian MAT v5 file.
 pub fn write_mat(path: &Path, arrays: &[MatArray]) -> Result<()> {
+    write_mat_with_structs(path, arrays, &[])
+}
+
+/// Write `arrays`, then `structs`, to an uncompressed little-endian MAT v5 file.
+pub fn write_mat_with_structs(
+    path: &Path,
+    arrays: &[MatArray],
+    structs: &[MatTextStruct],
+) -> Result<()> {
     let mut out = Vec::new();
     let mut text = format!(
         "MATLAB 5.0 MAT-file, Platform: {}, Created by: epicycle",
@@ -434,6 +702,9 @@ pub fn write_mat(path: &Path, arrays: &[MatArray]) -> Result<()> {
         out.extend((body.len() as u32).to_le_bytes());
         out.extend(body);
     }
+    for st in structs {
+        text_struct(path, &mut out, st)?;
+    }
     write_bytes(path, &out)
 }
 
@@ -446,23 +717,49 @@ fn element(out: &mut Vec<u8>, ty: u32, data: &[u8]) {
 }
 
 /// Write a [`SignalSet`] as column vectors named after the channels (invalid characters
-/// replaced by `_`), plus a scalar `fs_hz`.
+/// replaced by `_`, see [`matlab_name`]), plus a scalar `fs_hz`, then a 1x1 struct
+/// `units` with one char field per channel (same name as its variable) holding its unit
+/// (`''` when unknown). A channel whose MATLAB name is `units`, or two channels with the
+/// same MATLAB name, are refused.
 pub fn write_mat_signals(path: &Path, set: &SignalSet) -> Result<()> {
     let names: Vec<String> = set.signals.iter().map(|s| matlab_name(&s.name)).collect();
+    for (i, n) in names.iter().enumerate() {
+        if n == "units" {
+            return Err(IoError::InvalidData {
+                path: path.to_path_buf(),
+                message: format!(
+                    "channel `{}` would be the variable `units`, the struct of the units",
+                    set.signals[i].name
+                ),
+            });
+        }
+        if let Some(j) = names[..i].iter().position(|m| m == n) {
+            return Err(IoError::InvalidData {
+                path: path.to_path_buf(),
+                message: format!(
+                    "channels `{}` and `{}` would both be the MATLAB variable `{n}`",
+                    set.signals[j].name, set.signals[i].name
+                ),
+            });
+        }
+    }
     let fs = [set.fs_hz];
-    let mut arrays: Vec<MatArray> = set
-        .signals
-        .iter()
-        .zip(&names)
-        .map(|(s, n)| MatArray::column(n, &s.samples))
-        .collect();
+    let mut arrays: Vec<MatArray> = Vec::with_capacity(set.signals.len() + 1);
+    let mut units = MatTextStruct {
+        name: "units",
+        fields: Vec::with_capacity(set.signals.len()),
+    };
+    for (s, n) in set.signals.iter().zip(&names) {
+        arrays.push(MatArray::column(n, &s.samples));
+        units.fields.push((n, &s.unit));
+    }
     arrays.push(MatArray {
         name: "fs_hz",
         rows: 1,
         cols: 1,
         data: &fs,
     });
-    write_mat(path, &arrays)
+    write_mat_with_structs(path, &arrays, &[units])
 }
 
 /// Make a MATLAB identifier from any channel name.

@@ -340,4 +340,321 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
         let b = &arrays.iter().find(|(n, _)| n == "b").unwrap().1;
         assert_eq!(b.data, vec![7.0, -8.0]);
     }
+
+    /// python3 with numpy and scipy, or a printed note (the Python cross-checks then skip).
+    fn python_ok() -> bool {
+        let ok = std::process::Command::new("python3")
+            .args(["-c", "import numpy, scipy.io"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false);
+        if !ok {
+            println!(
+                "note: python3 with numpy and scipy not available, skipping the Python cross-check"
+            );
+        }
+        ok
+    }
+
+    /// Run a Python script with arguments; its standard output (it must succeed).
+    fn python(script: &str, args: &[&std::path::Path]) -> String {
+        let out = std::process::Command::new("python3")
+            .arg("-c")
+            .arg(script)
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "python: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).trim().to_string()
+    }
+
+    /// Channels as a run directory has them: `time_s` first, units of every kind
+    /// (non-ASCII, empty).
+    fn set_with_units() -> SignalSet {
+        let mut s = set();
+        let fs = s.fs_hz;
+        let n = s.signals[0].samples.len();
+        let ch = |name: &str, unit: &str, k: f64| Signal {
+            name: name.into(),
+            unit: unit.into(),
+            fs_hz: fs,
+            samples: (0..n).map(|i| i as f64 * k).collect(),
+        };
+        s.signals.insert(0, ch("time_s", "s", 1.0 / fs));
+        s.signals.push(ch("ring_acc_y", "m/s²", -0.5));
+        s.signals.push(ch("mesh_phase", "", 2.0));
+        s
+    }
+
+    #[test]
+    fn npz_units_round_trip() {
+        let p = tmp("units.npz");
+        let s = set_with_units();
+        npz::write_npz_signals(&p, &s).unwrap();
+        let r = read_signals(&p, None).unwrap();
+        assert_eq!(r.signals, s.signals);
+        assert_eq!(r.scalars, vec![("fs_hz".to_string(), 12_800.0)]);
+        // the raw reader gives the numeric arrays only, the channels then `fs_hz`
+        let names: Vec<String> = npz::read_npz(&p)
+            .unwrap()
+            .into_iter()
+            .map(|a| a.0)
+            .collect();
+        let mut expect = s.names();
+        expect.push("fs_hz".into());
+        assert_eq!(names, expect);
+        for reserved in ["fs_hz", "channels", "units"] {
+            let mut bad = set();
+            bad.signals[1].name = reserved.into();
+            let e = npz::write_npz_signals(&p, &bad).unwrap_err();
+            assert!(
+                matches!(e, epicycle_io::IoError::InvalidData { .. })
+                    && e.to_string().contains(reserved),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn mat_units_round_trip() {
+        let p = tmp("units.mat");
+        let s = set_with_units();
+        mat::write_mat_signals(&p, &s).unwrap();
+        let r = read_signals(&p, None).unwrap();
+        assert_eq!(r.signals, s.signals);
+        assert_eq!(r.scalars, vec![("fs_hz".to_string(), 12_800.0)]);
+        // the numeric variables are unchanged: the channels, then `fs_hz`
+        let names: Vec<String> = mat::read_mat(&p)
+            .unwrap()
+            .into_iter()
+            .map(|v| v.name)
+            .collect();
+        let mut expect = s.names();
+        expect.push("fs_hz".into());
+        assert_eq!(names, expect);
+        // a channel whose MATLAB name is `units`, two channels with one MATLAB name
+        for (a, b) in [("units", "x"), ("i-a", "i_a")] {
+            let mut bad = set();
+            bad.signals[0].name = a.into();
+            bad.signals[1].name = b.into();
+            let e = mat::write_mat_signals(&p, &bad).unwrap_err();
+            assert!(
+                matches!(e, epicycle_io::IoError::InvalidData { .. }) && e.to_string().contains(a),
+                "{e}"
+            );
+        }
+        // struct field names: identifiers of at most 63 characters
+        let long = "a".repeat(64);
+        for f in [long.as_str(), "1x", "a b"] {
+            let st = mat::MatTextStruct {
+                name: "units",
+                fields: vec![(f, "A")],
+            };
+            let e = mat::write_mat_with_structs(&p, &[], &[st]).unwrap_err();
+            assert!(
+                matches!(e, epicycle_io::IoError::InvalidData { .. }) && e.to_string().contains(f),
+                "{e}"
+            );
+        }
+        let ok = "a".repeat(63);
+        let st = mat::MatTextStruct {
+            name: "units",
+            fields: vec![(ok.as_str(), "V")],
+        };
+        let x = [1.0, 2.0];
+        mat::write_mat_with_structs(&p, &[mat::MatArray::column(&ok, &x)], &[st]).unwrap();
+        let r = read_signals(&p, Some(10.0)).unwrap();
+        assert_eq!(
+            (r.signals[0].name.as_str(), r.signals[0].unit.as_str()),
+            (ok.as_str(), "V")
+        );
+    }
+
+    /// Damaged or inconsistent unit tables are errors naming the file, never panics.
+    #[test]
+    fn damaged_units_are_errors() {
+        use npz::NpzMember::{F64, Text};
+        let p = tmp("bad.npz");
+        let x = [1.0, 2.0, 3.0];
+        let fs = [10.0];
+        let cases: [(&[(&str, npz::NpzMember)], &str); 4] = [
+            (
+                &[
+                    ("x", F64(&x)),
+                    ("fs_hz", F64(&fs)),
+                    ("channels", Text(&["x", "fs_hz"])),
+                    ("units", Text(&["V"])),
+                ],
+                "2 names but `units` 1",
+            ),
+            (
+                &[
+                    ("x", F64(&x)),
+                    ("fs_hz", F64(&fs)),
+                    ("channels", Text(&["x"])),
+                    ("units", F64(&fs)),
+                ],
+                "not a string array",
+            ),
+            (
+                &[("x", F64(&x)), ("fs_hz", F64(&fs)), ("units", Text(&["V"]))],
+                "without `channels`",
+            ),
+            (
+                &[
+                    ("x", F64(&x)),
+                    ("fs_hz", F64(&fs)),
+                    ("channels", Text(&["y"])),
+                    ("units", Text(&["V"])),
+                ],
+                "`y`",
+            ),
+        ];
+        for (members, msg) in cases {
+            npz::write_npz_members(&p, members).unwrap();
+            let e = read_signals(&p, None).unwrap_err();
+            assert!(matches!(e, epicycle_io::IoError::Format { .. }), "{e}");
+            let e = e.to_string();
+            assert!(e.contains("bad.npz") && e.contains(msg), "{msg}: {e}");
+        }
+        // numeric arrays that happen to be called so are data, as before
+        npz::write_npz(&p, &[("x", &x), ("units", &x), ("fs_hz", &fs)]).unwrap();
+        let r = read_signals(&p, None).unwrap();
+        assert_eq!(r.names(), vec!["x", "units"]);
+
+        // MAT: a field naming no variable; every cut of a file with units
+        let pm = tmp("bad.mat");
+        let st = mat::MatTextStruct {
+            name: "units",
+            fields: vec![("y", "V")],
+        };
+        mat::write_mat_with_structs(&pm, &[mat::MatArray::column("x", &x)], &[st]).unwrap();
+        let e = read_signals(&pm, Some(10.0)).unwrap_err();
+        assert!(matches!(e, epicycle_io::IoError::Format { .. }), "{e}");
+        assert!(
+            e.to_string().contains("bad.mat") && e.to_string().contains("`y`"),
+            "{e}"
+        );
+        mat::write_mat_signals(&pm, &set_with_units()).unwrap();
+        let full = std::fs::read(&*pm).unwrap();
+        let struct_at = full.len() - 700;
+        for cut in (struct_at..full.len()).step_by(3) {
+            std::fs::write(&*pm, &full[..cut]).unwrap();
+            if let Err(e) = read_signals(&pm, None) {
+                assert!(e.to_string().contains("bad.mat"), "cut at {cut}: {e}");
+            }
+        }
+        let mut state: u64 = 0x2545f4914f6cdd1d;
+        for _ in 0..300 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let mut b = full.clone();
+            let at = struct_at + (state as usize) % 700;
+            b[at] = (state >> 32) as u8;
+            std::fs::write(&*pm, &b).unwrap();
+            let _ = read_signals(&pm, None);
+        }
+    }
+
+    /// numpy reads `channels` / `units` without pickle, scipy reads the `units` struct.
+    #[test]
+    fn python_reads_units() {
+        if !python_ok() {
+            return;
+        }
+        let (pz, pm) = (tmp("units.npz"), tmp("units.mat"));
+        let s = set_with_units();
+        npz::write_npz_signals(&pz, &s).unwrap();
+        mat::write_mat_signals(&pm, &s).unwrap();
+        let script = r#"
+import sys, json, numpy as np, scipy.io as sio
+d = np.load(sys.argv[1])  # allow_pickle stays False
+assert d["channels"].dtype.kind == "U" and d["units"].dtype.kind == "U"
+assert list(d.keys())[-3:] == ["fs_hz", "channels", "units"], list(d.keys())
+assert list(d.keys())[:-3] == list(d["channels"]), (list(d.keys()), d["channels"])
+npz_units = dict(zip(d["channels"].tolist(), d["units"].tolist()))
+# the text is UTF-16 (miUINT16): scipy decodes it right with uint16_codec="utf-16-le"
+# (by default it keeps the low byte of each character: ASCII units only)
+u = sio.loadmat(sys.argv[2], squeeze_me=True, uint16_codec="utf-16-le")["units"]
+# squeeze_me: a field is a 0-d object array holding the str; an empty unit (MATLAB '')
+# comes back as an empty char array instead
+mat_units = {f: (u[f].item() if isinstance(u[f].item(), str) else "") for f in u.dtype.names}
+assert u["mesh_phase"].item().size == 0 and str(u["ring_acc_y"]) == "m/s²"
+plain = sio.loadmat(sys.argv[2], squeeze_me=True)["units"]
+assert str(plain["time_s"]) == "s" and str(plain["accel"]) == "m/s2"
+assert sio.loadmat(sys.argv[2], simplify_cells=True)["units"]["time_s"] == "s"
+assert mat_units["i_a" if "i_a" in mat_units else "current_a"] == "A"
+raw = sio.loadmat(sys.argv[2], uint16_codec="utf-16-le")["units"]
+assert raw.shape == (1, 1)
+assert {f: (raw[f][0, 0][0] if raw[f][0, 0].size else "") for f in raw.dtype.names} == mat_units
+print(json.dumps([npz_units, mat_units], ensure_ascii=True, sort_keys=True))
+"#;
+        let got = python(script, &[&pz, &pm]);
+        let mut expect: Vec<(String, String)> = s
+            .signals
+            .iter()
+            .map(|c| (c.name.clone(), c.unit.clone()))
+            .collect();
+        expect.sort();
+        let one = expect
+            .iter()
+            .map(|(n, u)| format!("\"{n}\": \"{}\"", u.replace('²', "\\u00b2")))
+            .collect::<Vec<_>>()
+            .join(", ");
+        assert_eq!(got, format!("[{{{one}}}, {{{one}}}]"));
+    }
+
+    /// `channels` / `units` written by numpy and a `units` struct written by scipy
+    /// (compressed, UTF-8 text) give the units.
+    #[test]
+    fn reads_units_written_by_python() {
+        if !python_ok() {
+            return;
+        }
+        let (pz, pm) = (tmp("numpy-units.npz"), tmp("scipy-units.mat"));
+        let script = r#"
+import sys, numpy as np, scipy.io as sio
+t = np.arange(4) / 100.0
+a = np.array([0.5, 1.5, -2.0, 3.0])
+np.savez(sys.argv[1], time_s=t, acc=a, fs_hz=np.array([100.0]),
+         channels=np.array(["time_s", "acc"]), units=np.array(["s", "m/s²"]))
+sio.savemat(sys.argv[2], {"time_s": t, "acc": a, "fs_hz": 100.0,
+                          "units": {"time_s": "s", "acc": "m/s²"}}, do_compression=True)
+"#;
+        python(script, &[&pz, &pm]);
+        for p in [&pz, &pm] {
+            let r = read_signals(p, None).unwrap();
+            assert_eq!(r.fs_hz, 100.0);
+            let units: Vec<(&str, &str)> = r
+                .signals
+                .iter()
+                .map(|s| (s.name.as_str(), s.unit.as_str()))
+                .collect();
+            assert_eq!(
+                units,
+                vec![("time_s", "s"), ("acc", "m/s²")],
+                "{}",
+                p.display()
+            );
+            assert_eq!(r.get("acc").unwrap().samples, vec![0.5, 1.5, -2.0, 3.0]);
+        }
+        // a `units` struct with a numeric field is an error
+        python(
+            r#"
+import sys, scipy.io as sio
+sio.savemat(sys.argv[1], {"x": [1.0, 2.0], "units": {"x": 3.0}})
+"#,
+            &[&pm],
+        );
+        let e = read_signals(&pm, Some(10.0)).unwrap_err().to_string();
+        assert!(
+            e.contains("scipy-units.mat") && e.contains("not text"),
+            "{e}"
+        );
+    }
 }
