@@ -69,142 +69,69 @@ const fn planet(
     }
 }
 
-/// Every channel, in the order of a recorded row (train channels, then per planet).
-pub static TABLE: &[ChannelDef] = &[
-    train("speed_ref_rpm", "rpm", "motor speed reference", |s| {
-        s.speed_ref_rpm
-    }),
-    train("motor_speed_rpm", "rpm", "motor rotor speed", |s| {
-        s.speeds[0] / RPM
-    }),
-    train("sun_speed_rpm", "rpm", "sun gear speed", |s| {
-        s.speeds[1] / RPM
-    }),
-    train("carrier_speed_rpm", "rpm", "carrier (output) speed", |s| {
-        s.speeds[2] / RPM
-    }),
-    train("load_speed_rpm", "rpm", "load rotor speed", |s| {
-        s.speeds[3] / RPM
-    }),
-    train("i_a", "A", "stator phase a current", |s| s.drive.i_abc[0]),
-    train("i_b", "A", "stator phase b current", |s| s.drive.i_abc[1]),
-    train("i_c", "A", "stator phase c current", |s| s.drive.i_abc[2]),
-    train(
-        "i_sd",
-        "A",
-        "stator current, d axis of the rotor-flux frame",
-        |s| s.drive.i_sd,
-    ),
-    train(
-        "i_sq",
-        "A",
-        "stator current, q axis of the rotor-flux frame",
-        |s| s.drive.i_sq,
-    ),
-    train("psi_r", "Wb", "rotor flux magnitude", |s| s.drive.psi_r),
-    train("torque_e", "N m", "electromagnetic torque", |s| {
-        s.drive.torque
-    }),
-    train(
-        "v_ab",
-        "V",
-        "line voltage a-b at the motor terminals",
-        |s| s.drive.v_ab,
-    ),
-    train("f_supply", "Hz", "supply (stator) frequency", |s| {
-        s.drive.f_supply
-    }),
-    train(
-        "shaft_torque_motor_sun",
-        "N m",
-        "torque in the motor-sun shaft",
-        |s| s.shaft_motor_sun,
-    ),
-    train(
-        "shaft_torque_carrier_load",
-        "N m",
-        "torque in the carrier-load shaft",
-        |s| s.shaft_carrier_load,
-    ),
-    train(
-        "load_torque",
-        "N m",
-        "load torque on the load rotor (negative: braking)",
-        |s| s.load_torque,
-    ),
-    train(
-        "ring_acc_x",
-        "m/s^2",
-        "ring acceleration, fixed-frame X",
-        |s| s.gear.ring_acceleration.0,
-    ),
-    train(
-        "ring_acc_y",
-        "m/s^2",
-        "ring acceleration, fixed-frame Y (the paper's vibration signal)",
-        |s| s.gear.ring_acceleration.1,
-    ),
-    train(
-        "sun_x",
-        "m",
-        "sun centre displacement, fixed-frame X",
-        |s| s.gear.sun_displacement.0,
-    ),
-    train(
-        "sun_y",
-        "m",
-        "sun centre displacement, fixed-frame Y",
-        |s| s.gear.sun_displacement.1,
-    ),
-    train(
-        "bearing_fx",
-        "N",
-        "sun bearing force on the sun, fixed-frame X",
-        |s| s.gear.bearing.fx,
-    ),
-    train(
-        "bearing_fy",
-        "N",
-        "sun bearing force on the sun, fixed-frame Y",
-        |s| s.gear.bearing.fy,
-    ),
-    train(
-        "bearing_kx",
-        "N/m",
-        "sun bearing equivalent stiffness in X (Eq. 13)",
-        |s| s.gear.bearing.kx,
-    ),
-    train(
-        "bearing_ky",
-        "N/m",
-        "sun bearing equivalent stiffness in Y (Eq. 13)",
-        |s| s.gear.bearing.ky,
-    ),
-    planet(
-        "sun_mesh_force",
-        "N",
-        "sun-planet {n} mesh force",
-        |s, n| s.gear.sun_mesh_force[n],
-    ),
-    planet(
-        "ring_mesh_force",
-        "N",
-        "ring-planet {n} mesh force",
-        |s, n| s.gear.ring_mesh_force[n],
-    ),
-    planet(
-        "sun_mesh_stiffness",
-        "N/m",
-        "sun-planet {n} mesh stiffness",
-        |s, n| s.gear.sun_mesh_stiffness[n],
-    ),
-    planet(
-        "ring_mesh_stiffness",
-        "N/m",
-        "ring-planet {n} mesh stiffness",
-        |s, n| s.gear.ring_mesh_stiffness[n],
-    ),
-];
+/// The table and the recorder's direct reading of a whole row, both from one list: the
+/// rows of `train { name, unit, description, |snapshot| value; ... }` and
+/// `planet { name, unit, description, |snapshot, planet| value; ... }`.
+macro_rules! channel_table {
+    (
+        train { $( $tn:ident, $tu:literal, $td:literal, |$ts:ident| $te:expr; )* }
+        planet { $( $pn:ident, $pu:literal, $pd:literal, |$ps:ident, $pi:ident| $pe:expr; )* }
+    ) => {
+        /// Every channel, in the order of a recorded row (train channels, then per planet).
+        pub static TABLE: &[ChannelDef] = &[
+            $( train(stringify!($tn), $tu, $td, |$ts| $te), )*
+            $( planet(stringify!($pn), $pu, $pd, |$ps, $pi| $pe), )*
+        ];
+
+        /// All channels of a run with `planets` planets into `row`, in row order: the same
+        /// values as [`Channel::read`] of each, read without a call per channel (the
+        /// recorder takes a row at every solver step).
+        #[inline]
+        pub(crate) fn read_all(s: &Snapshot, planets: usize, row: &mut Vec<f64>) {
+            row.clear();
+            row.extend_from_slice(&[ $( { let $ts = s; $te }, )* ]);
+            for n in 0..planets {
+                row.extend_from_slice(&[ $( { let ($ps, $pi) = (s, n); $pe }, )* ]);
+            }
+        }
+    };
+}
+
+channel_table! {
+    train {
+        speed_ref_rpm, "rpm", "motor speed reference", |s| s.speed_ref_rpm;
+        motor_speed_rpm, "rpm", "motor rotor speed", |s| s.speeds[0] / RPM;
+        sun_speed_rpm, "rpm", "sun gear speed", |s| s.speeds[1] / RPM;
+        carrier_speed_rpm, "rpm", "carrier (output) speed", |s| s.speeds[2] / RPM;
+        load_speed_rpm, "rpm", "load rotor speed", |s| s.speeds[3] / RPM;
+        i_a, "A", "stator phase a current", |s| s.drive.i_abc[0];
+        i_b, "A", "stator phase b current", |s| s.drive.i_abc[1];
+        i_c, "A", "stator phase c current", |s| s.drive.i_abc[2];
+        i_sd, "A", "stator current, d axis of the rotor-flux frame", |s| s.drive.i_sd;
+        i_sq, "A", "stator current, q axis of the rotor-flux frame", |s| s.drive.i_sq;
+        psi_r, "Wb", "rotor flux magnitude", |s| s.drive.psi_r;
+        torque_e, "N m", "electromagnetic torque", |s| s.drive.torque;
+        v_ab, "V", "line voltage a-b at the motor terminals", |s| s.drive.v_ab;
+        f_supply, "Hz", "supply (stator) frequency", |s| s.drive.f_supply;
+        shaft_torque_motor_sun, "N m", "torque in the motor-sun shaft", |s| s.shaft_motor_sun;
+        shaft_torque_carrier_load, "N m", "torque in the carrier-load shaft", |s| s.shaft_carrier_load;
+        load_torque, "N m", "load torque on the load rotor (negative: braking)", |s| s.load_torque;
+        ring_acc_x, "m/s^2", "ring acceleration, fixed-frame X", |s| s.gear.ring_acceleration.0;
+        ring_acc_y, "m/s^2", "ring acceleration, fixed-frame Y (the paper's vibration signal)", |s| s.gear.ring_acceleration.1;
+        sun_x, "m", "sun centre displacement, fixed-frame X", |s| s.gear.sun_displacement.0;
+        sun_y, "m", "sun centre displacement, fixed-frame Y", |s| s.gear.sun_displacement.1;
+        bearing_fx, "N", "sun bearing force on the sun, fixed-frame X", |s| s.gear.bearing.fx;
+        bearing_fy, "N", "sun bearing force on the sun, fixed-frame Y", |s| s.gear.bearing.fy;
+        bearing_kx, "N/m", "sun bearing equivalent stiffness in X (Eq. 13)", |s| s.gear.bearing.kx;
+        bearing_ky, "N/m", "sun bearing equivalent stiffness in Y (Eq. 13)", |s| s.gear.bearing.ky;
+    }
+    planet {
+        sun_mesh_force, "N", "sun-planet {n} mesh force", |s, n| s.gear.sun_mesh_force[n];
+        ring_mesh_force, "N", "ring-planet {n} mesh force", |s, n| s.gear.ring_mesh_force[n];
+        sun_mesh_stiffness, "N/m", "sun-planet {n} mesh stiffness", |s, n| s.gear.sun_mesh_stiffness[n];
+        ring_mesh_stiffness, "N/m", "ring-planet {n} mesh stiffness", |s, n| s.gear.ring_mesh_stiffness[n];
+    }
+}
 
 /// Planet numbers a per-planet channel name may carry (the largest planet count a
 /// parameter file accepts).
@@ -316,5 +243,39 @@ mod tests {
         assert_eq!(channels(3)[26].name, "ring_mesh_force_1");
         assert_eq!(channels(3)[26].description, "ring-planet 1 mesh force");
         assert!(Channel::named("sun_mesh_force_4", 3).is_none());
+    }
+
+    #[test]
+    fn the_direct_row_reads_what_each_channel_reads() {
+        // Distinct values everywhere the table reads.
+        let mut s = Snapshot {
+            gear: epicycle_planetary::Outputs::new(4),
+            speed_ref_rpm: 1.0,
+            speeds: [2.0, 3.0, 4.0, 5.0],
+            ..Default::default()
+        };
+        s.drive.i_abc = [6.0, 7.0, 8.0];
+        (s.drive.i_sd, s.drive.i_sq, s.drive.psi_r) = (9.0, 10.0, 11.0);
+        (s.drive.torque, s.drive.v_ab, s.drive.f_supply) = (12.0, 13.0, 14.0);
+        (s.shaft_motor_sun, s.shaft_carrier_load, s.load_torque) = (15.0, 16.0, 17.0);
+        s.gear.ring_acceleration = (18.0, 19.0);
+        s.gear.sun_displacement = (20.0, 21.0);
+        (s.gear.bearing.fx, s.gear.bearing.fy) = (22.0, 23.0);
+        (s.gear.bearing.kx, s.gear.bearing.ky) = (24.0, 25.0);
+        for n in 0..4 {
+            let b = 26.0 + 4.0 * n as f64;
+            s.gear.sun_mesh_force[n] = b;
+            s.gear.ring_mesh_force[n] = b + 1.0;
+            s.gear.sun_mesh_stiffness[n] = b + 2.0;
+            s.gear.ring_mesh_stiffness[n] = b + 3.0;
+        }
+        let mut row = Vec::new();
+        read_all(&s, 4, &mut row);
+        let each: Vec<f64> = channels(4).iter().map(|c| c.read(&s)).collect();
+        assert_eq!(row, each);
+        let mut sorted = row.clone();
+        sorted.sort_by(f64::total_cmp);
+        sorted.dedup();
+        assert_eq!(sorted.len(), row.len(), "two channels read the same value");
     }
 }

@@ -177,7 +177,9 @@ pub fn simulate(
     let setup_wall_s = t0.elapsed().as_secs_f64();
     let t0 = std::time::Instant::now();
     let (h, per_sample) = scenario.step_plan();
-    let chosen = selected_channels(scenario, train.gear.planets());
+    let planets = train.gear.planets();
+    let chosen = selected_channels(scenario, planets);
+    let all_channels = scenario.output.channels.is_empty();
     let mut dec = Decimator::new(per_sample, chosen.len());
     let half = dec.delay();
     // Start feeding the filter early enough to centre it on the first output.
@@ -242,8 +244,12 @@ pub fn simulate(
             }
         }
         if record {
-            row.clear();
-            row.extend(chosen.iter().map(|c| c.read(&snap)));
+            if all_channels {
+                crate::channels::read_all(&snap, planets, &mut row);
+            } else {
+                row.clear();
+                row.extend(chosen.iter().map(|c| c.read(&snap)));
+            }
             dec.push(&row, &mut sink);
         }
         if i == total {
