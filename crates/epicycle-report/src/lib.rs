@@ -72,9 +72,11 @@ pub fn is_steady(sc: &Scenario) -> bool {
         && sc.load.torque.points.windows(2).all(|w| w[0][1] == w[1][1])
 }
 
-impl RunDirWriter {
+impl CommitRun for RunDirWriter {
+    type Report = RunReport;
+
     /// Write the run directory `dir` of `run` and report it.
-    pub fn write(
+    fn commit(
         &self,
         run: &PlannedRun,
         rec: &Recording,
@@ -147,19 +149,5 @@ impl RunDirWriter {
                 .map(|n| n.to_string_lossy().into_owned())
                 .collect(),
         })
-    }
-}
-
-impl CommitRun for RunDirWriter {
-    type Report = RunReport;
-
-    fn commit(
-        &self,
-        run: &PlannedRun,
-        rec: &Recording,
-        wall_s: f64,
-        dir: &Path,
-    ) -> Result<RunReport, SystemError> {
-        self.write(run, rec, wall_s, dir)
     }
 }
