@@ -65,6 +65,54 @@ mod analyze {
         p
     }
 
+    /// Our own signal files read back at their own rate in every format, with one time
+    /// column, and a default channel that is not the time axis.
+    #[test]
+    fn our_own_files_read_back_at_their_rate_in_every_format() {
+        let dir = tmp_dir("own");
+        let run = dir.join("run");
+        // Round durations are the hard case: the last time printed `1` or `2`.
+        for duration in ["1", "0.5"] {
+            let out = epicycle(&[
+                "simulate",
+                "steady-1200",
+                "--duration",
+                duration,
+                "--from",
+                "0",
+                "--no-figures",
+                "--force",
+                "--out",
+                run.to_str().unwrap(),
+            ]);
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let csv = std::fs::read_to_string(run.join("signals.csv")).unwrap();
+            let header = csv.lines().next().unwrap();
+            assert_eq!(header.matches("time_s").count(), 1, "{header}");
+            let mut lines = Vec::new();
+            for f in ["signals.csv", "signals.npz", "signals.mat"] {
+                let p = run.join(f);
+                let v = json(&epicycle(&[
+                    "analyze",
+                    p.to_str().unwrap(),
+                    "--channel",
+                    "i_a",
+                    "--json",
+                ]));
+                assert_eq!(v["fs_hz"], 12_800.0, "{f} at {duration} s");
+                lines.push(v["peaks"][0]["freq_hz"].as_f64().unwrap());
+                let d = json(&epicycle(&["analyze", p.to_str().unwrap(), "--json"]));
+                assert_ne!(d["channel"], "time_s", "{f}");
+            }
+            assert!((lines[0] - 40.18).abs() < 0.01, "{lines:?}");
+            assert!(lines.iter().all(|l| *l == lines[0]), "{lines:?}");
+        }
+    }
+
     #[test]
     fn generated_csv_with_kinematics_and_figures() {
         let dir = tmp_dir("csv");

@@ -12,14 +12,18 @@
 //!   decimal within the precision of the printed times (rule of [`crate::rate`]).
 //! * Every error names the file and the line.
 //!
-//! Writing: a header `time_s,name [unit],...` and one row per sample, numbers in the
-//! shortest form that reads back to the same f64.
+//! Writing: a header `name [unit],...` and one row per sample. The first column is the
+//! time axis: the set's own when its first channel is one (`time_s`, ...), else
+//! `time_s [s]` counted from zero. Times are printed with a fixed number of decimals,
+//! enough for the sample period to six significant digits (at least nine), so that the
+//! rate read back is the rate written; other numbers in the shortest form that reads
+//! back to the same f64.
 
 use std::path::Path;
 
 use crate::error::{IoError, Result, format_err, read_bytes, write_bytes};
 use crate::rate::{sensible_rate, significant_digits};
-use crate::signal::{Signal, SignalSet};
+use crate::signal::{Signal, SignalSet, is_time_name};
 
 const FMT: &str = "CSV";
 
@@ -59,11 +63,6 @@ pub fn split_unit(header: &str) -> (String, String) {
         }
     }
     (h.to_string(), String::new())
-}
-
-fn is_time_name(name: &str) -> bool {
-    let n = name.to_ascii_lowercase();
-    matches!(n.as_str(), "t" | "time" | "time_s" | "zeit" | "times") || n.starts_with("time")
 }
 
 fn parse_num(s: &str, decimal_comma: bool) -> Option<f64> {
@@ -272,6 +271,16 @@ fn rate_from_time(
     Ok(sensible_rate(1.0 / dt, tol.max(1e-15)))
 }
 
+/// Decimals of a written time [s] at the rate `fs_hz`: the sample period to six
+/// significant digits, at least nine (a nanosecond).
+fn time_decimals(fs_hz: f64) -> usize {
+    if fs_hz.is_finite() && fs_hz > 0.0 {
+        (fs_hz.log10().ceil() as i64 + 6).clamp(9, 17) as usize
+    } else {
+        9
+    }
+}
+
 /// Write `set` as CSV with a header; all channels must have the same length.
 pub fn write_csv(path: &Path, set: &SignalSet) -> Result<()> {
     let n = set.signals.first().map(|s| s.samples.len()).unwrap_or(0);
@@ -290,7 +299,12 @@ pub fn write_csv(path: &Path, set: &SignalSet) -> Result<()> {
         message: m,
     };
     let mut w = ::csv::Writer::from_writer(Vec::new());
-    let mut head = vec!["time_s".to_string()];
+    let own_time = set.signals.first().is_some_and(|s| is_time_name(&s.name));
+    let mut head = if own_time {
+        Vec::new()
+    } else {
+        vec!["time_s [s]".to_string()]
+    };
     head.extend(set.signals.iter().map(|s| {
         if s.unit.is_empty() {
             s.name.clone()
@@ -299,11 +313,21 @@ pub fn write_csv(path: &Path, set: &SignalSet) -> Result<()> {
         }
     }));
     w.write_record(&head).map_err(|e| bad(e.to_string()))?;
+    let decimals = time_decimals(set.fs_hz);
+    let time: Vec<bool> = set.signals.iter().map(|s| is_time_name(&s.name)).collect();
     let mut row = Vec::with_capacity(set.signals.len() + 1);
     for i in 0..n {
         row.clear();
-        row.push(format!("{}", i as f64 / set.fs_hz));
-        row.extend(set.signals.iter().map(|s| format!("{}", s.samples[i])));
+        if !own_time {
+            row.push(format!("{:.decimals$}", i as f64 / set.fs_hz));
+        }
+        row.extend(set.signals.iter().zip(&time).map(|(s, &t)| {
+            if t {
+                format!("{:.decimals$}", s.samples[i])
+            } else {
+                format!("{}", s.samples[i])
+            }
+        }));
         w.write_record(&row).map_err(|e| bad(e.to_string()))?;
     }
     let bytes = w.into_inner().map_err(|e| bad(e.to_string()))?;

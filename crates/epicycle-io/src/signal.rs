@@ -6,6 +6,14 @@ use serde::Serialize;
 
 use crate::error::{IoError, Result};
 
+/// Whether a channel name is that of a time axis: `t`, `time`, `time_s`, `zeit`, or a
+/// name starting with `time` (case-insensitive). The CSV reader takes such a column for
+/// the rate; no reader makes one the default channel.
+pub fn is_time_name(name: &str) -> bool {
+    let n = name.trim().to_ascii_lowercase();
+    matches!(n.as_str(), "t" | "time" | "time_s" | "zeit" | "times") || n.starts_with("time")
+}
+
 /// One uniformly sampled channel.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Signal {
@@ -57,12 +65,13 @@ impl SignalSet {
             .map(|(_, v)| *v)
     }
 
-    /// The channel `name`, or the first one when `name` is `None`; a typed error
-    /// naming `path` and the available channels otherwise.
+    /// The channel `name`, or when `name` is `None` the first one that is not a time
+    /// axis ([`is_time_name`]); a typed error naming `path` and the available channels
+    /// otherwise.
     pub fn channel(&self, name: Option<&str>, path: &Path) -> Result<&Signal> {
         let found = match name {
             Some(n) => self.get(n),
-            None => self.signals.first(),
+            None => self.signals.iter().find(|s| !is_time_name(&s.name)),
         };
         found.ok_or_else(|| IoError::NoSuchChannel {
             path: path.to_path_buf(),
