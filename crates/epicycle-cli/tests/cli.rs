@@ -666,6 +666,47 @@ mod simulate {
         assert!(listing(&dir).is_empty(), "{:?}", listing(&dir));
     }
 
+    #[test]
+    fn inputs_that_would_take_gigabytes_are_refused_before_the_run() {
+        let dir = tmp_dir("big");
+        let out = dir.join("x");
+        // A million seconds would hold 3.8 TB of samples.
+        let o = simulate_npz("steady-600", &out, &["--duration", "1e6"]);
+        let stderr = flat(&String::from_utf8_lossy(&o.stderr));
+        assert!(!o.status.success());
+        assert!(
+            stderr.contains("the recordings would take") && stderr.contains("above the limit"),
+            "{stderr}"
+        );
+        // The limit is the user's to set.
+        let o = simulate_npz(
+            "steady-600",
+            &out,
+            &["--duration", "0.5", "--max-memory", "1M"],
+        );
+        assert!(!o.status.success());
+        let o = simulate_npz(
+            "steady-600",
+            &out,
+            &["--duration", "0.5", "--max-memory", "1X"],
+        );
+        assert!(String::from_utf8_lossy(&o.stderr).contains("is not a size"));
+        // One sample per second would need a 29-million-tap anti-alias filter.
+        let p = series_file(
+            &dir,
+            2.0,
+            "",
+            "[output]\nsample_rate_hz = 1.0\nfrom_s = 0.0\n",
+        );
+        let o = simulate_npz(&p, &out, &[]);
+        let stderr = flat(&String::from_utf8_lossy(&o.stderr));
+        assert!(
+            stderr.contains("invalid value for `output.sample_rate_hz`"),
+            "{stderr}"
+        );
+        assert_eq!(listing(&dir), ["series.toml"]);
+    }
+
     /// Write `dir/series.toml`: a 600 rpm scenario of `duration` seconds with `top` before
     /// its tables and `tables` after them; its path.
     fn series_file(dir: &std::path::Path, duration: f64, top: &str, tables: &str) -> String {

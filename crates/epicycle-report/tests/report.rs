@@ -112,6 +112,7 @@ fn a_series_written_by_the_run_directory_writer() {
         jobs: 2,
         force: false,
         stop: &stop,
+        max_memory_bytes: f64::INFINITY,
     };
     let report = series::run(&plan, &out, &writer, &options, &NoProgress).unwrap();
     assert_eq!(report.runs.len(), 2);

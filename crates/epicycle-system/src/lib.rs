@@ -80,6 +80,20 @@ pub enum SystemError {
         /// The process holding its lock.
         pid: u32,
     },
+    /// The recordings would not fit in the memory allowed.
+    #[error(
+        "the recordings would take {:.1} MB at once ({jobs} run(s) at a time), above the limit of {:.1} MB: shorten the run or the recorded window (output.from_s), record fewer channels (output.channels) or at a lower rate, run fewer at once (--jobs), or raise the limit (--max-memory, EPICYCLE_MAX_MEMORY)",
+        bytes / 1e6,
+        limit / 1e6
+    )]
+    TooLarge {
+        /// Bytes the recordings would take.
+        bytes: f64,
+        /// The limit [bytes].
+        limit: f64,
+        /// Runs at a time.
+        jobs: usize,
+    },
     /// Stopped on request (Ctrl-C).
     #[error("interrupted at t = {time:.3} s")]
     Interrupted {

@@ -201,8 +201,13 @@ pub fn simulate(
     // The decimated rows go straight into the channel columns (no second copy of the
     // signals); the first `skip` outputs only centre the filter and are dropped.
     let nch = chosen.len();
+    // Room for the samples expected, up to a cap: past it the columns grow with what is
+    // recorded, so a run that ends early (or an absurd duration) reserves nothing it does
+    // not fill.
     let expected = (total + 1).saturating_sub(i_from) / per_sample + 1;
-    let mut data: Vec<Vec<f64>> = (0..nch).map(|_| Vec::with_capacity(expected)).collect();
+    let mut data: Vec<Vec<f64>> = (0..nch)
+        .map(|_| Vec::with_capacity(expected.min(PREALLOCATED_SAMPLES)))
+        .collect();
     let mut emitted = 0usize;
     let mut sink = |r: &[f64]| {
         if emitted >= skip {
@@ -298,6 +303,18 @@ pub fn simulate(
         setup_wall_s,
         integration_wall_s: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// Samples per channel reserved before a run (about 2.6 s at 12.8 kHz; 1 MiB a channel).
+const PREALLOCATED_SAMPLES: usize = 1 << 17;
+
+/// Bytes of the recording `scenario` makes with `planets` planets: samples times
+/// channels times 8 (what a run holds in memory at its end, before any file is written).
+pub fn recording_bytes(scenario: &Scenario, planets: usize) -> f64 {
+    let (h, per_sample) = scenario.step_plan();
+    let samples =
+        ((scenario.duration_s - scenario.output.from_s) / (h * per_sample as f64)).max(0.0) + 1.0;
+    samples * selected_channels(scenario, planets).len() as f64 * 8.0
 }
 
 /// The integrator of a run.

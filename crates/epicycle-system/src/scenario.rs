@@ -348,6 +348,9 @@ pub struct Scenario {
     pub series: Option<SeriesSpec>,
 }
 
+/// The largest decimation ratio of the recorder: solver steps per output sample.
+pub const MAX_STEPS_PER_SAMPLE: usize = 1024;
+
 /// A parameter file's complaint about one series value, in a line.
 fn parameter_error(e: &ConfigError, v: f64) -> String {
     match e {
@@ -589,6 +592,23 @@ impl Scenario {
                 format!("{fs} Hz is faster than the solver step of {h} s"),
                 "lower the sample rate, shorten the step, or set output.full_rate = true",
             ));
+        } else if h.is_finite() && h > 0.0 && !self.output.full_rate {
+            // The anti-alias filter's length grows with the decimation ratio (about 29
+            // taps per unit of ratio at 90 dB): past this bound it would take tens of MB
+            // per channel and minutes per second of output.
+            let per_sample = (1.0 / fs / h * (1.0 - 1e-12)).ceil();
+            if per_sample > MAX_STEPS_PER_SAMPLE as f64 {
+                e.push(FieldError::new(
+                    "output.sample_rate_hz",
+                    format!(
+                        "{fs} Hz is {per_sample:.0} solver steps of {h} s per sample: the anti-alias filter takes at most {MAX_STEPS_PER_SAMPLE}"
+                    ),
+                    format!(
+                        "record at {:.0} Hz or more (decimate further afterwards), or lengthen solver.step_s",
+                        (1.0 / (h * MAX_STEPS_PER_SAMPLE as f64)).ceil()
+                    ),
+                ));
+            }
         }
         if !(self.output.from_s.is_finite()
             && self.output.from_s >= 0.0
@@ -868,6 +888,24 @@ mod tests {
                 if message.contains("`d-lower` is not a switch")),
             "{e:?}"
         );
+    }
+
+    #[test]
+    fn absurd_decimation_ratios_are_refused() {
+        for (rate, step) in [("1.0", "1e-5"), ("0.001", "1e-5"), ("12800.0", "1e-12")] {
+            let t = format!(
+                "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[solver]\nstep_s = {step}\n[output]\nsample_rate_hz = {rate}\n"
+            );
+            let e = Scenario::parse(&t, "x.toml").unwrap_err();
+            assert_eq!(
+                e.field_path(),
+                Some("output.sample_rate_hz"),
+                "{rate} {step}: {e:?}"
+            );
+        }
+        // The built-ins and the slowest rate allowed at the default step run.
+        let t = "name = \"x\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[output]\nsample_rate_hz = 100.0\n";
+        assert!(Scenario::parse(t, "x.toml").is_ok());
     }
 
     #[test]

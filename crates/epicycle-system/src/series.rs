@@ -16,7 +16,7 @@
 
 use crate::SystemError;
 use crate::output;
-use crate::run::{Recording, simulate};
+use crate::run::{Recording, recording_bytes, simulate};
 use crate::scenario::{Scenario, SeriesPoint};
 use epicycle_params::{Config, ConfigSource};
 use serde::Serialize;
@@ -210,6 +210,10 @@ pub struct Options<'a> {
     pub force: bool,
     /// Set to stop: no new run starts and the runs under way end.
     pub stop: &'a AtomicBool,
+    /// The most the recordings held at once may take [bytes] (`jobs` runs, each its
+    /// samples times channels times 8); a series above it is refused before its first run.
+    /// `f64::INFINITY`: no limit.
+    pub max_memory_bytes: f64,
 }
 
 /// Run every point of `series` on `options.jobs` threads and commit the results at `out`.
@@ -230,6 +234,19 @@ pub fn run<C: CommitRun>(
     progress: &dyn Progress,
 ) -> Result<SeriesReport<C::Report>, SystemError> {
     let stop = options.stop;
+    let jobs = options.jobs.clamp(1, series.len().max(1));
+    let largest = series
+        .runs()
+        .iter()
+        .map(|r| recording_bytes(&r.scenario, r.config.planets.count as usize))
+        .fold(0.0, f64::max);
+    if largest * jobs as f64 > options.max_memory_bytes {
+        return Err(SystemError::TooLarge {
+            bytes: largest * jobs as f64,
+            limit: options.max_memory_bytes,
+            jobs,
+        });
+    }
     output::check_replaceable(out, options.force)?;
     let _lock = output::lock(out)?;
     output::clean_stale(out);
@@ -247,7 +264,6 @@ pub fn run<C: CommitRun>(
             None => out.to_path_buf(),
         })
         .collect();
-    let jobs = options.jobs.clamp(1, series.len().max(1));
     let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     // The runs are independent: each worker takes the next one and commits it as soon as

@@ -166,6 +166,7 @@ mod series {
             jobs,
             force: false,
             stop,
+            max_memory_bytes: f64::INFINITY,
         }
     }
 

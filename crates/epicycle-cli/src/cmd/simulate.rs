@@ -41,6 +41,11 @@ pub struct Args {
     /// replaced
     #[arg(long)]
     force: bool,
+    /// The most the recordings held at once may take, e.g. `4G`, `512M` or bytes
+    /// (default: `EPICYCLE_MAX_MEMORY`, else half of this machine's memory). A run or
+    /// series above it is refused before it starts
+    #[arg(long, value_name = "SIZE", value_parser = super::parse_size)]
+    max_memory: Option<f64>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -169,6 +174,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         jobs,
         force: a.force,
         stop: &stop,
+        max_memory_bytes: super::max_memory(a.max_memory)?,
     };
     let result = series::run(&series, &out, &writer, &options, &bars);
     bars.clear();
