@@ -5,6 +5,18 @@ use std::path::PathBuf;
 /// Why a file could not be read or written. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
+    /// A file, or what it declares it holds, is larger than the reading limit.
+    #[error("{}: {what} would take {:.1} MB, above the reading limit of {:.1} MB (set EPICYCLE_MAX_MEMORY, or --max-memory, to allow more)", path.display(), *bytes as f64 / 1e6, *limit as f64 / 1e6)]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// What would be read.
+        what: String,
+        /// Its size [bytes].
+        bytes: u64,
+        /// The limit [bytes].
+        limit: u64,
+    },
     /// The file could not be opened or read.
     #[error("cannot read {}: {source}", path.display())]
     Read {
@@ -89,10 +101,13 @@ pub(crate) fn format_err(
 }
 
 pub(crate) fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| IoError::Read {
+    let err = |source| IoError::Read {
         path: path.to_path_buf(),
         source,
-    })
+    };
+    let len = std::fs::metadata(path).map_err(err)?.len();
+    crate::limits::check(path, "the file", len)?;
+    std::fs::read(path).map_err(err)
 }
 
 pub(crate) fn write_bytes(path: &std::path::Path, bytes: &[u8]) -> Result<()> {

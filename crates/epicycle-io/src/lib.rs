@@ -39,6 +39,7 @@ macro_rules! decode_numbers {
 
 pub mod csv;
 pub mod error;
+pub mod limits;
 pub mod mat;
 pub mod npz;
 pub mod numscan;

@@ -497,17 +497,7 @@ fn parse_elements(
                 if depth > 0 {
                     return Err(format_err(path, FMT, None, "nested compressed element"));
                 }
-                let mut out = Vec::new();
-                flate2::read::ZlibDecoder::new(&buf[d..d + n])
-                    .read_to_end(&mut out)
-                    .map_err(|e| {
-                        format_err(
-                            path,
-                            FMT,
-                            None,
-                            format!("compressed element at byte {at}: {e}"),
-                        )
-                    })?;
+                let out = inflate_element(path, &buf[d..d + n], at, big)?;
                 parse_elements(path, &out, 0, big, vars, units, depth + 1)?;
             }
             _ => {}
@@ -515,6 +505,49 @@ fn parse_elements(
         at = next;
     }
     Ok(())
+}
+
+/// Inflate a compressed element: its first 8 bytes are the tag of the element inside,
+/// whose declared size is checked against the reading limit before anything more is
+/// inflated, and no more than that is inflated.
+fn inflate_element(path: &Path, data: &[u8], at: usize, big: bool) -> Result<Vec<u8>> {
+    let bad = |e: String| {
+        format_err(
+            path,
+            FMT,
+            None,
+            format!("compressed element at byte {at}: {e}"),
+        )
+    };
+    let mut z = flate2::read::ZlibDecoder::new(data);
+    let mut tag = [0u8; 8];
+    z.read_exact(&mut tag).map_err(|e| bad(e.to_string()))?;
+    let word = |b: [u8; 4]| {
+        if big {
+            u32::from_be_bytes(b)
+        } else {
+            u32::from_le_bytes(b)
+        }
+    };
+    let ty = word([tag[0], tag[1], tag[2], tag[3]]);
+    // A small-data element packs its size into the tag's upper half.
+    let size = if ty >> 16 != 0 {
+        (ty >> 16) as u64
+    } else {
+        word([tag[4], tag[5], tag[6], tag[7]]) as u64
+    };
+    let inner = if ty >> 16 != 0 { 0 } else { size };
+    crate::limits::check(
+        path,
+        &format!("the compressed element at byte {at}"),
+        8 + inner,
+    )?;
+    let mut out = Vec::with_capacity(8 + inner as usize);
+    out.extend_from_slice(&tag);
+    z.take(inner)
+        .read_to_end(&mut out)
+        .map_err(|e| bad(e.to_string()))?;
+    Ok(out)
 }
 
 /// One variable to write: a `rows x cols` double matrix, `data` column-major.

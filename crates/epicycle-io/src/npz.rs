@@ -330,17 +330,35 @@ fn npz_members(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
     let mut za = zip::ZipArchive::new(std::io::Cursor::new(buf))
         .map_err(|e| format_err(path, FMT, None, format!("not a zip archive: {e}")))?;
     let mut out = Vec::new();
+    // The members' declared sizes, added up, must fit the reading limit; a member yields
+    // no more than it declares.
+    let mut total = 0u64;
     for i in 0..za.len() {
-        let mut f = za
+        let f = za
             .by_index(i)
             .map_err(|e| format_err(path, FMT, None, e.to_string()))?;
         let name = f
             .name()
             .map_err(|e| format_err(path, FMT, None, e.to_string()))?
             .to_string();
-        let mut bytes = Vec::new();
-        f.read_to_end(&mut bytes)
+        let size = f.size();
+        total = total.saturating_add(size);
+        crate::limits::check(path, &format!("member {name} and those before it"), total)?;
+        let mut bytes = Vec::with_capacity(size as usize);
+        f.take(size)
+            .read_to_end(&mut bytes)
             .map_err(|e| format_err(path, FMT, None, format!("member {name}: {e}")))?;
+        if (bytes.len() as u64) < size {
+            return Err(format_err(
+                path,
+                FMT,
+                None,
+                format!(
+                    "member {name} holds {} bytes, not the {size} it declares",
+                    bytes.len()
+                ),
+            ));
+        }
         out.push((name, bytes));
     }
     Ok(out)

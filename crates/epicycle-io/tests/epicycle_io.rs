@@ -658,3 +658,93 @@ sio.savemat(sys.argv[1], {"x": [1.0, 2.0], "units": {"x": 3.0}})
         );
     }
 }
+
+/// Small files that declare (or inflate to) far more than they hold are refused before
+/// the reader allocates it.
+mod limits {
+    use super::*;
+    use epicycle_io::IoError;
+    use epicycle_io::limits::with_max_bytes;
+    use std::io::Write;
+
+    const MB: u64 = 1 << 20;
+
+    fn zeros_zlib(n: usize, head: &[u8]) -> Vec<u8> {
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::best());
+        z.write_all(head).unwrap();
+        let chunk = vec![0u8; 1 << 20];
+        for _ in 0..n / chunk.len() {
+            z.write_all(&chunk).unwrap();
+        }
+        z.finish().unwrap()
+    }
+
+    #[test]
+    fn a_compressed_mat_element_larger_than_the_limit_is_refused() {
+        // A miCOMPRESSED element whose inner miMATRIX declares 64 MB (and inflates to it).
+        let size: u32 = 64 << 20;
+        let mut inner = 14u32.to_le_bytes().to_vec();
+        inner.extend(size.to_le_bytes());
+        let z = zeros_zlib(size as usize, &inner);
+        let mut f = vec![b' '; 116];
+        f[..10].copy_from_slice(b"MATLAB 5.0");
+        f.extend([0u8; 8]);
+        f.extend(0x0100u16.to_le_bytes());
+        f.extend(*b"IM");
+        f.extend(15u32.to_le_bytes());
+        f.extend((z.len() as u32).to_le_bytes());
+        f.extend(&z);
+        assert!(f.len() < 200_000, "the file is small: {} bytes", f.len());
+        let p = tmp("bomb.mat");
+        std::fs::write(&*p, &f).unwrap();
+        let e =
+            with_max_bytes(16 * MB, || epicycle_io::read_signals(&p, Some(1000.0))).unwrap_err();
+        assert!(
+            matches!(&e, IoError::TooLarge { bytes, limit, .. } if *bytes > 64 * MB && *limit == 16 * MB),
+            "{e}"
+        );
+        assert!(e.to_string().contains("bomb.mat"), "{e}");
+    }
+
+    #[test]
+    fn npz_members_larger_than_the_limit_are_refused() {
+        let p = tmp("bomb.npz");
+        let file = std::fs::File::create(&*p).unwrap();
+        let mut zw = zip::ZipWriter::new(file);
+        let opt = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        zw.start_file("x.npy", opt).unwrap();
+        let chunk = vec![0u8; 1 << 20];
+        for _ in 0..64 {
+            zw.write_all(&chunk).unwrap();
+        }
+        zw.finish().unwrap();
+        assert!(std::fs::metadata(&*p).unwrap().len() < 1_000_000);
+        let e =
+            with_max_bytes(16 * MB, || epicycle_io::read_signals(&p, Some(1000.0))).unwrap_err();
+        assert!(matches!(&e, IoError::TooLarge { .. }), "{e}");
+        // The same file under a limit it fits is read (and is no valid npy).
+        let e =
+            with_max_bytes(128 * MB, || epicycle_io::read_signals(&p, Some(1000.0))).unwrap_err();
+        assert!(matches!(&e, IoError::Format { .. }), "{e}");
+    }
+
+    #[test]
+    fn a_file_larger_than_the_limit_is_not_read() {
+        let p = tmp("x.csv");
+        std::fs::write(&*p, "t,x\n0,1\n1,2\n").unwrap();
+        let e = with_max_bytes(4, || epicycle_io::read_signals(&p, None)).unwrap_err();
+        assert!(
+            matches!(
+                &e,
+                IoError::TooLarge {
+                    bytes: 12,
+                    limit: 4,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(with_max_bytes(1 << 20, || epicycle_io::read_signals(&p, None)).is_ok());
+    }
+}

@@ -109,44 +109,23 @@ pub fn create_dir(dir: &Path) -> miette::Result<()> {
     })
 }
 
-/// A size in bytes: a number with an optional `K`, `M`, `G` or `T` (powers of 1024; a
-/// trailing `B` or `iB` is allowed).
+/// A size in bytes for `--max-memory` (`4G`, `512M`, bytes).
 pub fn parse_size(s: &str) -> Result<f64, String> {
-    let t = s.trim().to_ascii_uppercase();
-    let t = t.trim_end_matches("IB").trim_end_matches('B');
-    let (num, scale) = match t.chars().last() {
-        Some('K') => (&t[..t.len() - 1], 1024f64),
-        Some('M') => (&t[..t.len() - 1], 1024f64.powi(2)),
-        Some('G') => (&t[..t.len() - 1], 1024f64.powi(3)),
-        Some('T') => (&t[..t.len() - 1], 1024f64.powi(4)),
-        _ => (t, 1.0),
-    };
-    match num.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v * scale),
-        _ => Err(format!(
-            "`{s}` is not a size: give bytes or a number with K, M, G or T, e.g. 4G"
-        )),
-    }
+    epicycle_io::limits::parse_size(s).map(|b| b as f64)
 }
 
-/// The memory limit of the recordings [bytes]: the option, else `EPICYCLE_MAX_MEMORY`,
-/// else half of the machine's memory (`/proc/meminfo`; no limit where that is unknown).
+/// The memory limit [bytes]: the option, else `EPICYCLE_MAX_MEMORY`, else half of the
+/// machine's memory (no limit where that is unknown); the readers keep to it too.
 pub fn max_memory(option: Option<f64>) -> miette::Result<f64> {
-    if let Some(v) = option {
-        return Ok(v);
-    }
-    if let Ok(v) = std::env::var("EPICYCLE_MAX_MEMORY") {
-        return parse_size(&v).map_err(|e| {
+    let bytes = match option {
+        Some(v) => v,
+        None => epicycle_io::limits::default_max_bytes().map_err(|e| {
             miette::miette!(
                 help = "set EPICYCLE_MAX_MEMORY to e.g. 8G, or unset it",
-                "EPICYCLE_MAX_MEMORY: {e}"
+                "{e}"
             )
-        });
-    }
-    let total_kib = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
-        m.lines()
-            .find_map(|l| l.strip_prefix("MemTotal:"))
-            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
-    });
-    Ok(total_kib.map_or(f64::INFINITY, |k| k * 1024.0 / 2.0))
+        })? as f64,
+    };
+    epicycle_io::limits::set_max_bytes(bytes.min(u64::MAX as f64) as u64);
+    Ok(bytes)
 }
