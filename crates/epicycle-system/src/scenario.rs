@@ -235,6 +235,20 @@ pub struct SeriesSpec {
     pub parameters: BTreeMap<String, Vec<f64>>,
 }
 
+/// `v` exactly (the shortest decimal that reads back as `v`, at least one decimal), its
+/// integer part zero-padded to `digits` so that names sort by level: 600 -> `0600.0`,
+/// 600.04 -> `0600.04`, 12 -> `012.0`. Distinct values give distinct names.
+fn padded(v: f64, digits: usize) -> String {
+    let text = format!("{:?}", v.abs());
+    let sign = if v.is_sign_negative() { "-" } else { "" };
+    match text.split_once('.') {
+        Some((int, frac)) if !text.contains('e') => {
+            format!("{sign}{int:0>digits$}.{frac}")
+        }
+        _ => format!("{sign}{text}"),
+    }
+}
+
 /// One run of a series: the levels that replace the scenario's speed, load and faults and
 /// the parameter file's values.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -266,11 +280,11 @@ impl SeriesPoint {
     /// that names sort by level) or as words (`1200 rpm`).
     fn parts(&self, for_name: bool) -> Vec<String> {
         let speed = self.speed_rpm.map(|v| match for_name {
-            true => format!("speed-{v:06.1}rpm"),
+            true => format!("speed-{}rpm", padded(v, 4)),
             false => format!("{v} rpm"),
         });
         let load = self.load_n_m.map(|v| match for_name {
-            true => format!("load-{v:05.1}Nm"),
+            true => format!("load-{}Nm", padded(v, 3)),
             false => format!("{v} N m"),
         });
         let faults = self.faults.as_deref().map(Self::faults_name);
@@ -784,6 +798,16 @@ mod tests {
         assert_eq!(pts.len(), 6);
         assert_eq!(pts[0].dir_name(), "speed-0600.0rpm-load-006.0Nm");
         assert_eq!(pts[5].dir_name(), "speed-1200.0rpm-load-018.0Nm");
+        // Names carry the exact levels: close values get different names.
+        let close = |v: f64| SeriesPoint {
+            speed_rpm: Some(v),
+            load_n_m: Some(v / 50.0),
+            faults: None,
+            parameters: BTreeMap::new(),
+        };
+        assert_eq!(close(600.04).dir_name(), "speed-0600.04rpm-load-012.0008Nm");
+        assert_eq!(close(-600.0).dir_name(), "speed--0600.0rpm-load--012.0Nm");
+        assert_ne!(close(600.0).dir_name(), close(600.0 + 1e-9).dir_name());
         assert_eq!(pts[4].label(), "at 1200 rpm, 12 N m");
         let run = s.at_point(&pts[4]);
         assert_eq!(run.speed, Profile::constant(1200.0));

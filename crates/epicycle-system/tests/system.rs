@@ -239,9 +239,12 @@ mod series {
 
     #[test]
     fn runs_that_would_share_a_directory_are_refused_before_the_first_run() {
+        // Close levels have names of their own; equal levels would overwrite each other.
         let text = "name = \"d\"\nduration_s = 0.05\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nspeed_rpm = [600.0, 600.04]\n";
-        let s = Scenario::parse(text, "d.toml").unwrap();
-        let e = plan(&s).unwrap_err();
+        let p = plan(&Scenario::parse(text, "d.toml").unwrap()).unwrap();
+        assert_eq!(p.runs()[1].name, "speed-0600.04rpm");
+        let text = text.replace("600.04", "600.0");
+        let e = plan(&Scenario::parse(&text, "d.toml").unwrap()).unwrap_err();
         assert!(
             matches!(&e, SystemError::DuplicateRun { name, .. } if name == "speed-0600.0rpm"),
             "{e}"
