@@ -361,6 +361,19 @@ mod stiffness {
     }
 
     #[test]
+    fn params_check_refuses_what_stiffness_refuses() {
+        let dir = tmp_dir("params-geometry");
+        let p = dir.join("bad.toml");
+        std::fs::write(&p, "[gear]\nworking_center_distance_mm = 60.0\n").unwrap();
+        for cmd in ["params", "stiffness"] {
+            let out = epicycle(&[cmd, "--config", p.to_str().unwrap()]);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{cmd} accepted it");
+            assert!(stderr.contains("gear.sun.profile_shift"), "{cmd}: {stderr}");
+        }
+    }
+
+    #[test]
     fn misspelt_key_is_an_error_naming_the_key() {
         let dir = tmp_dir("stiffness-bad");
         let cfg = dir.join("bad.toml");

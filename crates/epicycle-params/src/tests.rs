@@ -183,6 +183,24 @@ fn drive_rules() {
         ),
         ("[drive]\ndead_time_us = 80.0\n", "drive.dead_time_us"),
         ("[drive]\ndc_link_v = 0.0\n", "drive.dc_link_v"),
+        // Physically meaningless, though positive: a 1 Hz PWM, a current loop faster
+        // than the controller samples, a tooth of no width, a material of 1 Pa.
+        (
+            "[drive]\npwm_frequency_hz = 1.0\n",
+            "drive.pwm_frequency_hz",
+        ),
+        (
+            "[drive.tuning]\ncurrent_bandwidth_hz = 6000.0\n",
+            "drive.tuning.current_bandwidth_hz",
+        ),
+        (
+            "[gear.sun]\nface_width_mm = 1e-9\n",
+            "gear.sun.face_width_mm",
+        ),
+        (
+            "[gear]\nyoungs_modulus_pa = 1.0\n",
+            "gear.youngs_modulus_pa",
+        ),
     ] {
         let e = load_str(text, "d.toml").unwrap_err();
         assert_eq!(e.field_path(), Some(field), "{text}");

@@ -85,11 +85,17 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
             "the working centre distance",
         );
     }
-    k.positive(
-        "gear.youngs_modulus_pa",
-        g.youngs_modulus_pa,
-        "Young's modulus",
-    );
+    // Gear materials: polymers about 1-4 GPa, steels about 210 GPa, carbides 600 GPa.
+    if !(g.youngs_modulus_pa.is_finite() && (1e8..=2e12).contains(&g.youngs_modulus_pa)) {
+        k.fail(
+            "gear.youngs_modulus_pa",
+            format!(
+                "Young's modulus of a gear material lies between 1e8 Pa (polymers) and 2e12 Pa, got {} Pa",
+                g.youngs_modulus_pa
+            ),
+            "give it in pascals: steel is 2.06e11, a polymer about 3e9".into(),
+        );
+    }
     k.range(
         "gear.poisson_ratio",
         g.poisson_ratio,
@@ -118,6 +124,22 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
             );
         }
         k.positive(&p("face_width_mm"), gear.face_width_mm, "the face width");
+        // Below a tenth of the module a tooth is a sliver that carries no load (face
+        // widths are 5-15 modules in practice).
+        if gear.face_width_mm > 0.0 && g.module_mm > 0.0 && gear.face_width_mm < 0.1 * g.module_mm {
+            k.fail(
+                &p("face_width_mm"),
+                format!(
+                    "a face width of {} mm is below a tenth of the module ({} mm): the tooth cannot carry load",
+                    gear.face_width_mm, g.module_mm
+                ),
+                format!(
+                    "give the face width in mm; 5 to 15 modules ({} to {} mm) is usual",
+                    5.0 * g.module_mm,
+                    15.0 * g.module_mm
+                ),
+            );
+        }
         k.positive(&p("mass_kg"), gear.mass_kg, "the mass");
         k.positive(
             &p("inertia_kg_m2"),
@@ -421,6 +443,19 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
         d.pwm_frequency_hz,
         "the PWM frequency",
     );
+    // The PWM must be fast against the supply frequency it synthesises (industrial drives
+    // switch at 2-20 kHz for 50 Hz machines).
+    let min_pwm = 10.0 * c.motor.rated_frequency_hz;
+    if d.pwm_frequency_hz > 0.0 && d.pwm_frequency_hz.is_finite() && d.pwm_frequency_hz < min_pwm {
+        k.fail(
+            "drive.pwm_frequency_hz",
+            format!(
+                "a PWM frequency of {} Hz is below ten times the rated frequency ({min_pwm} Hz): it cannot synthesise the supply",
+                d.pwm_frequency_hz
+            ),
+            "drives switch at 2 to 20 kHz; the rig's inverter at 10 kHz".into(),
+        );
+    }
     k.non_negative("drive.dead_time_us", d.dead_time_us, "the dead time");
     if d.pwm_frequency_hz > 0.0 && d.dead_time_us * 1e-6 * d.pwm_frequency_hz >= 0.5 {
         k.fail(
@@ -459,6 +494,22 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
         d.tuning.current_bandwidth_hz,
         "a bandwidth",
     );
+    // The current controller samples samples_per_pwm_period times per PWM period: its
+    // loop cannot be faster than a fifth of the Nyquist frequency of that rate.
+    let nyquist = 0.5 * d.pwm_frequency_hz * d.samples_per_pwm_period as f64;
+    if d.tuning.current_bandwidth_hz > 0.2 * nyquist && nyquist > 0.0 {
+        k.fail(
+            "drive.tuning.current_bandwidth_hz",
+            format!(
+                "a current-loop bandwidth of {} Hz is above a fifth of the controller's Nyquist frequency ({nyquist} Hz at {} Hz PWM, {} sample(s) per period): the loop would be unstable",
+                d.tuning.current_bandwidth_hz, d.pwm_frequency_hz, d.samples_per_pwm_period
+            ),
+            format!(
+                "at most {} Hz here; or raise drive.pwm_frequency_hz",
+                0.2 * nyquist
+            ),
+        );
+    }
     k.positive(
         "drive.tuning.speed_bandwidth_hz",
         d.tuning.speed_bandwidth_hz,

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 /// Arguments of `epicycle params`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Check this file instead: parse it over the defaults and print the result.
+    /// Check this file instead: parse it over the defaults, run every rule the other
+    /// commands run on it (the gear geometry included) and print the result.
     #[arg(long)]
     config: Option<PathBuf>,
     /// Print the parameters as JSON.
@@ -15,7 +16,12 @@ pub struct Args {
 
 /// Print the defaults (or a checked user file).
 pub fn run(a: Args) -> miette::Result<()> {
-    let cfg = super::load_config(a.config.as_deref())?;
+    let loaded = super::load(a.config.as_deref())?;
+    // The same checks as `stiffness`, `modes` and `simulate`: the gear set's geometry
+    // (coaxiality, assembly, interference) and the model built from it.
+    epicycle_planetary::PlanetaryModel::from_config(&loaded.config)
+        .map_err(|e| loaded.field_error(e.field()))?;
+    let cfg = loaded.config;
     if a.json {
         outln!(
             "{}",
