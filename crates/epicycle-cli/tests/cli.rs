@@ -720,6 +720,61 @@ mod simulate {
         assert_eq!(listing(&dir), ["series.toml"]);
     }
 
+    #[test]
+    fn implausible_runs_say_so_in_the_summary_and_run_json() {
+        let dir = tmp_dir("warnings");
+        // A brake of 1e6 N m: the drive cannot hold its current.
+        let p = series_file(
+            &dir,
+            0.3,
+            "",
+            "[load]\ntorque = { points = [[0.0, 1e6]] }\n[output]\nfrom_s = 0.0\n",
+        );
+        let out = dir.join("brake");
+        let o = simulate_npz(&p, &out, &[]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("warning: the phase current reaches"));
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+        let warned = |what: &str| {
+            meta["warnings"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|w| w.as_str().unwrap().contains(what))
+        };
+        assert!(
+            warned("current limit") && warned("start state"),
+            "{}",
+            meta["warnings"]
+        );
+        // A recording of one sample.
+        let one = dir.join("one");
+        let o = simulate_npz(
+            "steady-600",
+            &one,
+            &["--duration", "0.1", "--from", "0.09999"],
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(one.join("run.json")).unwrap()).unwrap();
+        assert_eq!(meta["samples"], 1);
+        assert!(
+            meta["warnings"][0]
+                .as_str()
+                .unwrap()
+                .contains("1 sample(s)"),
+            "{meta}"
+        );
+        // A plausible run has none.
+        let ok = dir.join("ok");
+        let o = simulate_npz("steady-600", &ok, &["--duration", "0.3", "--from", "0"]);
+        assert!(o.status.success());
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(ok.join("run.json")).unwrap()).unwrap();
+        assert_eq!(meta["warnings"], serde_json::json!([]));
+    }
+
     /// Write `dir/series.toml`: a 600 rpm scenario of `duration` seconds with `top` before
     /// its tables and `tables` after them; its path.
     fn series_file(dir: &std::path::Path, duration: f64, top: &str, tables: &str) -> String {

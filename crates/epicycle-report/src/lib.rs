@@ -17,7 +17,7 @@ pub mod rundir;
 pub mod summary;
 
 pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
-pub use summary::{Summary, summarise};
+pub use summary::{Summary, summarise, warnings};
 
 use epicycle_analysis as an;
 use epicycle_gear::PlanetarySet;
@@ -47,6 +47,8 @@ pub struct RunReport {
     pub summary: Summary,
     /// Indices of the phase a current (when recorded).
     pub current_indices: Option<an::TimeIndices>,
+    /// What makes the results doubtful ([`warnings`]); empty for a plausible run.
+    pub warnings: Vec<String>,
     /// The files written, relative to the run directory.
     pub files: Vec<String>,
 }
@@ -93,6 +95,7 @@ impl CommitRun for RunDirWriter {
         })?;
         let summary = summarise(rec, cfg.motor.pole_pairs as f64, &set);
         let fc = set.carrier_speed(summary.sun_speed_rpm / 60.0);
+        let warnings = warnings(rec, &summary, &set, cfg.drive.current_limit_a);
         let current_indices = rec.channel("i_a").and_then(|x| an::time_indices(x).ok());
         let rtf = sc.duration_s / wall_s.max(1e-9);
         let meta = serde_json::json!({
@@ -123,6 +126,7 @@ impl CommitRun for RunDirWriter {
             "channels": rec.channels,
             "summary": summary,
             "current_indices": current_indices,
+            "warnings": warnings,
         });
         let files = RunFiles {
             metadata: &meta,
@@ -143,6 +147,7 @@ impl CommitRun for RunDirWriter {
             step_s: rec.step_s,
             summary,
             current_indices,
+            warnings,
             files: written
                 .iter()
                 .filter_map(|p| p.file_name())

@@ -67,3 +67,65 @@ pub fn summarise(rec: &Recording, pole_pairs: f64, set: &PlanetarySet) -> Summar
         mesh_hz: set.mesh_frequency(sun / 60.0),
     }
 }
+
+/// What makes a finished run's results doubtful, in words for the summary and `run.json`:
+/// a recording too short for a summary, values that are not finite, the motor far from
+/// its speed reference, phase currents far above the drive's limit, the carrier off the
+/// gear ratio. `current_limit_a`: the drive's current limit [A].
+pub fn warnings(
+    rec: &Recording,
+    s: &Summary,
+    set: &PlanetarySet,
+    current_limit_a: f64,
+) -> Vec<String> {
+    let mut w = Vec::new();
+    if rec.len() < 4 {
+        w.push(format!(
+            "the recording holds {} sample(s): too few for a summary; record a longer window (duration_s, output.from_s)",
+            rec.len()
+        ));
+    }
+    for (c, d) in rec.channels.iter().zip(&rec.data) {
+        if let Some(i) = d.iter().position(|v| !v.is_finite()) {
+            w.push(format!(
+                "channel `{}` is not finite from sample {i} on",
+                c.name
+            ));
+        }
+    }
+    if let Some(r) = rec.start_residual.filter(|r| r.is_nan() || *r > 1.0) {
+        w.push(format!(
+            "the start state is not static: the operating-point search left a force of {r:.3e} N (1e-6 N in the built-in cases); the load may be beyond what the gearbox carries"
+        ));
+    }
+    let (speed, reference) = (s.motor_speed_rpm, s.speed_ref_rpm);
+    if speed.is_finite()
+        && reference.is_finite()
+        && (speed - reference).abs() > 0.1 * reference.abs() + 30.0
+    {
+        w.push(format!(
+            "over the last quarter the motor runs at {speed:.1} rpm against a reference of {reference:.1} rpm: the drive does not hold the speed (an inverter fault, or a load beyond the drive: load torque, drive.current_limit_a)"
+        ));
+    }
+    let peak = ["i_a", "i_b", "i_c"]
+        .iter()
+        .filter_map(|c| rec.channel(c))
+        .flat_map(|x| x.iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    if peak > 1.5 * current_limit_a {
+        w.push(format!(
+            "the phase current reaches {peak:.1} A, above 1.5 times the current limit of {current_limit_a} A (drive.current_limit_a): the current control does not hold it (an inverter fault, or a load beyond the drive)"
+        ));
+    }
+    let expected = set.carrier_speed(s.sun_speed_rpm);
+    let carrier = s.carrier_speed_rpm;
+    if carrier.is_finite()
+        && expected.is_finite()
+        && (carrier - expected).abs() > 0.01 * expected.abs() + 1.0
+    {
+        w.push(format!(
+            "the carrier turns at {carrier:.2} rpm where the gear ratio gives {expected:.2} rpm: the meshes may not carry the load (gear.*.face_width_mm, gear.youngs_modulus_pa, mesh stiffness)"
+        ));
+    }
+    w
+}

@@ -329,6 +329,9 @@ fn print_text(runs: &[RunEntry<RunReport>]) -> miette::Result<()> {
             s.mesh_hz,
             s.vibration_rms_m_s2
         );
+        for w in &r.warnings {
+            outln!("  warning: {w}");
+        }
         outln!("  written to {} ({} files)", e.dir.display(), r.files.len());
     }
     if runs.len() > 1 {
