@@ -11,7 +11,7 @@ use epicycle_drive::DriveChain;
 use epicycle_params::Config;
 use epicycle_planetary::PlanetaryModel;
 use epicycle_planetary::operating_point::operating_point;
-use epicycle_planetary::state::{CARRIER, SUN, THETA, pos};
+use epicycle_planetary::state::{CARRIER, RING, SUN, THETA, pos};
 use epicycle_solver::{Hybrid, Rk4};
 use serde::Serialize;
 
@@ -261,19 +261,24 @@ pub fn simulate(
             break;
         }
         if i % report_every == 0 {
-            if !x.iter().all(|v| v.is_finite()) {
+            if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+                let (what, params) = state_parameters(&train, k);
                 return Err(SystemError::Diverged {
                     time: t,
-                    reason: "the state is no longer finite".into(),
-                    suggestion: suggestion(h),
+                    reason: format!("the state is no longer finite, first {what}"),
+                    suggestion: suggestion(h, &params),
                 });
             }
             let e = train.kinetic_energy(&x);
             if e > 1e4 * e0 + 1e6 {
+                let k = fastest_growing(&train, &x);
+                let (what, params) = state_parameters(&train, k);
                 return Err(SystemError::Diverged {
                     time: t,
-                    reason: format!("the kinetic energy grew from {e0:.3e} J to {e:.3e} J"),
-                    suggestion: suggestion(h),
+                    reason: format!(
+                        "the kinetic energy grew from {e0:.3e} J to {e:.3e} J, most of all in {what}"
+                    ),
+                    suggestion: suggestion(h, &params),
                 });
             }
             if !progress(t) {
@@ -323,8 +328,117 @@ enum Stepper {
     Multirate(Box<Multirate>),
 }
 
-fn suggestion(h: f64) -> String {
+fn suggestion(h: f64, params: &[String]) -> String {
     format!(
-        "the solver step {h:e} s may be too long for the stiffest mode: halve `solver.step_s`, or check the parameters (a very stiff support or a tiny mass)"
+        "the solver step {h:e} s may be too long for the stiffest mode: halve `solver.step_s`, or check the parameters of that part ({}; a very stiff support or shaft, or a tiny mass or inertia, makes a fast mode)",
+        params.join(", ")
+    )
+}
+
+/// The velocity component with the largest kinetic energy (where a diverging run puts
+/// its energy first).
+fn fastest_growing(train: &DriveTrain, x: &[f64]) -> usize {
+    let gear = &train.gear;
+    let dof = gear.dof();
+    let mut best = (
+        MOTOR_SPEED,
+        0.5 * train.motor_inertia * x[MOTOR_SPEED].powi(2),
+    );
+    for k in 0..dof {
+        let (b, c) = (k / 3, k % 3);
+        let m = if c == THETA {
+            gear.inertia()[b]
+        } else {
+            gear.mass()[b]
+        };
+        let e = 0.5 * m * x[GEAR + dof + k].powi(2);
+        if e > best.1 {
+            best = (GEAR + dof + k, e);
+        }
+    }
+    let l = train.load_angle() + 1;
+    if 0.5 * train.load_inertia * x[l].powi(2) > best.1 {
+        best.0 = l;
+    }
+    best.0
+}
+
+/// What state component `k` of the drive train is, and the parameters that set its
+/// fastest dynamics.
+fn state_parameters(train: &DriveTrain, k: usize) -> (String, Vec<String>) {
+    let p = |v: &[&str]| v.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>();
+    let dof = train.gear.dof();
+    if k < MOTOR_ANGLE {
+        return (
+            "the motor's electrical states".into(),
+            p(&[
+                "motor.stator_leakage_mh",
+                "motor.rotor_leakage_mh",
+                "drive.tuning.current_bandwidth_hz",
+                "drive.pwm_frequency_hz",
+            ]),
+        );
+    }
+    if k < GEAR {
+        return (
+            "the motor shaft".into(),
+            p(&[
+                "motor.rotor_inertia_kg_m2",
+                "shafts.motor_sun.stiffness_n_m_per_rad",
+            ]),
+        );
+    }
+    if k >= train.load_angle() {
+        return (
+            "the load".into(),
+            p(&[
+                "load.inertia_kg_m2",
+                "shafts.carrier_load.stiffness_n_m_per_rad",
+            ]),
+        );
+    }
+    let j = (k - GEAR) % dof;
+    let (b, c) = (j / 3, j % 3);
+    let (body, table, support) = match b {
+        CARRIER => ("the carrier".to_string(), "carrier", "supports.carrier"),
+        RING => ("the ring".to_string(), "gear.ring", "supports.ring"),
+        SUN => ("the sun".to_string(), "gear.sun", "supports.sun"),
+        n => (
+            format!("planet {}", n - 2),
+            "gear.planet",
+            "supports.planet",
+        ),
+    };
+    let coordinate = ["x translation", "y translation", "rotation"][c];
+    let mut params = if c == THETA {
+        vec![
+            format!("{table}.inertia_kg_m2"),
+            format!("{support}.ku_n_per_m"),
+        ]
+    } else {
+        vec![
+            format!("{table}.mass_kg"),
+            format!("{support}.kx_n_per_m"),
+            format!("{support}.ky_n_per_m"),
+        ]
+    };
+    if b >= 3 || b == SUN || b == RING {
+        params.push("mesh stiffness (gear.youngs_modulus_pa, gear.*.face_width_mm)".into());
+    }
+    if b == SUN && c != THETA {
+        params.push("sun_bearing.contact_stiffness_n_per_m1_5".into());
+    }
+    (
+        format!("{body}'s {coordinate}"),
+        params
+            .iter()
+            .map(|s| {
+                if s.contains(' ') {
+                    s.clone()
+                } else {
+                    format!("`{s}`")
+                }
+            })
+            .collect(),
     )
 }

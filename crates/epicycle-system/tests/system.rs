@@ -31,6 +31,22 @@ fn divergence_stops_the_run_with_the_time_and_a_suggestion() {
 }
 
 #[test]
+fn divergence_names_the_part_and_its_parameters() {
+    // A planet of 0.1 g on its 1e8 N/m bearing: a mode far beyond the step.
+    let mut cfg = Config::default();
+    cfg.gear.planet.mass_kg = 1e-7;
+    match simulate(&cfg, &short("steady-600", 0.05), &mut |_| true) {
+        Err(SystemError::Diverged {
+            reason, suggestion, ..
+        }) => {
+            assert!(reason.contains("planet"), "{reason}");
+            assert!(suggestion.contains("`gear.planet.mass_kg`"), "{suggestion}");
+        }
+        other => panic!("expected a divergence, got {:?}", other.map(|r| r.len())),
+    }
+}
+
+#[test]
 fn interruption_is_reported() {
     let s = short("steady-600", 0.05);
     let r = simulate(&Config::default(), &s, &mut |t| t < 0.01);
