@@ -1,5 +1,5 @@
 //! Integration tests of the readers and writers: the real measured files of
-//! `shared/data/measured` and round trips (with numpy / scipy when available).
+//! `test-data/measured` and round trips (with numpy / scipy when available).
 
 use epicycle_testkit::measured::measured_dir;
 use std::path::PathBuf;
