@@ -1073,6 +1073,11 @@ mod simulate {
         ] {
             assert!(names.contains(&n), "{n} missing from {names:?}");
         }
+        // --show with --json is the scenario as JSON, defaults filled in.
+        let v = json(&epicycle(&["scenarios", "--show", "switch-open", "--json"]));
+        assert_eq!(v["name"], "switch-open");
+        assert_eq!(v["faults"][0]["switch"], "a-lower");
+        assert_eq!(v["output"]["sample_rate_hz"], 12_800.0);
     }
 }
 

@@ -337,7 +337,8 @@ pub struct Scenario {
     /// Initial condition.
     #[serde(default)]
     pub initial: Initial,
-    /// Random seed (noise, if any model uses it; recorded in run.json).
+    /// Random seed, recorded in run.json. No model draws random numbers yet (mesh errors and
+    /// runouts have the phases of the parameter file), so today it changes nothing.
     #[serde(default)]
     pub seed: u64,
     /// Supply; absent: `drive.supply` of the parameters.

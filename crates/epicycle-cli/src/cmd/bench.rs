@@ -281,9 +281,13 @@ pub fn run(a: Args) -> miette::Result<()> {
         );
         return Ok(());
     }
+    let runs = if a.runs == 1 {
+        "one run".to_string()
+    } else {
+        format!("median of {} runs", a.runs)
+    };
     outln!(
-        "Real-time factor (simulated s per wall s, one core, median of {} runs of {} s; model construction apart: setup computes the mesh stiffness, repeat finds it computed for the same gears earlier in the process):",
-        a.runs,
+        "Real-time factor (simulated s per wall s, one core, {runs} of {} s; model construction apart: setup computes the mesh stiffness, repeat finds it computed for the same gears earlier in the process):",
         a.duration
     );
     outln!(
@@ -312,6 +316,15 @@ pub fn run(a: Args) -> miette::Result<()> {
             r.wall_s_per_simulated_s,
             r.setup_wall_s,
             r.setup_repeat_wall_s
+        );
+    }
+    if report
+        .rows
+        .iter()
+        .any(|r| r.gear_set != "17/34/88" && r.gear_set != "-")
+    {
+        outln!(
+            "  (5 and 6 planets do not assemble with the paper's 17/34/88 teeth: those rows use a 36/18/72 set with planet profile shift 0.3 at 54 mm)"
         );
     }
     if let Some(m) = &report.memory {

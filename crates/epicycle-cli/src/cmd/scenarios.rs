@@ -8,7 +8,8 @@ use serde::Serialize;
 /// Arguments of `epicycle scenarios`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Print the TOML text of this built-in scenario (a starting point for your own).
+    /// Print the TOML text of this built-in scenario (a starting point for your own); with
+    /// --json, the scenario as JSON with every default filled in.
     #[arg(long, value_name = "NAME")]
     show: Option<String>,
     /// List the recorder's channels instead.
@@ -36,7 +37,15 @@ pub fn run(a: Args) -> miette::Result<()> {
                 "no built-in scenario `{name}`"
             ));
         };
-        out!("{text}");
+        if a.json {
+            let s = Scenario::built_in(name).expect("listed")?;
+            outln!(
+                "{}",
+                serde_json::to_string_pretty(&s).map_err(|e| miette::miette!("{e}"))?
+            );
+        } else {
+            out!("{text}");
+        }
         return Ok(());
     }
     if a.channels {
