@@ -95,7 +95,7 @@ pub fn warnings(
     }
     if let Some(r) = rec.start_residual.filter(|r| r.is_nan() || *r > 1.0) {
         w.push(format!(
-            "the start state is not static: the operating-point search left a force of {r:.3e} N (1e-6 N in the built-in cases); the load may be beyond what the gearbox carries"
+            "the start state is not static: the operating-point search left a force of {r:.3e} N (about 1e-6 N in the built-in cases), so the run starts with a transient of that size (large mesh errors, or a load beyond what the gearbox carries)"
         ));
     }
     let (speed, reference) = (s.motor_speed_rpm, s.speed_ref_rpm);

@@ -148,7 +148,7 @@ fn multirate_scheme_agrees_with_the_monolithic_one() {
     }
 }
 
-/// The data-set example of `docs/scenarios.md` parses and expands to its 54 runs.
+/// The data-set example of `docs/scenarios.md` parses and expands to its 27 runs.
 #[test]
 fn the_documented_fault_data_set_example_is_valid() {
     let s = Scenario::parse(
@@ -157,7 +157,7 @@ fn the_documented_fault_data_set_example_is_valid() {
     )
     .unwrap();
     let points = s.series_points();
-    assert_eq!(points.len(), 3 * 3 * 3 * 2);
+    assert_eq!(points.len(), 3 * 3 * 3);
     let names: std::collections::BTreeSet<String> = points.iter().map(|p| p.dir_name()).collect();
     assert_eq!(names.len(), points.len(), "run names are unique");
 }
