@@ -4,7 +4,9 @@
 //!   (ties: tab, then `;`, then `,`). Lines starting with `#` are comments.
 //! * The first row is a header when any of its fields is not a number; names may carry a
 //!   unit as `name [unit]` or `name (unit)`. Without a header the columns are `col1`...
-//! * With `;` or tab as delimiter a decimal comma (`1,25`) is accepted.
+//! * With `;` or tab as delimiter a decimal comma (`1,25`) is accepted. Fortran's
+//!   exponents (`1.0D-3`, and `1.00000-300` without a marker) are read as in UFF files
+//!   ([`crate::numscan::parse_number`]).
 //! * The rate comes from [`CsvOptions::fs_hz`] or from a time column \[s\] (named by
 //!   [`CsvOptions::time_column`], or detected: `t`, `time`, `time_s`, `zeit`, or a name
 //!   starting with `time`). The time column must be uniform (every step within 5 % of
@@ -69,9 +71,10 @@ fn parse_num(s: &str, decimal_comma: bool) -> Option<f64> {
     let t = s.trim();
     t.parse().ok().or_else(|| {
         if decimal_comma && t.contains(',') {
-            t.replace(',', ".").parse().ok()
+            let d = t.replace(',', ".");
+            d.parse().ok().or_else(|| crate::numscan::parse_number(&d))
         } else {
-            None
+            crate::numscan::parse_number(t)
         }
     })
 }

@@ -65,6 +65,19 @@ pub enum IoError {
         /// The names that exist.
         available: Vec<String>,
     },
+    /// A channel read as a signal holds a sample that is not a finite number (a value
+    /// that overflowed f64 when read, such as `1e400`, or an inf/NaN stored in the file).
+    #[error("{}: channel `{channel}`: sample {index} is not finite ({value}); the channel cannot be analysed", path.display())]
+    NotFinite {
+        /// The file.
+        path: PathBuf,
+        /// The channel.
+        channel: String,
+        /// 0-based index of the first sample that is not finite.
+        index: usize,
+        /// That sample.
+        value: f64,
+    },
     /// The sampling rate is unknown or invalid.
     #[error("{}: {message}", path.display())]
     SamplingRate {

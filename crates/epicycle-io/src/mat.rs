@@ -5,9 +5,11 @@
 //! in either byte order (from the header's `MI`/`IM` indicator), stored plainly or in
 //! `miCOMPRESSED` elements (zlib, decompressed with flate2). The stored element type
 //! may be narrower than the class (MATLAB stores a `double` array of small integers as
-//! `miUINT8`): every value is converted to f64. Char, cell, struct, sparse and object
-//! arrays are skipped, except the 1x1 struct `units` of char fields that
-//! [`read_mat_signals`] takes the channel units from.
+//! `miUINT8`): every value is converted to f64. Char, cell, struct, sparse, object,
+//! function-handle and opaque arrays (classes 1 to 5, 16, 17) are skipped, except the
+//! 1x1 struct `units` of char fields that [`read_mat_signals`] takes the channel units
+//! from; an array class outside 1 to 17 is damage, an [`IoError::Format`] error naming
+//! the variable.
 //!
 //! Writing: uncompressed level 5, little-endian, `double` matrices, readable by MATLAB,
 //! Octave and `scipy.io.loadmat`, and 1x1 structs of char row vectors
@@ -259,8 +261,18 @@ impl Reader<'_> {
         if want_units && class == 2 && name == "units" {
             return self.text_struct(&name, &dims, next3, end).map(Some);
         }
+        // MAT v5 array classes: 1 cell, 2 struct, 3 object, 4 char, 5 sparse, 6..=15
+        // numeric, 16 function handle, 17 opaque (MATLAB's classdef objects)
+        if !(1..=17).contains(&class) {
+            return Err(format_err(
+                self.path,
+                FMT,
+                None,
+                format!("variable `{name}`: invalid array class {class} (damaged file?)"),
+            ));
+        }
         if !(6..=15).contains(&class) {
-            return Ok(None); // char, cell, struct, sparse, object...
+            return Ok(None); // char, cell, struct, sparse, object, function, opaque
         }
         let count = dims
             .iter()
@@ -274,7 +286,16 @@ impl Reader<'_> {
                 )
             })?;
         let (ty, n, d, next4) = self.tag(next3)?;
-        let data = self.numbers(ty, &self.b[d..d + n])?;
+        let with_name = |e: IoError| match e {
+            IoError::Format { message, .. } => format_err(
+                self.path,
+                FMT,
+                None,
+                format!("variable `{name}`: {message}"),
+            ),
+            e => e,
+        };
+        let data = self.numbers(ty, &self.b[d..d + n]).map_err(with_name)?;
         if data.len() != count {
             return Err(format_err(
                 self.path,
@@ -287,8 +308,8 @@ impl Reader<'_> {
             ));
         }
         let imag = if complex {
-            let (ty, n, d, _) = self.tag(next4)?;
-            Some(self.numbers(ty, &self.b[d..d + n])?)
+            let (ty, n, d, _) = self.tag(next4).map_err(with_name)?;
+            Some(self.numbers(ty, &self.b[d..d + n]).map_err(with_name)?)
         } else {
             None
         };

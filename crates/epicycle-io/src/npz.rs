@@ -420,7 +420,11 @@ fn is_string_member(path: &Path, what: &str, b: &[u8]) -> Result<bool> {
 }
 
 /// Read an `.npz` as channels: arrays with more than one value are channels, one-value
-/// arrays scalars; the rate is `fs_hz` if given, else the `fs_hz` (or `fs`) array.
+/// arrays (0-d, or of shape `(1,)`) scalars; the rate is `fs_hz` if given, else the
+/// `fs_hz` (or `fs`) array. A channel is a vector: at most one axis longer than 1
+/// (`(n,)`, `(n, 1)`, `(1, n)`); a 2-D (or N-D) array such as `(n, k)` is refused as
+/// [`IoError::Unsupported`] naming the member and its shape, not flattened into one
+/// channel (which axis holds the channels is the writer's convention, not the file's).
 ///
 /// Units come from the `channels` / `units` pair when the file has it (two 1-D string
 /// arrays of the same length; the unit of `channels[i]` is `units[i]`); these two are not
@@ -469,6 +473,21 @@ pub fn read_npz_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
             continue;
         }
         let a = parse_npy(path, member, bytes)?;
+        if a.shape.iter().filter(|&&d| d > 1).count() > 1 {
+            return Err(IoError::Unsupported {
+                path: path.to_path_buf(),
+                format: FMT,
+                message: format!(
+                    "member {member}: an array of shape ({}) is not one channel; save each \
+                     channel as its own 1-D array (np.savez(f, a=x[:, 0], b=x[:, 1]))",
+                    a.shape
+                        .iter()
+                        .map(|d| d.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            });
+        }
         if a.data.len() == 1 {
             set.scalars.push((name.to_string(), a.data[0]));
         } else {

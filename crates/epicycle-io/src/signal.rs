@@ -32,6 +32,20 @@ impl Signal {
     pub fn duration_s(&self) -> f64 {
         self.samples.len() as f64 / self.fs_hz
     }
+
+    /// Every sample is finite, or an [`IoError::NotFinite`] error naming `path`, the
+    /// channel and the first sample that is not.
+    pub fn check_finite(&self, path: &Path) -> Result<()> {
+        match self.samples.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(index) => Err(IoError::NotFinite {
+                path: path.to_path_buf(),
+                channel: self.name.clone(),
+                index,
+                value: self.samples[index],
+            }),
+        }
+    }
 }
 
 /// Several channels at the same sampling rate (lengths may differ), with the scalar
@@ -67,16 +81,21 @@ impl SignalSet {
 
     /// The channel `name`, or when `name` is `None` the first one that is not a time
     /// axis ([`is_time_name`]); a typed error naming `path` and the available channels
-    /// otherwise.
+    /// otherwise. The channel is taken as a signal, so every sample must be finite: a
+    /// sample that is not (`1e400` in a CSV, inf or NaN stored in a MAT or npz file) is
+    /// an [`IoError::NotFinite`] error naming `path`, the channel and the first such
+    /// sample.
     pub fn channel(&self, name: Option<&str>, path: &Path) -> Result<&Signal> {
         let found = match name {
             Some(n) => self.get(n),
             None => self.signals.iter().find(|s| !is_time_name(&s.name)),
         };
-        found.ok_or_else(|| IoError::NoSuchChannel {
+        let s = found.ok_or_else(|| IoError::NoSuchChannel {
             path: path.to_path_buf(),
             name: name.unwrap_or("<first>").to_string(),
             available: self.names(),
-        })
+        })?;
+        s.check_finite(path)?;
+        Ok(s)
     }
 }

@@ -103,8 +103,14 @@ fn parse_header(path: &Path, lines: &mut Lines, first_line: usize) -> Result<Hea
     // ID line 1 names the record; NONE means no name
     let id1 = hl[0].1.trim().to_string();
     let (no7, rec7) = &hl[6];
-    let nums = scan_numbers(rec7)
-        .map_err(|m| format_err(path, FMT, Some(*no7), format!("record 7: {m}")))?;
+    let nums = scan_numbers(rec7).map_err(|m| {
+        format_err(
+            path,
+            FMT,
+            Some(*no7),
+            format!("data set `{id1}`: record 7: {m}"),
+        )
+    })?;
     if nums.len() < 5 {
         return Err(format_err(
             path,
@@ -176,7 +182,10 @@ fn check_supported(path: &Path, h: &Header) -> Result<usize> {
             path,
             FMT,
             None,
-            format!("unknown ordinate data type {t} in record 7"),
+            format!(
+                "data set `{}`: unknown ordinate data type {t} in record 7",
+                h.name
+            ),
         )),
     }
 }
@@ -218,7 +227,8 @@ pub fn parse_uff58(path: &Path, buf: &[u8]) -> Result<SignalSet> {
             "58" => {
                 let h = parse_header(path, &mut lines, tno)?;
                 check_supported(path, &h)?;
-                let mut samples = Vec::with_capacity(h.n.min(1 << 24));
+                // a capacity hint the file can fill: a value takes two bytes at least
+                let mut samples = Vec::with_capacity(h.n.min(buf.len() / 2 + 1));
                 let mut closed = false;
                 while let Some((dno, dline)) = lines.next_line() {
                     if is_delimiter(dline) {
@@ -226,15 +236,19 @@ pub fn parse_uff58(path: &Path, buf: &[u8]) -> Result<SignalSet> {
                         break;
                     }
                     let text = String::from_utf8_lossy(dline);
-                    let vals =
-                        scan_numbers(&text).map_err(|m| format_err(path, FMT, Some(dno), m))?;
+                    let vals = scan_numbers(&text).map_err(|m| {
+                        format_err(path, FMT, Some(dno), format!("data set `{}`: {m}", h.name))
+                    })?;
                     samples.extend(vals.into_iter().map(|v| v.0));
                     if samples.len() > h.n {
                         return Err(format_err(
                             path,
                             FMT,
                             Some(dno),
-                            format!("more values than the {} declared in record 7", h.n),
+                            format!(
+                                "data set `{}`: more values than the {} declared in record 7",
+                                h.name, h.n
+                            ),
                         ));
                     }
                 }
@@ -243,7 +257,12 @@ pub fn parse_uff58(path: &Path, buf: &[u8]) -> Result<SignalSet> {
                         path,
                         FMT,
                         Some(lines.line_no),
-                        format!("{} values declared, {} found", h.n, samples.len()),
+                        format!(
+                            "data set `{}`: {} values declared, {} found",
+                            h.name,
+                            h.n,
+                            samples.len()
+                        ),
                     ));
                 }
                 let _ = closed; // a missing closing -1 at the end of the file is tolerated
@@ -264,7 +283,7 @@ pub fn parse_uff58(path: &Path, buf: &[u8]) -> Result<SignalSet> {
                         "the 58b line needs byte order, float format, header lines and byte count",
                     ));
                 }
-                let (order, float_fmt, n_ascii) = (nums[0], nums[1], nums[2]);
+                let (order, float_fmt, n_ascii, n_bytes) = (nums[0], nums[1], nums[2], nums[3]);
                 if float_fmt != 2 {
                     return Err(IoError::Unsupported {
                         path: path.to_path_buf(),
@@ -299,9 +318,23 @@ pub fn parse_uff58(path: &Path, buf: &[u8]) -> Result<SignalSet> {
                         path,
                         FMT,
                         Some(tno),
-                        format!("{} values cannot fit in memory", h.n),
+                        format!("data set `{}`: {} values cannot fit in memory", h.name, h.n),
                     )
                 })?;
+                // the 58b line declares the size of the binary block: it must be what
+                // record 7 says (count x element size), or the block is misread
+                if u64::try_from(n_bytes).ok() != Some(need as u64) {
+                    return Err(format_err(
+                        path,
+                        FMT,
+                        Some(tno),
+                        format!(
+                            "data set `{}`: the 58b line declares {n_bytes} bytes of binary \
+                             data, record 7 {} values of {size} bytes ({need} bytes)",
+                            h.name, h.n
+                        ),
+                    ));
+                }
                 let start = lines.pos;
                 if buf.len() - start < need {
                     return Err(format_err(
@@ -309,7 +342,8 @@ pub fn parse_uff58(path: &Path, buf: &[u8]) -> Result<SignalSet> {
                         FMT,
                         Some(lines.line_no + 1),
                         format!(
-                            "binary block needs {need} bytes, only {} left",
+                            "data set `{}`: binary block needs {need} bytes, only {} left",
+                            h.name,
                             buf.len() - start
                         ),
                     ));

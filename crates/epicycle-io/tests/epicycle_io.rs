@@ -748,3 +748,231 @@ mod limits {
         assert!(with_max_bytes(1 << 20, || epicycle_io::read_signals(&p, None)).is_ok());
     }
 }
+
+/// Readers refuse what they cannot read honestly, and say where.
+mod honest {
+    use super::tmp;
+    use epicycle_io::{Signal, SignalSet, csv, mat, npz, read_signals, uff};
+    use std::io::Write;
+    use std::path::Path;
+
+    /// The header of a UFF58 data set `sig`: five f32 values at 65536 Hz.
+    const UFF_HEAD: &str = "    -1\n    58\nsig\nNONE\nNONE\nNONE\nNONE\n    1         0    0         0 NONE               0   0 NONE               0   0\n         2         5         1  0.00000E+00  1.52588E-05  0.00000E+00\n        17    0    0    0 Time                 s                   \n         1    0    0    0 Accel                m/s2                \n         0    0    0    0 NONE                 NONE                \n         0    0    0    0 NONE                 NONE                \n";
+
+    /// A 58b data set with `values` as f32 after the header, the 58b line declaring
+    /// `n_bytes`.
+    fn uff58b(values: &[f32], n_bytes: usize) -> Vec<u8> {
+        let line = format!(
+            "    58b     1     2          11 {n_bytes:>11}     0     0           0           0\n"
+        );
+        let mut b = UFF_HEAD.replacen("    58\n", &line, 1).into_bytes();
+        for v in values {
+            b.extend(v.to_le_bytes());
+        }
+        b.extend(b"\n    -1\n");
+        b
+    }
+
+    #[test]
+    fn uff58b_byte_count_must_match_record_7() {
+        let p = Path::new("rec.uff");
+        let ok = uff::parse_uff58(p, &uff58b(&[1.0, 2.0, 3.0, 4.0, 5.0], 20)).unwrap();
+        assert_eq!(ok.signals[0].samples, vec![1.0, 2.0, 3.0, 4.0, 5.0]);
+        for (values, n_bytes) in [
+            (&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0][..], 24),
+            (&[1.0, 2.0, 3.0, 4.0, 5.0][..], 21),
+            (&[1.0, 2.0, 3.0, 4.0, 5.0][..], 16),
+        ] {
+            let e = uff::parse_uff58(p, &uff58b(values, n_bytes)).unwrap_err();
+            let m = e.to_string();
+            assert!(
+                matches!(e, epicycle_io::IoError::Format { .. })
+                    && m.contains("rec.uff")
+                    && m.contains("`sig`")
+                    && m.contains(&format!("{n_bytes} bytes")),
+                "{m}"
+            );
+        }
+    }
+
+    #[test]
+    fn fortran_exponents_without_e() {
+        let text = format!(
+            "{}{}",
+            UFF_HEAD, " 1.00000-300 1.0+005-2.5-12\n 3.00000E+00 4.5D+01\n    -1\n"
+        );
+        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        assert_eq!(s.signals[0].samples, vec![1e-300, 1e5, -2.5e-12, 3.0, 45.0]);
+        // touching ordinary fields are unchanged
+        let text = format!("{UFF_HEAD} 1.0-2.0 3.0E+00-4.0E+00 5\n    -1\n");
+        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        assert_eq!(s.signals[0].samples, vec![1.0, -2.0, 3.0, -4.0, 5.0]);
+        // and in CSV cells
+        let s = csv::parse_csv(
+            Path::new("f.csv"),
+            b"x\n1.00000-300\n-2.5-12\n1.0+005\n2.5\n",
+            &csv::CsvOptions {
+                fs_hz: Some(10.0),
+                time_column: None,
+            },
+        )
+        .unwrap();
+        assert_eq!(s.signals[0].samples, vec![1e-300, -2.5e-12, 1e5, 2.5]);
+    }
+
+    fn write_npz_raw(path: &Path, members: &[(&str, Vec<u8>)]) {
+        let mut zw = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+        let opt = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored);
+        for (name, bytes) in members {
+            zw.start_file(format!("{name}.npy"), opt).unwrap();
+            zw.write_all(bytes).unwrap();
+        }
+        zw.finish().unwrap();
+    }
+
+    #[test]
+    fn npz_2d_arrays_are_refused_not_flattened() {
+        let p = tmp("two_d.npz");
+        let data: Vec<f64> = (0..8).map(f64::from).collect();
+        write_npz_raw(
+            &p,
+            &[
+                ("x", npz::npy_bytes(&[4, 2], &data)),
+                ("fs_hz", npz::npy_bytes(&[], &[100.0])),
+            ],
+        );
+        let e = read_signals(&p, None).unwrap_err();
+        let m = e.to_string();
+        assert!(
+            m.contains("two_d.npz") && m.contains("x.npy") && m.contains("(4, 2)"),
+            "{m}"
+        );
+        // vectors of shape (n, 1) and (1, n) are channels, 0-d arrays scalars
+        write_npz_raw(
+            &p,
+            &[
+                ("col", npz::npy_bytes(&[4, 1], &data[..4])),
+                ("row", npz::npy_bytes(&[1, 4], &data[4..])),
+                ("fs_hz", npz::npy_bytes(&[], &[100.0])),
+                ("rpm", npz::npy_bytes(&[], &[1500.0])),
+            ],
+        );
+        let s = read_signals(&p, None).unwrap();
+        assert_eq!(s.fs_hz, 100.0);
+        assert_eq!(s.names(), vec!["col", "row"]);
+        assert_eq!(s.signals[1].samples, data[4..].to_vec());
+        assert_eq!(s.scalar("rpm"), Some(1500.0));
+    }
+
+    fn two_channels() -> SignalSet {
+        let sig = |name: &str, k: f64| Signal {
+            name: name.into(),
+            unit: String::new(),
+            fs_hz: 1000.0,
+            samples: (0..16).map(|i| i as f64 * k).collect(),
+        };
+        SignalSet {
+            fs_hz: 1000.0,
+            signals: vec![sig("a", 1.0), sig("b", 2.0)],
+            scalars: vec![],
+        }
+    }
+
+    #[test]
+    fn mat_invalid_class_codes_are_errors_naming_the_variable() {
+        let p = tmp("class.mat");
+        mat::write_mat_signals(&p, &two_channels()).unwrap();
+        let good = std::fs::read(&*p).unwrap();
+        // header (128), miMATRIX tag (8), array-flags tag (8): the flags of variable `a`
+        assert_eq!(good[144], 6, "mxDOUBLE_CLASS");
+        for class in [0u8, 18, 48, 255] {
+            let mut b = good.clone();
+            b[144] = class;
+            std::fs::write(&*p, &b).unwrap();
+            let e = read_signals(&p, None).unwrap_err();
+            let m = e.to_string();
+            assert!(
+                matches!(e, epicycle_io::IoError::Format { .. })
+                    && m.contains("class.mat")
+                    && m.contains("`a`")
+                    && m.contains(&format!("class {class}")),
+                "{m}"
+            );
+        }
+        // without a `units` struct the damaged variable was skipped and the default
+        // channel moved to `b`
+        mat::write_mat(
+            &p,
+            &[
+                mat::MatArray::column("a", &[1.0, 2.0, 3.0]),
+                mat::MatArray::column("b", &[4.0, 5.0, 6.0]),
+            ],
+        )
+        .unwrap();
+        let mut b = std::fs::read(&*p).unwrap();
+        b[144] = 99;
+        std::fs::write(&*p, &b).unwrap();
+        let m = read_signals(&p, Some(10.0)).unwrap_err().to_string();
+        assert!(m.contains("`a`") && m.contains("class 99"), "{m}");
+        // a documented non-numeric class (char) is still skipped
+        let mut b = good.clone();
+        b[144] = 4;
+        std::fs::write(&*p, &b).unwrap();
+        assert!(mat::parse_mat(&p, &b).is_ok());
+    }
+
+    #[test]
+    fn samples_that_are_not_finite_are_errors_naming_file_channel_and_index() {
+        let p = tmp("over.csv");
+        std::fs::write(&*p, "time_s,x\n0,1\n0.001,2\n0.002,1e400\n0.003,4\n").unwrap();
+        let s = read_signals(&p, None).unwrap();
+        let e = s.channel(None, &p).unwrap_err();
+        let m = e.to_string();
+        assert!(
+            m.contains("over.csv") && m.contains("`x`") && m.contains("sample 2"),
+            "{m}"
+        );
+        for (bad, at) in [(f64::INFINITY, 3), (f64::NAN, 0), (f64::NEG_INFINITY, 15)] {
+            let mut set = two_channels();
+            set.signals[1].samples[at] = bad;
+            let p = tmp("bad.npz");
+            npz::write_npz_signals(&p, &set).unwrap();
+            let s = read_signals(&p, None).unwrap();
+            assert!(s.channel(None, &p).is_ok(), "channel `a` is finite");
+            let m = s.channel(Some("b"), &p).unwrap_err().to_string();
+            assert!(
+                m.contains("bad.npz") && m.contains("`b`") && m.contains(&format!("sample {at} ")),
+                "{m}"
+            );
+        }
+    }
+
+    #[test]
+    fn reader_errors_name_the_file_and_the_channel() {
+        let p = Path::new("named.uff");
+        let text = format!("{UFF_HEAD} 1.00000E+00 2.00000E+00\n    -1\n");
+        let m = uff::parse_uff58(p, text.as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
+        let text = format!("{UFF_HEAD} 1.0 2.0 x 4.0 5.0\n    -1\n");
+        let m = uff::parse_uff58(p, text.as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
+        let m = uff::parse_uff58(p, &uff58b(&[1.0, 2.0], 8))
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
+        // a MAT variable whose data element has an unknown type
+        let q = tmp("named.mat");
+        mat::write_mat_signals(&q, &two_channels()).unwrap();
+        let mut b = std::fs::read(&*q).unwrap();
+        // a: flags (16) + dims (16) + name `a` (8 + 8): the data tag at 136 + 48
+        assert_eq!(b[184], 9, "miDOUBLE");
+        b[184] = 11;
+        let m = mat::parse_mat(&q, &b).unwrap_err().to_string();
+        assert!(m.contains("named.mat") && m.contains("`a`"), "{m}");
+    }
+}
