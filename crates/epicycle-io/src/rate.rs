@@ -18,7 +18,8 @@
 /// `"0.000125"` -> 3, `"20000"` -> 5).
 pub fn significant_digits(text: &str) -> usize {
     let t = text.trim().trim_start_matches(['+', '-']);
-    let mantissa = t.split(['e', 'E', 'd', 'D']).next().unwrap_or("");
+    // the exponent starts at a marker, or at a sign (Fortran's `1.52588-05`)
+    let mantissa = t.split(['e', 'E', 'd', 'D', '+', '-']).next().unwrap_or("");
     let digits: String = mantissa.chars().filter(|c| c.is_ascii_digit()).collect();
     let d = digits.trim_start_matches('0').len();
     d.max(1)
@@ -97,5 +98,10 @@ mod tests {
         let t = format!("{dx:.16e}");
         assert!((rate_from_printed_increment(dx, &t) - 12345.678).abs() < 1e-6);
         assert_eq!(significant_digits("0.000125"), 3);
+        assert_eq!(significant_digits("1.52588-05"), 6);
+        assert_eq!(
+            rate_from_printed_increment(1.52588E-05, "1.52588-05"),
+            65536.0
+        );
     }
 }

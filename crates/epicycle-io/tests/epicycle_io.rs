@@ -807,6 +807,11 @@ mod honest {
         let text = format!("{UFF_HEAD} 1.0-2.0 3.0E+00-4.0E+00 5\n    -1\n");
         let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
         assert_eq!(s.signals[0].samples, vec![1.0, -2.0, 3.0, -4.0, 5.0]);
+        // an increment without `E` gives the rate by the same rule
+        let head = UFF_HEAD.replace("1.52588E-05", " 1.52588-05");
+        let text = format!("{head} 1.0 2.0 3.0 4.0 5.0\n    -1\n");
+        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        assert_eq!(s.fs_hz, 65536.0);
         // and in CSV cells
         let s = csv::parse_csv(
             Path::new("f.csv"),
