@@ -185,6 +185,12 @@ pub fn parse_npy_strings(path: &Path, what: &str, b: &[u8]) -> Result<Vec<String
             )));
         }
     };
+    // one String per entry, whatever the data holds (none at width 0)
+    crate::limits::check(
+        path,
+        &format!("{what}: {} strings", h.count),
+        (h.count as u64).saturating_mul(std::mem::size_of::<String>() as u64),
+    )?;
     if item == 0 {
         return Ok(vec![String::new(); h.count]);
     }

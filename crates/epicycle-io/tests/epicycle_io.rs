@@ -757,11 +757,11 @@ mod honest {
     use std::path::Path;
 
     /// The header of a UFF58 data set `sig`: five f32 values at 65536 Hz.
-    const UFF_HEAD: &str = "    -1\n    58\nsig\nNONE\nNONE\nNONE\nNONE\n    1         0    0         0 NONE               0   0 NONE               0   0\n         2         5         1  0.00000E+00  1.52588E-05  0.00000E+00\n        17    0    0    0 Time                 s                   \n         1    0    0    0 Accel                m/s2                \n         0    0    0    0 NONE                 NONE                \n         0    0    0    0 NONE                 NONE                \n";
+    pub(crate) const UFF_HEAD: &str = "    -1\n    58\nsig\nNONE\nNONE\nNONE\nNONE\n    1         0    0         0 NONE               0   0 NONE               0   0\n         2         5         1  0.00000E+00  1.52588E-05  0.00000E+00\n        17    0    0    0 Time                 s                   \n         1    0    0    0 Accel                m/s2                \n         0    0    0    0 NONE                 NONE                \n         0    0    0    0 NONE                 NONE                \n";
 
     /// A 58b data set with `values` as f32 after the header, the 58b line declaring
     /// `n_bytes`.
-    fn uff58b(values: &[f32], n_bytes: usize) -> Vec<u8> {
+    pub(crate) fn uff58b(values: &[f32], n_bytes: usize) -> Vec<u8> {
         let line = format!(
             "    58b     1     2          11 {n_bytes:>11}     0     0           0           0\n"
         );
@@ -979,5 +979,398 @@ mod honest {
         b[184] = 11;
         let m = mat::parse_mat(&q, &b).unwrap_err().to_string();
         assert!(m.contains("named.mat") && m.contains("`a`"), "{m}");
+    }
+}
+
+/// Fuzzing: random bytes and mutations of valid files fed to every reader, with a fixed
+/// budget (`CASES` inputs per target, at most `MAX_INPUT` bytes each). Properties: no
+/// panic, every error names the file, and never more memory held at once than the
+/// reading limit (64 MiB here) while reading (counted by a global allocator). The seed is fixed for reproducible runs;
+/// `PROPTEST_RNG_SEED` (and `PROPTEST_CASES`) override it.
+mod fuzz {
+    use super::honest::{UFF_HEAD, uff58b};
+    use super::{measured_dir, tmp};
+    use epicycle_io::{Signal, SignalSet, csv, limits, mat, npz, read_signals, uff};
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+    use std::io::Write;
+    use std::path::Path;
+
+    /// Inputs per target.
+    pub(crate) const CASES: u32 = 1024;
+    /// Largest input [bytes].
+    pub(crate) const MAX_INPUT: usize = 64 << 10;
+    /// The reading limit while fuzzing.
+    const LIMIT: u64 = 64 << 20;
+
+    /// The system allocator, noting the largest single allocation made on a thread
+    /// while it is armed.
+    struct Tracking;
+
+    thread_local! {
+        static ARMED: Cell<bool> = const { Cell::new(false) };
+        /// Bytes allocated and not yet freed on this thread since it was armed.
+        static LIVE: Cell<isize> = const { Cell::new(0) };
+        /// The most of `LIVE` since it was armed.
+        static PEAK: Cell<isize> = const { Cell::new(0) };
+    }
+
+    fn note(grow: isize) {
+        let _ = ARMED.try_with(|a| {
+            if a.get() {
+                let _ = LIVE.try_with(|l| {
+                    l.set(l.get() + grow);
+                    let _ = PEAK.try_with(|p| p.set(p.get().max(l.get())));
+                });
+            }
+        });
+    }
+
+    /// A size as a signed count (an allocation cannot exceed `isize::MAX` bytes).
+    fn signed(n: usize) -> isize {
+        n as isize
+    }
+
+    // SAFETY: every call is forwarded to `System` with its own arguments; the counting
+    // touches only const-initialised thread-locals without destructors.
+    unsafe impl GlobalAlloc for Tracking {
+        unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+            note(signed(l.size()));
+            unsafe { System.alloc(l) }
+        }
+        unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
+            note(signed(l.size()));
+            unsafe { System.alloc_zeroed(l) }
+        }
+        unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+            note(signed(new) - signed(l.size()));
+            unsafe { System.realloc(p, l, new) }
+        }
+        unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+            note(-signed(l.size()));
+            unsafe { System.dealloc(p, l) }
+        }
+    }
+
+    #[global_allocator]
+    static ALLOC: Tracking = Tracking;
+
+    /// Run `f` under the fuzzing limit; the most memory it held at once [bytes].
+    pub(crate) fn measured<R>(f: impl FnOnce() -> R) -> (R, u64) {
+        LIVE.with(|m| m.set(0));
+        PEAK.with(|m| m.set(0));
+        ARMED.with(|a| a.set(true));
+        let r = limits::with_max_bytes(LIMIT, f);
+        ARMED.with(|a| a.set(false));
+        (r, PEAK.with(Cell::get).max(0) as u64)
+    }
+
+    fn config() -> Config {
+        let mut c = Config {
+            cases: CASES,
+            failure_persistence: None,
+            max_shrink_iters: 256,
+            ..Config::default()
+        };
+        if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+            c.rng_seed = RngSeed::Fixed(0x0e91_c1c1e);
+        }
+        if let Some(n) = std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+        {
+            c.cases = n;
+        }
+        c
+    }
+
+    /// One edit of a seed file.
+    #[derive(Debug, Clone)]
+    enum Edit {
+        /// Set the byte at (position mod len).
+        Set(usize, u8),
+        /// Insert bytes at (position mod len + 1).
+        Insert(usize, Vec<u8>),
+        /// Remove up to n bytes from (position mod len).
+        Remove(usize, usize),
+        /// Cut the file at (position mod len + 1).
+        Truncate(usize),
+        /// Copy a range of the file to another place.
+        Duplicate(usize, usize, usize),
+        /// Overwrite 4 bytes with a little- or big-endian u32 (sizes, counts, tags).
+        Word(usize, u32, bool),
+    }
+
+    /// Bytes that matter to our formats: digits, signs, exponents, separators, line ends.
+    fn token() -> impl Strategy<Value = Vec<u8>> {
+        prop_oneof![
+            proptest::collection::vec(any::<u8>(), 1..16),
+            proptest::sample::select(vec![
+                &b"-1\n"[..],
+                b"\n",
+                b"\r\n",
+                b" ",
+                b",",
+                b";",
+                b"\t",
+                b"E",
+                b"D",
+                b"-",
+                b"+",
+                b".",
+                b"1e400",
+                b"nan",
+                b"inf",
+                b"9999999999",
+                b"0",
+                b"58b",
+                b"    58\n",
+                b"(",
+                b")",
+                b"'",
+                b"}",
+                b"\x93NUMPY",
+                b"PK\x03\x04",
+                b"\0\0\0\0",
+            ])
+            .prop_map(<[u8]>::to_vec),
+        ]
+    }
+
+    fn edit() -> impl Strategy<Value = Edit> {
+        prop_oneof![
+            4 => (any::<usize>(), any::<u8>()).prop_map(|(p, b)| Edit::Set(p, b)),
+            2 => (any::<usize>(), token()).prop_map(|(p, t)| Edit::Insert(p, t)),
+            1 => (any::<usize>(), 1usize..64).prop_map(|(p, n)| Edit::Remove(p, n)),
+            1 => any::<usize>().prop_map(Edit::Truncate),
+            1 => (any::<usize>(), any::<usize>(), 1usize..256)
+                .prop_map(|(a, b, n)| Edit::Duplicate(a, b, n)),
+            2 => (any::<usize>(), any::<u32>(), any::<bool>())
+                .prop_map(|(p, w, big)| Edit::Word(p, w, big)),
+        ]
+    }
+
+    fn apply(seed: &[u8], edits: &[Edit]) -> Vec<u8> {
+        let mut b = seed.to_vec();
+        for e in edits {
+            let len = b.len().max(1);
+            match e {
+                Edit::Set(p, v) => {
+                    if !b.is_empty() {
+                        b[p % len] = *v;
+                    }
+                }
+                Edit::Insert(p, t) => {
+                    let at = (p % len + 1).min(b.len());
+                    b.splice(at..at, t.iter().copied());
+                }
+                Edit::Remove(p, n) => {
+                    let at = p % len;
+                    let end = (at + n).min(b.len());
+                    if at < end {
+                        b.drain(at..end);
+                    }
+                }
+                Edit::Truncate(p) => b.truncate(p % len + 1),
+                Edit::Duplicate(from, to, n) => {
+                    let from = from % len;
+                    let end = (from + n).min(b.len());
+                    if from < end {
+                        let piece = b[from..end].to_vec();
+                        let at = (to % len).min(b.len());
+                        b.splice(at..at, piece);
+                    }
+                }
+                Edit::Word(p, w, big) => {
+                    let at = p % len;
+                    let bytes = if *big {
+                        w.to_be_bytes()
+                    } else {
+                        w.to_le_bytes()
+                    };
+                    for (i, v) in bytes.into_iter().enumerate() {
+                        if let Some(x) = b.get_mut(at + i) {
+                            *x = v;
+                        }
+                    }
+                }
+            }
+        }
+        b.truncate(MAX_INPUT);
+        b
+    }
+
+    /// Random bytes, or a seed with a few edits.
+    fn input(seeds: Vec<Vec<u8>>) -> impl Strategy<Value = Vec<u8>> {
+        let n = seeds.len();
+        prop_oneof![
+            1 => proptest::collection::vec(any::<u8>(), 0..2048),
+            4 => (0..n, proptest::collection::vec(edit(), 1..4))
+                .prop_map(move |(i, e)| apply(&seeds[i], &e)),
+        ]
+    }
+
+    fn small_set() -> SignalSet {
+        let fs = 1000.0;
+        let sig = |name: &str, unit: &str, k: f64| Signal {
+            name: name.into(),
+            unit: unit.into(),
+            fs_hz: fs,
+            samples: (0..48).map(|i| (i as f64 * k).sin() * 3.5 + k).collect(),
+        };
+        SignalSet {
+            fs_hz: fs,
+            signals: vec![sig("accel", "m/s2", 0.3), sig("i_a", "A", 1.7)],
+            scalars: vec![],
+        }
+    }
+
+    fn written(name: &str, write: impl FnOnce(&Path)) -> Vec<u8> {
+        let p = tmp(name);
+        write(&p);
+        std::fs::read(&*p).unwrap()
+    }
+
+    /// A MAT file whose variables are each wrapped in a miCOMPRESSED element.
+    fn compressed_mat(plain: &[u8]) -> Vec<u8> {
+        let mut out = plain[..128].to_vec();
+        let mut at = 128;
+        while at + 8 <= plain.len() {
+            let n = u32::from_le_bytes(plain[at + 4..at + 8].try_into().unwrap()) as usize;
+            let end = (at + 8 + n.div_ceil(8) * 8).min(plain.len());
+            let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+            z.write_all(&plain[at..end]).unwrap();
+            let z = z.finish().unwrap();
+            out.extend(15u32.to_le_bytes());
+            out.extend((z.len() as u32).to_le_bytes());
+            out.extend(z);
+            at = end;
+        }
+        out
+    }
+
+    fn uff_ascii() -> Vec<u8> {
+        format!(
+            "{UFF_HEAD} 1.00000E+00-2.00000E+00 3.00000E+00\n 4.00000-300 5.00000E+00\n    -1\n"
+        )
+        .into_bytes()
+    }
+
+    /// Feed every case to `read`, which reads the file `path` holding the input.
+    fn run(target: &str, ext: &str, seeds: Vec<Vec<u8>>, read: fn(&Path, &[u8]) -> Option<String>) {
+        let t0 = std::time::Instant::now();
+        let file = tmp(&format!("fuzz.{ext}"));
+        let path = file.to_path_buf();
+        let mut runner = TestRunner::new(config());
+        let (ran, read_ok) = (Cell::new(0usize), Cell::new(0usize));
+        let r = runner.run(&input(seeds), |bytes| {
+            ran.set(ran.get() + 1);
+            std::fs::write(&path, &bytes).unwrap();
+            let (err, peak) = measured(|| read(&path, &bytes));
+            prop_assert!(
+                peak <= LIMIT,
+                "{target}: {peak} bytes held at once, above the limit"
+            );
+            match err {
+                Some(m) => {
+                    prop_assert!(
+                        m.contains("fuzz."),
+                        "{target}: an error without the file: {m}"
+                    )
+                }
+                None => read_ok.set(read_ok.get() + 1),
+            }
+            Ok(())
+        });
+        eprintln!(
+            "fuzz {target}: {} inputs ({} read as signals) in {:.2?}",
+            ran.get(),
+            read_ok.get(),
+            t0.elapsed()
+        );
+        if let Err(e) = r {
+            panic!("fuzz {target}: {e}");
+        }
+    }
+
+    /// The error message of a reader's result, after taking its default channel.
+    fn outcome(r: epicycle_io::Result<SignalSet>, path: &Path) -> Option<String> {
+        match r {
+            Ok(set) => set.channel(None, path).err().map(|e| e.to_string()),
+            Err(e) => Some(e.to_string()),
+        }
+    }
+
+    #[test]
+    fn csv_reader() {
+        let seeds = vec![
+            written("s.csv", |p| csv::write_csv(p, &small_set()).unwrap()),
+            b"a;b\n1,5;2\n3;4e400\n".to_vec(),
+            b"# c\ntime,x [V]\n0,1.0-3\n0.5,2\n1.0,3\n".to_vec(),
+        ];
+        run("csv", "csv", seeds, |p, b| {
+            let opt = csv::CsvOptions::default();
+            let with_fs = csv::CsvOptions {
+                fs_hz: Some(100.0),
+                time_column: None,
+            };
+            let _ = csv::parse_csv(p, b, &with_fs);
+            outcome(csv::parse_csv(p, b, &opt), p)
+        });
+    }
+
+    #[test]
+    fn mat_reader() {
+        let plain = written("s.mat", |p| {
+            mat::write_mat_signals(p, &small_set()).unwrap()
+        });
+        let seeds = vec![compressed_mat(&plain), plain];
+        run("mat", "mat", seeds, |p, b| {
+            let _ = mat::parse_mat(p, b);
+            outcome(read_signals(p, Some(1000.0)), p)
+        });
+    }
+
+    #[test]
+    fn uff_reader() {
+        let catman = std::fs::read(measured_dir().join("uff58_catman_short.uff")).unwrap();
+        let seeds = vec![uff_ascii(), uff58b(&[1.0, 2.0, 3.0, 4.0, 5.0], 20), catman];
+        run("uff", "uff", seeds, |p, b| {
+            let _ = uff::parse_uff58(p, b);
+            outcome(read_signals(p, None), p)
+        });
+    }
+
+    #[test]
+    fn npz_reader() {
+        let seeds = vec![
+            written("s.npz", |p| {
+                npz::write_npz_signals(p, &small_set()).unwrap()
+            }),
+            written("t.npz", |p| {
+                npz::write_npz(p, &[("x", &[1.0, 2.0, 3.0][..]), ("fs", &[10.0][..])]).unwrap()
+            }),
+        ];
+        run("npz", "npz", seeds, |p, _| {
+            let _ = npz::read_npz(p);
+            outcome(read_signals(p, None), p)
+        });
+    }
+
+    /// Found while writing the harness: a string array of width 0 needs no data, so its
+    /// shape alone made `parse_npy_strings` allocate one `String` per declared entry
+    /// (2^40 of them: an abort, not an error).
+    #[test]
+    fn a_huge_string_array_of_width_0_is_refused() {
+        let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+        let h = "{'descr': '<U0', 'fortran_order': False, 'shape': (1099511627776,), }\n";
+        npy.extend((h.len() as u16).to_le_bytes());
+        npy.extend(h.as_bytes());
+        let (r, peak) = measured(|| npz::parse_npy_strings(Path::new("w0.npz"), "channels", &npy));
+        let m = r.unwrap_err().to_string();
+        assert!(m.contains("w0.npz") && m.contains("channels"), "{m}");
+        assert!(peak <= LIMIT, "{peak} bytes");
     }
 }
