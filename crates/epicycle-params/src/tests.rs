@@ -247,3 +247,200 @@ fn parse_with_sets_numbers_over_the_file_and_names_bad_paths() {
     assert!(field("gear.sun.teeth", 19.5).contains("takes an integer"));
     assert!(field("sun_bearing.clearance_um", -1.0).starts_with("sun_bearing.clearance_um"));
 }
+
+/// Fuzzing the parameter loader: random text and edits of the built-in defaults fed to
+/// `ConfigSource::parse` (and `parse_with`), a fixed number of cases, each input at most
+/// `MAX_INPUT` bytes. Properties: no panic, and every place an error points at lies in
+/// the file's text, on character boundaries (so that rendering it cannot fail). The
+/// seed is fixed; `PROPTEST_RNG_SEED` and `PROPTEST_CASES` override it.
+mod fuzz {
+    use super::*;
+    use miette::Diagnostic;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config as RunConfig, RngSeed, TestRunner};
+
+    const CASES: u32 = 256;
+    const MAX_INPUT: usize = 16 << 10;
+
+    fn config() -> RunConfig {
+        let mut c = RunConfig {
+            cases: CASES,
+            failure_persistence: None,
+            max_shrink_iters: 256,
+            ..RunConfig::default()
+        };
+        if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+            c.rng_seed = RngSeed::Fixed(0x70_4d1e);
+        }
+        if let Some(n) = std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+        {
+            c.cases = n;
+        }
+        c
+    }
+
+    /// One edit of the defaults, line by line.
+    #[derive(Debug, Clone)]
+    enum Edit {
+        DeleteLine(usize),
+        DuplicateLine(usize, usize),
+        /// Replace the value of a `key = value` line.
+        Value(usize, String),
+        InsertLine(usize, String),
+        /// Cut the text at a character.
+        Truncate(usize),
+    }
+
+    fn value() -> impl Strategy<Value = String> {
+        prop_oneof![
+            proptest::sample::select(vec![
+                "nan",
+                "inf",
+                "-inf",
+                "0",
+                "-1",
+                "0.0",
+                "-0.0",
+                "1e308",
+                "-1e308",
+                "1e-320",
+                "9223372036854775807",
+                "-9223372036854775808",
+                "18446744073709551616",
+                "true",
+                "\"\"",
+                "\"x\"",
+                "[]",
+                "[1, 2]",
+                "[nan]",
+                "{}",
+                "[[]]",
+                "'''",
+                "1979-05-27",
+                "0x7fffffff",
+            ])
+            .prop_map(str::to_string),
+            any::<f64>().prop_map(|v| format!("{v:?}")),
+            any::<i64>().prop_map(|v| v.to_string()),
+            "[ -~]{0,12}",
+        ]
+    }
+
+    fn edit() -> impl Strategy<Value = Edit> {
+        prop_oneof![
+            2 => any::<usize>().prop_map(Edit::DeleteLine),
+            1 => (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Edit::DuplicateLine(a, b)),
+            5 => (any::<usize>(), value()).prop_map(|(a, v)| Edit::Value(a, v)),
+            2 => (any::<usize>(), "[ -~]{0,40}").prop_map(|(a, l)| Edit::InsertLine(a, l)),
+            1 => any::<usize>().prop_map(Edit::Truncate),
+        ]
+    }
+
+    fn apply(text: &str, edits: &[Edit]) -> String {
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        for e in edits {
+            let n = lines.len().max(1);
+            match e {
+                Edit::DeleteLine(i) => {
+                    if !lines.is_empty() {
+                        lines.remove(i % n);
+                    }
+                }
+                Edit::DuplicateLine(a, b) => {
+                    if let Some(l) = lines.get(a % n).cloned() {
+                        lines.insert(b % n, l);
+                    }
+                }
+                Edit::Value(i, v) => {
+                    // the i-th `key = value` line, counted among those only
+                    let keyed: Vec<usize> = (0..lines.len())
+                        .filter(|&j| {
+                            lines[j].contains('=') && !lines[j].trim_start().starts_with('#')
+                        })
+                        .collect();
+                    if !keyed.is_empty() {
+                        let j = keyed[i % keyed.len()];
+                        let key = lines[j].split('=').next().unwrap_or("").to_string();
+                        lines[j] = format!("{key}= {v}");
+                    }
+                }
+                Edit::InsertLine(i, l) => lines.insert(i % n, l.clone()),
+                Edit::Truncate(c) => {
+                    let all = lines.join("\n");
+                    let cut: String = all.chars().take(c % (all.chars().count() + 1)).collect();
+                    lines = cut.lines().map(str::to_string).collect();
+                }
+            }
+        }
+        let mut t = lines.join("\n");
+        if t.len() > MAX_INPUT {
+            let mut end = MAX_INPUT;
+            while !t.is_char_boundary(end) {
+                end -= 1;
+            }
+            t.truncate(end);
+        }
+        t
+    }
+
+    fn input() -> impl Strategy<Value = String> {
+        prop_oneof![
+            1 => proptest::collection::vec(any::<char>(), 0..512)
+                .prop_map(|c| c.into_iter().collect::<String>()),
+            1 => "([a-z_]{1,12}( ?= ?[-0-9.e+a-z\"\\[\\], ]{0,12})?|\\[[a-z_.]{0,20}\\]|#.*)?(\n([a-z_]{1,12} = [-0-9.e+a-z\"\\[\\], ]{0,12}|\\[[a-z_.]{0,20}\\]))*",
+            6 => proptest::collection::vec(edit(), 1..6)
+                .prop_map(|e| apply(crate::DEFAULTS_TOML, &e)),
+        ]
+    }
+
+    /// Every label of `e` and of the errors it carries lies in `text`, on boundaries.
+    fn labels_in_text(e: &dyn Diagnostic, text: &str) -> Result<(), String> {
+        for l in e.labels().into_iter().flatten() {
+            let (a, b) = (l.offset(), l.offset() + l.len());
+            if b > text.len() || !text.is_char_boundary(a) || !text.is_char_boundary(b) {
+                return Err(format!(
+                    "label {a}..{b} outside the {} bytes of text",
+                    text.len()
+                ));
+            }
+        }
+        for r in e.related().into_iter().flatten() {
+            labels_in_text(r, text)?;
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn config_source_parse() {
+        let t0 = std::time::Instant::now();
+        let mut runner = TestRunner::new(config());
+        let (ran, parsed) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
+        let r = runner.run(&(input(), any::<f64>()), |(text, v)| {
+            ran.set(ran.get() + 1);
+            let src = ConfigSource::new("fuzz.toml", &text);
+            let first = src.parse();
+            parsed.set(parsed.get() + usize::from(first.is_ok()));
+            if let Err(e) = first {
+                let m = e.to_string();
+                prop_assert!(!m.is_empty());
+                labels_in_text(&e, &text).map_err(TestCaseError::fail)?;
+            }
+            let with = src.parse_with(&[("gear.sun.teeth", v), ("mesh_error.planet_runout_um", v)]);
+            if let Err(e) = with {
+                labels_in_text(&e, &text).map_err(TestCaseError::fail)?;
+            }
+            Ok(())
+        });
+        eprintln!(
+            "fuzz config: {} inputs ({} valid) in {:.2?}",
+            ran.get(),
+            parsed.get(),
+            t0.elapsed()
+        );
+        if let Err(e) = r {
+            panic!("fuzz config: {e}");
+        }
+    }
+}
