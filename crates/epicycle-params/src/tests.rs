@@ -259,7 +259,7 @@ mod fuzz {
     use proptest::prelude::*;
     use proptest::test_runner::{Config as RunConfig, RngSeed, TestRunner};
 
-    const CASES: u32 = 256;
+    const CASES: u32 = 1024;
     const MAX_INPUT: usize = 16 << 10;
 
     fn config() -> RunConfig {
