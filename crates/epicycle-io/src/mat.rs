@@ -285,7 +285,6 @@ impl Reader<'_> {
                     format!("variable `{name}`: dimensions {dims:?} overflow"),
                 )
             })?;
-        let (ty, n, d, next4) = self.tag(next3)?;
         let with_name = |e: IoError| match e {
             IoError::Format { message, .. } => format_err(
                 self.path,
@@ -295,6 +294,7 @@ impl Reader<'_> {
             ),
             e => e,
         };
+        let (ty, n, d, next4) = self.tag(next3).map_err(with_name)?;
         let data = self.numbers(ty, &self.b[d..d + n]).map_err(with_name)?;
         if data.len() != count {
             return Err(format_err(

@@ -979,6 +979,11 @@ mod honest {
         b[184] = 11;
         let m = mat::parse_mat(&q, &b).unwrap_err().to_string();
         assert!(m.contains("named.mat") && m.contains("`a`"), "{m}");
+        // ... or a data element declaring more bytes than the file holds
+        let mut b = std::fs::read(&*q).unwrap();
+        b[188..192].copy_from_slice(&0x7fff_fff0u32.to_le_bytes());
+        let m = mat::parse_mat(&q, &b).unwrap_err().to_string();
+        assert!(m.contains("named.mat") && m.contains("`a`"), "{m}");
     }
 }
 
