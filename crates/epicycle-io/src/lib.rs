@@ -11,8 +11,10 @@
 //!
 //! Every reader gives a [`SignalSet`] (channels at one sampling rate, [`Signal`] =
 //! name, unit, `fs_hz`, samples as f64); [`read_signals`] picks the reader from the
-//! file extension. Errors are [`IoError`]: they name the file, what was wrong and, for
-//! text formats, the line. The sampling-rate rounding rule for increments printed with
+//! file extension. Errors are [`IoError`]: they name the file, what was wrong, the
+//! channel concerned (column, variable, data set, member) and, for text formats, the
+//! line. [`SignalSet::channel`] refuses a channel whose samples are not all finite
+//! ([`IoError::NotFinite`]). The sampling-rate rounding rule for increments printed with
 //! few digits is in [`rate`].
 
 #![warn(missing_docs)]
