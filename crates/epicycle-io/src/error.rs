@@ -12,9 +12,9 @@ pub enum IoError {
         path: PathBuf,
         /// What would be read.
         what: String,
-        /// Its size [bytes].
+        /// Its size \[bytes\].
         bytes: u64,
-        /// The limit [bytes].
+        /// The limit \[bytes\].
         limit: u64,
     },
     /// The file could not be opened or read.

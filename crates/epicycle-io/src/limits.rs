@@ -54,12 +54,12 @@ pub fn default_max_bytes() -> std::result::Result<u64, String> {
     Ok(total_kib.map_or(u64::MAX, |k| k.saturating_mul(1024) / 2))
 }
 
-/// Set the limit of the process [bytes].
+/// Set the limit of the process \[bytes\].
 pub fn set_max_bytes(bytes: u64) {
     PROCESS.store(bytes.max(1), Ordering::SeqCst);
 }
 
-/// The limit in force on this thread [bytes].
+/// The limit in force on this thread \[bytes\].
 pub fn max_bytes() -> u64 {
     let t = THREAD.with(Cell::get);
     if t > 0 {
