@@ -333,12 +333,15 @@ pub fn write_npz_members(path: &Path, members: &[(&str, NpzMember)]) -> Result<(
 /// archive order.
 fn npz_members(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
     let buf = read_bytes(path)?;
+    let archive = buf.len() as u64;
     let mut za = zip::ZipArchive::new(std::io::Cursor::new(buf))
         .map_err(|e| format_err(path, FMT, None, format!("not a zip archive: {e}")))?;
     let mut out = Vec::new();
-    // The members' declared sizes, added up, must fit the reading limit; a member yields
-    // no more than it declares.
-    let mut total = 0u64;
+    // The archive, held while it is read, and its members' declared sizes, added up,
+    // must fit the reading limit; a member yields no more than it declares, and no more
+    // is reserved for it than its compressed bytes can give (deflate inflates 1032
+    // times at most; a stored member not at all), whatever its header claims.
+    let mut total = archive;
     for i in 0..za.len() {
         let f = za
             .by_index(i)
@@ -350,7 +353,11 @@ fn npz_members(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
         let size = f.size();
         total = total.saturating_add(size);
         crate::limits::check(path, &format!("member {name} and those before it"), total)?;
-        let mut bytes = Vec::with_capacity(size as usize);
+        let most = match f.compression() {
+            zip::CompressionMethod::Stored => f.compressed_size(),
+            _ => f.compressed_size().saturating_mul(1032).saturating_add(64),
+        };
+        let mut bytes = Vec::with_capacity(size.min(most) as usize);
         f.take(size)
             .read_to_end(&mut bytes)
             .map_err(|e| format_err(path, FMT, None, format!("member {name}: {e}")))?;

@@ -825,7 +825,7 @@ mod honest {
         assert_eq!(s.signals[0].samples, vec![1e-300, -2.5e-12, 1e5, 2.5]);
     }
 
-    fn write_npz_raw(path: &Path, members: &[(&str, Vec<u8>)]) {
+    pub(crate) fn write_npz_raw(path: &Path, members: &[(&str, Vec<u8>)]) {
         let mut zw = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
         let opt = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Stored);
@@ -993,7 +993,7 @@ mod honest {
 /// reading limit (64 MiB here) while reading (counted by a global allocator). The seed is fixed for reproducible runs;
 /// `PROPTEST_RNG_SEED` (and `PROPTEST_CASES`) override it.
 mod fuzz {
-    use super::honest::{UFF_HEAD, uff58b};
+    use super::honest::{UFF_HEAD, uff58b, write_npz_raw};
     use super::{measured_dir, tmp};
     use epicycle_io::{Signal, SignalSet, csv, limits, mat, npz, read_signals, uff};
     use proptest::prelude::*;
@@ -1377,5 +1377,31 @@ mod fuzz {
         let m = r.unwrap_err().to_string();
         assert!(m.contains("w0.npz") && m.contains("channels"), "{m}");
         assert!(peak <= LIMIT, "{peak} bytes");
+    }
+
+    /// Found by the harness (seed 222, 60 000 inputs): an npz member whose header
+    /// claims nearly the reading limit was reserved in full, on top of the archive,
+    /// however few bytes it held: a 300-byte file reserved 64 MiB.
+    #[test]
+    fn an_npz_member_claiming_a_large_size_reserves_only_what_it_can_hold() {
+        let p = tmp("liar.npz");
+        write_npz_raw(&p, &[("x", npz::npy_bytes(&[3], &[1.0, 2.0, 3.0]))]);
+        let good = std::fs::read(&*p).unwrap();
+        for claim in [LIMIT as u32 - 100, (LIMIT / 2) as u32] {
+            let mut b = good.clone();
+            // the uncompressed size: local header at 22, central directory entry at 24
+            b[22..26].copy_from_slice(&claim.to_le_bytes());
+            let cd = b.windows(4).position(|w| w == b"PK\x01\x02").unwrap();
+            b[cd + 24..cd + 28].copy_from_slice(&claim.to_le_bytes());
+            std::fs::write(&*p, &b).unwrap();
+            let (r, peak) = measured(|| npz::read_npz(&p));
+            let m = r.unwrap_err().to_string();
+            assert!(m.contains("liar.npz"), "{m}");
+            assert!(
+                peak < 1 << 20,
+                "{claim}: {peak} bytes held for a {}-byte file",
+                b.len()
+            );
+        }
     }
 }
