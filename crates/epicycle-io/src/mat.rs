@@ -563,7 +563,10 @@ fn inflate_element(path: &Path, data: &[u8], at: usize, big: bool) -> Result<Vec
         &format!("the compressed element at byte {at}"),
         8 + inner,
     )?;
-    let mut out = Vec::with_capacity(8 + inner as usize);
+    // reserve no more than the compressed bytes can give (zlib inflates 1032 times at
+    // most), whatever the inner tag claims
+    let most = (data.len() as u64).saturating_mul(1032).saturating_add(64);
+    let mut out = Vec::with_capacity(8 + inner.min(most) as usize);
     out.extend_from_slice(&tag);
     z.take(inner)
         .read_to_end(&mut out)

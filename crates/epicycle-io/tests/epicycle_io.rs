@@ -1404,4 +1404,32 @@ mod fuzz {
             );
         }
     }
+
+    /// Found by review after the npz case above: a MAT `miCOMPRESSED` element whose
+    /// inner tag claims half the reading limit was reserved in full, however little its
+    /// zlib stream held.
+    #[test]
+    fn a_compressed_mat_element_claiming_a_large_size_reserves_only_what_it_can_hold() {
+        let mut inner = 14u32.to_le_bytes().to_vec();
+        inner.extend(((LIMIT / 2) as u32).to_le_bytes());
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+        z.write_all(&inner).unwrap();
+        let z = z.finish().unwrap();
+        let mut f = vec![b' '; 116];
+        f[..10].copy_from_slice(b"MATLAB 5.0");
+        f.extend([0u8; 8]);
+        f.extend(0x0100u16.to_le_bytes());
+        f.extend(*b"IM");
+        f.extend(15u32.to_le_bytes());
+        f.extend((z.len() as u32).to_le_bytes());
+        f.extend(&z);
+        let (r, peak) = measured(|| mat::parse_mat(Path::new("liar.mat"), &f));
+        let m = r.unwrap_err().to_string();
+        assert!(m.contains("liar.mat"), "{m}");
+        assert!(
+            peak < 1 << 20,
+            "{peak} bytes held for a {}-byte file",
+            f.len()
+        );
+    }
 }
