@@ -989,8 +989,9 @@ mod honest {
 
 /// Fuzzing: random bytes and mutations of valid files fed to every reader, with a fixed
 /// budget (`CASES` inputs per target, at most `MAX_INPUT` bytes each). Properties: no
-/// panic, every error names the file, and never more memory held at once than the
-/// reading limit (64 MiB here) while reading (counted by a global allocator). The seed is fixed for reproducible runs;
+/// panic, every error names the file, never more memory held at once than the reading
+/// limit (64 MiB here) while reading (counted by a global allocator), and no read
+/// longer than `MAX_TIME`. The seed is fixed for reproducible runs;
 /// `PROPTEST_RNG_SEED` (and `PROPTEST_CASES`) override it.
 mod fuzz {
     use super::honest::{UFF_HEAD, uff58b, write_npz_raw};
@@ -1007,6 +1008,9 @@ mod fuzz {
     pub(crate) const CASES: u32 = 1024;
     /// Largest input [bytes].
     pub(crate) const MAX_INPUT: usize = 64 << 10;
+    /// The longest one read may take: generous, to catch a hang and not a busy machine
+    /// (reads take a few milliseconds at most).
+    const MAX_TIME: std::time::Duration = std::time::Duration::from_secs(2);
     /// The reading limit while fuzzing.
     const LIMIT: u64 = 64 << 20;
 
@@ -1270,10 +1274,19 @@ mod fuzz {
         let path = file.to_path_buf();
         let mut runner = TestRunner::new(config());
         let (ran, read_ok) = (Cell::new(0usize), Cell::new(0usize));
+        let slowest = Cell::new(std::time::Duration::ZERO);
         let r = runner.run(&input(seeds), |bytes| {
             ran.set(ran.get() + 1);
             std::fs::write(&path, &bytes).unwrap();
+            let t = std::time::Instant::now();
             let (err, peak) = measured(|| read(&path, &bytes));
+            let took = t.elapsed();
+            slowest.set(slowest.get().max(took));
+            prop_assert!(
+                took < MAX_TIME,
+                "{target}: {took:.2?} for one input of {} bytes",
+                bytes.len()
+            );
             prop_assert!(
                 peak <= LIMIT,
                 "{target}: {peak} bytes held at once, above the limit"
@@ -1290,10 +1303,11 @@ mod fuzz {
             Ok(())
         });
         eprintln!(
-            "fuzz {target}: {} inputs ({} read as signals) in {:.2?}",
+            "fuzz {target}: {} inputs ({} read as signals) in {:.2?}, the slowest {:.2?}",
             ran.get(),
             read_ok.get(),
-            t0.elapsed()
+            t0.elapsed(),
+            slowest.get()
         );
         if let Err(e) = r {
             panic!("fuzz {target}: {e}");
