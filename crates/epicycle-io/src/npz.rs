@@ -185,6 +185,12 @@ pub fn parse_npy_strings(path: &Path, what: &str, b: &[u8]) -> Result<Vec<String
             )));
         }
     };
+    // one String per entry, whatever the data holds (none at width 0)
+    crate::limits::check(
+        path,
+        &format!("{what}: {} strings", h.count),
+        (h.count as u64).saturating_mul(std::mem::size_of::<String>() as u64),
+    )?;
     if item == 0 {
         return Ok(vec![String::new(); h.count]);
     }
@@ -327,12 +333,15 @@ pub fn write_npz_members(path: &Path, members: &[(&str, NpzMember)]) -> Result<(
 /// archive order.
 fn npz_members(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
     let buf = read_bytes(path)?;
+    let archive = buf.len() as u64;
     let mut za = zip::ZipArchive::new(std::io::Cursor::new(buf))
         .map_err(|e| format_err(path, FMT, None, format!("not a zip archive: {e}")))?;
     let mut out = Vec::new();
-    // The members' declared sizes, added up, must fit the reading limit; a member yields
-    // no more than it declares.
-    let mut total = 0u64;
+    // The archive, held while it is read, and its members' declared sizes, added up,
+    // must fit the reading limit; a member yields no more than it declares, and no more
+    // is reserved for it than its compressed bytes can give (deflate inflates 1032
+    // times at most; a stored member not at all), whatever its header claims.
+    let mut total = archive;
     for i in 0..za.len() {
         let f = za
             .by_index(i)
@@ -344,7 +353,11 @@ fn npz_members(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
         let size = f.size();
         total = total.saturating_add(size);
         crate::limits::check(path, &format!("member {name} and those before it"), total)?;
-        let mut bytes = Vec::with_capacity(size as usize);
+        let most = match f.compression() {
+            zip::CompressionMethod::Stored => f.compressed_size(),
+            _ => f.compressed_size().saturating_mul(1032).saturating_add(64),
+        };
+        let mut bytes = Vec::with_capacity(size.min(most) as usize);
         f.take(size)
             .read_to_end(&mut bytes)
             .map_err(|e| format_err(path, FMT, None, format!("member {name}: {e}")))?;
@@ -420,7 +433,11 @@ fn is_string_member(path: &Path, what: &str, b: &[u8]) -> Result<bool> {
 }
 
 /// Read an `.npz` as channels: arrays with more than one value are channels, one-value
-/// arrays scalars; the rate is `fs_hz` if given, else the `fs_hz` (or `fs`) array.
+/// arrays (0-d, or of shape `(1,)`) scalars; the rate is `fs_hz` if given, else the
+/// `fs_hz` (or `fs`) array. A channel is a vector: at most one axis longer than 1
+/// (`(n,)`, `(n, 1)`, `(1, n)`); a 2-D (or N-D) array such as `(n, k)` is refused as
+/// [`IoError::Unsupported`] naming the member and its shape, not flattened into one
+/// channel (which axis holds the channels is the writer's convention, not the file's).
 ///
 /// Units come from the `channels` / `units` pair when the file has it (two 1-D string
 /// arrays of the same length; the unit of `channels[i]` is `units[i]`); these two are not
@@ -469,6 +486,21 @@ pub fn read_npz_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
             continue;
         }
         let a = parse_npy(path, member, bytes)?;
+        if a.shape.iter().filter(|&&d| d > 1).count() > 1 {
+            return Err(IoError::Unsupported {
+                path: path.to_path_buf(),
+                format: FMT,
+                message: format!(
+                    "member {member}: an array of shape ({}) is not one channel; save each \
+                     channel as its own 1-D array (np.savez(f, a=x[:, 0], b=x[:, 1]))",
+                    a.shape
+                        .iter()
+                        .map(|d| d.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            });
+        }
         if a.data.len() == 1 {
             set.scalars.push((name.to_string(), a.data[0]));
         } else {

@@ -748,3 +748,702 @@ mod limits {
         assert!(with_max_bytes(1 << 20, || epicycle_io::read_signals(&p, None)).is_ok());
     }
 }
+
+/// Readers refuse what they cannot read honestly, and say where.
+mod honest {
+    use super::tmp;
+    use epicycle_io::{Signal, SignalSet, csv, mat, npz, read_signals, uff};
+    use std::io::Write;
+    use std::path::Path;
+
+    /// The header of a UFF58 data set `sig`: five f32 values at 65536 Hz.
+    pub(crate) const UFF_HEAD: &str = "    -1\n    58\nsig\nNONE\nNONE\nNONE\nNONE\n    1         0    0         0 NONE               0   0 NONE               0   0\n         2         5         1  0.00000E+00  1.52588E-05  0.00000E+00\n        17    0    0    0 Time                 s                   \n         1    0    0    0 Accel                m/s2                \n         0    0    0    0 NONE                 NONE                \n         0    0    0    0 NONE                 NONE                \n";
+
+    /// A 58b data set with `values` as f32 after the header, the 58b line declaring
+    /// `n_bytes`.
+    pub(crate) fn uff58b(values: &[f32], n_bytes: usize) -> Vec<u8> {
+        let line = format!(
+            "    58b     1     2          11 {n_bytes:>11}     0     0           0           0\n"
+        );
+        let mut b = UFF_HEAD.replacen("    58\n", &line, 1).into_bytes();
+        for v in values {
+            b.extend(v.to_le_bytes());
+        }
+        b.extend(b"\n    -1\n");
+        b
+    }
+
+    #[test]
+    fn uff58b_byte_count_must_match_record_7() {
+        let p = Path::new("rec.uff");
+        let ok = uff::parse_uff58(p, &uff58b(&[1.0, 2.0, 3.0, 4.0, 5.0], 20)).unwrap();
+        assert_eq!(ok.signals[0].samples, vec![1.0, 2.0, 3.0, 4.0, 5.0]);
+        for (values, n_bytes) in [
+            (&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0][..], 24),
+            (&[1.0, 2.0, 3.0, 4.0, 5.0][..], 21),
+            (&[1.0, 2.0, 3.0, 4.0, 5.0][..], 16),
+        ] {
+            let e = uff::parse_uff58(p, &uff58b(values, n_bytes)).unwrap_err();
+            let m = e.to_string();
+            assert!(
+                matches!(e, epicycle_io::IoError::Format { .. })
+                    && m.contains("rec.uff")
+                    && m.contains("`sig`")
+                    && m.contains(&format!("{n_bytes} bytes")),
+                "{m}"
+            );
+        }
+    }
+
+    #[test]
+    fn fortran_exponents_without_e() {
+        let text = format!(
+            "{}{}",
+            UFF_HEAD, " 1.00000-300 1.0+005-2.5-12\n 3.00000E+00 4.5D+01\n    -1\n"
+        );
+        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        assert_eq!(s.signals[0].samples, vec![1e-300, 1e5, -2.5e-12, 3.0, 45.0]);
+        // touching ordinary fields are unchanged
+        let text = format!("{UFF_HEAD} 1.0-2.0 3.0E+00-4.0E+00 5\n    -1\n");
+        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        assert_eq!(s.signals[0].samples, vec![1.0, -2.0, 3.0, -4.0, 5.0]);
+        // an increment without `E` gives the rate by the same rule
+        let head = UFF_HEAD.replace("1.52588E-05", " 1.52588-05");
+        let text = format!("{head} 1.0 2.0 3.0 4.0 5.0\n    -1\n");
+        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        assert_eq!(s.fs_hz, 65536.0);
+        // and in CSV cells
+        let s = csv::parse_csv(
+            Path::new("f.csv"),
+            b"x\n1.00000-300\n-2.5-12\n1.0+005\n2.5\n",
+            &csv::CsvOptions {
+                fs_hz: Some(10.0),
+                time_column: None,
+            },
+        )
+        .unwrap();
+        assert_eq!(s.signals[0].samples, vec![1e-300, -2.5e-12, 1e5, 2.5]);
+    }
+
+    pub(crate) fn write_npz_raw(path: &Path, members: &[(&str, Vec<u8>)]) {
+        let mut zw = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+        let opt = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored);
+        for (name, bytes) in members {
+            zw.start_file(format!("{name}.npy"), opt).unwrap();
+            zw.write_all(bytes).unwrap();
+        }
+        zw.finish().unwrap();
+    }
+
+    #[test]
+    fn npz_2d_arrays_are_refused_not_flattened() {
+        let p = tmp("two_d.npz");
+        let data: Vec<f64> = (0..8).map(f64::from).collect();
+        write_npz_raw(
+            &p,
+            &[
+                ("x", npz::npy_bytes(&[4, 2], &data)),
+                ("fs_hz", npz::npy_bytes(&[], &[100.0])),
+            ],
+        );
+        let e = read_signals(&p, None).unwrap_err();
+        let m = e.to_string();
+        assert!(
+            m.contains("two_d.npz") && m.contains("x.npy") && m.contains("(4, 2)"),
+            "{m}"
+        );
+        // vectors of shape (n, 1) and (1, n) are channels, 0-d arrays scalars
+        write_npz_raw(
+            &p,
+            &[
+                ("col", npz::npy_bytes(&[4, 1], &data[..4])),
+                ("row", npz::npy_bytes(&[1, 4], &data[4..])),
+                ("fs_hz", npz::npy_bytes(&[], &[100.0])),
+                ("rpm", npz::npy_bytes(&[], &[1500.0])),
+            ],
+        );
+        let s = read_signals(&p, None).unwrap();
+        assert_eq!(s.fs_hz, 100.0);
+        assert_eq!(s.names(), vec!["col", "row"]);
+        assert_eq!(s.signals[1].samples, data[4..].to_vec());
+        assert_eq!(s.scalar("rpm"), Some(1500.0));
+    }
+
+    fn two_channels() -> SignalSet {
+        let sig = |name: &str, k: f64| Signal {
+            name: name.into(),
+            unit: String::new(),
+            fs_hz: 1000.0,
+            samples: (0..16).map(|i| i as f64 * k).collect(),
+        };
+        SignalSet {
+            fs_hz: 1000.0,
+            signals: vec![sig("a", 1.0), sig("b", 2.0)],
+            scalars: vec![],
+        }
+    }
+
+    #[test]
+    fn mat_invalid_class_codes_are_errors_naming_the_variable() {
+        let p = tmp("class.mat");
+        mat::write_mat_signals(&p, &two_channels()).unwrap();
+        let good = std::fs::read(&*p).unwrap();
+        // header (128), miMATRIX tag (8), array-flags tag (8): the flags of variable `a`
+        assert_eq!(good[144], 6, "mxDOUBLE_CLASS");
+        for class in [0u8, 18, 48, 255] {
+            let mut b = good.clone();
+            b[144] = class;
+            std::fs::write(&*p, &b).unwrap();
+            let e = read_signals(&p, None).unwrap_err();
+            let m = e.to_string();
+            assert!(
+                matches!(e, epicycle_io::IoError::Format { .. })
+                    && m.contains("class.mat")
+                    && m.contains("`a`")
+                    && m.contains(&format!("class {class}")),
+                "{m}"
+            );
+        }
+        // without a `units` struct the damaged variable was skipped and the default
+        // channel moved to `b`
+        mat::write_mat(
+            &p,
+            &[
+                mat::MatArray::column("a", &[1.0, 2.0, 3.0]),
+                mat::MatArray::column("b", &[4.0, 5.0, 6.0]),
+            ],
+        )
+        .unwrap();
+        let mut b = std::fs::read(&*p).unwrap();
+        b[144] = 99;
+        std::fs::write(&*p, &b).unwrap();
+        let m = read_signals(&p, Some(10.0)).unwrap_err().to_string();
+        assert!(m.contains("`a`") && m.contains("class 99"), "{m}");
+        // a documented non-numeric class (char) is still skipped
+        let mut b = good.clone();
+        b[144] = 4;
+        std::fs::write(&*p, &b).unwrap();
+        assert!(mat::parse_mat(&p, &b).is_ok());
+    }
+
+    #[test]
+    fn samples_that_are_not_finite_are_errors_naming_file_channel_and_index() {
+        let p = tmp("over.csv");
+        std::fs::write(&*p, "time_s,x\n0,1\n0.001,2\n0.002,1e400\n0.003,4\n").unwrap();
+        let s = read_signals(&p, None).unwrap();
+        let e = s.channel(None, &p).unwrap_err();
+        let m = e.to_string();
+        assert!(
+            m.contains("over.csv") && m.contains("`x`") && m.contains("sample 2"),
+            "{m}"
+        );
+        for (bad, at) in [(f64::INFINITY, 3), (f64::NAN, 0), (f64::NEG_INFINITY, 15)] {
+            let mut set = two_channels();
+            set.signals[1].samples[at] = bad;
+            let p = tmp("bad.npz");
+            npz::write_npz_signals(&p, &set).unwrap();
+            let s = read_signals(&p, None).unwrap();
+            assert!(s.channel(None, &p).is_ok(), "channel `a` is finite");
+            let m = s.channel(Some("b"), &p).unwrap_err().to_string();
+            assert!(
+                m.contains("bad.npz") && m.contains("`b`") && m.contains(&format!("sample {at} ")),
+                "{m}"
+            );
+        }
+    }
+
+    #[test]
+    fn reader_errors_name_the_file_and_the_channel() {
+        let p = Path::new("named.uff");
+        let text = format!("{UFF_HEAD} 1.00000E+00 2.00000E+00\n    -1\n");
+        let m = uff::parse_uff58(p, text.as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
+        let text = format!("{UFF_HEAD} 1.0 2.0 x 4.0 5.0\n    -1\n");
+        let m = uff::parse_uff58(p, text.as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
+        let m = uff::parse_uff58(p, &uff58b(&[1.0, 2.0], 8))
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
+        // a MAT variable whose data element has an unknown type
+        let q = tmp("named.mat");
+        mat::write_mat_signals(&q, &two_channels()).unwrap();
+        let mut b = std::fs::read(&*q).unwrap();
+        // a: flags (16) + dims (16) + name `a` (8 + 8): the data tag at 136 + 48
+        assert_eq!(b[184], 9, "miDOUBLE");
+        b[184] = 11;
+        let m = mat::parse_mat(&q, &b).unwrap_err().to_string();
+        assert!(m.contains("named.mat") && m.contains("`a`"), "{m}");
+        // ... or a data element declaring more bytes than the file holds
+        let mut b = std::fs::read(&*q).unwrap();
+        b[188..192].copy_from_slice(&0x7fff_fff0u32.to_le_bytes());
+        let m = mat::parse_mat(&q, &b).unwrap_err().to_string();
+        assert!(m.contains("named.mat") && m.contains("`a`"), "{m}");
+    }
+}
+
+/// Fuzzing: random bytes and mutations of valid files fed to every reader, with a fixed
+/// budget (`CASES` inputs per target, at most `MAX_INPUT` bytes each). Properties: no
+/// panic, every error names the file, never more memory held at once than the reading
+/// limit (64 MiB here) while reading (counted by a global allocator), and no read
+/// longer than `MAX_TIME`. The seed is fixed for reproducible runs;
+/// `PROPTEST_RNG_SEED` (and `PROPTEST_CASES`) override it.
+mod fuzz {
+    use super::honest::{UFF_HEAD, uff58b, write_npz_raw};
+    use super::{measured_dir, tmp};
+    use epicycle_io::{Signal, SignalSet, csv, limits, mat, npz, read_signals, uff};
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+    use std::io::Write;
+    use std::path::Path;
+
+    /// Inputs per target.
+    pub(crate) const CASES: u32 = 1024;
+    /// Largest input [bytes].
+    pub(crate) const MAX_INPUT: usize = 64 << 10;
+    /// The longest one read may take: generous, to catch a hang and not a busy machine
+    /// (reads take a few milliseconds at most).
+    const MAX_TIME: std::time::Duration = std::time::Duration::from_secs(2);
+    /// The reading limit while fuzzing.
+    const LIMIT: u64 = 64 << 20;
+
+    /// The system allocator, noting the largest single allocation made on a thread
+    /// while it is armed.
+    struct Tracking;
+
+    thread_local! {
+        static ARMED: Cell<bool> = const { Cell::new(false) };
+        /// Bytes allocated and not yet freed on this thread since it was armed.
+        static LIVE: Cell<isize> = const { Cell::new(0) };
+        /// The most of `LIVE` since it was armed.
+        static PEAK: Cell<isize> = const { Cell::new(0) };
+    }
+
+    fn note(grow: isize) {
+        let _ = ARMED.try_with(|a| {
+            if a.get() {
+                let _ = LIVE.try_with(|l| {
+                    l.set(l.get() + grow);
+                    let _ = PEAK.try_with(|p| p.set(p.get().max(l.get())));
+                });
+            }
+        });
+    }
+
+    /// A size as a signed count (an allocation cannot exceed `isize::MAX` bytes).
+    fn signed(n: usize) -> isize {
+        n as isize
+    }
+
+    // SAFETY: every call is forwarded to `System` with its own arguments; the counting
+    // touches only const-initialised thread-locals without destructors.
+    unsafe impl GlobalAlloc for Tracking {
+        unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+            note(signed(l.size()));
+            unsafe { System.alloc(l) }
+        }
+        unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
+            note(signed(l.size()));
+            unsafe { System.alloc_zeroed(l) }
+        }
+        unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+            note(signed(new) - signed(l.size()));
+            unsafe { System.realloc(p, l, new) }
+        }
+        unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+            note(-signed(l.size()));
+            unsafe { System.dealloc(p, l) }
+        }
+    }
+
+    #[global_allocator]
+    static ALLOC: Tracking = Tracking;
+
+    /// Run `f` under the fuzzing limit; the most memory it held at once [bytes].
+    pub(crate) fn measured<R>(f: impl FnOnce() -> R) -> (R, u64) {
+        LIVE.with(|m| m.set(0));
+        PEAK.with(|m| m.set(0));
+        ARMED.with(|a| a.set(true));
+        let r = limits::with_max_bytes(LIMIT, f);
+        ARMED.with(|a| a.set(false));
+        (r, PEAK.with(Cell::get).max(0) as u64)
+    }
+
+    fn config() -> Config {
+        let mut c = Config {
+            cases: CASES,
+            failure_persistence: None,
+            max_shrink_iters: 256,
+            ..Config::default()
+        };
+        if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+            c.rng_seed = RngSeed::Fixed(0x0e91_c1c1e);
+        }
+        if let Some(n) = std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+        {
+            c.cases = n;
+        }
+        c
+    }
+
+    /// One edit of a seed file.
+    #[derive(Debug, Clone)]
+    enum Edit {
+        /// Set the byte at (position mod len).
+        Set(usize, u8),
+        /// Insert bytes at (position mod len + 1).
+        Insert(usize, Vec<u8>),
+        /// Remove up to n bytes from (position mod len).
+        Remove(usize, usize),
+        /// Cut the file at (position mod len + 1).
+        Truncate(usize),
+        /// Copy a range of the file to another place.
+        Duplicate(usize, usize, usize),
+        /// Overwrite 4 bytes with a little- or big-endian u32 (sizes, counts, tags).
+        Word(usize, u32, bool),
+    }
+
+    /// Bytes that matter to our formats: digits, signs, exponents, separators, line ends.
+    fn token() -> impl Strategy<Value = Vec<u8>> {
+        prop_oneof![
+            proptest::collection::vec(any::<u8>(), 1..16),
+            proptest::sample::select(vec![
+                &b"-1\n"[..],
+                b"\n",
+                b"\r\n",
+                b" ",
+                b",",
+                b";",
+                b"\t",
+                b"E",
+                b"D",
+                b"-",
+                b"+",
+                b".",
+                b"1e400",
+                b"nan",
+                b"inf",
+                b"9999999999",
+                b"0",
+                b"58b",
+                b"    58\n",
+                b"(",
+                b")",
+                b"'",
+                b"}",
+                b"\x93NUMPY",
+                b"PK\x03\x04",
+                b"\0\0\0\0",
+            ])
+            .prop_map(<[u8]>::to_vec),
+        ]
+    }
+
+    fn edit() -> impl Strategy<Value = Edit> {
+        prop_oneof![
+            4 => (any::<usize>(), any::<u8>()).prop_map(|(p, b)| Edit::Set(p, b)),
+            2 => (any::<usize>(), token()).prop_map(|(p, t)| Edit::Insert(p, t)),
+            1 => (any::<usize>(), 1usize..64).prop_map(|(p, n)| Edit::Remove(p, n)),
+            1 => any::<usize>().prop_map(Edit::Truncate),
+            1 => (any::<usize>(), any::<usize>(), 1usize..256)
+                .prop_map(|(a, b, n)| Edit::Duplicate(a, b, n)),
+            2 => (any::<usize>(), any::<u32>(), any::<bool>())
+                .prop_map(|(p, w, big)| Edit::Word(p, w, big)),
+        ]
+    }
+
+    fn apply(seed: &[u8], edits: &[Edit]) -> Vec<u8> {
+        let mut b = seed.to_vec();
+        for e in edits {
+            let len = b.len().max(1);
+            match e {
+                Edit::Set(p, v) => {
+                    if !b.is_empty() {
+                        b[p % len] = *v;
+                    }
+                }
+                Edit::Insert(p, t) => {
+                    let at = (p % len + 1).min(b.len());
+                    b.splice(at..at, t.iter().copied());
+                }
+                Edit::Remove(p, n) => {
+                    let at = p % len;
+                    let end = (at + n).min(b.len());
+                    if at < end {
+                        b.drain(at..end);
+                    }
+                }
+                Edit::Truncate(p) => b.truncate(p % len + 1),
+                Edit::Duplicate(from, to, n) => {
+                    let from = from % len;
+                    let end = (from + n).min(b.len());
+                    if from < end {
+                        let piece = b[from..end].to_vec();
+                        let at = (to % len).min(b.len());
+                        b.splice(at..at, piece);
+                    }
+                }
+                Edit::Word(p, w, big) => {
+                    let at = p % len;
+                    let bytes = if *big {
+                        w.to_be_bytes()
+                    } else {
+                        w.to_le_bytes()
+                    };
+                    for (i, v) in bytes.into_iter().enumerate() {
+                        if let Some(x) = b.get_mut(at + i) {
+                            *x = v;
+                        }
+                    }
+                }
+            }
+        }
+        b.truncate(MAX_INPUT);
+        b
+    }
+
+    /// Random bytes, or a seed with a few edits.
+    fn input(seeds: Vec<Vec<u8>>) -> impl Strategy<Value = Vec<u8>> {
+        let n = seeds.len();
+        prop_oneof![
+            1 => proptest::collection::vec(any::<u8>(), 0..2048),
+            4 => (0..n, proptest::collection::vec(edit(), 1..4))
+                .prop_map(move |(i, e)| apply(&seeds[i], &e)),
+        ]
+    }
+
+    fn small_set() -> SignalSet {
+        let fs = 1000.0;
+        let sig = |name: &str, unit: &str, k: f64| Signal {
+            name: name.into(),
+            unit: unit.into(),
+            fs_hz: fs,
+            samples: (0..48).map(|i| (i as f64 * k).sin() * 3.5 + k).collect(),
+        };
+        SignalSet {
+            fs_hz: fs,
+            signals: vec![sig("accel", "m/s2", 0.3), sig("i_a", "A", 1.7)],
+            scalars: vec![],
+        }
+    }
+
+    fn written(name: &str, write: impl FnOnce(&Path)) -> Vec<u8> {
+        let p = tmp(name);
+        write(&p);
+        std::fs::read(&*p).unwrap()
+    }
+
+    /// A MAT file whose variables are each wrapped in a miCOMPRESSED element.
+    fn compressed_mat(plain: &[u8]) -> Vec<u8> {
+        let mut out = plain[..128].to_vec();
+        let mut at = 128;
+        while at + 8 <= plain.len() {
+            let n = u32::from_le_bytes(plain[at + 4..at + 8].try_into().unwrap()) as usize;
+            let end = (at + 8 + n.div_ceil(8) * 8).min(plain.len());
+            let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+            z.write_all(&plain[at..end]).unwrap();
+            let z = z.finish().unwrap();
+            out.extend(15u32.to_le_bytes());
+            out.extend((z.len() as u32).to_le_bytes());
+            out.extend(z);
+            at = end;
+        }
+        out
+    }
+
+    fn uff_ascii() -> Vec<u8> {
+        format!(
+            "{UFF_HEAD} 1.00000E+00-2.00000E+00 3.00000E+00\n 4.00000-300 5.00000E+00\n    -1\n"
+        )
+        .into_bytes()
+    }
+
+    /// Feed every case to `read`, which reads the file `path` holding the input.
+    fn run(target: &str, ext: &str, seeds: Vec<Vec<u8>>, read: fn(&Path, &[u8]) -> Option<String>) {
+        let t0 = std::time::Instant::now();
+        let file = tmp(&format!("fuzz.{ext}"));
+        let path = file.to_path_buf();
+        let mut runner = TestRunner::new(config());
+        let (ran, read_ok) = (Cell::new(0usize), Cell::new(0usize));
+        let slowest = Cell::new(std::time::Duration::ZERO);
+        let r = runner.run(&input(seeds), |bytes| {
+            ran.set(ran.get() + 1);
+            std::fs::write(&path, &bytes).unwrap();
+            let t = std::time::Instant::now();
+            let (err, peak) = measured(|| read(&path, &bytes));
+            let took = t.elapsed();
+            slowest.set(slowest.get().max(took));
+            prop_assert!(
+                took < MAX_TIME,
+                "{target}: {took:.2?} for one input of {} bytes",
+                bytes.len()
+            );
+            prop_assert!(
+                peak <= LIMIT,
+                "{target}: {peak} bytes held at once, above the limit"
+            );
+            match err {
+                Some(m) => {
+                    prop_assert!(
+                        m.contains("fuzz."),
+                        "{target}: an error without the file: {m}"
+                    )
+                }
+                None => read_ok.set(read_ok.get() + 1),
+            }
+            Ok(())
+        });
+        eprintln!(
+            "fuzz {target}: {} inputs ({} read as signals) in {:.2?}, the slowest {:.2?}",
+            ran.get(),
+            read_ok.get(),
+            t0.elapsed(),
+            slowest.get()
+        );
+        if let Err(e) = r {
+            panic!("fuzz {target}: {e}");
+        }
+    }
+
+    /// The error message of a reader's result, after taking its default channel.
+    fn outcome(r: epicycle_io::Result<SignalSet>, path: &Path) -> Option<String> {
+        match r {
+            Ok(set) => set.channel(None, path).err().map(|e| e.to_string()),
+            Err(e) => Some(e.to_string()),
+        }
+    }
+
+    #[test]
+    fn csv_reader() {
+        let seeds = vec![
+            written("s.csv", |p| csv::write_csv(p, &small_set()).unwrap()),
+            b"a;b\n1,5;2\n3;4e400\n".to_vec(),
+            b"# c\ntime,x [V]\n0,1.0-3\n0.5,2\n1.0,3\n".to_vec(),
+        ];
+        run("csv", "csv", seeds, |p, b| {
+            let opt = csv::CsvOptions::default();
+            let with_fs = csv::CsvOptions {
+                fs_hz: Some(100.0),
+                time_column: None,
+            };
+            let _ = csv::parse_csv(p, b, &with_fs);
+            outcome(csv::parse_csv(p, b, &opt), p)
+        });
+    }
+
+    #[test]
+    fn mat_reader() {
+        let plain = written("s.mat", |p| {
+            mat::write_mat_signals(p, &small_set()).unwrap()
+        });
+        let seeds = vec![compressed_mat(&plain), plain];
+        run("mat", "mat", seeds, |p, b| {
+            let _ = mat::parse_mat(p, b);
+            outcome(read_signals(p, Some(1000.0)), p)
+        });
+    }
+
+    #[test]
+    fn uff_reader() {
+        let catman = std::fs::read(measured_dir().join("uff58_catman_short.uff")).unwrap();
+        let seeds = vec![uff_ascii(), uff58b(&[1.0, 2.0, 3.0, 4.0, 5.0], 20), catman];
+        run("uff", "uff", seeds, |p, b| {
+            let _ = uff::parse_uff58(p, b);
+            outcome(read_signals(p, None), p)
+        });
+    }
+
+    #[test]
+    fn npz_reader() {
+        let seeds = vec![
+            written("s.npz", |p| {
+                npz::write_npz_signals(p, &small_set()).unwrap()
+            }),
+            written("t.npz", |p| {
+                npz::write_npz(p, &[("x", &[1.0, 2.0, 3.0][..]), ("fs", &[10.0][..])]).unwrap()
+            }),
+        ];
+        run("npz", "npz", seeds, |p, _| {
+            let _ = npz::read_npz(p);
+            outcome(read_signals(p, None), p)
+        });
+    }
+
+    /// Found while writing the harness: a string array of width 0 needs no data, so its
+    /// shape alone made `parse_npy_strings` allocate one `String` per declared entry
+    /// (2^40 of them: an abort, not an error).
+    #[test]
+    fn a_huge_string_array_of_width_0_is_refused() {
+        let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+        let h = "{'descr': '<U0', 'fortran_order': False, 'shape': (1099511627776,), }\n";
+        npy.extend((h.len() as u16).to_le_bytes());
+        npy.extend(h.as_bytes());
+        let (r, peak) = measured(|| npz::parse_npy_strings(Path::new("w0.npz"), "channels", &npy));
+        let m = r.unwrap_err().to_string();
+        assert!(m.contains("w0.npz") && m.contains("channels"), "{m}");
+        assert!(peak <= LIMIT, "{peak} bytes");
+    }
+
+    /// Found by the harness (seed 222, 60 000 inputs): an npz member whose header
+    /// claims nearly the reading limit was reserved in full, on top of the archive,
+    /// however few bytes it held: a 300-byte file reserved 64 MiB.
+    #[test]
+    fn an_npz_member_claiming_a_large_size_reserves_only_what_it_can_hold() {
+        let p = tmp("liar.npz");
+        write_npz_raw(&p, &[("x", npz::npy_bytes(&[3], &[1.0, 2.0, 3.0]))]);
+        let good = std::fs::read(&*p).unwrap();
+        for claim in [LIMIT as u32 - 100, (LIMIT / 2) as u32] {
+            let mut b = good.clone();
+            // the uncompressed size: local header at 22, central directory entry at 24
+            b[22..26].copy_from_slice(&claim.to_le_bytes());
+            let cd = b.windows(4).position(|w| w == b"PK\x01\x02").unwrap();
+            b[cd + 24..cd + 28].copy_from_slice(&claim.to_le_bytes());
+            std::fs::write(&*p, &b).unwrap();
+            let (r, peak) = measured(|| npz::read_npz(&p));
+            let m = r.unwrap_err().to_string();
+            assert!(m.contains("liar.npz"), "{m}");
+            assert!(
+                peak < 1 << 20,
+                "{claim}: {peak} bytes held for a {}-byte file",
+                b.len()
+            );
+        }
+    }
+
+    /// Found by review after the npz case above: a MAT `miCOMPRESSED` element whose
+    /// inner tag claims half the reading limit was reserved in full, however little its
+    /// zlib stream held.
+    #[test]
+    fn a_compressed_mat_element_claiming_a_large_size_reserves_only_what_it_can_hold() {
+        let mut inner = 14u32.to_le_bytes().to_vec();
+        inner.extend(((LIMIT / 2) as u32).to_le_bytes());
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+        z.write_all(&inner).unwrap();
+        let z = z.finish().unwrap();
+        let mut f = vec![b' '; 116];
+        f[..10].copy_from_slice(b"MATLAB 5.0");
+        f.extend([0u8; 8]);
+        f.extend(0x0100u16.to_le_bytes());
+        f.extend(*b"IM");
+        f.extend(15u32.to_le_bytes());
+        f.extend((z.len() as u32).to_le_bytes());
+        f.extend(&z);
+        let (r, peak) = measured(|| mat::parse_mat(Path::new("liar.mat"), &f));
+        let m = r.unwrap_err().to_string();
+        assert!(m.contains("liar.mat"), "{m}");
+        assert!(
+            peak < 1 << 20,
+            "{peak} bytes held for a {}-byte file",
+            f.len()
+        );
+    }
+}
