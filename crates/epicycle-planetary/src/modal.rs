@@ -11,6 +11,20 @@
 //! terms is linearised about the rigid rotation and its eigenvalues give the frequencies
 //! (for the Campbell diagram).
 //!
+//! Modes at speed are tracked ([`track_modes`], [`modes_at_speed`], [`campbell`]): the
+//! eigenvectors of the first-order system (by inverse iteration on its eigenvalues) are
+//! compared through their displacement parts phi with the mass-weighted modal assurance
+//! criterion, MAC = |phi_a^H M phi_b|^2 / ((phi_a^H M phi_a)(phi_b^H M phi_b)), at the
+//! first speed against the static modes, then against the modes at the previous speed.
+//! Reference and new shapes linked (directly or through each other) by a MAC of at least
+//! 0.2 form a group; a group with as many new shapes as reference ones is matched in
+//! frequency order (this is how a degenerate or close pair is matched: its static shapes
+//! are any basis of the pair's plane and its shapes at speed mixtures of both, so the
+//! pair is matched as a pair, its lower mode to the lower frequency; modes sharing shapes
+//! veer rather than cross). What is left is assigned one to one, greedily by descending
+//! MAC. The rigid-body modes (the eigenvalues nearest zero) keep their place and zero
+//! frequency at every speed.
+//!
 //! Mode types follow Lin and Parker (1999) for equally spaced planets: rotational (central
 //! members only rotate, all planets move alike), translational (central members only
 //! translate; pairs of equal frequency) and planet modes (only the planets move;
@@ -304,6 +318,9 @@ pub fn modes(model: &PlanetaryModel) -> ModalAnalysis {
 
 /// Natural frequencies [Hz] with the carrier turning steadily at `carrier_speed` [rad/s]
 /// (gyroscopic and centripetal terms included), ascending, rigid-body modes left out.
+///
+/// The frequencies are sorted, not assigned to modes; [`modes_at_speed`] and
+/// [`track_modes`] give each static mode its own frequency at speed.
 pub fn frequencies_at_speed(model: &PlanetaryModel, carrier_speed: f64) -> Vec<f64> {
     let lin = linearised(model);
     let len = lin.state_len();
@@ -319,29 +336,274 @@ pub fn frequencies_at_speed(model: &PlanetaryModel, carrier_speed: f64) -> Vec<f
     f
 }
 
+/// A complex number (eigenvectors of the gyroscopic problem).
+pub type C64 = nalgebra::Complex<f64>;
+
+/// Modal assurance criterion of two shapes weighted with the mass matrix `mass`:
+/// |a^H M b|^2 / ((a^H M a)(b^H M b)), between 0 (M-orthogonal) and 1 (the same shape).
+pub fn mac(mass: &DMatrix<f64>, a: &DVector<C64>, b: &DVector<C64>) -> f64 {
+    let mc = mass.map(|x| C64::new(x, 0.0));
+    mac_c(&mc, a, b)
+}
+
+fn mac_c(mc: &DMatrix<C64>, a: &DVector<C64>, b: &DVector<C64>) -> f64 {
+    let mb = mc * b;
+    let ma = mc * a;
+    let ab = a.dotc(&mb).norm_sqr();
+    let aa = a.dotc(&ma).re;
+    let bb = b.dotc(&mb).re;
+    if aa > 0.0 && bb > 0.0 {
+        ab / (aa * bb)
+    } else {
+        0.0
+    }
+}
+
+/// The modes at one carrier speed, in the order of the static modes ([`modes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModesAtSpeed {
+    /// Carrier speed [rad/s].
+    pub carrier_speed: f64,
+    /// Frequency of each mode at this speed [Hz]; 0 for rigid-body modes.
+    pub frequency_hz: Vec<f64>,
+    /// Mass-weighted MAC of each mode's shape with its shape at the previous speed of the
+    /// track (at the first speed: the static shape); 1 for rigid-body modes.
+    pub mac: Vec<f64>,
+    /// Displacement part of each mode's eigenvector, in state coordinates (complex,
+    /// normalised to phi^H M phi = 1); rigid-body modes keep their static shape.
+    pub shapes: Vec<DVector<C64>>,
+}
+
+/// Shapes linked by at least this MAC are matched as one group (in frequency order).
+const GROUP_MAC: f64 = 0.2;
+
+/// Steps of the track from rest to a single speed in [`modes_at_speed`].
+const RAMP_STEPS: usize = 40;
+
+/// Elastic eigenpairs of the linearised first-order system at `carrier_speed`: the
+/// `count` eigenvalues of largest modulus with positive imaginary part (the 2 x rigid
+/// eigenvalues nearest zero left out), frequencies [Hz] and displacement parts of their
+/// eigenvectors by inverse iteration, M-normalised.
+fn elastic_eigen(
+    lin: &PlanetaryModel,
+    mc: &DMatrix<C64>,
+    rigid: usize,
+    carrier_speed: f64,
+) -> (Vec<f64>, Vec<DVector<C64>>) {
+    let len = lin.state_len();
+    let n = lin.dof();
+    let x0 = lin.rigid_rotation(lin.set.sun_speed(carrier_speed));
+    let a = jacobian(lin, &x0, 0..len, len);
+    let mut ev: Vec<C64> = a.complex_eigenvalues().iter().copied().collect();
+    ev.sort_by(|p, q| p.norm().total_cmp(&q.norm()));
+    let mut elastic: Vec<C64> = ev.split_off((2 * rigid).min(ev.len()));
+    elastic.sort_by(|p, q| q.im.total_cmp(&p.im));
+    elastic.truncate(n - rigid);
+    elastic.sort_by(|p, q| p.im.total_cmp(&q.im));
+    let ac = a.map(|x| C64::new(x, 0.0));
+    let mut freqs = Vec::with_capacity(elastic.len());
+    let mut shapes = Vec::with_capacity(elastic.len());
+    for (j, lambda) in elastic.iter().enumerate() {
+        freqs.push(lambda.im.max(0.0) / std::f64::consts::TAU);
+        // Inverse iteration from a start vector of its own for each eigenvalue, so that
+        // repeated eigenvalues give independent vectors of their eigenspace.
+        let shift = lambda + C64::new(1.0, 1.0) * (1e-10 * lambda.norm().max(1.0));
+        let lu = (&ac - DMatrix::<C64>::identity(len, len) * shift).lu();
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64 ^ (j as u64).wrapping_mul(0x2545_f491_4f6c_dd1d);
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut v = DVector::<C64>::from_fn(len, |_, _| C64::new(rnd(), rnd()));
+        for _ in 0..3 {
+            if let Some(w) = lu.solve(&v) {
+                let norm = w.norm();
+                if norm.is_finite() && norm > 0.0 {
+                    v = w / C64::new(norm, 0.0);
+                }
+            }
+        }
+        let p = v.rows(0, n).into_owned();
+        let pp = p.dotc(&(mc * &p)).re;
+        shapes.push(if pp > 0.0 {
+            p / C64::new(pp.sqrt(), 0.0)
+        } else {
+            p
+        });
+    }
+    (freqs, shapes)
+}
+
+/// One-to-one assignment of new shapes to reference shapes from their MAC matrix
+/// `mac[i][j]` (reference i, new j); returns the new index of each reference.
+///
+/// Shapes are first grouped: reference and new shapes linked (directly or through each
+/// other) by a MAC of at least [`GROUP_MAC`] form a group. A group with as many new as
+/// reference shapes (a single mode, or a degenerate pair whose static shapes are any basis
+/// of its plane and whose shapes at speed are mixtures of both) is matched in frequency
+/// order: modes that share their shapes veer rather than cross. What is left is matched
+/// greedily by descending MAC.
+fn assign(mac: &[Vec<f64>], ref_hz: &[f64], new_hz: &[f64]) -> Vec<usize> {
+    let m = ref_hz.len();
+    let mut parent: Vec<usize> = (0..2 * m).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for (i, row) in mac.iter().enumerate() {
+        for (j, &c) in row.iter().enumerate() {
+            if c >= GROUP_MAC {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, m + j));
+                parent[a] = b;
+            }
+        }
+    }
+    let mut out = vec![usize::MAX; m];
+    let mut taken = vec![false; m];
+    let roots: Vec<usize> = (0..2 * m).map(|i| root(&mut parent, i)).collect();
+    let mut seen = vec![false; 2 * m];
+    for &r in &roots {
+        if std::mem::replace(&mut seen[r], true) {
+            continue;
+        }
+        let mut refs: Vec<usize> = (0..m).filter(|&i| roots[i] == r).collect();
+        let mut news: Vec<usize> = (0..m).filter(|&j| roots[m + j] == r).collect();
+        if refs.len() != news.len() {
+            continue;
+        }
+        refs.sort_by(|&a, &b| ref_hz[a].total_cmp(&ref_hz[b]));
+        news.sort_by(|&a, &b| new_hz[a].total_cmp(&new_hz[b]));
+        for (&i, &j) in refs.iter().zip(&news) {
+            out[i] = j;
+            taken[j] = true;
+        }
+    }
+    let mut pairs: Vec<(f64, usize, usize)> = (0..m)
+        .filter(|&i| out[i] == usize::MAX)
+        .flat_map(|i| (0..m).filter(|&j| !taken[j]).map(move |j| (i, j)))
+        .map(|(i, j)| (mac[i][j], i, j))
+        .collect();
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (_, i, j) in pairs {
+        if out[i] == usize::MAX && !taken[j] {
+            out[i] = j;
+            taken[j] = true;
+        }
+    }
+    out
+}
+
+/// The modes tracked over the carrier speeds `carrier_speeds` [rad/s], taken in the given
+/// order: at the first speed each eigenvector is matched to a static mode, at each
+/// further speed to the mode at the previous speed, by the mass-weighted MAC of the
+/// displacement parts, close modes matched as groups (see the module docs). Rigid-body
+/// modes keep their place and zero frequency at every speed. For a continuous track
+/// give an ascending grid from zero with steps small against the split of close modes.
+pub fn track_modes(model: &PlanetaryModel, carrier_speeds: &[f64]) -> Vec<ModesAtSpeed> {
+    let lin = linearised(model);
+    let (w2, phi, mass) = normal_modes(model);
+    let mc = mass.map(|x| C64::new(x, 0.0));
+    let f0: Vec<f64> = w2
+        .iter()
+        .map(|w2| w2.sqrt() / std::f64::consts::TAU)
+        .collect();
+    let fmax = f0.iter().copied().fold(0.0, f64::max);
+    let (rigid, elastic): (Vec<usize>, Vec<usize>) =
+        (0..f0.len()).partition(|&i| f0[i] < 1e-6 * fmax.max(1.0));
+    let static_shapes: Vec<DVector<C64>> = (0..f0.len())
+        .map(|i| phi.column(i).map(|x| C64::new(x, 0.0)))
+        .collect();
+    let mut ref_hz: Vec<f64> = elastic.iter().map(|&i| f0[i]).collect();
+    let mut ref_shapes: Vec<DVector<C64>> =
+        elastic.iter().map(|&i| static_shapes[i].clone()).collect();
+    let mut out = Vec::with_capacity(carrier_speeds.len());
+    for &wc in carrier_speeds {
+        let (hz, shapes) = elastic_eigen(&lin, &mc, rigid.len(), wc);
+        let macs: Vec<Vec<f64>> = ref_shapes
+            .iter()
+            .map(|r| shapes.iter().map(|s| mac_c(&mc, r, s)).collect())
+            .collect();
+        let pick = assign(&macs, &ref_hz, &hz);
+        let mut at = ModesAtSpeed {
+            carrier_speed: wc,
+            frequency_hz: vec![0.0; f0.len()],
+            mac: vec![1.0; f0.len()],
+            shapes: static_shapes.clone(),
+        };
+        for (k, &i) in elastic.iter().enumerate() {
+            let j = pick[k];
+            at.frequency_hz[i] = hz[j];
+            at.mac[i] = macs[k][j];
+            at.shapes[i] = shapes[j].clone();
+        }
+        ref_hz = elastic.iter().map(|&i| at.frequency_hz[i]).collect();
+        ref_shapes = elastic.iter().map(|&i| at.shapes[i].clone()).collect();
+        out.push(at);
+    }
+    out
+}
+
+/// Carrier speeds from rest up to (not including) `to`, in [`RAMP_STEPS`] steps.
+fn ramp(to: f64) -> Vec<f64> {
+    if to == 0.0 {
+        return Vec::new();
+    }
+    (0..RAMP_STEPS)
+        .map(|i| to * i as f64 / RAMP_STEPS as f64)
+        .collect()
+}
+
+/// The modes at carrier speed `carrier_speed` [rad/s], each static mode tracked from rest
+/// to this speed in [`RAMP_STEPS`] equal steps ([`track_modes`]).
+pub fn modes_at_speed(model: &PlanetaryModel, carrier_speed: f64) -> ModesAtSpeed {
+    let mut speeds = ramp(carrier_speed);
+    speeds.push(carrier_speed);
+    track_modes(model, &speeds)
+        .pop()
+        .expect("the track has its last speed")
+}
+
 /// Campbell diagram data: natural frequencies against motor (sun) speed, and the mesh
 /// frequency harmonics n f_m over the same speeds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Campbell {
     /// Sun speeds [rpm].
     pub speed_rpm: Vec<f64>,
-    /// Natural frequencies at each speed [Hz].
+    /// Natural frequencies at each speed [Hz], one per mode in the order of [`modes`]
+    /// (the modes tracked over the speeds, [`track_modes`]; 0 for rigid-body modes).
     pub natural_hz: Vec<Vec<f64>>,
     /// Mesh frequency harmonics 1..=n at each speed [Hz].
     pub mesh_harmonics_hz: Vec<Vec<f64>>,
 }
 
-/// Campbell data over sun speeds `speeds_rpm` with `harmonics` mesh harmonics.
+/// Campbell data over sun speeds `speeds_rpm` with `harmonics` mesh harmonics. The modes
+/// are tracked along the speeds in the given order (from rest to the first speed first,
+/// if it is not zero), so give them ascending.
 pub fn campbell(model: &PlanetaryModel, speeds_rpm: &[f64], harmonics: usize) -> Campbell {
-    let mut natural = Vec::new();
-    let mut mesh = Vec::new();
-    for &rpm in speeds_rpm {
-        let fs = rpm / 60.0;
-        let wc = model.set.carrier_speed(fs * std::f64::consts::TAU);
-        natural.push(frequencies_at_speed(model, wc));
-        let fm = model.set.mesh_frequency(fs);
-        mesh.push((1..=harmonics).map(|h| h as f64 * fm).collect());
-    }
+    let carrier: Vec<f64> = speeds_rpm
+        .iter()
+        .map(|rpm| model.set.carrier_speed(rpm / 60.0 * std::f64::consts::TAU))
+        .collect();
+    let lead = carrier.first().map_or_else(Vec::new, |&c| ramp(c));
+    let skip = lead.len();
+    let track = track_modes(model, &[lead, carrier].concat());
+    let natural = track
+        .into_iter()
+        .skip(skip)
+        .map(|m| m.frequency_hz)
+        .collect();
+    let mesh = speeds_rpm
+        .iter()
+        .map(|rpm| {
+            let fm = model.set.mesh_frequency(rpm / 60.0);
+            (1..=harmonics).map(|h| h as f64 * fm).collect()
+        })
+        .collect();
     Campbell {
         speed_rpm: speeds_rpm.to_vec(),
         natural_hz: natural,

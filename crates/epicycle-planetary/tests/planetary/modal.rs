@@ -3,7 +3,9 @@
 
 use epicycle_params::{BearingModel, Config, load_str};
 use epicycle_planetary::PlanetaryModel;
-use epicycle_planetary::modal::{ModeKind, campbell, frequencies_at_speed, modes};
+use epicycle_planetary::modal::{
+    C64, ModeKind, campbell, frequencies_at_speed, mac, modes, modes_at_speed, normal_modes,
+};
 
 /// A standard set z_s = 40, z_p = 20, z_r = 80 (m = 2, a = 60 mm) that assembles with
 /// 3, 4 and 5 equally spaced planets, on isotropic linear supports as in Lin and Parker.
@@ -109,4 +111,121 @@ fn gyroscopic_frequencies_reduce_to_the_static_ones_at_zero_speed() {
     let c = campbell(&m, &[0.0, 1500.0], 3);
     assert_eq!(c.mesh_harmonics_hz[1].len(), 3);
     assert!((c.mesh_harmonics_hz[1][0] - 25.0 * 40.0 * 80.0 / 120.0).abs() < 1e-9);
+}
+
+/// Groups of static modes closer than `rel` in frequency (degenerate or nearly so).
+fn close_groups(f: &[f64], rel: f64) -> Vec<Vec<usize>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, &fi) in f.iter().enumerate() {
+        match groups.last_mut() {
+            Some(g) if (fi - f[*g.last().unwrap()]).abs() <= rel * fi => g.push(i),
+            _ => groups.push(vec![i]),
+        }
+    }
+    groups
+}
+
+#[test]
+fn tracked_modes_at_zero_speed_are_the_static_ones() {
+    for m in [
+        lin_parker_like(3),
+        PlanetaryModel::from_config(&Config::default()).unwrap(),
+    ] {
+        let f0: Vec<f64> = modes(&m).modes.iter().map(|m| m.frequency_hz).collect();
+        let at = modes_at_speed(&m, 0.0);
+        assert_eq!(at.frequency_hz.len(), f0.len());
+        for (k, (a, b)) in f0.iter().zip(&at.frequency_hz).enumerate() {
+            assert!(
+                (a - b).abs() < 1e-4 * a.max(1.0),
+                "mode {}: {a} vs {b}",
+                k + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn tracked_modes_are_continuous_at_a_small_speed() {
+    for (name, m) in [
+        ("lin-parker", lin_parker_like(3)),
+        (
+            "default",
+            PlanetaryModel::from_config(&Config::default()).unwrap(),
+        ),
+    ] {
+        let a = modes(&m);
+        let f0: Vec<f64> = a.modes.iter().map(|m| m.frequency_hz).collect();
+        let (_, phi, mass) = normal_modes(&m);
+        // 5 rpm at the sun
+        let wc = m.set().carrier_speed(5.0 / 60.0 * std::f64::consts::TAU);
+        let at = modes_at_speed(&m, wc);
+        assert_eq!(a.modes[0].kind == ModeKind::RigidBody, name == "default");
+        if name == "default" {
+            assert_eq!(at.frequency_hz[0], 0.0, "the rigid mode stays first");
+        }
+        for g in close_groups(&f0, 1e-3) {
+            for &k in &g {
+                let (fs, fz) = (at.frequency_hz[k], f0[k]);
+                assert!(
+                    (fs - fz).abs() <= 1e-3 * fz.max(1.0),
+                    "{name} mode {}: {fz} Hz at rest, {fs} Hz at speed",
+                    k + 1
+                );
+                let c: Vec<f64> = g
+                    .iter()
+                    .map(|&i| {
+                        let p = phi.column(i).map(|x| C64::new(x, 0.0));
+                        mac(&mass, &p, &at.shapes[k])
+                    })
+                    .collect();
+                if g.len() == 1 {
+                    assert!(c[0] > 0.9, "{name} mode {}: MAC {}", k + 1, c[0]);
+                } else {
+                    // A close group keeps its subspace: the MAC with the group's static
+                    // shapes (M-orthonormal) adds up to the share in their span.
+                    let share: f64 = c.iter().sum();
+                    assert!(share > 0.9, "{name} mode {} in {g:?}: {c:?}", k + 1);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn campbell_columns_follow_the_modes() {
+    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    let f0: Vec<f64> = modes(&m).modes.iter().map(|m| m.frequency_hz).collect();
+    let speeds: Vec<f64> = (0..=40).map(|i| 2000.0 * i as f64 / 40.0).collect();
+    let c = campbell(&m, &speeds, 5);
+    assert_eq!(c.natural_hz.len(), speeds.len());
+    for (row, rpm) in c.natural_hz.iter().zip(&speeds) {
+        assert_eq!(row.len(), f0.len(), "{rpm} rpm");
+        assert!(row.iter().all(|f| f.is_finite()), "{rpm} rpm: {row:?}");
+        assert_eq!(row[0], 0.0, "{rpm} rpm: the rigid mode is first");
+    }
+    for (k, &fz) in f0.iter().enumerate() {
+        assert!((c.natural_hz[0][k] - fz).abs() < 1e-4 * fz.max(1.0));
+        for i in 1..speeds.len() {
+            let (a, b) = (c.natural_hz[i - 1][k], c.natural_hz[i][k]);
+            assert!(
+                (a - b).abs() <= 2e-3 * fz,
+                "mode {} jumps from {a} to {b} Hz at {} rpm",
+                k + 1,
+                speeds[i]
+            );
+        }
+    }
+    // The single-speed track lands on the sweep's column values.
+    let wc = m.set().carrier_speed(1200.0 / 60.0 * std::f64::consts::TAU);
+    let at = modes_at_speed(&m, wc);
+    let row = &c.natural_hz[24];
+    for k in 0..f0.len() {
+        assert!(
+            (at.frequency_hz[k] - row[k]).abs() < 1e-6 * f0[k].max(1.0),
+            "mode {}: {} vs {}",
+            k + 1,
+            at.frequency_hz[k],
+            row[k]
+        );
+    }
 }
