@@ -559,7 +559,7 @@ fn ramp(to: f64) -> Vec<f64> {
 }
 
 /// The modes at carrier speed `carrier_speed` [rad/s], each static mode tracked from rest
-/// to this speed in [`RAMP_STEPS`] equal steps ([`track_modes`]).
+/// to this speed in 40 equal steps ([`track_modes`]).
 pub fn modes_at_speed(model: &PlanetaryModel, carrier_speed: f64) -> ModesAtSpeed {
     let mut speeds = ramp(carrier_speed);
     speeds.push(carrier_speed);

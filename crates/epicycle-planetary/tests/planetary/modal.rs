@@ -205,13 +205,12 @@ fn campbell_columns_follow_the_modes() {
     }
     for (k, &fz) in f0.iter().enumerate() {
         assert!((c.natural_hz[0][k] - fz).abs() < 1e-4 * fz.max(1.0));
-        for i in 1..speeds.len() {
-            let (a, b) = (c.natural_hz[i - 1][k], c.natural_hz[i][k]);
+        for (pair, rpm) in c.natural_hz.windows(2).zip(&speeds[1..]) {
+            let (a, b) = (pair[0][k], pair[1][k]);
             assert!(
                 (a - b).abs() <= 2e-3 * fz,
-                "mode {} jumps from {a} to {b} Hz at {} rpm",
-                k + 1,
-                speeds[i]
+                "mode {} jumps from {a} to {b} Hz at {rpm} rpm",
+                k + 1
             );
         }
     }
@@ -219,13 +218,11 @@ fn campbell_columns_follow_the_modes() {
     let wc = m.set().carrier_speed(1200.0 / 60.0 * std::f64::consts::TAU);
     let at = modes_at_speed(&m, wc);
     let row = &c.natural_hz[24];
-    for k in 0..f0.len() {
+    for (k, (a, b)) in at.frequency_hz.iter().zip(row).enumerate() {
         assert!(
-            (at.frequency_hz[k] - row[k]).abs() < 1e-6 * f0[k].max(1.0),
-            "mode {}: {} vs {}",
-            k + 1,
-            at.frequency_hz[k],
-            row[k]
+            (a - b).abs() < 1e-6 * f0[k].max(1.0),
+            "mode {}: {a} vs {b}",
+            k + 1
         );
     }
 }
