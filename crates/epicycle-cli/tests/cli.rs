@@ -457,6 +457,64 @@ mod modes {
     }
 
     #[test]
+    fn frequencies_at_speed_and_campbell_columns_follow_the_modes() {
+        let dir = tmp_dir("modes-speed");
+        let v = json(&epicycle(&[
+            "modes",
+            "--speed",
+            "1200",
+            "--out",
+            dir.to_str().unwrap(),
+            "--json",
+        ]));
+        let modes = v["modes"].as_array().unwrap();
+        assert_eq!(modes.len(), 18);
+        assert_eq!(modes[0]["kind"], "rigid-body");
+        for m in modes {
+            let f = m["frequency_hz"].as_f64().unwrap();
+            let fs = m["frequency_at_speed_hz"].as_f64().unwrap_or(f64::NAN);
+            // each mode keeps its own frequency: gyroscopic shifts are a few Hz here
+            assert!((fs - f).abs() <= 0.02 * f + 0.01, "{m}");
+        }
+        assert!(modes[1]["frequency_at_speed_hz"].as_f64().unwrap() > 600.0);
+
+        let csv = std::fs::read_to_string(dir.join("campbell.csv")).unwrap();
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(header.len(), 1 + 18 + 5, "{header:?}");
+        for (k, name) in header.iter().enumerate().skip(1).take(18) {
+            assert_eq!(*name, format!("mode_{k}_hz"));
+        }
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| {
+                l.split(',')
+                    .map(|c| {
+                        c.parse::<f64>()
+                            .unwrap_or_else(|_| panic!("cell {c:?} in {l}"))
+                    })
+                    .collect()
+            })
+            .collect();
+        assert_eq!(rows.len(), 41);
+        for (i, r) in rows.iter().enumerate() {
+            assert_eq!(r.len(), header.len());
+            assert_eq!(r[1], 0.0, "the rigid mode stays mode 1");
+            for k in 2..=18 {
+                assert!(
+                    (r[k] - rows[0][k]).abs() < 0.02 * rows[0][k],
+                    "row {i}: {r:?}"
+                );
+                if i > 0 {
+                    assert!(
+                        (r[k] - rows[i - 1][k]).abs() < 0.002 * r[k],
+                        "row {i}: {r:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn bad_max_freq_is_an_error() {
         let dir = tmp_dir("modes-bad");
         let out = epicycle(&["modes", "--out", dir.to_str().unwrap(), "--max-freq", "0"]);

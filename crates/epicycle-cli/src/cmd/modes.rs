@@ -1,7 +1,7 @@
 //! `epicycle modes`: natural frequencies, mode types and shapes, Campbell diagram data.
 
 use epicycle_planetary::PlanetaryModel;
-use epicycle_planetary::modal::{Campbell, ModeKind, campbell, frequencies_at_speed, modes};
+use epicycle_planetary::modal::{Campbell, ModeKind, campbell, modes, modes_at_speed};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -91,7 +91,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         let carrier = model
             .set()
             .carrier_speed(rpm / 60.0 * std::f64::consts::TAU);
-        frequencies_at_speed(&model, carrier)
+        modes_at_speed(&model, carrier).frequency_hz
     });
 
     super::create_dir(&a.out)?;
@@ -126,7 +126,12 @@ pub fn run(a: Args) -> miette::Result<()> {
     std::fs::write(&path, campbell_csv(&cd))
         .map_err(|e| miette::miette!("cannot write `{}`: {e}", path.display()))?;
     files.push(path.display().to_string());
-    let curves = natural_curves(&cd);
+    let rigid: Vec<bool> = analysis
+        .modes
+        .iter()
+        .map(|m| m.kind == ModeKind::RigidBody)
+        .collect();
+    let curves = natural_curves(&cd, &rigid);
     let crossings = crossings(&cd, &curves);
     files.extend(campbell_figure(
         &a.out,
@@ -137,12 +142,6 @@ pub fn run(a: Args) -> miette::Result<()> {
         model.planets(),
     )?);
 
-    let elastic: Vec<f64> = analysis
-        .modes
-        .iter()
-        .filter(|m| m.kind != ModeKind::RigidBody)
-        .map(|m| m.frequency_hz)
-        .collect();
     let rows = analysis
         .modes
         .iter()
@@ -153,12 +152,7 @@ pub fn run(a: Args) -> miette::Result<()> {
             kind: m.kind,
             multiplicity: m.multiplicity,
             dominant: m.dominant.clone(),
-            frequency_at_speed_hz: at_speed.as_ref().and_then(|f| {
-                let k = elastic
-                    .iter()
-                    .position(|e| (*e - m.frequency_hz).abs() < 1e-12)?;
-                f.get(k).copied()
-            }),
+            frequency_at_speed_hz: at_speed.as_ref().and_then(|f| f.get(i).copied()),
         })
         .collect();
     let summary = Summary {
@@ -171,27 +165,15 @@ pub fn run(a: Args) -> miette::Result<()> {
     super::emit(a.json, &summary, text)
 }
 
-/// Natural frequencies below this are rigid-body modes (left out of the diagram) [Hz].
-const RIGID_HZ: f64 = 1.0;
-
-/// The elastic natural frequencies as curves over speed, matched by rank counted from the
-/// highest (the rigid-body mode is absent at zero speed); NaN where a speed has fewer.
-fn natural_curves(c: &Campbell) -> Vec<Vec<f64>> {
-    let elastic: Vec<Vec<f64>> = c
-        .natural_hz
-        .iter()
-        .map(|f| {
-            let mut v: Vec<f64> = f.iter().copied().filter(|x| *x >= RIGID_HZ).collect();
-            v.sort_by(f64::total_cmp);
-            v
-        })
-        .collect();
-    let n = elastic.iter().map(Vec::len).max().unwrap_or(0);
-    (0..n)
+/// One curve over speed per elastic mode (the columns of the Campbell data follow the
+/// modes); the rigid-body modes (`rigid`) are left out.
+fn natural_curves(c: &Campbell, rigid: &[bool]) -> Vec<Vec<f64>> {
+    (0..rigid.len())
+        .filter(|&k| !rigid[k])
         .map(|k| {
-            elastic
+            c.natural_hz
                 .iter()
-                .map(|v| (v.len() + k).checked_sub(n).map_or(f64::NAN, |i| v[i]))
+                .map(|v| v.get(k).copied().unwrap_or(f64::NAN))
                 .collect()
         })
         .collect()
@@ -300,12 +282,14 @@ fn campbell_figure(
     Ok(files)
 }
 
+/// `campbell.csv`: the sun speed, one column per mode (`mode_K_hz`, K the mode number of
+/// `modes.csv`; the modes tracked over speed) and the mesh harmonics (`mesh_xH_hz`).
 fn campbell_csv(c: &Campbell) -> String {
     let nn = c.natural_hz.iter().map(Vec::len).max().unwrap_or(0);
     let nh = c.mesh_harmonics_hz.first().map_or(0, Vec::len);
     let mut s = String::from("sun_speed_rpm");
     for i in 1..=nn {
-        let _ = write!(s, ",natural_{i}_hz");
+        let _ = write!(s, ",mode_{i}_hz");
     }
     for h in 1..=nh {
         let _ = write!(s, ",mesh_x{h}_hz");
