@@ -12,18 +12,21 @@
 //! (for the Campbell diagram).
 //!
 //! Modes at speed are tracked ([`track_modes`], [`modes_at_speed`], [`campbell`]): the
-//! eigenvectors of the first-order system (by inverse iteration on its eigenvalues) are
-//! compared through their displacement parts phi with the mass-weighted modal assurance
-//! criterion, MAC = |phi_a^H M phi_b|^2 / ((phi_a^H M phi_a)(phi_b^H M phi_b)), at the
-//! first speed against the static modes, then against the modes at the previous speed.
-//! Reference and new shapes linked (directly or through each other) by a MAC of at least
-//! 0.2 form a group; a group with as many new shapes as reference ones is matched in
-//! frequency order (this is how a degenerate or close pair is matched: its static shapes
-//! are any basis of the pair's plane and its shapes at speed mixtures of both, so the
-//! pair is matched as a pair, its lower mode to the lower frequency; modes sharing shapes
-//! veer rather than cross). What is left is assigned one to one, greedily by descending
-//! MAC. The rigid-body modes (the eigenvalues nearest zero) keep their place and zero
-//! frequency at every speed.
+//! eigenvectors of the first-order system (by inverse iteration on its eigenvalues;
+//! eigenvalues within 1e-4 relative of each other give an M-orthogonal basis of their
+//! subspace) are compared through their displacement parts phi with the mass-weighted
+//! modal assurance criterion, MAC = |phi_a^H M phi_b|^2 / ((phi_a^H M phi_a)(phi_b^H M
+//! phi_b)), at the first speed against the static modes, then against the modes at the
+//! previous speed. Reference and new shapes linked (directly or through each other) by a
+//! MAC of at least 0.2, and reference modes of equal frequency (within 1e-4 relative), form
+//! a group; a group with as many new shapes as reference ones is matched in frequency
+//! order, reference frequencies within 1e-4 counting as equal with the lower mode first.
+//! This is the rule for degenerate and close pairs: their static shapes are any basis of
+//! the pair's plane and their shapes at speed mixtures of both (forward and backward
+//! whirls), so the pair is matched as a pair, its lower mode to the lower frequency; modes
+//! sharing shapes veer rather than cross. What is left is assigned one to one, greedily
+//! by descending MAC. The rigid-body modes (the eigenvalues nearest zero) keep their
+//! place and zero frequency at every speed.
 //!
 //! Mode types follow Lin and Parker (1999) for equally spaced planets: rotational (central
 //! members only rotate, all planets move alike), translational (central members only
@@ -377,13 +380,18 @@ pub struct ModesAtSpeed {
 /// Shapes linked by at least this MAC are matched as one group (in frequency order).
 const GROUP_MAC: f64 = 0.2;
 
+/// Frequencies this close (relative) count as equal: eigenvalues at one speed form a
+/// cluster with an independent basis of shapes, reference frequencies tie in a group's
+/// frequency order.
+const CLOSE_REL: f64 = 1e-4;
+
 /// Steps of the track from rest to a single speed in [`modes_at_speed`].
 const RAMP_STEPS: usize = 40;
 
 /// Elastic eigenpairs of the linearised first-order system at `carrier_speed`: the
-/// `count` eigenvalues of largest modulus with positive imaginary part (the 2 x rigid
-/// eigenvalues nearest zero left out), frequencies [Hz] and displacement parts of their
-/// eigenvectors by inverse iteration, M-normalised.
+/// dof - rigid eigenvalues of largest modulus with positive imaginary part (the 2 x
+/// rigid eigenvalues nearest zero left out), ascending: frequencies [Hz] and displacement parts
+/// of their eigenvectors by inverse iteration, M-normalised.
 fn elastic_eigen(
     lin: &PlanetaryModel,
     mc: &DMatrix<C64>,
@@ -401,12 +409,22 @@ fn elastic_eigen(
     elastic.truncate(n - rigid);
     elastic.sort_by(|p, q| p.im.total_cmp(&q.im));
     let ac = a.map(|x| C64::new(x, 0.0));
+    // M-weighted inner product of the displacement parts of two state vectors.
+    let inner =
+        |v: &DVector<C64>, w: &DVector<C64>| v.rows(0, n).dotc(&(mc * w.rows(0, n).into_owned()));
     let mut freqs = Vec::with_capacity(elastic.len());
-    let mut shapes = Vec::with_capacity(elastic.len());
+    let mut shapes: Vec<DVector<C64>> = Vec::with_capacity(elastic.len());
+    let mut cluster: Vec<DVector<C64>> = Vec::new();
     for (j, lambda) in elastic.iter().enumerate() {
         freqs.push(lambda.im.max(0.0) / std::f64::consts::TAU);
-        // Inverse iteration from a start vector of its own for each eigenvalue, so that
-        // repeated eigenvalues give independent vectors of their eigenspace.
+        // Eigenvalues closer than CLOSE_REL form a cluster (a degenerate pair split by
+        // rounding, whose computed eigenvectors may be nearly parallel): each member is
+        // kept M-orthogonal to the members before it, so that the cluster gives an
+        // independent basis of its invariant subspace.
+        if j == 0 || (lambda.im - elastic[j - 1].im).abs() > CLOSE_REL * lambda.im.abs() {
+            cluster.clear();
+        }
+        // Inverse iteration from a start vector of its own for each eigenvalue.
         let shift = lambda + C64::new(1.0, 1.0) * (1e-10 * lambda.norm().max(1.0));
         let lu = (&ac - DMatrix::<C64>::identity(len, len) * shift).lu();
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64 ^ (j as u64).wrapping_mul(0x2545_f491_4f6c_dd1d);
@@ -417,21 +435,20 @@ fn elastic_eigen(
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let mut v = DVector::<C64>::from_fn(len, |_, _| C64::new(rnd(), rnd()));
-        for _ in 0..3 {
-            if let Some(w) = lu.solve(&v) {
-                let norm = w.norm();
-                if norm.is_finite() && norm > 0.0 {
-                    v = w / C64::new(norm, 0.0);
-                }
+        for _ in 0..4 {
+            let Some(mut w) = lu.solve(&v) else { break };
+            for b in &cluster {
+                let c = inner(b, &w);
+                w -= b * c;
             }
+            let norm = inner(&w, &w).re.sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                break;
+            }
+            v = w / C64::new(norm, 0.0);
         }
-        let p = v.rows(0, n).into_owned();
-        let pp = p.dotc(&(mc * &p)).re;
-        shapes.push(if pp > 0.0 {
-            p / C64::new(pp.sqrt(), 0.0)
-        } else {
-            p
-        });
+        shapes.push(v.rows(0, n).into_owned());
+        cluster.push(v);
     }
     (freqs, shapes)
 }
@@ -440,10 +457,12 @@ fn elastic_eigen(
 /// `mac[i][j]` (reference i, new j); returns the new index of each reference.
 ///
 /// Shapes are first grouped: reference and new shapes linked (directly or through each
-/// other) by a MAC of at least [`GROUP_MAC`] form a group. A group with as many new as
+/// other) by a MAC of at least [`GROUP_MAC`], or reference modes of equal frequency (to
+/// [`CLOSE_REL`]), form a group. A group with as many new as
 /// reference shapes (a single mode, or a degenerate pair whose static shapes are any basis
 /// of its plane and whose shapes at speed are mixtures of both) is matched in frequency
-/// order: modes that share their shapes veer rather than cross. What is left is matched
+/// order: modes that share their shapes veer rather than cross (reference frequencies
+/// within [`CLOSE_REL`] count as equal, the lower mode first). What is left is matched
 /// greedily by descending MAC.
 fn assign(mac: &[Vec<f64>], ref_hz: &[f64], new_hz: &[f64]) -> Vec<usize> {
     let m = ref_hz.len();
@@ -463,6 +482,16 @@ fn assign(mac: &[Vec<f64>], ref_hz: &[f64], new_hz: &[f64]) -> Vec<usize> {
             }
         }
     }
+    // Reference modes of equal frequency (a degenerate pair, whose shapes are any basis of
+    // its plane) are one group whatever their shapes.
+    for i in 0..m {
+        for k in i + 1..m {
+            if (ref_hz[i] - ref_hz[k]).abs() <= CLOSE_REL * ref_hz[i].abs().max(ref_hz[k].abs()) {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, k));
+                parent[a] = b;
+            }
+        }
+    }
     let mut out = vec![usize::MAX; m];
     let mut taken = vec![false; m];
     let roots: Vec<usize> = (0..2 * m).map(|i| root(&mut parent, i)).collect();
@@ -477,6 +506,19 @@ fn assign(mac: &[Vec<f64>], ref_hz: &[f64], new_hz: &[f64]) -> Vec<usize> {
             continue;
         }
         refs.sort_by(|&a, &b| ref_hz[a].total_cmp(&ref_hz[b]));
+        // Frequencies equal to rounding (a degenerate pair) count as equal: the lower
+        // mode first.
+        let mut swapped = true;
+        while swapped {
+            swapped = false;
+            for w in 0..refs.len().saturating_sub(1) {
+                let (a, b) = (refs[w], refs[w + 1]);
+                if a > b && (ref_hz[b] - ref_hz[a]).abs() <= CLOSE_REL * ref_hz[a].abs() {
+                    refs.swap(w, w + 1);
+                    swapped = true;
+                }
+            }
+        }
         news.sort_by(|&a, &b| new_hz[a].total_cmp(&new_hz[b]));
         for (&i, &j) in refs.iter().zip(&news) {
             out[i] = j;

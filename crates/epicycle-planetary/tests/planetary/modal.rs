@@ -226,3 +226,38 @@ fn campbell_columns_follow_the_modes() {
         );
     }
 }
+
+#[test]
+fn degenerate_pairs_split_continuously_along_a_sweep() {
+    // Isotropic supports, equally spaced planets: the translational modes (and for five
+    // planets the planet modes) are exact pairs at rest, split by the gyroscopic terms.
+    for n in [3u32, 5] {
+        let m = lin_parker_like(n);
+        let a = modes(&m);
+        let f0: Vec<f64> = a.modes.iter().map(|m| m.frequency_hz).collect();
+        let speeds: Vec<f64> = (0..=40).map(|i| 3000.0 * i as f64 / 40.0).collect();
+        let c = campbell(&m, &speeds, 3);
+        let last = c.natural_hz.last().unwrap();
+        for (k, mode) in a.modes.iter().enumerate() {
+            for (pair, rpm) in c.natural_hz.windows(2).zip(&speeds[1..]) {
+                let (x, y) = (pair[0][k], pair[1][k]);
+                assert!(
+                    (x - y).abs() <= 2e-3 * f0[k],
+                    "N = {n}: mode {} jumps from {x} to {y} Hz at {rpm} rpm",
+                    k + 1
+                );
+            }
+            if mode.multiplicity == 2 && k + 1 < f0.len() && (f0[k + 1] - f0[k]) < 1e-6 * f0[k] {
+                // the pair splits, the lower mode to the lower frequency
+                assert!(
+                    last[k] < last[k + 1],
+                    "N = {n}: pair {}/{}: {} and {} Hz at speed",
+                    k + 1,
+                    k + 2,
+                    last[k],
+                    last[k + 1]
+                );
+            }
+        }
+    }
+}
