@@ -998,7 +998,7 @@ mod fuzz {
     use super::{measured_dir, tmp};
     use epicycle_io::{Signal, SignalSet, csv, limits, mat, npz, read_signals, uff};
     use proptest::prelude::*;
-    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    use proptest::test_runner::TestRunner;
     use std::alloc::{GlobalAlloc, Layout, System};
     use std::cell::Cell;
     use std::io::Write;
@@ -1076,23 +1076,8 @@ mod fuzz {
         (r, PEAK.with(Cell::get).max(0) as u64)
     }
 
-    fn config() -> Config {
-        let mut c = Config {
-            cases: CASES,
-            failure_persistence: None,
-            max_shrink_iters: 256,
-            ..Config::default()
-        };
-        if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
-            c.rng_seed = RngSeed::Fixed(0x0e91_c1c1e);
-        }
-        if let Some(n) = std::env::var("PROPTEST_CASES")
-            .ok()
-            .and_then(|v| v.parse().ok())
-        {
-            c.cases = n;
-        }
-        c
+    fn config() -> proptest::test_runner::Config {
+        epicycle_testkit::fuzz::config(CASES, 0x0e91_c1c1e)
     }
 
     /// One edit of a seed file.

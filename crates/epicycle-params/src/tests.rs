@@ -275,28 +275,13 @@ mod fuzz {
     use super::*;
     use miette::Diagnostic;
     use proptest::prelude::*;
-    use proptest::test_runner::{Config as RunConfig, RngSeed, TestRunner};
+    use proptest::test_runner::TestRunner;
 
     const CASES: u32 = 1024;
     const MAX_INPUT: usize = 16 << 10;
 
-    fn config() -> RunConfig {
-        let mut c = RunConfig {
-            cases: CASES,
-            failure_persistence: None,
-            max_shrink_iters: 256,
-            ..RunConfig::default()
-        };
-        if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
-            c.rng_seed = RngSeed::Fixed(0x70_4d1e);
-        }
-        if let Some(n) = std::env::var("PROPTEST_CASES")
-            .ok()
-            .and_then(|v| v.parse().ok())
-        {
-            c.cases = n;
-        }
-        c
+    fn config() -> proptest::test_runner::Config {
+        epicycle_testkit::fuzz::config(CASES, 0x70_4d1e)
     }
 
     /// One edit of the defaults, line by line.

@@ -419,27 +419,12 @@ mod fuzz_scenario {
     use epicycle_system::scenario::BUILT_IN;
     use miette::Diagnostic;
     use proptest::prelude::*;
-    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    use proptest::test_runner::TestRunner;
 
     const MAX_INPUT: usize = 16 << 10;
 
-    fn config() -> Config {
-        let mut c = Config {
-            cases: 1024,
-            failure_persistence: None,
-            max_shrink_iters: 256,
-            ..Config::default()
-        };
-        if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
-            c.rng_seed = RngSeed::Fixed(0x5ce_a1e);
-        }
-        if let Some(n) = std::env::var("PROPTEST_CASES")
-            .ok()
-            .and_then(|v| v.parse().ok())
-        {
-            c.cases = n;
-        }
-        c
+    fn config() -> proptest::test_runner::Config {
+        epicycle_testkit::fuzz::config(1024, 0x5ce_a1e)
     }
 
     fn value() -> impl Strategy<Value = String> {

@@ -7,11 +7,13 @@
 //! | module | content |
 //! |---|---|
 //! | [`alloc`] | [`CountingAlloc`](alloc::CountingAlloc), the global allocator of the no-allocation tests, and [`count_allocations`](alloc::count_allocations) on the current thread |
+//! | [`fuzz`] | [`config`](fuzz::config): the fuzzing harnesses' fixed budget and seed (`PROPTEST_CASES`, `PROPTEST_RNG_SEED` override) |
 //! | [`measured`] | [`measured_dir`](measured::measured_dir): the measured rig files (the repository's `test-data/measured`, or `EPICYCLE_MEASURED_DIR`) |
 //! | [`rng`] | [`SplitMix64`](rng::SplitMix64): a small seeded generator, uniform numbers and vectors in a range |
 //! | [`lines`] | [`Lines`](lines::Lines): the strongest line in a band and the amplitude at a frequency, on `epicycle_analysis`'s single-frequency DFT |
 
 pub mod alloc;
+pub mod fuzz;
 pub mod lines;
 pub mod measured;
 pub mod rng;
