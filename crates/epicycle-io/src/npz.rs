@@ -292,6 +292,8 @@ pub enum NpzMember<'a> {
     F64(&'a [f64]),
     /// A 1-D `<U{n}` array of strings.
     Text(&'a [&'a str]),
+    /// A 0-d `<f8` array: a scalar (`float(d["fs_hz"])` in numpy).
+    Scalar(f64),
 }
 
 /// Write named 1-D f64 arrays to an `.npz` file.
@@ -322,6 +324,7 @@ pub fn write_npz_members(path: &Path, members: &[(&str, NpzMember)]) -> Result<(
         let bytes = match member {
             NpzMember::F64(data) => npy_bytes(&[data.len()], data),
             NpzMember::Text(values) => npy_unicode_bytes(values),
+            NpzMember::Scalar(v) => npy_bytes(&[], &[*v]),
         };
         zw.write_all(&bytes).map_err(|e| bad(e.to_string()))?;
     }
@@ -397,7 +400,7 @@ pub fn read_npz(path: &Path) -> Result<Vec<(String, NpyArray)>> {
 /// channel names and their units.
 pub const RESERVED_NAMES: [&str; 3] = ["fs_hz", "channels", "units"];
 
-/// Write a [`SignalSet`]: one `<f8` array per channel, then `fs_hz` (shape `(1,)`), then
+/// Write a [`SignalSet`]: one `<f8` array per channel, then `fs_hz` (a 0-d array: `float(d["fs_hz"])`), then
 /// `channels` and `units`, two `<U{n}` string arrays with the name and the unit (`""`
 /// when unknown) of every channel in column order. A channel named like one of these
 /// ([`RESERVED_NAMES`]) is refused.
@@ -408,7 +411,6 @@ pub fn write_npz_signals(path: &Path, set: &SignalSet) -> Result<()> {
             message: format!("a channel is called `{n}`, the name of an array the file adds"),
         });
     }
-    let fs = [set.fs_hz];
     let mut members: Vec<(&str, NpzMember)> = Vec::with_capacity(set.signals.len() + 3);
     let mut names: Vec<&str> = Vec::with_capacity(set.signals.len());
     let mut units: Vec<&str> = Vec::with_capacity(set.signals.len());
@@ -417,7 +419,7 @@ pub fn write_npz_signals(path: &Path, set: &SignalSet) -> Result<()> {
         names.push(&s.name);
         units.push(&s.unit);
     }
-    members.push(("fs_hz", NpzMember::F64(&fs)));
+    members.push(("fs_hz", NpzMember::Scalar(set.fs_hz)));
     members.push(("channels", NpzMember::Text(&names)));
     members.push(("units", NpzMember::Text(&units)));
     write_npz_members(path, &members)

@@ -262,7 +262,7 @@ m = sio.loadmat(sys.argv[2])
 a = z["accel"]; b = m["current_a"]
 assert a.dtype == np.float64 and a.shape == (1000,), (a.dtype, a.shape)
 assert b.shape == (1000, 1), b.shape
-assert float(z["fs_hz"][0]) == 12800.0 and float(m["fs_hz"][0, 0]) == 12800.0
+assert z["fs_hz"].shape == () and float(z["fs_hz"]) == 12800.0 and float(m["fs_hz"][0, 0]) == 12800.0
 assert np.array_equal(a, m["accel"][:, 0])
 assert np.array_equal(z["current_a"], b[:, 0])
 print(repr(float(a[10])), repr(float(b[999, 0])))

@@ -335,7 +335,16 @@ fn print_text(runs: &[RunEntry<RunReport>]) -> miette::Result<()> {
         outln!("  written to {} ({} files)", e.dir.display(), r.files.len());
     }
     if runs.len() > 1 {
-        outln!("\nPhase a current indices of the series (against load: Figs. 33-34):");
+        // The paper's Figs. 33-34 plot these indices against the load.
+        let loads = runs.iter().all(|e| e.point.load_n_m.is_some());
+        outln!(
+            "\nPhase a current indices of the series{}:",
+            if loads {
+                " (against load: the paper's Figs. 33-34)"
+            } else {
+                ""
+            }
+        );
         outln!(
             "  {:>11} {:>10} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}  run",
             "speed [rpm]",
