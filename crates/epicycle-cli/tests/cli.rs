@@ -814,6 +814,11 @@ mod simulate {
             &["--duration", "0.1", "--from", "0.09999"],
         );
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            !text.contains("NaN") && text.contains("motor n/a rpm"),
+            "{text}"
+        );
         let meta: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(one.join("run.json")).unwrap()).unwrap();
         assert_eq!(meta["samples"], 1);

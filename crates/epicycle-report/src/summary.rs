@@ -39,11 +39,12 @@ fn mean(x: &[f64]) -> f64 {
 
 fn rms_about_mean(x: &[f64]) -> f64 {
     let m = mean(x);
-    (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len().max(1) as f64).sqrt()
+    (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64).sqrt()
 }
 
 fn rms(x: &[f64]) -> f64 {
-    (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
+    // No samples: NaN (no value), like `mean`.
+    (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
 }
 
 /// Summary over the last quarter of `rec` (NaN for channels not recorded).

@@ -309,25 +309,34 @@ fn print_text(runs: &[RunEntry<RunReport>]) -> miette::Result<()> {
             r.samples,
             r.sample_rate_hz
         );
+        // A value whose channels were not recorded (or that the recording is too short
+        // for) is "n/a", not NaN.
+        let v = |x: f64, decimals: usize| {
+            if x.is_finite() {
+                format!("{x:.decimals$}")
+            } else {
+                "n/a".to_string()
+            }
+        };
         outln!(
-            "  last quarter: motor {:.2} rpm (reference {:.2}), carrier {:.3} rpm",
-            s.motor_speed_rpm,
-            s.speed_ref_rpm,
-            s.carrier_speed_rpm
+            "  last quarter: motor {} rpm (reference {}), carrier {} rpm",
+            v(s.motor_speed_rpm, 2),
+            v(s.speed_ref_rpm, 2),
+            v(s.carrier_speed_rpm, 3)
         );
         outln!(
-            "  supply {:.3} Hz, slip {:.4}, torque {:.3} N m, RMS currents {:.3} / {:.3} / {:.3} A",
-            s.supply_hz,
-            s.slip,
-            s.torque_n_m,
-            s.current_rms_a[0],
-            s.current_rms_a[1],
-            s.current_rms_a[2]
+            "  supply {} Hz, slip {}, torque {} N m, RMS currents {} / {} / {} A",
+            v(s.supply_hz, 3),
+            v(s.slip, 4),
+            v(s.torque_n_m, 3),
+            v(s.current_rms_a[0], 3),
+            v(s.current_rms_a[1], 3),
+            v(s.current_rms_a[2], 3)
         );
         outln!(
-            "  mesh frequency {:.2} Hz, ring vibration RMS {:.4} m/s^2",
-            s.mesh_hz,
-            s.vibration_rms_m_s2
+            "  mesh frequency {} Hz, ring vibration RMS {} m/s^2",
+            v(s.mesh_hz, 2),
+            v(s.vibration_rms_m_s2, 4)
         );
         for w in &r.warnings {
             outln!("  warning: {w}");
