@@ -77,6 +77,9 @@ pub enum ConfigError {
         /// How to fix it.
         #[help]
         help: String,
+        /// Further unknown keys of the same file.
+        #[related]
+        others: Vec<ConfigError>,
     },
     /// A value that breaks a physical or geometric rule.
     #[error("invalid value for `{path}`: {rule}")]

@@ -58,7 +58,9 @@ impl ConfigSource {
     /// is reported like a value of the file.
     pub fn parse_with(&self, values: &[(&str, f64)]) -> Result<Config, ConfigError> {
         let user: toml::Table = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
-        let _structure: Config = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
+        if let Err(e) = toml::from_str::<Config>(&self.text) {
+            return Err(self.all_unknown_keys(self.de_error(&e)));
+        }
         let mut merged: toml::Table = toml::from_str(crate::DEFAULTS_TOML).expect("defaults parse");
         merge(&mut merged, user);
         for &(path, v) in values {
@@ -172,6 +174,7 @@ impl ConfigSource {
                 src: self.named(),
                 span: span.map(|r| SourceSpan::from(r.start..r.end)),
                 help,
+                others: Vec::new(),
             };
         }
         let location = span.as_ref().map(|s| line_col(&self.text, s.start));
@@ -191,6 +194,67 @@ impl ConfigSource {
             help,
             location,
         }
+    }
+
+    /// `first` with every further unknown key of the parameter file as related errors:
+    /// each found key is taken out of a copy of the text and the text read again (at most
+    /// 32 times), each reported where it stands in the file.
+    fn all_unknown_keys(&self, first: ConfigError) -> ConfigError {
+        let ConfigError::UnknownKey { .. } = &first else {
+            return first;
+        };
+        let Ok(mut doc) = self.text.parse::<toml_edit::DocumentMut>() else {
+            return first;
+        };
+        let mut first = first;
+        let mut found = Vec::new();
+        let mut current = ConfigSource::new(&self.name, &self.text);
+        for _ in 0..32 {
+            let Err(e) = toml::from_str::<Config>(&current.text) else {
+                break;
+            };
+            let err = current.de_error(&e);
+            let ConfigError::UnknownKey { key, table, .. } = &err else {
+                break;
+            };
+            let path: Vec<String> = table
+                .trim_start_matches('[')
+                .trim_end_matches(']')
+                .split('.')
+                .filter(|p| !p.is_empty() && *p != "the top level")
+                .map(|p| p.trim().to_string())
+                .collect();
+            let path = if table == "the top level" {
+                Vec::new()
+            } else {
+                path
+            };
+            if !remove_key(doc.as_item_mut(), &path, key) {
+                break;
+            }
+            // Report it at its place in the user's own text.
+            let dotted = path
+                .iter()
+                .chain([key])
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(".");
+            let mut err = err;
+            if let ConfigError::UnknownKey { src, span, .. } = &mut err {
+                *src = self.named();
+                *span = self
+                    .span_of(&dotted)
+                    .map(|r| SourceSpan::from(r.start..r.end))
+                    .or(*span);
+            }
+            found.push(err);
+            current = ConfigSource::new(&self.name, &doc.to_string());
+        }
+        if let ConfigError::UnknownKey { others, .. } = &mut first {
+            // The first one found is `first` itself.
+            others.extend(found.into_iter().skip(1));
+        }
+        first
     }
 
     /// The `[table]` header in force at a byte offset, for messages.
@@ -287,6 +351,19 @@ fn parse_unknown_field(message: &str) -> Option<Unknown> {
         .map(str::to_string)
         .collect();
     Some(Unknown { key, expected })
+}
+
+/// Remove `key` from the table at `path` below `item`; whether it was there.
+fn remove_key(item: &mut toml_edit::Item, path: &[String], key: &str) -> bool {
+    match path.split_first() {
+        None => item
+            .as_table_like_mut()
+            .and_then(|t| t.remove(key))
+            .is_some(),
+        Some((p, rest)) => item
+            .get_mut(p.as_str())
+            .is_some_and(|next| remove_key(next, rest, key)),
+    }
 }
 
 /// The valid key closest to `key`, when it is close enough to be a likely typo.

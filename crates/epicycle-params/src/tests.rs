@@ -111,6 +111,30 @@ fn unknown_key_names_the_nearest() {
 }
 
 #[test]
+fn every_unknown_key_is_reported_where_it_stands() {
+    let text = "top_typo = 1\n[gear]\nmodul_mm = 2.5\n[gear.sun]\nface_widht_mm = 20.0\n[motor]\npole_pairs = 2\n";
+    let e = load_str(text, "u.toml").unwrap_err();
+    let ConfigError::UnknownKey { key, others, .. } = &e else {
+        panic!("expected an unknown key error, got {e:?}");
+    };
+    let mut keys = vec![key.clone()];
+    for o in others {
+        let ConfigError::UnknownKey {
+            key, span, table, ..
+        } = o
+        else {
+            panic!("{o:?}");
+        };
+        // Each points at its own key in the text.
+        let at = span.expect("a place").offset();
+        assert_eq!(&text[at..at + key.len()], key, "{table}");
+        keys.push(key.clone());
+    }
+    keys.sort();
+    assert_eq!(keys, ["face_widht_mm", "modul_mm", "top_typo"]);
+}
+
+#[test]
 fn unknown_key_in_nested_table() {
     let e = load_str("[gear.sun]\nface_widht_mm = 20.0\n", "u.toml").unwrap_err();
     match e {
