@@ -653,6 +653,19 @@ mod simulate {
         );
         assert!(mine.join("run.json").exists() && !mine.join("chapter1.tex").exists());
         assert_eq!(listing(&dir), ["notes.txt", "run", "thesis"]);
+        // A place that cannot take the run is refused before anything is simulated.
+        let o = simulate_npz(
+            "steady-600",
+            &file.join("run"),
+            &["--duration", "30", "--from", "0"],
+        );
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success());
+        assert!(
+            stderr.contains("cannot write") && stderr.contains("notes.txt"),
+            "{stderr}"
+        );
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
     }
 
     #[test]
