@@ -528,6 +528,24 @@ mod drive {
     use super::*;
 
     #[test]
+    fn a_faulted_run_is_not_called_a_steady_state() {
+        let out = epicycle(&["drive", "--duration", "1.2", "--fault", "a-lower@0.5"]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            text.contains("not a steady state: an inverter fault is active"),
+            "{text}"
+        );
+        assert!(text.contains("no files written"), "{text}");
+        let v = json(&epicycle(&["drive", "--duration", "0.6", "--json"]));
+        assert_eq!(v["not_steady"], serde_json::json!([]), "{v}");
+    }
+
+    #[test]
     fn short_foc_run_with_figure() {
         let dir = tmp_dir("drive");
         let v = json(&epicycle(&[

@@ -75,7 +75,14 @@ struct Summary {
     rotor_flux_wb: f64,
     supply_frequency_hz: f64,
     faults: Vec<String>,
+    /// Why the window is no steady state (empty: it is one).
+    not_steady: Vec<String>,
     outputs: Vec<String>,
+}
+
+/// Whether a fault (times [s]) is active at the end `t_end` of the run.
+fn faults_in_run(times: &[f64], t_end: f64) -> bool {
+    times.iter().any(|&t| t <= t_end)
 }
 
 /// Run the drive and report.
@@ -93,6 +100,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         None => Vec::new(),
     };
     let fault_names = faults.iter().map(|f| f.to_string()).collect();
+    let fault_names_raw: Vec<f64> = faults.iter().map(|f| f.time).collect();
     let mut h = Harness::new(&cfg, supply, faults)?;
     let load = a.load.unwrap_or(2.0);
     if !load.is_finite() {
@@ -149,6 +157,23 @@ pub fn run(a: Args) -> miette::Result<()> {
         f64::NAN
     };
     let rms = |k: usize| mean(&|s| s.out.i_abc[k].powi(2)).sqrt();
+    // The window is a steady state only if nothing changes in it: say what does.
+    let (w_lo, w_hi) = w
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+            (lo.min(s.w_m), hi.max(s.w_m))
+        });
+    let mut not_steady = Vec::new();
+    if faults_in_run(&fault_names_raw, t1) {
+        not_steady.push("an inverter fault is active".to_string());
+    }
+    if w_lo < 0.0 && w_hi > 0.0 {
+        not_steady.push("the rotor reverses".to_string());
+    }
+    let swing_rpm = (w_hi - w_lo) * 30.0 / PI;
+    if swing_rpm > 0.01 * (speed.abs() * 30.0 / PI) + 1.0 {
+        not_steady.push(format!("the speed swings by {swing_rpm:.1} rpm"));
+    }
     let mut outputs = Vec::new();
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
@@ -175,13 +200,19 @@ pub fn run(a: Args) -> miette::Result<()> {
         rotor_flux_wb: mean(&|s| s.out.psi_r),
         supply_frequency_hz: fs,
         faults: fault_names,
+        not_steady,
         outputs,
     };
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&s).into_diagnostic()?);
     } else {
+        let state = if s.not_steady.is_empty() {
+            "steady state".to_string()
+        } else {
+            format!("not a steady state: {}", s.not_steady.join(", "))
+        };
         outln!(
-            "epicycle drive: supply {}, {:.3} s simulated; steady state over {:.3}..{:.3} s",
+            "epicycle drive: supply {}, {:.3} s simulated; means over {:.3}..{:.3} s ({state})",
             s.supply,
             t1,
             t0,
@@ -214,6 +245,9 @@ pub fn run(a: Args) -> miette::Result<()> {
         outln!("  supply freq.    {:.3} Hz", s.supply_frequency_hz);
         for o in &s.outputs {
             outln!("  wrote           {o}");
+        }
+        if s.outputs.is_empty() {
+            outln!("  no files written (--out DIR writes the signals and the figure)");
         }
     }
     Ok(())
