@@ -869,6 +869,23 @@ mod simulate {
         assert_eq!(meta["warnings"], serde_json::json!([]));
     }
 
+    #[test]
+    fn a_summary_over_a_ramp_gives_no_slip_or_mesh_frequency() {
+        let dir = tmp_dir("ramp");
+        let out = dir.join("ss");
+        let o = simulate_npz("start-stop", &out, &["--duration", "1", "--from", "0"]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            text.contains("the reference changes") && text.contains("slip n/a"),
+            "{text}"
+        );
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+        assert_eq!(meta["summary"]["reference_changing"], true);
+        assert!(meta["summary"]["mesh_hz"].is_null());
+    }
+
     /// Write `dir/series.toml`: a 600 rpm scenario of `duration` seconds with `top` before
     /// its tables and `tables` after them; its path.
     fn series_file(dir: &std::path::Path, duration: f64, top: &str, tables: &str) -> String {

@@ -25,8 +25,12 @@ pub struct Summary {
     pub current_rms_a: [f64; 3],
     /// RMS of the ring's fixed-frame Y acceleration about its mean [m/s^2].
     pub vibration_rms_m_s2: f64,
-    /// Mesh frequency at the mean sun speed [Hz].
+    /// Mesh frequency at the mean sun speed [Hz] (NaN over a ramp).
     pub mesh_hz: f64,
+    /// The speed reference changes over the window (a ramp or a step): the means are
+    /// means over it, and slip and mesh frequency, which only a steady speed has, are not
+    /// given (NaN).
+    pub reference_changing: bool,
 }
 
 fn mean(x: &[f64]) -> f64 {
@@ -55,17 +59,26 @@ pub fn summarise(rec: &Recording, pole_pairs: f64, set: &PlanetarySet) -> Summar
     let w = mean(tail("motor_speed_rpm"));
     let sun = mean(tail("sun_speed_rpm"));
     let fe = mean(tail("f_supply"));
+    let reference = tail("speed_ref_rpm");
+    let (lo, hi) = reference
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        });
+    let reference_changing = hi - lo > 1.0 + 0.01 * hi.abs().max(lo.abs());
+    let steady = |v: f64| if reference_changing { f64::NAN } else { v };
     Summary {
         motor_speed_rpm: w,
         speed_ref_rpm: mean(tail("speed_ref_rpm")),
         sun_speed_rpm: sun,
         carrier_speed_rpm: mean(tail("carrier_speed_rpm")),
         supply_hz: fe,
-        slip: (fe - pole_pairs * w / 60.0) / fe,
+        slip: steady((fe - pole_pairs * w / 60.0) / fe),
         torque_n_m: mean(tail("torque_e")),
         current_rms_a: [rms(tail("i_a")), rms(tail("i_b")), rms(tail("i_c"))],
         vibration_rms_m_s2: rms_about_mean(tail("ring_acc_y")),
-        mesh_hz: set.mesh_frequency(sun / 60.0),
+        mesh_hz: steady(set.mesh_frequency(sun / 60.0)),
+        reference_changing,
     }
 }
 

@@ -319,7 +319,12 @@ fn print_text(runs: &[RunEntry<RunReport>]) -> miette::Result<()> {
             }
         };
         outln!(
-            "  last quarter: motor {} rpm (reference {}), carrier {} rpm",
+            "  last quarter{}: motor {} rpm (reference {}), carrier {} rpm",
+            if s.reference_changing {
+                " (the reference changes: means over a ramp; no slip or mesh frequency)"
+            } else {
+                ""
+            },
             v(s.motor_speed_rpm, 2),
             v(s.speed_ref_rpm, 2),
             v(s.carrier_speed_rpm, 3)
