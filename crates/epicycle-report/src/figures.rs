@@ -1,6 +1,6 @@
 //! Figures of runs and analyses (PNG and SVG through `epicycle-plot`).
 
-use crate::rundir::{RunFiles, out_err};
+use crate::rundir::RunFiles;
 use epicycle_analysis as an;
 use epicycle_plot as plot;
 use epicycle_system::{Recording, SystemError};
@@ -41,7 +41,7 @@ pub fn run_figures(
                 "time since start of recording [s]",
                 ylab,
             );
-            plot::waveform(&p, &fig, fs, x).map_err(|e| out_err(&p, e))?;
+            plot::waveform(&p, &fig, fs, x).map_err(|e| SystemError::output(&p, e))?;
             written.push(p);
         }
         let (fm, fc, fe) = files.lines;
@@ -56,8 +56,8 @@ pub fn run_figures(
         ] {
             let Some(x) = rec.channel(ch) else { continue };
             if files.steady {
-                let spec =
-                    an::amplitude_spectrum(x, fs, an::Window::Hann).map_err(|e| out_err(dir, e))?;
+                let spec = an::amplitude_spectrum(x, fs, an::Window::Hann)
+                    .map_err(|e| SystemError::output(dir, e))?;
                 let markers: Vec<(String, f64)> = if ch == "i_a" {
                     vec![
                         ("f_e".into(), fe),
@@ -92,13 +92,13 @@ pub fn run_figures(
                     db_label(unit),
                 );
                 plot::spectrum(&p, &fig, &freqs, &db, &markers, Some(top - 120.0))
-                    .map_err(|e| out_err(&p, e))?;
+                    .map_err(|e| SystemError::output(&p, e))?;
                 written.push(p);
             } else {
                 let seg = 2048.min(x.len().next_power_of_two() / 2).max(64);
                 let opt = an::StftOptions::with_overlap(an::Window::Hann, seg, 0.875)
-                    .map_err(|e| out_err(dir, e))?;
-                let s = an::stft::stft(x, fs, &opt).map_err(|e| out_err(dir, e))?;
+                    .map_err(|e| SystemError::output(dir, e))?;
+                let s = an::stft::stft(x, fs, &opt).map_err(|e| SystemError::output(dir, e))?;
                 let p = dir.join(format!("{file}_spectrogram.{ext}"));
                 let fig = plot::Figure::new(
                     format!("{title}: spectrogram"),
@@ -106,7 +106,8 @@ pub fn run_figures(
                     "frequency [Hz]",
                 );
                 let max_freq = if ch == "i_a" { 1000.0 } else { 2000.0 };
-                spectrogram(&p, &fig, &s, unit, Some(max_freq)).map_err(|e| out_err(&p, e))?;
+                spectrogram(&p, &fig, &s, unit, Some(max_freq))
+                    .map_err(|e| SystemError::output(&p, e))?;
                 written.push(p);
             }
         }

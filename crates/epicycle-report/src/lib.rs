@@ -87,12 +87,8 @@ impl CommitRun for RunDirWriter {
     ) -> Result<RunReport, SystemError> {
         let (cfg, sc) = (&run.config, &run.scenario);
         // The run has built this gear set from the same parameters, so it cannot fail here.
-        let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).map_err(|e| {
-            SystemError::Output {
-                path: dir.display().to_string(),
-                message: format!("the gear set of the run: {e}"),
-            }
-        })?;
+        let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets)
+            .map_err(|e| SystemError::output(dir, format!("the gear set of the run: {e}")))?;
         let summary = summarise(rec, cfg.motor.pole_pairs as f64, &set);
         let fc = set.carrier_speed(summary.sun_speed_rpm / 60.0);
         let warnings = warnings(rec, &summary, &set, cfg.drive.current_limit_a);

@@ -57,13 +57,6 @@ pub fn signal_set(rec: &Recording) -> SignalSet {
     }
 }
 
-pub(crate) fn out_err(path: &Path, e: impl std::fmt::Display) -> SystemError {
-    SystemError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// What to put in a run directory besides the signals.
 pub struct RunFiles<'a> {
     /// `run.json` contents.
@@ -90,13 +83,13 @@ pub fn write_run_dir(
     files: &RunFiles,
 ) -> Result<Vec<PathBuf>, SystemError> {
     let parent = output::parent_of(dir);
-    std::fs::create_dir_all(parent).map_err(|e| out_err(parent, e))?;
+    std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
     output::check_replaceable(dir, files.force)?;
     let tmp = output::beside(dir, "partial");
     if tmp.exists() {
         let _ = std::fs::remove_dir_all(&tmp);
     }
-    std::fs::create_dir(&tmp).map_err(|e| out_err(&tmp, e))?;
+    std::fs::create_dir(&tmp).map_err(|e| SystemError::output(&tmp, e))?;
     let written = match fill(&tmp, rec, files) {
         Ok(w) => w,
         Err(e) => {
@@ -125,12 +118,13 @@ fn fill(tmp: &Path, rec: &Recording, files: &RunFiles) -> Result<Vec<PathBuf>, S
             Format::Npz => epicycle_io::npz::write_npz_signals(&p, &set),
             Format::Mat => epicycle_io::mat::write_mat_signals(&p, &set),
         }
-        .map_err(|e| out_err(&p, e))?;
+        .map_err(|e| SystemError::output(&p, e))?;
         written.push(p);
     }
     let p = tmp.join("run.json");
-    let text = serde_json::to_string_pretty(files.metadata).map_err(|e| out_err(&p, e))?;
-    std::fs::write(&p, text + "\n").map_err(|e| out_err(&p, e))?;
+    let text =
+        serde_json::to_string_pretty(files.metadata).map_err(|e| SystemError::output(&p, e))?;
+    std::fs::write(&p, text + "\n").map_err(|e| SystemError::output(&p, e))?;
     written.push(p);
     if files.figures {
         crate::figures::run_figures(tmp, rec, files, &mut written)?;

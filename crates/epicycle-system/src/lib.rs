@@ -136,3 +136,13 @@ pub enum SystemError {
         runs: usize,
     },
 }
+
+impl SystemError {
+    /// A result file or directory at `path` could not be written: `message` says why.
+    pub fn output(path: &std::path::Path, message: impl std::fmt::Display) -> Self {
+        SystemError::Output {
+            path: path.display().to_string(),
+            message: message.to_string(),
+        }
+    }
+}

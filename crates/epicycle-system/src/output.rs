@@ -16,13 +16,6 @@
 use crate::SystemError;
 use std::path::{Path, PathBuf};
 
-fn output_error(path: &Path, message: impl std::fmt::Display) -> SystemError {
-    SystemError::Output {
-        path: path.display().to_string(),
-        message: message.to_string(),
-    }
-}
-
 /// The folder a destination is in (`.` for a bare name).
 pub fn parent_of(dest: &Path) -> &Path {
     dest.parent()
@@ -119,12 +112,13 @@ impl Drop for OutputLock {
 /// holds it.
 pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
     let parent = parent_of(dest);
-    std::fs::create_dir_all(parent).map_err(|e| output_error(parent, e))?;
+    std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
     let path = parent.join(format!(".{}.lock", name_of(dest)));
     // The process id is written to a file of this process's own and linked into place
     // (atomic, and refused when the lock exists), so a lock is never seen half-written.
     let mine = beside(dest, "lock");
-    std::fs::write(&mine, std::process::id().to_string()).map_err(|e| output_error(&mine, e))?;
+    std::fs::write(&mine, std::process::id().to_string())
+        .map_err(|e| SystemError::output(&mine, e))?;
     let taken = (|| {
         for _ in 0..2 {
             match std::fs::hard_link(&mine, &path) {
@@ -146,10 +140,13 @@ pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
                         }
                     }
                 }
-                Err(e) => return Err(output_error(&path, e)),
+                Err(e) => return Err(SystemError::output(&path, e)),
             }
         }
-        Err(output_error(&path, "the lock file keeps reappearing"))
+        Err(SystemError::output(
+            &path,
+            "the lock file keeps reappearing",
+        ))
     })();
     let _ = std::fs::remove_file(&mine);
     taken
@@ -158,10 +155,11 @@ pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
 /// Check that `dest`'s folder takes new files (before any simulation).
 pub fn probe_writable(dest: &Path) -> Result<(), SystemError> {
     let parent = parent_of(dest);
-    std::fs::create_dir_all(parent).map_err(|e| output_error(parent, e))?;
+    std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
     let probe = beside(dest, "probe");
-    std::fs::write(&probe, b"")
-        .map_err(|e| output_error(parent, format!("the folder does not take new files: {e}")))?;
+    std::fs::write(&probe, b"").map_err(|e| {
+        SystemError::output(parent, format!("the folder does not take new files: {e}"))
+    })?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
 }
@@ -177,14 +175,14 @@ pub fn commit(tmp: &Path, dest: &Path, force: bool) -> Result<(), SystemError> {
     let had = std::fs::symlink_metadata(dest).is_ok();
     if had && let Err(e) = std::fs::rename(dest, &old) {
         let _ = std::fs::remove_dir_all(tmp);
-        return Err(output_error(dest, e));
+        return Err(SystemError::output(dest, e));
     }
     if let Err(e) = std::fs::rename(tmp, dest) {
         let _ = std::fs::remove_dir_all(tmp);
         if had {
             let _ = std::fs::rename(&old, dest);
         }
-        return Err(output_error(dest, e));
+        return Err(SystemError::output(dest, e));
     }
     if had {
         let removed = if old.is_dir() {
@@ -192,7 +190,7 @@ pub fn commit(tmp: &Path, dest: &Path, force: bool) -> Result<(), SystemError> {
         } else {
             std::fs::remove_file(&old)
         };
-        removed.map_err(|e| output_error(&old, e))?;
+        removed.map_err(|e| SystemError::output(&old, e))?;
     }
     Ok(())
 }

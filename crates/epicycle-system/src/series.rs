@@ -311,10 +311,7 @@ pub fn run<C: CommitRun>(
         Ok(r) => r,
         Err(_) => {
             discard();
-            return Err(SystemError::Output {
-                path: out.display().to_string(),
-                message: "a worker of the series failed".into(),
-            });
+            return Err(SystemError::output(out, "a worker of the series failed"));
         }
     };
     let mut reports = Vec::with_capacity(results.len());
@@ -357,7 +354,7 @@ pub fn run<C: CommitRun>(
             .and_then(|text| std::fs::write(&p, text + "\n").map_err(|e| e.to_string()));
         if let Err(e) = written {
             discard();
-            return Err(output_error(&p, e));
+            return Err(SystemError::output(&p, e));
         }
         output::commit(s, out, options.force)?;
     }
@@ -368,17 +365,10 @@ pub fn run<C: CommitRun>(
     })
 }
 
-fn output_error(path: &Path, e: impl std::fmt::Display) -> SystemError {
-    SystemError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// A fresh temporary directory beside `out`, where the series is built.
 fn staging_dir(out: &Path) -> Result<PathBuf, SystemError> {
     let tmp = output::beside(out, "partial");
     let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir(&tmp).map_err(|e| output_error(&tmp, e))?;
+    std::fs::create_dir(&tmp).map_err(|e| SystemError::output(&tmp, e))?;
     Ok(tmp)
 }
