@@ -297,7 +297,7 @@ fn parse_with_sets_numbers_over_the_file_and_names_bad_paths() {
 /// seed is fixed; `PROPTEST_RNG_SEED` and `PROPTEST_CASES` override it.
 mod fuzz {
     use super::*;
-    use miette::Diagnostic;
+    use epicycle_testkit::fuzz::{labels_in_text, truncate_text};
     use proptest::prelude::*;
     use proptest::test_runner::TestRunner;
 
@@ -402,13 +402,7 @@ mod fuzz {
             }
         }
         let mut t = lines.join("\n");
-        if t.len() > MAX_INPUT {
-            let mut end = MAX_INPUT;
-            while !t.is_char_boundary(end) {
-                end -= 1;
-            }
-            t.truncate(end);
-        }
+        truncate_text(&mut t, MAX_INPUT);
         t
     }
 
@@ -420,23 +414,6 @@ mod fuzz {
             6 => proptest::collection::vec(edit(), 1..6)
                 .prop_map(|e| apply(crate::DEFAULTS_TOML, &e)),
         ]
-    }
-
-    /// Every label of `e` and of the errors it carries lies in `text`, on boundaries.
-    fn labels_in_text(e: &dyn Diagnostic, text: &str) -> Result<(), String> {
-        for l in e.labels().into_iter().flatten() {
-            let (a, b) = (l.offset(), l.offset() + l.len());
-            if b > text.len() || !text.is_char_boundary(a) || !text.is_char_boundary(b) {
-                return Err(format!(
-                    "label {a}..{b} outside the {} bytes of text",
-                    text.len()
-                ));
-            }
-        }
-        for r in e.related().into_iter().flatten() {
-            labels_in_text(r, text)?;
-        }
-        Ok(())
     }
 
     #[test]

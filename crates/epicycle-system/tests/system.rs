@@ -417,7 +417,7 @@ mod series {
 mod fuzz_scenario {
     use epicycle_system::Scenario;
     use epicycle_system::scenario::BUILT_IN;
-    use miette::Diagnostic;
+    use epicycle_testkit::fuzz::{labels_in_text, truncate_text};
     use proptest::prelude::*;
     use proptest::test_runner::TestRunner;
 
@@ -487,25 +487,8 @@ mod fuzz_scenario {
             }
         }
         let mut t = lines.join("\n");
-        let mut end = t.len().min(MAX_INPUT);
-        while !t.is_char_boundary(end) {
-            end -= 1;
-        }
-        t.truncate(end);
+        truncate_text(&mut t, MAX_INPUT);
         t
-    }
-
-    fn labels_in_text(e: &dyn Diagnostic, text: &str) -> Result<(), String> {
-        for l in e.labels().into_iter().flatten() {
-            let (a, b) = (l.offset(), l.offset() + l.len());
-            if b > text.len() || !text.is_char_boundary(a) || !text.is_char_boundary(b) {
-                return Err(format!("label {a}..{b} outside the {} bytes", text.len()));
-            }
-        }
-        for r in e.related().into_iter().flatten() {
-            labels_in_text(r, text)?;
-        }
-        Ok(())
     }
 
     #[test]

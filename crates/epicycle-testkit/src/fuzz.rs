@@ -1,6 +1,8 @@
-//! The fuzzing harnesses' budget: a `proptest` runner configuration with a fixed number of
-//! cases and a fixed seed, so a CI run is bounded in time and repeatable;
-//! `PROPTEST_CASES` and `PROPTEST_RNG_SEED` override both for longer searches.
+//! What the fuzzing harnesses share: their budget (a `proptest` runner configuration with
+//! a fixed number of cases and a fixed seed, so a CI run is bounded in time and
+//! repeatable; `PROPTEST_CASES` and `PROPTEST_RNG_SEED` override both for longer
+//! searches), the cut of a generated text to its size cap, and the check that a
+//! diagnostic points only into the text it was made from.
 
 use proptest::test_runner::{Config, RngSeed};
 
@@ -23,4 +25,31 @@ pub fn config(cases: u32, seed: u64) -> Config {
         c.cases = n;
     }
     c
+}
+
+/// Cut `text` to at most `max` bytes, on a character boundary.
+pub fn truncate_text(text: &mut String, max: usize) {
+    let mut end = text.len().min(max);
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    text.truncate(end);
+}
+
+/// Every label of `e`, and of the diagnostics related to it, lies in `text` on character
+/// boundaries (so that rendering it cannot fail); the first that does not, in words.
+pub fn labels_in_text(e: &dyn miette::Diagnostic, text: &str) -> Result<(), String> {
+    for l in e.labels().into_iter().flatten() {
+        let (a, b) = (l.offset(), l.offset() + l.len());
+        if b > text.len() || !text.is_char_boundary(a) || !text.is_char_boundary(b) {
+            return Err(format!(
+                "label {a}..{b} outside the {} bytes of text",
+                text.len()
+            ));
+        }
+    }
+    for r in e.related().into_iter().flatten() {
+        labels_in_text(r, text)?;
+    }
+    Ok(())
 }
