@@ -80,11 +80,6 @@ struct Summary {
     outputs: Vec<String>,
 }
 
-/// Whether a fault (times [s]) is active at the end `t_end` of the run.
-fn faults_in_run(times: &[f64], t_end: f64) -> bool {
-    times.iter().any(|&t| t <= t_end)
-}
-
 /// Run the drive and report.
 pub fn run(a: Args) -> miette::Result<()> {
     let cfg = super::load_config(a.config.as_deref())?;
@@ -100,7 +95,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         None => Vec::new(),
     };
     let fault_names = faults.iter().map(|f| f.to_string()).collect();
-    let fault_names_raw: Vec<f64> = faults.iter().map(|f| f.time).collect();
+    let fault_times: Vec<f64> = faults.iter().map(|f| f.time).collect();
     let mut h = Harness::new(&cfg, supply, faults)?;
     let load = a.load.unwrap_or(2.0);
     if !load.is_finite() {
@@ -164,7 +159,7 @@ pub fn run(a: Args) -> miette::Result<()> {
             (lo.min(s.w_m), hi.max(s.w_m))
         });
     let mut not_steady = Vec::new();
-    if faults_in_run(&fault_names_raw, t1) {
+    if fault_times.iter().any(|&t| t <= t1) {
         not_steady.push("an inverter fault is active".to_string());
     }
     if w_lo < 0.0 && w_hi > 0.0 {
