@@ -179,6 +179,9 @@ impl Progress for NoProgress {}
 pub struct RunEntry<R> {
     /// Directory name within the series.
     pub run: String,
+    /// "load-series at 12 N m" ([`PlannedRun::title`]).
+    #[serde(skip)]
+    pub title: String,
     /// Its levels.
     #[serde(flatten)]
     pub point: SeriesPoint,
@@ -339,6 +342,7 @@ pub fn run<C: CommitRun>(
         .zip(reports)
         .map(|(r, report)| RunEntry {
             run: r.name.clone(),
+            title: r.title.clone(),
             point: r.point.clone(),
             dir: match &staging {
                 Some(_) => out.join(&r.name),

@@ -289,17 +289,11 @@ impl series::Progress for Bars {
     }
 }
 
-/// "steady-600", or "load-series at 12 N m" for a run of a series.
-fn run_title(scenario: &str, point: &SeriesPoint) -> String {
-    format!("{scenario} {}", point.label())
-        .trim_end()
-        .to_string()
-}
-
+/// The text summary of every run, and for a series the table of current indices.
 fn print_text(runs: &[RunEntry<RunReport>]) -> miette::Result<()> {
     for e in runs {
         let (r, s) = (&e.report, &e.report.summary);
-        outln!("{}", run_title(&r.scenario, &e.point));
+        outln!("{}", e.title);
         outln!(
             "  simulated {:.3} s in {:.2} s ({:.2} x real time), step {:.4e} s, {} samples at {} Hz",
             r.simulated_s,
