@@ -67,9 +67,40 @@ impl ConfigSource {
             set_number(&mut merged, path, v)
                 .map_err(|(rule, help)| self.locate(&FieldError::new(path, rule, help)))?;
         }
-        let config: Config = toml::Value::Table(merged)
-            .try_into()
-            .map_err(|e| self.de_error(&e))?;
+        let config: Config = toml::Value::Table(merged).try_into().map_err(|e| {
+            let err = self.de_error(&e);
+            // A replaced key the schema does not have: named by its whole path (the merged
+            // table has no place in the file to point at).
+            if let ConfigError::UnknownKey { key, nearest, .. } = &err
+                && let Some((path, _)) = values
+                    .iter()
+                    .find(|(p, _)| p.rsplit('.').next() == Some(key.as_str()))
+            {
+                let table = path.rsplit_once('.').map_or("", |(t, _)| t);
+                let whole = |k: &str| match table {
+                    "" => k.to_string(),
+                    t => format!("{t}.{k}"),
+                };
+                let nearest = nearest.as_deref().map(whole);
+                let help = match &nearest {
+                    Some(n) => format!("did you mean `{n}`? (`epicycle params` lists them)"),
+                    None => "`epicycle params` lists the parameters".to_string(),
+                };
+                return ConfigError::UnknownKey {
+                    key: path.to_string(),
+                    table: match table {
+                        "" => "the top level".to_string(),
+                        t => format!("[{t}]"),
+                    },
+                    nearest,
+                    src: self.named(),
+                    span: None,
+                    help,
+                    others: Vec::new(),
+                };
+            }
+            err
+        })?;
         let errors = config.check();
         match self.locate_all(errors) {
             Some(e) => Err(e),

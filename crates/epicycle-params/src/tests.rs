@@ -281,10 +281,20 @@ fn parse_with_sets_numbers_over_the_file_and_names_bad_paths() {
         other => format!("{other}"),
     };
     assert!(field("mesh_eror.planet_runout_um", 1.0).contains("`mesh_eror` is not a table"));
-    assert_eq!(
-        field("mesh_error.planet_runot_um", 1.0),
-        "unknown planet_runot_um"
-    );
+    // A misspelt key is named by its whole path, with the nearest whole path.
+    match src.parse_with(&[("mesh_error.planet_runot_um", 1.0)]) {
+        Err(ConfigError::UnknownKey {
+            key,
+            nearest,
+            table,
+            ..
+        }) => {
+            assert_eq!(key, "mesh_error.planet_runot_um");
+            assert_eq!(nearest.as_deref(), Some("mesh_error.planet_runout_um"));
+            assert_eq!(table, "[mesh_error]");
+        }
+        other => panic!("{other:?}"),
+    }
     assert!(field("drive.supply", 1.0).contains("not a number"));
     assert!(field("gear.sun.teeth", 19.5).contains("takes an integer"));
     assert!(field("sun_bearing.clearance_um", -1.0).starts_with("sun_bearing.clearance_um"));

@@ -74,6 +74,43 @@ pub fn is_steady(sc: &Scenario) -> bool {
         && sc.load.torque.points.windows(2).all(|w| w[0][1] == w[1][1])
 }
 
+/// What a run's signals say, before any file is written: the summary, the carrier
+/// frequency of its spectrum markers, the current indices and the warnings.
+#[derive(Debug, Clone, Serialize)]
+pub struct Assessment {
+    /// Steady-state summary.
+    pub summary: Summary,
+    /// Carrier rotation frequency at the summary's sun speed [Hz].
+    pub carrier_hz: f64,
+    /// Indices of the phase a current (when recorded).
+    pub current_indices: Option<an::TimeIndices>,
+    /// What makes the results doubtful ([`warnings`]); empty for a plausible run.
+    pub warnings: Vec<String>,
+}
+
+/// Assess a finished run of a series (what [`RunDirWriter`] reports, and what the Python
+/// package's `Run.summary` shows without writing anything).
+pub fn assess(run: &PlannedRun, rec: &Recording) -> Result<Assessment, SystemError> {
+    let cfg = &run.config;
+    // The run has built this gear set from the same parameters, so it cannot fail here.
+    let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).map_err(|e| {
+        SystemError::output(
+            std::path::Path::new(&run.name),
+            format!("the gear set of the run: {e}"),
+        )
+    })?;
+    let summary = summarise(rec, cfg.motor.pole_pairs as f64, &set);
+    let carrier_hz = set.carrier_speed(summary.sun_speed_rpm / 60.0);
+    let warnings = warnings(rec, &summary, &set, cfg.drive.current_limit_a);
+    let current_indices = rec.channel("i_a").and_then(|x| an::time_indices(x).ok());
+    Ok(Assessment {
+        summary,
+        carrier_hz,
+        current_indices,
+        warnings,
+    })
+}
+
 impl CommitRun for RunDirWriter {
     type Report = RunReport;
 
@@ -86,13 +123,12 @@ impl CommitRun for RunDirWriter {
         dir: &Path,
     ) -> Result<RunReport, SystemError> {
         let (cfg, sc) = (&run.config, &run.scenario);
-        // The run has built this gear set from the same parameters, so it cannot fail here.
-        let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets)
-            .map_err(|e| SystemError::output(dir, format!("the gear set of the run: {e}")))?;
-        let summary = summarise(rec, cfg.motor.pole_pairs as f64, &set);
-        let fc = set.carrier_speed(summary.sun_speed_rpm / 60.0);
-        let warnings = warnings(rec, &summary, &set, cfg.drive.current_limit_a);
-        let current_indices = rec.channel("i_a").and_then(|x| an::time_indices(x).ok());
+        let Assessment {
+            summary,
+            carrier_hz: fc,
+            current_indices,
+            warnings,
+        } = assess(run, rec)?;
         let rtf = sc.duration_s / wall_s.max(1e-9);
         let meta = serde_json::json!({
             "epicycle_version": env!("CARGO_PKG_VERSION"),

@@ -22,6 +22,9 @@ pub enum Format {
 }
 
 impl Format {
+    /// Every format, in the order a run directory lists them (the default of `simulate`).
+    pub const ALL: [Format; 3] = [Format::Csv, Format::Npz, Format::Mat];
+
     /// Parse `csv`, `npz` or `mat`.
     pub fn parse(s: &str) -> Option<Self> {
         match s.trim().to_ascii_lowercase().as_str() {

@@ -124,6 +124,25 @@ impl Series {
         self.is_series
     }
 
+    /// Refuse to start when `jobs` runs at a time could hold more recorded samples than
+    /// `limit_bytes` (`SystemError::TooLarge`): the largest run's samples times channels
+    /// times 8, `jobs` times.
+    pub fn check_memory(&self, jobs: usize, limit_bytes: f64) -> Result<(), SystemError> {
+        let largest = self
+            .runs
+            .iter()
+            .map(|r| recording_bytes(&r.scenario, r.config.planets.count as usize))
+            .fold(0.0, f64::max);
+        if largest * jobs as f64 > limit_bytes {
+            return Err(SystemError::TooLarge {
+                bytes: largest * jobs as f64,
+                limit: limit_bytes,
+                jobs,
+            });
+        }
+        Ok(())
+    }
+
     /// Simulate run `index` alone. `progress` is called now and then with the simulated
     /// time; returning false stops the run. Returns the recording and the wall time [s].
     pub fn simulate_point(
@@ -238,18 +257,7 @@ pub fn run<C: CommitRun>(
 ) -> Result<SeriesReport<C::Report>, SystemError> {
     let stop = options.stop;
     let jobs = options.jobs.clamp(1, series.len().max(1));
-    let largest = series
-        .runs()
-        .iter()
-        .map(|r| recording_bytes(&r.scenario, r.config.planets.count as usize))
-        .fold(0.0, f64::max);
-    if largest * jobs as f64 > options.max_memory_bytes {
-        return Err(SystemError::TooLarge {
-            bytes: largest * jobs as f64,
-            limit: options.max_memory_bytes,
-            jobs,
-        });
-    }
+    series.check_memory(jobs, options.max_memory_bytes)?;
     output::check_replaceable(out, options.force)?;
     let _lock = output::lock(out)?;
     output::clean_stale(out);
