@@ -87,6 +87,7 @@ def simulate(
     *,
     duration=None,
     channels=None,
+    record_from=None,
     progress=False,
     max_memory=None,
 ):
@@ -99,6 +100,8 @@ def simulate(
     duration: simulated time [s], replacing the scenario's.
     channels: names of the channels to record (``epicycle.channels()``), replacing the
         scenario's; default: the scenario's (all when it names none).
+    record_from: start of the recorded window [s] (``output.from_s``), replacing the
+        scenario's; what comes before it is simulated, not recorded.
     progress: True for a progress bar (tqdm, when installed), or a callable given the
         simulated time [s] now and then.
     max_memory: the most the recording may take [bytes]; default: ``EPICYCLE_MAX_MEMORY``,
@@ -117,6 +120,7 @@ def simulate(
             config,
             duration=duration,
             channels=channels,
+            record_from=record_from,
             progress=callback,
             max_memory=max_memory,
         )

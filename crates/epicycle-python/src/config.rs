@@ -16,12 +16,17 @@ pub fn params(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
     to_python(py, &LibConfig::default())
 }
 
+/// A library value as Python objects, as its JSON reads (`run.json`, `--json`): maps as
+/// dicts, sequences as lists, `None` for null.
 pub fn to_python<'py, T: serde::Serialize>(
     py: Python<'py>,
     value: &T,
 ) -> PyResult<Bound<'py, PyAny>> {
-    pythonize::pythonize(py, value)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal error: {e}")))
+    let internal = |e: &dyn std::fmt::Display| {
+        pyo3::exceptions::PyRuntimeError::new_err(format!("internal error: {e}"))
+    };
+    let json = serde_json::to_value(value).map_err(|e| internal(&e))?;
+    pythonize::pythonize(py, &json).map_err(|e| internal(&e))
 }
 
 /// A parameter set: the built-in defaults (the paper's gearbox and motor), overlaid with a

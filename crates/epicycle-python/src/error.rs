@@ -74,7 +74,13 @@ pub fn config_error(e: &LibConfigError) -> PyErr {
         LibConfigError::Io { .. } => None,
     };
     let path = e.field_path().map(str::to_string).or_else(|| match e {
-        LibConfigError::UnknownKey { key, .. } => Some(key.clone()),
+        // `teth` in `[gear.sun]` is `gear.sun.teth`.
+        LibConfigError::UnknownKey { key, table, .. } => {
+            match table.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
+                Some(t) if !key.contains('.') => Some(format!("{t}.{key}")),
+                _ => Some(key.clone()),
+            }
+        }
         _ => None,
     });
     let err = ConfigError::new_err(render(e));

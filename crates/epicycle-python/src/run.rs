@@ -66,25 +66,28 @@ fn formats_of(formats: Option<Vec<String>>) -> PyResult<Vec<Format>> {
 ///
 /// `scenario`: a `Scenario`, a built-in name or a scenario file. `config`: a `Config`, a
 /// parameter file or TOML text (default: the built-in parameters). `duration` [s] and
-/// `channels` replace the scenario's. `progress`: a callable given the simulated time
+/// `channels` replace the scenario's, `record_from` [s] the start of its recorded window
+/// (`output.from_s`; what comes before is simulated, not recorded). `progress`: a callable given the simulated time
 /// [s] now and then (the Python layer turns `progress=True` into a tqdm bar).
 ///
 /// The GIL is released while the run goes on; Ctrl-C stops it within a fraction of a
 /// second and raises `KeyboardInterrupt`.
 #[pyfunction]
-#[pyo3(signature = (scenario, config = None, *, duration = None, channels = None, progress = None, max_memory = None))]
+#[pyo3(signature = (scenario, config = None, *, duration = None, channels = None, record_from = None, progress = None, max_memory = None))]
+#[allow(clippy::too_many_arguments)]
 pub fn simulate(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
     config: Option<&Bound<'_, PyAny>>,
     duration: Option<f64>,
     channels: Option<Vec<String>>,
+    record_from: Option<f64>,
     progress: Option<&Bound<'_, PyAny>>,
     max_memory: Option<f64>,
 ) -> PyResult<Run> {
     let mut sc = Scenario::resolve(scenario)?;
-    if duration.is_some() || channels.is_some() {
-        sc = sc.with_fields(duration, channels, None, None)?;
+    if duration.is_some() || channels.is_some() || record_from.is_some() {
+        sc = sc.with_fields(duration, channels, record_from, None)?;
     }
     if sc.scenario.series.is_some() {
         return Err(PyValueError::new_err(format!(

@@ -54,6 +54,18 @@ fn builtin(name: &str) -> PyResult<Scenario> {
     }
 }
 
+/// Remove every `null` of a map, at any depth.
+fn drop_nulls(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.retain(|_, x| !x.is_null());
+            m.values_mut().for_each(drop_nulls);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(drop_nulls),
+        _ => {}
+    }
+}
+
 /// A scenario: the speed and load profiles, faults, solver and recorded channels of a
 /// run, and optionally a `[series]` of runs. Immutable: `replace` returns a new one.
 #[pyclass(module = "epicycle", frozen)]
@@ -154,11 +166,14 @@ impl Scenario {
     /// `{"name": "ramp", "duration_s": 1.0, "speed": {"points": [[0, 0], [0.5, 1200]]}}`.
     #[staticmethod]
     fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let value: toml::Value = pythonize::depythonize(d.as_any()).map_err(|e| {
+        let mut value: serde_json::Value = pythonize::depythonize(d.as_any()).map_err(|e| {
             PyValueError::new_err(format!(
-                "the scenario dict cannot be written as TOML: {e} (use str, int, float, bool, lists and dicts)"
+                "the scenario dict cannot be read: {e} (use str, int, float, bool, None, lists and dicts)"
             ))
         })?;
+        // None stands for an absent key (as `to_dict` writes an unset option); TOML has no
+        // null.
+        drop_nulls(&mut value);
         let text = toml::to_string(&value).map_err(|e| {
             PyValueError::new_err(format!("the scenario dict cannot be written as TOML: {e}"))
         })?;

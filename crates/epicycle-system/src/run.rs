@@ -218,7 +218,9 @@ pub fn simulate(
         emitted += 1;
     };
     let e0 = train.kinetic_energy(&x).max(1.0);
-    let report_every = (total / 200).max(1);
+    // Progress and divergence checks: 200 per run, and at least every 2048 steps (a few
+    // milliseconds of wall time) so that a stop request ends a long run at once.
+    let report_every = (total / 200).clamp(1, 2048);
     let mut t = 0.0;
     for i in 0..=total {
         let record = i >= i_start;

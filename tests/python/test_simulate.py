@@ -1,0 +1,143 @@
+"""simulate, Run and save against the command line: the same scenario gives the same
+numbers and the same files."""
+
+import json
+
+import numpy as np
+import pytest
+
+import epicycle
+
+# Short enough for CI, long enough to record (steady-1200 records from 0.5 s).
+DURATION = 0.6
+
+
+@pytest.fixture(scope="module")
+def run():
+    return epicycle.simulate("steady-1200", duration=DURATION)
+
+
+@pytest.fixture(scope="module")
+def cli_dir(cli, tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli") / "steady"
+    r = cli("simulate", "steady-1200", "--duration", DURATION, "--out", out, "--no-figures")
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_arrays_are_byte_identical_to_the_cli_npz(run, cli_dir):
+    d = np.load(cli_dir / "signals.npz")
+    names = [str(n) for n in d["channels"]]
+    assert names[0] == "time_s"
+    assert set(names[1:]) == set(run.signals)
+    for name in names[1:]:
+        a = run[name]
+        assert a.dtype == np.float64
+        assert a.tobytes() == d[name].tobytes(), name
+    assert run.time.tobytes() == d["time_s"].tobytes()
+    assert float(d["fs_hz"]) == run.fs == 12800.0
+    assert dict(zip(names, (str(u) for u in d["units"])))["i_a"] == run.units["i_a"] == "A"
+
+
+def test_save_writes_the_files_the_cli_writes(run, cli_dir, tmp_path):
+    report = run.save(tmp_path / "py", figures=False)
+    for name in ("signals.csv", "signals.npz", "signals.mat"):
+        assert (tmp_path / "py" / name).read_bytes() == (cli_dir / name).read_bytes(), name
+    assert sorted(report["files"]) == sorted(p.name for p in cli_dir.iterdir())
+    ours = json.loads((tmp_path / "py" / "run.json").read_text())
+    theirs = json.loads((cli_dir / "run.json").read_text())
+    # Only the wall times differ between two runs.
+    for key in ("scenario", "parameters", "channels", "summary", "samples", "start_s"):
+        assert ours[key] == theirs[key], key
+    # A second save over the first replaces it (an earlier epicycle result); a foreign
+    # directory is refused unless forced.
+    run.save(tmp_path / "py", formats=["npz"], figures=False)
+    assert not (tmp_path / "py" / "signals.csv").exists()
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    with pytest.raises(epicycle.OutputError, match="nothing was written"):
+        run.save(foreign)
+    assert (foreign / "notes.txt").read_text() == "mine"
+
+
+def test_summary_matches_run_json(run, cli_dir):
+    s = run.summary
+    theirs = json.loads((cli_dir / "run.json").read_text())
+    assert s["summary"] == theirs["summary"]
+    assert s["warnings"] == theirs["warnings"]
+    assert abs(s["summary"]["motor_speed_rpm"] - 1200.0) < 1.0
+    assert s["current_indices"]["rms"] > 0
+
+
+def test_run_is_a_read_only_mapping_of_channels(run):
+    assert "i_a" in run and "nope" not in run
+    assert len(run) == len(run.signals) == len(run.units)
+    assert len(run.time) == len(run["i_a"])
+    assert run.time[0] == pytest.approx(0.5)
+    with pytest.raises(ValueError):
+        run["i_a"][0] = 0.0
+    with pytest.raises(KeyError, match="no channel `nope`.*i_a"):
+        run["nope"]
+    assert {c["name"] for c in run.channels} == set(run.signals)
+    assert run.solver["mechanical_steps"] > 0
+    assert run.real_time_factor > 0
+    assert run.scenario.name == "steady-1200" and run.config.source == "<built-in defaults>"
+
+
+def test_channels_duration_and_progress(tmp_path):
+    seen = []
+    run = epicycle.simulate(
+        "steady-600",
+        duration=0.55,
+        channels=["i_a", "motor_speed_rpm"],
+        progress=seen.append,
+    )
+    assert sorted(run.signals) == ["i_a", "motor_speed_rpm"]
+    assert seen == sorted(seen) and seen[-1] == pytest.approx(0.55, abs=0.01)
+
+
+def test_config_values_change_the_run():
+    base = epicycle.Config()
+    stiff = base.with_values({"load.inertia_kg_m2": 0.5})
+    assert stiff["load.inertia_kg_m2"] == 0.5 and base["load.inertia_kg_m2"] != 0.5
+    kw = dict(duration=0.3, record_from=0.0, channels=["carrier_speed_rpm"])
+    a = epicycle.simulate("steady-600", base, **kw)
+    b = epicycle.simulate("steady-600", stiff, **kw)
+    assert not np.array_equal(a["carrier_speed_rpm"], b["carrier_speed_rpm"])
+
+
+def test_to_pandas():
+    pd = pytest.importorskip("pandas")
+    run = epicycle.simulate("steady-600", duration=0.2, record_from=0.0, channels=["i_a", "i_b"])
+    df = run.to_pandas()
+    assert isinstance(df, pd.DataFrame)
+    assert list(df.columns) == ["i_a", "i_b"] and df.index.name == "time_s"
+    assert np.array_equal(df["i_a"].to_numpy(), run["i_a"])
+
+
+def test_scenarios_and_templates(tmp_path):
+    names = [s["name"] for s in epicycle.scenarios()]
+    assert "steady-1200" in names and "load-series" in names
+    sc = epicycle.Scenario.builtin("steady-1200")
+    again = epicycle.Scenario.from_toml(sc.to_toml())
+    assert again.to_dict() == sc.to_dict()
+    f = tmp_path / "mine.toml"
+    f.write_text(sc.to_toml())
+    assert epicycle.Scenario.from_toml(f).name == "steady-1200"
+    assert epicycle.Scenario.load(str(f)).duration == sc.duration
+    d = epicycle.Scenario.from_dict(
+        {"name": "ramp", "duration_s": 0.3, "speed": {"points": [[0.0, 0.0], [0.3, 300.0]]}}
+    )
+    assert d.name == "ramp" and d.runs == ["ramp"] and not d.is_series
+    series = epicycle.Scenario.builtin("load-series")
+    assert series.is_series and len(series.runs) == 5
+    assert sc.replace(duration=1.0).duration == 1.0 and sc.duration != 1.0
+    assert {c["name"] for c in epicycle.channels(4)} >= {"i_a", "sun_mesh_force_4"}
+
+
+def test_params_are_the_default_tree_with_units_in_the_keys():
+    p = epicycle.params()
+    assert p["gear"]["sun"]["teeth"] == epicycle.Config()["gear.sun.teeth"]
+    assert "face_width_mm" in p["gear"]["sun"]
+    assert epicycle.Config.from_toml(epicycle.Config().to_toml()).to_dict() == p
