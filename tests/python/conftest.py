@@ -20,7 +20,9 @@ def cli():
     )
 
     def run(*args):
-        return subprocess.run([str(path), *map(str, args)], capture_output=True, text=True, timeout=300)
+        return subprocess.run(
+            [str(path), *map(str, args)], capture_output=True, text=True, timeout=300, check=False
+        )
 
     return run
 

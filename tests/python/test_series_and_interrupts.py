@@ -8,9 +8,8 @@ import sys
 import textwrap
 import time
 
-import pytest
-
 import epicycle
+import pytest
 
 SERIES = {
     "name": "tiny-series",
@@ -88,6 +87,6 @@ def test_ctrl_c_interrupts_a_simulation(tmp_path):
 def test_ctrl_c_interrupts_a_series_and_leaves_nothing(tmp_path):
     long = dict(SERIES, duration_s=60.0)
     call = f'epicycle.run_series(epicycle.Scenario.from_dict({long!r}), "out", jobs=2)'
-    code, latency, out = _interrupted(tmp_path, call)
+    code, _, out = _interrupted(tmp_path, call)
     assert code == 3, out
     assert os.listdir(tmp_path) == [], os.listdir(tmp_path)

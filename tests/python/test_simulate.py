@@ -3,10 +3,9 @@ numbers and the same files."""
 
 import json
 
+import epicycle
 import numpy as np
 import pytest
-
-import epicycle
 
 # Short enough for CI, long enough to record (steady-1200 records from 0.5 s).
 DURATION = 0.6
@@ -101,7 +100,7 @@ def test_config_values_change_the_run():
     base = epicycle.Config()
     stiff = base.with_values({"load.inertia_kg_m2": 0.5})
     assert stiff["load.inertia_kg_m2"] == 0.5 and base["load.inertia_kg_m2"] != 0.5
-    kw = dict(duration=0.3, record_from=0.0, channels=["carrier_speed_rpm"])
+    kw = {"duration": 0.3, "record_from": 0.0, "channels": ["carrier_speed_rpm"]}
     a = epicycle.simulate("steady-600", base, **kw)
     b = epicycle.simulate("steady-600", stiff, **kw)
     assert not np.array_equal(a["carrier_speed_rpm"], b["carrier_speed_rpm"])
