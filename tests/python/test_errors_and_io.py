@@ -1,9 +1,10 @@
 """Errors are Python exceptions with the command line's messages; the readers read what the
 writers write and the measured rig files."""
 
-import epicycle
 import numpy as np
 import pytest
+
+import epicycle
 
 
 def test_config_error_names_the_key_the_rule_and_the_fix():

@@ -8,8 +8,9 @@ import sys
 import textwrap
 import time
 
-import epicycle
 import pytest
+
+import epicycle
 
 SERIES = {
     "name": "tiny-series",

@@ -3,9 +3,10 @@ numbers and the same files."""
 
 import json
 
-import epicycle
 import numpy as np
 import pytest
+
+import epicycle
 
 # Short enough for CI, long enough to record (steady-1200 records from 0.5 s).
 DURATION = 0.6
