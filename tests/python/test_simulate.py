@@ -141,3 +141,24 @@ def test_params_are_the_default_tree_with_units_in_the_keys():
     assert p["gear"]["sun"]["teeth"] == epicycle.Config()["gear.sun.teeth"]
     assert "face_width_mm" in p["gear"]["sun"]
     assert epicycle.Config.from_toml(epicycle.Config().to_toml()).to_dict() == p
+
+
+def test_the_type_stubs_cover_the_module():
+    import ast
+    import pathlib
+
+    from epicycle import _epicycle
+
+    stub = pathlib.Path(epicycle.__file__).with_name("_epicycle.pyi")
+    tree = ast.parse(stub.read_text())
+    stubbed = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))} | {
+        t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]
+    }
+    public = {n for n in dir(_epicycle) if not n.startswith("_")} | {"__version__"}
+    assert public <= stubbed | {"Array", "PathLike", "Progress"}, public - stubbed
+    for cls in ("Config", "Scenario", "Run"):
+        node = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls)
+        methods = {m.name for m in node.body if isinstance(m, ast.FunctionDef)}
+        actual = {m for m in dir(getattr(_epicycle, cls)) if not m.startswith("_")}
+        assert actual <= methods, (cls, actual - methods)
+    assert (stub.parent / "py.typed").is_file()

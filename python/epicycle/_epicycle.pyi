@@ -1,0 +1,152 @@
+"""Types of the compiled module (crates/epicycle-python). Units are SI unless a name says
+otherwise (``_rpm``, ``_mm``, ``_n_m``); every array is float64."""
+
+import os
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from typing_extensions import TypeAlias
+
+__version__: str
+
+Array: TypeAlias = npt.NDArray[np.float64]
+PathLike: TypeAlias = str | os.PathLike[str]
+Progress: TypeAlias = Callable[[float], object] | None
+
+class ConfigError(ValueError):
+    """A parameter or scenario value that breaks a rule (message: key, rule, fix)."""
+
+    path: str | None
+    help: str | None
+
+class SimulationError(RuntimeError):
+    """A run that diverged (message: the part, its parameters, what to try)."""
+
+class OutputError(OSError):
+    """A result that could not be written; nothing was written."""
+
+class ReadError(OSError):
+    """A signal file that cannot be read (format, contents or size)."""
+
+def params() -> dict[str, Any]:
+    """The default parameter tree (units in the keys)."""
+
+class Config:
+    """A checked parameter set: defaults, a file over them, values by dotted path."""
+
+    def __init__(self) -> None: ...
+    @staticmethod
+    def from_toml(source: PathLike) -> Config: ...
+    def with_values(self, values: Mapping[str, float]) -> Config: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def to_toml(self) -> str: ...
+    def __getitem__(self, path: str) -> Any: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def values(self) -> list[tuple[str, float]]: ...
+
+def scenarios() -> list[dict[str, Any]]:
+    """The built-in scenarios: name, duration_s, description."""
+
+def channels(planets: int = 3) -> list[dict[str, str]]:
+    """The recorder's channels: name, unit, description."""
+
+class Scenario:
+    """What to simulate; optionally a series of runs."""
+
+    @staticmethod
+    def load(source: PathLike) -> Scenario: ...
+    @staticmethod
+    def builtin(name: str) -> Scenario: ...
+    @staticmethod
+    def from_toml(source: PathLike) -> Scenario: ...
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> Scenario: ...
+    def replace(
+        self,
+        *,
+        duration: float | None = None,
+        channels: Sequence[str] | None = None,
+        record_from: float | None = None,
+        seed: int | None = None,
+    ) -> Scenario: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def channels(self) -> list[str]: ...
+    @property
+    def is_series(self) -> bool: ...
+    @property
+    def runs(self) -> list[str]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def to_toml(self) -> str: ...
+
+class Run:
+    """A finished run: read-only arrays per channel, units, summary, save()."""
+
+    @property
+    def fs(self) -> float: ...
+    @property
+    def time(self) -> Array: ...
+    @property
+    def signals(self) -> dict[str, Array]: ...
+    @property
+    def units(self) -> dict[str, str]: ...
+    @property
+    def channels(self) -> list[dict[str, str]]: ...
+    @property
+    def summary(self) -> dict[str, Any]: ...
+    @property
+    def wall_time_s(self) -> float: ...
+    @property
+    def real_time_factor(self) -> float: ...
+    @property
+    def solver(self) -> dict[str, Any]: ...
+    @property
+    def scenario(self) -> Scenario: ...
+    @property
+    def config(self) -> Config: ...
+    def __getitem__(self, name: str) -> Array: ...
+    def __contains__(self, name: str) -> bool: ...
+    def __len__(self) -> int: ...
+    def to_pandas(self) -> Any: ...
+    def save(
+        self,
+        path: PathLike,
+        *,
+        formats: Sequence[str] | None = None,
+        figures: bool = True,
+        force: bool = False,
+    ) -> dict[str, Any]: ...
+
+def simulate(
+    scenario: Scenario | PathLike,
+    config: Config | PathLike | None = None,
+    *,
+    duration: float | None = None,
+    channels: Sequence[str] | None = None,
+    record_from: float | None = None,
+    progress: Progress = None,
+    max_memory: float | None = None,
+) -> Run: ...
+def run_series(
+    scenario: Scenario | PathLike,
+    out: PathLike,
+    config: Config | PathLike | None = None,
+    *,
+    jobs: int | None = None,
+    formats: Sequence[str] | None = None,
+    figures: bool = True,
+    force: bool = False,
+    progress: Progress = None,
+    max_memory: float | None = None,
+) -> dict[str, Any]: ...
+def read(path: PathLike, channel: str | None = None, *, fs: float | None = None) -> dict[str, Any]:
+    """A signal file: {"fs", "signals", "units", "scalars"}."""
