@@ -91,3 +91,25 @@ def test_ctrl_c_interrupts_a_series_and_leaves_nothing(tmp_path):
     code, _, out = _interrupted(tmp_path, call)
     assert code == 3, out
     assert os.listdir(tmp_path) == [], os.listdir(tmp_path)
+
+
+def test_a_run_releases_the_gil():
+    """Python code runs in another thread while a simulation is under way: the first
+    progress call wakes the main thread, which finds the run still going. With the GIL
+    held through the run, the main thread could only go on once the run had ended."""
+    import threading
+
+    started, done = threading.Event(), threading.Event()
+
+    def work():
+        epicycle.simulate(
+            "steady-1200", duration=3.0, channels=["i_a"], progress=lambda t: started.set()
+        )
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    assert started.wait(timeout=60)
+    under_way = not done.is_set()
+    t.join()
+    assert under_way
