@@ -188,6 +188,14 @@ pub fn simulate(
     let i_start = i_from.saturating_sub(lead);
     let skip = (i_from - i_start) / per_sample;
     let total = (scenario.duration_s / h).round() as usize;
+    // The filter of the last outputs reaches `half` samples past the last grid point: the
+    // run goes on for them (speed reference, load and faults as at the end), so those
+    // outputs are filtered like every other instead of from a repeated last row, and the
+    // outputs centred past `total` are dropped. Without this the last 15 samples at
+    // 12.8 kHz were off, the last by half of the unfiltered instantaneous value (torque
+    // 0.067 N m, 3.7 times its ripple's standard deviation, in steady-1200).
+    let end = total + lead;
+    let keep = skip + (total - i_from.min(total)) / per_sample + 1;
 
     let mut stepper = match scenario.solver.scheme {
         Scheme::Monolithic => {
@@ -210,7 +218,7 @@ pub fn simulate(
         .collect();
     let mut emitted = 0usize;
     let mut sink = |r: &[f64]| {
-        if emitted >= skip {
+        if emitted >= skip && emitted < keep {
             for (col, v) in data.iter_mut().zip(r) {
                 col.push(*v);
             }
@@ -220,13 +228,13 @@ pub fn simulate(
     let e0 = train.kinetic_energy(&x).max(1.0);
     let report_every = (total / 200).max(1);
     let mut t = 0.0;
-    for i in 0..=total {
+    for i in 0..=end {
         let record = i >= i_start;
         let target = (i + 1) as f64 * h;
         // The sample at grid point i, then the step to i + 1 (the multirate step takes the
         // sample from its first stage).
         match &mut stepper {
-            _ if i == total => {
+            _ if i == end => {
                 if record {
                     train.snapshot(t, &x, &mut snap, &mut scratch);
                 }
@@ -257,7 +265,7 @@ pub fn simulate(
             }
             dec.push(&row, &mut sink);
         }
-        if i == total {
+        if i == end {
             break;
         }
         if i % report_every == 0 {
