@@ -12,12 +12,16 @@
 //! | [`spectrogram`] | STFT heat map in dB with a colour bar |
 //! | [`lines`] | several [`Series`] (lines, dots or circles) with a legend |
 //! | [`panels`] | stacked [`Panel`]s of series sharing the x axis |
+//! | [`chart_grid`] | rows of [`Chart`]s with their own axes (overview and zooms), found and absent [`Mark`]s with labels that never overlap, notes, shaded spans; returns the [`Layout`] drawn |
 //!
 //! The functions take plain slices (Hz, s, and the values to draw), so they can plot
 //! analysis results and simulation outputs alike. Axis labels carry units: pass them
 //! in the labels (`"acceleration [g]"`).
 
 #![warn(missing_docs)]
+
+pub mod charts;
+pub use charts::{Chart, ChartLayout, Layout, Level, Mark, MarkKind, Span, TextBox, chart_grid};
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -461,11 +465,15 @@ fn heat_chart<DB: DrawingBackend>(
         .y_label_area_size(80)
         .build_cartesian_2d(t0..t1, f0..f1)
         .map_err(e)?;
+    // One precision per axis (`500`, not `500.0`; `0.5, 1.0`, not `0.5, 1`).
+    let (xf, yf) = (charts::axis_format(t0, t1), charts::axis_format(f0, f1));
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc(&fig.x_label)
         .y_desc(&fig.y_label)
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 17))
         .draw()
@@ -505,10 +513,12 @@ fn heat_chart<DB: DrawingBackend>(
         .right_y_label_area_size(60)
         .build_cartesian_2d(0.0..1.0, vmin..vmax)
         .map_err(e)?;
+    let bf = charts::axis_format(vmin, vmax);
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
         .y_desc(bar_label)
+        .y_label_formatter(&bf)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 15))
         .draw()

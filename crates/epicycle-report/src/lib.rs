@@ -74,6 +74,23 @@ pub fn is_steady(sc: &Scenario) -> bool {
         && sc.load.torque.points.windows(2).all(|w| w[0][1] == w[1][1])
 }
 
+/// The times of a scenario's events [s], in order: its inverter faults and the steps
+/// (a repeated time) of its speed reference and load.
+pub fn events_s(sc: &Scenario) -> Vec<f64> {
+    let steps = |p: &[[f64; 2]]| -> Vec<f64> {
+        p.windows(2)
+            .filter(|w| w[0][0] == w[1][0] && w[0][1] != w[1][1])
+            .map(|w| w[0][0])
+            .collect()
+    };
+    let mut e: Vec<f64> = sc.faults.iter().map(|f| f.time).collect();
+    e.extend(steps(&sc.speed.points));
+    e.extend(steps(&sc.load.torque.points));
+    e.sort_by(f64::total_cmp);
+    e.dedup();
+    e
+}
+
 impl CommitRun for RunDirWriter {
     type Report = RunReport;
 
@@ -124,11 +141,14 @@ impl CommitRun for RunDirWriter {
             "current_indices": current_indices,
             "warnings": warnings,
         });
+        let events = events_s(sc);
         let files = RunFiles {
             metadata: &meta,
             formats: &self.formats,
             steady: is_steady(sc),
             lines: (summary.mesh_hz, fc, summary.supply_hz),
+            events_s: &events,
+            gear_ratio: 1.0 / set.carrier_speed(1.0),
             figures: self.figures,
             force: self.force,
         };

@@ -65,8 +65,15 @@ pub struct RunFiles<'a> {
     pub formats: &'a [Format],
     /// Steady run: spectra with the expected lines; otherwise spectrograms.
     pub steady: bool,
-    /// Mesh frequency, carrier frequency and supply frequency for the spectrum markers [Hz].
+    /// Mesh frequency, carrier frequency and supply frequency for the spectrum markers and
+    /// the length of the waveform zooms [Hz] (NaN where the run does not know one).
     pub lines: (f64, f64, f64),
+    /// Times of the run's events [s]: inverter faults and steps of the speed reference or
+    /// the load (the waveform zooms look at the first one in the record).
+    pub events_s: &'a [f64],
+    /// Gear ratio, sun speed over carrier speed [-] (the load torque referred to the motor
+    /// shaft in `torque.png`).
+    pub gear_ratio: f64,
     /// Whether to draw the figures.
     pub figures: bool,
     /// Replace whatever is at the destination, not only an earlier epicycle result (see

@@ -17,6 +17,8 @@ fn files<'a>(meta: &'a serde_json::Value, formats: &'a [Format]) -> RunFiles<'a>
         formats,
         steady: true,
         lines: (100.0, 1.0, 20.0),
+        events_s: &[],
+        gear_ratio: 6.0,
         figures: false,
         force: false,
     }
