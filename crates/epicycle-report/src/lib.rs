@@ -17,7 +17,7 @@ pub mod rundir;
 pub mod summary;
 
 pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
-pub use summary::{Summary, summarise, warnings};
+pub use summary::{Fact, Missing, Summary, summarise, warnings};
 
 use epicycle_analysis as an;
 use epicycle_gear::PlanetarySet;
@@ -106,8 +106,8 @@ impl CommitRun for RunDirWriter {
         // The run has built this gear set from the same parameters, so it cannot fail here.
         let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets)
             .map_err(|e| SystemError::output(dir, format!("the gear set of the run: {e}")))?;
-        let summary = summarise(rec, cfg.motor.pole_pairs as f64, &set);
-        let fc = set.carrier_speed(summary.sun_speed_rpm / 60.0);
+        let summary = summarise(rec, cfg.motor.pole_pairs as f64, &set, Some(&sc.speed));
+        let fc = set.carrier_speed(summary.sun_speed_rpm.or_nan() / 60.0);
         let warnings = warnings(rec, &summary, &set, cfg.drive.current_limit_a);
         let current_indices = rec.channel("i_a").and_then(|x| an::time_indices(x).ok());
         let rtf = sc.duration_s / wall_s.max(1e-9);
@@ -146,7 +146,7 @@ impl CommitRun for RunDirWriter {
             metadata: &meta,
             formats: &self.formats,
             steady: is_steady(sc),
-            lines: (summary.mesh_hz, fc, summary.supply_hz),
+            lines: (summary.mesh_hz.or_nan(), fc, summary.supply_hz.or_nan()),
             events_s: &events,
             gear_ratio: 1.0 / set.carrier_speed(1.0),
             figures: self.figures,

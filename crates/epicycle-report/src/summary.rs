@@ -1,36 +1,114 @@
 //! The summary of a run: steady-state figures over the last quarter of the recording.
+//! Each is the mean of its recorded channel, or derived from what was recorded where
+//! the kinematics give it (`Summary::derived` says how), or says why it is not there
+//! ([`Fact::Missing`]): never NaN.
 
+use epicycle_analysis as an;
 use epicycle_gear::PlanetarySet;
 use epicycle_system::Recording;
+use epicycle_system::scenario::Profile;
 use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// One figure of a summary: a value, or why there is none. Serialised as the number or
+/// as the reason's text (`"not recorded"`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Fact {
+    /// The value (finite).
+    Value(f64),
+    /// Why there is no value.
+    Missing(Missing),
+}
+
+/// Why a [`Fact`] has no value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Missing {
+    /// Neither its channel nor what it follows from was recorded.
+    #[serde(rename = "not recorded")]
+    NotRecorded,
+    /// Only a steady speed has it, and the reference changes over the window.
+    #[serde(rename = "not steady")]
+    NotSteady,
+}
+
+impl std::fmt::Display for Missing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Missing::NotRecorded => "not recorded",
+            Missing::NotSteady => "not steady",
+        })
+    }
+}
+
+impl Default for Fact {
+    fn default() -> Self {
+        Fact::Missing(Missing::NotRecorded)
+    }
+}
+
+impl Fact {
+    /// `v` if finite, else not recorded.
+    pub fn of(v: f64) -> Self {
+        if v.is_finite() {
+            Fact::Value(v)
+        } else {
+            Fact::Missing(Missing::NotRecorded)
+        }
+    }
+
+    /// The value, if any.
+    pub fn value(self) -> Option<f64> {
+        match self {
+            Fact::Value(v) => Some(v),
+            Fact::Missing(_) => None,
+        }
+    }
+
+    /// The value, or NaN (for arithmetic that carries "unknown" on).
+    pub fn or_nan(self) -> f64 {
+        self.value().unwrap_or(f64::NAN)
+    }
+
+    /// The value with `decimals` decimals, or the reason.
+    pub fn text(self, decimals: usize) -> String {
+        match self {
+            Fact::Value(v) => format!("{v:.decimals$}"),
+            Fact::Missing(m) => m.to_string(),
+        }
+    }
+}
 
 /// Steady-state figures of a run, over the last quarter of the recording.
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct Summary {
     /// Mean motor speed [rpm].
-    pub motor_speed_rpm: f64,
+    pub motor_speed_rpm: Fact,
     /// Mean speed reference [rpm].
-    pub speed_ref_rpm: f64,
+    pub speed_ref_rpm: Fact,
     /// Mean sun speed [rpm].
-    pub sun_speed_rpm: f64,
+    pub sun_speed_rpm: Fact,
     /// Mean carrier speed [rpm].
-    pub carrier_speed_rpm: f64,
+    pub carrier_speed_rpm: Fact,
     /// Mean supply frequency [Hz].
-    pub supply_hz: f64,
+    pub supply_hz: Fact,
     /// Slip (f_supply - N_p f_rotor) / f_supply [-].
-    pub slip: f64,
+    pub slip: Fact,
     /// Mean electromagnetic torque [N m].
-    pub torque_n_m: f64,
+    pub torque_n_m: Fact,
     /// RMS phase currents a, b, c [A].
-    pub current_rms_a: [f64; 3],
+    pub current_rms_a: [Fact; 3],
     /// RMS of the ring's fixed-frame Y acceleration about its mean [m/s^2].
-    pub vibration_rms_m_s2: f64,
-    /// Mesh frequency at the mean sun speed [Hz] (NaN over a ramp).
-    pub mesh_hz: f64,
+    pub vibration_rms_m_s2: Fact,
+    /// Mesh frequency at the mean sun speed [Hz] (not steady over a ramp).
+    pub mesh_hz: Fact,
     /// The speed reference changes over the window (a ramp or a step): the means are
     /// means over it, and slip and mesh frequency, which only a steady speed has, are not
-    /// given (NaN).
+    /// given.
     pub reference_changing: bool,
+    /// The figures not read from their own channel, by field name, with what they were
+    /// derived from (`"carrier_speed_rpm": "motor_speed_rpm through the gear ratio"`).
+    pub derived: BTreeMap<&'static str, &'static str>,
 }
 
 fn mean(x: &[f64]) -> f64 {
@@ -51,34 +129,125 @@ fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
 }
 
-/// Summary over the last quarter of `rec` (NaN for channels not recorded).
-pub fn summarise(rec: &Recording, pole_pairs: f64, set: &PlanetarySet) -> Summary {
+/// The frequency of the strongest line of `x` between `lo` and `hi` [Hz] (interpolated
+/// on a Hann spectrum), NaN when there is none.
+fn strongest_line(x: &[f64], fs: f64, lo: f64, hi: f64) -> f64 {
+    let Ok(s) = an::amplitude_spectrum(x, fs, an::Window::Hann) else {
+        return f64::NAN;
+    };
+    let k = (1..s.len())
+        .filter(|&k| (lo..=hi).contains(&s.freq_hz(k)))
+        .max_by(|&a, &b| s.amplitude[a].total_cmp(&s.amplitude[b]));
+    k.map_or(f64::NAN, |k| {
+        an::interpolate_peak(&s, k, an::Interpolation::WindowKernel).freq_hz
+    })
+}
+
+/// Summary over the last quarter of `rec`. What was not recorded is derived where the
+/// recording gives it (and said so in `derived`): the sun speed from the motor speed
+/// (their shaft's mean twist does not change in a steady state) and back, the carrier
+/// speed from the sun speed through the gear ratio and back, the mesh frequency from the
+/// sun speed, the supply frequency from the strongest line of the phase current within
+/// 30 % of N_p times the rotor frequency. The rest is [`Missing::NotRecorded`].
+/// `pole_pairs`: the motor's N_p; `speed_reference`: the run's speed reference profile
+/// [rpm] against time [s], read at the recorded instants when `speed_ref_rpm` is not
+/// recorded.
+pub fn summarise(
+    rec: &Recording,
+    pole_pairs: f64,
+    set: &PlanetarySet,
+    speed_reference: Option<&Profile>,
+) -> Summary {
     let n = rec.len();
     let from = n - n / 4;
     let tail = |name: &str| rec.channel(name).map(|c| &c[from..]).unwrap_or(&[]);
-    let w = mean(tail("motor_speed_rpm"));
-    let sun = mean(tail("sun_speed_rpm"));
-    let fe = mean(tail("f_supply"));
-    let reference = tail("speed_ref_rpm");
+    let mut derived = BTreeMap::new();
+    let from_profile: Vec<f64>;
+    let reference = match (rec.channel("speed_ref_rpm"), speed_reference) {
+        (None, Some(p)) => {
+            from_profile = rec.time()[from..].iter().map(|t| p.at(*t)).collect();
+            if !from_profile.is_empty() {
+                derived.insert("speed_ref_rpm", "the scenario's speed profile");
+            }
+            &from_profile[..]
+        }
+        _ => tail("speed_ref_rpm"),
+    };
     let (lo, hi) = reference
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(*v), hi.max(*v))
         });
     let reference_changing = hi - lo > 1.0 + 0.01 * hi.abs().max(lo.abs());
-    let steady = |v: f64| if reference_changing { f64::NAN } else { v };
+    let mut w = mean(tail("motor_speed_rpm"));
+    let mut sun = mean(tail("sun_speed_rpm"));
+    let mut carrier = mean(tail("carrier_speed_rpm"));
+    let load = mean(tail("load_speed_rpm"));
+    if !carrier.is_finite() && load.is_finite() && !reference_changing {
+        carrier = load;
+        derived.insert(
+            "carrier_speed_rpm",
+            "load_speed_rpm (their shaft's mean twist does not change)",
+        );
+    }
+    if !sun.is_finite() {
+        if w.is_finite() && !reference_changing {
+            sun = w;
+            derived.insert(
+                "sun_speed_rpm",
+                "motor_speed_rpm (their shaft's mean twist does not change)",
+            );
+        } else if carrier.is_finite() {
+            sun = set.sun_speed(carrier);
+            derived.insert("sun_speed_rpm", "the carrier speed through the gear ratio");
+        }
+    }
+    if !w.is_finite() && sun.is_finite() && !reference_changing {
+        w = sun;
+        derived.insert(
+            "motor_speed_rpm",
+            "the sun speed (their shaft's mean twist does not change)",
+        );
+    }
+    if !carrier.is_finite() && sun.is_finite() {
+        carrier = set.carrier_speed(sun);
+        derived.insert("carrier_speed_rpm", "the sun speed through the gear ratio");
+    }
+    let mut fe = mean(tail("f_supply"));
+    if !fe.is_finite() && w.is_finite() && !reference_changing {
+        let f_rot = pole_pairs * w.abs() / 60.0;
+        let ia = tail("i_a");
+        if ia.len() >= 16 && f_rot > 0.0 {
+            fe = strongest_line(ia, rec.sample_rate_hz, 0.7 * f_rot, 1.3 * f_rot + 1.0);
+            if fe.is_finite() {
+                derived.insert(
+                    "supply_hz",
+                    "the strongest line of i_a within 30 % of N_p times the rotor frequency",
+                );
+            }
+        }
+    }
+    let steady = |v: f64| {
+        if reference_changing {
+            Fact::Missing(Missing::NotSteady)
+        } else {
+            Fact::of(v)
+        }
+    };
+    let speed_ref = mean(reference);
     Summary {
-        motor_speed_rpm: w,
-        speed_ref_rpm: mean(tail("speed_ref_rpm")),
-        sun_speed_rpm: sun,
-        carrier_speed_rpm: mean(tail("carrier_speed_rpm")),
-        supply_hz: fe,
+        motor_speed_rpm: Fact::of(w),
+        speed_ref_rpm: Fact::of(speed_ref),
+        sun_speed_rpm: Fact::of(sun),
+        carrier_speed_rpm: Fact::of(carrier),
+        supply_hz: Fact::of(fe),
         slip: steady((fe - pole_pairs * w / 60.0) / fe),
-        torque_n_m: mean(tail("torque_e")),
-        current_rms_a: [rms(tail("i_a")), rms(tail("i_b")), rms(tail("i_c"))],
-        vibration_rms_m_s2: rms_about_mean(tail("ring_acc_y")),
+        torque_n_m: Fact::of(mean(tail("torque_e"))),
+        current_rms_a: ["i_a", "i_b", "i_c"].map(|c| Fact::of(rms(tail(c)))),
+        vibration_rms_m_s2: Fact::of(rms_about_mean(tail("ring_acc_y"))),
         mesh_hz: steady(set.mesh_frequency(sun / 60.0)),
         reference_changing,
+        derived,
     }
 }
 
@@ -112,7 +281,7 @@ pub fn warnings(
             "the start state is not static: the operating-point search left a force of {r:.3e} N (about 1e-6 N in the built-in cases), so the run starts with a transient of that size (large mesh errors, or a load beyond what the gearbox carries)"
         ));
     }
-    let (speed, reference) = (s.motor_speed_rpm, s.speed_ref_rpm);
+    let (speed, reference) = (s.motor_speed_rpm.or_nan(), s.speed_ref_rpm.or_nan());
     if speed.is_finite()
         && reference.is_finite()
         && (speed - reference).abs() > 0.1 * reference.abs() + 30.0
@@ -131,9 +300,12 @@ pub fn warnings(
             "the phase current reaches {peak:.1} A, above 1.5 times the current limit of {current_limit_a} A (drive.current_limit_a): the current control does not hold it (an inverter fault, or a load beyond the drive)"
         ));
     }
-    let expected = set.carrier_speed(s.sun_speed_rpm);
-    let carrier = s.carrier_speed_rpm;
-    if carrier.is_finite()
+    let expected = set.carrier_speed(s.sun_speed_rpm.or_nan());
+    let carrier = s.carrier_speed_rpm.or_nan();
+    // A derived carrier speed is the gear ratio's own: only a recorded one can be off it.
+    if !s.derived.contains_key("carrier_speed_rpm")
+        && !s.derived.contains_key("sun_speed_rpm")
+        && carrier.is_finite()
         && expected.is_finite()
         && (carrier - expected).abs() > 0.01 * expected.abs() + 1.0
     {

@@ -1,6 +1,6 @@
 //! `epicycle simulate`: run a scenario on the coupled drive chain and write a run directory.
 
-use epicycle_report::{Format, RunDirWriter, RunReport};
+use epicycle_report::{Fact, Format, RunDirWriter, RunReport};
 use epicycle_system::scenario::{BUILT_IN, SeriesPoint};
 use epicycle_system::series::{self, PlannedRun, RunEntry, Series};
 use epicycle_system::{Scenario, SystemError};
@@ -303,40 +303,47 @@ fn print_text(runs: &[RunEntry<RunReport>]) -> miette::Result<()> {
             r.samples,
             r.sample_rate_hz
         );
-        // A value whose channels were not recorded (or that the recording is too short
-        // for) is "n/a", not NaN.
-        let v = |x: f64, decimals: usize| {
-            if x.is_finite() {
-                format!("{x:.decimals$}")
+        // A value the run does not know says why ("not recorded", "not steady"); a
+        // derived one is marked with `*`, and a line says what it came from.
+        let v = |f: Fact, name: &str, decimals: usize, unit: &str| {
+            let star = if s.derived.contains_key(name) {
+                "*"
             } else {
-                "n/a".to_string()
+                ""
+            };
+            match f.value() {
+                Some(_) => format!("{}{star}{unit}", f.text(decimals)),
+                None => f.text(decimals),
             }
         };
         outln!(
-            "  last quarter{}: motor {} rpm (reference {}), carrier {} rpm",
+            "  last quarter{}: motor {} (reference {}), carrier {}",
             if s.reference_changing {
                 " (the reference changes: means over a ramp; no slip or mesh frequency)"
             } else {
                 ""
             },
-            v(s.motor_speed_rpm, 2),
-            v(s.speed_ref_rpm, 2),
-            v(s.carrier_speed_rpm, 3)
+            v(s.motor_speed_rpm, "motor_speed_rpm", 2, " rpm"),
+            v(s.speed_ref_rpm, "speed_ref_rpm", 2, " rpm"),
+            v(s.carrier_speed_rpm, "carrier_speed_rpm", 3, " rpm")
         );
         outln!(
-            "  supply {} Hz, slip {}, torque {} N m, RMS currents {} / {} / {} A",
-            v(s.supply_hz, 3),
-            v(s.slip, 4),
-            v(s.torque_n_m, 3),
-            v(s.current_rms_a[0], 3),
-            v(s.current_rms_a[1], 3),
-            v(s.current_rms_a[2], 3)
+            "  supply {}, slip {}, torque {}, RMS currents {} / {} / {}",
+            v(s.supply_hz, "supply_hz", 3, " Hz"),
+            v(s.slip, "slip", 4, ""),
+            v(s.torque_n_m, "torque_n_m", 3, " N m"),
+            v(s.current_rms_a[0], "", 3, " A"),
+            v(s.current_rms_a[1], "", 3, " A"),
+            v(s.current_rms_a[2], "", 3, " A")
         );
         outln!(
-            "  mesh frequency {} Hz, ring vibration RMS {} m/s^2",
-            v(s.mesh_hz, 2),
-            v(s.vibration_rms_m_s2, 4)
+            "  mesh frequency {}, ring vibration RMS {}",
+            v(s.mesh_hz, "mesh_hz", 2, " Hz"),
+            v(s.vibration_rms_m_s2, "vibration_rms_m_s2", 4, " m/s^2")
         );
+        for (name, how) in &s.derived {
+            outln!("  * {name} derived from {how}");
+        }
         for w in &r.warnings {
             outln!("  warning: {w}");
         }
