@@ -146,8 +146,10 @@ fn speed(p: &Path, rec: &Recording) -> Result<Option<plot::Layout>, SystemError>
     let ref_shifted: Vec<f64>;
     let (y, y_label, rs) = match offset {
         Some(o) => {
+            // The offset as labelled (the profile's 1199.9999999999995 is 1200).
+            let o = (o * 1e6).round() / 1e6;
             shifted = w.iter().map(|v| v - o).collect();
-            ref_shifted = vec![0.0; t.len()];
+            ref_shifted = rs_of(reference, o);
             (
                 &shifted[..],
                 format!("speed - {o} rpm [rpm]"),
@@ -175,6 +177,11 @@ fn speed(p: &Path, rec: &Recording) -> Result<Option<plot::Layout>, SystemError>
     plot::chart_grid(p, &fig, &[vec![c]])
         .map(Some)
         .map_err(draw_err(p))
+}
+
+/// The reference less the offset `o` (zeros without a reference channel).
+fn rs_of(reference: Option<&[f64]>, o: f64) -> Vec<f64> {
+    reference.map_or_else(Vec::new, |r| r.iter().map(|v| v - o).collect())
 }
 
 /// A waveform figure: channel, title, unit, how long its zoom is.
@@ -342,14 +349,17 @@ fn wave(
 }
 
 /// An expected line, and whether the spectrum has it: the strongest bin within
-/// `tol_hz` of `f`, found when it stands 10 dB above the median of its neighbourhood
-/// (`±30` bins without the ±4 of the line) and above `median_all + 10 dB`.
+/// `tol_hz` (at least two bins) of `f`, found when it stands 10 dB above the median of
+/// its neighbourhood (`±30` bins without the ±4 of the line) and above
+/// `median_all + 10 dB`, and no line of `others` is nearer to it (a peak between two
+/// expected lines belongs to the nearer one).
 pub fn find_line(
     freqs: &[f64],
     db: &[f64],
     f: f64,
     tol_hz: f64,
     median_all: f64,
+    others: &[f64],
 ) -> Option<(f64, f64)> {
     if !(f.is_finite() && f >= 0.0) || freqs.len() < 2 {
         return None;
@@ -369,7 +379,9 @@ pub fn find_line(
         .map(|i| db[i as usize])
         .collect();
     let local = median(&mut around);
-    (peak >= local + 10.0 && peak >= median_all + 10.0).then_some((freqs[kp as usize], peak))
+    let fp = freqs[kp as usize];
+    let nearest = others.iter().all(|o| (o - fp).abs() >= (f - fp).abs());
+    (nearest && peak >= local + 10.0 && peak >= median_all + 10.0).then_some((fp, peak))
 }
 
 fn median(v: &mut Vec<f64>) -> f64 {
@@ -418,17 +430,26 @@ fn db_spectrum(p: &Path, rec: &Recording, x: &[f64], fmax_hz: f64) -> Result<Db,
     })
 }
 
-/// Marks of `lines` (label, frequency): found or absent; the absent labels.
+/// Marks of `lines` (label, frequency): found or absent (absent ones only when
+/// `absent_too`); the absent labels. A peak nearer to another line of `lines` or of
+/// `others` [Hz] than to its own is not its own.
 fn marks(
     d: &Db,
     lines: &[(String, f64)],
+    others: &[f64],
     tol_hz: f64,
     absent_too: bool,
 ) -> (Vec<Mark>, Vec<String>) {
     let mut out = Vec::new();
     let mut absent = Vec::new();
     for (label, f) in lines {
-        match find_line(&d.freqs, &d.db, *f, tol_hz, d.median) {
+        let rest: Vec<f64> = lines
+            .iter()
+            .map(|l| l.1)
+            .filter(|g| g != f)
+            .chain(others.iter().copied())
+            .collect();
+        match find_line(&d.freqs, &d.db, *f, tol_hz, d.median, &rest) {
             Some((_, y)) => out.push(Mark {
                 x: *f,
                 label: label.clone(),
@@ -520,8 +541,10 @@ fn current_spectrum(
     .map(|(l, f)| (l.to_string(), f.abs()))
     .collect();
     let tol = 1.0;
-    let (mut m, _) = marks(&d, &harmonics, tol, false);
-    let (ms, absent) = marks(&d, &sidebands, tol, true);
+    let hf: Vec<f64> = harmonics.iter().map(|h| h.1).collect();
+    let sf: Vec<f64> = sidebands.iter().map(|h| h.1).collect();
+    let (mut m, _) = marks(&d, &harmonics, &sf, tol, false);
+    let (ms, absent) = marks(&d, &sidebands, &hf, tol, true);
     m.extend(ms);
     let mut c = Chart::new(
         "frequency [Hz]",
@@ -582,7 +605,7 @@ fn vibration_spectrum(
         Vec::new()
     };
     let tol = 0.6;
-    let (m, absent) = marks(&d, &lines, tol, true);
+    let (m, absent) = marks(&d, &lines, &[], tol, true);
     let mut top = Chart::new(
         "frequency [Hz]",
         db_label(unit),
@@ -624,7 +647,7 @@ fn vibration_spectrum(
                     (l, centre + f64::from(k) * fc)
                 })
                 .collect();
-            let (m, _) = marks(&d, &lines, 0.3 * fc, false);
+            let (m, _) = marks(&d, &lines, &[], 0.3 * fc, false);
             let mut z = Chart::new(
                 "frequency [Hz]",
                 db_label(unit),

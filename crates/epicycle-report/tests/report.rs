@@ -128,13 +128,225 @@ fn a_series_written_by_the_run_directory_writer() {
             r.point.load_n_m.unwrap()
         );
         assert_eq!(meta["parameter_source"], "<built-in defaults>");
-        assert!(r.report.summary.motor_speed_rpm > 590.0);
+        assert!(r.report.summary.motor_speed_rpm.or_nan() > 590.0);
     }
     let listed: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("series.json")).unwrap()).unwrap();
     assert_eq!(listed[0]["run"], "load-006.0Nm");
     assert_eq!(
         listed[1]["summary"]["motor_speed_rpm"],
-        report.runs[1].report.summary.motor_speed_rpm
+        serde_json::to_value(report.runs[1].report.summary.motor_speed_rpm).unwrap()
     );
+}
+
+/// A short steady run and a short run with an open switch, recorded from 0.05 s.
+fn figure_runs() -> Vec<(Scenario, Recording)> {
+    let cfg = Config::default();
+    let mut steady = Scenario::built_in("steady-1200").unwrap().unwrap();
+    steady.duration_s = 0.35;
+    steady.output.from_s = 0.05;
+    let mut fault = Scenario::built_in("switch-open").unwrap().unwrap();
+    fault.duration_s = 0.35;
+    fault.output.from_s = 0.05;
+    fault.faults[0].time = 0.2;
+    [steady, fault]
+        .into_iter()
+        .map(|s| {
+            let r = simulate(&cfg, &s, &mut |_| true).unwrap();
+            (s, r)
+        })
+        .collect()
+}
+
+#[test]
+fn run_figures_have_no_overlapping_labels_and_axes_that_span_the_record() {
+    use epicycle_gear::PlanetarySet;
+    use epicycle_report::{figures, is_steady, summarise};
+    let cfg = Config::default();
+    let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).unwrap();
+    for (sc, rec) in figure_runs() {
+        let s = summarise(&rec, cfg.motor.pole_pairs as f64, &set, Some(&sc.speed));
+        let events = epicycle_report::events_s(&sc);
+        let meta = serde_json::json!({});
+        let files = RunFiles {
+            metadata: &meta,
+            formats: &[],
+            steady: is_steady(&sc),
+            lines: (
+                s.mesh_hz.or_nan(),
+                set.carrier_speed(s.sun_speed_rpm.or_nan() / 60.0),
+                s.supply_hz.or_nan(),
+            ),
+            events_s: &events,
+            gear_ratio: 1.0 / set.carrier_speed(1.0),
+            figures: true,
+            force: false,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let mut written = Vec::new();
+        let layouts = figures::run_figures(dir.path(), &rec, &files, &mut written).unwrap();
+        let names: Vec<&str> = layouts.iter().map(|l| l.0.as_str()).collect();
+        let expected: &[&str] = if files.steady {
+            &[
+                "speed.png",
+                "current.png",
+                "torque.png",
+                "vibration.png",
+                "current_spectrum.png",
+                "vibration_spectrum.png",
+            ]
+        } else {
+            &["speed.png", "current.png", "torque.png", "vibration.png"]
+        };
+        assert_eq!(names, expected, "{}", sc.name);
+        let t = rec.time();
+        let (t0, t1) = (t[0], t[t.len() - 1]);
+        assert!(
+            (t0 - 0.05).abs() < 1e-9,
+            "the record starts at 0.05 s: {t0}"
+        );
+        for (name, l) in &layouts {
+            if let Some((a, b)) = l.overlap() {
+                panic!(
+                    "{}/{name}: `{}` {:?} overlaps `{}` {:?}",
+                    sc.name, a.text, a.rect, b.text, b.rect
+                );
+            }
+            for c in &l.charts {
+                assert!(
+                    c.unplaced.is_empty(),
+                    "{}/{name}: labels without a place: {:?}",
+                    sc.name,
+                    c.unplaced
+                );
+                // One precision per axis, and no two ticks alike.
+                for ticks in [&c.x_ticks, &c.y_ticks] {
+                    let decimals = |s: &String| s.split('.').nth(1).map_or(0, str::len);
+                    assert!(
+                        ticks.iter().all(|s| decimals(s) == decimals(&ticks[0])),
+                        "{}/{name}: {ticks:?}",
+                        sc.name
+                    );
+                    let mut u = ticks.to_vec();
+                    u.dedup();
+                    assert_eq!(&u, ticks, "{}/{name}: ticks alike", sc.name);
+                }
+                // Every text box inside the figure.
+                for tb in &l.texts {
+                    assert!(
+                        tb.rect.0 >= 0 && tb.rect.2 <= 1200 && tb.rect.1 >= 0,
+                        "{}/{name}: {tb:?}",
+                        sc.name
+                    );
+                }
+            }
+            if !name.contains("spectrum") {
+                // The first chart is the whole record: exactly its first to last sample.
+                assert_eq!(l.charts[0].x_range, (t0, t1), "{}/{name}", sc.name);
+            }
+            if name == "current.png" || name == "torque.png" || name == "vibration.png" {
+                let (z0, z1) = l.charts[1].x_range;
+                assert!(
+                    z0 >= t0 && z1 <= t1 && z1 - z0 <= 0.5 * (t1 - t0) + 1e-12,
+                    "{}/{name}: zoom {z0}..{z1}",
+                    sc.name
+                );
+                if !files.steady {
+                    assert!(
+                        z0 < 0.2 && z1 > 0.2,
+                        "{}/{name}: the zoom shows the fault at 0.2 s",
+                        sc.name
+                    );
+                }
+            }
+        }
+        if files.steady {
+            // The speed varies by far less than 1 %: the deviation from the reference.
+            let speed = std::fs::read_to_string(dir.path().join("speed.svg")).unwrap();
+            assert!(speed.contains("speed - 1200 rpm [rpm]"));
+            // f_e and the mesh lines found; the sidebands f_e +- f_m absent and said so.
+            let cs = std::fs::read_to_string(dir.path().join("current_spectrum.svg")).unwrap();
+            assert!(
+                cs.contains("expected, absent: f_e-f_m, f_e+f_m"),
+                "current spectrum note"
+            );
+            let l = &layouts
+                .iter()
+                .find(|l| l.0 == "vibration_spectrum.png")
+                .unwrap()
+                .1;
+            assert_eq!(l.charts.len(), 3, "overview and two zooms");
+            for label in ["f_m-f_c", "2f_m", "-f_c"] {
+                assert!(
+                    l.texts.iter().any(|t| t.text == label),
+                    "{label} is labelled"
+                );
+            }
+        }
+        assert!(written.iter().all(|p| p.exists()));
+    }
+}
+
+#[test]
+fn summaries_of_a_few_channels_say_what_holds_and_never_nan() {
+    use epicycle_gear::PlanetarySet;
+    use epicycle_report::{Fact, Missing, summarise};
+    let cfg = Config::default();
+    let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).unwrap();
+    let mut all = Scenario::built_in("steady-1200").unwrap().unwrap();
+    all.duration_s = 0.6;
+    all.output.from_s = 0.1;
+    let mut few = all.clone();
+    few.output.channels = vec!["i_a".into(), "motor_speed_rpm".into(), "ring_acc_y".into()];
+    let full = summarise(
+        &simulate(&cfg, &all, &mut |_| true).unwrap(),
+        cfg.motor.pole_pairs as f64,
+        &set,
+        Some(&all.speed),
+    );
+    let part = summarise(
+        &simulate(&cfg, &few, &mut |_| true).unwrap(),
+        cfg.motor.pole_pairs as f64,
+        &set,
+        Some(&few.speed),
+    );
+    assert!(full.derived.is_empty(), "{:?}", full.derived);
+    let close = |a: Fact, b: Fact, tol: f64| {
+        let (a, b) = (a.value().unwrap(), b.value().unwrap());
+        assert!((a - b).abs() <= tol, "{a} against {b}");
+    };
+    // Derived from the motor speed and the current, within what the shaft's twist and
+    // the line's interpolation leave.
+    close(part.carrier_speed_rpm, full.carrier_speed_rpm, 1e-3);
+    close(part.sun_speed_rpm, full.sun_speed_rpm, 1e-2);
+    close(part.supply_hz, full.supply_hz, 0.05);
+    close(part.speed_ref_rpm, full.speed_ref_rpm, 1e-9);
+    for k in [
+        "carrier_speed_rpm",
+        "sun_speed_rpm",
+        "supply_hz",
+        "speed_ref_rpm",
+    ] {
+        assert!(part.derived.contains_key(k), "{k} said to be derived");
+    }
+    assert_eq!(part.torque_n_m, Fact::Missing(Missing::NotRecorded));
+    assert_eq!(part.current_rms_a[1], Fact::Missing(Missing::NotRecorded));
+    let json = serde_json::to_string(&part).unwrap();
+    assert!(!json.contains("null") && !json.contains("NaN"), "{json}");
+    assert!(json.contains("\"torque_n_m\":\"not recorded\""), "{json}");
+    // A ramp: slip and mesh frequency are not steady, not NaN.
+    let mut ramp = Scenario::built_in("start-stop").unwrap().unwrap();
+    ramp.duration_s = 0.4;
+    ramp.output.channels = vec!["speed_ref_rpm".into(), "motor_speed_rpm".into()];
+    let s = summarise(
+        &simulate(&cfg, &ramp, &mut |_| true).unwrap(),
+        cfg.motor.pole_pairs as f64,
+        &set,
+        Some(&ramp.speed),
+    );
+    assert!(s.reference_changing);
+    assert_eq!(s.slip, Fact::Missing(Missing::NotSteady));
+    assert_eq!(s.mesh_hz, Fact::Missing(Missing::NotSteady));
+    let json = serde_json::to_string(&s).unwrap();
+    assert!(!json.contains("null") && !json.contains("NaN"), "{json}");
 }

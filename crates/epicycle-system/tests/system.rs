@@ -522,3 +522,18 @@ mod fuzz_scenario {
         }
     }
 }
+
+#[test]
+fn the_last_samples_are_filtered_like_the_others() {
+    // The anti-alias filter of the last outputs reaches past the end of the run: the run
+    // goes on for it, so a run's samples are those of a longer run, to the bit (the last
+    // 15 samples at 12.8 kHz were computed from a repeated last row before).
+    let cfg = Config::default();
+    let a = simulate(&cfg, &short("steady-600", 0.05), &mut |_| true).unwrap();
+    let b = simulate(&cfg, &short("steady-600", 0.06), &mut |_| true).unwrap();
+    assert_eq!(a.len(), 641);
+    for (name, x) in a.channels.iter().map(|c| c.name.clone()).zip(&a.data) {
+        let y = b.channel(&name).unwrap();
+        assert_eq!(&y[..x.len()], &x[..], "{name}");
+    }
+}
