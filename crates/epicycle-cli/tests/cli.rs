@@ -847,12 +847,18 @@ mod simulate {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let text = String::from_utf8_lossy(&o.stdout);
         assert!(
-            !text.contains("NaN") && text.contains("motor n/a rpm"),
+            !text.contains("NaN") && text.contains("motor not recorded"),
             "{text}"
         );
         let meta: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(one.join("run.json")).unwrap()).unwrap();
         assert_eq!(meta["samples"], 1);
+        // What the run does not know says so: never NaN or null.
+        let summary = meta["summary"].to_string();
+        assert!(
+            !summary.contains("null") && summary.contains("\"not recorded\""),
+            "{summary}"
+        );
         assert!(
             meta["warnings"][0]
                 .as_str()
@@ -877,13 +883,13 @@ mod simulate {
         let text = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(
-            text.contains("the reference changes") && text.contains("slip n/a"),
+            text.contains("the reference changes") && text.contains("slip not steady"),
             "{text}"
         );
         let meta: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
         assert_eq!(meta["summary"]["reference_changing"], true);
-        assert!(meta["summary"]["mesh_hz"].is_null());
+        assert_eq!(meta["summary"]["mesh_hz"], "not steady");
     }
 
     /// Write `dir/series.toml`: a 600 rpm scenario of `duration` seconds with `top` before

@@ -158,10 +158,12 @@ fn speed(p: &Path, rec: &Recording) -> Result<Option<plot::Layout>, SystemError>
         }
         None => (w, "speed [rpm]".to_string(), reference),
     };
-    let mut series = vec![Series::new("motor_speed_rpm", &t, y, Style::Line(1)).colour(TRACE)];
+    // The reference first, so that the speed is drawn over it.
+    let mut series = Vec::new();
     if let Some(r) = rs {
         series.push(Series::new("speed_ref_rpm", &t, r, Style::Line(2)).colour(REFERENCE));
     }
+    series.push(Series::new("motor_speed_rpm", &t, y, Style::Line(1)).colour(TRACE));
     let mut c = Chart::new("time [s]", y_label, series);
     c.x_range = Some(record_range(&t));
     let idx = an::time_indices(w).ok();

@@ -1,0 +1,24 @@
+#!/bin/sh
+# Regenerates the gallery of run figures in docs/gallery/ from the release binary:
+# every figure of steady-1200 (a steady run: spectra with the expected lines) and the
+# speed, current and spectrograms of switch-open (an inverter fault at 1 s), as PNG.
+#
+#   cargo build --release -p epicycle-cli && docs/gallery/make.sh
+#
+# EPICYCLE=path/to/epicycle uses another binary.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+bin=${EPICYCLE:-$root/target/release/epicycle}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+rm -f "$here"/*.png
+"$bin" simulate steady-1200 --format npz --out "$tmp/steady-1200" > /dev/null
+for f in "$tmp/steady-1200"/*.png; do
+    cp "$f" "$here/steady-1200-$(basename "$f")"
+done
+"$bin" simulate switch-open --format npz --out "$tmp/switch-open" > /dev/null
+for f in speed current current_spectrogram vibration_spectrogram; do
+    cp "$tmp/switch-open/$f.png" "$here/switch-open-$f.png"
+done
+ls -l "$here"/*.png
