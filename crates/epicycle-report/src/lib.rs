@@ -17,7 +17,7 @@ pub mod rundir;
 pub mod summary;
 
 pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
-pub use summary::{Summary, summarise, warnings};
+pub use summary::{Fact, Missing, Summary, summarise, warnings};
 
 use epicycle_analysis as an;
 use epicycle_gear::PlanetarySet;
@@ -82,6 +82,8 @@ pub struct Assessment {
     pub summary: Summary,
     /// Carrier rotation frequency at the summary's sun speed [Hz].
     pub carrier_hz: f64,
+    /// Sun speed over carrier speed (the gearbox ratio, ring fixed).
+    pub gear_ratio: f64,
     /// Indices of the phase a current (when recorded).
     pub current_indices: Option<an::TimeIndices>,
     /// What makes the results doubtful ([`warnings`]); empty for a plausible run.
@@ -99,16 +101,39 @@ pub fn assess(run: &PlannedRun, rec: &Recording) -> Result<Assessment, SystemErr
             format!("the gear set of the run: {e}"),
         )
     })?;
-    let summary = summarise(rec, cfg.motor.pole_pairs as f64, &set);
-    let carrier_hz = set.carrier_speed(summary.sun_speed_rpm / 60.0);
+    let summary = summarise(
+        rec,
+        cfg.motor.pole_pairs as f64,
+        &set,
+        Some(&run.scenario.speed),
+    );
+    let carrier_hz = set.carrier_speed(summary.sun_speed_rpm.or_nan() / 60.0);
     let warnings = warnings(rec, &summary, &set, cfg.drive.current_limit_a);
     let current_indices = rec.channel("i_a").and_then(|x| an::time_indices(x).ok());
     Ok(Assessment {
         summary,
         carrier_hz,
+        gear_ratio: 1.0 / set.carrier_speed(1.0),
         current_indices,
         warnings,
     })
+}
+
+/// The times of a scenario's events [s], in order: its inverter faults and the steps
+/// (a repeated time) of its speed reference and load.
+pub fn events_s(sc: &Scenario) -> Vec<f64> {
+    let steps = |p: &[[f64; 2]]| -> Vec<f64> {
+        p.windows(2)
+            .filter(|w| w[0][0] == w[1][0] && w[0][1] != w[1][1])
+            .map(|w| w[0][0])
+            .collect()
+    };
+    let mut e: Vec<f64> = sc.faults.iter().map(|f| f.time).collect();
+    e.extend(steps(&sc.speed.points));
+    e.extend(steps(&sc.load.torque.points));
+    e.sort_by(f64::total_cmp);
+    e.dedup();
+    e
 }
 
 impl CommitRun for RunDirWriter {
@@ -126,6 +151,7 @@ impl CommitRun for RunDirWriter {
         let Assessment {
             summary,
             carrier_hz: fc,
+            gear_ratio,
             current_indices,
             warnings,
         } = assess(run, rec)?;
@@ -160,11 +186,14 @@ impl CommitRun for RunDirWriter {
             "current_indices": current_indices,
             "warnings": warnings,
         });
+        let events = events_s(sc);
         let files = RunFiles {
             metadata: &meta,
             formats: &self.formats,
             steady: is_steady(sc),
-            lines: (summary.mesh_hz, fc, summary.supply_hz),
+            lines: (summary.mesh_hz.or_nan(), fc, summary.supply_hz.or_nan()),
+            events_s: &events,
+            gear_ratio,
             figures: self.figures,
             force: self.force,
         };
