@@ -7,16 +7,24 @@
 //! - [`summary`]: the steady-state summary of a run;
 //! - [`figures`]: the figures of a run directory and the figure helpers `epicycle analyze`
 //!   shares with it;
+//! - the studies behind `epicycle stiffness`, `modes`, `drive` and `analyze`, each a
+//!   function of the parameters and typed options returning a summary, tables of named
+//!   columns with units and a `write` of its files: [`stiffness`], [`modes`], [`drive`],
+//!   [`analyze`]; what they share (tables, errors) is in [`study`];
 //! - [`RunDirWriter`]: the [`CommitRun`] that `epicycle simulate` (and any other caller of
 //!   [`epicycle_system::series::run`]) uses to write each finished run.
 
 #![warn(missing_docs)]
 
 pub mod figures;
+pub mod modes;
 pub mod rundir;
+pub mod stiffness;
+pub mod study;
 pub mod summary;
 
 pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
+pub use study::{Column, ErrorKind, FigureFormat, StudyError, Table};
 pub use summary::{Summary, summarise, warnings};
 
 use epicycle_analysis as an;

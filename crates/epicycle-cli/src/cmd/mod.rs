@@ -67,6 +67,36 @@ pub fn load(path: Option<&Path>) -> miette::Result<Loaded> {
     }
 }
 
+/// A study's error as a diagnostic: a configuration error points into the user's file
+/// (`loaded`), an option error names the command-line flag (`flags` maps the library's
+/// option names onto the flags).
+pub fn study_error(
+    e: epicycle_report::StudyError,
+    loaded: &Loaded,
+    flags: &[(&str, &str)],
+) -> miette::Report {
+    use epicycle_report::StudyError as E;
+    match e {
+        E::Config(fe) => loaded.field_error(&fe),
+        E::Argument {
+            name,
+            value,
+            rule,
+            help,
+        } => {
+            let flag = flags
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map_or(name.as_str(), |(_, f)| f);
+            miette::miette!(help = help, "{flag} {value}: {rule}")
+        }
+        other => match other.help() {
+            Some(h) => miette::miette!(help = h.to_string(), "{other}"),
+            None => miette::miette!("{other}"),
+        },
+    }
+}
+
 /// Load the parameters only.
 pub fn load_config(path: Option<&Path>) -> miette::Result<Config> {
     Ok(load(path)?.config)

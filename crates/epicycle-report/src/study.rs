@@ -1,0 +1,251 @@
+//! What the studies ([`crate::stiffness`], [`crate::modes`], [`crate::drive`],
+//! [`crate::analyze`]) share: their numeric tables as named columns with units, their error
+//! type, and the figure formats.
+//!
+//! A study is a function of the parameters and typed options that returns a result struct:
+//! a `summary` (what `epicycle <command> --json` prints), the numeric tables
+//! ([`Table`]s of [`Column`]s, so that a caller such as a Python binding can turn any study
+//! into arrays without knowing it), and a `write` method that puts its files and figures
+//! into a directory. The command line only maps its arguments onto the options, prints the
+//! summary and renders the errors.
+
+use epicycle_params::FieldError;
+use epicycle_system::SystemError;
+use serde::Serialize;
+use std::path::Path;
+
+/// One column of a table: a name, the unit of its values and the values.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Column {
+    /// Name (the header of the column in the CSV file the study writes, where it writes one).
+    pub name: String,
+    /// Unit of the values (`""` for a pure number, `"-"` for a count or an index).
+    pub unit: String,
+    /// The values.
+    pub values: Vec<f64>,
+}
+
+impl Column {
+    /// A column `name` [`unit`] of `values`.
+    pub fn new(name: impl Into<String>, unit: impl Into<String>, values: Vec<f64>) -> Self {
+        Column {
+            name: name.into(),
+            unit: unit.into(),
+            values,
+        }
+    }
+}
+
+/// A table: columns of equal length.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table {
+    /// Name of the table (`stiffness`, `modes`, `campbell`, `signals`, `spectrum`, ...).
+    pub name: String,
+    /// The columns, all of the same length.
+    pub columns: Vec<Column>,
+}
+
+impl Table {
+    /// The column called `name`.
+    pub fn column(&self, name: &str) -> Option<&Column> {
+        self.columns.iter().find(|c| c.name == name)
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.columns.first().map_or(0, |c| c.values.len())
+    }
+}
+
+/// The kind of a [`StudyError`]: what the caller should tell its user to change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ErrorKind {
+    /// An option of the study (or the input signal) is invalid: change the call.
+    Argument,
+    /// A parameter of the configuration is invalid: change the parameter file.
+    Config,
+    /// A file cannot be read.
+    Input,
+    /// The simulation diverged.
+    Diverged,
+    /// The caller asked the study to stop.
+    Stopped,
+    /// A result file cannot be written.
+    Output,
+}
+
+/// Why a study could not be computed or written. Every study checks its options and returns
+/// one of these instead of panicking.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// An option breaks a rule.
+    #[error("{name} = {value}: {rule}")]
+    Argument {
+        /// The option, as the library names it (`speed_rpm`, `band_hz`).
+        name: String,
+        /// The value given.
+        value: String,
+        /// The rule it breaks.
+        rule: String,
+        /// How to fix it.
+        help: String,
+    },
+    /// A parameter of the configuration breaks a rule; `path` names it in the TOML file.
+    #[error("invalid value for `{}`: {}", .0.path, .0.rule)]
+    Config(FieldError),
+    /// The input signal cannot be analysed (empty, too short, not finite, ...).
+    #[error("{0}")]
+    Signal(#[from] epicycle_analysis::AnalysisError),
+    /// A signal file cannot be read.
+    #[error(transparent)]
+    Read(#[from] epicycle_io::IoError),
+    /// The simulation diverged.
+    #[error("the simulation diverged at t = {t_s:.6} s; check the parameters (gains, step)")]
+    Diverged {
+        /// Time of the last finite state [s].
+        t_s: f64,
+    },
+    /// The caller's stop flag was set.
+    #[error("stopped at t = {t_s:.6} s, before the end of the run")]
+    Stopped {
+        /// Simulated time when it stopped [s].
+        t_s: f64,
+    },
+    /// A result file cannot be written.
+    #[error(transparent)]
+    Output(#[from] SystemError),
+}
+
+impl StudyError {
+    /// What kind of error this is.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            StudyError::Argument { .. } | StudyError::Signal(_) => ErrorKind::Argument,
+            StudyError::Config(_) => ErrorKind::Config,
+            StudyError::Read(_) => ErrorKind::Input,
+            StudyError::Diverged { .. } => ErrorKind::Diverged,
+            StudyError::Stopped { .. } => ErrorKind::Stopped,
+            StudyError::Output(_) => ErrorKind::Output,
+        }
+    }
+
+    /// How to fix it, where the error knows.
+    pub fn help(&self) -> Option<&str> {
+        match self {
+            StudyError::Argument { help, .. } => Some(help),
+            StudyError::Config(e) => Some(&e.help),
+            _ => None,
+        }
+    }
+
+    /// An option error.
+    pub(crate) fn argument(
+        name: &str,
+        value: impl std::fmt::Display,
+        rule: impl Into<String>,
+        help: impl Into<String>,
+    ) -> Self {
+        StudyError::Argument {
+            name: name.into(),
+            value: value.to_string(),
+            rule: rule.into(),
+            help: help.into(),
+        }
+    }
+
+    /// A file that could not be written.
+    pub(crate) fn output(path: &Path, message: impl std::fmt::Display) -> Self {
+        StudyError::Output(SystemError::output(path, message))
+    }
+}
+
+impl From<epicycle_drive::DriveError> for StudyError {
+    /// A drive parameter error is a configuration error; a fault specification or a
+    /// combination the drive does not model is an argument error.
+    fn from(e: epicycle_drive::DriveError) -> Self {
+        use epicycle_drive::DriveError as D;
+        match e {
+            D::Invalid { path, rule, help } => StudyError::Config(FieldError { path, rule, help }),
+            D::FaultSpec { item, reason } => StudyError::argument(
+                "faults",
+                item,
+                reason,
+                "write faults as LEG-SWITCH@TIME, comma-separated, e.g. `a-lower@1.0,b-arm@2.5`",
+            ),
+            D::Unsupported(m) => StudyError::argument(
+                "supply",
+                "",
+                m,
+                "choose a supply and fault combination the drive models",
+            ),
+        }
+    }
+}
+
+/// A figure format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FigureFormat {
+    /// Portable Network Graphics.
+    Png,
+    /// Scalable Vector Graphics.
+    Svg,
+}
+
+impl FigureFormat {
+    /// The file extension.
+    pub fn ext(self) -> &'static str {
+        match self {
+            FigureFormat::Png => "png",
+            FigureFormat::Svg => "svg",
+        }
+    }
+}
+
+/// The first rule `cfg` breaks, as a configuration error (a `Config` built in code has
+/// not been through the checks of a parsed file).
+pub(crate) fn check_config(cfg: &epicycle_params::Config) -> Result<(), StudyError> {
+    match cfg.check().into_iter().next() {
+        Some(e) => Err(StudyError::Config(e)),
+        None => Ok(()),
+    }
+}
+
+/// Create `dir` and its parents.
+pub(crate) fn create_dir(dir: &Path) -> Result<(), StudyError> {
+    std::fs::create_dir_all(dir).map_err(|e| StudyError::output(dir, e))
+}
+
+/// Write `text` to `path`.
+pub(crate) fn write_text(path: &Path, text: &str) -> Result<(), StudyError> {
+    std::fs::write(path, text).map_err(|e| StudyError::output(path, e))
+}
+
+/// A finite number, else an argument error.
+pub(crate) fn finite(name: &str, v: f64, unit: &str) -> Result<f64, StudyError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(StudyError::argument(
+            name,
+            v,
+            format!("must be a finite number of {unit}"),
+            format!("give {name} in {unit}"),
+        ))
+    }
+}
+
+/// A finite positive number, else an argument error.
+pub(crate) fn positive(name: &str, v: f64, unit: &str) -> Result<f64, StudyError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(StudyError::argument(
+            name,
+            v,
+            format!("must be a positive number of {unit}"),
+            format!("give {name} in {unit}, greater than zero"),
+        ))
+    }
+}
