@@ -123,6 +123,25 @@ impl Harness {
         h: f64,
         dt_rec: f64,
     ) -> (Vec<Sample>, epicycle_solver::Stats) {
+        self.run_until(
+            w0,
+            t_end,
+            h,
+            dt_rec,
+            &std::sync::atomic::AtomicBool::new(false),
+        )
+    }
+
+    /// [`Harness::run`] that ends early, after the sample under way, once `stop` is set
+    /// (checked at every recorded sample); the samples so far are returned.
+    pub fn run_until(
+        &mut self,
+        w0: f64,
+        t_end: f64,
+        h: f64,
+        dt_rec: f64,
+        stop: &std::sync::atomic::AtomicBool,
+    ) -> (Vec<Sample>, epicycle_solver::Stats) {
         let mut x = self.start(w0);
         let mut rk = Rk4::new(DIM, DriveChain::N_GUARDS, h);
         let n = (t_end / dt_rec).round().max(1.0) as usize;
@@ -136,6 +155,9 @@ impl Harness {
                 break;
             }
             out.push(self.sample(t, &x));
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                break;
+            }
         }
         (out, rk.stats)
     }

@@ -16,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+pub mod drive;
 pub mod figures;
 pub mod modes;
 pub mod rundir;

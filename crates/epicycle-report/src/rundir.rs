@@ -82,52 +82,84 @@ pub fn write_run_dir(
     rec: &Recording,
     files: &RunFiles,
 ) -> Result<Vec<PathBuf>, SystemError> {
+    let set = signal_set(rec);
+    write_signal_dir(
+        dir,
+        &set,
+        files.metadata,
+        files.formats,
+        files.force,
+        |tmp, written| {
+            if files.figures {
+                crate::figures::run_figures(tmp, rec, files, written)?;
+            }
+            Ok(())
+        },
+    )
+}
+
+/// Write a complete directory at `dir` of the signals `set` (one file per format, named
+/// `signals.<format>`), `run.json` (`metadata`) and what `extra` adds into the temporary
+/// directory it is given (figures); returns the files. Replaces only what
+/// `epicycle_system::output::check_replaceable` allows unless `force`, and is complete or
+/// absent.
+pub fn write_signal_dir(
+    dir: &Path,
+    set: &SignalSet,
+    metadata: &serde_json::Value,
+    formats: &[Format],
+    force: bool,
+    extra: impl FnOnce(&Path, &mut Vec<PathBuf>) -> Result<(), SystemError>,
+) -> Result<Vec<PathBuf>, SystemError> {
     let parent = output::parent_of(dir);
     std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
-    output::check_replaceable(dir, files.force)?;
+    output::check_replaceable(dir, force)?;
     let tmp = output::beside(dir, "partial");
     if tmp.exists() {
         let _ = std::fs::remove_dir_all(&tmp);
     }
     std::fs::create_dir(&tmp).map_err(|e| SystemError::output(&tmp, e))?;
-    let written = match fill(&tmp, rec, files) {
+    let written = match fill(&tmp, set, metadata, formats).and_then(|mut w| {
+        extra(&tmp, &mut w)?;
+        Ok(w)
+    }) {
         Ok(w) => w,
         Err(e) => {
             let _ = std::fs::remove_dir_all(&tmp);
             return Err(e);
         }
     };
-    output::commit(&tmp, dir, files.force)?;
+    output::commit(&tmp, dir, force)?;
     Ok(written
         .into_iter()
         .filter_map(|p| p.file_name().map(|n| dir.join(n)))
         .collect())
 }
 
-fn fill(tmp: &Path, rec: &Recording, files: &RunFiles) -> Result<Vec<PathBuf>, SystemError> {
-    let set = signal_set(rec);
+fn fill(
+    tmp: &Path,
+    set: &SignalSet,
+    metadata: &serde_json::Value,
+    formats: &[Format],
+) -> Result<Vec<PathBuf>, SystemError> {
     let mut written = Vec::new();
-    for f in files.formats {
+    for f in formats {
         let p = tmp.join(match f {
             Format::Csv => "signals.csv",
             Format::Npz => "signals.npz",
             Format::Mat => "signals.mat",
         });
         match f {
-            Format::Csv => epicycle_io::csv::write_csv(&p, &set),
-            Format::Npz => epicycle_io::npz::write_npz_signals(&p, &set),
-            Format::Mat => epicycle_io::mat::write_mat_signals(&p, &set),
+            Format::Csv => epicycle_io::csv::write_csv(&p, set),
+            Format::Npz => epicycle_io::npz::write_npz_signals(&p, set),
+            Format::Mat => epicycle_io::mat::write_mat_signals(&p, set),
         }
         .map_err(|e| SystemError::output(&p, e))?;
         written.push(p);
     }
     let p = tmp.join("run.json");
-    let text =
-        serde_json::to_string_pretty(files.metadata).map_err(|e| SystemError::output(&p, e))?;
+    let text = serde_json::to_string_pretty(metadata).map_err(|e| SystemError::output(&p, e))?;
     std::fs::write(&p, text + "\n").map_err(|e| SystemError::output(&p, e))?;
     written.push(p);
-    if files.figures {
-        crate::figures::run_figures(tmp, rec, files, &mut written)?;
-    }
     Ok(written)
 }

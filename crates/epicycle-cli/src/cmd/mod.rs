@@ -88,7 +88,11 @@ pub fn study_error(
                 .iter()
                 .find(|(n, _)| *n == name)
                 .map_or(name.as_str(), |(_, f)| f);
-            miette::miette!(help = help, "{flag} {value}: {rule}")
+            if value.is_empty() {
+                miette::miette!(help = help, "{flag}: {rule}")
+            } else {
+                miette::miette!(help = help, "{flag} {value}: {rule}")
+            }
         }
         other => match other.help() {
             Some(h) => miette::miette!(help = h.to_string(), "{other}"),
@@ -127,16 +131,6 @@ pub fn emit<T: serde::Serialize>(
         out!("{}", text(value));
     }
     Ok(())
-}
-
-/// Create an output directory (and its parents).
-pub fn create_dir(dir: &Path) -> miette::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| {
-        miette::miette!(
-            "cannot create the output directory `{}`: {e}",
-            dir.display()
-        )
-    })
 }
 
 /// A size in bytes for `--max-memory` (`4G`, `512M`, bytes).
