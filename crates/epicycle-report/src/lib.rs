@@ -16,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+pub mod analyze;
 pub mod drive;
 pub mod figures;
 pub mod modes;

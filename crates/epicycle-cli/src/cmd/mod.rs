@@ -101,11 +101,6 @@ pub fn study_error(
     }
 }
 
-/// Load the parameters only.
-pub fn load_config(path: Option<&Path>) -> miette::Result<Config> {
-    Ok(load(path)?.config)
-}
-
 /// Write to standard output (see [`outln!`]).
 pub fn write_stdout(args: std::fmt::Arguments) -> miette::Result<()> {
     use std::io::Write;

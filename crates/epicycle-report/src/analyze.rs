@@ -1,0 +1,937 @@
+//! The analysis study (`epicycle analyze`): time indices, spectrum and its strongest peaks,
+//! the expected lines of the gear set matched to the peaks (one table for the kind of
+//! signal: motor current or vibration), envelope spectrum, STFT, and their figures.
+
+use crate::figures::{self, db_label};
+use crate::study::{Column, FigureFormat, StudyError, Table, create_dir, positive};
+use epicycle_analysis as an;
+use epicycle_io as eio;
+use epicycle_params::Config;
+use epicycle_plot as plot;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// The default match tolerance of an expected line, in resolution bins (`fs / samples`):
+/// the main-lobe half width of the Hann window, within which a peak is the line itself.
+pub const TOLERANCE_BINS: f64 = 2.0;
+/// Mesh harmonics n of the line tables (n f_m).
+pub const MESH_HARMONICS: u32 = 3;
+/// Sideband orders k of the line tables (f_e ± k f_r, n f_m ± k f_c, f_e ± k f_fault).
+pub const SIDEBAND_ORDERS: u32 = 2;
+/// Harmonics of the supply frequency in the current table (k f_e).
+pub const SUPPLY_HARMONICS: u32 = 3;
+/// Most peaks a caller may ask for.
+pub const MAX_PEAKS: usize = 10_000;
+
+/// Which kind of signal the line table is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SignalKind {
+    /// A motor current: supply harmonics, its sidebands of the rotor, mesh and fault
+    /// frequencies.
+    Current,
+    /// A vibration (or any mechanical quantity): rotation, mesh harmonics, their carrier
+    /// sidebands and the fault frequencies.
+    Vibration,
+}
+
+impl SignalKind {
+    /// The kind of a channel from its unit (`A`: current) or, without one, its name
+    /// (`i_...`: current); anything else is taken for a vibration.
+    pub fn of(name: &str, unit: &str) -> Self {
+        if unit == "A" || (unit.is_empty() && name.starts_with("i_")) {
+            SignalKind::Current
+        } else {
+            SignalKind::Vibration
+        }
+    }
+}
+
+/// The gear set and motor the expected lines come from, and the operating point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KinematicsOptions {
+    /// Speed of the sun (motor) shaft [rpm].
+    pub rpm: f64,
+    /// Supply (stator) frequency [Hz], for the current lines.
+    pub supply_hz: Option<f64>,
+    /// Slip [-] (with `pole_pairs`, gives the supply frequency when `supply_hz` is `None`).
+    pub slip: Option<f64>,
+    /// Match tolerance [Hz] (`None`: [`TOLERANCE_BINS`] resolution bins).
+    pub tolerance_hz: Option<f64>,
+    /// Table for this kind of signal (`None`: from the channel, [`SignalKind::of`]).
+    pub signal_kind: Option<SignalKind>,
+    /// Tooth counts and planets.
+    pub teeth: an::GearTeeth,
+    /// Motor pole pairs.
+    pub pole_pairs: u32,
+    /// Sun bearing: rolling elements and cage turns per shaft turn [-] (`None`: no bearing
+    /// lines).
+    pub bearing: Option<(u32, f64)>,
+}
+
+impl KinematicsOptions {
+    /// The gear set, motor and sun bearing of `cfg` at `rpm`.
+    pub fn from_config(cfg: &Config, rpm: f64) -> Self {
+        KinematicsOptions {
+            rpm,
+            supply_hz: None,
+            slip: None,
+            tolerance_hz: None,
+            signal_kind: None,
+            teeth: an::GearTeeth {
+                sun: cfg.gear.sun.teeth,
+                planet: cfg.gear.planet.teeth,
+                ring: cfg.gear.ring.teeth,
+                planets: cfg.planets.count,
+            },
+            pole_pairs: cfg.motor.pole_pairs,
+            bearing: epicycle_planetary::HertzBearing::from_params(&cfg.sun_bearing)
+                .map(|b| (cfg.sun_bearing.balls, b.cage_ratio)),
+        }
+    }
+}
+
+/// Options of the analysis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalyzeOptions {
+    /// Window of the spectra.
+    pub window: an::Window,
+    /// Analysis band [Hz]: zoomed (chirp-z) spectrum and peak search in the band, and the
+    /// band-pass of the envelope.
+    pub band_hz: Option<(f64, f64)>,
+    /// Compute the envelope spectrum.
+    pub envelope: bool,
+    /// Compute the short-time Fourier transform.
+    pub stft: bool,
+    /// STFT frame length [samples] (`None`: about 0.25 s, a power of two).
+    pub segment: Option<usize>,
+    /// Number of strongest peaks to list (at most [`MAX_PEAKS`]).
+    pub peaks: usize,
+    /// The expected lines (`None`: no line table).
+    pub kinematics: Option<KinematicsOptions>,
+}
+
+impl Default for AnalyzeOptions {
+    fn default() -> Self {
+        AnalyzeOptions {
+            window: an::Window::Hann,
+            band_hz: None,
+            envelope: false,
+            stft: false,
+            segment: None,
+            peaks: 10,
+            kinematics: None,
+        }
+    }
+}
+
+/// A peak as reported.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeakOut {
+    /// Frequency [Hz].
+    pub freq_hz: f64,
+    /// Amplitude [signal unit].
+    pub amplitude: f64,
+    /// Amplitude [dB re 1 signal unit].
+    pub amplitude_db: f64,
+}
+
+impl From<&an::Peak> for PeakOut {
+    fn from(p: &an::Peak) -> Self {
+        PeakOut {
+            freq_hz: p.freq_hz,
+            amplitude: p.amplitude,
+            amplitude_db: p.amplitude_db(1.0),
+        }
+    }
+}
+
+/// Bearing defect frequencies of the sun bearing (inner ring on the sun, outer fixed).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BearingLines {
+    /// Cage (fundamental train) frequency [Hz].
+    pub cage_hz: f64,
+    /// Ball pass frequency, outer race [Hz] (also the varying-compliance frequency).
+    pub outer_race_hz: f64,
+    /// Ball pass frequency, inner race [Hz].
+    pub inner_race_hz: f64,
+}
+
+/// The expected lines and their match.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Kinematics {
+    /// Sun speed [rpm].
+    pub rpm: f64,
+    /// The characteristic frequencies.
+    pub table: an::FrequencyTable,
+    /// Sun bearing defect frequencies, when the bearing is modelled.
+    pub bearing: Option<BearingLines>,
+    /// Which table `matches` is.
+    pub signal_kind: SignalKind,
+    /// Match tolerance [Hz].
+    pub tolerance_hz: f64,
+    /// Lines found.
+    pub found: usize,
+    /// Lines expected (in the analysed band).
+    pub expected: usize,
+    /// One row per line, each frequency once, lowest first.
+    pub matches: Vec<an::LineMatch>,
+    /// What the table lacks and why (empty: nothing).
+    pub note: String,
+}
+
+/// STFT dimensions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StftOut {
+    /// Frame length [samples].
+    pub segment_len: usize,
+    /// Hop [samples].
+    pub hop: usize,
+    /// Frames.
+    pub frames: usize,
+    /// Line spacing [Hz].
+    pub df_hz: f64,
+}
+
+/// What `epicycle analyze --json` prints.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AnalyzeReport {
+    /// The file analysed (empty for an array).
+    pub file: String,
+    /// Channel analysed.
+    pub channel: String,
+    /// Its unit (empty: unknown).
+    pub unit: String,
+    /// The channels of the file.
+    pub channels: Vec<String>,
+    /// Sampling rate [Hz].
+    pub fs_hz: f64,
+    /// Samples.
+    pub samples: usize,
+    /// Duration [s].
+    pub duration_s: f64,
+    /// Window.
+    pub window: an::Window,
+    /// Resolution `fs / samples` [Hz].
+    pub resolution_hz: f64,
+    /// Analysis band [Hz].
+    pub band_hz: Option<(f64, f64)>,
+    /// Time-domain indices.
+    pub indices: an::TimeIndices,
+    /// Strongest peaks.
+    pub peaks: Vec<PeakOut>,
+    /// Expected lines.
+    pub kinematics: Option<Kinematics>,
+    /// Strongest envelope-spectrum peaks.
+    pub envelope_peaks: Option<Vec<PeakOut>>,
+    /// STFT dimensions.
+    pub stft: Option<StftOut>,
+    /// Figures written by [`Analysis::write`].
+    pub figures: Vec<String>,
+}
+
+/// The result of [`analyze`].
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// The summary.
+    pub summary: AnalyzeReport,
+    /// The signal analysed.
+    pub signal: eio::Signal,
+    /// The spectrum of peaks and figure (the zoom over the band, else the full one).
+    pub spectrum: an::Spectrum,
+    /// Envelope spectrum.
+    pub envelope: Option<an::Spectrum>,
+    /// STFT.
+    pub stft: Option<an::Stft>,
+}
+
+/// Analyse channel `channel` (`None`: the first) of the signal file `path`; `fs_hz` is
+/// needed for files without a time base (MAT, CSV without a time column).
+pub fn analyze_file(
+    path: &Path,
+    channel: Option<&str>,
+    fs_hz: Option<f64>,
+    opts: &AnalyzeOptions,
+) -> Result<Analysis, StudyError> {
+    let set = eio::read_signals(path, fs_hz)?;
+    let sig = set.channel(channel, path)?.clone();
+    let mut a = analyze_signal(&sig, opts)?;
+    a.summary.file = path.display().to_string();
+    a.summary.channels = set.names();
+    Ok(a)
+}
+
+/// Analyse the samples `x` taken at `fs_hz` (a channel `signal` without unit).
+pub fn analyze(x: &[f64], fs_hz: f64, opts: &AnalyzeOptions) -> Result<Analysis, StudyError> {
+    let sig = eio::Signal {
+        name: "signal".into(),
+        unit: String::new(),
+        fs_hz,
+        samples: x.to_vec(),
+    };
+    analyze_signal(&sig, opts)
+}
+
+/// Analyse `sig` (its name and unit label the figures and choose the line table).
+pub fn analyze_signal(sig: &eio::Signal, opts: &AnalyzeOptions) -> Result<Analysis, StudyError> {
+    let fs = positive("fs_hz", sig.fs_hz, "Hz")?;
+    let x = &sig.samples;
+    if let Some((lo, hi)) = opts.band_hz {
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+            return Err(StudyError::argument(
+                "band_hz",
+                format!("{lo}:{hi}"),
+                "need 0 <= LO < HI, both finite",
+                "give the band as LO:HI in Hz, e.g. 100:2000",
+            ));
+        }
+        if hi > fs / 2.0 {
+            return Err(StudyError::argument(
+                "band_hz",
+                format!("{lo}:{hi}"),
+                format!(
+                    "the upper edge {hi} Hz is above the Nyquist frequency {} Hz",
+                    fs / 2.0
+                ),
+                format!(
+                    "keep the band below {} Hz (half the sampling rate)",
+                    fs / 2.0
+                ),
+            ));
+        }
+    }
+    if opts.peaks > MAX_PEAKS {
+        return Err(StudyError::argument(
+            "peaks",
+            opts.peaks,
+            format!("at most {MAX_PEAKS} peaks"),
+            "list fewer peaks, e.g. 10",
+        ));
+    }
+    if let Some(k) = &opts.kinematics {
+        positive("rpm", k.rpm, "rpm")?;
+        if let Some(f) = k.supply_hz {
+            positive("supply_hz", f, "Hz")?;
+        }
+        if let Some(t) = k.tolerance_hz {
+            positive("tolerance_hz", t, "Hz")?;
+        }
+    }
+    let indices = an::time_indices(x)?;
+    let full = an::amplitude_spectrum_with(
+        x,
+        fs,
+        &an::SpectrumOptions {
+            window: opts.window,
+            n_fft: None,
+            remove_mean: true,
+        },
+    )?;
+    // the spectrum used for peaks and the figure: the zoom over the band, else the full one
+    let spec = match opts.band_hz {
+        Some((lo, hi)) => {
+            let pts =
+                (((hi - lo) / full.resolution_hz * 4.0).ceil() as usize + 1).clamp(64, 40_001);
+            let mean = indices.mean;
+            let xc: Vec<f64> = x.iter().map(|v| v - mean).collect();
+            an::zoom_spectrum(&xc, fs, opts.window, lo, hi, pts)?
+        }
+        None => full,
+    };
+    let peaks = an::find_peaks(
+        &spec,
+        &an::PeakOptions {
+            max_peaks: opts.peaks,
+            band_hz: opts.band_hz,
+            ..Default::default()
+        },
+    );
+    let kin = match &opts.kinematics {
+        None => None,
+        Some(k) => Some(kinematics(k, sig, &spec)?),
+    };
+    let env = if opts.envelope {
+        let s = an::envelope_spectrum(
+            x,
+            fs,
+            &an::EnvelopeOptions {
+                band: opts.band_hz,
+                window: opts.window,
+            },
+        )?;
+        let p = an::find_peaks(
+            &s,
+            &an::PeakOptions {
+                max_peaks: opts.peaks,
+                ..Default::default()
+            },
+        );
+        Some((s, p))
+    } else {
+        None
+    };
+    let stft = if opts.stft {
+        let seg = match opts.segment {
+            Some(s) => s,
+            None => ((fs * 0.25).round().min(1e12) as usize)
+                .next_power_of_two()
+                .min(prev_pow2(x.len() / 4))
+                .max(16),
+        };
+        let opt = an::StftOptions::with_overlap(opts.window, seg, 0.75)?;
+        Some((an::stft::stft(x, fs, &opt)?, opt))
+    } else {
+        None
+    };
+    let summary = AnalyzeReport {
+        file: String::new(),
+        channel: sig.name.clone(),
+        unit: sig.unit.clone(),
+        channels: vec![sig.name.clone()],
+        fs_hz: fs,
+        samples: x.len(),
+        duration_s: sig.duration_s(),
+        window: opts.window,
+        resolution_hz: spec.resolution_hz,
+        band_hz: opts.band_hz,
+        indices,
+        peaks: peaks.iter().map(PeakOut::from).collect(),
+        kinematics: kin,
+        envelope_peaks: env
+            .as_ref()
+            .map(|(_, p)| p.iter().map(PeakOut::from).collect()),
+        stft: stft.as_ref().map(|(s, o)| StftOut {
+            segment_len: o.segment_len,
+            hop: o.hop,
+            frames: s.n_frames(),
+            df_hz: s.df_hz,
+        }),
+        figures: Vec::new(),
+    };
+    Ok(Analysis {
+        summary,
+        signal: sig.clone(),
+        spectrum: spec,
+        envelope: env.map(|e| e.0),
+        stft: stft.map(|s| s.0),
+    })
+}
+
+fn prev_pow2(n: usize) -> usize {
+    if n == 0 {
+        0
+    } else {
+        1 << (usize::BITS - 1 - n.leading_zeros())
+    }
+}
+
+/// `k sym` (`sym` for k = 1).
+fn term(k: u32, sym: &str) -> String {
+    if k == 1 {
+        sym.to_string()
+    } else {
+        format!("{k} {sym}")
+    }
+}
+
+/// The expected lines of a signal of `kind` at the operating point `t`: each frequency
+/// once (lines that coincide share a row, their names joined by ` = `), lowest first.
+/// Differences are written the way round that is positive (`f_m - f_e` when `f_m > f_e`).
+pub fn line_table(t: &an::FrequencyTable, kind: SignalKind) -> Vec<an::ExpectedLine> {
+    use an::LineKind as K;
+    let mut v: Vec<an::ExpectedLine> = Vec::new();
+    let mut push = |name: String, f: f64, kind: K| {
+        if f.is_finite() && f > 1e-9 {
+            v.push(an::ExpectedLine {
+                name,
+                freq_hz: f,
+                kind,
+            });
+        }
+    };
+    // a sum and the positive difference of a carrier `a` and an offset `b`
+    let pair =
+        |a: (String, f64), b: (String, f64), kind: K, push: &mut dyn FnMut(String, f64, K)| {
+            push(format!("{} + {}", a.0, b.0), a.1 + b.1, kind);
+            if a.1 >= b.1 {
+                push(format!("{} - {}", a.0, b.0), a.1 - b.1, kind);
+            } else {
+                push(format!("{} - {}", b.0, a.0), b.1 - a.1, kind);
+            }
+        };
+    let faults = [
+        ("f_sun,fault", t.sun_fault_hz),
+        ("f_planet,fault", t.planet_fault_hz),
+        ("f_ring,fault", t.ring_fault_hz),
+    ];
+    match kind {
+        SignalKind::Current => {
+            if let Some(fe) = t.supply_hz {
+                for k in 1..=SUPPLY_HARMONICS {
+                    push(term(k, "f_e"), k as f64 * fe, K::Supply);
+                }
+                let e = ("f_e".to_string(), fe);
+                for k in 1..=SIDEBAND_ORDERS {
+                    let r = (term(k, "f_sun"), k as f64 * t.sun_hz);
+                    pair(e.clone(), r, K::CurrentSideband, &mut push);
+                }
+                for n in 1..=MESH_HARMONICS {
+                    let m = (term(n, "f_m"), n as f64 * t.mesh_hz);
+                    pair(e.clone(), m, K::CurrentSideband, &mut push);
+                }
+                for (name, f) in faults {
+                    for k in 1..=SIDEBAND_ORDERS {
+                        pair(
+                            e.clone(),
+                            (term(k, name), k as f64 * f),
+                            K::CurrentSideband,
+                            &mut push,
+                        );
+                    }
+                }
+            }
+        }
+        SignalKind::Vibration => {
+            push("f_sun".into(), t.sun_hz, K::Rotation);
+            push("f_carrier".into(), t.carrier_hz, K::Rotation);
+            push(
+                "f_planet (relative to the carrier)".into(),
+                t.planet_relative_hz.abs(),
+                K::Rotation,
+            );
+            push("f_planet_pass".into(), t.planet_pass_hz, K::Rotation);
+            for n in 1..=MESH_HARMONICS {
+                let m = (term(n, "f_m"), n as f64 * t.mesh_hz);
+                push(m.0.clone(), m.1, K::Mesh);
+                for k in 1..=SIDEBAND_ORDERS {
+                    let c = (term(k, "f_c"), k as f64 * t.carrier_hz);
+                    pair(m.clone(), c, K::VibrationSideband, &mut push);
+                }
+            }
+            for (name, f) in faults {
+                push(name.into(), f, K::Fault);
+            }
+            push("2 f_planet,fault".into(), t.planet_fault_both_hz, K::Fault);
+        }
+    }
+    v.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+    let mut out: Vec<an::ExpectedLine> = Vec::with_capacity(v.len());
+    for l in v {
+        match out.last_mut() {
+            Some(p) if (l.freq_hz - p.freq_hz).abs() <= 1e-9 * l.freq_hz.max(1.0) => {
+                if !p.name.split(" = ").any(|n| n == l.name) {
+                    p.name = format!("{} = {}", p.name, l.name);
+                }
+            }
+            _ => out.push(l),
+        }
+    }
+    out
+}
+
+fn kinematics(
+    k: &KinematicsOptions,
+    sig: &eio::Signal,
+    spec: &an::Spectrum,
+) -> Result<Kinematics, StudyError> {
+    let sun_hz = k.rpm / 60.0;
+    let supply = match (k.supply_hz, k.slip) {
+        (Some(f), _) => Some(f),
+        (None, Some(s)) => Some(an::supply_from_slip(sun_hz, k.pole_pairs, s)?),
+        (None, None) => None,
+    };
+    let table = an::frequency_table(k.teeth, sun_hz, supply)?;
+    let kind = k
+        .signal_kind
+        .unwrap_or_else(|| SignalKind::of(&sig.name, &sig.unit));
+    let lines = line_table(&table, kind);
+    let tol = k
+        .tolerance_hz
+        .unwrap_or(TOLERANCE_BINS * spec.resolution_hz);
+    let f_hi = lines.iter().map(|l| l.freq_hz).fold(0.0, f64::max) + tol;
+    let many = an::find_peaks(
+        spec,
+        &an::PeakOptions {
+            max_peaks: 2000,
+            band_hz: Some((spec.f0_hz + 0.5 * spec.df_hz, f_hi)),
+            ..Default::default()
+        },
+    );
+    let lo = spec.f0_hz;
+    let hi = spec.freq_hz(spec.len().saturating_sub(1));
+    let lines: Vec<an::ExpectedLine> = lines
+        .into_iter()
+        .filter(|l| l.freq_hz >= lo && l.freq_hz <= hi)
+        .collect();
+    let matches = an::match_lines(&lines, &many, tol, 1.0);
+    let note = if kind == SignalKind::Current && supply.is_none() {
+        "a current's lines are sidebands of the supply frequency: give it (supply or slip)"
+            .to_string()
+    } else {
+        String::new()
+    };
+    Ok(Kinematics {
+        rpm: k.rpm,
+        table,
+        bearing: k.bearing.map(|(balls, cage)| BearingLines {
+            cage_hz: cage * sun_hz,
+            outer_race_hz: balls as f64 * cage * sun_hz,
+            inner_race_hz: balls as f64 * (1.0 - cage) * sun_hz,
+        }),
+        signal_kind: kind,
+        tolerance_hz: tol,
+        found: matches.iter().filter(|m| m.found).count(),
+        expected: matches.len(),
+        matches,
+        note,
+    })
+}
+
+/// The label of a dB axis: re 1 of the signal's unit, or saying the unit is unknown.
+fn db_axis(unit: &str) -> String {
+    if unit.is_empty() {
+        "amplitude [dB re 1 signal unit; the file names none]".into()
+    } else {
+        db_label(unit)
+    }
+}
+
+impl Analysis {
+    /// The tables: `spectrum` (frequency, amplitude) and, when computed, `envelope`.
+    pub fn tables(&self) -> Vec<Table> {
+        let unit = &self.signal.unit;
+        let spec = |name: &str, s: &an::Spectrum| Table {
+            name: name.into(),
+            columns: vec![
+                Column::new("frequency_hz", "Hz", s.frequencies_hz()),
+                Column::new("amplitude", unit.clone(), s.amplitude.clone()),
+            ],
+        };
+        let mut t = vec![spec("spectrum", &self.spectrum)];
+        if let Some(e) = &self.envelope {
+            t.push(spec("envelope", e));
+        }
+        t
+    }
+
+    /// Draw the figures into `dir` (created if needed) in each of `formats`: waveform,
+    /// spectrum (expected lines marked), envelope spectrum (fault and bearing lines marked)
+    /// and spectrogram when computed; recorded in the summary and returned.
+    pub fn write(
+        &mut self,
+        dir: &Path,
+        formats: &[FigureFormat],
+    ) -> Result<Vec<String>, StudyError> {
+        create_dir(dir)?;
+        let mut files = Vec::new();
+        for f in formats {
+            self.draw(dir, f.ext(), &mut files)?;
+        }
+        self.summary.figures = files.clone();
+        Ok(files)
+    }
+
+    fn draw(&self, dir: &Path, ext: &str, figures: &mut Vec<String>) -> Result<(), StudyError> {
+        let sig = &self.signal;
+        let spec = &self.spectrum;
+        let kin = self.summary.kinematics.as_ref();
+        let name = &sig.name;
+        let unit = if sig.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", sig.unit)
+        };
+        let out = |p: &PathBuf, e: plot::PlotError| StudyError::output(p, e);
+        let mut push = |p: PathBuf| figures.push(p.display().to_string());
+
+        let p = dir.join(format!("waveform.{ext}"));
+        plot::waveform(
+            &p,
+            &plot::Figure::new(
+                format!("Waveform: {name}"),
+                "time [s]",
+                format!("{name}{unit}"),
+            ),
+            sig.fs_hz,
+            &sig.samples,
+        )
+        .map_err(|e| out(&p, e))?;
+        push(p);
+
+        let markers: Vec<plot::Marker> = kin
+            .map(|k| {
+                k.matches
+                    .iter()
+                    .filter(|m| match k.signal_kind {
+                        // the supply harmonics and its mesh sidebands
+                        SignalKind::Current => {
+                            m.kind == an::LineKind::Supply
+                                || (m.name.contains("f_m") && !m.name.contains(",fault"))
+                        }
+                        // all but the carrier sidebands
+                        SignalKind::Vibration => m.kind != an::LineKind::VibrationSideband,
+                    })
+                    .map(|m| plot::Marker {
+                        x: m.expected_hz,
+                        label: m.name.clone(),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        // with a speed and no band, show the range of the expected lines so they can be read
+        let n_show = match kin {
+            Some(k) if spec.f0_hz == 0.0 && !k.matches.is_empty() => {
+                let f_hi = k.matches.iter().map(|m| m.expected_hz).fold(0.0, f64::max) * 1.15;
+                spec.index_of(f_hi).map(|i| i + 1).unwrap_or(spec.len())
+            }
+            _ => spec.len(),
+        };
+        let db: Vec<f64> = spec.amplitude_db(1.0)[..n_show].to_vec();
+        let freqs: Vec<f64> = spec.frequencies_hz()[..n_show].to_vec();
+        let top = db.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let title = match kin {
+            Some(k) => format!(
+                "Spectrum: {name} ({} window), expected lines at {:.0} rpm",
+                spec.window.name(),
+                k.rpm
+            ),
+            None => format!("Spectrum: {name} ({} window)", spec.window.name()),
+        };
+        let p = dir.join(format!("spectrum.{ext}"));
+        plot::spectrum(
+            &p,
+            &plot::Figure::new(title, "frequency [Hz]", db_axis(&sig.unit)),
+            &freqs,
+            &db,
+            &markers,
+            Some(top - 120.0),
+        )
+        .map_err(|e| out(&p, e))?;
+        push(p);
+
+        if let Some(e) = &self.envelope {
+            let mut env_markers: Vec<(String, f64)> = Vec::new();
+            if let Some(k) = kin {
+                let t = &k.table;
+                env_markers.extend([
+                    ("f_sun".to_string(), t.sun_hz),
+                    ("f_sun,fault".into(), t.sun_fault_hz),
+                    ("f_planet,fault".into(), t.planet_fault_hz),
+                    ("2 f_planet,fault".into(), t.planet_fault_both_hz),
+                    ("f_planet_pass".into(), t.planet_pass_hz),
+                ]);
+                if let Some(b) = &k.bearing {
+                    env_markers.extend([
+                        ("bearing cage".to_string(), b.cage_hz),
+                        ("bearing outer race".into(), b.outer_race_hz),
+                        ("bearing inner race".into(), b.inner_race_hz),
+                    ]);
+                }
+            }
+            let fmax = kin
+                .map(|k| {
+                    let b = k.bearing.map_or(0.0, |b| 1.2 * b.inner_race_hz);
+                    (3.0 * k
+                        .table
+                        .sun_fault_hz
+                        .max(k.table.planet_fault_both_hz)
+                        .max(k.table.sun_hz))
+                    .max(b)
+                })
+                .unwrap_or(500.0)
+                .max(50.0)
+                .min(sig.fs_hz / 2.0);
+            let n = e.index_of(fmax).unwrap_or(e.len().saturating_sub(1)) + 1;
+            let n = n.min(e.len());
+            let freqs: Vec<f64> = (0..n).map(|k| e.freq_hz(k)).collect();
+            let env_markers: Vec<plot::Marker> = env_markers
+                .into_iter()
+                .filter(|m| m.1 > 0.0 && m.1 <= fmax)
+                .map(|(label, x)| plot::Marker { x, label })
+                .collect();
+            let p = dir.join(format!("envelope.{ext}"));
+            plot::envelope_spectrum(
+                &p,
+                &plot::Figure::new(
+                    format!("Envelope spectrum: {name}"),
+                    "frequency [Hz]",
+                    format!("envelope amplitude{unit}"),
+                ),
+                &freqs,
+                &e.amplitude[..n],
+                &env_markers,
+                None,
+            )
+            .map_err(|e| out(&p, e))?;
+            push(p);
+        }
+
+        if let Some(s) = &self.stft {
+            let p = dir.join(format!("spectrogram.{ext}"));
+            figures::spectrogram(
+                &p,
+                &plot::Figure::new(format!("Spectrogram: {name}"), "time [s]", "frequency [Hz]"),
+                s,
+                &sig.unit,
+                None,
+            )
+            .map_err(|e| out(&p, e))?;
+            push(p);
+        }
+        Ok(())
+    }
+}
+
+impl AnalyzeReport {
+    /// The report as the text `epicycle analyze` prints.
+    pub fn text(&self) -> String {
+        use std::fmt::Write as _;
+        let r = self;
+        let mut o = String::new();
+        let _ = writeln!(
+            o,
+            "{}: channel `{}`{} of {}",
+            r.file,
+            r.channel,
+            if r.unit.is_empty() {
+                String::new()
+            } else {
+                format!(" [{}]", r.unit)
+            },
+            r.channels.join(", ")
+        );
+        let _ = writeln!(
+            o,
+            "  {} samples at {} Hz ({:.3} s), resolution {:.4} Hz, {} window",
+            r.samples,
+            r.fs_hz,
+            r.duration_s,
+            r.resolution_hz,
+            r.window.name()
+        );
+        let i = &r.indices;
+        let _ = writeln!(o, "indices:");
+        let _ = writeln!(
+            o,
+            "  mean {:.6e}  RMS {:.6e}  peak {:.6e}  peak-to-peak {:.6e}",
+            i.mean, i.rms, i.peak, i.peak_to_peak
+        );
+        let _ = writeln!(
+            o,
+            "  crest {:.4}  impulse {:.4}  margin {:.4}  shape {:.4}  skewness {:.4}  kurtosis {:.4}",
+            i.crest_factor,
+            i.impulse_factor,
+            i.margin_factor,
+            i.shape_factor,
+            i.skewness,
+            i.kurtosis
+        );
+        let _ = match r.band_hz {
+            Some((lo, hi)) => writeln!(o, "strongest peaks in {lo}..{hi} Hz:"),
+            None => writeln!(o, "strongest peaks:"),
+        };
+        for p in &r.peaks {
+            let _ = writeln!(
+                o,
+                "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
+                p.freq_hz, p.amplitude, p.amplitude_db
+            );
+        }
+        if let Some(k) = &r.kinematics {
+            let t = &k.table;
+            let _ = writeln!(
+                o,
+                "kinematics at {} rpm (Zs {}, Zp {}, Zr {}, N {}):",
+                k.rpm, t.teeth.sun, t.teeth.planet, t.teeth.ring, t.teeth.planets
+            );
+            let _ = writeln!(
+                o,
+                "  f_sun {:.4} Hz  f_carrier {:.4} Hz  f_planet rel {:.4} / abs {:.4} Hz  fm {:.4} Hz  planet pass {:.4} Hz",
+                t.sun_hz,
+                t.carrier_hz,
+                t.planet_relative_hz,
+                t.planet_absolute_hz,
+                t.mesh_hz,
+                t.planet_pass_hz
+            );
+            let _ = writeln!(
+                o,
+                "  faults: sun {:.4} Hz  planet {:.4} Hz (both flanks {:.4})  ring {:.4} Hz{}",
+                t.sun_fault_hz,
+                t.planet_fault_hz,
+                t.planet_fault_both_hz,
+                t.ring_fault_hz,
+                t.supply_hz
+                    .map(|f| format!("  supply {f:.4} Hz"))
+                    .unwrap_or_default()
+            );
+            if let Some(b) = &k.bearing {
+                let _ = writeln!(
+                    o,
+                    "  sun bearing: cage {:.4} Hz  outer race {:.4} Hz  inner race {:.4} Hz",
+                    b.cage_hz, b.outer_race_hz, b.inner_race_hz
+                );
+            }
+            let kind = match k.signal_kind {
+                SignalKind::Current => "current",
+                SignalKind::Vibration => "vibration",
+            };
+            let _ = writeln!(
+                o,
+                "  {kind} lines: {} of {} expected found within ±{:.4} Hz:",
+                k.found, k.expected, k.tolerance_hz
+            );
+            if !k.note.is_empty() {
+                let _ = writeln!(o, "  ({})", k.note);
+            }
+            let w = k
+                .matches
+                .iter()
+                .map(|m| m.name.chars().count())
+                .max()
+                .unwrap_or(4)
+                .max(22);
+            let _ = writeln!(
+                o,
+                "  {:<w$} {:>12} {:>12} {:>9}  found",
+                "line", "expected Hz", "found Hz", "dB"
+            );
+            for m in &k.matches {
+                let _ = writeln!(
+                    o,
+                    "  {:<w$} {:>12.4} {:>12} {:>9}  {}",
+                    m.name,
+                    m.expected_hz,
+                    m.found_hz
+                        .map(|f| format!("{f:.4}"))
+                        .unwrap_or_else(|| "-".into()),
+                    m.amplitude_db
+                        .map(|d| format!("{d:.2}"))
+                        .unwrap_or_else(|| "-".into()),
+                    if m.found { "yes" } else { "no" }
+                );
+            }
+        }
+        if let Some(e) = &r.envelope_peaks {
+            let _ = writeln!(o, "envelope spectrum peaks:");
+            for p in e {
+                let _ = writeln!(
+                    o,
+                    "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
+                    p.freq_hz, p.amplitude, p.amplitude_db
+                );
+            }
+        }
+        if let Some(s) = &r.stft {
+            let _ = writeln!(
+                o,
+                "STFT: {} frames of {} samples, hop {}, {:.4} Hz lines",
+                s.frames, s.segment_len, s.hop, s.df_hz
+            );
+        }
+        for f in &r.figures {
+            let _ = writeln!(o, "wrote {f}");
+        }
+        o
+    }
+}
