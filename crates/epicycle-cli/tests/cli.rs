@@ -155,14 +155,16 @@ mod analyze {
                 .cloned()
                 .unwrap_or_else(|| panic!("no {name}"))
         };
-        assert_eq!(row("fm")["found"], true);
-        assert_eq!(row("2fm")["found"], true);
-        assert_eq!(row("fm+fc")["found"], true);
-        assert_eq!(row("fm-fc")["found"], true);
-        assert_eq!(row("3fm")["found"], false);
+        assert_eq!(k["signal_kind"], "vibration");
+        assert_eq!(row("f_m")["found"], true);
+        assert_eq!(row("2 f_m")["found"], true);
+        assert_eq!(row("f_m + f_c")["found"], true);
+        assert_eq!(row("f_m - f_c")["found"], true);
+        assert_eq!(row("3 f_m")["found"], false);
         // the AM sidebands are 0.3 / 2 = 0.15 of the carrier: -16.5 dB re 1 m/s2
         assert!(
-            (row("fm+fc")["amplitude_db"].as_f64().unwrap() - 20.0 * 0.15f64.log10()).abs() < 0.2
+            (row("f_m + f_c")["amplitude_db"].as_f64().unwrap() - 20.0 * 0.15f64.log10()).abs()
+                < 0.2
         );
         // the envelope shows the carrier rotation (the modulation)
         let e0 = &v["envelope_peaks"][0];
@@ -529,7 +531,20 @@ mod drive {
 
     #[test]
     fn a_faulted_run_is_not_called_a_steady_state() {
-        let out = epicycle(&["drive", "--duration", "1.2", "--fault", "a-lower@0.5"]);
+        let dir = tmp_dir("drive-fault");
+        let out_dir = dir.join("run");
+        let out = epicycle(&[
+            "drive",
+            "--duration",
+            "1.2",
+            "--fault",
+            "a-lower@0.5",
+            "--format",
+            "csv",
+            "--no-figures",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(
             out.status.success(),
@@ -540,13 +555,29 @@ mod drive {
             text.contains("not a steady state: an inverter fault is active"),
             "{text}"
         );
-        assert!(text.contains("no files written"), "{text}");
-        let v = json(&epicycle(&["drive", "--duration", "0.6", "--json"]));
+        assert!(
+            text.contains("wrote") && text.contains("run.json"),
+            "{text}"
+        );
+        let v = json(&epicycle(&[
+            "drive",
+            "--duration",
+            "0.6",
+            "--format",
+            "npz",
+            "--no-figures",
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--json",
+        ]));
         assert_eq!(v["not_steady"], serde_json::json!([]), "{v}");
+        // the earlier run directory was replaced, not mixed with the new one
+        assert!(!out_dir.join("signals.csv").exists());
+        assert!(out_dir.join("signals.npz").is_file());
     }
 
     #[test]
-    fn short_foc_run_with_figure() {
+    fn short_foc_run_writes_a_run_directory_analyze_reads() {
         let dir = tmp_dir("drive");
         let v = json(&epicycle(&[
             "drive",
@@ -563,15 +594,63 @@ mod drive {
         let files = figure_files(&v, "outputs");
         assert_eq!(
             files,
-            ["signals.csv", "drive.svg", "drive.png"],
+            [
+                "signals.csv",
+                "signals.npz",
+                "signals.mat",
+                "run.json",
+                "drive.svg",
+                "drive.png"
+            ],
             "{files:?}"
         );
-        assert_eq!(png_size(&dir.join("drive.png")), (1200, 900));
+        // the channel names and units of simulate's files, no empty cells
+        let csv = std::fs::read_to_string(dir.join("signals.csv")).unwrap();
+        let header = csv.lines().next().unwrap();
+        for c in [
+            "time_s [s]",
+            "motor_speed_rpm [rpm]",
+            "i_a [A]",
+            "torque_e [N m]",
+            "f_supply [Hz]",
+        ] {
+            assert!(header.contains(c), "{c} not in {header}");
+        }
+        assert!(!csv.contains(",,") && !csv.contains(",\n"), "empty cells");
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+        assert_eq!(meta["study"], "drive");
+        assert_eq!(meta["channels"][2]["name"], "i_a");
+        assert_eq!(meta["channels"][2]["unit"], "A");
+        // analyze reads each signal file
+        for f in ["signals.csv", "signals.npz"] {
+            let a = json(&epicycle(&[
+                "analyze",
+                dir.join(f).to_str().unwrap(),
+                "--channel",
+                "i_a",
+                "--json",
+            ]));
+            assert_eq!(a["unit"], "A", "{f}");
+            assert_eq!(a["samples"], 3001, "{f}");
+        }
+        let a = json(&epicycle(&[
+            "analyze",
+            dir.join("signals.mat").to_str().unwrap(),
+            "--channel",
+            "i_a",
+            "--fs",
+            "10000",
+            "--json",
+        ]));
+        assert_eq!(a["samples"], 3001);
+        assert_eq!(png_size(&dir.join("drive.png")), (1200, 1100));
         let svg = std::fs::read_to_string(dir.join("drive.svg")).unwrap();
         for t in [
             "speed [rpm]",
             "phase current [A]",
             "torque [N m]",
+            "torque, zoomed [N m]",
             "time [s]",
             "i_a",
         ] {
@@ -582,6 +661,29 @@ mod drive {
             !String::from_utf8_lossy(&std::fs::read(dir.join("drive.png")).unwrap())
                 .contains("/usr/share/fonts")
         );
+    }
+
+    #[test]
+    fn fault_times_are_marked_in_the_figure() {
+        let dir = tmp_dir("drive-mark");
+        let out = epicycle(&[
+            "drive",
+            "--duration",
+            "0.5",
+            "--fault",
+            "b-upper@0.4",
+            "--format",
+            "csv",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let svg = std::fs::read_to_string(dir.join("drive.svg")).unwrap();
+        assert!(svg.contains("fault b-upper"), "no fault label");
     }
 }
 
