@@ -354,11 +354,52 @@ fn campbell_figure(
                 .fold(100.0, f64::max)
         }
     });
+    // Each natural frequency labelled at its right end with its value at rest; curves
+    // whose ends are closer than a label's height share the label of the upper one
+    // ("634, 642 Hz"), and neighbours alternate in shade so that a close pair stays two
+    // lines.
+    let end = |v: &[f64]| v.iter().rev().copied().find(|x| x.is_finite() && *x <= top);
+    let mut order: Vec<usize> = (0..curves.len())
+        .filter(|&k| end(&curves[k]).is_some())
+        .collect();
+    order.sort_by(|&a, &b| {
+        end(&curves[a])
+            .partial_cmp(&end(&curves[b]))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut labels_of: Vec<String> = vec![String::new(); curves.len()];
+    let gap = 0.025 * top;
+    let mut group: Vec<usize> = Vec::new();
+    let flush = |group: &mut Vec<usize>, labels_of: &mut Vec<String>| {
+        if let Some(&last) = group.last() {
+            let f: Vec<String> = group
+                .iter()
+                .map(|&k| format!("{:.0}", curves[k].first().copied().unwrap_or(f64::NAN)))
+                .collect();
+            labels_of[last] = format!("{} Hz", f.join(", "));
+        }
+        group.clear();
+    };
+    for &k in &order {
+        if let Some(&prev) = group.last()
+            && end(&curves[k]).unwrap_or(0.0) - end(&curves[prev]).unwrap_or(0.0) > gap
+        {
+            flush(&mut group, &mut labels_of);
+        }
+        group.push(k);
+    }
+    flush(&mut group, &mut labels_of);
     let mut series = Vec::new();
-    for curve in curves {
+    for (i, curve) in curves.iter().enumerate() {
+        let shade = if i % 2 == 0 {
+            (70, 70, 70)
+        } else {
+            (150, 150, 150)
+        };
         series.push(
-            Series::new("natural frequencies", &c.speed_rpm, curve, Style::Line(2))
-                .colour((90, 90, 90)),
+            Series::new(labels_of[i].clone(), &c.speed_rpm, curve, Style::Line(1))
+                .colour(shade)
+                .label_at_end(),
         );
     }
     let labels: Vec<String> = (1..=nh).map(|h| format!("{h}x f_m")).collect();
@@ -382,7 +423,7 @@ fn campbell_figure(
         height: 800,
         ..Figure::new(
             format!(
-                "Campbell diagram ({planets} planets): mesh harmonics n x f_m and natural frequencies"
+                "Campbell diagram ({planets} planets): n x f_m and natural frequencies (grey, value at rest)"
             ),
             "sun (motor) speed [rpm]",
             "frequency [Hz]",

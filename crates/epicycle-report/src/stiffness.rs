@@ -277,7 +277,9 @@ fn figure(
     let (s_ex, s_ey, s_fx, s_fy) = data(sp);
     let (r_ex, r_ey, r_fx, r_fy) = data(rp);
     let harmonics = sp.model.series.harmonics();
-    let fit = format!("Fourier fit ({harmonics} harmonics)");
+    // short legend entries (the legend takes its width from the longest); the number of
+    // harmonics is in the title
+    let fit = "Fourier fit".to_string();
     fn panel<'a>(
         name: &str,
         pair: &MeshPair,
@@ -289,9 +291,7 @@ fn figure(
         // the fit under the energy-method circles
         let mut series = vec![Series::new(fit, f.0, f.1, Style::Line(1)).colour((200, 30, 30))];
         if !e.0.is_empty() {
-            series.push(
-                Series::new("energy method", e.0, e.1, Style::Circles(3)).colour((20, 70, 160)),
-            );
+            series.push(Series::new("energy", e.0, e.1, Style::Circles(3)).colour((20, 70, 160)));
         }
         let mut p = Panel::new("mesh stiffness [1e8 N/m]", series);
         p.title = format!(
@@ -323,7 +323,9 @@ fn figure(
     let fig = Figure {
         height: 900,
         ..Figure::new(
-            format!("Time-varying mesh stiffness over {FIGURE_CYCLES} mesh cycles"),
+            format!(
+                "Time-varying mesh stiffness over {FIGURE_CYCLES} mesh cycles (Fourier fit of {harmonics} harmonics)"
+            ),
             format!("planet rotation angle [deg] (one mesh cycle = {deg_per_cycle:.2} deg)"),
             "",
         )
