@@ -12,7 +12,7 @@ use epicycle_params::Config;
 use epicycle_system::SystemError;
 use serde::Serialize;
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 /// Load torque when none is given [N m] (12 N m on the carrier over the ratio 6.18).
@@ -149,8 +149,11 @@ enum Def {
     Own(&'static str, &'static str, &'static str),
 }
 
+/// How a channel's value is read from a sample.
+type Read = fn(&Sample) -> f64;
+
 /// The channels of a drive run, in file order, and how each is read from a sample.
-const CHANNELS: &[(Def, fn(&Sample) -> f64)] = &[
+const CHANNELS: &[(Def, Read)] = &[
     (Def::Train("speed_ref_rpm"), |s| s.w_ref * 30.0 / PI),
     (Def::Train("motor_speed_rpm"), |s| s.w_m * 30.0 / PI),
     (Def::Train("i_a"), |s| s.out.i_abc[0]),
@@ -553,7 +556,7 @@ impl DriveStudy {
     /// panels sharing the time axis, and a fourth with the torque axis zoomed on the
     /// averaging window (a start at the current limit does not flatten the running torque);
     /// the fault times are marked in each.
-    fn figure(&self, path: &PathBuf) -> Result<(), SystemError> {
+    fn figure(&self, path: &Path) -> Result<(), SystemError> {
         use epicycle_plot::{Figure, Panel, Series, Style};
         let t = self.column("time_s");
         let w_ref = self.column("speed_ref_rpm");
