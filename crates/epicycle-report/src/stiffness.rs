@@ -291,7 +291,9 @@ fn figure(
         // the fit under the energy-method circles
         let mut series = vec![Series::new(fit, f.0, f.1, Style::Line(1)).colour((200, 30, 30))];
         if !e.0.is_empty() {
-            series.push(Series::new("energy", e.0, e.1, Style::Circles(3)).colour((20, 70, 160)));
+            series.push(
+                Series::new("energy method", e.0, e.1, Style::Circles(3)).colour((20, 70, 160)),
+            );
         }
         let mut p = Panel::new("mesh stiffness [1e8 N/m]", series);
         p.title = format!(
