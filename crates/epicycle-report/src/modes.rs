@@ -15,6 +15,10 @@ use std::path::Path;
 /// Sun speeds of the Campbell diagram: this many intervals from 0 to the highest speed.
 const CAMPBELL_INTERVALS: usize = 40;
 
+/// Highest speed a modes study accepts [rpm]: far above any gearbox; beyond some 1e100 rpm
+/// the gyroscopic eigenproblem overflows.
+pub const MAX_SPEED_RPM: f64 = 1e6;
+
 /// Most mesh harmonics a Campbell diagram draws.
 pub const MAX_HARMONICS: usize = 100;
 
@@ -103,16 +107,24 @@ pub struct ModesStudy {
 /// The modes of the gearbox of `cfg` and its Campbell diagram.
 pub fn modes(cfg: &Config, opts: &ModesOptions) -> Result<ModesStudy, StudyError> {
     if let Some(s) = opts.speed_rpm
-        && !(s.is_finite() && s >= 0.0)
+        && !(s.is_finite() && (0.0..=MAX_SPEED_RPM).contains(&s))
     {
         return Err(StudyError::argument(
             "speed_rpm",
             s,
-            "not a valid speed: must be a finite number of rpm, at least 0",
+            format!("not a valid speed: must be a number of rpm from 0 to {MAX_SPEED_RPM:e}"),
             "give the sun speed in rpm, e.g. 1200",
         ));
     }
     crate::study::positive("max_speed_rpm", opts.max_speed_rpm, "rpm")?;
+    if opts.max_speed_rpm > MAX_SPEED_RPM {
+        return Err(StudyError::argument(
+            "max_speed_rpm",
+            opts.max_speed_rpm,
+            format!("at most {MAX_SPEED_RPM:e} rpm"),
+            "give the highest sun speed of the diagram in rpm, e.g. 2000",
+        ));
+    }
     if let Some(f) = opts.max_freq_hz {
         crate::study::positive("max_freq_hz", f, "Hz")?;
     }

@@ -231,7 +231,7 @@ pub(crate) fn finite(name: &str, v: f64, unit: &str) -> Result<f64, StudyError> 
             name,
             v,
             format!("must be a finite number of {unit}"),
-            format!("give {name} in {unit}"),
+            format!("give a number of {unit}"),
         ))
     }
 }
@@ -245,7 +245,7 @@ pub(crate) fn positive(name: &str, v: f64, unit: &str) -> Result<f64, StudyError
             name,
             v,
             format!("must be a positive number of {unit}"),
-            format!("give {name} in {unit}, greater than zero"),
+            format!("give a number of {unit} greater than zero"),
         ))
     }
 }
