@@ -438,6 +438,20 @@ mod modes {
             .filter(|m| m["kind"] != "rigid-body")
             .map(|m| m["frequency_hz"].as_f64().unwrap())
             .collect();
+        // every natural frequency in the diagram's range is labelled with its value at
+        // rest (close ones share a label, "634, 643 Hz")
+        let labelled: Vec<&str> = svg
+            .lines()
+            .filter_map(|l| l.trim().strip_suffix(" Hz"))
+            .flat_map(|l| l.split(", "))
+            .collect();
+        for f in elastic.iter().filter(|&&f| f < 2300.0) {
+            let label = format!("{f:.0}");
+            assert!(
+                labelled.contains(&label.as_str()),
+                "{label} Hz is not labelled: {labelled:?}"
+            );
+        }
         let fm_per_rpm = 17.0 * 88.0 / 105.0 / 60.0;
         let crossings = v["crossings"].as_array().unwrap();
         assert!(!crossings.is_empty());

@@ -366,17 +366,20 @@ fn campbell_figure(
                 .fold(100.0, f64::max)
         }
     });
-    // Each natural frequency labelled at its right end with its value at rest; curves
-    // whose ends are closer than a label's height share the label of the upper one
-    // ("634, 642 Hz"), and neighbours alternate in shade so that a close pair stays two
-    // lines.
-    let end = |v: &[f64]| v.iter().rev().copied().find(|x| x.is_finite() && *x <= top);
+    // Each natural frequency labelled with its value at rest, at 15 % of the speed range
+    // (the mesh harmonics have their labels at the right end, and are low there); curves
+    // closer there than a label's height share the label of the upper one ("634, 642 Hz"),
+    // and neighbours alternate in shade so that a close pair stays two lines. The label is
+    // written at a line's last point, so each curve is drawn to the end and back along
+    // itself to the label's speed.
+    let at = (c.speed_rpm.len() * 3 / 20).min(c.speed_rpm.len().saturating_sub(1));
+    let value = |v: &[f64]| v.get(at).copied().filter(|x| x.is_finite() && *x <= top);
     let mut order: Vec<usize> = (0..curves.len())
-        .filter(|&k| end(&curves[k]).is_some())
+        .filter(|&k| value(&curves[k]).is_some())
         .collect();
     order.sort_by(|&a, &b| {
-        end(&curves[a])
-            .partial_cmp(&end(&curves[b]))
+        value(&curves[a])
+            .partial_cmp(&value(&curves[b]))
             .unwrap_or(std::cmp::Ordering::Equal)
     });
     let mut labels_of: Vec<String> = vec![String::new(); curves.len()];
@@ -394,22 +397,30 @@ fn campbell_figure(
     };
     for &k in &order {
         if let Some(&prev) = group.last()
-            && end(&curves[k]).unwrap_or(0.0) - end(&curves[prev]).unwrap_or(0.0) > gap
+            && value(&curves[k]).unwrap_or(0.0) - value(&curves[prev]).unwrap_or(0.0) > gap
         {
             flush(&mut group, &mut labels_of);
         }
         group.push(k);
     }
     flush(&mut group, &mut labels_of);
+    let there_and_back = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .copied()
+            .chain(v.iter().skip(at).rev().skip(1).copied())
+            .collect()
+    };
+    let speeds_drawn = there_and_back(&c.speed_rpm);
+    let drawn: Vec<Vec<f64>> = curves.iter().map(|v| there_and_back(v)).collect();
     let mut series = Vec::new();
-    for (i, curve) in curves.iter().enumerate() {
+    for (i, curve) in drawn.iter().enumerate() {
         let shade = if i % 2 == 0 {
             (70, 70, 70)
         } else {
             (150, 150, 150)
         };
         series.push(
-            Series::new(labels_of[i].clone(), &c.speed_rpm, curve, Style::Line(1))
+            Series::new(labels_of[i].clone(), &speeds_drawn, curve, Style::Line(1))
                 .colour(shade)
                 .label_at_end(),
         );
