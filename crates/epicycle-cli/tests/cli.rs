@@ -648,6 +648,24 @@ mod drive {
             assert_eq!(a["unit"], "A", "{f}");
             assert_eq!(a["samples"], 3001, "{f}");
         }
+        // the dB axis is re 1 of the channel's unit
+        let figs = tmp_dir("drive-analyze");
+        json(&epicycle(&[
+            "analyze",
+            dir.join("signals.csv").to_str().unwrap(),
+            "--channel",
+            "i_a",
+            "--out",
+            figs.to_str().unwrap(),
+            "--format",
+            "svg",
+            "--json",
+        ]));
+        let svg = std::fs::read_to_string(figs.join("spectrum.svg")).unwrap();
+        assert!(
+            svg.contains("amplitude [dB re 1 A]"),
+            "no unit on the dB axis"
+        );
         let a = json(&epicycle(&[
             "analyze",
             dir.join("signals.mat").to_str().unwrap(),

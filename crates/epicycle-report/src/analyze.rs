@@ -495,7 +495,7 @@ pub fn line_table(t: &an::FrequencyTable, kind: SignalKind) -> Vec<an::ExpectedL
             push("f_sun".into(), t.sun_hz, K::Rotation);
             push("f_carrier".into(), t.carrier_hz, K::Rotation);
             push(
-                "f_planet (relative to the carrier)".into(),
+                "f_planet,rel".into(),
                 t.planet_relative_hz.abs(),
                 K::Rotation,
             );
