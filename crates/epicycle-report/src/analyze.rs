@@ -935,3 +935,5 @@ impl AnalyzeReport {
         o
     }
 }
+
+crate::study::impl_study!(Analysis, AnalyzeReport);

@@ -708,3 +708,5 @@ fn range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
         });
     (lo < hi).then_some((lo, hi))
 }
+
+crate::study::impl_study!(DriveStudy, DriveSummary);

@@ -26,7 +26,7 @@ pub mod study;
 pub mod summary;
 
 pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
-pub use study::{Column, ErrorKind, FigureFormat, StudyError, Table};
+pub use study::{Column, ErrorKind, FigureFormat, Study, StudyError, Table};
 pub use summary::{Summary, summarise, warnings};
 
 use epicycle_analysis as an;

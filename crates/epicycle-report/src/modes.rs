@@ -550,3 +550,5 @@ impl ModesSummary {
         o
     }
 }
+
+crate::study::impl_study!(ModesStudy, ModesSummary);

@@ -444,3 +444,5 @@ impl StiffnessSummary {
         o
     }
 }
+
+crate::study::impl_study!(StiffnessStudy, StiffnessSummary);

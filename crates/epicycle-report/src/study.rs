@@ -57,6 +57,41 @@ impl Table {
     }
 }
 
+/// What every study result offers, so that a caller (a Python binding) can turn any study
+/// into a summary and arrays without knowing which it is.
+pub trait Study {
+    /// The summary: what `epicycle <command> --json` prints.
+    type Summary: Serialize;
+
+    /// The summary.
+    fn summary(&self) -> &Self::Summary;
+
+    /// The numeric tables, columns named and with units.
+    fn tables(&self) -> Vec<Table>;
+
+    /// The summary as a JSON value (`Null` if it cannot be represented, which the summaries
+    /// of this crate always can).
+    fn summary_json(&self) -> serde_json::Value {
+        serde_json::to_value(self.summary()).unwrap_or(serde_json::Value::Null)
+    }
+}
+
+/// Implement [`Study`] for a result with a `summary` field and an inherent `tables()`.
+macro_rules! impl_study {
+    ($t:ty, $s:ty) => {
+        impl $crate::study::Study for $t {
+            type Summary = $s;
+            fn summary(&self) -> &$s {
+                &self.summary
+            }
+            fn tables(&self) -> Vec<$crate::study::Table> {
+                <$t>::tables(self)
+            }
+        }
+    };
+}
+pub(crate) use impl_study;
+
 /// The kind of a [`StudyError`]: what the caller should tell its user to change.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]

@@ -312,6 +312,35 @@ mod studies {
         assert_eq!(e.kind(), ErrorKind::Stopped, "{e}");
     }
 
+    /// What a binding does with any study: the summary as JSON and every column.
+    fn columns_of<S: epicycle_report::Study>(s: &S) -> (serde_json::Value, Vec<String>) {
+        let names = s
+            .tables()
+            .iter()
+            .flat_map(|t| {
+                t.columns
+                    .iter()
+                    .map(move |c| format!("{}.{}", t.name, c.name))
+            })
+            .collect();
+        (s.summary_json(), names)
+    }
+
+    #[test]
+    fn any_study_gives_its_summary_and_columns_alike() {
+        let (j, names) =
+            columns_of(&stiffness(&Config::default(), &StiffnessOptions::default()).unwrap());
+        assert_eq!(j["pairs"][0]["name"], "sun-planet");
+        assert!(
+            names.contains(&"stiffness.planet_angle_deg".to_string()),
+            "{names:?}"
+        );
+        let (x, _) = mesh_record(1024.0, 1.0);
+        let (j, names) = columns_of(&analyze(&x, 1024.0, &AnalyzeOptions::default()).unwrap());
+        assert_eq!(j["samples"], 1024);
+        assert_eq!(names, ["spectrum.frequency_hz", "spectrum.amplitude"]);
+    }
+
     #[test]
     fn studies_give_tables_of_named_columns() {
         let st = stiffness(&Config::default(), &StiffnessOptions::default()).unwrap();
