@@ -67,9 +67,38 @@ pub fn load(path: Option<&Path>) -> miette::Result<Loaded> {
     }
 }
 
-/// Load the parameters only.
-pub fn load_config(path: Option<&Path>) -> miette::Result<Config> {
-    Ok(load(path)?.config)
+/// A study's error as a diagnostic: a configuration error points into the user's file
+/// (`loaded`), an option error names the command-line flag (`flags` maps the library's
+/// option names onto the flags).
+pub fn study_error(
+    e: epicycle_report::StudyError,
+    loaded: &Loaded,
+    flags: &[(&str, &str)],
+) -> miette::Report {
+    use epicycle_report::StudyError as E;
+    match e {
+        E::Config(fe) => loaded.field_error(&fe),
+        E::Argument {
+            name,
+            value,
+            rule,
+            help,
+        } => {
+            let flag = flags
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map_or(name.as_str(), |(_, f)| f);
+            if value.is_empty() {
+                miette::miette!(help = help, "{flag}: {rule}")
+            } else {
+                miette::miette!(help = help, "{flag} {value}: {rule}")
+            }
+        }
+        other => match other.help() {
+            Some(h) => miette::miette!(help = h.to_string(), "{other}"),
+            None => miette::miette!("{other}"),
+        },
+    }
 }
 
 /// Write to standard output (see [`outln!`]).
@@ -97,16 +126,6 @@ pub fn emit<T: serde::Serialize>(
         out!("{}", text(value));
     }
     Ok(())
-}
-
-/// Create an output directory (and its parents).
-pub fn create_dir(dir: &Path) -> miette::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| {
-        miette::miette!(
-            "cannot create the output directory `{}`: {e}",
-            dir.display()
-        )
-    })
 }
 
 /// A size in bytes for `--max-memory` (`4G`, `512M`, bytes).
