@@ -4,8 +4,12 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn epicycle(args: &[&str]) -> Output {
+    // A working directory of its own: a command's default output (`runs/...`) never lands
+    // in the checkout, and two tests never share it.
+    let cwd = tempfile::tempdir().expect("a temporary directory");
     Command::new(env!("CARGO_BIN_EXE_epicycle"))
         .args(args)
+        .current_dir(cwd.path())
         .output()
         .expect("run epicycle")
 }
@@ -1389,8 +1393,10 @@ mod output {
             &["params"],
             &["stiffness", "--json"],
         ] {
+            let cwd = tempfile::tempdir().expect("a temporary directory");
             let mut child = Command::new(env!("CARGO_BIN_EXE_epicycle"))
                 .args(args)
+                .current_dir(cwd.path())
                 .stdout(Stdio::piped())
                 .stderr(Stdio::piped())
                 .spawn()
