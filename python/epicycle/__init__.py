@@ -24,10 +24,14 @@ from ._epicycle import (
     Run,
     Scenario,
     SimulationError,
+    analyze,
     channels,
+    drive,
+    modes,
     params,
     read,
     scenarios,
+    stiffness,
 )
 
 __version__ = _epicycle.__version__
@@ -40,12 +44,16 @@ __all__ = [
     "Run",
     "Scenario",
     "SimulationError",
+    "analyze",
     "channels",
+    "drive",
+    "modes",
     "params",
     "read",
     "run_series",
     "scenarios",
     "simulate",
+    "stiffness",
 ]
 
 

@@ -150,3 +150,58 @@ def run_series(
 ) -> dict[str, Any]: ...
 def read(path: PathLike, channel: str | None = None, *, fs: float | None = None) -> dict[str, Any]:
     """A signal file: {"fs", "signals", "units", "scalars"}."""
+
+def stiffness(
+    config: Config | PathLike | None = None,
+    *,
+    harmonics: int | None = None,
+    out: PathLike | None = None,
+) -> dict[str, Any]:
+    """Gear geometry and mesh stiffness: {"summary", "stiffness", "units"}."""
+
+def modes(
+    config: Config | PathLike | None = None,
+    *,
+    speed_rpm: float | None = None,
+    max_speed_rpm: float | None = None,
+    harmonics: int | None = None,
+    max_freq_hz: float | None = None,
+    out: PathLike | None = None,
+) -> dict[str, Any]:
+    """Natural frequencies and the Campbell diagram: {"summary", "modes", "campbell", "units"}."""
+
+def drive(
+    config: Config | PathLike | None = None,
+    *,
+    supply: str | None = None,
+    speed_rpm: float | None = None,
+    load_n_m: float | None = None,
+    duration: float | None = None,
+    faults: str | Sequence[Mapping[str, Any]] | None = None,
+    out: PathLike | None = None,
+    formats: Sequence[str] | None = None,
+    figures: bool = True,
+    force: bool = False,
+) -> dict[str, Any]:
+    """The motor and its supply alone: {"summary", "signals", "units"}."""
+
+def analyze(
+    x: npt.ArrayLike,
+    fs: float,
+    *,
+    rpm: float | None = None,
+    band: tuple[float, float] | None = None,
+    envelope: bool = False,
+    stft: bool = False,
+    window: str = "hann",
+    peaks: int = 10,
+    kind: str | None = None,
+    supply_hz: float | None = None,
+    slip: float | None = None,
+    tolerance_hz: float | None = None,
+    name: str = "signal",
+    unit: str = "",
+    config: Config | PathLike | None = None,
+    out: PathLike | None = None,
+) -> dict[str, Any]:
+    """Indices, spectrum, peaks, envelope, STFT and the expected lines of a signal."""

@@ -17,6 +17,38 @@ pub enum SupplyKind {
     FocSwitching,
 }
 
+impl SupplyKind {
+    /// Every supply with its name in files and on the command line.
+    pub const ALL: [(SupplyKind, &'static str); 4] = [
+        (SupplyKind::Grid, "grid"),
+        (SupplyKind::Vf, "vf"),
+        (SupplyKind::FocAveraged, "foc-averaged"),
+        (SupplyKind::FocSwitching, "foc-switching"),
+    ];
+
+    /// Its name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(k, _)| *k == self)
+            .map_or("", |(_, n)| n)
+    }
+}
+
+impl std::str::FromStr for SupplyKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .iter()
+            .find(|(_, n)| *n == s)
+            .map(|(k, _)| *k)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|(_, n)| *n).collect();
+                format!("unknown supply `{s}`: use {}", names.join(", "))
+            })
+    }
+}
+
 /// Inverter and vector control.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -171,6 +171,27 @@ pub fn io_error(e: epicycle_io::IoError) -> PyErr {
     }
 }
 
+/// The exception for a study's error: `ValueError` for an option or an unusable signal,
+/// `ConfigError` for a parameter (pointed into its file), the reader's for a file,
+/// `SimulationError` for a divergence, `OutputError` for a result that cannot be written.
+pub fn study_error(e: epicycle_report::StudyError, source: &ConfigSource) -> PyErr {
+    use epicycle_report::StudyError as S;
+    match e {
+        S::Argument { .. } | S::Signal(_) => {
+            let message = match e.help() {
+                Some(h) => format!("{e}\n  help: {h}"),
+                None => e.to_string(),
+            };
+            PyValueError::new_err(message)
+        }
+        S::Config(field) => config_error(&source.locate(&field)),
+        S::Read(io) => io_error(io),
+        S::Diverged { .. } => SimulationError::new_err(e.to_string()),
+        S::Stopped { .. } => PyValueError::new_err(e.to_string()),
+        S::Output(system) => system_error(system, source),
+    }
+}
+
 /// Register the exception types on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();

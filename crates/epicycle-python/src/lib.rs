@@ -9,7 +9,8 @@
 //! - `params()`, `Config` in [`config`];
 //! - `scenarios()`, `channels()`, `Scenario` in [`scenario`];
 //! - `simulate()`, `Run`, `run_series()` in [`run`];
-//! - `read()` in [`read`].
+//! - `read()` in [`read`];
+//! - `stiffness()`, `modes()`, `drive()`, `analyze()` in [`studies`].
 
 mod config;
 mod control;
@@ -17,6 +18,7 @@ mod error;
 mod read;
 mod run;
 mod scenario;
+mod studies;
 
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -64,5 +66,9 @@ fn _epicycle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run_series, m)?)?;
     m.add_class::<run::Run>()?;
     m.add_function(wrap_pyfunction!(read::read, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::stiffness, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::modes, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::drive, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::analyze, m)?)?;
     Ok(())
 }

@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The parameters a call names: a `Config`, a parameter file or text, or the defaults.
-fn config_of(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
+pub(crate) fn config_of(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
     match config {
         None => Ok(Config::builtin()),
         Some(c) if c.is_none() => Ok(Config::builtin()),
@@ -46,7 +46,7 @@ fn memory_limit(max_memory: Option<f64>) -> PyResult<f64> {
 }
 
 /// The formats named by `formats` (default: all three).
-fn formats_of(formats: Option<Vec<String>>) -> PyResult<Vec<Format>> {
+pub(crate) fn formats_of(formats: Option<Vec<String>>) -> PyResult<Vec<Format>> {
     match formats {
         None => Ok(Format::ALL.to_vec()),
         Some(list) => list

@@ -47,6 +47,19 @@ impl SignalKind {
     }
 }
 
+impl std::str::FromStr for SignalKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "current" => Ok(SignalKind::Current),
+            "vibration" => Ok(SignalKind::Vibration),
+            other => Err(format!(
+                "unknown signal kind `{other}`: use current or vibration"
+            )),
+        }
+    }
+}
+
 /// The gear set and motor the expected lines come from, and the operating point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KinematicsOptions {

@@ -52,12 +52,7 @@ impl Default for DriveOptions {
 
 /// The name of a supply as the parameter file and the command line write it.
 pub fn supply_name(s: SupplyKind) -> &'static str {
-    match s {
-        SupplyKind::Grid => "grid",
-        SupplyKind::Vf => "vf",
-        SupplyKind::FocAveraged => "foc-averaged",
-        SupplyKind::FocSwitching => "foc-switching",
-    }
+    s.name()
 }
 
 /// Steady-state figures over the last part of the run: what `epicycle drive --json` prints.

@@ -48,15 +48,7 @@ pub struct Args {
 }
 
 fn parse_supply(s: &str) -> Result<SupplyKind, String> {
-    match s {
-        "grid" => Ok(SupplyKind::Grid),
-        "vf" => Ok(SupplyKind::Vf),
-        "foc-averaged" => Ok(SupplyKind::FocAveraged),
-        "foc-switching" => Ok(SupplyKind::FocSwitching),
-        _ => Err(format!(
-            "unknown supply `{s}`: use grid, vf, foc-averaged or foc-switching"
-        )),
-    }
+    s.parse()
 }
 
 /// The library's option names and the flags that set them.

@@ -1,0 +1,125 @@
+"""stiffness, modes, drive and analyze through Python give what the commands print."""
+
+import json
+
+import numpy as np
+import pytest
+
+import epicycle
+
+
+def cli_json(cli, *args):
+    r = cli(*args, "--json")
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def without_files(summary):
+    return {k: v for k, v in summary.items() if k not in ("files", "outputs", "figures")}
+
+
+def test_stiffness_is_the_command_s(cli, tmp_path):
+    s = epicycle.stiffness()
+    theirs = cli_json(cli, "stiffness", "--out", tmp_path / "cli")
+    assert without_files(s["summary"]) == without_files(theirs)
+    table = s["stiffness"]
+    assert s["units"]["stiffness"]["sun_planet_energy_n_per_m"] == "N/m"
+    k = table["sun_planet_energy_n_per_m"]
+    assert k.dtype == np.float64 and len(k) == len(table["mesh_cycle"])
+    assert k.min() > 1e8  # N/m: a steel spur mesh
+    # The CSV the command writes holds the same columns.
+    header = (tmp_path / "cli" / "stiffness.csv").read_text().splitlines()[0]
+    assert all(name in header for name in table)
+
+
+def test_modes_track_each_frequency_to_its_mode(cli, tmp_path):
+    m = epicycle.modes(speed_rpm=1200)
+    theirs = cli_json(cli, "modes", "--speed", "1200", "--out", tmp_path)
+    assert without_files(m["summary"]) == without_files(theirs)
+    rows = m["summary"]["modes"]
+    # Each mode's frequency at speed stays near its value at rest (shape tracking).
+    for r in rows:
+        if r["frequency_hz"] > 1.0:
+            assert abs(r["frequency_at_speed_hz"] / r["frequency_hz"] - 1) < 0.05, r
+    assert "speed_rpm" in m["campbell"] or len(m["campbell"]) > 1
+
+
+def test_drive_returns_the_signals_and_writes_the_run_directory(tmp_path):
+    d = epicycle.drive(duration=0.6, faults=[{"time_s": 0.4, "switch": "a-lower"}])
+    healthy = epicycle.drive(duration=0.6)
+    assert d["summary"]["faults"] == ["a-lower@0.4"]
+    sig = d["signals"]
+    assert sig["time_s"][0] == 0.0 and d["units"]["signals"]["i_a"] == "A"
+    after = sig["time_s"] > 0.45
+    # The lower switch of phase a open: i_a keeps its positive half-wave.
+    assert sig["i_a"][after].mean() > 5.0
+    assert abs(healthy["signals"]["i_a"][after].mean()) < 1.0
+    out = tmp_path / "drive"
+    again = epicycle.drive(duration=0.6, faults="a-lower@0.4", out=out, figures=False)
+    assert np.array_equal(again["signals"]["i_a"], sig["i_a"])
+    back = epicycle.read(out / "signals.npz")
+    assert np.array_equal(back["signals"]["i_a"], sig["i_a"])
+
+
+def test_analyze_is_the_command_s(cli, tmp_path):
+    run = epicycle.simulate("steady-1200", channels=["i_a", "motor_speed_rpm"])
+    run.save(tmp_path / "run", formats=["npz"], figures=False)
+    fe = run.summary["summary"]["supply_hz"]
+    a = epicycle.analyze(run["i_a"], run.fs, rpm=1200, supply_hz=fe, name="i_a", unit="A")
+    theirs = cli_json(
+        cli,
+        "analyze",
+        tmp_path / "run" / "signals.npz",
+        "--channel",
+        "i_a",
+        "--rpm",
+        "1200",
+        "--supply",
+        repr(fe),
+    )
+    ours, cli_summary = a["summary"], theirs
+    assert ours["indices"] == cli_summary["indices"]
+    assert ours["peaks"] == cli_summary["peaks"]
+    assert ours["kinematics"]["matches"] == cli_summary["kinematics"]["matches"]
+    found = {m["name"] for m in ours["kinematics"]["matches"] if m.get("found")}
+    assert "f_e" in found
+    spectrum = a["spectrum"]
+    k = np.argmax(spectrum["amplitude"])
+    assert abs(spectrum["frequency_hz"][k] - fe) < 1.0
+    assert a["units"]["spectrum"]["amplitude"] == "A"
+
+
+def test_analyze_options_and_errors(tmp_path):
+    fs = 10_000.0
+    t = np.arange(20_000) / fs
+    x = np.sin(2 * np.pi * 100 * t) * (1 + 0.5 * np.sin(2 * np.pi * 7 * t))
+    a = epicycle.analyze(list(x), fs, envelope=True, stft=True, band=(50, 150), out=tmp_path)
+    env = a["envelope"]
+    assert abs(env["frequency_hz"][np.argmax(env["amplitude"][1:]) + 1] - 7.0) < 0.6
+    st = a["stft"]
+    assert st["amplitude"].shape == (len(st["times_s"]), len(st["frequency_hz"]))
+    assert any(p.suffix == ".png" for p in tmp_path.iterdir())
+    with pytest.raises(ValueError, match="empty"):
+        epicycle.analyze([], fs)
+    with pytest.raises(ValueError, match="positive"):
+        epicycle.analyze(x, -1.0)
+    with pytest.raises(ValueError, match="one-dimensional"):
+        epicycle.analyze(np.ones((3, 3)), fs)
+    with pytest.raises(ValueError, match="not finite"):
+        epicycle.analyze(np.array([1.0, np.nan] * 100), fs)
+    with pytest.raises(ValueError, match="unknown window"):
+        epicycle.analyze(x, fs, window="kaiser")
+    with pytest.raises(ValueError, match="signal kind"):
+        epicycle.analyze(x, fs, rpm=600, kind="torque")
+
+
+def test_study_errors():
+    with pytest.raises(ValueError, match="unknown supply `dc`"):
+        epicycle.drive(supply="dc")
+    with pytest.raises(ValueError, match="speed_rpm = -5"):
+        epicycle.modes(speed_rpm=-5)
+    with pytest.raises(ValueError, match="not a switch"):
+        epicycle.drive(faults=[{"time_s": 0.1, "switch": "z-up"}])
+    with pytest.raises(epicycle.ConfigError) as e:
+        epicycle.drive(epicycle.Config().with_values({"drive.pwm_frequency_hz": 1.0}))
+    assert e.value.path and e.value.path.startswith("drive.")
