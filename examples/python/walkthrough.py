@@ -61,16 +61,21 @@ if plt is not None:
     fig.savefig(out / "current_spectra.png", dpi=120)
     print("figure:", out / "current_spectra.png")
 
-# 3. The current indices: the healthy phase currents are balanced sines (crest factor
-#    sqrt 2); the open switch removes half of phase a's wave.
+# 3. The current indices and the expected lines: the healthy phase currents are balanced
+#    sines (crest factor sqrt 2); the open switch removes half of phase a's wave and adds
+#    the harmonics of f_e.
 for run, label in ((healthy, "healthy"), (faulty, "a-lower open")):
-    ix = run.summary["current_indices"]
+    fe = run.summary["summary"]["supply_hz"]
+    a = epicycle.analyze(run["i_a"], run.fs, rpm=1200, supply_hz=fe, name="i_a", unit="A")
+    ix = a["summary"]["indices"]
+    found = [m["name"] for m in a["summary"]["kinematics"]["matches"] if m["found"]]
     rms = [float(np.sqrt(np.mean(run[c] ** 2))) for c in ("i_a", "i_b", "i_c")]
-    mean_a = float(np.mean(run["i_a"]))
     print(
         f"{label:>13}: i_a rms {ix['rms']:.2f} A, crest factor {ix['crest_factor']:.2f}, "
-        f"mean {mean_a:+.2f} A; phase rms {rms[0]:.2f} / {rms[1]:.2f} / {rms[2]:.2f} A"
+        f"kurtosis {ix['kurtosis']:.2f}, mean {ix['mean']:+.2f} A; "
+        f"phase rms {rms[0]:.2f} / {rms[1]:.2f} / {rms[2]:.2f} A"
     )
+    print(f"{'':>13}  lines found: {', '.join(found[:8])}")
 assert healthy.summary["current_indices"]["crest_factor"] < 1.6
 assert faulty.summary["current_indices"]["crest_factor"] > 1.8
 

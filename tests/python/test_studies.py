@@ -41,7 +41,9 @@ def test_modes_track_each_frequency_to_its_mode(cli, tmp_path):
     for r in rows:
         if r["frequency_hz"] > 1.0:
             assert abs(r["frequency_at_speed_hz"] / r["frequency_hz"] - 1) < 0.05, r
-    assert "speed_rpm" in m["campbell"] or len(m["campbell"]) > 1
+    campbell = m["campbell"]
+    assert campbell["sun_speed_rpm"][0] == 0.0
+    assert len(campbell["mode_2_hz"]) == len(campbell["sun_speed_rpm"])
 
 
 def test_drive_returns_the_signals_and_writes_the_run_directory(tmp_path):
