@@ -149,12 +149,15 @@ pub fn system_error(e: SystemError, source: &ConfigSource) -> PyErr {
         )),
         e @ (SystemError::Output { .. }
         | SystemError::OutputExists { .. }
-        | SystemError::OutputBusy { .. }) => OutputError::new_err(e.to_string()),
+        | SystemError::OutputBusy { .. }
+        | SystemError::SeriesChanged { .. }) => OutputError::new_err(e.to_string()),
+        e @ SystemError::SeriesFailed { .. } => SimulationError::new_err(e.to_string()),
         e @ SystemError::DuplicateRun { .. } => ConfigError::new_err(e.to_string()),
         e @ SystemError::NoSuchRun { .. } => PyIndexError::new_err(e.to_string()),
         e @ (SystemError::TooLarge { .. }
         | SystemError::Interrupted { .. }
-        | SystemError::SeriesInterrupted { .. }) => PyValueError::new_err(e.to_string()),
+        | SystemError::SeriesInterrupted { .. }
+        | SystemError::BadShard { .. }) => PyValueError::new_err(e.to_string()),
     }
 }
 

@@ -360,6 +360,11 @@ struct Finished<'a> {
 }
 
 impl series::Progress for Finished<'_> {
+    fn planned(&self, already_done: usize, _runs: usize) {
+        self.done.store(already_done, Ordering::SeqCst);
+        self.control.advance(already_done as f64);
+    }
+
     fn finished(&self, _run: &PlannedRun, _ok: bool) {
         let n = self.done.fetch_add(1, Ordering::SeqCst) + 1;
         self.control.advance(n as f64);
@@ -367,11 +372,12 @@ impl series::Progress for Finished<'_> {
 }
 
 /// Run a scenario's series (or its one run) through the library runner and write it at
-/// `out`, as `epicycle simulate` does: a run directory per point and `series.json`, the
-/// whole complete or absent. `jobs` runs at a time (default: one per core). `progress`: a
+/// `out`, as `epicycle simulate` does: a run directory per point committed as it finishes,
+/// a manifest, `series.json` and `index.csv`; the same series into the same directory
+/// resumes (a single run is complete or absent). `jobs` runs at a time (default: one per core). `progress`: a
 /// callable given the number of runs finished. Returns `{"dir", "is_series", "runs"}`,
-/// `runs` being what `series.json` lists (each run's levels, summary and files) with each
-/// run's directory under `"dir"`.
+/// `runs` being the runs this call wrote (each run's levels, summary and files, as
+/// `series.json` lists them) with each run's directory under `"dir"`.
 #[pyfunction]
 #[pyo3(signature = (scenario, out, config = None, *, jobs = None, formats = None, figures = true, force = false, progress = None, max_memory = None))]
 #[allow(clippy::too_many_arguments)]
@@ -408,6 +414,8 @@ pub fn run_series<'py>(
             force,
             stop: control.stop_flag(),
             max_memory_bytes: limit,
+            restart: false,
+            shard: None,
         };
         let finished = Finished {
             done: AtomicUsize::new(0),

@@ -14,7 +14,10 @@
 //! - [`output`]: what a result may replace, temporary names, one writer per destination;
 //! - [`series`]: a scenario's series expanded into runs, run on a pool of workers, each
 //!   run's directory committed as it finishes (what is written is up to the caller:
-//!   `epicycle-report` writes the signal files and figures);
+//!   `epicycle-report` writes the signal files and figures), with a manifest per shard so
+//!   that an interrupted series resumes, and `series.json` and `index.csv` rebuilt from
+//!   the manifests;
+//! - [`seed`]: what a run's seed changes (the phases of the mesh errors and runouts);
 //! - [`channels`]: the channel table (name, unit, meaning, how each value is read), the
 //!   one source of every channel list;
 //! - [`record`]: the anti-alias filtering and decimation to the output rate.
@@ -29,6 +32,7 @@ pub mod output;
 pub mod record;
 pub mod run;
 pub mod scenario;
+pub mod seed;
 pub mod series;
 pub mod system;
 
@@ -100,13 +104,42 @@ pub enum SystemError {
         /// Time [s].
         time: f64,
     },
-    /// A series stopped on request before all its runs had started.
+    /// A series stopped on request before all its runs had started (the runs finished
+    /// are kept: the same series into the same directory resumes).
     #[error("interrupted after {done} of {runs} runs")]
     SeriesInterrupted {
-        /// Runs finished.
+        /// Runs finished (over every shard).
         done: usize,
         /// Runs in the series.
         runs: usize,
+    },
+    /// Runs of a series failed; the others were run and kept, and `index.csv` lists the
+    /// failures with their errors.
+    #[error("{} of {runs} runs of the series failed: {}", failed.len(), failed.iter().map(|(n, e)| format!("{n}: {e}")).collect::<Vec<_>>().join("; "))]
+    SeriesFailed {
+        /// (run name, error) of each failed run, in the series' order.
+        failed: Vec<(String, String)>,
+        /// Runs in the series.
+        runs: usize,
+    },
+    /// The destination holds a series of another definition (or a result that is no
+    /// resumable series): resuming into it would mix two data sets.
+    #[error(
+        "`{path}` holds {what}: nothing was run. Restart the series there (`--restart`, `restart=True`), which removes what it holds, or write to another directory"
+    )]
+    SeriesChanged {
+        /// The series directory.
+        path: String,
+        /// What is there, and what differs from this series.
+        what: String,
+    },
+    /// A shard (`K/N`) or manifest label that cannot be used.
+    #[error("bad shard `{text}`: {reason}")]
+    BadShard {
+        /// What was given.
+        text: String,
+        /// What is wrong with it.
+        reason: String,
     },
     /// A series' parameter values make a parameter set the rules refuse.
     #[error("the series' parameters {levels} do not make a valid parameter set")]

@@ -1,7 +1,8 @@
 //! Output locations: the rules that keep a run from deleting what it did not make.
 //!
 //! - A destination may be replaced only if it is absent, an empty directory, or a run or
-//!   series directory that epicycle wrote (it holds `run.json` or `series.json`);
+//!   series directory that epicycle wrote (it holds `run.json`, `series.json` or, for a
+//!   series under way, `epicycle-series.json`);
 //!   anything else (a file, a directory of the user's) is refused unless forced.
 //! - Results are built under a temporary name beside the destination,
 //!   `.<name>.partial-<pid>`, and renamed into place when complete; an older result moves
@@ -12,6 +13,8 @@
 //!   process id while it runs; a second run into the same place is refused, a lock of a
 //!   dead process is taken over.
 //! - The destination's folder is checked for writing before any simulation starts.
+//! - What must survive a power loss (a series' runs before their manifest line) is flushed
+//!   to disk: [`sync_tree`], [`sync_dir`].
 
 use crate::SystemError;
 use std::path::{Path, PathBuf};
@@ -34,9 +37,12 @@ pub fn beside(dest: &Path, kind: &str) -> PathBuf {
     parent_of(dest).join(format!(".{}.{kind}-{}", name_of(dest), std::process::id()))
 }
 
-/// Whether `dir` is a run or series directory written by epicycle.
+/// Whether `dir` is a run or series directory written by epicycle (a series under way
+/// holds its definition file, [`crate::series::DEFINITION_FILE`]).
 pub fn is_epicycle_output(dir: &Path) -> bool {
-    dir.join("run.json").is_file() || dir.join("series.json").is_file()
+    dir.join("run.json").is_file()
+        || dir.join("series.json").is_file()
+        || dir.join(crate::series::DEFINITION_FILE).is_file()
 }
 
 /// May `dest` be replaced by a new result? Absent, an empty directory or an epicycle
@@ -53,7 +59,7 @@ pub fn check_replaceable(dest: &Path, force: bool) -> Result<(), SystemError> {
         if empty || is_epicycle_output(dest) {
             return Ok(());
         }
-        "a directory that is not an epicycle run (no run.json or series.json in it)"
+        "a directory that is not an epicycle run (no run.json, series.json or epicycle-series.json in it)"
     } else {
         "a file"
     };
@@ -65,7 +71,7 @@ pub fn check_replaceable(dest: &Path, force: bool) -> Result<(), SystemError> {
 
 /// Whether the process `pid` is alive. Where that cannot be told (no `/proc`), it is
 /// taken to be, so nothing of it is removed.
-fn alive(pid: u32) -> bool {
+pub fn alive(pid: u32) -> bool {
     let proc = Path::new("/proc");
     !proc.is_dir() || proc.join(pid.to_string()).exists()
 }
@@ -85,12 +91,13 @@ pub fn clean_stale(dest: &Path) -> Vec<PathBuf> {
                 .parse::<u32>()
                 .ok()
         });
+        let path = e.path();
         if let Some(pid) = pid
             && pid != std::process::id()
             && !alive(pid)
-            && std::fs::remove_dir_all(e.path()).is_ok()
+            && (std::fs::remove_dir_all(&path).is_ok() || std::fs::remove_file(&path).is_ok())
         {
-            removed.push(e.path());
+            removed.push(path);
         }
     }
     removed
@@ -150,6 +157,35 @@ pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
     })();
     let _ = std::fs::remove_file(&mine);
     taken
+}
+
+/// Flush the directory `dir` itself (its entries: new names, renames) to disk.
+pub fn sync_dir(dir: &Path) -> Result<(), SystemError> {
+    #[cfg(unix)]
+    {
+        std::fs::File::open(dir)
+            .and_then(|d| d.sync_all())
+            .map_err(|e| SystemError::output(dir, e))?;
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
+    Ok(())
+}
+
+/// Flush the run directory `dir` to disk: every file in it (not below), itself, and its
+/// folder (where it was renamed into place).
+pub fn sync_tree(dir: &Path) -> Result<(), SystemError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| SystemError::output(dir, e))?;
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_file() {
+            std::fs::File::open(&p)
+                .and_then(|f| f.sync_all())
+                .map_err(|e| SystemError::output(&p, e))?;
+        }
+    }
+    sync_dir(dir)?;
+    sync_dir(parent_of(dir))
 }
 
 /// Check that `dest`'s folder takes new files (before any simulation).

@@ -233,6 +233,25 @@ pub struct SeriesSpec {
     /// `"mesh_error.planet_runout_um" = [1.0, 10.0, 20.0]`), each replacing the file's value.
     #[serde(default)]
     pub parameters: BTreeMap<String, Vec<f64>>,
+    /// Seeds of the series' realisations, each replacing the scenario's `seed`
+    /// ([`crate::seed`]: 0 keeps the parameter file's phases of the mesh errors and
+    /// runouts, s > 0 draws them); empty: the scenario's own seed (or `repeats`).
+    #[serde(default)]
+    pub seeds: Vec<u64>,
+    /// Realisations per condition: `repeats = N` is `seeds = [1, 2, ..., N]` (N draws of
+    /// the phases, none of them the file's own); not together with `seeds`.
+    #[serde(default)]
+    pub repeats: Option<u64>,
+}
+
+impl SeriesSpec {
+    /// The seed levels: `seeds`, else 1 to `repeats`, else none.
+    pub fn seed_levels(&self) -> Vec<u64> {
+        match self.repeats {
+            Some(n) if self.seeds.is_empty() => (1..=n).collect(),
+            _ => self.seeds.clone(),
+        }
+    }
 }
 
 /// `v` exactly (the shortest decimal that reads back as `v`, at least one decimal), its
@@ -261,6 +280,9 @@ pub struct SeriesPoint {
     pub faults: Option<Vec<Fault>>,
     /// Parameter values by dotted path (empty: the parameter file's own).
     pub parameters: BTreeMap<String, f64>,
+    /// The seed ([`crate::seed`]), if the series sets it (`seeds` or `repeats`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
 }
 
 impl SeriesPoint {
@@ -289,6 +311,11 @@ impl SeriesPoint {
         });
         let faults = self.faults.as_deref().map(Self::faults_name);
         let separator = if for_name { "-" } else { " = " };
+        // Zero-padded to three digits, so that up to 999 realisations sort by seed.
+        let seed = self.seed.map(|s| match for_name {
+            true => format!("seed-{s:03}"),
+            false => format!("seed {s}"),
+        });
         [speed, load, faults]
             .into_iter()
             .flatten()
@@ -297,6 +324,7 @@ impl SeriesPoint {
                     .iter()
                     .map(|(k, v)| format!("{k}{separator}{v}")),
             )
+            .chain(seed)
             .collect()
     }
 
@@ -337,8 +365,8 @@ pub struct Scenario {
     /// Initial condition.
     #[serde(default)]
     pub initial: Initial,
-    /// Random seed, recorded in run.json. No model draws random numbers yet (mesh errors and
-    /// runouts have the phases of the parameter file), so today it changes nothing.
+    /// Random seed, recorded in run.json ([`crate::seed`]): 0 keeps the parameter file's
+    /// phases of the mesh errors and runouts, s > 0 draws them from the seed.
     #[serde(default)]
     pub seed: u64,
     /// Supply; absent: `drive.supply` of the parameters.
@@ -434,6 +462,7 @@ impl Scenario {
                 load_n_m: None,
                 faults: None,
                 parameters: BTreeMap::new(),
+                seed: None,
             }];
         };
         fn levels<T: Clone>(v: &[T]) -> Vec<Option<T>> {
@@ -443,8 +472,12 @@ impl Scenario {
                 v.iter().cloned().map(Some).collect()
             }
         }
-        let (speeds, loads, faults) =
-            (levels(&s.speed_rpm), levels(&s.load_n_m), levels(&s.faults));
+        let (speeds, loads, faults, seeds) = (
+            levels(&s.speed_rpm),
+            levels(&s.load_n_m),
+            levels(&s.faults),
+            levels(&s.seed_levels()),
+        );
         // Every combination of the parameter values, the first key outermost.
         let mut parameters = vec![BTreeMap::new()];
         for (key, values) in &s.parameters {
@@ -464,12 +497,15 @@ impl Scenario {
             for &load_n_m in &loads {
                 for f in &faults {
                     for p in &parameters {
-                        points.push(SeriesPoint {
-                            speed_rpm,
-                            load_n_m,
-                            faults: f.clone(),
-                            parameters: p.clone(),
-                        });
+                        for &seed in &seeds {
+                            points.push(SeriesPoint {
+                                speed_rpm,
+                                load_n_m,
+                                faults: f.clone(),
+                                parameters: p.clone(),
+                                seed,
+                            });
+                        }
                     }
                 }
             }
@@ -491,6 +527,9 @@ impl Scenario {
         }
         if let Some(f) = &point.faults {
             sc.faults = f.clone();
+        }
+        if let Some(s) = point.seed {
+            sc.seed = s;
         }
         sc
     }
@@ -652,11 +691,27 @@ impl Scenario {
                 && s.speed_rpm.is_empty()
                 && s.faults.is_empty()
                 && s.parameters.is_empty()
+                && s.seeds.is_empty()
+                && s.repeats.is_none()
             {
                 e.push(FieldError::new(
                     "series",
-                    "a series needs load levels, speed levels, fault sets, parameter values or a combination",
-                    "e.g. load_n_m = [6.0, 12.0, 18.0], speed_rpm = [600.0, 1200.0], faults = [[], [{ time_s = 0.5, switch = \"a-lower\" }]]",
+                    "a series needs load levels, speed levels, fault sets, parameter values, seeds or a combination",
+                    "e.g. load_n_m = [6.0, 12.0, 18.0], speed_rpm = [600.0, 1200.0], faults = [[], [{ time_s = 0.5, switch = \"a-lower\" }]], repeats = 3",
+                ));
+            }
+            if s.repeats.is_some() && !s.seeds.is_empty() {
+                e.push(FieldError::new(
+                    "series.repeats",
+                    "give seeds or repeats, not both",
+                    "repeats = N is seeds = [1, 2, ..., N]",
+                ));
+            }
+            if s.repeats.is_some_and(|n| !(1..=100_000).contains(&n)) {
+                e.push(FieldError::new(
+                    "series.repeats",
+                    "give 1 to 100000 realisations per condition",
+                    "e.g. repeats = 5",
                 ));
             }
             // Each parameter value must be one the defaults accept (the user's file is
@@ -805,6 +860,7 @@ mod tests {
             load_n_m: Some(v / 50.0),
             faults: None,
             parameters: BTreeMap::new(),
+            seed: None,
         };
         assert_eq!(close(600.04).dir_name(), "speed-0600.04rpm-load-012.0008Nm");
         assert_eq!(close(-600.0).dir_name(), "speed--0600.0rpm-load--012.0Nm");
@@ -913,6 +969,38 @@ mod tests {
                 if message.contains("`d-lower` is not a switch")),
             "{e:?}"
         );
+    }
+
+    #[test]
+    fn seeds_and_repeats_are_the_innermost_level() {
+        let head = "name = \"s\"\nduration_s = 1.0\nseed = 9\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nload_n_m = [6.0, 12.0]\n";
+        let s = Scenario::parse(&format!("{head}seeds = [0, 7]\n"), "s.toml").unwrap();
+        let pts = s.series_points();
+        assert_eq!(pts.len(), 4);
+        assert_eq!(pts[1].dir_name(), "load-006.0Nm-seed-007");
+        assert_eq!(pts[2].label(), "at 12 N m, seed 0");
+        assert_eq!(s.at_point(&pts[1]).seed, 7);
+        assert_eq!(s.at_point(&pts[2]).seed, 0);
+        let r = Scenario::parse(&format!("{head}repeats = 3\n"), "s.toml").unwrap();
+        let seeds: Vec<Option<u64>> = r.series_points().iter().map(|p| p.seed).collect();
+        assert_eq!(seeds, [1, 2, 3, 1, 2, 3].map(Some));
+        // Without a seed level every run keeps the scenario's seed.
+        let n = Scenario::parse(head, "s.toml").unwrap();
+        assert!(n.series_points().iter().all(|p| p.seed.is_none()));
+        assert_eq!(n.at_point(&n.series_points()[0]).seed, 9);
+        // Seeds alone make a series; seeds with repeats, or no repeat, are refused.
+        let alone = "name = \"s\"\nduration_s = 1.0\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nrepeats = 2\n";
+        assert_eq!(
+            Scenario::parse(alone, "s.toml")
+                .unwrap()
+                .series_points()
+                .len(),
+            2
+        );
+        for bad in ["seeds = [1]\nrepeats = 2\n", "repeats = 0\n"] {
+            let e = Scenario::parse(&format!("{head}{bad}"), "s.toml").unwrap_err();
+            assert_eq!(e.field_path(), Some("series.repeats"), "{bad}: {e:?}");
+        }
     }
 
     #[test]

@@ -1,29 +1,54 @@
 //! Series of runs: a scenario's `[series]` expanded into its points (every combination of
-//! speeds, loads, inverter-fault sets and parameter values), each point's scenario and
-//! parameters built and checked before the first run, and a pool of workers that runs the
-//! points and commits each run's directory as soon as it has finished.
+//! speeds, loads, inverter-fault sets, parameter values and seeds), each point's scenario
+//! and parameters built and checked before the first run, and a pool of workers that runs
+//! the points and commits each run's directory as soon as it has finished.
 //!
-//! The unit of work is one point ([`Series::simulate_point`]): what a cluster task or a
-//! Python call runs. [`run`] runs them all on `jobs` threads; what a finished run leaves
-//! on disk is up to a [`CommitRun`] (the signal files, `run.json` and figures of
-//! `epicycle-report`), so this crate writes no signal file itself.
+//! The unit of work is one point ([`commit_point`]: simulate it and write its directory):
+//! what a cluster task or a Python worker runs. [`run`] runs a shard's points on `jobs`
+//! threads; what a finished run leaves on disk is up to a [`CommitRun`] (the signal files,
+//! `run.json` and figures of `epicycle-report`), so this crate writes no signal file.
 //!
-//! On disk a series is one directory: a run directory per point, named by its levels
-//! ([`SeriesPoint::dir_name`]), and `series.json` listing every run's levels and report.
-//! It is built under a temporary name beside its destination and renamed into place when
-//! every run has finished, so a series directory is complete or absent. A scenario without
-//! a series is one run, committed at the destination itself.
+//! On disk a series is one directory (`docs/datasets.md` gives the formats):
+//!
+//! - `epicycle-series.json` ([`DEFINITION_FILE`]), written first: the series'
+//!   [`Definition`] (a SHA-256 of the code version, the scenario and the parameter set).
+//!   It marks the directory as an epicycle series, so that [`crate::output`]'s rules
+//!   replace it, and a series is resumed only under the same definition;
+//! - a run directory per point, named by its levels ([`SeriesPoint::dir_name`]), each
+//!   built under a temporary name beside it and renamed into place when complete, then
+//!   flushed to disk;
+//! - `manifest-<label>.jsonl` ([`Manifest`]), one per shard (`1-of-1` unsharded), one
+//!   [`ManifestLine`] appended and fsynced per finished run, after its directory: a run is
+//!   done when a manifest says so. Concurrent shards never write the same file; a
+//!   truncated last line (a crash mid-write) is ignored and its run done again; a run
+//!   listed by several manifests counts once;
+//! - `series.json` and `index.csv`, rebuilt from every manifest by [`finish`] at the end
+//!   of each [`run`] (and whenever a caller asks).
+//!
+//! A scenario without a series is one run, committed at the destination itself, complete
+//! or absent, without manifest.
 
 use crate::SystemError;
 use crate::output;
 use crate::run::{Recording, recording_bytes, simulate};
 use crate::scenario::{Scenario, SeriesPoint};
 use epicycle_params::{Config, ConfigSource};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use serde_json::value::RawValue;
+use sha2::{Digest, Sha256};
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
+
+/// The file that marks a series directory and holds its [`Definition`].
+pub const DEFINITION_FILE: &str = "epicycle-series.json";
+/// The index of a series directory: one row per run ([`finish`]).
+pub const INDEX_FILE: &str = "index.csv";
+/// The list of a series' finished runs, rebuilt from the manifests ([`finish`]).
+pub const SERIES_FILE: &str = "series.json";
 
 /// One run of a series: its levels, and the scenario and parameters they make.
 #[derive(Debug, Clone)]
@@ -34,7 +59,8 @@ pub struct PlannedRun {
     pub point: SeriesPoint,
     /// The scenario with the levels in place (no series of its own).
     pub scenario: Scenario,
-    /// The parameters: the file's, with the point's parameter values in place.
+    /// The parameters: the file's, with the point's parameter values in place and the
+    /// phases its seed draws ([`crate::seed`]).
     pub config: Config,
     /// The run's directory name within its series (`load-012.0Nm`).
     pub name: String,
@@ -48,12 +74,15 @@ pub struct Series {
     runs: Vec<PlannedRun>,
     /// Whether the scenario has a `[series]` (its runs get a series directory).
     is_series: bool,
+    /// What defines the series (for resuming).
+    definition: Definition,
 }
 
 impl Series {
     /// Expand `scenario`'s series over the parameters of `source` (already parsed as
-    /// `config`). Every point's parameter set is built and checked here, and run names
-    /// must be unique, so a series that cannot run fails before its first run.
+    /// `config`). Every point's parameter set is built and checked here (with the phases
+    /// of its seed, [`crate::seed`]), and run names must be unique, so a series that cannot
+    /// run fails before its first run.
     pub fn new(
         scenario: &Scenario,
         source: &ConfigSource,
@@ -88,9 +117,11 @@ impl Series {
             let title = format!("{} {}", scenario.name, point.label())
                 .trim_end()
                 .to_string();
+            let at = scenario.at_point(&point);
+            let config = crate::seed::seeded(&config, at.seed);
             runs.push(PlannedRun {
                 index,
-                scenario: scenario.at_point(&point),
+                scenario: at,
                 point,
                 config,
                 name,
@@ -98,9 +129,15 @@ impl Series {
             });
         }
         Ok(Self {
+            definition: Definition::new(scenario, config, runs.len())?,
             runs,
             is_series: scenario.series.is_some(),
         })
+    }
+
+    /// What defines the series: a series directory is resumed only under the same one.
+    pub fn definition(&self) -> &Definition {
+        &self.definition
     }
 
     /// The runs, in the series' order.
@@ -180,6 +217,9 @@ pub trait CommitRun: Sync {
 
 /// Progress of a series, called from the worker threads.
 pub trait Progress: Sync {
+    /// Before the first run: `already_done` of the shard's `runs` were committed before
+    /// (a resumed series) and are not run again.
+    fn planned(&self, _already_done: usize, _runs: usize) {}
     /// A run starts.
     fn started(&self, _run: &PlannedRun) {}
     /// A run has reached the simulated time `t` [s].
@@ -193,11 +233,14 @@ pub struct NoProgress;
 
 impl Progress for NoProgress {}
 
-/// One finished run of a series.
+/// One finished run of a series (its `series.json` entry).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunEntry<R> {
     /// Directory name within the series.
     pub run: String,
+    /// Position in the series (0-based).
+    #[serde(skip)]
+    pub index: usize,
     /// "load-series at 12 N m" ([`PlannedRun::title`]).
     #[serde(skip)]
     pub title: String,
@@ -212,15 +255,17 @@ pub struct RunEntry<R> {
     pub report: R,
 }
 
-/// A finished series: every run, in the series' order.
+/// What [`run`] did.
 #[derive(Debug, Clone)]
 pub struct SeriesReport<R> {
     /// The series (or single run) directory.
     pub dir: PathBuf,
-    /// Whether `dir` is a series directory (with `series.json`).
+    /// Whether `dir` is a series directory (with `series.json` and `index.csv`).
     pub is_series: bool,
-    /// The runs.
+    /// The runs this call simulated and committed, in the series' order.
     pub runs: Vec<RunEntry<R>>,
+    /// Runs of this call's shard that an earlier call had committed (not run again).
+    pub already_done: usize,
 }
 
 /// How a series runs.
@@ -236,18 +281,825 @@ pub struct Options<'a> {
     /// samples times channels times 8); a series above it is refused before its first run.
     /// `f64::INFINITY`: no limit.
     pub max_memory_bytes: f64,
+    /// Start a series over: remove what the directory holds (what [`crate::output`]'s
+    /// rules let be replaced) instead of resuming it.
+    pub restart: bool,
+    /// Which share of the points to run (`None`: all of them).
+    pub shard: Option<Shard>,
 }
 
-/// Run every point of `series` on `options.jobs` threads and commit the results at `out`.
+/// The K-th of N shares of a series' points (`--shard K/N`, K from 1): the points whose
+/// index i (0-based, in the series' order) has i mod N = K - 1. Round robin, so that each
+/// shard gets every level about equally (runs at one speed take about as long).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// Which shard, 1 to `n`.
+    pub k: usize,
+    /// Number of shards.
+    pub n: usize,
+}
+
+impl Default for Shard {
+    /// The whole series.
+    fn default() -> Self {
+        Self { k: 1, n: 1 }
+    }
+}
+
+impl Shard {
+    /// The most shards of a series.
+    pub const MAX: usize = 1_000_000;
+
+    /// Read `K/N` (e.g. `3/8`; `SystemError::BadShard` says what is wrong).
+    pub fn parse(text: &str) -> Result<Self, SystemError> {
+        let bad = |reason: &str| SystemError::BadShard {
+            text: text.to_string(),
+            reason: reason.to_string(),
+        };
+        let (k, n) = text
+            .split_once('/')
+            .ok_or_else(|| bad("write it as K/N, e.g. 2/8 for the second of eight shards"))?;
+        let num = |s: &str| s.trim().parse::<usize>().ok();
+        let (Some(k), Some(n)) = (num(k), num(n)) else {
+            return Err(bad("K and N must be whole numbers, e.g. 2/8"));
+        };
+        if n == 0 || n > Self::MAX {
+            return Err(bad(&format!("N must be 1 to {}", Self::MAX)));
+        }
+        if k == 0 || k > n {
+            return Err(bad(&format!(
+                "K counts from 1 and must be at most N = {n} (with Slurm: --shard $((SLURM_ARRAY_TASK_ID + 1))/{n} for --array=0-{})",
+                n - 1
+            )));
+        }
+        Ok(Self { k, n })
+    }
+
+    /// The shard's manifest label, `K-of-N` (`manifest-K-of-N.jsonl`).
+    pub fn label(&self) -> String {
+        format!("{}-of-{}", self.k, self.n)
+    }
+
+    /// Whether point `index` is in this shard.
+    pub fn contains(&self, index: usize) -> bool {
+        self.n > 0 && index % self.n == self.k.wrapping_sub(1)
+    }
+}
+
+/// What defines a series: the code version, the scenario (with its `[series]`) and the
+/// parameter set (the file merged over the defaults). Runs made under one definition are
+/// only resumed under the same one. Stored in [`DEFINITION_FILE`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Definition {
+    /// Format of this file (1).
+    pub epicycle_series: u32,
+    /// SHA-256 (hex) of `epicycle <version>\n`, the scenario's JSON, `\n` and the
+    /// parameters' JSON: the same on every machine for the same inputs.
+    pub sha256: String,
+    /// The epicycle version (`CARGO_PKG_VERSION`).
+    pub epicycle_version: String,
+    /// SHA-256 (hex) of the scenario's JSON.
+    pub scenario_sha256: String,
+    /// SHA-256 (hex) of the parameter set's JSON.
+    pub parameters_sha256: String,
+    /// Runs in the series.
+    pub runs: usize,
+    /// The scenario (for the record, and to say what changed).
+    pub scenario: serde_json::Value,
+    /// The parameter set.
+    pub parameters: serde_json::Value,
+}
+
+fn sha256_hex(parts: &[&[u8]]) -> String {
+    let mut h = Sha256::new();
+    for p in parts {
+        h.update(p);
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+impl Definition {
+    /// The definition of `scenario`'s series over `config`, of `runs` runs.
+    pub fn new(scenario: &Scenario, config: &Config, runs: usize) -> Result<Self, SystemError> {
+        let json = |what: &str, r: Result<String, serde_json::Error>| {
+            r.map_err(|e| SystemError::output(Path::new(DEFINITION_FILE), format!("{what}: {e}")))
+        };
+        let sc = json("the scenario", serde_json::to_string(scenario))?;
+        let cfg = json("the parameters", serde_json::to_string(config))?;
+        let version = env!("CARGO_PKG_VERSION");
+        let value = |text: &str| serde_json::from_str(text).unwrap_or(serde_json::Value::Null);
+        Ok(Self {
+            epicycle_series: 1,
+            sha256: sha256_hex(&[
+                format!("epicycle {version}\n").as_bytes(),
+                sc.as_bytes(),
+                b"\n",
+                cfg.as_bytes(),
+            ]),
+            epicycle_version: version.to_string(),
+            scenario_sha256: sha256_hex(&[sc.as_bytes()]),
+            parameters_sha256: sha256_hex(&[cfg.as_bytes()]),
+            runs,
+            scenario: value(&sc),
+            parameters: value(&cfg),
+        })
+    }
+
+    /// What differs between the definition `old` on disk and this one, in words.
+    pub fn differences(&self, old: &Definition) -> String {
+        let mut what = Vec::new();
+        if old.epicycle_version != self.epicycle_version {
+            what.push(format!(
+                "epicycle {} wrote it, this is epicycle {}",
+                old.epicycle_version, self.epicycle_version
+            ));
+        }
+        if old.scenario_sha256 != self.scenario_sha256 {
+            what.push(match first_difference("", &old.scenario, &self.scenario) {
+                Some(p) => format!("the scenario differs at `{p}`"),
+                None => "the scenario differs".into(),
+            });
+        }
+        if old.parameters_sha256 != self.parameters_sha256 {
+            what.push(
+                match first_difference("", &old.parameters, &self.parameters) {
+                    Some(p) => format!("the parameters differ at `{p}`"),
+                    None => "the parameters differ".into(),
+                },
+            );
+        }
+        if what.is_empty() {
+            what.push("its definition differs".into());
+        }
+        format!("a series of another definition ({})", what.join("; "))
+    }
+}
+
+/// The dotted path of the first place where `a` and `b` differ.
+fn first_difference(path: &str, a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {
+    use serde_json::Value;
+    let join = |k: &str| {
+        if path.is_empty() {
+            k.to_string()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let keys: BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+            keys.into_iter().find_map(|k| match (x.get(k), y.get(k)) {
+                (Some(u), Some(v)) => first_difference(&join(k), u, v),
+                _ => Some(join(k)),
+            })
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .find_map(|(i, (u, v))| first_difference(&join(&i.to_string()), u, v)),
+        _ if a == b => None,
+        _ => Some(if path.is_empty() {
+            "(all)".into()
+        } else {
+            path.into()
+        }),
+    }
+}
+
+/// How a run of a manifest ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Simulated and committed: its directory is complete.
+    Ok,
+    /// Its simulation or its writing failed (`error` says why); run again on resume.
+    Failed,
+}
+
+/// One line of a manifest (JSON): a run that finished, under a definition.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ManifestLine {
+    /// The run's directory name within the series.
+    pub run: String,
+    /// Its position in the series (0-based).
+    pub index: usize,
+    /// How it ended.
+    pub status: Status,
+    /// [`Definition::sha256`] of the series it belongs to; lines of another definition
+    /// are ignored.
+    pub definition: String,
+    /// Why it failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// Its `series.json` entry (levels and report), for a run that is ok.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub entry: Option<Box<RawValue>>,
+}
+
+impl ManifestLine {
+    /// The line of a committed run of `series`.
+    pub fn ok<R: Serialize>(series: &Series, entry: &RunEntry<R>) -> Result<Self, SystemError> {
+        let text = serde_json::to_string(entry)
+            .and_then(RawValue::from_string)
+            .map_err(|e| SystemError::output(Path::new(&entry.run), e))?;
+        Ok(Self {
+            run: entry.run.clone(),
+            index: entry.index,
+            status: Status::Ok,
+            definition: series.definition.sha256.clone(),
+            error: None,
+            entry: Some(text),
+        })
+    }
+
+    /// The line of run `index` of `series` that failed with `error`.
+    pub fn failed(series: &Series, index: usize, error: &str) -> Result<Self, SystemError> {
+        let run = series.runs.get(index).ok_or(SystemError::NoSuchRun {
+            index,
+            runs: series.len(),
+        })?;
+        Ok(Self {
+            run: run.name.clone(),
+            index,
+            status: Status::Failed,
+            definition: series.definition.sha256.clone(),
+            error: Some(error.to_string()),
+            entry: None,
+        })
+    }
+}
+
+/// Every line of every manifest in the series directory `dir` (`manifest-*.jsonl`, in
+/// name order, each in its order). A last line without its newline (a crash mid-write)
+/// and lines that are no manifest line are left out.
+pub fn read_manifests(dir: &Path) -> Result<Vec<ManifestLine>, SystemError> {
+    let mut files: Vec<PathBuf> = match std::fs::read_dir(dir) {
+        Ok(entries) => entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("manifest-") && n.ends_with(".jsonl"))
+            })
+            .collect(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(SystemError::output(dir, e)),
+    };
+    files.sort();
+    let mut lines = Vec::new();
+    for f in files {
+        let bytes = std::fs::read(&f).map_err(|e| SystemError::output(&f, e))?;
+        // Only lines ended by a newline are complete: what follows the last is a write
+        // that did not finish.
+        let complete = match bytes.iter().rposition(|&b| b == b'\n') {
+            Some(end) => &bytes[..end],
+            None => continue,
+        };
+        lines.extend(
+            complete
+                .split(|&b| b == b'\n')
+                .filter_map(|l| serde_json::from_slice::<ManifestLine>(l).ok()),
+        );
+    }
+    Ok(lines)
+}
+
+/// The manifest of one shard of a series directory, open for appending; holds the
+/// shard's lock (one writer per manifest) until dropped.
+#[derive(Debug)]
+pub struct Manifest {
+    dir: PathBuf,
+    path: PathBuf,
+    file: std::fs::File,
+    definition: String,
+    _lock: output::OutputLock,
+}
+
+/// Whether `label` may name a manifest (`manifest-<label>.jsonl`).
+fn check_label(label: &str) -> Result<(), SystemError> {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "-_.".contains(c);
+    if label.is_empty() || label.len() > 64 || label.starts_with('.') || !label.chars().all(plain) {
+        return Err(SystemError::BadShard {
+            text: label.to_string(),
+            reason: "a manifest label is 1 to 64 letters, digits, `-`, `_` or `.`, not starting with `.`".into(),
+        });
+    }
+    Ok(())
+}
+
+fn read_definition(dir: &Path) -> Option<Definition> {
+    let text = std::fs::read_to_string(dir.join(DEFINITION_FILE)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// The processes alive that hold a manifest lock in `dir` (other shards at work).
+fn live_writers(dir: &Path) -> Vec<u32> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n.starts_with(".manifest-") && n.ends_with(".lock")
+        })
+        .filter_map(|e| std::fs::read_to_string(e.path()).ok()?.trim().parse().ok())
+        .filter(|&pid| output::alive(pid))
+        .collect()
+}
+
+impl Manifest {
+    /// Open the manifest `manifest-<label>.jsonl` of `series` in the series directory
+    /// `out`, creating the directory and its [`DEFINITION_FILE`] if need be.
+    ///
+    /// - `out` absent or empty: a new series;
+    /// - `out` a series of the same definition: resumed (what its manifests list is done);
+    /// - anything else is refused (`SystemError::SeriesChanged` says what differs, or
+    ///   `OutputExists` for what epicycle did not write), unless `restart`: then what is
+    ///   there is removed first, within [`output::check_replaceable`]'s rules (`force`:
+    ///   anything), and not while another process writes a manifest there.
+    ///
+    /// Concurrent opens by several shards (processes) are safe: the definition file is
+    /// created atomically by the first and checked by the others. Only one process at a
+    /// time holds a label (`OutputBusy`). A truncated last line left by a crash is ended,
+    /// so the next line starts afresh.
+    pub fn open(
+        out: &Path,
+        series: &Series,
+        label: &str,
+        restart: bool,
+        force: bool,
+    ) -> Result<Self, SystemError> {
+        check_label(label)?;
+        if !series.is_series() {
+            return Err(SystemError::output(
+                out,
+                "the scenario has no [series]: a single run has no manifest",
+            ));
+        }
+        let def = &series.definition;
+        let meta = std::fs::symlink_metadata(out).ok();
+        if restart && meta.is_some() {
+            output::check_replaceable(out, force)?;
+            if let Some(&pid) = live_writers(out).first() {
+                return Err(SystemError::OutputBusy {
+                    path: out.display().to_string(),
+                    pid,
+                });
+            }
+            let removed = if out.is_dir() {
+                std::fs::remove_dir_all(out)
+            } else {
+                std::fs::remove_file(out)
+            };
+            removed.map_err(|e| SystemError::output(out, e))?;
+        } else if let Some(meta) = meta {
+            let empty =
+                meta.is_dir() && std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_none());
+            match read_definition(out) {
+                Some(old) if old.sha256 == def.sha256 => {}
+                Some(old) => {
+                    return Err(SystemError::SeriesChanged {
+                        path: out.display().to_string(),
+                        what: def.differences(&old),
+                    });
+                }
+                None if empty => {}
+                None if meta.is_dir() && output::is_epicycle_output(out) => {
+                    return Err(SystemError::SeriesChanged {
+                        path: out.display().to_string(),
+                        what: format!(
+                            "an epicycle result that is no resumable series (no {DEFINITION_FILE})"
+                        ),
+                    });
+                }
+                None => {
+                    // What epicycle did not write: refused as any destination is.
+                    output::check_replaceable(out, false)?;
+                    return Err(SystemError::OutputExists {
+                        path: out.display().to_string(),
+                        what: "something epicycle did not write".into(),
+                    });
+                }
+            }
+        }
+        std::fs::create_dir_all(out).map_err(|e| SystemError::output(out, e))?;
+        write_definition(out, def)?;
+        let path = out.join(format!("manifest-{label}.jsonl"));
+        let lock = output::lock(&path)?;
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .read(true)
+            .open(&path)
+            .map_err(|e| SystemError::output(&path, e))?;
+        let len = file.metadata().map(|m| m.len()).unwrap_or(0);
+        if len > 0 {
+            // End a line a crash cut short: it stays unreadable and is ignored.
+            let mut last = [0u8];
+            use std::io::{Read, Seek, SeekFrom};
+            let ends = file
+                .seek(SeekFrom::Start(len - 1))
+                .and_then(|_| file.read_exact(&mut last))
+                .map(|_| last[0] == b'\n')
+                .map_err(|e| SystemError::output(&path, e))?;
+            if !ends {
+                file.write_all(b"\n")
+                    .and_then(|_| file.sync_data())
+                    .map_err(|e| SystemError::output(&path, e))?;
+            }
+        }
+        Ok(Self {
+            dir: out.to_path_buf(),
+            path,
+            file,
+            definition: def.sha256.clone(),
+            _lock: lock,
+        })
+    }
+
+    /// The manifest file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Every line of this series' definition, over all the directory's manifests.
+    pub fn lines(&self) -> Result<Vec<ManifestLine>, SystemError> {
+        let mut l = read_manifests(&self.dir)?;
+        l.retain(|l| l.definition == self.definition);
+        Ok(l)
+    }
+
+    /// The names of the runs committed (status ok), over all the directory's manifests.
+    pub fn done(&self) -> Result<BTreeSet<String>, SystemError> {
+        Ok(self
+            .lines()?
+            .into_iter()
+            .filter(|l| l.status == Status::Ok)
+            .map(|l| l.run)
+            .collect())
+    }
+
+    /// Append `line` and flush it to disk (fsync). Refused for a line of another
+    /// definition (a worker given another scenario or parameter file).
+    pub fn record(&mut self, line: &ManifestLine) -> Result<(), SystemError> {
+        if line.definition != self.definition {
+            return Err(SystemError::SeriesChanged {
+                path: self.dir.display().to_string(),
+                what: format!(
+                    "a series of another definition than run `{}` (made from another scenario, parameter file or epicycle version)",
+                    line.run
+                ),
+            });
+        }
+        let mut text =
+            serde_json::to_string(line).map_err(|e| SystemError::output(&self.path, e))?;
+        text.push('\n');
+        // One write of the whole line (append mode: at the end even if the file grew),
+        // then to disk before the run counts as done.
+        self.file
+            .write_all(text.as_bytes())
+            .and_then(|_| self.file.sync_data())
+            .map_err(|e| SystemError::output(&self.path, e))
+    }
+}
+
+/// Write `def` as `dir`'s definition file unless one is there (then it must be `def`).
+fn write_definition(dir: &Path, def: &Definition) -> Result<(), SystemError> {
+    let path = dir.join(DEFINITION_FILE);
+    if let Some(old) = read_definition(dir) {
+        return match old.sha256 == def.sha256 {
+            true => Ok(()),
+            false => Err(SystemError::SeriesChanged {
+                path: dir.display().to_string(),
+                what: def.differences(&old),
+            }),
+        };
+    }
+    let text = serde_json::to_string_pretty(def).map_err(|e| SystemError::output(&path, e))?;
+    // Written beside the directory, flushed, and linked into place: atomic, and refused
+    // when another shard was first (then its definition is checked).
+    let tmp = output::beside(dir, "definition");
+    let written = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.write_all(b"\n")?;
+        f.sync_all()
+    })();
+    let linked = written.and_then(|_| std::fs::hard_link(&tmp, &path));
+    let _ = std::fs::remove_file(&tmp);
+    match linked {
+        Ok(()) => output::sync_dir(dir),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => match read_definition(dir) {
+            Some(old) if old.sha256 == def.sha256 => Ok(()),
+            Some(old) => Err(SystemError::SeriesChanged {
+                path: dir.display().to_string(),
+                what: def.differences(&old),
+            }),
+            None => Err(SystemError::output(&path, "unreadable series definition")),
+        },
+        Err(e) => Err(SystemError::output(&path, e)),
+    }
+}
+
+/// Simulate point `index` of `series` and commit it with `commit` into the series
+/// directory `out` (a single run: at `out` itself), then flush its files to disk; returns
+/// its entry, which [`ManifestLine::ok`] turns into its manifest line.
 ///
-/// Before the first run the destination is checked ([`crate::output`]: only an absent
-/// place, an empty directory or an earlier epicycle result is replaced unless
-/// `options.force`; its folder must take new files; no other process may be writing
-/// there), and temporary directories that dead processes left beside it are removed. A
-/// run that fails stops new runs from starting (those under way finish) and the series
-/// leaves nothing; so does `stop`, which also ends the runs under way. The first error in
-/// the series' order is returned. Once every run has finished, the result is committed
-/// even if `stop` is set meanwhile.
+/// Self-contained: a process given the same scenario and parameter file (so the same
+/// [`Series`]) can call it for any point, e.g. a cluster task or a Python worker, while
+/// another process holds the manifest and records the line. Temporary directories dead
+/// processes left for this run are removed first. `progress` is called now and then with
+/// the simulated time [s]; returning false stops the run (`SystemError::Interrupted`).
+pub fn commit_point<C: CommitRun>(
+    series: &Series,
+    index: usize,
+    out: &Path,
+    commit: &C,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<RunEntry<C::Report>, SystemError> {
+    let run = series.runs.get(index).ok_or(SystemError::NoSuchRun {
+        index,
+        runs: series.len(),
+    })?;
+    let dir = if series.is_series {
+        out.join(&run.name)
+    } else {
+        out.to_path_buf()
+    };
+    if series.is_series {
+        output::clean_stale(&dir);
+    }
+    let (rec, wall) = series.simulate_point(index, progress)?;
+    let report = commit.commit(run, &rec, wall, &dir)?;
+    output::sync_tree(&dir)?;
+    Ok(RunEntry {
+        run: run.name.clone(),
+        index,
+        title: run.title.clone(),
+        point: run.point.clone(),
+        dir,
+        report,
+    })
+}
+
+/// A series directory's state, from its manifests ([`finish`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SeriesState {
+    /// Runs in the series.
+    pub runs: usize,
+    /// Runs committed.
+    pub ok: usize,
+    /// (name, error) of the runs whose last try failed (none ok), in the series' order.
+    pub failed: Vec<(String, String)>,
+    /// Names of the runs not finished yet, in the series' order.
+    pub missing: Vec<String>,
+}
+
+/// Each run's last word over the manifests of `series` in `dir`: ok wins over failed
+/// (any shard's), else the last failure read.
+fn outcomes(dir: &Path, series: &Series) -> Result<BTreeMap<String, ManifestLine>, SystemError> {
+    let mut by_run: BTreeMap<String, ManifestLine> = BTreeMap::new();
+    for l in read_manifests(dir)? {
+        if l.definition != series.definition.sha256 {
+            continue;
+        }
+        let keep_old = by_run
+            .get(&l.run)
+            .is_some_and(|old| old.status == Status::Ok);
+        if !keep_old {
+            by_run.insert(l.run.clone(), l);
+        }
+    }
+    Ok(by_run)
+}
+
+/// Rebuild `series.json` (the entries of the committed runs, in the series' order, one
+/// per line) and `index.csv` (a row per run of the series: its levels, path, status,
+/// error and report) in the series directory `out` from every manifest, and return the
+/// series' state. Callable any time, by any process (one at a time: it waits for another
+/// one rebuilding, at most a minute); the files are replaced atomically.
+pub fn finish(out: &Path, series: &Series) -> Result<SeriesState, SystemError> {
+    let _lock = wait_lock(&out.join(INDEX_FILE))?;
+    let by_run = outcomes(out, series)?;
+    let mut state = SeriesState {
+        runs: series.len(),
+        ..SeriesState::default()
+    };
+    let mut entries: Vec<&str> = Vec::new();
+    for r in &series.runs {
+        match by_run.get(&r.name) {
+            Some(l) if l.status == Status::Ok => {
+                state.ok += 1;
+                if let Some(e) = &l.entry {
+                    entries.push(e.get());
+                }
+            }
+            Some(l) => state
+                .failed
+                .push((r.name.clone(), l.error.clone().unwrap_or_default())),
+            None => state.missing.push(r.name.clone()),
+        }
+    }
+    let mut json = String::from("[");
+    for (i, e) in entries.iter().enumerate() {
+        json.push_str(if i == 0 { "\n  " } else { ",\n  " });
+        json.push_str(e);
+    }
+    json.push_str("\n]\n");
+    replace_file(&out.join(SERIES_FILE), json.as_bytes())?;
+    let csv =
+        index_csv(series, &by_run).map_err(|e| SystemError::output(&out.join(INDEX_FILE), e))?;
+    replace_file(&out.join(INDEX_FILE), &csv)?;
+    Ok(state)
+}
+
+/// The lock of `dest`, waiting (20 ms at a time, a minute at most) while another
+/// process holds it.
+fn wait_lock(dest: &Path) -> Result<output::OutputLock, SystemError> {
+    let t0 = Instant::now();
+    loop {
+        match output::lock(dest) {
+            Err(SystemError::OutputBusy { .. }) if t0.elapsed().as_secs() < 60 => {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            other => return other,
+        }
+    }
+}
+
+/// Write `bytes` to `path` through a temporary file beside it, flushed and renamed.
+fn replace_file(path: &Path, bytes: &[u8]) -> Result<(), SystemError> {
+    let tmp = output::beside(path, "partial");
+    let written = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written.map_err(|e| SystemError::output(path, e))?;
+    output::sync_dir(output::parent_of(path))
+}
+
+/// The columns a run's report adds to the index: its fields flattened to dotted names
+/// (`summary.motor_speed_rpm`, `current_indices.rms`), an array of numbers to `name.0`,
+/// `name.1`, ..., a list of words joined by `; `, null empty. The levels and the file list
+/// are left out (the levels have columns of their own).
+fn report_cells(entry: &str) -> Vec<(String, String)> {
+    use serde_json::Value;
+    fn walk(prefix: String, v: &Value, out: &mut Vec<(String, String)>) {
+        match v {
+            Value::Object(m) => {
+                for (k, v) in m {
+                    let p = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(p, v, out);
+                }
+            }
+            Value::Array(a) if a.is_empty() || a.iter().any(|x| x.is_string()) => {
+                let words: Vec<String> = a
+                    .iter()
+                    .map(|x| x.as_str().map_or_else(|| x.to_string(), str::to_string))
+                    .collect();
+                out.push((prefix, words.join("; ")));
+            }
+            Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    walk(format!("{prefix}.{i}"), x, out);
+                }
+            }
+            Value::Null => out.push((prefix, String::new())),
+            Value::String(s) => out.push((prefix, s.clone())),
+            other => out.push((prefix, other.to_string())),
+        }
+    }
+    let mut cells = Vec::new();
+    if let Ok(Value::Object(mut m)) = serde_json::from_str::<Value>(entry) {
+        for level in [
+            "run",
+            "speed_rpm",
+            "load_n_m",
+            "faults",
+            "parameters",
+            "seed",
+            "files",
+        ] {
+            m.remove(level);
+        }
+        walk(String::new(), &Value::Object(m), &mut cells);
+    }
+    cells
+}
+
+/// `index.csv`: a row per run in the series' order; the columns are `run`, `index`, a
+/// column per level the series sets (`speed_rpm`, `load_n_m`, `faults` as in the run
+/// names, one per parameter by its dotted path), `seed` (every run's), `path` (relative to
+/// the series directory), `status` (`ok`, `failed` or `missing`), `error`, then the
+/// report's fields ([`report_cells`]), empty for a run without report.
+fn index_csv(
+    series: &Series,
+    by_run: &BTreeMap<String, ManifestLine>,
+) -> Result<Vec<u8>, csv::Error> {
+    let runs = &series.runs;
+    let speed = runs.iter().any(|r| r.point.speed_rpm.is_some());
+    let load = runs.iter().any(|r| r.point.load_n_m.is_some());
+    let faults = runs.iter().any(|r| r.point.faults.is_some());
+    let keys: BTreeSet<&String> = runs
+        .iter()
+        .flat_map(|r| r.point.parameters.keys())
+        .collect();
+    let cells: Vec<Vec<(String, String)>> = runs
+        .iter()
+        .map(|r| match by_run.get(&r.name) {
+            Some(ManifestLine {
+                status: Status::Ok,
+                entry: Some(e),
+                ..
+            }) => report_cells(e.get()),
+            _ => Vec::new(),
+        })
+        .collect();
+    let mut report_columns: Vec<&str> = Vec::new();
+    let mut seen = BTreeSet::new();
+    for c in cells.iter().flatten() {
+        if seen.insert(c.0.as_str()) {
+            report_columns.push(&c.0);
+        }
+    }
+    let mut header: Vec<String> = vec!["run".into(), "index".into()];
+    header.extend(speed.then(|| "speed_rpm".to_string()));
+    header.extend(load.then(|| "load_n_m".to_string()));
+    header.extend(faults.then(|| "faults".to_string()));
+    header.extend(keys.iter().map(|k| k.to_string()));
+    header.extend(["seed", "path", "status", "error"].map(String::from));
+    header.extend(report_columns.iter().map(|c| c.to_string()));
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(&header)?;
+    let num = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:?}"));
+    for (r, cells) in runs.iter().zip(&cells) {
+        let line = by_run.get(&r.name);
+        let mut row = vec![r.name.clone(), r.index.to_string()];
+        row.extend(speed.then(|| num(r.point.speed_rpm)));
+        row.extend(load.then(|| num(r.point.load_n_m)));
+        row.extend(faults.then(|| {
+            r.point
+                .faults
+                .as_deref()
+                .map(SeriesPoint::faults_name)
+                .unwrap_or_default()
+        }));
+        row.extend(
+            keys.iter()
+                .map(|k| num(r.point.parameters.get(*k).copied())),
+        );
+        row.push(r.scenario.seed.to_string());
+        row.push(r.name.clone());
+        row.push(match line.map(|l| l.status) {
+            Some(Status::Ok) => "ok".into(),
+            Some(Status::Failed) => "failed".into(),
+            None => "missing".into(),
+        });
+        row.push(line.and_then(|l| l.error.clone()).unwrap_or_default());
+        let by_name: BTreeMap<&str, &str> = cells
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.as_str()))
+            .collect();
+        row.extend(
+            report_columns
+                .iter()
+                .map(|c| by_name.get(c).copied().unwrap_or("").to_string()),
+        );
+        w.write_record(&row)?;
+    }
+    w.into_inner().map_err(|e| csv::Error::from(e.into_error()))
+}
+
+/// Run the points of `series` (those of `options.shard`) on `options.jobs` threads and
+/// commit them at `out`.
+///
+/// A single run (no `[series]`) is committed at `out` itself, complete or absent, as
+/// [`crate::output`] allows (only an absent place, an empty directory or an earlier
+/// epicycle result is replaced unless `options.force`; one writer at a time); a failure or
+/// `stop` leaves nothing.
+///
+/// A series resumes: [`Manifest::open`] creates or checks the series directory (a changed
+/// definition is refused unless `options.restart`), the runs its manifests list are
+/// skipped, and each other run is committed as it finishes ([`commit_point`]) and
+/// recorded in the shard's manifest, so an interruption of any kind keeps every finished
+/// run. A run that fails is recorded as failed with its error and the others go on (a
+/// failure to write stops new runs: the disk would refuse them too); failed runs are tried
+/// again by the next call. `stop` ends the runs under way (not recorded) and starts no
+/// new one. At the end `series.json` and `index.csv` are rebuilt from every manifest
+/// ([`finish`]), whatever happened. Errors: `SeriesInterrupted` after a stop,
+/// `SeriesFailed` listing the failed runs of this call, or the error that stopped it.
 pub fn run<C: CommitRun>(
     series: &Series,
     out: &Path,
@@ -258,129 +1110,163 @@ pub fn run<C: CommitRun>(
     let stop = options.stop;
     let jobs = options.jobs.clamp(1, series.len().max(1));
     series.check_memory(jobs, options.max_memory_bytes)?;
-    output::check_replaceable(out, options.force)?;
-    let _lock = output::lock(out)?;
-    output::clean_stale(out);
-    output::probe_writable(out)?;
-    let staging = if series.is_series() {
-        Some(staging_dir(out)?)
-    } else {
-        None
-    };
-    let dirs: Vec<PathBuf> = series
-        .runs()
+    if !series.is_series() {
+        return run_single(series, out, commit, options, progress);
+    }
+    let shard = options.shard.unwrap_or_default();
+    let manifest = Manifest::open(out, series, &shard.label(), options.restart, options.force)?;
+    let done = manifest.done()?;
+    let mine: Vec<usize> = (0..series.len()).filter(|&i| shard.contains(i)).collect();
+    let todo: Vec<usize> = mine
         .iter()
-        .map(|r| match &staging {
-            Some(s) => s.join(&r.name),
-            None => out.to_path_buf(),
-        })
+        .copied()
+        .filter(|&i| !done.contains(&series.runs[i].name))
         .collect();
+    let already_done = mine.len() - todo.len();
+    progress.planned(already_done, mine.len());
+    let manifest = Mutex::new(manifest);
     let next = AtomicUsize::new(0);
-    let failed = AtomicBool::new(false);
-    // The runs are independent: each worker takes the next one and commits it as soon as
-    // it has finished, so no more than `jobs` recordings are held at a time however long
-    // the series.
-    type Slot<R> = Option<Result<R, SystemError>>;
-    let results: Mutex<Vec<Slot<C::Report>>> =
-        Mutex::new((0..series.len()).map(|_| None).collect());
+    // Set when writing fails: no new run starts.
+    let halt = AtomicBool::new(false);
+    type Slot<R> = Option<Result<RunEntry<R>, SystemError>>;
+    let results: Mutex<Vec<Slot<C::Report>>> = Mutex::new((0..todo.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
-        for _ in 0..jobs {
+        for _ in 0..jobs.min(todo.len().max(1)) {
             scope.spawn(|| {
                 loop {
-                    if failed.load(Ordering::SeqCst) || stop.load(Ordering::SeqCst) {
+                    if halt.load(Ordering::SeqCst) || stop.load(Ordering::SeqCst) {
                         break;
                     }
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(run) = series.runs().get(i) else {
+                    let slot = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(&i) = todo.get(slot) else {
                         break;
                     };
+                    let run = &series.runs[i];
                     progress.started(run);
                     let mut report = |t: f64| {
                         progress.advanced(run, t);
                         !stop.load(Ordering::SeqCst)
                     };
-                    let result = series
-                        .simulate_point(i, &mut report)
-                        .and_then(|(rec, wall)| commit.commit(run, &rec, wall, &dirs[i]));
-                    if result.is_err() {
-                        failed.store(true, Ordering::SeqCst);
+                    let mut result = commit_point(series, i, out, commit, &mut report);
+                    let line = match &result {
+                        Ok(entry) => Some(ManifestLine::ok(series, entry)),
+                        // Stopped, not failed: done again next time.
+                        Err(SystemError::Interrupted { .. }) if stop.load(Ordering::SeqCst) => None,
+                        Err(e) => {
+                            if matches!(
+                                e,
+                                SystemError::Output { .. }
+                                    | SystemError::OutputExists { .. }
+                                    | SystemError::OutputBusy { .. }
+                            ) {
+                                halt.store(true, Ordering::SeqCst);
+                            }
+                            Some(ManifestLine::failed(series, i, &e.to_string()))
+                        }
+                    };
+                    if let Some(line) = line {
+                        let recorded = line.and_then(|l| match manifest.lock() {
+                            Ok(mut m) => m.record(&l),
+                            Err(_) => {
+                                Err(SystemError::output(out, "a worker of the series failed"))
+                            }
+                        });
+                        if let Err(e) = recorded {
+                            halt.store(true, Ordering::SeqCst);
+                            result = Err(e);
+                        }
                     }
                     progress.finished(run, result.is_ok());
                     if let Ok(mut r) = results.lock() {
-                        r[i] = Some(result);
+                        r[slot] = Some(result);
                     }
                 }
             });
         }
     });
-    let discard = || {
-        if let Some(s) = &staging {
-            let _ = std::fs::remove_dir_all(s);
-        }
-    };
-    let results = match results.into_inner() {
-        Ok(r) => r,
-        Err(_) => {
-            discard();
-            return Err(SystemError::output(out, "a worker of the series failed"));
-        }
-    };
-    let mut reports = Vec::with_capacity(results.len());
-    let mut missing = false;
-    for r in results {
+    drop(manifest);
+    let state = finish(out, series)?;
+    let results = results
+        .into_inner()
+        .map_err(|_| SystemError::output(out, "a worker of the series failed"))?;
+    let mut runs = Vec::new();
+    let mut failed = Vec::new();
+    let mut fatal = None;
+    let mut interrupted = false;
+    for (slot, r) in results.into_iter().enumerate() {
         match r {
-            Some(Ok(rep)) => reports.push(rep),
-            Some(Err(e)) => {
-                discard();
-                return Err(e);
+            Some(Ok(entry)) => runs.push(entry),
+            Some(Err(SystemError::Interrupted { .. })) if stop.load(Ordering::SeqCst) => {
+                interrupted = true
             }
-            None => missing = true,
+            Some(Err(e)) => {
+                let name = series.runs[todo[slot]].name.clone();
+                if halt.load(Ordering::SeqCst) && fatal.is_none() && is_write_error(&e) {
+                    fatal = Some(e);
+                } else {
+                    failed.push((name, e.to_string()));
+                }
+            }
+            None => interrupted = true,
         }
     }
-    if missing {
-        discard();
+    if let Some(e) = fatal {
+        return Err(e);
+    }
+    if interrupted {
         return Err(SystemError::SeriesInterrupted {
-            done: reports.len(),
+            done: state.ok,
             runs: series.len(),
         });
     }
-    let runs: Vec<RunEntry<C::Report>> = series
-        .runs()
-        .iter()
-        .zip(reports)
-        .map(|(r, report)| RunEntry {
-            run: r.name.clone(),
-            title: r.title.clone(),
-            point: r.point.clone(),
-            dir: match &staging {
-                Some(_) => out.join(&r.name),
-                None => out.to_path_buf(),
-            },
-            report,
-        })
-        .collect();
-    if let Some(s) = &staging {
-        let p = s.join("series.json");
-        let written = serde_json::to_string_pretty(&runs)
-            .map_err(|e| e.to_string())
-            .and_then(|text| std::fs::write(&p, text + "\n").map_err(|e| e.to_string()));
-        if let Err(e) = written {
-            discard();
-            return Err(SystemError::output(&p, e));
-        }
-        output::commit(s, out, options.force)?;
+    if !failed.is_empty() {
+        return Err(SystemError::SeriesFailed {
+            failed,
+            runs: series.len(),
+        });
     }
     Ok(SeriesReport {
         dir: out.to_path_buf(),
-        is_series: staging.is_some(),
+        is_series: true,
         runs,
+        already_done,
     })
 }
 
-/// A fresh temporary directory beside `out`, where the series is built.
-fn staging_dir(out: &Path) -> Result<PathBuf, SystemError> {
-    let tmp = output::beside(out, "partial");
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir(&tmp).map_err(|e| SystemError::output(&tmp, e))?;
-    Ok(tmp)
+fn is_write_error(e: &SystemError) -> bool {
+    matches!(
+        e,
+        SystemError::Output { .. }
+            | SystemError::OutputExists { .. }
+            | SystemError::OutputBusy { .. }
+    )
+}
+
+/// A scenario without a series: one run committed at `out`, complete or absent.
+fn run_single<C: CommitRun>(
+    series: &Series,
+    out: &Path,
+    commit: &C,
+    options: &Options,
+    progress: &dyn Progress,
+) -> Result<SeriesReport<C::Report>, SystemError> {
+    output::check_replaceable(out, options.force)?;
+    let _lock = output::lock(out)?;
+    output::clean_stale(out);
+    output::probe_writable(out)?;
+    progress.planned(0, 1);
+    let run = &series.runs[0];
+    progress.started(run);
+    let mut report = |t: f64| {
+        progress.advanced(run, t);
+        !options.stop.load(Ordering::SeqCst)
+    };
+    let result = commit_point(series, 0, out, commit, &mut report);
+    progress.finished(run, result.is_ok());
+    Ok(SeriesReport {
+        dir: out.to_path_buf(),
+        is_series: false,
+        runs: vec![result?],
+        already_done: 0,
+    })
 }

@@ -46,6 +46,15 @@ pub struct Args {
     /// series above it is refused before it starts
     #[arg(long, value_name = "SIZE", value_parser = super::parse_size)]
     max_memory: Option<f64>,
+    /// Run only the K-th of N shares of a series' points (K from 1), e.g. `--shard 3/8`
+    /// in the third task of an 8-task job array; shards may write into the same directory
+    /// at the same time
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Start the series over: remove what its directory holds instead of resuming it
+    /// (needed when the scenario, the parameter file or epicycle changed)
+    #[arg(long)]
+    restart: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -104,9 +113,24 @@ fn render(e: SystemError, loaded: &super::Loaded) -> miette::Report {
         SystemError::Interrupted { time } => {
             miette::miette!("interrupted at t = {time:.3} s: no run directory was written")
         }
-        SystemError::SeriesInterrupted { done, runs } => {
-            miette::miette!("interrupted after {done} of {runs} runs: no run directory was written")
+        SystemError::SeriesInterrupted { done, runs } => miette::miette!(
+            help = "run the same command again to resume: only the missing runs are run",
+            "interrupted with {done} of {runs} runs done: the finished runs are kept"
+        ),
+        SystemError::SeriesFailed { failed, runs } => {
+            let list: Vec<String> = failed.iter().map(|(n, e)| format!("  {n}: {e}")).collect();
+            miette::miette!(
+                help = "the other runs are kept, and index.csv lists every run's status; the same command runs the failed ones again",
+                "{} of {runs} runs failed:\n{}",
+                failed.len(),
+                list.join("\n")
+            )
         }
+        SystemError::SeriesChanged { path, what } => miette::miette!(
+            help =
+                "--restart removes what it holds and starts the series over; or give another --out",
+            "`{path}` holds {what}: nothing was run"
+        ),
         other => miette::miette!("{other}"),
     }
 }
@@ -158,8 +182,21 @@ pub fn run(a: Args) -> miette::Result<()> {
         });
     }
 
+    let shard = a
+        .shard
+        .as_deref()
+        .map(series::Shard::parse)
+        .transpose()
+        .map_err(|e| miette::miette!("{e}"))?;
     let series =
         Series::new(&scenario, &loaded.source, &loaded.config).map_err(|e| render(e, &loaded))?;
+    if shard.is_some() && !series.is_series() {
+        return Err(miette::miette!(
+            help = "--shard splits the points of a scenario with [series]",
+            "`{}` is a single run: it cannot be sharded",
+            scenario.name
+        ));
+    }
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -175,6 +212,8 @@ pub fn run(a: Args) -> miette::Result<()> {
         force: a.force,
         stop: &stop,
         max_memory_bytes: super::max_memory(a.max_memory)?,
+        restart: a.restart,
+        shard,
     };
     let result = series::run(&series, &out, &writer, &options, &bars);
     bars.clear();
@@ -195,7 +234,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         })
         .collect();
     if a.json {
-        let v = if written.len() == 1 {
+        let v = if !report.is_series {
             serde_json::to_value(&written[0])
         } else {
             serde_json::to_value(&written)
@@ -206,7 +245,21 @@ pub fn run(a: Args) -> miette::Result<()> {
                 .map_err(|e| miette::miette!("{e}"))?
         );
     } else {
+        if report.already_done > 0 {
+            outln!(
+                "{} run(s) of the series were already done in {}: not run again",
+                report.already_done,
+                report.dir.display()
+            );
+        }
         print_text(&report.runs)?;
+        if report.is_series {
+            outln!(
+                "series written to {} (index: {})",
+                report.dir.display(),
+                report.dir.join(series::INDEX_FILE).display()
+            );
+        }
     }
     Ok(())
 }
@@ -228,7 +281,7 @@ impl Bars {
             let b = multi.add(indicatif::ProgressBar::new(series.len() as u64));
             b.set_style(
                 indicatif::ProgressStyle::with_template(
-                    "series [{bar:40}] {pos}/{len} runs written, {elapsed} elapsed, eta {eta}",
+                    "series [{bar:40}] {pos}/{len} runs written{msg}, {elapsed} elapsed, eta {eta}",
                 )
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
@@ -250,6 +303,17 @@ impl Bars {
 }
 
 impl series::Progress for Bars {
+    fn planned(&self, already_done: usize, runs: usize) {
+        if let Some(b) = &self.overall {
+            b.set_length(runs as u64);
+            b.set_position(already_done as u64);
+            b.reset_eta();
+            if already_done > 0 {
+                b.set_message(format!(" ({already_done} done before)"));
+            }
+        }
+    }
+
     fn started(&self, run: &PlannedRun) {
         if !self.terminal {
             return;
