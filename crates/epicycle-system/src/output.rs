@@ -37,6 +37,14 @@ pub fn beside(dest: &Path, kind: &str) -> PathBuf {
     parent_of(dest).join(format!(".{}.{kind}-{}", name_of(dest), std::process::id()))
 }
 
+/// `kind` with a number of its own in this process (`lock3`), for temporary files that
+/// threads of one process may make at the same time.
+pub fn unique(kind: &str) -> String {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    format!("{kind}{n}")
+}
+
 /// Whether `dir` is a run or series directory written by epicycle (a series under way
 /// holds its definition file, [`crate::series::DEFINITION_FILE`]).
 pub fn is_epicycle_output(dir: &Path) -> bool {
@@ -123,7 +131,7 @@ pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
     let path = parent.join(format!(".{}.lock", name_of(dest)));
     // The process id is written to a file of this process's own and linked into place
     // (atomic, and refused when the lock exists), so a lock is never seen half-written.
-    let mine = beside(dest, "lock");
+    let mine = beside(dest, &unique("lock"));
     std::fs::write(&mine, std::process::id().to_string())
         .map_err(|e| SystemError::output(&mine, e))?;
     let taken = (|| {

@@ -781,7 +781,7 @@ fn write_definition(dir: &Path, def: &Definition) -> Result<(), SystemError> {
     let text = serde_json::to_string_pretty(def).map_err(|e| SystemError::output(&path, e))?;
     // Written beside the directory, flushed, and linked into place: atomic, and refused
     // when another shard was first (then its definition is checked).
-    let tmp = output::beside(dir, "definition");
+    let tmp = output::beside(dir, &output::unique("definition"));
     let written = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(text.as_bytes())?;

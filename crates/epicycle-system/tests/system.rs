@@ -183,6 +183,8 @@ mod series {
             force: false,
             stop,
             max_memory_bytes: f64::INFINITY,
+            restart: false,
+            shard: None,
         }
     }
 
@@ -201,7 +203,7 @@ mod series {
     }
 
     /// Writes the run's name into `dir/run.txt` and reports its first samples; fails on
-    /// the run named `fail`.
+    /// the run named `fail` as a diverged run does.
     struct Marker {
         fail: Option<&'static str>,
     }
@@ -217,9 +219,10 @@ mod series {
             dir: &Path,
         ) -> Result<First, SystemError> {
             if self.fail == Some(run.name.as_str()) {
-                return Err(SystemError::Output {
-                    path: dir.display().to_string(),
-                    message: "refused by the test".into(),
+                return Err(SystemError::Diverged {
+                    time: 0.0,
+                    reason: "refused by the test".into(),
+                    suggestion: String::new(),
                 });
             }
             std::fs::create_dir_all(dir).unwrap();
@@ -324,18 +327,68 @@ mod series {
         assert_eq!(listed[1]["i_a"].as_array().unwrap().len(), 4);
     }
 
+    /// The rows of `out/index.csv` as (run, status) pairs, and its header.
+    fn index(out: &Path) -> (Vec<String>, Vec<(String, String)>) {
+        let text = std::fs::read_to_string(out.join("index.csv")).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let status = header.iter().position(|c| c == "status").unwrap();
+        let rows = lines
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[0].to_string(), f[status].to_string())
+            })
+            .collect();
+        (header, rows)
+    }
+
     #[test]
-    fn a_failed_or_stopped_series_leaves_nothing() {
+    fn a_failed_run_is_recorded_the_others_kept_and_a_rerun_retries_it() {
         let guard = tempfile::tempdir().unwrap();
         let out = guard.path().join("pair");
         let p = plan(&two_loads("")).unwrap();
         let stop = AtomicBool::new(false);
         let fail = Marker {
-            fail: Some("load-012.0Nm"),
+            fail: Some("load-006.0Nm"),
         };
         let e = series::run(&p, &out, &fail, &opts(1, &stop), &NoProgress).unwrap_err();
-        assert!(matches!(e, SystemError::Output { .. }), "{e}");
-        assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 0);
+        assert!(
+            matches!(&e, SystemError::SeriesFailed { failed, runs: 2 }
+                if failed.len() == 1 && failed[0].0 == "load-006.0Nm" && failed[0].1.contains("refused by the test")),
+            "{e}"
+        );
+        // The run after the failed one was run and kept.
+        assert!(out.join("load-012.0Nm/run.txt").is_file());
+        assert!(!out.join("load-006.0Nm").exists());
+        let (header, rows) = index(&out);
+        assert_eq!(&header[..4], ["run", "index", "load_n_m", "seed"]);
+        assert_eq!(
+            rows,
+            [
+                ("load-006.0Nm".into(), "failed".into()),
+                ("load-012.0Nm".into(), "ok".into())
+            ]
+        );
+        // Run again: only the failed run is run.
+        let r = series::run(
+            &p,
+            &out,
+            &Marker { fail: None },
+            &opts(2, &stop),
+            &NoProgress,
+        )
+        .unwrap();
+        assert_eq!(r.already_done, 1);
+        assert_eq!(r.runs.len(), 1);
+        assert_eq!(r.runs[0].run, "load-006.0Nm");
+        assert!(index(&out).1.iter().all(|(_, s)| s == "ok"));
+    }
+
+    #[test]
+    fn a_stopped_series_keeps_what_it_finished() {
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join("pair");
+        let p = plan(&two_loads("")).unwrap();
         let stop = AtomicBool::new(true);
         let e = series::run(
             &p,
@@ -349,7 +402,10 @@ mod series {
             matches!(e, SystemError::SeriesInterrupted { done: 0, runs: 2 }),
             "{e}"
         );
-        assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 0);
+        // The series directory, marked as a series, with no run in it.
+        assert!(out.join(series::DEFINITION_FILE).is_file());
+        assert!(index(&out).1.iter().all(|(_, s)| s == "missing"));
+        assert!(epicycle_system::output::check_replaceable(&out, false).is_ok());
     }
 
     /// Sets the stop flag as it commits a run, like a Ctrl-C during the writing.
@@ -391,7 +447,7 @@ mod series {
         );
         assert!(r.is_ok(), "{:?}", r.err());
         assert!(out.join("run.txt").exists());
-        // A series stopped after its first run: nothing is kept, and it says so.
+        // A series stopped after its first run: the run is kept, and it says so.
         let stop = AtomicBool::new(false);
         let out = guard.path().join("pair");
         let e = series::run(
@@ -406,7 +462,279 @@ mod series {
             matches!(e, SystemError::SeriesInterrupted { done: 1, runs: 2 }),
             "{e}"
         );
-        assert_eq!(std::fs::read_dir(guard.path()).unwrap().count(), 1);
+        assert!(out.join("load-006.0Nm/run.txt").is_file());
+        assert_eq!(index(&out).1[0].1, "ok");
+    }
+
+    #[test]
+    fn a_changed_definition_is_refused_and_restart_starts_over() {
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join("pair");
+        let stop = AtomicBool::new(false);
+        let p = plan(&two_loads("")).unwrap();
+        series::run(
+            &p,
+            &out,
+            &Marker { fail: None },
+            &opts(2, &stop),
+            &NoProgress,
+        )
+        .unwrap();
+        // The same definition however it is built (the hash of a second Series).
+        assert_eq!(plan(&two_loads("")).unwrap().definition(), p.definition());
+        let mut longer = two_loads("");
+        longer.duration_s = 0.06;
+        let q = plan(&longer).unwrap();
+        assert_ne!(q.definition().sha256, p.definition().sha256);
+        let e = series::run(
+            &q,
+            &out,
+            &Marker { fail: None },
+            &opts(1, &stop),
+            &NoProgress,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, SystemError::SeriesChanged { what, .. } if what.contains("`duration_s`")),
+            "{e}"
+        );
+        let file = ConfigSource::new("stiff.toml", "[mesh_error]\nplanet_runout_um = 3.0\n");
+        let e = series::run(
+            &plan_with(&two_loads(""), file).unwrap(),
+            &out,
+            &Marker { fail: None },
+            &opts(1, &stop),
+            &NoProgress,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, SystemError::SeriesChanged { what, .. }
+                if what.contains("`mesh_error.planet_runout_um`")),
+            "{e}"
+        );
+        let r = series::run(
+            &q,
+            &out,
+            &Marker { fail: None },
+            &series::Options {
+                restart: true,
+                ..opts(1, &stop)
+            },
+            &NoProgress,
+        )
+        .unwrap();
+        assert_eq!((r.already_done, r.runs.len()), (0, 2));
+        // A directory epicycle did not write is never removed, even on restart.
+        let mine = guard.path().join("mine");
+        std::fs::create_dir(&mine).unwrap();
+        std::fs::write(mine.join("thesis.tex"), "x").unwrap();
+        for restart in [false, true] {
+            let e = series::run(
+                &p,
+                &mine,
+                &Marker { fail: None },
+                &series::Options {
+                    restart,
+                    ..opts(1, &stop)
+                },
+                &NoProgress,
+            )
+            .unwrap_err();
+            assert!(matches!(e, SystemError::OutputExists { .. }), "{e}");
+        }
+        assert!(mine.join("thesis.tex").is_file());
+    }
+
+    #[test]
+    fn shards_split_the_points_and_write_one_directory_at_once() {
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join("grid");
+        let p = plan(&two_loads("seeds = [0, 1, 2]\n")).unwrap();
+        assert_eq!(p.len(), 6);
+        let stop = AtomicBool::new(false);
+        // Two shards at once, as two processes of a job array would.
+        let reports: Vec<_> = std::thread::scope(|scope| {
+            let shards: Vec<_> = (1..=2)
+                .map(|k| {
+                    let (p, out, stop) = (&p, &out, &stop);
+                    scope.spawn(move || {
+                        let shard = series::Shard::parse(&format!("{k}/2")).unwrap();
+                        series::run(
+                            p,
+                            out,
+                            &Marker { fail: None },
+                            &series::Options {
+                                shard: Some(shard),
+                                ..opts(1, stop)
+                            },
+                            &NoProgress,
+                        )
+                        .unwrap()
+                    })
+                })
+                .collect();
+            shards.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        let names = |r: &series::SeriesReport<First>| -> Vec<usize> {
+            r.runs.iter().map(|e| e.index).collect()
+        };
+        assert_eq!(names(&reports[0]), [0, 2, 4]);
+        assert_eq!(names(&reports[1]), [1, 3, 5]);
+        assert!(out.join("manifest-1-of-2.jsonl").is_file());
+        assert!(out.join("manifest-2-of-2.jsonl").is_file());
+        // Every run once in the index and series.json, in the series' order.
+        let state = series::finish(&out, &p).unwrap();
+        assert_eq!(
+            (state.ok, state.failed.len(), state.missing.len()),
+            (6, 0, 0)
+        );
+        let rows = index(&out).1;
+        let want: Vec<String> = p.runs().iter().map(|r| r.name.clone()).collect();
+        assert_eq!(rows.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), want);
+        let listed: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("series.json")).unwrap())
+                .unwrap();
+        assert_eq!(listed.as_array().unwrap().len(), 6);
+        assert_eq!(listed[1]["run"], "load-006.0Nm-seed-001");
+        assert_eq!(listed[1]["seed"], 1);
+        // Unsharded now: nothing left to run.
+        let r = series::run(
+            &p,
+            &out,
+            &Marker { fail: None },
+            &opts(2, &stop),
+            &NoProgress,
+        )
+        .unwrap();
+        assert_eq!((r.already_done, r.runs.len()), (6, 0));
+        for bad in ["0/2", "3/2", "1/0", "2", "a/b", "-1/2"] {
+            assert!(
+                matches!(series::Shard::parse(bad), Err(SystemError::BadShard { .. })),
+                "{bad}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_truncated_last_line_is_ignored_and_a_run_in_two_manifests_counts_once() {
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join("pair");
+        let p = plan(&two_loads("")).unwrap();
+        let stop = AtomicBool::new(false);
+        series::run(
+            &p,
+            &out,
+            &Marker { fail: None },
+            &opts(1, &stop),
+            &NoProgress,
+        )
+        .unwrap();
+        let manifest = out.join("manifest-1-of-1.jsonl");
+        let text = std::fs::read_to_string(&manifest).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 2);
+        // A crash in the middle of the second line: that run is not done.
+        let cut = format!("{}\n{}", lines[0], &lines[1][..lines[1].len() / 2]);
+        std::fs::write(&manifest, &cut).unwrap();
+        // The first line again in another shard's manifest.
+        std::fs::write(out.join("manifest-2-of-2.jsonl"), format!("{}\n", lines[0])).unwrap();
+        let m = series::Manifest::open(&out, &p, "1-of-1", false, false).unwrap();
+        let done = m.done().unwrap();
+        assert_eq!(done.into_iter().collect::<Vec<_>>(), ["load-006.0Nm"]);
+        // The cut line was ended, so the next line is whole.
+        drop(m);
+        assert!(std::fs::read_to_string(&manifest).unwrap().ends_with('\n'));
+        let r = series::run(
+            &p,
+            &out,
+            &Marker { fail: None },
+            &opts(1, &stop),
+            &NoProgress,
+        )
+        .unwrap();
+        assert_eq!(
+            r.runs.iter().map(|e| e.run.as_str()).collect::<Vec<_>>(),
+            ["load-012.0Nm"]
+        );
+        let state = series::finish(&out, &p).unwrap();
+        assert_eq!(state.ok, 2);
+        let rows = index(&out).1;
+        assert_eq!(rows.len(), 2, "{rows:?}");
+        let listed: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("series.json")).unwrap())
+                .unwrap();
+        assert_eq!(listed.as_array().unwrap().len(), 2);
+    }
+
+    #[test]
+    fn a_worker_commits_a_point_and_another_holder_records_it() {
+        // What a Dask sweep does: the client holds the manifest, a worker (here a Series
+        // built again from the same inputs) simulates and writes the run directory, and
+        // sends the line back as JSON.
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join("pair");
+        let client = plan(&two_loads("")).unwrap();
+        let mut m = series::Manifest::open(&out, &client, "dask", false, false).unwrap();
+        assert!(matches!(
+            series::Manifest::open(&out, &client, "dask", false, false),
+            Err(SystemError::OutputBusy { .. })
+        ));
+        let worker = plan(&two_loads("")).unwrap();
+        let entry =
+            series::commit_point(&worker, 1, &out, &Marker { fail: None }, &mut |_| true).unwrap();
+        let sent =
+            serde_json::to_string(&series::ManifestLine::ok(&worker, &entry).unwrap()).unwrap();
+        let line: series::ManifestLine = serde_json::from_str(&sent).unwrap();
+        m.record(&line).unwrap();
+        assert_eq!(
+            m.done().unwrap().into_iter().collect::<Vec<_>>(),
+            ["load-012.0Nm"]
+        );
+        // A worker of another scenario is refused.
+        let mut other = two_loads("");
+        other.duration_s = 0.04;
+        let other = plan(&other).unwrap();
+        let bad = series::ManifestLine::failed(&other, 0, "x").unwrap();
+        assert!(matches!(
+            m.record(&bad),
+            Err(SystemError::SeriesChanged { .. })
+        ));
+        let state = series::finish(&out, &client).unwrap();
+        assert_eq!(state.missing, ["load-006.0Nm"]);
+    }
+
+    #[test]
+    fn a_seed_draws_the_phases_and_reproduces_the_run() {
+        let p = plan(&two_loads("seeds = [0, 3]\n")).unwrap();
+        let file = ConfigSource::builtin().parse().unwrap();
+        let [s0, s3] = [&p.runs()[0], &p.runs()[1]];
+        assert_eq!((s0.scenario.seed, s3.scenario.seed), (0, 3));
+        // Seed 0 keeps the file's parameters; seed 3 only the phases change.
+        assert_eq!(s0.config, file);
+        assert_ne!(s3.config.mesh_error, file.mesh_error);
+        assert_eq!(
+            s3.config.mesh_error.planet_runout_um,
+            file.mesh_error.planet_runout_um
+        );
+        let (a, _) = p.simulate_point(1, &mut |_| true).unwrap();
+        let (b, _) = plan(&two_loads("seeds = [0, 3]\n"))
+            .unwrap()
+            .simulate_point(1, &mut |_| true)
+            .unwrap();
+        let (c, _) = p.simulate_point(0, &mut |_| true).unwrap();
+        let vib = |r: &Recording| r.channel("ring_acc_y").unwrap().to_vec();
+        assert_eq!(vib(&a), vib(&b), "a seed reproduces its run");
+        assert_ne!(vib(&a), vib(&c), "another seed gives another realisation");
+        // A single run with the scenario's own seed is the same realisation.
+        let mut single = two_loads("");
+        single.series = None;
+        single.load.torque = epicycle_system::scenario::Profile::constant(6.0);
+        single.seed = 3;
+        let (d, _) = plan(&single)
+            .unwrap()
+            .simulate_point(0, &mut |_| true)
+            .unwrap();
+        assert_eq!(vib(&a), vib(&d));
     }
 }
 
