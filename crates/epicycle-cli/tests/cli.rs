@@ -1055,22 +1055,239 @@ mod simulate {
     }
 
     #[test]
-    fn a_series_with_a_diverging_run_writes_nothing() {
+    fn a_series_with_a_diverging_run_keeps_the_others_and_lists_it() {
         let dir = tmp_dir("series-bad");
         // The middle load (1e12 N m) makes its run diverge at once; the others are fine.
         let file = series_file(&dir, 0.2, "", "[series]\nload_n_m = [6.0, 1e12, 12.0]\n");
         let run = dir.join("run");
+        let mut written = None;
         for jobs in ["1", "2"] {
             let out = simulate_npz(&file, &run, &["--jobs", jobs]);
             assert!(!out.status.success());
-            let err = String::from_utf8_lossy(&out.stderr);
-            assert!(err.contains("diverged"), "{err}");
-            // Neither the series nor a partial directory beside it.
-            let left: Vec<_> = std::fs::read_dir(&*dir)
-                .unwrap()
-                .map(|e| e.unwrap().file_name())
+            let err = flat(&String::from_utf8_lossy(&out.stderr));
+            assert!(
+                err.contains("1 of 3 runs failed")
+                    && err.contains("load-1000000000000.0Nm: the simulation diverged"),
+                "{err}"
+            );
+            // The second time only the failed run is tried again: the others stay as
+            // they were written.
+            let mtime = std::fs::metadata(run.join("load-006.0Nm/signals.npz"))
+                .and_then(|m| m.modified())
+                .unwrap();
+            assert!(written.is_none_or(|w| w == mtime));
+            written = Some(mtime);
+            let index = std::fs::read_to_string(run.join("index.csv")).unwrap();
+            let status: Vec<&str> = index
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').nth(5).unwrap())
                 .collect();
-            assert_eq!(left, vec![std::ffi::OsString::from("series.toml")]);
+            assert_eq!(status, ["ok", "failed", "ok"], "{index}");
+            assert!(run.join("load-006.0Nm/signals.npz").is_file());
+            assert!(run.join("load-012.0Nm/signals.npz").is_file());
+            assert!(!run.join("load-1000000000000.0Nm").exists());
+            // Nothing beside the series directory.
+            assert_eq!(listing(&dir), ["run", "series.toml"]);
+        }
+    }
+
+    /// Lines of a manifest that are complete.
+    fn manifest_lines(path: &std::path::Path) -> usize {
+        std::fs::read(path)
+            .map(|b| b.iter().filter(|&&c| c == b'\n').count())
+            .unwrap_or(0)
+    }
+
+    /// Every run directory's `signals.npz` in `dir`, by run name.
+    fn signals(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.is_dir())
+            .map(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                (name, std::fs::read(p.join("signals.npz")).unwrap())
+            })
+            .collect()
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_series_killed_after_some_runs_resumes_to_the_same_runs() {
+        let dir = tmp_dir("kill");
+        // Four runs of 3 s of which the last 0.05 s are recorded: each takes long enough
+        // to be killed in the middle of the series, and writes little.
+        let file = series_file(
+            &dir,
+            3.0,
+            "",
+            "[output]\nfrom_s = 2.95\n[series]\nload_n_m = [6.0, 12.0]\nrepeats = 2\n",
+        );
+        let whole = dir.join("whole");
+        let out = simulate_npz(&file, &whole, &["--jobs", "1"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let want = signals(&whole);
+        assert_eq!(want.len(), 4);
+        let killed = dir.join("killed");
+        let manifest = killed.join("manifest-1-of-1.jsonl");
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_epicycle"))
+            .args([
+                "simulate",
+                &file,
+                "--no-figures",
+                "--format",
+                "npz",
+                "--jobs",
+                "1",
+                "--out",
+            ])
+            .arg(&killed)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // SIGKILL as soon as the first run is in the manifest (at most a minute).
+        let t0 = std::time::Instant::now();
+        while manifest_lines(&manifest) < 1 && t0.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        let k = manifest_lines(&manifest);
+        assert!(
+            (1..4).contains(&k),
+            "killed with {k} of 4 runs in the manifest"
+        );
+        // Resumed: only the missing runs are run, and every run is what an uninterrupted
+        // series gives, byte for byte.
+        let out = simulate_npz(&file, &killed, &["--jobs", "1"]);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            stdout.contains(&format!("{k} run(s) of the series were already done")),
+            "{stdout}"
+        );
+        assert_eq!(manifest_lines(&manifest), 4, "each run recorded once");
+        let got = signals(&killed);
+        assert_eq!(
+            got.keys().collect::<Vec<_>>(),
+            want.keys().collect::<Vec<_>>()
+        );
+        for (name, bytes) in &want {
+            assert!(
+                &got[name] == bytes,
+                "{name} differs from the uninterrupted series"
+            );
+        }
+        // The killed process's temporary directory and locks are gone.
+        let hidden: Vec<String> = listing(&killed)
+            .into_iter()
+            .filter(|n| n.starts_with('.'))
+            .collect();
+        assert!(hidden.is_empty(), "{hidden:?}");
+        assert_eq!(listing(&dir), ["killed", "series.toml", "whole"]);
+        // The index lists the same runs, all ok, in the same order.
+        let runs = |d: &std::path::Path| -> Vec<String> {
+            let t = std::fs::read_to_string(d.join("index.csv")).unwrap();
+            t.lines()
+                .map(|l| l.split(',').take(6).collect::<Vec<_>>().join(","))
+                .collect()
+        };
+        assert_eq!(runs(&killed), runs(&whole));
+        assert!(runs(&killed)[1..].iter().all(|r| r.ends_with(",ok")));
+    }
+
+    #[test]
+    fn two_shards_at_once_make_one_series_with_seeds() {
+        let dir = tmp_dir("shards");
+        let file = series_file(
+            &dir,
+            0.2,
+            "",
+            "[output]\nfrom_s = 0.1\n[series]\nload_n_m = [6.0, 12.0]\nseeds = [0, 5]\n",
+        );
+        let out = dir.join("set");
+        let spawn = |k: &str| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_epicycle"))
+                .args([
+                    "simulate",
+                    &file,
+                    "--no-figures",
+                    "--format",
+                    "npz",
+                    "--jobs",
+                    "1",
+                    "--shard",
+                    k,
+                    "--out",
+                ])
+                .arg(&out)
+                .output()
+        };
+        let (a, b) = std::thread::scope(|s| {
+            let a = s.spawn(|| spawn("1/2").unwrap());
+            let b = s.spawn(|| spawn("2/2").unwrap());
+            (a.join().unwrap(), b.join().unwrap())
+        });
+        for o in [&a, &b] {
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        }
+        let index = std::fs::read_to_string(out.join("index.csv")).unwrap();
+        let rows: Vec<Vec<&str>> = index.lines().map(|l| l.split(',').collect()).collect();
+        assert_eq!(
+            rows[0][..7],
+            [
+                "run", "index", "load_n_m", "seed", "path", "status", "error"
+            ]
+        );
+        let names: Vec<(&str, &str, &str)> = rows[1..].iter().map(|r| (r[0], r[3], r[5])).collect();
+        assert_eq!(
+            names,
+            [
+                ("load-006.0Nm-seed-000", "0", "ok"),
+                ("load-006.0Nm-seed-005", "5", "ok"),
+                ("load-012.0Nm-seed-000", "0", "ok"),
+                ("load-012.0Nm-seed-005", "5", "ok"),
+            ]
+        );
+        let run_json: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(out.join("load-012.0Nm-seed-005/run.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(run_json["seed"], 5);
+        assert_ne!(
+            run_json["parameters"]["mesh_error"]["sun_runout_phase_deg"],
+            0.0
+        );
+        // Another seed, another realisation of the same condition.
+        let s = signals(&out);
+        assert!(s["load-012.0Nm-seed-000"] != s["load-012.0Nm-seed-005"]);
+        // Shards that are no shard are refused with the reason.
+        for (bad, why) in [
+            ("0/2", "K counts from 1"),
+            ("3/2", "at most N = 2"),
+            ("x", "K/N"),
+        ] {
+            let o = epicycle(&[
+                "simulate",
+                &file,
+                "--shard",
+                bad,
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            assert!(!o.status.success());
+            let err = flat(&String::from_utf8_lossy(&o.stderr));
+            assert!(err.contains(why), "{bad}: {err}");
         }
     }
 
