@@ -143,9 +143,10 @@ def run_series(
 ):
     """Run a scenario's series (every combination of its ``[series]`` levels) and write it.
 
-    At ``out``: a run directory per point (the files ``epicycle simulate`` writes) and
-    ``series.json``, the whole complete or absent; a scenario without a series is one run
-    directory. ``jobs`` runs at a time (default: one per core); ``formats`` a list of
+    At ``out``: a run directory per point (the files ``epicycle simulate`` writes),
+    committed as it finishes, a manifest, ``series.json`` and ``index.csv``; the same series
+    into the same directory resumes (docs/datasets.md). A scenario without a series is one
+    run directory, complete or absent. ``jobs`` runs at a time (default: one per core); ``formats`` a list of
     ``"csv"``, ``"npz"``, ``"mat"`` (default: all); ``figures=False`` skips the figures;
     ``force`` replaces whatever is at ``out`` (otherwise only an earlier result or an empty
     directory). ``progress``: True for a bar of runs finished, or a callable given that

@@ -1,4 +1,5 @@
-"""run_series through the library runner; Ctrl-C stops runs and series and leaves nothing."""
+"""run_series through the library runner; Ctrl-C stops runs (leaving nothing) and series
+(keeping the runs finished)."""
 
 import json
 import os
@@ -85,12 +86,18 @@ def test_ctrl_c_interrupts_a_simulation(tmp_path):
     assert latency is not None and latency < 5.0, out
 
 
-def test_ctrl_c_interrupts_a_series_and_leaves_nothing(tmp_path):
+def test_ctrl_c_interrupts_a_series_and_keeps_only_finished_runs(tmp_path):
     long = dict(SERIES, duration_s=60.0)
     call = f'epicycle.run_series(epicycle.Scenario.from_dict({long!r}), "out", jobs=2)'
     code, _, out = _interrupted(tmp_path, call)
     assert code == 3, out
-    assert os.listdir(tmp_path) == [], os.listdir(tmp_path)
+    # The series directory, resumable, with no run finished: no run directory, no
+    # temporary directory, no lock.
+    assert os.listdir(tmp_path) == ["out"], os.listdir(tmp_path)
+    left = sorted(os.listdir(tmp_path / "out"))
+    assert left == ["epicycle-series.json", "index.csv", "manifest-1-of-1.jsonl", "series.json"], left
+    rows = (tmp_path / "out" / "index.csv").read_text().splitlines()[1:]
+    assert [r.split(",")[5] for r in rows] == ["missing", "missing"], rows
 
 
 def test_a_run_releases_the_gil():

@@ -115,6 +115,8 @@ fn a_series_written_by_the_run_directory_writer() {
         force: false,
         stop: &stop,
         max_memory_bytes: f64::INFINITY,
+        restart: false,
+        shard: None,
     };
     let report = series::run(&plan, &out, &writer, &options, &NoProgress).unwrap();
     assert_eq!(report.runs.len(), 2);
@@ -137,6 +139,24 @@ fn a_series_written_by_the_run_directory_writer() {
         listed[1]["summary"]["motor_speed_rpm"],
         serde_json::to_value(report.runs[1].report.summary.motor_speed_rpm).unwrap()
     );
+    // The index: a row per run with its levels and the report's numbers.
+    let index = std::fs::read_to_string(out.join("index.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = index.lines().map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap();
+    assert_eq!(rows.len(), 3);
+    for (row, r) in rows[1..].iter().zip(&report.runs) {
+        assert_eq!(
+            row[col("load_n_m")].parse::<f64>().unwrap(),
+            r.point.load_n_m.unwrap()
+        );
+        assert_eq!(row[col("status")], "ok");
+        let rms: f64 = row[col("current_indices.rms")].parse().unwrap();
+        assert_eq!(rms, r.report.current_indices.as_ref().unwrap().rms);
+        let speed: f64 = row[col("summary.motor_speed_rpm")].parse().unwrap();
+        assert_eq!(speed, r.report.summary.motor_speed_rpm.or_nan());
+    }
+    assert!(rows[0].contains(&"summary.current_rms_a.2"));
+    assert!(!rows[0].contains(&"files"));
 }
 
 /// A short steady run and a short run with an open switch, recorded from 0.05 s.

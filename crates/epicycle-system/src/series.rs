@@ -947,8 +947,9 @@ fn replace_file(path: &Path, bytes: &[u8]) -> Result<(), SystemError> {
 }
 
 /// The columns a run's report adds to the index: its fields flattened to dotted names
-/// (`summary.motor_speed_rpm`, `current_indices.rms`), an array of numbers to `name.0`,
-/// `name.1`, ..., a list of words joined by `; `, null empty. The levels and the file list
+/// (`summary.motor_speed_rpm`, `current_indices.rms`), an array to `name.0`, `name.1`,
+/// ..., a list of words only (or an empty list) joined by `; `, null empty; a value the
+/// summary does not know is its reason (`not recorded`, `not steady`). The levels and the file list
 /// are left out (the levels have columns of their own).
 fn report_cells(entry: &str) -> Vec<(String, String)> {
     use serde_json::Value;
@@ -964,7 +965,7 @@ fn report_cells(entry: &str) -> Vec<(String, String)> {
                     walk(p, v, out);
                 }
             }
-            Value::Array(a) if a.is_empty() || a.iter().any(|x| x.is_string()) => {
+            Value::Array(a) if a.iter().all(|x| x.is_string()) => {
                 let words: Vec<String> = a
                     .iter()
                     .map(|x| x.as_str().map_or_else(|| x.to_string(), str::to_string))

@@ -172,9 +172,9 @@ pub fn run(a: Args) -> miette::Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        // Ctrl-C or SIGTERM (SIGHUP) lets the run clean up and leave nothing; a second one
-        // ends the process at once, and the next run into the same place removes what is
-        // left.
+        // Ctrl-C or SIGTERM (SIGHUP) lets the run clean up: a single run leaves nothing, a
+        // series its finished runs. A second one ends the process at once, and the next
+        // run into the same place removes what is left.
         let _ = ctrlc::set_handler(move || {
             if stop.swap(true, Ordering::SeqCst) {
                 std::process::exit(130);
