@@ -16,6 +16,7 @@ turns ``progress=True`` into a tqdm bar (when tqdm is installed).
 from __future__ import annotations
 
 from . import _epicycle
+from ._dataset import Dataset
 from ._epicycle import (
     Config,
     ConfigError,
@@ -33,12 +34,14 @@ from ._epicycle import (
     scenarios,
     stiffness,
 )
+from ._sweep import sweep
 
 __version__ = _epicycle.__version__
 
 __all__ = [
     "Config",
     "ConfigError",
+    "Dataset",
     "OutputError",
     "ReadError",
     "Run",
@@ -54,6 +57,7 @@ __all__ = [
     "scenarios",
     "simulate",
     "stiffness",
+    "sweep",
 ]
 
 
@@ -146,6 +150,8 @@ def run_series(
     formats=None,
     figures=True,
     force=False,
+    restart=False,
+    shard=None,
     progress=False,
     max_memory=None,
 ):
@@ -157,12 +163,15 @@ def run_series(
     run directory, complete or absent. ``jobs`` runs at a time (default: one per core); ``formats`` a list of
     ``"csv"``, ``"npz"``, ``"mat"`` (default: all); ``figures=False`` skips the figures;
     ``force`` replaces whatever is at ``out`` (otherwise only an earlier result or an empty
-    directory). ``progress``: True for a bar of runs finished, or a callable given that
-    count.
+    directory). ``restart=True`` starts a series over instead of resuming it;
+    ``shard="K/N"`` runs the K-th of N parts (another process may run the others into the
+    same directory). ``progress``: True for a bar of runs finished, or a callable given
+    that count.
 
-    Returns ``{"dir": path, "is_series": bool, "runs": [...]}``, each run as listed in
-    ``series.json`` (its levels, summary, indices, warnings and files) with its directory
-    under ``"dir"``.
+    Returns ``{"dir": path, "is_series": bool, "already_done": int, "runs": [...]}``,
+    ``runs`` the runs this call ran as ``series.json`` lists them (levels, summary,
+    indices, warnings, files) with each run's directory under ``"dir"``. For a series of
+    thousands of runs, or a cluster, see :func:`sweep`.
     """
     sc = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
     callback, bar = _progress(progress, len(sc.runs), "run", sc.name)
@@ -175,6 +184,8 @@ def run_series(
             formats=formats,
             figures=figures,
             force=force,
+            restart=restart,
+            shard=shard,
             progress=callback,
             max_memory=max_memory,
         )

@@ -145,6 +145,8 @@ def run_series(
     formats: Sequence[str] | None = None,
     figures: bool = True,
     force: bool = False,
+    restart: bool = False,
+    shard: str | None = None,
     progress: Progress = None,
     max_memory: float | None = None,
 ) -> dict[str, Any]: ...
@@ -205,3 +207,41 @@ def analyze(
     out: PathLike | None = None,
 ) -> dict[str, Any]:
     """Indices, spectrum, peaks, envelope, STFT and the expected lines of a signal."""
+
+class SeriesWriter:
+    """The client's side of a sweep: the manifest of a series directory."""
+
+    def __init__(
+        self,
+        scenario: Scenario | PathLike,
+        out: PathLike,
+        config: Config | PathLike | None = None,
+        *,
+        label: str = "sweep",
+        restart: bool = False,
+        force: bool = False,
+        formats: Sequence[str] | None = None,
+        figures: bool = True,
+    ) -> None: ...
+    @property
+    def names(self) -> list[str]: ...
+    @property
+    def out(self) -> os.PathLike[str]: ...
+    def pending(self) -> list[int]: ...
+    def task(self, index: int) -> tuple[Any, ...]: ...
+    def record(self, line: str) -> None: ...
+    def record_failure(self, index: int, message: str) -> None: ...
+    def finish(self) -> dict[str, Any]: ...
+    def close(self) -> None: ...
+
+def run_point(
+    scenario_toml: str,
+    config_name: str,
+    config_text: str,
+    values: Sequence[tuple[str, float]],
+    index: int,
+    out: PathLike,
+    formats: Sequence[str],
+    figures: bool,
+) -> str:
+    """Run and commit one point of a sweep; its manifest line (JSON)."""

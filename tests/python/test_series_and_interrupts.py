@@ -95,7 +95,9 @@ def test_ctrl_c_interrupts_a_series_and_keeps_only_finished_runs(tmp_path):
     # temporary directory, no lock.
     assert os.listdir(tmp_path) == ["out"], os.listdir(tmp_path)
     left = sorted(os.listdir(tmp_path / "out"))
-    assert left == ["epicycle-series.json", "index.csv", "manifest-1-of-1.jsonl", "series.json"], left
+    assert left == ["epicycle-series.json", "index.csv", "manifest-1-of-1.jsonl", "series.json"], (
+        left
+    )
     rows = (tmp_path / "out" / "index.csv").read_text().splitlines()[1:]
     assert [r.split(",")[5] for r in rows] == ["missing", "missing"], rows
 

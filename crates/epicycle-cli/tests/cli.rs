@@ -741,9 +741,10 @@ mod simulate {
         epicycle(&args)
     }
 
-    /// A diagnostic as one line: miette's wrapping and margins removed.
+    /// A diagnostic as one line: miette's wrapping and margins removed (its continuation
+    /// bars are `│`, or `|` where the terminal is not known to show Unicode).
     fn flat(s: &str) -> String {
-        s.replace('│', " ")
+        s.replace(['│', '|'], " ")
             .split_whitespace()
             .collect::<Vec<_>>()
             .join(" ")

@@ -10,7 +10,8 @@
 //! - `scenarios()`, `channels()`, `Scenario` in [`scenario`];
 //! - `simulate()`, `Run`, `run_series()` in [`run`];
 //! - `read()` in [`read`];
-//! - `stiffness()`, `modes()`, `drive()`, `analyze()` in [`studies`].
+//! - `stiffness()`, `modes()`, `drive()`, `analyze()` in [`studies`];
+//! - `SeriesWriter`, `run_point()` (what `epicycle.sweep` runs) in [`sweep`].
 
 mod config;
 mod control;
@@ -19,6 +20,7 @@ mod read;
 mod run;
 mod scenario;
 mod studies;
+mod sweep;
 
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -70,5 +72,7 @@ fn _epicycle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(studies::modes, m)?)?;
     m.add_function(wrap_pyfunction!(studies::drive, m)?)?;
     m.add_function(wrap_pyfunction!(studies::analyze, m)?)?;
+    m.add_class::<sweep::SeriesWriter>()?;
+    m.add_function(wrap_pyfunction!(sweep::run_point, m)?)?;
     Ok(())
 }

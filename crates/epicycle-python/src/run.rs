@@ -379,7 +379,7 @@ impl series::Progress for Finished<'_> {
 /// `runs` being the runs this call wrote (each run's levels, summary and files, as
 /// `series.json` lists them) with each run's directory under `"dir"`.
 #[pyfunction]
-#[pyo3(signature = (scenario, out, config = None, *, jobs = None, formats = None, figures = true, force = false, progress = None, max_memory = None))]
+#[pyo3(signature = (scenario, out, config = None, *, jobs = None, formats = None, figures = true, force = false, restart = false, shard = None, progress = None, max_memory = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_series<'py>(
     py: Python<'py>,
@@ -390,6 +390,8 @@ pub fn run_series<'py>(
     formats: Option<Vec<String>>,
     figures: bool,
     force: bool,
+    restart: bool,
+    shard: Option<&str>,
     progress: Option<&Bound<'py, PyAny>>,
     max_memory: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -408,14 +410,18 @@ pub fn run_series<'py>(
     };
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let limit = memory_limit(max_memory)?;
+    let shard = shard
+        .map(series::Shard::parse)
+        .transpose()
+        .map_err(|e| system_error(e, &cfg.source))?;
     let result = interruptible(py, progress, |control| {
         let options = series::Options {
             jobs,
             force,
             stop: control.stop_flag(),
             max_memory_bytes: limit,
-            restart: false,
-            shard: None,
+            restart,
+            shard,
         };
         let finished = Finished {
             done: AtomicUsize::new(0),
@@ -433,6 +439,7 @@ pub fn run_series<'py>(
     let d = PyDict::new(py);
     d.set_item("dir", &report.dir)?;
     d.set_item("is_series", report.is_series)?;
+    d.set_item("already_done", report.already_done)?;
     d.set_item("runs", runs)?;
     Ok(d.into_any())
 }

@@ -25,6 +25,15 @@ impl Format {
     /// Every format, in the order a run directory lists them (the default of `simulate`).
     pub const ALL: [Format; 3] = [Format::Csv, Format::Npz, Format::Mat];
 
+    /// Its name: `csv`, `npz` or `mat`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Npz => "npz",
+            Format::Mat => "mat",
+        }
+    }
+
     /// Parse `csv`, `npz` or `mat`.
     pub fn parse(s: &str) -> Option<Self> {
         match s.trim().to_ascii_lowercase().as_str() {
