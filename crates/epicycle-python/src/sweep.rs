@@ -22,7 +22,16 @@ use std::sync::Mutex;
 
 /// What a worker needs to run one point: (scenario TOML, parameter file name, its text, the
 /// values set on it, index, output directory, formats, figures).
-type Task = (String, String, String, Vec<(String, f64)>, usize, String, Vec<String>, bool);
+type Task = (
+    String,
+    String,
+    String,
+    Vec<(String, f64)>,
+    usize,
+    String,
+    Vec<String>,
+    bool,
+);
 
 /// The series directory of a sweep, held by the process that records the runs: its
 /// manifest (one per label, appended and flushed to disk line by line), the runs still to
@@ -148,7 +157,8 @@ impl SeriesWriter {
         let m = guard
             .as_mut()
             .ok_or_else(|| PyValueError::new_err("the series writer is closed"))?;
-        m.record(&line).map_err(|e| system_error(e, &self.config.source))
+        m.record(&line)
+            .map_err(|e| system_error(e, &self.config.source))
     }
 
     /// Record run `index` as failed with `message` (a task that raised, or whose workers
@@ -217,9 +227,7 @@ pub fn run_point(
     let line = match result {
         Ok(entry) => ManifestLine::ok(&series, &entry),
         Err(
-            e @ (SystemError::Diverged { .. }
-            | SystemError::Planetary(_)
-            | SystemError::Drive(_)),
+            e @ (SystemError::Diverged { .. } | SystemError::Planetary(_) | SystemError::Drive(_)),
         ) => ManifestLine::failed(&series, index, &e.to_string()),
         Err(e) => return Err(system_error(e, &cfg.source)),
     }
