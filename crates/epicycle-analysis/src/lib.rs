@@ -37,21 +37,28 @@
 
 #![warn(missing_docs)]
 
+pub mod bearing;
 pub mod envelope;
 pub mod error;
 pub mod indices;
 pub mod kinematics;
+pub mod kurtogram;
 pub mod peaks;
 pub mod spectrum;
 pub mod stft;
 pub mod window;
 
+pub use bearing::{BearingFrequencies, BearingGeometry, bearing_frequencies};
 pub use envelope::{EnvelopeOptions, analytic_signal, envelope_spectrum};
 pub use error::{AnalysisError, Result};
 pub use indices::{TimeIndices, time_indices};
 pub use kinematics::{
     ExpectedLine, FrequencyTable, GearTeeth, LineKind, LineMatch, LineOptions, expected_lines,
     frequency_table, match_lines, supply_from_slip,
+};
+pub use kurtogram::{
+    Kurtogram, KurtogramBand, KurtogramLevel, KurtogramOptions, SpectralKurtosis, fast_kurtogram,
+    kurtogram_envelope_spectrum, max_kurtogram_level, spectral_kurtosis,
 };
 pub use peaks::{Interpolation, Peak, PeakOptions, find_peaks, interpolate_peak};
 pub use spectrum::{

@@ -579,3 +579,90 @@ mod studies {
         }
     }
 }
+
+/// The condition-monitoring algorithms of `epicycle-analysis` on the real CWRU record 130
+/// (drive-end SKF 6205 bearing with a 0.007 in outer-race fault, 12 kHz, 0 hp).
+mod cwru {
+    use epicycle_analysis::{
+        BearingGeometry, KurtogramOptions, WelchOptions, Window, bearing_frequencies,
+        fast_kurtogram, kurtogram_envelope_spectrum, welch_psd,
+    };
+    use epicycle_io::read_signals;
+    use epicycle_testkit::measured::measured_file;
+
+    /// The fast kurtogram picks a band that holds a resonance the fault excites, and the
+    /// envelope spectrum in that band has its strongest line at BPFO.
+    ///
+    /// The resonances are found independently of the kurtogram, from the Welch PSD of the
+    /// faulty record over that of the healthy record 097 (same drive-end sensor, same
+    /// speed, 48 kHz), both on an 11.7 Hz grid, smoothed over 8 lines: the ratio peaks at
+    /// 3480 Hz (x 10^4) and, above 4.5 kHz, at 5240 Hz (x 250). The kurtogram chooses
+    /// the band 4500-6000 Hz (kurtosis 3.9; the band 2000-4000 Hz round the stronger
+    /// resonance has 3.2: it holds more energy, but its impacts ring longer and overlap
+    /// more, so its envelope is less peaky).
+    #[test]
+    fn kurtogram_band_holds_a_fault_resonance_and_envelope_peaks_at_bpfo() {
+        let set = read_signals(
+            &measured_file("cwru_130_outer_race_12k.mat"),
+            Some(12_000.0),
+        )
+        .unwrap();
+        let de = set.get("X130_DE_time").unwrap();
+        let rpm = set.scalar("X130RPM").unwrap();
+        let f = bearing_frequencies(&BearingGeometry::SKF_6205, rpm / 60.0).unwrap();
+
+        let k = fast_kurtogram(&de.samples, de.fs_hz, &KurtogramOptions::default()).unwrap();
+        let b = k.best;
+
+        // the PSD ratio faulty / healthy, smoothed over 8 lines
+        let healthy =
+            read_signals(&measured_file("cwru_097_normal_48k.mat"), Some(48_000.0)).unwrap();
+        let h = healthy.get("X097_DE_time").unwrap();
+        let pf = welch_psd(&de.samples, de.fs_hz, &WelchOptions::hann(1024)).unwrap();
+        let ph = welch_psd(&h.samples, h.fs_hz, &WelchOptions::hann(4096)).unwrap();
+        assert!((pf.df_hz - ph.df_hz).abs() < 1e-9);
+        let ratio = |kk: usize| {
+            pf.psd[kk - 4..kk + 4].iter().sum::<f64>() / ph.psd[kk - 4..kk + 4].iter().sum::<f64>()
+        };
+        let peak_ratio = |lo: f64, hi: f64| {
+            let (lo, hi) = ((lo / pf.df_hz).ceil() as usize, (hi / pf.df_hz) as usize);
+            (lo.max(4)..hi.min(pf.psd.len() - 4))
+                .map(|kk| (kk as f64 * pf.df_hz, ratio(kk)))
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap()
+        };
+        let (f_all, r_all) = peak_ratio(0.0, 6000.0);
+        let (f_res, r_res) = peak_ratio(b.lo_hz, b.hi_hz);
+
+        let s = kurtogram_envelope_spectrum(&de.samples, de.fs_hz, &k, Window::Hann).unwrap();
+        // strongest line of the envelope spectrum between 20 Hz and 500 Hz
+        let lo = s.index_of(20.0).unwrap();
+        let hi = s.index_of(500.0).unwrap();
+        let (i, a) = s.amplitude[lo..=hi]
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap();
+        let f_line = s.freq_hz(lo + i);
+        eprintln!(
+            "CWRU 130: {rpm} rpm, BPFO {:.2} Hz; kurtogram best level {:.3} band {:.1}..{:.1} Hz \
+             (kurtosis {:.2}); envelope line \
+             {f_line:.3} Hz amplitude {a:.4} g (resolution {:.3} Hz); PSD ratio peak \
+             {f_all:.0} Hz (x {r_all:.0}), in the band {f_res:.0} Hz (x {r_res:.0})",
+            f.bpfo_hz, b.level, b.lo_hz, b.hi_hz, b.kurtosis, s.resolution_hz
+        );
+        // the band holds a resonance the fault raised by more than 20 dB
+        assert!(
+            r_res > 100.0,
+            "{b:?}: PSD ratio at most {r_res} in the band"
+        );
+        assert!(b.kurtosis > 2.0, "{b:?}");
+        // BPFO within 1.5 % (the rolling elements slip: Randall and Antoni 2011) and
+        // within two lines of the grid
+        assert!(
+            (f_line - f.bpfo_hz).abs() < 0.015 * f.bpfo_hz,
+            "{f_line} vs {}",
+            f.bpfo_hz
+        );
+    }
+}
