@@ -37,6 +37,7 @@
 
 #![warn(missing_docs)]
 
+pub mod angle;
 pub mod bearing;
 pub mod envelope;
 pub mod error;
@@ -46,8 +47,12 @@ pub mod kurtogram;
 pub mod peaks;
 pub mod spectrum;
 pub mod stft;
+pub mod tsa;
 pub mod window;
 
+pub use angle::{
+    angle_at_constant_speed, angle_from_pulses, angle_from_speed, resample_to_angle, tacho_pulses,
+};
 pub use bearing::{BearingFrequencies, BearingGeometry, bearing_frequencies};
 pub use envelope::{EnvelopeOptions, analytic_signal, envelope_spectrum};
 pub use error::{AnalysisError, Result};
@@ -66,4 +71,8 @@ pub use spectrum::{
     amplitude_spectrum_with, to_db, tone_amplitude, welch_psd, zoom_spectrum,
 };
 pub use stft::{Stft, StftOptions};
+pub use tsa::{
+    GearOrders, PlanetaryTsa, PlanetaryTsaOptions, Tsa, TsaOptions, constant_speed_tsa, difference,
+    planetary_tsa, regular, residual, tsa,
+};
 pub use window::Window;
