@@ -41,6 +41,7 @@ pub mod angle;
 pub mod bearing;
 pub mod envelope;
 pub mod error;
+pub mod indicators;
 pub mod indices;
 pub mod kinematics;
 pub mod kurtogram;
@@ -56,6 +57,7 @@ pub use angle::{
 pub use bearing::{BearingFrequencies, BearingGeometry, bearing_frequencies};
 pub use envelope::{EnvelopeOptions, analytic_signal, envelope_spectrum};
 pub use error::{AnalysisError, Result};
+pub use indicators::{Baseline, GearIndicators, IndicatorOptions, baseline, gear_indicators};
 pub use indices::{TimeIndices, time_indices};
 pub use kinematics::{
     ExpectedLine, FrequencyTable, GearTeeth, LineKind, LineMatch, LineOptions, expected_lines,
