@@ -39,12 +39,14 @@
 
 pub mod angle;
 pub mod bearing;
+pub mod cepstrum;
 pub mod envelope;
 pub mod error;
 pub mod indicators;
 pub mod indices;
 pub mod kinematics;
 pub mod kurtogram;
+pub mod order;
 pub mod peaks;
 pub mod spectrum;
 pub mod stft;
@@ -55,6 +57,7 @@ pub use angle::{
     angle_at_constant_speed, angle_from_pulses, angle_from_speed, resample_to_angle, tacho_pulses,
 };
 pub use bearing::{BearingFrequencies, BearingGeometry, bearing_frequencies};
+pub use cepstrum::{Cepstrum, Lifter, lifter, power_cepstrum, real_cepstrum};
 pub use envelope::{EnvelopeOptions, analytic_signal, envelope_spectrum};
 pub use error::{AnalysisError, Result};
 pub use indicators::{Baseline, GearIndicators, IndicatorOptions, baseline, gear_indicators};
@@ -67,6 +70,7 @@ pub use kurtogram::{
     Kurtogram, KurtogramBand, KurtogramLevel, KurtogramOptions, SpectralKurtosis, fast_kurtogram,
     kurtogram_envelope_spectrum, max_kurtogram_level, spectral_kurtosis,
 };
+pub use order::{OrderMap, OrderMapOptions, OrderSpectrum, order_map, order_spectrum};
 pub use peaks::{Interpolation, Peak, PeakOptions, find_peaks, interpolate_peak};
 pub use spectrum::{
     Psd, Spectrum, SpectrumOptions, ToneDft, WelchOptions, amplitude_spectrum,
