@@ -176,10 +176,9 @@ pub fn lifter(x: &[f64], fs_hz: f64, lifter: &Lifter) -> Result<Vec<f64>> {
             }
         }
     };
-    for k in 1..n {
-        let m = k.min(n - k);
-        if !keep(m) {
-            c[k] = Complex64::default();
+    for (k, ck) in c.iter_mut().enumerate().skip(1) {
+        if !keep(k.min(n - k)) {
+            *ck = Complex64::default();
         }
     }
     // back to the log magnitude, then the magnitude with the original phase
