@@ -1,5 +1,5 @@
 //! Shaft angle and angle-domain resampling: the common step of time-synchronous averaging
-//! ([`crate::tsa`]) and order tracking ([`crate::order`]).
+//! ([`crate::tsa`](mod@crate::tsa)) and order tracking ([`crate::order`]).
 //!
 //! **Shaft angle.** The angle of the shaft in revolutions at every sample, from
 //!

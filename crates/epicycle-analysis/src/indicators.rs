@@ -1,4 +1,4 @@
-//! Gear condition indicators on a time-synchronous average ([`crate::tsa`]).
+//! Gear condition indicators on a time-synchronous average ([`crate::tsa`](mod@crate::tsa)).
 //!
 //! With the average `a` (one revolution, `S` samples), its residual `r` and difference
 //! `d` ([`crate::tsa::residual`], [`crate::tsa::difference`]), the regular signal `g`

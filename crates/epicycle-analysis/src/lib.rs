@@ -15,6 +15,13 @@
 //! | [`indices`] | [`time_indices`]: mean, RMS, peak, crest, impulse, margin, shape, skewness, kurtosis |
 //! | [`peaks`] | [`find_peaks`] with sub-bin frequency/amplitude correction |
 //! | [`kinematics`] | planetary [`frequency_table`], [`expected_lines`], [`match_lines`] |
+//! | [`bearing`] | [`bearing_frequencies`]: BPFO, BPFI, BSF, FTF of a [`BearingGeometry`] |
+//! | [`kurtogram`] | [`spectral_kurtosis`] (STFT), [`fast_kurtogram`] (Antoni's 1/3-binary tree), [`kurtogram_envelope_spectrum`] |
+//! | [`angle`] | shaft angle from [`tacho_pulses`] / [`angle_from_pulses`], [`angle_from_speed`]; [`resample_to_angle`] (band-limited, anti-aliased) |
+//! | [`tsa`](mod@tsa) | [`tsa()`](tsa::tsa), [`residual`], [`difference`], [`regular`], [`planetary_tsa`] (windowed, per planet and sun) |
+//! | [`indicators`] | [`gear_indicators`]: FM0, FM4, NA4, NB4, M6A, M8A, energy ratio, sideband level factor; [`baseline`] |
+//! | [`order`] | [`order_spectrum`], [`order_map`] |
+//! | [`cepstrum`] | [`real_cepstrum`], [`power_cepstrum`], [`lifter`] (rahmonic comb, short/long pass) |
 //!
 //! ## Conventions
 //!
