@@ -15,6 +15,13 @@
 //! | [`indices`] | [`time_indices`]: mean, RMS, peak, crest, impulse, margin, shape, skewness, kurtosis |
 //! | [`peaks`] | [`find_peaks`] with sub-bin frequency/amplitude correction |
 //! | [`kinematics`] | planetary [`frequency_table`], [`expected_lines`], [`match_lines`] |
+//! | [`bearing`] | [`bearing_frequencies`]: BPFO, BPFI, BSF, FTF of a [`BearingGeometry`] |
+//! | [`kurtogram`] | [`spectral_kurtosis`] (STFT), [`fast_kurtogram`] (Antoni's 1/3-binary tree), [`kurtogram_envelope_spectrum`] |
+//! | [`angle`] | shaft angle from [`tacho_pulses`] / [`angle_from_pulses`], [`angle_from_speed`]; [`resample_to_angle`] (band-limited, anti-aliased) |
+//! | [`tsa`](mod@tsa) | [`tsa()`](tsa::tsa), [`residual`], [`difference`], [`regular`], [`planetary_tsa`] (windowed, per planet and sun) |
+//! | [`indicators`] | [`gear_indicators`]: FM0, FM4, NA4, NB4, M6A, M8A, energy ratio, sideband level factor; [`baseline`] |
+//! | [`order`] | [`order_spectrum`], [`order_map`] |
+//! | [`cepstrum`] | [`real_cepstrum`], [`power_cepstrum`], [`lifter`] (rahmonic comb, short/long pass) |
 //!
 //! ## Conventions
 //!
@@ -37,26 +44,48 @@
 
 #![warn(missing_docs)]
 
+pub mod angle;
+pub mod bearing;
+pub mod cepstrum;
 pub mod envelope;
 pub mod error;
+pub mod indicators;
 pub mod indices;
 pub mod kinematics;
+pub mod kurtogram;
+pub mod order;
 pub mod peaks;
 pub mod spectrum;
 pub mod stft;
+pub mod tsa;
 pub mod window;
 
+pub use angle::{
+    angle_at_constant_speed, angle_from_pulses, angle_from_speed, resample_to_angle, tacho_pulses,
+};
+pub use bearing::{BearingFrequencies, BearingGeometry, bearing_frequencies};
+pub use cepstrum::{Cepstrum, Lifter, lifter, power_cepstrum, real_cepstrum};
 pub use envelope::{EnvelopeOptions, analytic_signal, envelope_spectrum};
 pub use error::{AnalysisError, Result};
+pub use indicators::{Baseline, GearIndicators, IndicatorOptions, baseline, gear_indicators};
 pub use indices::{TimeIndices, time_indices};
 pub use kinematics::{
     ExpectedLine, FrequencyTable, GearTeeth, LineKind, LineMatch, LineOptions, expected_lines,
     frequency_table, match_lines, supply_from_slip,
 };
+pub use kurtogram::{
+    Kurtogram, KurtogramBand, KurtogramLevel, KurtogramOptions, SpectralKurtosis, fast_kurtogram,
+    kurtogram_envelope_spectrum, max_kurtogram_level, spectral_kurtosis,
+};
+pub use order::{OrderMap, OrderMapOptions, OrderSpectrum, order_map, order_spectrum};
 pub use peaks::{Interpolation, Peak, PeakOptions, find_peaks, interpolate_peak};
 pub use spectrum::{
     Psd, Spectrum, SpectrumOptions, ToneDft, WelchOptions, amplitude_spectrum,
     amplitude_spectrum_with, to_db, tone_amplitude, welch_psd, zoom_spectrum,
 };
 pub use stft::{Stft, StftOptions};
+pub use tsa::{
+    GearOrders, PlanetaryTsa, PlanetaryTsaOptions, Tsa, TsaOptions, constant_speed_tsa, difference,
+    planetary_tsa, regular, residual, tsa,
+};
 pub use window::Window;
