@@ -8,10 +8,12 @@
 //! | [`mat`] | MATLAB MAT v5 numeric arrays (compressed or not, both byte orders) | MAT v5 double arrays, `units` struct |
 //! | [`uff`] | Universal File Format 58 (ASCII) and 58b (binary) | - |
 //! | [`npz`] | NumPy `.npy` / `.npz` | `.npz` of `<f8` arrays, `channels`/`units` string arrays |
+//! | [`tdms`] | NI TDMS 2.0 (LabVIEW): groups, channels, properties, contiguous and interleaved data | - |
 //!
 //! Every reader gives a [`SignalSet`] (channels at one sampling rate, [`Signal`] =
 //! name, unit, `fs_hz`, samples as f64); [`read_signals`] picks the reader from the
-//! file extension. Errors are [`IoError`]: they name the file, what was wrong, the
+//! file extension ([`read_signals_for`] also takes the channel wanted, which sets the rate
+//! of a TDMS file whose channels have several). Errors are [`IoError`]: they name the file, what was wrong, the
 //! channel concerned (column, variable, data set, member) and, for text formats, the
 //! line. [`SignalSet::channel`] refuses a channel whose samples are not all finite
 //! ([`IoError::NotFinite`]). The sampling-rate rounding rule for increments printed with
@@ -47,6 +49,7 @@ pub mod npz;
 pub mod numscan;
 pub mod rate;
 pub mod signal;
+pub mod tdms;
 pub mod uff;
 
 use std::path::Path;
@@ -65,6 +68,8 @@ pub enum Format {
     Uff58,
     /// NumPy archive (`.npz`).
     Npz,
+    /// NI TDMS (`.tdms`).
+    Tdms,
 }
 
 impl Format {
@@ -76,6 +81,7 @@ impl Format {
             "mat" => Format::Mat,
             "uff" | "unv" => Format::Uff58,
             "npz" => Format::Npz,
+            "tdms" => Format::Tdms,
             _ => return None,
         })
     }
@@ -83,12 +89,26 @@ impl Format {
 
 /// Read any supported file. `fs_hz` overrides (CSV) or supplies (MAT, NPZ) the
 /// sampling rate; for UFF58 the file's own rate is used and `fs_hz` must be `None`
-/// or agree with it.
+/// or agree with it; for TDMS it supplies the rate of channels without `wf_increment`
+/// and selects the channels at that rate (see [`tdms`]).
 pub fn read_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
+    read_signals_for(path, fs_hz, None)
+}
+
+/// [`read_signals`] for the channel `channel` (when given): a TDMS file whose channels
+/// have several rates gives the channels at that channel's rate (without it, at the
+/// most common rate); other formats ignore it here (pick it with
+/// [`SignalSet::channel`]).
+pub fn read_signals_for(
+    path: &Path,
+    fs_hz: Option<f64>,
+    channel: Option<&str>,
+) -> Result<SignalSet> {
     let fmt = Format::from_path(path).ok_or_else(|| IoError::Unsupported {
         path: path.to_path_buf(),
         format: "input",
-        message: "unknown extension (expected .csv .txt .tsv .dat .mat .uff .unv .npz)".into(),
+        message: "unknown extension (expected .csv .txt .tsv .dat .mat .uff .unv .npz .tdms)"
+            .into(),
     })?;
     match fmt {
         Format::Csv => csv::read_csv(
@@ -100,6 +120,7 @@ pub fn read_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
         ),
         Format::Mat => mat::read_mat_signals(path, fs_hz),
         Format::Npz => npz::read_npz_signals(path, fs_hz),
+        Format::Tdms => tdms::read_tdms_signals(path, fs_hz, channel),
         Format::Uff58 => {
             let set = uff::read_uff58(path)?;
             if let Some(f) = fs_hz

@@ -1363,6 +1363,25 @@ mod fuzz {
         });
     }
 
+    #[test]
+    fn tdms_reader() {
+        use super::tdms::{FILES, META_RAW, index, one_channel, segment};
+        let mut seeds: Vec<Vec<u8>> = FILES
+            .iter()
+            .map(|f| std::fs::read(epicycle_testkit::measured::tdms_dir().join(f)).unwrap())
+            .collect();
+        let raw: Vec<u8> = (0..16u8).collect();
+        seeds.push(segment(
+            META_RAW | (1 << 5),
+            &one_channel(&index(3, 2)),
+            &raw,
+        ));
+        run("tdms", "tdms", seeds, |p, b| {
+            let _ = epicycle_io::tdms::parse_tdms(p, b);
+            outcome(read_signals(p, Some(1000.0)), p)
+        });
+    }
+
     /// Found while writing the harness: a string array of width 0 needs no data, so its
     /// shape alone made `parse_npy_strings` allocate one `String` per declared entry
     /// (2^40 of them: an abort, not an error).
@@ -1430,5 +1449,387 @@ mod fuzz {
             "{peak} bytes held for a {}-byte file",
             f.len()
         );
+    }
+}
+
+/// The TDMS reader against what nptdms reads from the files of `test-data/tdms`
+/// (`expected.json`, written by its `make.py`), and hand-built damaged files.
+mod tdms {
+    use super::tmp;
+    use epicycle_io::tdms::{self, TdmsFile, Value};
+    use epicycle_io::{IoError, read_signals, read_signals_for};
+    use epicycle_testkit::measured::tdms_dir;
+    use serde_json::Value as Json;
+    use std::path::Path;
+
+    pub(crate) const FILES: [&str; 3] = ["contiguous.tdms", "interleaved.tdms", "big_endian.tdms"];
+
+    fn expected() -> Json {
+        let text = std::fs::read_to_string(tdms_dir().join("expected.json")).unwrap();
+        serde_json::from_str(&text).unwrap()
+    }
+
+    /// A float of `expected.json`: its decimal text (Rust's parsing is correctly rounded),
+    /// or an integer.
+    fn float(v: &Json) -> Option<f64> {
+        match v {
+            Json::String(s) => s.parse().ok(),
+            v => v
+                .as_i64()
+                .map(|i| i as f64)
+                .or(v.as_u64().map(|u| u as f64)),
+        }
+    }
+
+    /// `ours` is the value nptdms read (`[kind, value]` of `expected.json`), exactly:
+    /// integers compared as integers (so u64 above 2^53 too), floats bit for bit.
+    fn same_value(ours: &Value, theirs: &Json) -> bool {
+        let (kind, v) = (theirs[0].as_str().unwrap(), &theirs[1]);
+        let int = |x: i128| match kind {
+            "int" => v.as_i64().map(i128::from).or(v.as_u64().map(i128::from)) == Some(x),
+            _ => false,
+        };
+        match ours {
+            Value::I8(x) => int((*x).into()),
+            Value::I16(x) => int((*x).into()),
+            Value::I32(x) => int((*x).into()),
+            Value::I64(x) => int((*x).into()),
+            Value::U8(x) => int((*x).into()),
+            Value::U16(x) => int((*x).into()),
+            Value::U32(x) => int((*x).into()),
+            Value::U64(x) => int((*x).into()),
+            Value::F32(x) => kind == "float" && float(v) == Some(f64::from(*x)),
+            Value::F64(x) => kind == "float" && float(v) == Some(*x),
+            Value::String(s) => kind == "str" && v.as_str() == Some(s),
+            Value::Bool(b) => kind == "bool" && v.as_bool() == Some(*b),
+            Value::Time(t) => {
+                kind == "time"
+                    && v[0].as_i64() == Some(t.seconds)
+                    && v[1].as_u64() == Some(t.fraction)
+            }
+        }
+    }
+
+    /// `[[name, kind, value], ...]` of `expected.json`: the same names in the same order,
+    /// the same values.
+    fn same_properties(what: &str, ours: &[(String, Value)], theirs: &Json) {
+        let theirs = theirs.as_array().unwrap();
+        let names: Vec<&str> = ours.iter().map(|(n, _)| n.as_str()).collect();
+        let want: Vec<&str> = theirs.iter().map(|p| p[0].as_str().unwrap()).collect();
+        assert_eq!(names, want, "{what}: property names");
+        for ((n, v), t) in ours.iter().zip(theirs) {
+            let t = Json::Array(t.as_array().unwrap()[1..].to_vec());
+            assert!(same_value(v, &t), "{what}: `{n}` = {v:?}, nptdms {t}");
+        }
+    }
+
+    /// The entry called `name` of a list of `{"name": ...}` objects.
+    fn named<'a>(list: &'a Json, name: &str) -> &'a Json {
+        let found = list.as_array().unwrap().iter().find(|x| x["name"] == name);
+        found.unwrap_or_else(|| panic!("no `{name}` in expected.json"))
+    }
+
+    fn names(list: &Json) -> Vec<String> {
+        let names = list.as_array().unwrap().iter();
+        names
+            .map(|x| x["name"].as_str().unwrap().to_string())
+            .collect()
+    }
+
+    fn same_file(name: &str, ours: &TdmsFile, theirs: &Json) {
+        same_properties(name, &ours.properties, &theirs["properties"]);
+        let groups = &theirs["groups"];
+        let ours_g: Vec<String> = ours.groups.iter().map(|g| g.name.clone()).collect();
+        assert_eq!(ours_g, names(groups), "{name}");
+        for g in &ours.groups {
+            let t = &named(groups, &g.name)["properties"];
+            same_properties(&format!("{name} {}", g.name), &g.properties, t);
+        }
+        let channels = &theirs["channels"];
+        let ours_c: Vec<String> = ours.channels.iter().map(|c| c.full_name()).collect();
+        assert_eq!(ours_c, names(channels), "{name}");
+        for c in &ours.channels {
+            let what = format!("{name} {}", c.full_name());
+            let t = named(channels, &c.full_name());
+            same_properties(&what, &c.properties, &t["properties"]);
+            let data = t["data"].as_array().unwrap();
+            if t["dtype"] == "object" {
+                // strings: skipped over, not read
+                assert_eq!(c.data_type, Some(tdms::DataType::String), "{what}");
+                assert!(c.data.is_empty(), "{what}");
+                continue;
+            }
+            let want: Vec<f64> = data.iter().map(|v| float(v).unwrap()).collect();
+            assert_eq!(c.data.len(), want.len(), "{what}: length");
+            for (i, (a, b)) in c.data.iter().zip(&want).enumerate() {
+                assert_eq!(
+                    a.to_bits(),
+                    b.to_bits(),
+                    "{what}: value {i}: {a} vs nptdms {b}"
+                );
+            }
+        }
+    }
+
+    /// Every property of the file, groups and channels and every value of every channel
+    /// of the three files is what nptdms reads (contiguous data over two segments written
+    /// by nptdms; interleaved data with incremental metadata over three segments, and
+    /// big-endian data with two chunks in a segment and a channel dropped, built by hand).
+    #[test]
+    fn every_channel_and_property_is_what_nptdms_reads() {
+        let e = expected();
+        for f in FILES {
+            let ours = tdms::read_tdms(&tdms_dir().join(f)).unwrap();
+            same_file(f, &ours, &e[f]);
+        }
+        // the numbers checked, so that an empty expected.json cannot pass
+        let ch = |f: &str, c: &str| named(&e[f]["channels"], c)["data"].clone();
+        assert_eq!(
+            ch("contiguous.tdms", "accel/x").as_array().unwrap().len(),
+            500
+        );
+        assert_eq!(ch("interleaved.tdms", "rig/c")[19], 41000);
+        assert_eq!(ch("big_endian.tdms", "be/r")[0], 4_000_000_000u64);
+        let props = |f: &str| e[f]["properties"].as_array().unwrap().len();
+        assert_eq!(
+            (props("contiguous.tdms"), props("big_endian.tdms")),
+            (10, 10)
+        );
+    }
+
+    #[test]
+    fn a_signal_set_names_group_and_channel_and_keeps_the_common_rate() {
+        let p = tdms_dir().join("contiguous.tdms");
+        let set = read_signals(&p, None).unwrap();
+        // 51.2 kHz: 9 channels; motor/speed (100 Hz) and the string channel are left out
+        assert_eq!(set.fs_hz, 51_200.0);
+        assert_eq!(
+            set.names(),
+            [
+                "accel/x",
+                "accel/y",
+                "motor/i_a",
+                "types/i8",
+                "types/u8",
+                "types/u16",
+                "types/u32",
+                "types/i64",
+                "types/u64"
+            ]
+        );
+        assert_eq!(set.get("accel/x").unwrap().unit, "m/s^2");
+        assert_eq!(set.get("motor/i_a").unwrap().unit, "A");
+        assert_eq!(set.get("types/u8").unwrap().unit, "");
+        assert_eq!(set.channel(None, &p).unwrap().name, "accel/x");
+        assert_eq!(set.get("motor/i_a").unwrap().samples.len(), 500);
+        // properties as scalars: file, group (changed in segment 2), channel (added there)
+        assert_eq!(set.scalar("run"), Some(7.0));
+        assert_eq!(set.scalar("ok"), Some(1.0));
+        assert_eq!(set.scalar("motor/pole_pairs"), Some(3.0));
+        assert_eq!(set.scalar("accel/x/calibrated"), Some(1.0));
+        assert_eq!(set.scalar("motor/speed/wf_increment"), Some(0.01));
+        // 2024-05-06T07:08:09.5 UTC
+        assert_eq!(set.scalar("started"), Some(1_714_979_289.5));
+        assert_eq!(set.scalar("title"), None);
+
+        // the channel asked for sets the rate
+        let s = read_signals_for(&p, None, Some("motor/speed")).unwrap();
+        assert_eq!(
+            (s.fs_hz, s.names()),
+            (100.0, vec!["motor/speed".to_string()])
+        );
+        assert_eq!(s.get("motor/speed").unwrap().samples[39], 1617.0);
+        // and so does a given rate
+        assert_eq!(
+            read_signals(&p, Some(100.0)).unwrap().names(),
+            ["motor/speed"]
+        );
+        let big = read_signals(&tdms_dir().join("big_endian.tdms"), None).unwrap();
+        assert_eq!(
+            (big.fs_hz, big.get("be/p").unwrap().unit.as_str()),
+            (2.0, "Pa")
+        );
+    }
+
+    #[test]
+    fn rate_and_channel_errors_say_what_is_wrong() {
+        let p = tdms_dir().join("contiguous.tdms");
+        let msg = |r: epicycle_io::Result<epicycle_io::SignalSet>| r.unwrap_err().to_string();
+        let m = msg(read_signals_for(&p, Some(51_200.0), Some("motor/speed")));
+        assert!(
+            m.contains("motor/speed") && m.contains("100 Hz") && m.contains("51200"),
+            "{m}"
+        );
+        let m = msg(read_signals(&p, Some(1234.0)));
+        assert!(m.contains("51200 Hz") && m.contains("100 Hz"), "{m}");
+        let r = read_signals_for(&p, None, Some("notes/label"));
+        assert!(matches!(r, Err(IoError::Unsupported { .. })), "{r:?}");
+        let m = msg(read_signals_for(&p, None, Some("x")));
+        assert!(m.contains("accel/x") && m.contains("motor/speed"), "{m}");
+    }
+
+    /// A little-endian segment: the ToC, the metadata and the raw data.
+    pub(crate) fn segment(toc: u32, meta: &[u8], raw: &[u8]) -> Vec<u8> {
+        let mut s = b"TDSm".to_vec();
+        s.extend(toc.to_le_bytes());
+        s.extend(4713u32.to_le_bytes());
+        s.extend(((meta.len() + raw.len()) as u64).to_le_bytes());
+        s.extend((meta.len() as u64).to_le_bytes());
+        s.extend(meta);
+        s.extend(raw);
+        s
+    }
+
+    fn string(s: &str) -> Vec<u8> {
+        let mut b = (s.len() as u32).to_le_bytes().to_vec();
+        b.extend(s.as_bytes());
+        b
+    }
+
+    /// Metadata of one channel `/'g'/'c'` with raw data index `index` (the bytes after
+    /// the object path) and no properties.
+    pub(crate) fn one_channel(index: &[u8]) -> Vec<u8> {
+        let mut m = 1u32.to_le_bytes().to_vec();
+        m.extend(string("/'g'/'c'"));
+        m.extend(index);
+        m.extend(0u32.to_le_bytes());
+        m
+    }
+
+    /// A raw data index of `n` values of type code `code`.
+    pub(crate) fn index(code: u32, n: u64) -> Vec<u8> {
+        let mut i = 20u32.to_le_bytes().to_vec();
+        i.extend(code.to_le_bytes());
+        i.extend(1u32.to_le_bytes());
+        i.extend(n.to_le_bytes());
+        i
+    }
+
+    pub(crate) const META_RAW: u32 = (1 << 1) | (1 << 2) | (1 << 3);
+
+    fn parse(name: &str, b: &[u8]) -> epicycle_io::Result<TdmsFile> {
+        tdms::parse_tdms(Path::new(name), b)
+    }
+
+    /// What LabVIEW leaves when it stops while writing: the last segment's next-segment
+    /// offset is all ones; the segment runs to the end and its partial chunk is dropped.
+    #[test]
+    fn an_unfinished_last_segment_keeps_its_whole_chunks() {
+        let raw: Vec<u8> = [1.0f64, 2.0, 3.0, 4.0, 5.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let mut b = segment(META_RAW, &one_channel(&index(10, 2)), &raw);
+        b[12..20].copy_from_slice(&u64::MAX.to_le_bytes());
+        let f = parse("stopped.tdms", &b).unwrap();
+        assert_eq!(f.channels[0].data, [1.0, 2.0, 3.0, 4.0]);
+    }
+
+    /// Damaged files are errors naming the file and the byte offset; DAQmx data is
+    /// refused by name.
+    #[test]
+    fn damaged_and_unsupported_files_are_typed_errors() {
+        let raw: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let good = segment(META_RAW, &one_channel(&index(10, 2)), &raw);
+        assert_eq!(
+            parse("good.tdms", &good).unwrap().channels[0].data,
+            [1.0, 2.0]
+        );
+        let format = |b: &[u8], says: &str| {
+            let r = parse("bad.tdms", b);
+            let m = r.as_ref().map(|_| ()).unwrap_err().to_string();
+            assert!(matches!(r, Err(IoError::Format { .. })), "{m}");
+            assert!(
+                m.contains("bad.tdms") && m.contains("at byte") && m.contains(says),
+                "{m}"
+            );
+        };
+        let unsupported = |b: &[u8], says: &str| {
+            let r = parse("bad.tdms", b);
+            let m = r.as_ref().map(|_| ()).unwrap_err().to_string();
+            assert!(matches!(r, Err(IoError::Unsupported { .. })), "{m}");
+            assert!(m.contains("bad.tdms") && m.contains(says), "{m}");
+        };
+        format(&good[..20], "truncated segment lead-in");
+        let mut b = good.clone();
+        b[3] = b'h';
+        format(&b, "TDSh");
+        // the next segment past the end
+        format(&good[..good.len() - 1], "past the end");
+        // metadata announcing two objects and holding one
+        let mut m = one_channel(&index(10, 2));
+        m[0] = 2;
+        let meta_end = 28 + m.len();
+        format(
+            &segment(META_RAW, &m, &raw),
+            &format!("at byte {meta_end}: object path"),
+        );
+        // a raw data index "same as before" with none before
+        format(
+            &segment(META_RAW, &one_channel(&0u32.to_le_bytes()), &raw),
+            "same as before",
+        );
+        // raw data that is not a whole number of chunks
+        format(
+            &segment(META_RAW, &one_channel(&index(10, 3)), &raw[..12]),
+            "whole number",
+        );
+        // counts far beyond the bytes present: an error, no allocation
+        let mut m = u32::MAX.to_le_bytes().to_vec();
+        m.extend(string("/"));
+        format(&segment(META_RAW, &m, &[]), "at byte 37: raw data index");
+        format(
+            &segment(META_RAW, &one_channel(&index(10, u64::MAX)), &raw),
+            "overflow",
+        );
+        unsupported(
+            &segment(META_RAW, &one_channel(&0x6912_0000u32.to_le_bytes()), &raw),
+            "DAQmx",
+        );
+        unsupported(
+            &segment(META_RAW, &one_channel(&0x6913_0000u32.to_le_bytes()), &raw),
+            "DAQmx",
+        );
+        unsupported(
+            &segment(META_RAW | (1 << 7), &one_channel(&index(10, 2)), &raw),
+            "DAQmx",
+        );
+        unsupported(
+            &segment(META_RAW, &one_channel(&index(0xFFFF_FFFF, 2)), &raw),
+            "DAQmx",
+        );
+        unsupported(
+            &segment(META_RAW, &one_channel(&index(0x10_000D, 1)), &raw),
+            "complex",
+        );
+        let mut b = good.clone();
+        b[8..12].copy_from_slice(&4711u32.to_le_bytes());
+        unsupported(&b, "version 4711");
+        // interleaved channels of different lengths
+        let mut m = 2u32.to_le_bytes().to_vec();
+        for (name, n) in [("/'g'/'a'", 1u64), ("/'g'/'b'", 3)] {
+            m.extend(string(name));
+            m.extend(index(10, n));
+            m.extend(0u32.to_le_bytes());
+        }
+        let raw4: Vec<u8> = [0.0f64; 4].iter().flat_map(|v| v.to_le_bytes()).collect();
+        unsupported(
+            &segment(META_RAW | (1 << 5), &m, &raw4),
+            "different lengths",
+        );
+    }
+
+    /// The reading limit applies to the samples as f64: 1 byte per u8 value on disk is
+    /// 8 bytes in memory.
+    #[test]
+    fn samples_beyond_the_reading_limit_are_refused() {
+        let b = segment(META_RAW, &one_channel(&index(5, 4096)), &[7u8; 4096]);
+        let p = tmp("u8.tdms");
+        std::fs::write(&*p, &b).unwrap();
+        let r = epicycle_io::limits::with_max_bytes(8 * 4096 - 1, || read_signals(&p, Some(1.0)));
+        assert!(matches!(r, Err(IoError::TooLarge { .. })), "{r:?}");
+        let r =
+            epicycle_io::limits::with_max_bytes(8 * 4096 + 8192, || read_signals(&p, Some(1.0)));
+        assert_eq!(r.unwrap().signals[0].samples.len(), 4096);
     }
 }

@@ -30,3 +30,17 @@ pub fn measured_dir() -> PathBuf {
 pub fn measured_file(name: &str) -> PathBuf {
     measured_dir().join(name)
 }
+
+/// The TDMS test files (`test-data/tdms` of the repository: files written by nptdms and
+/// built byte by byte by its `make.py`, with `expected.json`, what nptdms reads from them).
+///
+/// Panics with a message naming the folder if its `README.md` is not there.
+pub fn tdms_dir() -> PathBuf {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../test-data/tdms"));
+    assert!(
+        dir.join("README.md").is_file(),
+        "TDMS test files not found at {} (the repository's test-data/tdms)",
+        dir.display()
+    );
+    dir
+}
