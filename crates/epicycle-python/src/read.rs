@@ -30,7 +30,7 @@ pub fn read<'py>(
         )));
     }
     let mut set = py
-        .detach(|| epicycle_io::read_signals(&path, fs))
+        .detach(|| epicycle_io::read_signals_for(&path, fs, channel))
         .map_err(io_error)?;
     if let Some(name) = channel {
         let Some(i) = set.signals.iter().position(|s| s.name == name) else {

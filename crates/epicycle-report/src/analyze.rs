@@ -266,7 +266,7 @@ pub fn analyze_file(
     fs_hz: Option<f64>,
     opts: &AnalyzeOptions,
 ) -> Result<Analysis, StudyError> {
-    let set = eio::read_signals(path, fs_hz)?;
+    let set = eio::read_signals_for(path, fs_hz, channel)?;
     let sig = set.channel(channel, path)?.clone();
     let mut a = analyze_signal(&sig, opts)?;
     a.summary.file = path.display().to_string();
