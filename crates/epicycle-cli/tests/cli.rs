@@ -213,6 +213,45 @@ mod analyze {
         }
     }
 
+    /// A TDMS file written by nptdms (`test-data/tdms/contiguous.tdms`): the channel is
+    /// `group/channel`, its rate comes from `wf_increment` and sets the set's rate.
+    #[test]
+    fn tdms_file_any_channel() {
+        let p = epicycle_testkit::measured::tdms_dir().join("contiguous.tdms");
+        let v = json(&epicycle(&[
+            "analyze",
+            p.to_str().unwrap(),
+            "--channel",
+            "accel/x",
+            "--json",
+        ]));
+        assert_eq!(v["fs_hz"], 51_200.0);
+        assert_eq!(v["samples"], 500);
+        assert_eq!(v["unit"], "m/s^2");
+        // accel/x = 3.25 sin(2 pi 1234.5 t) + 0.125: the strongest peak within 2 bins
+        let f0 = v["peaks"][0]["freq_hz"].as_f64().unwrap();
+        assert!((f0 - 1234.5).abs() < 2.0 * 51_200.0 / 500.0, "{f0}");
+        // a channel at another rate: the set is at its rate
+        let v = json(&epicycle(&[
+            "analyze",
+            p.to_str().unwrap(),
+            "--channel",
+            "motor/speed",
+            "--json",
+        ]));
+        assert_eq!(v["fs_hz"], 100.0);
+        assert_eq!(v["samples"], 40);
+        assert_eq!(v["unit"], "rpm");
+        // a bare channel name is no TDMS channel name: the message lists the real ones
+        let out = epicycle(&["analyze", p.to_str().unwrap(), "--channel", "x"]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("accel/x") && err.contains("contiguous.tdms"),
+            "{err}"
+        );
+    }
+
     #[test]
     fn measured_mat_file_needs_and_takes_a_rate() {
         let p = measured_dir().join("cwru_130_outer_race_12k.mat");

@@ -11,9 +11,10 @@ use std::path::PathBuf;
 /// Arguments of `epicycle analyze`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Signal file: .csv/.txt/.tsv, .mat (MAT v5), .uff/.unv (UFF 58/58b) or .npz.
+    /// Signal file: .csv/.txt/.tsv, .mat (MAT v5), .uff/.unv (UFF 58/58b), .npz or .tdms.
     file: PathBuf,
-    /// Channel (column, variable or record name); default: the first.
+    /// Channel (column, variable or record name; `group/channel` for TDMS); default: the
+    /// first.
     #[arg(long)]
     channel: Option<String>,
     /// Sampling rate [Hz]; needed for MAT files and CSV files without a time column.
