@@ -1,4 +1,4 @@
-//! `epicycle.read`: a signal file (CSV, MAT v5, UFF58, NPZ) as numpy arrays, through the
+//! `epicycle.read`: a signal file (CSV, MAT v5, UFF58, NPZ, TDMS) as numpy arrays, through the
 //! readers of `epicycle_io` that `epicycle analyze` uses.
 
 use crate::error::io_error;
@@ -8,8 +8,10 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 
 /// Read a signal file: `.csv`/`.txt`/`.tsv`/`.dat`, `.mat` (v5), `.uff`/`.unv` (type 58)
-/// or `.npz`. `fs` [Hz] gives or overrides the sampling rate where the file has none (CSV
-/// without a time column, MAT and NPZ without `fs_hz`). `channel` keeps only that channel.
+/// `.npz` or `.tdms`. `fs` [Hz] gives or overrides the sampling rate where the file has none
+/// (CSV without a time column, MAT and NPZ without `fs_hz`, TDMS channels without
+/// `wf_increment`). `channel` keeps only that channel (`group/channel` for TDMS, whose
+/// channels are read at that channel's rate).
 ///
 /// Returns `{"fs": Hz, "signals": {name: float64 array}, "units": {name: unit},
 /// "scalars": {name: value}}` (scalars: single numbers stored beside the signals, e.g. a
