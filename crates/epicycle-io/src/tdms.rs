@@ -790,7 +790,9 @@ pub fn parse_tdms(path: &Path, b: &[u8]) -> Result<TdmsFile> {
                         "interleaved channels of different lengths",
                     ));
                 }
-                for r in raw.chunks_exact(row) {
+                // whole chunks only (an unfinished segment may end inside one)
+                let whole = &raw[..(chunks * chunk) as usize];
+                for r in whole.chunks_exact(row) {
                     let mut off = 0;
                     for &(o, i) in &with_data {
                         let s = i.dtype.size().unwrap_or(0);

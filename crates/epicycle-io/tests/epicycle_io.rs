@@ -1723,6 +1723,24 @@ mod tdms {
         b[12..20].copy_from_slice(&u64::MAX.to_le_bytes());
         let f = parse("stopped.tdms", &b).unwrap();
         assert_eq!(f.channels[0].data, [1.0, 2.0, 3.0, 4.0]);
+        // interleaved: chunks of 2 rows of (a, b); 2.5 rows present keep the first 2
+        let mut m = 2u32.to_le_bytes().to_vec();
+        for name in ["/'g'/'a'", "/'g'/'b'"] {
+            m.extend(string(name));
+            m.extend(index(3, 2));
+            m.extend(0u32.to_le_bytes());
+        }
+        let raw: Vec<u8> = [1i32, -1, 2, -2, 3]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let mut b = segment(META_RAW | (1 << 5), &m, &raw);
+        b[12..20].copy_from_slice(&u64::MAX.to_le_bytes());
+        let f = parse("stopped.tdms", &b).unwrap();
+        assert_eq!(
+            (&f.channels[0].data[..], &f.channels[1].data[..]),
+            (&[1.0, 2.0][..], &[-1.0, -2.0][..])
+        );
     }
 
     /// Damaged files are errors naming the file and the byte offset; DAQmx data is
