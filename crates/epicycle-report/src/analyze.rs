@@ -1,6 +1,16 @@
 //! The analysis study (`epicycle analyze`): time indices, spectrum and its strongest peaks,
 //! the expected lines of the gear set matched to the peaks (one table for the kind of
-//! signal: motor current or vibration), envelope spectrum, STFT, and their figures.
+//! signal: motor current or vibration), envelope spectrum, STFT, and their figures; with
+//! the condition-monitoring options also the fast kurtogram (with the bearing lines in its
+//! band's envelope spectrum), the time-synchronous average with its residual, difference
+//! and gear indicators, the order spectrum and order map, and the cepstrum ([`cm`]).
+
+mod cm;
+pub use cm::{
+    BEARING_TOLERANCE, BearingLineOut, BearingOptions, BearingReport, CepstrumOut, CepstrumPeak,
+    CmData, IndicatorsOut, KurtogramOut, MIN_QUEFRENCY_S, Map, OrderOut, OrderPeak, ShaftSpeed,
+    TsaChoice, TsaOut, kurtogram_map, order_map_grid,
+};
 
 use crate::figures::{self, db_label};
 use crate::study::{Column, FigureFormat, StudyError, Table, create_dir, positive};
@@ -77,9 +87,8 @@ pub struct KinematicsOptions {
     pub teeth: an::GearTeeth,
     /// Motor pole pairs.
     pub pole_pairs: u32,
-    /// Sun bearing: rolling elements and cage turns per shaft turn [-] (`None`: no bearing
-    /// lines).
-    pub bearing: Option<(u32, f64)>,
+    /// Sun bearing geometry (`None`: no bearing lines).
+    pub bearing: Option<an::BearingGeometry>,
 }
 
 impl KinematicsOptions {
@@ -98,8 +107,7 @@ impl KinematicsOptions {
                 planets: cfg.planets.count,
             },
             pole_pairs: cfg.motor.pole_pairs,
-            bearing: epicycle_planetary::HertzBearing::from_params(&cfg.sun_bearing)
-                .map(|b| (cfg.sun_bearing.balls, b.cage_ratio)),
+            bearing: BearingOptions::sun_bearing(cfg).map(|b| b.geometry),
         }
     }
 }
@@ -122,6 +130,23 @@ pub struct AnalyzeOptions {
     pub peaks: usize,
     /// The expected lines (`None`: no line table).
     pub kinematics: Option<KinematicsOptions>,
+    /// Compute the fast kurtogram and the envelope spectrum of its best band.
+    pub kurtogram: bool,
+    /// Deepest kurtogram level (`None`: `floor(log2 N) - 7`, at most 8).
+    pub kurtogram_levels: Option<usize>,
+    /// The bearing whose lines are marked in the kurtogram's envelope spectrum (`None`: the
+    /// sun bearing of `kinematics`, if any).
+    pub bearing: Option<BearingOptions>,
+    /// Where the shaft speed of the TSA, the order analysis and the bearing lines comes
+    /// from (`None`: the constant speed of `kinematics`, else a scalar of the file whose
+    /// name ends in `RPM`, as CWRU's `X130RPM`).
+    pub shaft: Option<ShaftSpeed>,
+    /// Compute the time-synchronous average (and, if asked, the gear indicators).
+    pub tsa: Option<TsaChoice>,
+    /// Compute the order spectrum and the order map.
+    pub order: bool,
+    /// Compute the real and power cepstra.
+    pub cepstrum: bool,
 }
 
 impl Default for AnalyzeOptions {
@@ -134,6 +159,13 @@ impl Default for AnalyzeOptions {
             segment: None,
             peaks: 10,
             kinematics: None,
+            kurtogram: false,
+            kurtogram_levels: None,
+            bearing: None,
+            shaft: None,
+            tsa: None,
+            order: false,
+            cepstrum: false,
         }
     }
 }
@@ -239,6 +271,21 @@ pub struct AnalyzeReport {
     pub envelope_peaks: Option<Vec<PeakOut>>,
     /// STFT dimensions.
     pub stft: Option<StftOut>,
+    /// The fast kurtogram's best band, its envelope spectrum and the bearing lines.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kurtogram: Option<KurtogramOut>,
+    /// The time-synchronous average.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tsa: Option<TsaOut>,
+    /// The gear indicators of the average.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub indicators: Option<IndicatorsOut>,
+    /// The order spectrum and map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub order: Option<OrderOut>,
+    /// The cepstrum's strongest rahmonics.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cepstrum: Option<CepstrumOut>,
     /// Figures written by [`Analysis::write`].
     pub figures: Vec<String>,
 }
@@ -256,6 +303,8 @@ pub struct Analysis {
     pub envelope: Option<an::Spectrum>,
     /// STFT.
     pub stft: Option<an::Stft>,
+    /// Kurtogram, TSA, order and cepstrum results.
+    pub cm: CmData,
 }
 
 /// Analyse channel `channel` (`None`: the first) of the signal file `path`; `fs_hz` is
@@ -268,7 +317,39 @@ pub fn analyze_file(
 ) -> Result<Analysis, StudyError> {
     let set = eio::read_signals(path, fs_hz)?;
     let sig = set.channel(channel, path)?.clone();
-    let mut a = analyze_signal(&sig, opts)?;
+    // a channel of the file named as the shaft speed: its samples
+    let mut opts = opts.clone();
+    let named = |option: &str, name: &str| -> Result<Vec<f64>, StudyError> {
+        match set.get(name) {
+            Some(s) => Ok(s.samples.clone()),
+            None => Err(StudyError::argument(
+                option,
+                name,
+                format!("no channel `{name}` in {}", path.display()),
+                format!("give one of: {}", set.names().join(", ")),
+            )),
+        }
+    };
+    opts.shaft = match opts.shaft.take() {
+        Some(ShaftSpeed::TachoChannel {
+            channel,
+            pulses_per_rev,
+        }) => Some(ShaftSpeed::Tacho {
+            samples: named("tacho", &channel)?,
+            pulses_per_rev,
+        }),
+        Some(ShaftSpeed::SpeedChannel { channel }) => Some(ShaftSpeed::Speed {
+            rpm: named("speed_channel", &channel)?,
+        }),
+        other => other,
+    };
+    // a scalar such as CWRU's `X130RPM`: the speed when no other is given
+    let file_rpm = set
+        .scalars
+        .iter()
+        .find(|(n, v)| n.to_ascii_uppercase().ends_with("RPM") && v.is_finite() && *v > 0.0)
+        .cloned();
+    let mut a = analyze_inner(&sig, &opts, file_rpm)?;
     a.summary.file = path.display().to_string();
     a.summary.channels = set.names();
     Ok(a)
@@ -287,6 +368,15 @@ pub fn analyze(x: &[f64], fs_hz: f64, opts: &AnalyzeOptions) -> Result<Analysis,
 
 /// Analyse `sig` (its name and unit label the figures and choose the line table).
 pub fn analyze_signal(sig: &eio::Signal, opts: &AnalyzeOptions) -> Result<Analysis, StudyError> {
+    analyze_inner(sig, opts, None)
+}
+
+/// [`analyze_signal`] with the file's speed scalar (name, rpm), if any.
+fn analyze_inner(
+    sig: &eio::Signal,
+    opts: &AnalyzeOptions,
+    file_rpm: Option<(String, f64)>,
+) -> Result<Analysis, StudyError> {
     let fs = positive("fs_hz", sig.fs_hz, "Hz")?;
     let x = &sig.samples;
     if let Some((lo, hi)) = opts.band_hz {
@@ -329,6 +419,9 @@ pub fn analyze_signal(sig: &eio::Signal, opts: &AnalyzeOptions) -> Result<Analys
         if let Some(t) = k.tolerance_hz {
             positive("tolerance_hz", t, "Hz")?;
         }
+    }
+    if opts.kurtogram {
+        cm::check_levels(opts.kurtogram_levels, x.len())?;
     }
     let indices = an::time_indices(x)?;
     let full = an::amplitude_spectrum_with(
@@ -419,15 +512,130 @@ pub fn analyze_signal(sig: &eio::Signal, opts: &AnalyzeOptions) -> Result<Analys
             frames: s.n_frames(),
             df_hz: s.df_hz,
         }),
+        kurtogram: None,
+        tsa: None,
+        indicators: None,
+        order: None,
+        cepstrum: None,
         figures: Vec::new(),
     };
-    Ok(Analysis {
+    let mut a = Analysis {
         summary,
         signal: sig.clone(),
         spectrum: spec,
         envelope: env.map(|e| e.0),
         stft: stft.map(|s| s.0),
-    })
+        cm: CmData::default(),
+    };
+    condition_monitoring(&mut a, opts, file_rpm)?;
+    Ok(a)
+}
+
+/// The kurtogram, TSA and indicators, order analysis and cepstrum of `a.signal`, as
+/// `opts` asks, into `a`.
+fn condition_monitoring(
+    a: &mut Analysis,
+    opts: &AnalyzeOptions,
+    file_rpm: Option<(String, f64)>,
+) -> Result<(), StudyError> {
+    let need_angle = opts.tsa.is_some() || opts.order;
+    if !(opts.kurtogram || need_angle || opts.cepstrum) {
+        return Ok(());
+    }
+    let x = &a.signal.samples;
+    let fs = a.signal.fs_hz;
+    // the shaft speed: the one given, else the kinematics' rpm, else the file's scalar
+    let kin_rpm = opts.kinematics.as_ref().map(|k| k.rpm);
+    let shaft = match &opts.shaft {
+        Some(s) => Some(s.clone()),
+        None => kin_rpm
+            .or(file_rpm.as_ref().map(|f| f.1))
+            .map(|rpm| ShaftSpeed::Constant { rpm }),
+    };
+    let constant_source = || match (&opts.shaft, kin_rpm, &file_rpm) {
+        (Some(_), _, _) | (None, Some(_), _) => "rpm".to_string(),
+        (None, None, Some((n, _))) => format!("file scalar {n}"),
+        _ => String::new(),
+    };
+    let angle = match (&shaft, need_angle) {
+        (Some(s), true) => {
+            let (ang, source, pulses) = cm::shaft_angle(s, x.len(), fs)?;
+            Some((ang, source, pulses))
+        }
+        (None, true) => {
+            return Err(StudyError::argument(
+                if opts.order { "order" } else { "tsa" },
+                "",
+                "needs the shaft speed",
+                "give a tachometer channel (--tacho), a speed channel (--speed-channel) or a constant speed (--rpm)",
+            ));
+        }
+        _ => None,
+    };
+    if opts.kurtogram {
+        let bearing = opts.bearing.clone().or_else(|| {
+            opts.kinematics
+                .as_ref()
+                .and_then(|k| k.bearing)
+                .map(|geometry| BearingOptions {
+                    name: "sun bearing".into(),
+                    geometry,
+                })
+        });
+        // the bearing's speed: a constant one, or the mean of the measured track
+        let speed = match (&shaft, &angle) {
+            (Some(ShaftSpeed::Constant { rpm }), _) => Some((*rpm, constant_source())),
+            (_, Some((ang, source, _))) => Some((cm::mean_rpm(ang, fs), source.clone())),
+            (Some(s), None) => {
+                let (ang, source, _) = cm::shaft_angle(s, x.len(), fs)?;
+                Some((cm::mean_rpm(&ang, fs), source))
+            }
+            (None, None) => None,
+        };
+        let b = match (&bearing, speed) {
+            (Some(b), Some((rpm, src))) => Some((b, rpm, src)),
+            _ => None,
+        };
+        let (out, k, env) =
+            cm::kurtogram(x, fs, opts.kurtogram_levels, opts.window, opts.peaks, b)?;
+        a.summary.kurtogram = Some(out);
+        a.cm.kurtogram = Some(k);
+        a.cm.kurtogram_envelope = Some(env);
+    }
+    if let (Some(choice), Some((ang, source, pulses))) = (&opts.tsa, &angle) {
+        let (t, r, d, ind) = cm::tsa(x, ang, choice)?;
+        a.summary.tsa = Some(TsaOut {
+            source: match (&opts.shaft, source.as_str()) {
+                (None, _) => constant_source(),
+                (_, s) => s.to_string(),
+            },
+            pulses: *pulses,
+            mean_rpm: cm::mean_rpm(ang, fs),
+            teeth: choice.teeth,
+            revolutions: t.revolutions,
+            samples_per_rev: t.samples_per_rev,
+            rms_average: cm::rms(&t.average),
+            rms_residual: cm::rms(&r),
+            rms_difference: cm::rms(&d),
+        });
+        a.summary.indicators = ind.map(|values| IndicatorsOut {
+            values,
+            baseline: "none: NA4 and NB4 are normalised by this record's own variances".into(),
+        });
+        a.cm.tsa = Some((t, r, d));
+    }
+    if let (true, Some((ang, _, _))) = (opts.order, &angle) {
+        let (out, spec, map) = cm::order(x, fs, ang, opts.window, opts.peaks)?;
+        a.summary.order = Some(out);
+        a.cm.order = Some(spec);
+        a.cm.order_map = Some(map);
+    }
+    if opts.cepstrum {
+        let (out, real, power) = cm::cepstrum(x, fs, opts.peaks)?;
+        a.summary.cepstrum = Some(out);
+        a.cm.cepstrum = Some((real, power));
+    }
+    Ok(())
 }
 
 fn prev_pow2(n: usize) -> usize {
@@ -586,11 +794,15 @@ fn kinematics(
     Ok(Kinematics {
         rpm: k.rpm,
         table,
-        bearing: k.bearing.map(|(balls, cage)| BearingLines {
-            cage_hz: cage * sun_hz,
-            outer_race_hz: balls as f64 * cage * sun_hz,
-            inner_race_hz: balls as f64 * (1.0 - cage) * sun_hz,
-        }),
+        bearing: k
+            .bearing
+            .map(|g| an::bearing_frequencies(&g, sun_hz))
+            .transpose()?
+            .map(|f| BearingLines {
+                cage_hz: f.ftf_hz,
+                outer_race_hz: f.bpfo_hz,
+                inner_race_hz: f.bpfi_hz,
+            }),
         signal_kind: kind,
         tolerance_hz: tol,
         found: matches.iter().filter(|m| m.found).count(),
@@ -610,7 +822,10 @@ fn db_axis(unit: &str) -> String {
 }
 
 impl Analysis {
-    /// The tables: `spectrum` (frequency, amplitude) and, when computed, `envelope`.
+    /// The tables: `spectrum` (frequency, amplitude) and, when computed, `envelope`,
+    /// `kurtogram_envelope` (frequency, amplitude), `tsa` (angle [rev], average, residual,
+    /// difference over one revolution), `order` (order, amplitude) and `cepstrum`
+    /// (quefrency [s], real and power cepstra over the first half of the record).
     pub fn tables(&self) -> Vec<Table> {
         let unit = &self.signal.unit;
         let spec = |name: &str, s: &an::Spectrum| Table {
@@ -623,6 +838,53 @@ impl Analysis {
         let mut t = vec![spec("spectrum", &self.spectrum)];
         if let Some(e) = &self.envelope {
             t.push(spec("envelope", e));
+        }
+        if let Some(e) = &self.cm.kurtogram_envelope {
+            t.push(spec("kurtogram_envelope", e));
+        }
+        if let Some((a, r, d)) = &self.cm.tsa {
+            let s = a.samples_per_rev as f64;
+            t.push(Table {
+                name: "tsa".into(),
+                columns: vec![
+                    Column::new(
+                        "angle_rev",
+                        "rev",
+                        (0..a.average.len()).map(|j| j as f64 / s).collect(),
+                    ),
+                    Column::new("average", unit.clone(), a.average.clone()),
+                    Column::new("residual", unit.clone(), r.clone()),
+                    Column::new("difference", unit.clone(), d.clone()),
+                ],
+            });
+        }
+        if let Some(o) = &self.cm.order {
+            t.push(Table {
+                name: "order".into(),
+                columns: vec![
+                    Column::new(
+                        "order",
+                        "-",
+                        (0..o.amplitude.len()).map(|k| o.order(k)).collect(),
+                    ),
+                    Column::new("amplitude", unit.clone(), o.amplitude.clone()),
+                ],
+            });
+        }
+        if let Some((real, power)) = &self.cm.cepstrum {
+            let n = real.values.len() / 2 + 1;
+            t.push(Table {
+                name: "cepstrum".into(),
+                columns: vec![
+                    Column::new(
+                        "quefrency_s",
+                        "s",
+                        (0..n).map(|k| real.quefrency_s(k)).collect(),
+                    ),
+                    Column::new("real", "", real.values[..n].to_vec()),
+                    Column::new("power", "", power.values[..n].to_vec()),
+                ],
+            });
         }
         t
     }
@@ -791,6 +1053,277 @@ impl Analysis {
             .map_err(|e| out(&p, e))?;
             push(p);
         }
+        self.draw_cm(dir, ext, &mut push)
+    }
+
+    /// The figures of the condition-monitoring results: kurtogram map and its band's
+    /// envelope spectrum (bearing lines marked), TSA with residual and difference, order
+    /// spectrum and order map, cepstrum.
+    fn draw_cm(
+        &self,
+        dir: &Path,
+        ext: &str,
+        push: &mut dyn FnMut(PathBuf),
+    ) -> Result<(), StudyError> {
+        let sig = &self.signal;
+        let name = &sig.name;
+        let unit = if sig.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", sig.unit)
+        };
+        let out = |p: &PathBuf, e: plot::PlotError| StudyError::output(p, e);
+        if let (Some(k), Some(env), Some(ko)) = (
+            &self.cm.kurtogram,
+            &self.cm.kurtogram_envelope,
+            &self.summary.kurtogram,
+        ) {
+            let m = kurtogram_map(k);
+            // the heat map draws its "frames" across and its "bins" up: frequency cells
+            // across, level rows up, finest level at the top
+            let rows = m.rows.len();
+            let mut vals = Vec::with_capacity(m.values.len());
+            for c in 0..m.columns.len() {
+                for r in 0..rows {
+                    vals.push(m.values[r * m.columns.len() + c]);
+                }
+            }
+            let finite = || vals.iter().copied().filter(|v| v.is_finite());
+            let vmax = finite().fold(f64::NEG_INFINITY, f64::max);
+            let vmin = finite().fold(f64::INFINITY, f64::min);
+            let h = plot::Heatmap {
+                times_s: &m.columns,
+                df_hz: 1.0,
+                n_bins: rows,
+                values_db: &vals,
+                max_freq_hz: None,
+                range_db: (vmax - vmin).max(1e-9),
+            };
+            let b = &ko.best;
+            let p = dir.join(format!("kurtogram.{ext}"));
+            let levels: Vec<String> = m.rows.iter().map(|l| format!("{l:.1}")).collect();
+            plot::spectrogram(
+                &p,
+                &plot::Figure::new(
+                    format!(
+                        "Fast kurtogram: {name}; best band {:.0} Hz wide at {:.0} Hz (level {:.1}), kurtosis {:.2}",
+                        b.bandwidth_hz, b.centre_hz, b.level, b.kurtosis
+                    ),
+                    "frequency [Hz]",
+                    format!("level row ({} ...)", levels[..levels.len().min(5)].join(", ")),
+                ),
+                &h,
+                "kurtosis of the complex envelope [-]",
+            )
+            .map_err(|e| out(&p, e))?;
+            push(p);
+
+            let fmax = ko
+                .bearing
+                .as_ref()
+                .map(|br| 3.3 * br.frequencies.bpfi_hz.max(2.0 * br.frequencies.bsf_hz))
+                .unwrap_or(500.0)
+                .min(sig.fs_hz / 2.0);
+            let n = (env.index_of(fmax).unwrap_or(env.len().saturating_sub(1)) + 1).min(env.len());
+            let freqs: Vec<f64> = (0..n).map(|k| env.freq_hz(k)).collect();
+            let markers: Vec<plot::Marker> = ko
+                .bearing
+                .iter()
+                .flat_map(|br| {
+                    br.lines.iter().flat_map(|l| {
+                        (1..=3).map(move |h| plot::Marker {
+                            x: h as f64 * l.expected_hz,
+                            label: if h == 1 {
+                                l.name.clone()
+                            } else {
+                                format!("{h}x {}", l.name)
+                            },
+                        })
+                    })
+                })
+                .filter(|m| m.x <= fmax)
+                .collect();
+            let p = dir.join(format!("kurtogram_envelope.{ext}"));
+            plot::envelope_spectrum(
+                &p,
+                &plot::Figure::new(
+                    format!(
+                        "Envelope spectrum of {name} in {:.0}..{:.0} Hz (kurtogram band){}",
+                        b.lo_hz,
+                        b.hi_hz,
+                        ko.bearing
+                            .as_ref()
+                            .map(|br| format!(", {} lines at {:.0} rpm", br.name, br.rpm))
+                            .unwrap_or_default()
+                    ),
+                    "frequency [Hz]",
+                    format!("envelope amplitude{unit}"),
+                ),
+                &freqs,
+                &env.amplitude[..n],
+                &markers,
+                None,
+            )
+            .map_err(|e| out(&p, e))?;
+            push(p);
+        }
+        if let (Some((a, r, d)), Some(t)) = (&self.cm.tsa, &self.summary.tsa) {
+            let s = a.samples_per_rev as f64;
+            let ang: Vec<f64> = (0..a.average.len()).map(|j| j as f64 / s).collect();
+            fn panel<'a>(
+                title: &str,
+                y_label: &str,
+                x: &'a [f64],
+                y: &'a [f64],
+                c: (u8, u8, u8),
+            ) -> plot::Panel<'a> {
+                plot::Panel {
+                    title: title.to_string(),
+                    ..plot::Panel::new(
+                        y_label,
+                        vec![plot::Series::new("", x, y, plot::Style::Line(1)).colour(c)],
+                    )
+                }
+            }
+            let yl = format!("{name}{unit}");
+            let p = dir.join(format!("tsa.{ext}"));
+            plot::panels(
+                &p,
+                &plot::Figure {
+                    height: 900,
+                    ..plot::Figure::new(
+                        format!(
+                            "Time-synchronous average of {name}: {} revolutions at {:.1} rpm, Z = {}",
+                            t.revolutions, t.mean_rpm, t.teeth
+                        ),
+                        "shaft angle [rev]",
+                        "",
+                    )
+                },
+                &[
+                    panel("average", &yl, &ang, &a.average, (20, 70, 160)),
+                    panel(
+                        "residual (shaft and mesh orders removed)",
+                        &yl,
+                        &ang,
+                        r,
+                        (214, 39, 40),
+                    ),
+                    panel(
+                        "difference (their first sidebands removed as well)",
+                        &yl,
+                        &ang,
+                        d,
+                        (44, 160, 44),
+                    ),
+                ],
+            )
+            .map_err(|e| out(&p, e))?;
+            push(p);
+        }
+        if let (Some(o), Some(map), Some(oo)) =
+            (&self.cm.order, &self.cm.order_map, &self.summary.order)
+        {
+            // orders up to 1.5 times the strongest peak's (at least 10), below Nyquist
+            let omax = (1.5 * oo.peaks.iter().map(|p| p.order).fold(10.0, f64::max))
+                .min(o.samples_per_rev as f64 / 2.0);
+            let n = ((omax / o.d_order).floor() as usize + 1).min(o.amplitude.len());
+            let orders: Vec<f64> = (0..n).map(|k| o.order(k)).collect();
+            let db: Vec<f64> = o.amplitude[..n]
+                .iter()
+                .map(|&v| an::to_db(v, 1.0))
+                .collect();
+            let top = db.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let p = dir.join(format!("order.{ext}"));
+            plot::spectrum(
+                &p,
+                &plot::Figure::new(
+                    format!(
+                        "Order spectrum: {name} ({} revolutions, {} samples per revolution)",
+                        o.revolutions, o.samples_per_rev
+                    ),
+                    "order [cycles per revolution]",
+                    db_axis(&sig.unit),
+                ),
+                &orders,
+                &db,
+                &[],
+                Some(top - 120.0),
+            )
+            .map_err(|e| out(&p, e))?;
+            push(p);
+            let grid = order_map_grid(map);
+            // across: the frames' speeds when they rise (a run-up), else the frame number
+            let rising = grid.rows.windows(2).all(|w| w[1] > w[0]) && grid.rows.len() > 1;
+            let across: Vec<f64> = if rising {
+                grid.rows.clone()
+            } else {
+                (0..grid.rows.len()).map(|i| i as f64).collect()
+            };
+            let vals: Vec<f64> = grid.values.iter().map(|&v| an::to_db(v, 1.0)).collect();
+            let h = plot::Heatmap {
+                times_s: &across,
+                df_hz: map.d_order,
+                n_bins: map.n_orders,
+                values_db: &vals,
+                max_freq_hz: Some(omax),
+                range_db: 80.0,
+            };
+            let p = dir.join(format!("order_map.{ext}"));
+            plot::spectrogram(
+                &p,
+                &plot::Figure::new(
+                    format!(
+                        "Order map: {name} ({} frames of {} revolutions)",
+                        oo.map_frames, oo.map_revs_per_frame
+                    ),
+                    if rising {
+                        "shaft speed [rpm]".to_string()
+                    } else {
+                        format!(
+                            "frame (steady speed, mean {:.1} rpm)",
+                            grid.rows.iter().sum::<f64>() / grid.rows.len().max(1) as f64
+                        )
+                    },
+                    "order [cycles per revolution]",
+                ),
+                &h,
+                &db_axis(&sig.unit),
+            )
+            .map_err(|e| out(&p, e))?;
+            push(p);
+        }
+        if let (Some((real, _)), Some(co)) = (&self.cm.cepstrum, &self.summary.cepstrum) {
+            let lo = (co.min_quefrency_s / real.dq_s).round() as usize;
+            let hi = real.values.len() / 2;
+            if hi > lo + 1 {
+                let q: Vec<f64> = (lo..hi).map(|k| real.quefrency_s(k)).collect();
+                let markers: Vec<plot::Marker> = co
+                    .peaks
+                    .iter()
+                    .take(3)
+                    .map(|p| plot::Marker {
+                        x: p.quefrency_s,
+                        label: format!("{:.4} s ({:.2} Hz)", p.quefrency_s, p.frequency_hz),
+                    })
+                    .collect();
+                let p = dir.join(format!("cepstrum.{ext}"));
+                plot::spectrum(
+                    &p,
+                    &plot::Figure::new(
+                        format!("Real cepstrum: {name}"),
+                        "quefrency [s]",
+                        "real cepstrum [-]",
+                    ),
+                    &q,
+                    &real.values[lo..hi],
+                    &markers,
+                    None,
+                )
+                .map_err(|e| out(&p, e))?;
+                push(p);
+            }
+        }
         Ok(())
     }
 }
@@ -942,10 +1475,126 @@ impl AnalyzeReport {
                 s.frames, s.segment_len, s.hop, s.df_hz
             );
         }
+        r.cm_text(&mut o);
         for f in &r.figures {
             let _ = writeln!(o, "wrote {f}");
         }
         o
+    }
+}
+
+impl AnalyzeReport {
+    /// The text of the kurtogram, TSA, indicators, order and cepstrum sections.
+    fn cm_text(&self, o: &mut String) {
+        use std::fmt::Write as _;
+        let peaks = |o: &mut String, ps: &[PeakOut]| {
+            for p in ps {
+                let _ = writeln!(
+                    o,
+                    "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
+                    p.freq_hz, p.amplitude, p.amplitude_db
+                );
+            }
+        };
+        if let Some(k) = &self.kurtogram {
+            let b = &k.best;
+            let _ = writeln!(
+                o,
+                "kurtogram ({} levels): best band {:.2}..{:.2} Hz (centre {:.2} Hz, width {:.2} Hz, level {:.1}), kurtosis {:.4}",
+                k.levels, b.lo_hz, b.hi_hz, b.centre_hz, b.bandwidth_hz, b.level, b.kurtosis
+            );
+            let _ = writeln!(o, "  envelope spectrum peaks in that band:");
+            peaks(o, &k.envelope_peaks);
+            if let Some(br) = &k.bearing {
+                let _ = writeln!(
+                    o,
+                    "  {} bearing lines at {:.2} rpm ({}), within ±{:.0} %:",
+                    br.name,
+                    br.rpm,
+                    br.rpm_source,
+                    100.0 * br.tolerance
+                );
+                for l in &br.lines {
+                    let _ = writeln!(
+                        o,
+                        "    {:<6} expected {:>10.4} Hz  found {:>10}  amplitude {}",
+                        l.name,
+                        l.expected_hz,
+                        l.found_hz
+                            .map(|f| format!("{f:.4} Hz"))
+                            .unwrap_or_else(|| "-".into()),
+                        l.amplitude
+                            .map(|a| format!("{a:.5e}"))
+                            .unwrap_or_else(|| "-".into())
+                    );
+                }
+                let _ = writeln!(
+                    o,
+                    "  strongest bearing line: {}",
+                    br.strongest.as_deref().unwrap_or("none found")
+                );
+            }
+        }
+        if let Some(t) = &self.tsa {
+            let _ = writeln!(
+                o,
+                "TSA ({}{}): {} revolutions at {:.2} rpm, {} samples per revolution, Z = {}",
+                t.source,
+                t.pulses
+                    .map(|p| format!(", {p} pulses"))
+                    .unwrap_or_default(),
+                t.revolutions,
+                t.mean_rpm,
+                t.samples_per_rev,
+                t.teeth
+            );
+            let _ = writeln!(
+                o,
+                "  RMS: average {:.6e}  residual {:.6e}  difference {:.6e}",
+                t.rms_average, t.rms_residual, t.rms_difference
+            );
+        }
+        if let Some(i) = &self.indicators {
+            let v = &i.values;
+            let _ = writeln!(o, "gear indicators ({}):", i.baseline);
+            for (n, x) in [
+                ("FM0", v.fm0),
+                ("FM4", v.fm4),
+                ("NA4", v.na4),
+                ("NB4", v.nb4),
+                ("M6A", v.m6a),
+                ("M8A", v.m8a),
+                ("energy ratio", v.energy_ratio),
+                ("sideband level factor", v.sideband_level_factor),
+                ("residual kurtosis", v.residual_kurtosis),
+            ] {
+                let _ = writeln!(o, "  {n:<22} {x:>12.4}");
+            }
+        }
+        if let Some(r) = &self.order {
+            let _ = writeln!(
+                o,
+                "order spectrum: {} revolutions, {} samples per revolution, order step {:.4}; map {} frames of {} revolutions",
+                r.revolutions, r.samples_per_rev, r.d_order, r.map_frames, r.map_revs_per_frame
+            );
+            for p in &r.peaks {
+                let _ = writeln!(o, "  order {:>10.4}  {:>12.5e}", p.order, p.amplitude);
+            }
+        }
+        if let Some(c) = &self.cepstrum {
+            let _ = writeln!(
+                o,
+                "real cepstrum peaks (quefrency >= {:.4} s):",
+                c.min_quefrency_s
+            );
+            for p in &c.peaks {
+                let _ = writeln!(
+                    o,
+                    "  {:>10.6} s  ({:>10.4} Hz)  {:>10.5}",
+                    p.quefrency_s, p.frequency_hz, p.value
+                );
+            }
+        }
     }
 }
 

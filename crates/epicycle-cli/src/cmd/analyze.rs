@@ -5,7 +5,9 @@
 
 use epicycle_analysis as an;
 use epicycle_report::FigureFormat;
-use epicycle_report::analyze::{AnalyzeOptions, KinematicsOptions, analyze_file};
+use epicycle_report::analyze::{
+    AnalyzeOptions, BearingOptions, KinematicsOptions, ShaftSpeed, TsaChoice, analyze_file,
+};
 use std::path::PathBuf;
 
 /// Arguments of `epicycle analyze`.
@@ -53,6 +55,42 @@ pub struct Args {
     /// Matching tolerance of the expected lines [Hz]; default: 2 resolution bins (fs / samples).
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     tolerance: Option<f64>,
+    /// Compute the fast kurtogram and the envelope spectrum of its best band (with a
+    /// bearing and a shaft speed: its fault lines marked).
+    #[arg(long)]
+    kurtogram: bool,
+    /// Deepest kurtogram level; default: floor(log2 N) - 7, at most 8.
+    #[arg(long, requires = "kurtogram")]
+    levels: Option<usize>,
+    /// Bearing of the kurtogram's lines: skf-6205, or N,d_mm,D_mm,angle_deg; default: the
+    /// sun bearing of the parameters when --rpm is given.
+    #[arg(long, alias = "bearing-geometry", value_parser = bearing_spec)]
+    bearing: Option<BearingOptions>,
+    /// Time-synchronous average of the shaft (speed from --tacho, --speed-channel, --rpm
+    /// or the file's rpm scalar), with its residual and difference signals.
+    #[arg(long)]
+    tsa: bool,
+    /// Tachometer channel of the same file (the shaft angle of --tsa and --order).
+    #[arg(long)]
+    tacho: Option<String>,
+    /// Tachometer pulses per revolution.
+    #[arg(long, default_value_t = 1, requires = "tacho")]
+    pulses_per_rev: usize,
+    /// Speed channel of the same file [rpm] (the shaft angle of --tsa and --order).
+    #[arg(long, conflicts_with = "tacho")]
+    speed_channel: Option<String>,
+    /// Teeth of the gear on the averaged shaft (its mesh order); default: the sun's.
+    #[arg(long)]
+    shaft_teeth: Option<u32>,
+    /// Gear indicators of the average (FM0, FM4, NA4, NB4, M6A, M8A, ...); implies --tsa.
+    #[arg(long)]
+    indicators: bool,
+    /// Order spectrum and order map (speed as for --tsa).
+    #[arg(long)]
+    order: bool,
+    /// Real and power cepstra, and the strongest rahmonics.
+    #[arg(long)]
+    cepstrum: bool,
     /// Folder for the figures (created if needed); no figures without it.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -74,6 +112,10 @@ fn positive(s: &str) -> Result<f64, String> {
     } else {
         Err(format!("must be positive, got {s}"))
     }
+}
+
+fn bearing_spec(s: &str) -> Result<BearingOptions, String> {
+    s.parse()
 }
 
 fn band(s: &str) -> Result<(f64, f64), String> {
@@ -103,12 +145,23 @@ const FLAGS: &[(&str, &str)] = &[
     ("band_hz", "--band"),
     ("peaks", "--peaks"),
     ("tolerance_hz", "--tolerance"),
+    ("kurtogram", "--kurtogram"),
+    ("kurtogram_levels", "--levels"),
+    ("bearing", "--bearing"),
+    ("tsa", "--tsa"),
+    ("tacho", "--tacho"),
+    ("pulses_per_rev", "--pulses-per-rev"),
+    ("speed_channel", "--speed-channel"),
+    ("speed", "--speed-channel"),
+    ("shaft_teeth", "--shaft-teeth"),
+    ("order", "--order"),
 ];
 
 /// Run the analysis and print the report.
 pub fn run(a: Args) -> miette::Result<()> {
     // the parameters give the tooth counts, pole pairs and bearing of the expected lines
-    let loaded = super::load(a.config.as_deref().filter(|_| a.rpm.is_some()))?;
+    let tsa = a.tsa || a.indicators;
+    let loaded = super::load(a.config.as_deref().filter(|_| a.rpm.is_some() || tsa))?;
     let err = |e| super::study_error(e, &loaded, FLAGS);
     let opts = AnalyzeOptions {
         window: a.window,
@@ -123,6 +176,26 @@ pub fn run(a: Args) -> miette::Result<()> {
             tolerance_hz: a.tolerance,
             ..KinematicsOptions::from_config(&loaded.config, rpm)
         }),
+        kurtogram: a.kurtogram,
+        kurtogram_levels: a.levels,
+        bearing: a.bearing,
+        shaft: match (a.tacho, a.speed_channel) {
+            (Some(channel), _) => Some(ShaftSpeed::TachoChannel {
+                channel,
+                pulses_per_rev: a.pulses_per_rev,
+            }),
+            (None, Some(channel)) => Some(ShaftSpeed::SpeedChannel { channel }),
+            (None, None) => None,
+        },
+        tsa: tsa.then(|| {
+            let d = TsaChoice::from_config(&loaded.config);
+            TsaChoice {
+                teeth: a.shaft_teeth.unwrap_or(d.teeth),
+                indicators: a.indicators,
+            }
+        }),
+        order: a.order,
+        cepstrum: a.cepstrum,
     };
     let mut study = analyze_file(&a.file, a.channel.as_deref(), a.fs, &opts).map_err(err)?;
     if let Some(dir) = &a.out {

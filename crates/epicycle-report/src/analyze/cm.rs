@@ -1,0 +1,687 @@
+//! The condition-monitoring part of the analysis study: fast kurtogram with the envelope
+//! spectrum of its best band and the bearing lines, time-synchronous average (residual,
+//! difference) and the gear indicators, order spectrum and order map, cepstrum.
+//!
+//! The algorithms are `epicycle_analysis`'s; this module chooses their inputs from the
+//! options (which shaft speed, which gear, which bearing), checks the options with typed
+//! errors naming the option, the rule and the fix, and shapes the results into the
+//! summary, the tables and the 2-D maps.
+
+use super::PeakOut;
+use crate::study::StudyError;
+use epicycle_analysis as an;
+use epicycle_params::Config;
+use serde::Serialize;
+
+/// Where the shaft angle of the TSA and the order analysis comes from. The speed is that
+/// of the shaft whose gear is averaged (by default the sun: `--rpm` is the sun speed).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShaftSpeed {
+    /// A tachometer channel of the same file, with `pulses_per_rev` pulses per revolution.
+    TachoChannel {
+        /// Channel name.
+        channel: String,
+        /// Pulses per revolution (at least 1).
+        pulses_per_rev: usize,
+    },
+    /// Tachometer samples at the signal's rate, as many as the signal's.
+    Tacho {
+        /// The samples (pulses: rising crossings of the level halfway between the
+        /// smallest and the largest sample).
+        samples: Vec<f64>,
+        /// Pulses per revolution (at least 1).
+        pulses_per_rev: usize,
+    },
+    /// A speed channel of the same file, in rpm.
+    SpeedChannel {
+        /// Channel name.
+        channel: String,
+    },
+    /// Speed samples \[rpm\] at the signal's rate, as many as the signal's.
+    Speed {
+        /// The speed \[rpm\], positive.
+        rpm: Vec<f64>,
+    },
+    /// A constant speed \[rpm\].
+    Constant {
+        /// The speed \[rpm\].
+        rpm: f64,
+    },
+}
+
+/// A rolling-element bearing whose fault lines are marked in the kurtogram's envelope
+/// spectrum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BearingOptions {
+    /// Its name in the report (`skf-6205`, `geometry`, `sun bearing`).
+    pub name: String,
+    /// Its geometry.
+    pub geometry: an::BearingGeometry,
+}
+
+impl BearingOptions {
+    /// The SKF 6205 (the CWRU drive-end bearing).
+    pub fn skf_6205() -> Self {
+        BearingOptions {
+            name: "skf-6205".into(),
+            geometry: an::BearingGeometry::SKF_6205,
+        }
+    }
+
+    /// A geometry from its elements, ball and pitch diameters \[mm\] and contact angle
+    /// \[deg\] (checked when the lines are computed).
+    pub fn from_mm(elements: u32, ball_mm: f64, pitch_mm: f64, angle_deg: f64) -> Self {
+        BearingOptions {
+            name: "geometry".into(),
+            geometry: an::BearingGeometry {
+                elements,
+                element_diameter_m: ball_mm * 1e-3,
+                pitch_diameter_m: pitch_mm * 1e-3,
+                contact_angle_rad: angle_deg.to_radians(),
+            },
+        }
+    }
+
+    /// The sun bearing of the parameters (`None` when its model is "none").
+    pub fn sun_bearing(cfg: &Config) -> Option<Self> {
+        let b = &cfg.sun_bearing;
+        (b.model != epicycle_params::BearingModel::None).then(|| BearingOptions {
+            name: "sun bearing".into(),
+            ..Self::from_mm(
+                b.balls,
+                b.ball_diameter_mm,
+                b.pitch_diameter_mm,
+                b.contact_angle_deg,
+            )
+        })
+    }
+}
+
+impl std::str::FromStr for BearingOptions {
+    type Err = String;
+    /// `skf-6205`, or `N,d_mm,D_mm,angle_deg` (elements, ball and pitch diameters in mm,
+    /// contact angle in degrees).
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s.eq_ignore_ascii_case("skf-6205") || s.eq_ignore_ascii_case("6205") {
+            return Ok(Self::skf_6205());
+        }
+        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        let bad = || {
+            format!(
+                "unknown bearing `{s}`: give skf-6205 or N,d_mm,D_mm,angle_deg (e.g. 9,7.94,39.04,0)"
+            )
+        };
+        if parts.len() != 4 {
+            return Err(bad());
+        }
+        let n: u32 = parts[0].parse().map_err(|_| bad())?;
+        let v: Vec<f64> = parts[1..]
+            .iter()
+            .map(|p| p.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?;
+        Ok(Self::from_mm(n, v[0], v[1], v[2]))
+    }
+}
+
+/// The time-synchronous average: which gear, and whether to compute its indicators.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TsaChoice {
+    /// Teeth of the gear on the averaged shaft (its mesh order): the orders the residual
+    /// and difference signals remove.
+    pub teeth: u32,
+    /// Compute the gear indicators of the average.
+    pub indicators: bool,
+}
+
+impl TsaChoice {
+    /// The sun of `cfg`, without indicators.
+    pub fn from_config(cfg: &Config) -> Self {
+        TsaChoice {
+            teeth: cfg.gear.sun.teeth,
+            indicators: false,
+        }
+    }
+}
+
+/// The kurtogram's best band and its envelope spectrum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KurtogramOut {
+    /// Deepest level computed.
+    pub levels: usize,
+    /// The band of largest kurtosis (level, index, edges, centre, width [Hz], kurtosis).
+    pub best: an::KurtogramBand,
+    /// Strongest peaks of the envelope spectrum in that band.
+    pub envelope_peaks: Vec<PeakOut>,
+    /// The bearing lines in that envelope spectrum, when a bearing and a speed are known.
+    pub bearing: Option<BearingReport>,
+}
+
+/// One bearing line in the envelope spectrum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BearingLineOut {
+    /// `FTF`, `BPFO`, `BPFI` or `2 BSF` (a ball defect strikes both races).
+    pub name: String,
+    /// Expected frequency [Hz].
+    pub expected_hz: f64,
+    /// The strongest envelope peak within the tolerance, [Hz] (`None`: no peak).
+    pub found_hz: Option<f64>,
+    /// Its amplitude [signal unit].
+    pub amplitude: Option<f64>,
+}
+
+/// The bearing lines marked in the kurtogram's envelope spectrum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BearingReport {
+    /// The bearing's name.
+    pub name: String,
+    /// Its geometry.
+    pub geometry: an::BearingGeometry,
+    /// Shaft speed [rpm].
+    pub rpm: f64,
+    /// Where the speed comes from (`rpm`, `tacho`, `speed`, or the file's scalar).
+    pub rpm_source: String,
+    /// The fault frequencies at that speed.
+    pub frequencies: an::BearingFrequencies,
+    /// Relative tolerance of the match [-]: the elements slip, the measured lines lie
+    /// 1-2 % off (at least two resolution bins are allowed).
+    pub tolerance: f64,
+    /// FTF, BPFO, BPFI, 2 BSF.
+    pub lines: Vec<BearingLineOut>,
+    /// The name of the line with the strongest peak (`None`: none found).
+    pub strongest: Option<String>,
+}
+
+/// The relative tolerance of a bearing line (the slip of the elements).
+pub const BEARING_TOLERANCE: f64 = 0.02;
+
+/// The time-synchronous average.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TsaOut {
+    /// Where the shaft angle comes from (`tacho CHANNEL`, `speed CHANNEL`, `constant`).
+    pub source: String,
+    /// Tachometer pulses found (tacho only).
+    pub pulses: Option<usize>,
+    /// Mean shaft speed over the record [rpm].
+    pub mean_rpm: f64,
+    /// Teeth of the averaged gear.
+    pub teeth: u32,
+    /// Revolutions averaged.
+    pub revolutions: usize,
+    /// Samples per revolution.
+    pub samples_per_rev: usize,
+    /// RMS of the average [signal unit].
+    pub rms_average: f64,
+    /// RMS of the residual [signal unit].
+    pub rms_residual: f64,
+    /// RMS of the difference signal [signal unit].
+    pub rms_difference: f64,
+}
+
+/// The gear indicators of the average.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IndicatorsOut {
+    /// FM0, FM4, NA4, NB4, M6A, M8A, energy ratio, sideband level factor, residual
+    /// kurtosis [-].
+    #[serde(flatten)]
+    pub values: an::GearIndicators,
+    /// What NA4 and NB4 are normalised by.
+    pub baseline: String,
+}
+
+/// The order spectrum and order map.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OrderOut {
+    /// Samples per revolution (Nyquist order: half of it).
+    pub samples_per_rev: usize,
+    /// Revolutions of the order spectrum.
+    pub revolutions: usize,
+    /// Order spacing of the spectrum.
+    pub d_order: f64,
+    /// Strongest orders (`freq_hz` is the order, amplitude in the signal unit).
+    pub peaks: Vec<OrderPeak>,
+    /// Frames of the order map.
+    pub map_frames: usize,
+    /// Revolutions per frame of the map.
+    pub map_revs_per_frame: usize,
+}
+
+/// A peak of the order spectrum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OrderPeak {
+    /// Order [-] (cycles per revolution).
+    pub order: f64,
+    /// Amplitude [signal unit].
+    pub amplitude: f64,
+}
+
+/// The cepstrum's strongest rahmonics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CepstrumOut {
+    /// Quefrency spacing [s].
+    pub dq_s: f64,
+    /// Shortest quefrency searched for peaks [s] (below it lies the spectral envelope).
+    pub min_quefrency_s: f64,
+    /// Strongest local maxima of the real cepstrum, strongest first.
+    pub peaks: Vec<CepstrumPeak>,
+}
+
+/// A peak of the real cepstrum.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CepstrumPeak {
+    /// Quefrency [s].
+    pub quefrency_s: f64,
+    /// The spacing of the harmonic family it stands for, `1 / quefrency` [Hz].
+    pub frequency_hz: f64,
+    /// Real-cepstrum value [-].
+    pub value: f64,
+}
+
+/// The shortest quefrency of the rahmonic search [s]: families spaced above 1 kHz are
+/// not looked for, the low quefrencies being the spectral envelope (resonances).
+pub const MIN_QUEFRENCY_S: f64 = 1e-3;
+
+/// The condition-monitoring results kept for the tables and figures.
+#[derive(Debug, Clone, Default)]
+pub struct CmData {
+    /// The fast kurtogram.
+    pub kurtogram: Option<an::Kurtogram>,
+    /// Envelope spectrum in its best band.
+    pub kurtogram_envelope: Option<an::Spectrum>,
+    /// TSA: the average, residual, difference (one revolution each).
+    pub tsa: Option<(an::tsa::Tsa, Vec<f64>, Vec<f64>)>,
+    /// Order spectrum.
+    pub order: Option<an::OrderSpectrum>,
+    /// Order map.
+    pub order_map: Option<an::OrderMap>,
+    /// Real and power cepstra.
+    pub cepstrum: Option<(an::Cepstrum, an::Cepstrum)>,
+}
+
+/// The shaft angle track [rev] of `n` samples at `fs`, where it came from, and the pulse
+/// count of a tacho.
+pub(crate) fn shaft_angle(
+    shaft: &ShaftSpeed,
+    n: usize,
+    fs: f64,
+) -> Result<(Vec<f64>, String, Option<usize>), StudyError> {
+    let same_length = |name: &str, len: usize| {
+        if len == n {
+            Ok(())
+        } else {
+            Err(StudyError::argument(
+                name,
+                format!("{len} samples"),
+                format!("must have as many samples as the signal ({n})"),
+                "give the channel recorded with the signal, at its rate",
+            ))
+        }
+    };
+    match shaft {
+        ShaftSpeed::TachoChannel { channel, .. } | ShaftSpeed::SpeedChannel { channel } => {
+            Err(StudyError::argument(
+                "tacho",
+                channel,
+                "a channel name needs a file",
+                "analyse the file (analyze_file), or give the samples",
+            ))
+        }
+        ShaftSpeed::Tacho {
+            samples,
+            pulses_per_rev,
+        } => {
+            same_length("tacho", samples.len())?;
+            if *pulses_per_rev == 0 {
+                return Err(StudyError::argument(
+                    "pulses_per_rev",
+                    0,
+                    "need at least one pulse per revolution",
+                    "give the tachometer's pulses per revolution, e.g. 1",
+                ));
+            }
+            let (lo, hi) = samples
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+            let level = 0.5 * (lo + hi);
+            let pulses = an::tacho_pulses(samples, fs, level)?;
+            if pulses.len() < 2 {
+                return Err(StudyError::argument(
+                    "tacho",
+                    format!("{} pulses", pulses.len()),
+                    format!(
+                        "needs two rising crossings or more of the level {level:.4e} (halfway between its extremes)"
+                    ),
+                    "check that the channel is a tachometer of the record, or give a speed channel or --rpm",
+                ));
+            }
+            let a = an::angle_from_pulses(&pulses, *pulses_per_rev, n, fs)?;
+            Ok((a, "tacho".into(), Some(pulses.len())))
+        }
+        ShaftSpeed::Speed { rpm } => {
+            same_length("speed", rpm.len())?;
+            if let Some(i) = rpm.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err(StudyError::argument(
+                    "speed",
+                    format!("{} rpm at sample {i}", rpm[i]),
+                    "the speed must be finite and positive throughout (the shaft turning one way)",
+                    "give a speed channel in rpm of a shaft that turns, or a tachometer",
+                ));
+            }
+            let hz: Vec<f64> = rpm.iter().map(|v| v / 60.0).collect();
+            Ok((an::angle_from_speed(&hz, fs)?, "speed".into(), None))
+        }
+        ShaftSpeed::Constant { rpm } => {
+            crate::study::positive("rpm", *rpm, "rpm")?;
+            Ok((
+                an::angle_at_constant_speed(rpm / 60.0, n, fs)?,
+                "constant".into(),
+                None,
+            ))
+        }
+    }
+}
+
+/// Mean speed of an angle track [rpm].
+pub(crate) fn mean_rpm(angle: &[f64], fs: f64) -> f64 {
+    match (angle.first(), angle.last()) {
+        (Some(a), Some(b)) if angle.len() > 1 => (b - a) / ((angle.len() - 1) as f64 / fs) * 60.0,
+        _ => f64::NAN,
+    }
+}
+
+/// The deepest kurtogram level a record of `n` samples allows, checked against `levels`.
+pub(crate) fn check_levels(levels: Option<usize>, n: usize) -> Result<Option<usize>, StudyError> {
+    let max = an::max_kurtogram_level(n);
+    if max < 1 {
+        return Err(StudyError::argument(
+            "kurtogram",
+            format!("{n} samples"),
+            "a kurtogram needs at least 256 samples (level 1: floor(log2 N) - 7 >= 1)",
+            "analyse a longer record",
+        ));
+    }
+    match levels {
+        Some(l) if l < 1 || l > max => Err(StudyError::argument(
+            "kurtogram_levels",
+            l,
+            format!(
+                "must be 1 ..= {max} for {n} samples (floor(log2 N) - 7: the finest band keeps 64 envelope samples)"
+            ),
+            format!("give {max} levels or fewer, or a longer record"),
+        )),
+        l => Ok(l),
+    }
+}
+
+/// The kurtogram, its band's envelope spectrum and, with a bearing and a speed, its lines.
+pub(crate) fn kurtogram(
+    x: &[f64],
+    fs: f64,
+    levels: Option<usize>,
+    window: an::Window,
+    peaks: usize,
+    bearing: Option<(&BearingOptions, f64, String)>,
+) -> Result<(KurtogramOut, an::Kurtogram, an::Spectrum), StudyError> {
+    let k = an::fast_kurtogram(x, fs, &an::KurtogramOptions { levels })?;
+    let env = an::kurtogram_envelope_spectrum(x, fs, &k, window)?;
+    let env_peaks = an::find_peaks(
+        &env,
+        &an::PeakOptions {
+            max_peaks: peaks,
+            ..Default::default()
+        },
+    );
+    let bearing = match bearing {
+        None => None,
+        Some((b, rpm, source)) => Some(bearing_lines(&env, b, rpm, source)?),
+    };
+    let out = KurtogramOut {
+        levels: levels.unwrap_or_else(|| an::max_kurtogram_level(x.len()).min(8)),
+        best: k.best,
+        envelope_peaks: env_peaks.iter().map(PeakOut::from).collect(),
+        bearing,
+    };
+    Ok((out, k, env))
+}
+
+fn bearing_lines(
+    env: &an::Spectrum,
+    b: &BearingOptions,
+    rpm: f64,
+    rpm_source: String,
+) -> Result<BearingReport, StudyError> {
+    let f = an::bearing_frequencies(&b.geometry, rpm / 60.0).map_err(|e| {
+        StudyError::argument(
+            "bearing",
+            format!("{:?}", b.geometry),
+            e.to_string(),
+            "give skf-6205 or N,d_mm,D_mm,angle_deg with d < D and |angle| < 90",
+        )
+    })?;
+    let many = an::find_peaks(
+        env,
+        &an::PeakOptions {
+            max_peaks: 2000,
+            ..Default::default()
+        },
+    );
+    let lines: Vec<BearingLineOut> = [
+        ("FTF", f.ftf_hz),
+        ("BPFO", f.bpfo_hz),
+        ("BPFI", f.bpfi_hz),
+        ("2 BSF", 2.0 * f.bsf_hz),
+    ]
+    .into_iter()
+    .map(|(name, hz)| {
+        let tol = (BEARING_TOLERANCE * hz).max(2.0 * env.resolution_hz);
+        let best = many
+            .iter()
+            .filter(|p| (p.freq_hz - hz).abs() <= tol)
+            .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude));
+        BearingLineOut {
+            name: name.into(),
+            expected_hz: hz,
+            found_hz: best.map(|p| p.freq_hz),
+            amplitude: best.map(|p| p.amplitude),
+        }
+    })
+    .collect();
+    let strongest = lines
+        .iter()
+        .filter_map(|l| l.amplitude.map(|a| (a, &l.name)))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, n)| n.clone());
+    Ok(BearingReport {
+        name: b.name.clone(),
+        geometry: b.geometry,
+        rpm,
+        rpm_source,
+        frequencies: f,
+        tolerance: BEARING_TOLERANCE,
+        lines,
+        strongest,
+    })
+}
+
+/// The TSA of `x` over the shaft `angle`, its residual and difference for a gear of
+/// `choice.teeth` teeth, and the indicators when asked.
+pub(crate) fn tsa(
+    x: &[f64],
+    angle: &[f64],
+    choice: &TsaChoice,
+) -> Result<(an::tsa::Tsa, Vec<f64>, Vec<f64>, Option<an::GearIndicators>), StudyError> {
+    let t = an::tsa::tsa(x, angle, &an::tsa::TsaOptions::default())?;
+    let s = t.samples_per_rev;
+    if choice.teeth == 0 || choice.teeth as usize > s / 2 {
+        return Err(StudyError::argument(
+            "shaft_teeth",
+            choice.teeth,
+            format!(
+                "the mesh order must be 1 ..= {} (the Nyquist order of {s} samples per revolution)",
+                s / 2
+            ),
+            "give the teeth of the gear on the averaged shaft, or a record at a higher sampling rate",
+        ));
+    }
+    let gear = an::tsa::GearOrders::new(choice.teeth);
+    let r = an::tsa::residual(&t.average, &gear)?;
+    let d = an::tsa::difference(&t.average, &gear)?;
+    let ind = if choice.indicators {
+        Some(an::gear_indicators(
+            &t.average,
+            &an::IndicatorOptions::new(choice.teeth),
+        )?)
+    } else {
+        None
+    };
+    Ok((t, r, d, ind))
+}
+
+/// Root mean square (0 for no values).
+pub(crate) fn rms(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        0.0
+    } else {
+        (v.iter().map(|a| a * a).sum::<f64>() / v.len() as f64).sqrt()
+    }
+}
+
+/// Samples per revolution of the order analysis: the power of two at or above the mean
+/// number of input samples per revolution (no loss of bandwidth), at least 4.
+fn order_spr(angle: &[f64]) -> usize {
+    let span = angle[angle.len() - 1] - angle[0];
+    (((angle.len() - 1) as f64 / span).ceil().clamp(4.0, 1e7) as usize).next_power_of_two()
+}
+
+/// The order spectrum (every whole revolution) and the order map (frames of an eighth
+/// of the revolutions, 1 to 64, half overlapping).
+pub(crate) fn order(
+    x: &[f64],
+    fs: f64,
+    angle: &[f64],
+    window: an::Window,
+    peaks: usize,
+) -> Result<(OrderOut, an::OrderSpectrum, an::OrderMap), StudyError> {
+    let spr = order_spr(angle);
+    let spec = an::order_spectrum(x, angle, spr, window)?;
+    let rpf = (spec.revolutions / 8).clamp(1, 64);
+    let map = an::order_map(
+        x,
+        fs,
+        angle,
+        &an::OrderMapOptions {
+            samples_per_rev: spr,
+            revs_per_frame: rpf,
+            hop_revs: (rpf / 2).max(1),
+            window,
+        },
+    )?;
+    let as_spectrum = an::Spectrum {
+        f0_hz: 0.0,
+        df_hz: spec.d_order,
+        resolution_hz: spec.d_order,
+        fs_hz: spr as f64,
+        window,
+        amplitude: spec.amplitude.clone(),
+    };
+    let p = an::find_peaks(
+        &as_spectrum,
+        &an::PeakOptions {
+            max_peaks: peaks,
+            ..Default::default()
+        },
+    );
+    let out = OrderOut {
+        samples_per_rev: spr,
+        revolutions: spec.revolutions,
+        d_order: spec.d_order,
+        peaks: p
+            .iter()
+            .map(|p| OrderPeak {
+                order: p.freq_hz,
+                amplitude: p.amplitude,
+            })
+            .collect(),
+        map_frames: map.n_frames(),
+        map_revs_per_frame: rpf,
+    };
+    Ok((out, spec, map))
+}
+
+/// The real and power cepstra and the strongest local maxima of the real one above
+/// [`MIN_QUEFRENCY_S`] (and 4 samples), up to half the record.
+pub(crate) fn cepstrum(
+    x: &[f64],
+    fs: f64,
+    peaks: usize,
+) -> Result<(CepstrumOut, an::Cepstrum, an::Cepstrum), StudyError> {
+    let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
+    let xc: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let real = an::real_cepstrum(&xc, fs)?;
+    let power = an::power_cepstrum(&xc, fs)?;
+    let v = &real.values;
+    let lo = ((MIN_QUEFRENCY_S * fs).ceil() as usize).max(4);
+    let hi = v.len() / 2;
+    let mut p: Vec<CepstrumPeak> = (lo.max(1)..hi.saturating_sub(1))
+        .filter(|&i| v[i] > v[i - 1] && v[i] >= v[i + 1] && v[i] > 0.0)
+        .map(|i| CepstrumPeak {
+            quefrency_s: real.quefrency_s(i),
+            frequency_hz: 1.0 / real.quefrency_s(i),
+            value: v[i],
+        })
+        .collect();
+    p.sort_by(|a, b| b.value.total_cmp(&a.value));
+    p.truncate(peaks);
+    let out = CepstrumOut {
+        dq_s: real.dq_s,
+        min_quefrency_s: lo as f64 / fs,
+        peaks: p,
+    };
+    Ok((out, real, power))
+}
+
+/// A 2-D map: `values[row * columns.len() + column]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Map {
+    /// The row coordinates (kurtogram: level; order map: frame speed [rpm]).
+    pub rows: Vec<f64>,
+    /// The column coordinates (kurtogram: band centre [Hz]; order map: order).
+    pub columns: Vec<f64>,
+    /// Values, row-major (kurtogram: kurtosis [-]; order map: amplitude).
+    pub values: Vec<f64>,
+}
+
+/// The kurtogram on a common frequency grid: `3 * 2^L` cells over `[0, fs/2]` (every
+/// level's band count divides it), each level's kurtosis repeated over the cells of its
+/// bands; rows are the levels (0, 1, 1.585, 2, ...), columns the cell centres [Hz].
+pub fn kurtogram_map(k: &an::Kurtogram) -> Map {
+    let finest = k.levels.iter().map(|l| l.bands).max().unwrap_or(1);
+    // 3 * 2^L is a multiple of every band count 2^k and 3 * 2^(k-1) of the tree
+    let cells = if finest % 3 == 0 { finest } else { 3 * finest };
+    let nyq = k.fs_hz / 2.0;
+    let columns = (0..cells)
+        .map(|c| (c as f64 + 0.5) * nyq / cells as f64)
+        .collect();
+    let mut values = Vec::with_capacity(k.levels.len() * cells);
+    for l in &k.levels {
+        for c in 0..cells {
+            values.push(l.kurtosis[c * l.bands / cells]);
+        }
+    }
+    Map {
+        rows: k.levels.iter().map(|l| l.level).collect(),
+        columns,
+        values,
+    }
+}
+
+/// The order map as rows of frames (mean speed [rpm]) over columns of orders.
+pub fn order_map_grid(m: &an::OrderMap) -> Map {
+    Map {
+        rows: m.speed_hz.iter().map(|f| f * 60.0).collect(),
+        columns: (0..m.n_orders).map(|k| k as f64 * m.d_order).collect(),
+        values: m.amplitude.clone(),
+    }
+}
