@@ -261,6 +261,288 @@ mod analyze {
     }
 }
 
+mod analyze_cm {
+    use super::*;
+    use epicycle_testkit::measured::measured_dir;
+
+    /// A shaft at 25 Hz +- 2 Hz (0.5 Hz modulation), 10 kHz, 2 s: a signal of 17 cycles
+    /// per revolution (amplitude 1) and 3 Hz in time (amplitude 0.5, not shaft-locked),
+    /// a once-per-revolution tachometer (high for the first tenth of each revolution),
+    /// the speed in rpm and a constant column.
+    fn write_shaft_csv(dir: &std::path::Path) -> PathBuf {
+        let fs = 10_000.0;
+        let tau = std::f64::consts::TAU;
+        let mut text = String::from("time [s],accel [m/s2],tacho [V],speed [rpm],flat [V]\n");
+        for i in 0..(2.0 * fs) as usize {
+            let t = i as f64 / fs;
+            // angle [rev] of f(t) = 25 + 2 sin(2 pi 0.5 t)
+            let rev = 25.0 * t + 2.0 * (1.0 - (tau * 0.5 * t).cos()) / (tau * 0.5);
+            let f = 25.0 + 2.0 * (tau * 0.5 * t).sin();
+            let x = (tau * 17.0 * rev).sin() + 0.5 * (tau * 3.0 * t).sin();
+            let tacho = if rev.fract() < 0.1 { 5.0 } else { 0.0 };
+            text.push_str(&format!("{t},{x},{tacho},{},1\n", 60.0 * f));
+        }
+        let p = dir.join("shaft.csv");
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    /// CWRU record 130 (outer-race fault of the SKF 6205 at 1796 rpm, the file's
+    /// `X130RPM`): the kurtogram's band has the strongest envelope line within 1.5 % of
+    /// BPFO (107.30 Hz), and BPFO is the strongest of the bearing lines; the geometry
+    /// given as numbers gives the same lines; the figures are written.
+    #[test]
+    fn cwru_130_kurtogram_finds_the_outer_race_line() {
+        let p = measured_dir().join("cwru_130_outer_race_12k.mat");
+        let dir = tmp_dir("kurtogram");
+        let run = |bearing: &str, out: bool| {
+            let mut args = vec![
+                "analyze",
+                p.to_str().unwrap(),
+                "--fs",
+                "12000",
+                "--channel",
+                "X130_DE_time",
+                "--kurtogram",
+                "--bearing",
+                bearing,
+                "--json",
+            ];
+            if out {
+                args.extend(["--out", dir.to_str().unwrap()]);
+            }
+            json(&epicycle(&args))
+        };
+        let v = run("skf-6205", true);
+        let k = &v["kurtogram"];
+        let b = &k["bearing"];
+        assert_eq!(b["rpm"], 1796.0);
+        assert_eq!(b["rpm_source"], "file scalar X130RPM");
+        let bpfo = b["frequencies"]["bpfo_hz"].as_f64().unwrap();
+        assert!((bpfo - 107.30).abs() < 0.01, "{bpfo}");
+        let e0 = k["envelope_peaks"][0]["freq_hz"].as_f64().unwrap();
+        assert!((e0 / bpfo - 1.0).abs() < 0.015, "{e0} vs BPFO {bpfo}");
+        assert_eq!(b["strongest"], "BPFO");
+        let kurt = k["best"]["kurtosis"].as_f64().unwrap();
+        assert!(kurt > 1.0, "{kurt}");
+        let files = figure_files(&v, "figures");
+        for f in ["kurtogram.png", "kurtogram_envelope.png"] {
+            assert!(files.iter().any(|x| x == f), "{f} not in {files:?}");
+        }
+        let g = run("9,7.94,39.04,0", false);
+        // the explicit geometry of the 6205 (mm to m rounds in the last digits)
+        for f in ["ftf_hz", "bpfo_hz", "bpfi_hz", "bsf_hz"] {
+            let (x, y) = (
+                g["kurtogram"]["bearing"]["frequencies"][f]
+                    .as_f64()
+                    .unwrap(),
+                b["frequencies"][f].as_f64().unwrap(),
+            );
+            assert!((x / y - 1.0).abs() < 1e-12, "{f}: {x} vs {y}");
+        }
+        // without the new flags no kurtogram key
+        let plain = json(&epicycle(&[
+            "analyze",
+            p.to_str().unwrap(),
+            "--fs",
+            "12000",
+            "--json",
+        ]));
+        assert!(plain.get("kurtogram").is_none() && plain.get("tsa").is_none());
+    }
+
+    /// A simulated run's ring acceleration: TSA over the sun at 1200 rpm and the
+    /// indicators, all finite, at least one revolution averaged.
+    #[test]
+    fn simulated_ring_vibration_tsa_and_indicators() {
+        let dir = tmp_dir("cm-sim");
+        let run = dir.join("run");
+        let out = epicycle(&[
+            "simulate",
+            "steady-1200",
+            "--duration",
+            "0.6",
+            "--no-figures",
+            "--format",
+            "npz",
+            "--out",
+            run.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let figs = dir.join("figs");
+        let v = json(&epicycle(&[
+            "analyze",
+            run.join("signals.npz").to_str().unwrap(),
+            "--channel",
+            "ring_acc_y",
+            "--tsa",
+            "--indicators",
+            "--rpm",
+            "1200",
+            "--out",
+            figs.to_str().unwrap(),
+            "--json",
+        ]));
+        let t = &v["tsa"];
+        assert!(t["revolutions"].as_u64().unwrap() > 0, "{t}");
+        assert_eq!(t["teeth"], 17, "the sun of the default gear set");
+        assert!((t["mean_rpm"].as_f64().unwrap() - 1200.0).abs() < 1e-6);
+        for k in [
+            "fm0",
+            "fm4",
+            "na4",
+            "nb4",
+            "m6a",
+            "m8a",
+            "energy_ratio",
+            "sideband_level_factor",
+            "residual_kurtosis",
+        ] {
+            let x = v["indicators"][k].as_f64().unwrap_or(f64::NAN);
+            assert!(x.is_finite() && x > 0.0, "{k} = {x}");
+        }
+        assert!(figure_files(&v, "figures").iter().any(|f| f == "tsa.png"));
+    }
+
+    /// The tachometer and the speed channel give the same shaft: the TSA keeps the
+    /// 17th order (amplitude 1) and drops the 3 Hz tone; the order spectrum's strongest
+    /// line is order 17.
+    #[test]
+    fn tacho_and_speed_channels_give_the_shaft_orders() {
+        let dir = tmp_dir("shaft");
+        let csv = write_shaft_csv(&dir);
+        let c = csv.to_str().unwrap();
+        for src in [vec!["--tacho", "tacho"], vec!["--speed-channel", "speed"]] {
+            let mut args = vec![
+                "analyze",
+                c,
+                "--channel",
+                "accel",
+                "--tsa",
+                "--shaft-teeth",
+                "17",
+                "--order",
+                "--cepstrum",
+                "--json",
+            ];
+            args.extend(&src);
+            let v = json(&epicycle(&args));
+            let t = &v["tsa"];
+            let revs = t["revolutions"].as_u64().unwrap();
+            assert!((48..=50).contains(&revs), "{src:?}: {revs} revolutions");
+            let rpm = t["mean_rpm"].as_f64().unwrap();
+            assert!((rpm / 60.0 - 25.0).abs() < 0.5, "{src:?}: {rpm}");
+            // the 17th order is all the average holds: RMS 1/sqrt(2); the 3 Hz tone
+            // (RMS 0.35) falls by about sqrt(revolutions)
+            let ra = t["rms_average"].as_f64().unwrap();
+            assert!((ra - 0.5f64.sqrt()).abs() < 0.02, "{src:?}: RMS {ra}");
+            let o = v["order"]["peaks"][0]["order"].as_f64().unwrap();
+            assert!((o - 17.0).abs() < 0.05, "{src:?}: order {o}");
+            assert!(v["cepstrum"]["peaks"].as_array().is_some());
+        }
+    }
+
+    #[test]
+    fn bad_condition_monitoring_options_name_the_flag_and_the_fix() {
+        let dir = tmp_dir("cm-bad");
+        let csv = write_shaft_csv(&dir);
+        let c = csv.to_str().unwrap();
+        for (args, needles) in [
+            (
+                vec!["analyze", c, "--channel", "accel", "--tsa"],
+                vec!["--tsa", "shaft speed", "--tacho"],
+            ),
+            (
+                vec!["analyze", c, "--channel", "accel", "--order"],
+                vec!["--order", "shaft speed"],
+            ),
+            (
+                vec![
+                    "analyze",
+                    c,
+                    "--channel",
+                    "accel",
+                    "--tsa",
+                    "--tacho",
+                    "nope",
+                ],
+                vec!["--tacho nope", "no channel", "accel, tacho"],
+            ),
+            (
+                vec![
+                    "analyze",
+                    c,
+                    "--channel",
+                    "accel",
+                    "--tsa",
+                    "--tacho",
+                    "flat",
+                ],
+                vec!["--tacho", "0 pulses", "tachometer"],
+            ),
+            (
+                vec![
+                    "analyze",
+                    c,
+                    "--channel",
+                    "accel",
+                    "--tsa",
+                    "--speed-channel",
+                    "rpm",
+                ],
+                vec!["--speed-channel rpm", "no channel"],
+            ),
+            (
+                vec![
+                    "analyze",
+                    c,
+                    "--channel",
+                    "accel",
+                    "--tsa",
+                    "--tacho",
+                    "tacho",
+                    "--shaft-teeth",
+                    "5000",
+                ],
+                vec!["--shaft-teeth 5000", "Nyquist order"],
+            ),
+            (
+                vec!["analyze", c, "--kurtogram", "--levels", "20"],
+                vec!["--levels 20", "floor(log2 N) - 7", "7 levels or fewer"],
+            ),
+            (
+                vec!["analyze", c, "--kurtogram", "--bearing", "ball"],
+                vec!["unknown bearing", "skf-6205"],
+            ),
+            (
+                vec![
+                    "analyze",
+                    c,
+                    "--kurtogram",
+                    "--bearing",
+                    "9,40,39,0",
+                    "--rpm",
+                    "1500",
+                ],
+                vec!["--bearing", "pitch diameter"],
+            ),
+        ] {
+            let out = epicycle(&args);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{args:?} succeeded");
+            let flat: String = err.split_whitespace().collect::<Vec<_>>().join(" ");
+            for n in needles {
+                assert!(flat.contains(n), "{args:?}: `{n}` not in {flat}");
+            }
+            assert!(!err.contains("panicked"), "{args:?}: {err}");
+        }
+    }
+}
+
 /// The figure files listed under `key` of a summary: each exists and is not trivially
 /// small; returns their file names.
 fn figure_files(v: &serde_json::Value, key: &str) -> Vec<String> {
