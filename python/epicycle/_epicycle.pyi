@@ -205,8 +205,20 @@ def analyze(
     unit: str = "",
     config: Config | PathLike | None = None,
     out: PathLike | None = None,
+    kurtogram: bool = False,
+    levels: int | None = None,
+    bearing: str | dict[str, float] | None = None,
+    tsa: bool = False,
+    tacho: npt.ArrayLike | None = None,
+    pulses_per_rev: int = 1,
+    speed: npt.ArrayLike | None = None,
+    shaft_teeth: int | None = None,
+    indicators: bool = False,
+    order: bool = False,
+    cepstrum: bool = False,
 ) -> dict[str, Any]:
-    """Indices, spectrum, peaks, envelope, STFT and the expected lines of a signal."""
+    """Indices, spectrum, peaks, envelope, STFT and the expected lines of a signal;
+    kurtogram, TSA and gear indicators, order spectrum and map, cepstrum."""
 
 class SeriesWriter:
     """The client's side of a sweep: the manifest of a series directory."""

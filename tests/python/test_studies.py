@@ -115,6 +115,93 @@ def test_analyze_options_and_errors(tmp_path):
         epicycle.analyze(x, fs, rpm=600, kind="torque")
 
 
+def test_analyze_kurtogram_of_cwru_130_finds_bpfo(cli, measured):
+    path = measured / "cwru_130_outer_race_12k.mat"
+    d = epicycle.read(path, fs=12_000)
+    rpm = d["scalars"]["X130RPM"]
+    x = d["signals"]["X130_DE_time"]
+    a = epicycle.analyze(x, d["fs"], kurtogram=True, bearing="skf-6205", rpm=rpm)
+    k = a["summary"]["kurtogram"]
+    b = k["bearing"]
+    bpfo = b["frequencies"]["bpfo_hz"]
+    assert abs(bpfo - 107.30) < 0.01
+    assert abs(k["envelope_peaks"][0]["freq_hz"] / bpfo - 1) < 0.015
+    assert b["strongest"] == "BPFO"
+    # the same band and lines as the command (which takes the rpm from the file)
+    theirs = cli_json(
+        cli,
+        "analyze",
+        path,
+        "--fs",
+        "12000",
+        "--channel",
+        "X130_DE_time",
+        "--kurtogram",
+        "--bearing",
+        "skf-6205",
+    )["kurtogram"]
+    assert k["best"] == theirs["best"]
+    assert k["envelope_peaks"] == theirs["envelope_peaks"]
+    assert b["lines"] == theirs["bearing"]["lines"]
+    # the map: one row per level, its best cell the summary's best band
+    m = a["kurtogram"]
+    assert m["kurtosis"].shape == (len(m["level"]), len(m["frequency_hz"]))
+    r, c = np.unravel_index(np.nanargmax(m["kurtosis"]), m["kurtosis"].shape)
+    assert m["level"][r] == k["best"]["level"]
+    assert k["best"]["lo_hz"] <= m["frequency_hz"][c] <= k["best"]["hi_hz"]
+    env = a["kurtogram_envelope"]
+    assert a["units"]["kurtogram_envelope"]["frequency_hz"] == "Hz"
+    assert len(env["amplitude"]) == len(env["frequency_hz"])
+    # a geometry as a dict gives the same lines
+    g = epicycle.analyze(
+        x,
+        d["fs"],
+        kurtogram=True,
+        rpm=rpm,
+        bearing={"elements": 9, "ball_diameter_mm": 7.94, "pitch_diameter_mm": 39.04},
+    )
+    assert g["summary"]["kurtogram"]["bearing"]["frequencies"] == pytest.approx(b["frequencies"])
+
+
+def test_analyze_tsa_of_a_synthetic_shaft():
+    # 25 Hz +- 2 Hz shaft, a 17-per-rev component of amplitude 1, a 3 Hz tone of 0.5
+    # that is not shaft-locked, a once-per-rev tacho
+    fs = 10_000.0
+    t = np.arange(20_000) / fs
+    rev = 25 * t + 2 * (1 - np.cos(np.pi * t)) / np.pi
+    x = np.sin(2 * np.pi * 17 * rev) + 0.5 * np.sin(2 * np.pi * 3 * t)
+    tacho = np.where(rev % 1 < 0.1, 5.0, 0.0)
+    speed = 60 * (25 + 2 * np.sin(np.pi * t))
+    for shaft in ({"tacho": tacho}, {"speed": speed}):
+        a = epicycle.analyze(
+            x, fs, indicators=True, order=True, cepstrum=True, shaft_teeth=17, **shaft
+        )
+        s = a["summary"]
+        assert 48 <= s["tsa"]["revolutions"] <= 50
+        avg = a["tsa"]["average"]
+        assert len(avg) == s["tsa"]["samples_per_rev"]
+        # the average is the 17th order alone: amplitude 1, the tone gone
+        ref = np.sin(2 * np.pi * 17 * a["tsa"]["angle_rev"])
+        assert np.max(np.abs(avg - ref)) < 0.1
+        assert a["units"]["tsa"]["angle_rev"] == "rev"
+        for k in ("fm0", "fm4", "na4", "m6a", "energy_ratio", "residual_kurtosis"):
+            assert np.isfinite(s["indicators"][k])
+        assert abs(s["order"]["peaks"][0]["order"] - 17) < 0.05
+        om = a["order_map"]
+        assert om["amplitude"].shape == (len(om["speed_rpm"]), len(om["order"]))
+        assert len(a["cepstrum"]["quefrency_s"]) == len(a["cepstrum"]["real"])
+    with pytest.raises(ValueError, match="shaft speed"):
+        epicycle.analyze(x, fs, tsa=True)
+    with pytest.raises(ValueError, match="as many samples"):
+        epicycle.analyze(x, fs, tsa=True, tacho=tacho[:100])
+    with pytest.raises(ValueError, match="pulses"):
+        epicycle.analyze(x, fs, tsa=True, tacho=np.ones_like(x))
+    with pytest.raises(ValueError, match="kurtogram_levels"):
+        epicycle.analyze(x, fs, kurtogram=True, levels=30)
+    with pytest.raises(ValueError, match="unknown bearing"):
+        epicycle.analyze(x, fs, kurtogram=True, bearing="ball")
+
+
 def test_study_errors():
     with pytest.raises(ValueError, match="unknown supply `dc`"):
         epicycle.drive(supply="dc")

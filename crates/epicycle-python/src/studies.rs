@@ -9,7 +9,9 @@ use crate::error::study_error;
 use crate::run::{config_of, formats_of};
 use epicycle_drive::Fault;
 use epicycle_report::Study;
-use epicycle_report::analyze::{AnalyzeOptions, KinematicsOptions, SignalKind};
+use epicycle_report::analyze::{
+    AnalyzeOptions, BearingOptions, KinematicsOptions, Map, ShaftSpeed, SignalKind, TsaChoice,
+};
 use epicycle_report::drive::{DriveOptions, DriveWrite};
 use epicycle_report::modes::ModesOptions;
 use epicycle_report::stiffness::StiffnessOptions;
@@ -190,10 +192,21 @@ pub fn drive<'py>(
 /// "A" is a current); `supply_hz` or `slip` place the current lines. `band`: (low, high)
 /// [Hz] for a zoomed spectrum and the envelope's band-pass. `window`: "hann",
 /// "flat-top" or "rectangular". `out`: also draw the figures there.
+///
+/// Condition monitoring: `kurtogram` (deepest level `levels`) with the envelope
+/// spectrum of its best band and, with `bearing` ("skf-6205" or a dict `elements`,
+/// `ball_diameter_mm`, `pitch_diameter_mm`, `contact_angle_deg`; default the sun bearing
+/// when `rpm` is given) and a speed, the bearing lines; `tsa` (and `indicators`, which
+/// implies it) over the shaft whose angle comes from `tacho` (an array like `x`,
+/// `pulses_per_rev`), `speed` (an array like `x`, rpm) or `rpm`, for a gear of
+/// `shaft_teeth` teeth (default the parameters' sun); `order` (order spectrum and map,
+/// same speed); `cepstrum`.
 /// Returns `{"summary", "spectrum", "envelope" (with envelope=True), "stft" (with
-/// stft=True: times_s, frequency_hz, amplitude [frames x bins]), "units"}`.
+/// stft=True: times_s, frequency_hz, amplitude [frames x bins]), "kurtogram_envelope",
+/// "kurtogram" (level, frequency_hz, kurtosis [levels x cells]), "tsa", "order",
+/// "order_map" (speed_rpm, order, amplitude [frames x orders]), "cepstrum", "units"}`.
 #[pyfunction]
-#[pyo3(signature = (x, fs, *, rpm = None, band = None, envelope = false, stft = false, window = "hann", peaks = 10, kind = None, supply_hz = None, slip = None, tolerance_hz = None, name = "signal", unit = "", config = None, out = None))]
+#[pyo3(signature = (x, fs, *, rpm = None, band = None, envelope = false, stft = false, window = "hann", peaks = 10, kind = None, supply_hz = None, slip = None, tolerance_hz = None, name = "signal", unit = "", config = None, out = None, kurtogram = false, levels = None, bearing = None, tsa = false, tacho = None, pulses_per_rev = 1, speed = None, shaft_teeth = None, indicators = false, order = false, cepstrum = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn analyze<'py>(
     py: Python<'py>,
@@ -213,20 +226,30 @@ pub fn analyze<'py>(
     unit: &str,
     config: Option<&Bound<'py, PyAny>>,
     out: Option<PathBuf>,
+    kurtogram: bool,
+    levels: Option<usize>,
+    bearing: Option<&Bound<'py, PyAny>>,
+    tsa: bool,
+    tacho: Option<&Bound<'py, PyAny>>,
+    pulses_per_rev: usize,
+    speed: Option<&Bound<'py, PyAny>>,
+    shaft_teeth: Option<u32>,
+    indicators: bool,
+    order: bool,
+    cepstrum: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let numpy = py.import("numpy")?;
-    let array = numpy
-        .call_method1("ascontiguousarray", (x, "float64"))
-        .map_err(|e| PyValueError::new_err(format!("x: not an array of numbers ({e})")))?;
-    let array = array
-        .cast::<PyArray1<f64>>()
-        .map_err(|_| PyValueError::new_err("x: give a one-dimensional array of samples"))?;
-    if array.ndim() != 1 {
-        return Err(PyValueError::new_err(
-            "x: give a one-dimensional array of samples",
-        ));
-    }
+    let samples = samples_of(py, "x", x)?;
     let cfg = config_of(config)?;
+    let shaft = match (tacho, speed) {
+        (Some(t), _) if !t.is_none() => Some(ShaftSpeed::Tacho {
+            samples: samples_of(py, "tacho", t)?,
+            pulses_per_rev,
+        }),
+        (_, Some(s)) if !s.is_none() => Some(ShaftSpeed::Speed {
+            rpm: samples_of(py, "speed", s)?,
+        }),
+        _ => None,
+    };
     let kinematics = match rpm {
         None => None,
         Some(rpm) => {
@@ -248,13 +271,23 @@ pub fn analyze<'py>(
         stft,
         peaks,
         kinematics,
+        kurtogram,
+        kurtogram_levels: levels,
+        bearing: bearing_of(bearing)?,
+        shaft,
+        tsa: (tsa || indicators).then(|| TsaChoice {
+            teeth: shaft_teeth.unwrap_or(TsaChoice::from_config(&cfg.config).teeth),
+            indicators,
+        }),
+        order,
+        cepstrum,
         ..AnalyzeOptions::default()
     };
     let signal = epicycle_io::Signal {
         name: name.to_string(),
         unit: unit.to_string(),
         fs_hz: fs,
-        samples: array.readonly().as_slice()?.to_vec(),
+        samples,
     };
     let formats = figure_formats(true);
     let mut analysis = py
@@ -288,5 +321,84 @@ pub fn analyze<'py>(
         t.set_item("amplitude", amplitude)?;
         d.set_item("stft", t)?;
     }
+    if let Some(k) = &analysis.cm.kurtogram {
+        let m = epicycle_report::analyze::kurtogram_map(k);
+        d.set_item(
+            "kurtogram",
+            map_dict(py, &m, ["level", "frequency_hz", "kurtosis"])?,
+        )?;
+    }
+    if let Some(o) = &analysis.cm.order_map {
+        let m = epicycle_report::analyze::order_map_grid(o);
+        d.set_item(
+            "order_map",
+            map_dict(py, &m, ["speed_rpm", "order", "amplitude"])?,
+        )?;
+    }
+    Ok(d)
+}
+
+/// A 1-D float64 array of `v` (any sequence of numbers), named `what` in the errors.
+fn samples_of<'py>(py: Python<'py>, what: &str, v: &Bound<'py, PyAny>) -> PyResult<Vec<f64>> {
+    let numpy = py.import("numpy")?;
+    let array = numpy
+        .call_method1("ascontiguousarray", (v, "float64"))
+        .map_err(|e| PyValueError::new_err(format!("{what}: not an array of numbers ({e})")))?;
+    let array = array
+        .cast::<PyArray1<f64>>()
+        .map_err(|_| PyValueError::new_err(format!("{what}: give a one-dimensional array")))?;
+    if array.ndim() != 1 {
+        return Err(PyValueError::new_err(format!(
+            "{what}: give a one-dimensional array"
+        )));
+    }
+    Ok(array.readonly().as_slice()?.to_vec())
+}
+
+/// `"skf-6205"` (or `"N,d_mm,D_mm,angle_deg"`), or a dict with `elements`,
+/// `ball_diameter_mm`, `pitch_diameter_mm` and `contact_angle_deg` (default 0).
+fn bearing_of(b: Option<&Bound<'_, PyAny>>) -> PyResult<Option<BearingOptions>> {
+    let Some(b) = b.filter(|b| !b.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(s) = b.extract::<String>() {
+        return s.parse().map(Some).map_err(PyValueError::new_err);
+    }
+    let d = b.cast::<PyDict>().map_err(|_| {
+        PyValueError::new_err(
+            "bearing: give \"skf-6205\" or a dict {\"elements\": 9, \"ball_diameter_mm\": 7.94, \"pitch_diameter_mm\": 39.04, \"contact_angle_deg\": 0}",
+        )
+    })?;
+    let get = |k: &str| -> PyResult<Option<f64>> {
+        d.get_item(k)?.map(|v| v.extract::<f64>()).transpose()
+    };
+    let need = |k: &str| -> PyResult<f64> {
+        get(k)?.ok_or_else(|| PyValueError::new_err(format!("bearing: the dict needs `{k}`")))
+    };
+    let elements = d
+        .get_item("elements")?
+        .ok_or_else(|| PyValueError::new_err("bearing: the dict needs `elements`"))?
+        .extract::<u32>()?;
+    Ok(Some(BearingOptions::from_mm(
+        elements,
+        need("ball_diameter_mm")?,
+        need("pitch_diameter_mm")?,
+        get("contact_angle_deg")?.unwrap_or(0.0),
+    )))
+}
+
+/// A 2-D map as `{rows_name: 1-D, columns_name: 1-D, values_name: 2-D [rows x columns]}`.
+fn map_dict<'py>(py: Python<'py>, m: &Map, names: [&str; 3]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let cols = m.columns.len();
+    d.set_item(names[0], PyArray1::from_slice(py, &m.rows))?;
+    d.set_item(names[1], PyArray1::from_slice(py, &m.columns))?;
+    let values = if m.rows.is_empty() || cols == 0 {
+        PyArray2::<f64>::zeros(py, [m.rows.len(), cols], false)
+    } else {
+        let rows: Vec<Vec<f64>> = m.values.chunks(cols).map(<[f64]>::to_vec).collect();
+        PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))?
+    };
+    d.set_item(names[2], values)?;
     Ok(d)
 }
