@@ -505,13 +505,12 @@ fn bearing_lines(
     })
 }
 
+/// The average, its residual and difference, and the indicators when asked.
+pub(crate) type TsaResult = (an::tsa::Tsa, Vec<f64>, Vec<f64>, Option<an::GearIndicators>);
+
 /// The TSA of `x` over the shaft `angle`, its residual and difference for a gear of
 /// `choice.teeth` teeth, and the indicators when asked.
-pub(crate) fn tsa(
-    x: &[f64],
-    angle: &[f64],
-    choice: &TsaChoice,
-) -> Result<(an::tsa::Tsa, Vec<f64>, Vec<f64>, Option<an::GearIndicators>), StudyError> {
+pub(crate) fn tsa(x: &[f64], angle: &[f64], choice: &TsaChoice) -> Result<TsaResult, StudyError> {
     let t = an::tsa::tsa(x, angle, &an::tsa::TsaOptions::default())?;
     let s = t.samples_per_rev;
     if choice.teeth == 0 || choice.teeth as usize > s / 2 {
