@@ -66,20 +66,25 @@ def cli_run(duration, out):
     return json.loads(r.stdout)["wall_time_s"], process
 
 
-def threads(duration):
+def threads(duration, repeats):
+    """Medians of one run alone and of two runs on two threads, interleaved."""
+
     def one():
         epicycle.simulate("steady-1200", duration=duration)
 
-    t0 = time.perf_counter()
-    one()
-    single = time.perf_counter() - t0
-    pair = [threading.Thread(target=one) for _ in range(2)]
-    t0 = time.perf_counter()
-    for t in pair:
-        t.start()
-    for t in pair:
-        t.join()
-    return single, time.perf_counter() - t0
+    singles, pairs = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        one()
+        singles.append(time.perf_counter() - t0)
+        pair = [threading.Thread(target=one) for _ in range(2)]
+        t0 = time.perf_counter()
+        for t in pair:
+            t.start()
+        for t in pair:
+            t.join()
+        pairs.append(time.perf_counter() - t0)
+    return statistics.median(singles), statistics.median(pairs)
 
 
 def ctrl_c_latency():
@@ -119,7 +124,7 @@ def main():
             s, p = cli_run(a.duration, pathlib.Path(tmp) / "run")
             cli_sim.append(s)
             cli_process.append(p)
-    single, pair = threads(a.duration)
+    single, pair = threads(a.duration, a.repeats)
     latency = [ctrl_c_latency() for _ in range(3)]
     m = statistics.median
     report = {

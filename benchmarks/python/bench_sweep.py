@@ -84,11 +84,11 @@ def main():
     per_run = min(r["simulation_s"] / r["runs"] for r in rows)
     overhead = min(r["overhead_per_task_s"] for r in rows if r["engine"] == "dask")
     projection = {
-        f"{cores} cores": 10_000 * (per_run + max(overhead, 0.0)) / cores / 3600
+        f"{cores} cores": 10_000 * (per_run + max(overhead, 0.0)) / cores / 60
         for cores in (2, 64, 4 * 64)
     }
     if a.json:
-        print(json.dumps({"rows": rows, "per_run_s": per_run, "hours_for_10000": projection}))
+        print(json.dumps({"rows": rows, "per_run_s": per_run, "minutes_for_10000": projection}))
         return
     print(f"{DATASET.name}: {rows[0]['runs']} runs")
     print(" engine  workers  wall [s]  speed-up  simulation [s]  overhead/task [s]")
@@ -98,8 +98,8 @@ def main():
             f" {r['simulation_s']:>15.2f} {r['overhead_per_task_s']:>18.3f}"
         )
     print(f"per run: {per_run:.3f} s of simulation; 10 000 runs would take:")
-    for k, h in projection.items():
-        print(f"  {k:>10}: {h:.2f} h")
+    for k, m in projection.items():
+        print(f"  {k:>10}: {m:.1f} min")
 
 
 if __name__ == "__main__":
