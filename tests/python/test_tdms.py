@@ -55,23 +55,38 @@ def write_two_segments(path):
     y = (t % 17).astype(np.int16) - 8
     props = lambda unit: {"wf_increment": 1e-4, "wf_start_offset": 0.0, "unit_string": unit}
     with nptdms.TdmsWriter(str(path)) as w:
-        w.write_segment([
-            nptdms.RootObject({"operator": "pytest", "run": 3, "load_nm": 12.5, "ok": True,
-                               "when": np.datetime64("2025-01-02T03:04:05.25")}),
-            nptdms.GroupObject("vib", {"sensor": "triax", "gain": np.float32(0.5)}),
-            nptdms.ChannelObject("vib", "x", x[:400], props("g")),
-            nptdms.ChannelObject("vib", "y", y[:400], props("g")),
-            nptdms.ChannelObject("elec", "i_a", np.arange(400, dtype=np.int32), props("A")),
-            nptdms.ChannelObject("elec", "rpm", np.arange(10, dtype=np.uint16),
-                                 {"wf_increment": 0.1, "unit_string": "rpm"}),
-        ])
+        w.write_segment(
+            [
+                nptdms.RootObject(
+                    {
+                        "operator": "pytest",
+                        "run": 3,
+                        "load_nm": 12.5,
+                        "ok": True,
+                        "when": np.datetime64("2025-01-02T03:04:05.25"),
+                    }
+                ),
+                nptdms.GroupObject("vib", {"sensor": "triax", "gain": np.float32(0.5)}),
+                nptdms.ChannelObject("vib", "x", x[:400], props("g")),
+                nptdms.ChannelObject("vib", "y", y[:400], props("g")),
+                nptdms.ChannelObject("elec", "i_a", np.arange(400, dtype=np.int32), props("A")),
+                nptdms.ChannelObject(
+                    "elec",
+                    "rpm",
+                    np.arange(10, dtype=np.uint16),
+                    {"wf_increment": 0.1, "unit_string": "rpm"},
+                ),
+            ]
+        )
     # appended by a second writer: a second segment
     with nptdms.TdmsWriter(str(path), mode="a") as w:
-        w.write_segment([
-            nptdms.ChannelObject("vib", "x", x[400:], {"checked": np.uint8(1)}),
-            nptdms.ChannelObject("vib", "y", y[400:]),
-            nptdms.ChannelObject("elec", "i_a", np.arange(400, 600, dtype=np.int32)),
-        ])
+        w.write_segment(
+            [
+                nptdms.ChannelObject("vib", "x", x[400:], {"checked": np.uint8(1)}),
+                nptdms.ChannelObject("vib", "y", y[400:]),
+                nptdms.ChannelObject("elec", "i_a", np.arange(400, 600, dtype=np.int32)),
+            ]
+        )
 
 
 def test_contiguous_segments_written_by_nptdms_read_back_identical(tmp_path):
@@ -92,6 +107,7 @@ def test_contiguous_segments_written_by_nptdms_read_back_identical(tmp_path):
 def interleaved_file(path):
     """Two little-endian interleaved segments of a f64 and an i16 channel at 2 kHz, the
     second with incremental metadata (the f64 channel's index "same as before")."""
+
     def s(text):
         b = text.encode()
         return struct.pack("<I", len(b)) + b
@@ -99,10 +115,22 @@ def interleaved_file(path):
     def lead(toc, meta, raw):
         return b"TDSm" + struct.pack("<IIQQ", toc, 4713, len(meta) + len(raw), len(meta))
 
-    props = struct.pack("<I", 2) + s("wf_increment") + struct.pack("<Id", 10, 5e-4) \
-        + s("unit_string") + struct.pack("<I", 0x20) + s("mm")
-    meta = struct.pack("<I", 3) + s("/") + struct.pack("<II", 0xFFFFFFFF, 1) + s("rig") \
-        + struct.pack("<I", 0x20) + s("hand-built")
+    props = (
+        struct.pack("<I", 2)
+        + s("wf_increment")
+        + struct.pack("<Id", 10, 5e-4)
+        + s("unit_string")
+        + struct.pack("<I", 0x20)
+        + s("mm")
+    )
+    meta = (
+        struct.pack("<I", 3)
+        + s("/")
+        + struct.pack("<II", 0xFFFFFFFF, 1)
+        + s("rig")
+        + struct.pack("<I", 0x20)
+        + s("hand-built")
+    )
     for name, code in [("d", 10), ("k", 2)]:
         meta += s(f"/'g'/'{name}'") + struct.pack("<IIIQ", 20, code, 1, 4) + props
     rows = lambda lo: b"".join(struct.pack("<dh", i / 4, -i) for i in range(lo, lo + 4))
@@ -134,8 +162,12 @@ def test_damaged_and_daqmx_files_are_read_errors(tmp_path):
         epicycle.read(p, "x")
     # a DAQmx raw data index (format-changing scaler): refused by name
     path = b"/'dev'/'ai0'"
-    meta = struct.pack("<I", 1) + struct.pack("<I", len(path)) + path \
+    meta = (
+        struct.pack("<I", 1)
+        + struct.pack("<I", len(path))
+        + path
         + struct.pack("<II", 0x69120000, 0)
+    )
     daqmx = tmp_path / "daqmx.tdms"
     daqmx.write_bytes(b"TDSm" + struct.pack("<IIQQ", 0b1110, 4713, len(meta), len(meta)) + meta)
     with pytest.raises(epicycle.ReadError, match=r"daqmx\.tdms.*DAQmx"):
