@@ -6,7 +6,7 @@ use crate::config::{Config, to_python};
 use crate::control::interruptible;
 use crate::error::system_error;
 use crate::scenario::Scenario;
-use epicycle_report::{Format, RunDirWriter, assess};
+use epicycle_report::{Assessment, Format, RunDirWriter, assess, solver_record};
 use epicycle_system::Recording;
 use epicycle_system::series::{self, CommitRun, PlannedRun, Series};
 use numpy::{PyArray1, PyArrayMethods};
@@ -125,6 +125,9 @@ pub struct Run {
     arrays: Vec<Py<PyArray1<f64>>>,
     /// Samples per channel.
     samples: usize,
+    /// What its signals say (summary, indices, warnings), assessed once before the samples
+    /// move into numpy.
+    assessment: Assessment,
     wall_s: f64,
     config: Config,
     scenario: Scenario,
@@ -142,6 +145,7 @@ impl Run {
         // The samples move into numpy without a copy; the arrays are read-only so that
         // `save` writes what was simulated.
         let samples = rec.len();
+        let assessment = assess(&planned, &rec).map_err(|e| system_error(e, &config.source))?;
         let mut arrays = Vec::with_capacity(rec.data.len());
         for column in std::mem::take(&mut rec.data) {
             let a = PyArray1::from_vec(py, column);
@@ -153,6 +157,7 @@ impl Run {
             rec,
             arrays,
             samples,
+            assessment,
             wall_s,
             config,
             scenario,
@@ -250,9 +255,7 @@ impl Run {
     /// current indices and the warnings.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let rec = self.recording(py)?;
-        let a = assess(&self.planned, &rec).map_err(|e| system_error(e, &self.config.source))?;
-        to_python(py, &a)
+        to_python(py, &self.assessment)
     }
 
     /// Wall time of the simulation [s].
@@ -271,19 +274,10 @@ impl Run {
     /// integration wall times (as in `run.json`'s `solver`).
     #[getter]
     fn solver<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let r = &self.rec;
-        let v = serde_json::json!({
-            "step_s": r.step_s,
-            "scheme": r.scheme,
-            "mechanical_steps": r.steps,
-            "gearbox_evaluations": r.rhs_evals,
-            "electrical_steps": r.electrical_steps,
-            "events": r.events,
-            "state_events": r.crossings,
-            "start_residual": r.start_residual,
-            "setup_wall_s": r.setup_wall_s,
-            "integration_wall_s": r.integration_wall_s,
-        });
+        let mut v = solver_record(&self.rec);
+        if let Some(m) = v.as_object_mut() {
+            m.insert("step_s".into(), self.rec.step_s.into());
+        }
         to_python(py, &v)
     }
 

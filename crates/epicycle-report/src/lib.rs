@@ -129,6 +129,23 @@ pub fn assess(run: &PlannedRun, rec: &Recording) -> Result<Assessment, SystemErr
     })
 }
 
+/// The solver's counts of a run, as `run.json` records them under `solver`: scheme, steps,
+/// gearbox evaluations, events, state events, start residual, set-up and integration wall
+/// times.
+pub fn solver_record(rec: &Recording) -> serde_json::Value {
+    serde_json::json!({
+        "scheme": rec.scheme,
+        "mechanical_steps": rec.steps,
+        "gearbox_evaluations": rec.rhs_evals,
+        "electrical_steps": rec.electrical_steps,
+        "events": rec.events,
+        "state_events": rec.crossings,
+        "start_residual": rec.start_residual,
+        "setup_wall_s": rec.setup_wall_s,
+        "integration_wall_s": rec.integration_wall_s,
+    })
+}
+
 /// The times of a scenario's events [s], in order: its inverter faults and the steps
 /// (a repeated time) of its speed reference and load.
 pub fn events_s(sc: &Scenario) -> Vec<f64> {
@@ -180,17 +197,7 @@ impl CommitRun for RunDirWriter {
             "simulated_s": sc.duration_s,
             "wall_time_s": wall_s,
             "real_time_factor": rtf,
-            "solver": {
-                "scheme": rec.scheme,
-                "mechanical_steps": rec.steps,
-                "gearbox_evaluations": rec.rhs_evals,
-                "electrical_steps": rec.electrical_steps,
-                "events": rec.events,
-                "state_events": rec.crossings,
-                "start_residual": rec.start_residual,
-                "setup_wall_s": rec.setup_wall_s,
-                "integration_wall_s": rec.integration_wall_s,
-            },
+            "solver": solver_record(rec),
             "channels": rec.channels,
             "summary": summary,
             "current_indices": current_indices,
