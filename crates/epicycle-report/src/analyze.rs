@@ -170,6 +170,18 @@ impl Default for AnalyzeOptions {
     }
 }
 
+/// One row per peak of the text summary: frequency, amplitude and level.
+fn write_peaks(o: &mut String, peaks: &[PeakOut]) {
+    use std::fmt::Write as _;
+    for p in peaks {
+        let _ = writeln!(
+            o,
+            "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
+            p.freq_hz, p.amplitude, p.amplitude_db
+        );
+    }
+}
+
 /// A peak as reported.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PeakOut {
@@ -1376,13 +1388,7 @@ impl AnalyzeReport {
             Some((lo, hi)) => writeln!(o, "strongest peaks in {lo}..{hi} Hz:"),
             None => writeln!(o, "strongest peaks:"),
         };
-        for p in &r.peaks {
-            let _ = writeln!(
-                o,
-                "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
-                p.freq_hz, p.amplitude, p.amplitude_db
-            );
-        }
+        write_peaks(&mut o, &r.peaks);
         if let Some(k) = &r.kinematics {
             let t = &k.table;
             let _ = writeln!(
@@ -1460,13 +1466,7 @@ impl AnalyzeReport {
         }
         if let Some(e) = &r.envelope_peaks {
             let _ = writeln!(o, "envelope spectrum peaks:");
-            for p in e {
-                let _ = writeln!(
-                    o,
-                    "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
-                    p.freq_hz, p.amplitude, p.amplitude_db
-                );
-            }
+            write_peaks(&mut o, e);
         }
         if let Some(s) = &r.stft {
             let _ = writeln!(
@@ -1487,15 +1487,6 @@ impl AnalyzeReport {
     /// The text of the kurtogram, TSA, indicators, order and cepstrum sections.
     fn cm_text(&self, o: &mut String) {
         use std::fmt::Write as _;
-        let peaks = |o: &mut String, ps: &[PeakOut]| {
-            for p in ps {
-                let _ = writeln!(
-                    o,
-                    "  {:>12.4} Hz  {:>12.5e}  {:>8.2} dB",
-                    p.freq_hz, p.amplitude, p.amplitude_db
-                );
-            }
-        };
         if let Some(k) = &self.kurtogram {
             let b = &k.best;
             let _ = writeln!(
@@ -1504,7 +1495,7 @@ impl AnalyzeReport {
                 k.levels, b.lo_hz, b.hi_hz, b.centre_hz, b.bandwidth_hz, b.level, b.kurtosis
             );
             let _ = writeln!(o, "  envelope spectrum peaks in that band:");
-            peaks(o, &k.envelope_peaks);
+            write_peaks(o, &k.envelope_peaks);
             if let Some(br) = &k.bearing {
                 let _ = writeln!(
                     o,
