@@ -26,6 +26,7 @@
 // so its size on the error path does not matter.
 #![allow(clippy::result_large_err)]
 
+mod acquisition;
 mod drive;
 mod error;
 mod faults;
@@ -36,6 +37,7 @@ mod source;
 mod support;
 mod validate;
 
+pub use acquisition::AcquisitionGroup;
 pub use drive::{Drive, Gains, Grid, SupplyKind, Tuning, VoltsPerHertz};
 pub use error::{ConfigError, FieldError};
 pub use faults::{
@@ -109,6 +111,10 @@ pub struct Config {
     /// none: no sensor channel (`docs/sensors.md`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sensors: Vec<Sensor>,
+    /// Acquisition groups (`[[acquisition]]`): sample rates of their own for the sensors
+    /// that name them; none: every sensor at the run's output rate (`docs/sensors.md`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub acquisition: Vec<AcquisitionGroup>,
 }
 
 impl Default for Config {

@@ -28,6 +28,12 @@ pub enum SensorKind {
 }
 
 impl SensorKind {
+    /// Whether the sensor's output is an analog signal (filtered, with noise and an ADC),
+    /// not a count read by a counter (an encoder).
+    pub fn is_analog(self) -> bool {
+        !matches!(self, SensorKind::Encoder)
+    }
+
     /// The name in the parameter file.
     pub fn name(self) -> &'static str {
         match self {
@@ -206,6 +212,9 @@ fn sensitivity() -> f64 {
 fn lines_per_rev() -> u32 {
     1024
 }
+fn adc_bits() -> u32 {
+    24
+}
 
 /// One sensor (`[[sensors]]`). Its channel is named `name` and recorded in mV (an
 /// accelerometer) or rpm (an encoder). The fields of the other kind are ignored.
@@ -265,4 +274,59 @@ pub struct Sensor {
     /// for an ideal counter.
     #[serde(default)]
     pub clock_hz: Clock,
+    /// Acquisition group (an `[[acquisition]]` name) whose rate the channel is sampled
+    /// at, in the group's signal file; unset: the run's output rate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
+    /// White noise added to the channel before the ADC: its standard deviation [the
+    /// channel's unit: mV, A, V, N m]; unset: none. Not with `noise_density`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_rms: Option<f64>,
+    /// White noise given by its one-sided amplitude spectral density [the channel's unit
+    /// per sqrt(Hz)]: standard deviation density * sqrt(rate / 2) at the channel's
+    /// sample rate; unset: none. Not with `noise_rms`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_density: Option<f64>,
+    /// ADC input range: the channel is quantised to `adc_bits` over -range..+range and
+    /// clipped there [the channel's unit]; unset: no ADC (real numbers recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adc_range: Option<f64>,
+    /// ADC resolution [bits], 2 to 32 (used with `adc_range`).
+    #[serde(default = "adc_bits")]
+    pub adc_bits: u32,
+}
+
+impl Sensor {
+    /// A sensor of `kind` named `name` with every other field at its parameter file
+    /// default (an accelerometer still needs its `angle_deg`).
+    pub fn new(name: &str, kind: SensorKind) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+            angle_deg: None,
+            direction: SensorDirection::default(),
+            window: PathWindow::default(),
+            half_width_deg: half_width_deg(),
+            decay_deg: decay_deg(),
+            floor: floor(),
+            planet_gains: Vec::new(),
+            path_mass_kg: None,
+            resonance_hz: Resonance::default(),
+            damping_ratio: damping_ratio(),
+            sensitivity_mv_per_g: sensitivity(),
+            shaft: EncoderShaft::default(),
+            lines_per_rev: lines_per_rev(),
+            clock_hz: Clock::default(),
+            group: None,
+            noise_rms: None,
+            noise_density: None,
+            adc_range: None,
+            adc_bits: adc_bits(),
+        }
+    }
+
+    /// Whether the acquisition stage changes the channel (noise or an ADC).
+    pub fn is_acquired(&self) -> bool {
+        self.noise_rms.is_some() || self.noise_density.is_some() || self.adc_range.is_some()
+    }
 }

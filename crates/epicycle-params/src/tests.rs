@@ -791,3 +791,106 @@ fn encoder_fields_are_checked_where_they_stand() {
         other => panic!("expected an invalid value error, got {other:?}"),
     }
 }
+
+#[test]
+fn acquisition_groups_noise_and_adc_parse_and_round_trip() {
+    let text = r#"
+[[acquisition]]
+name = "current"
+rate_hz = 6400
+
+[[sensors]]
+name = "acc"
+kind = "accelerometer"
+angle_deg = 90.0
+noise_density = 0.002
+adc_range = 5000.0
+
+[[sensors]]
+name = "acc_slow"
+kind = "accelerometer"
+angle_deg = 0.0
+group = "current"
+noise_rms = 0.5
+adc_range = 100.0
+adc_bits = 16
+"#;
+    let c = load_str(text, "s.toml").unwrap();
+    assert_eq!(c.acquisition.len(), 1);
+    assert_eq!(
+        (c.acquisition[0].name.as_str(), c.acquisition[0].rate_hz),
+        ("current", 6400.0)
+    );
+    let [a, b] = &c.sensors[..] else {
+        panic!("two sensors")
+    };
+    assert_eq!(
+        (
+            a.noise_density,
+            a.noise_rms,
+            a.adc_range,
+            a.adc_bits,
+            &a.group
+        ),
+        (Some(0.002), None, Some(5000.0), 24, &None)
+    );
+    assert_eq!(
+        (b.noise_rms, b.adc_bits, b.group.as_deref()),
+        (Some(0.5), 16, Some("current"))
+    );
+    assert!(a.is_acquired() && !Sensor::new("x", SensorKind::Accelerometer).is_acquired());
+    assert_eq!(load_str(&c.to_toml(), "t.toml").unwrap(), c);
+}
+
+#[test]
+fn acquisition_fields_are_checked_where_they_stand() {
+    let acc = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n";
+    let enc = "[[sensors]]\nname = \"enc\"\nkind = \"encoder\"\n";
+    let group = "[[acquisition]]\nname = \"slow\"\nrate_hz = 3200\n\n";
+    for (head, field, line) in [
+        (acc, "sensors.0.noise_rms", "noise_rms = -1.0"),
+        (acc, "sensors.0.noise_density", "noise_density = nan"),
+        (acc, "sensors.0.adc_range", "adc_range = 0.0"),
+        (enc, "sensors.0.noise_rms", "noise_rms = 0.1"),
+        (enc, "sensors.0.adc_range", "adc_range = 10.0"),
+        (acc, "sensors.0.group", "group = \"fast\""),
+    ] {
+        let text = format!("{group}{head}{line}\n");
+        match &load_str(&text, "s.toml").unwrap_err() {
+            ConfigError::Invalid { path, span, .. } => {
+                assert_eq!(path, field, "{line}");
+                let s = span.expect("span");
+                assert_eq!(&text[s.offset()..s.offset() + s.len()], line);
+            }
+            other => panic!("{line}: expected an invalid value error, got {other:?}"),
+        }
+    }
+    let errors = |text: &str| -> Vec<String> {
+        match load_str(text, "s.toml") {
+            Err(ConfigError::Invalid { path, others, .. }) => std::iter::once(path)
+                .chain(others.iter().map(|e| match e {
+                    ConfigError::Invalid { path, .. } => path.clone(),
+                    other => format!("{other:?}"),
+                }))
+                .collect(),
+            Err(other) => vec![format!("{other:?}")],
+            Ok(_) => Vec::new(),
+        }
+    };
+    assert_eq!(
+        errors(&format!("{acc}noise_rms = 0.1\nnoise_density = 0.1\n")),
+        ["sensors.0.noise_density"]
+    );
+    assert_eq!(
+        errors(&format!("{acc}adc_range = 1.0\nadc_bits = 40\n")),
+        ["sensors.0.adc_bits"]
+    );
+    assert_eq!(
+        errors(&format!("{group}{group}{acc}")),
+        ["acquisition.1.name"]
+    );
+    assert_eq!(
+        errors("[[acquisition]]\nname = \"9x\"\nrate_hz = -5\n"),
+        ["acquisition.0.name", "acquisition.0.rate_hz"]
+    );
+}

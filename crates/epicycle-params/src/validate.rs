@@ -49,15 +49,7 @@ impl Checker {
 /// One sensor's fields (the clash of its name with the recorder's other channels is
 /// checked where the channel table is, in the drive-train crate).
 fn sensor(k: &mut Checker, c: &Config, s: &Sensor, path: &str) {
-    let name_ok = s
-        .name
-        .chars()
-        .next()
-        .is_some_and(|ch| ch.is_ascii_alphabetic())
-        && s.name
-            .chars()
-            .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
-    if !name_ok {
+    if !is_identifier(&s.name) {
         k.fail(
             &format!("{path}.name"),
             format!(
@@ -70,6 +62,116 @@ fn sensor(k: &mut Checker, c: &Config, s: &Sensor, path: &str) {
     match s.kind {
         SensorKind::Accelerometer => accelerometer(k, c, s, path),
         SensorKind::Encoder => encoder(k, s, path),
+    }
+    acquired(k, c, s, path);
+}
+
+/// Whether `name` may name a channel or a group: letters, digits and `_`, starting with a
+/// letter.
+fn is_identifier(name: &str) -> bool {
+    name.chars()
+        .next()
+        .is_some_and(|ch| ch.is_ascii_alphabetic())
+        && name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+}
+
+/// The largest ADC resolution [bits].
+pub const MAX_ADC_BITS: u32 = 32;
+
+/// A sensor's acquisition: its group, noise and ADC.
+fn acquired(k: &mut Checker, c: &Config, s: &Sensor, path: &str) {
+    if let Some(g) = &s.group
+        && !c.acquisition.iter().any(|a| &a.name == g)
+    {
+        let known: Vec<&str> = c.acquisition.iter().map(|a| a.name.as_str()).collect();
+        k.fail(
+            &format!("{path}.group"),
+            format!("there is no acquisition group `{g}`"),
+            match known.is_empty() {
+                true => format!("define it: [[acquisition]] name = \"{g}\", rate_hz = ..."),
+                false => format!("the groups are {}", known.join(", ")),
+            },
+        );
+    }
+    if s.kind == SensorKind::Encoder {
+        // A counter's reading is digital: no analog noise, no ADC.
+        for (field, set) in [
+            ("noise_rms", s.noise_rms.is_some()),
+            ("noise_density", s.noise_density.is_some()),
+            ("adc_range", s.adc_range.is_some()),
+        ] {
+            if set {
+                k.fail(
+                    &format!("{path}.{field}"),
+                    "an encoder's reading is a count of clock ticks: it has no analog noise and no ADC".into(),
+                    "its quantisation is the counter's clock (`clock_hz`); remove the field".into(),
+                );
+            }
+        }
+        return;
+    }
+    if let Some(v) = s.noise_rms {
+        k.non_negative(
+            &format!("{path}.noise_rms"),
+            v,
+            "the noise's standard deviation",
+        );
+    }
+    if let Some(v) = s.noise_density {
+        k.non_negative(
+            &format!("{path}.noise_density"),
+            v,
+            "the noise's spectral density",
+        );
+        if s.noise_rms.is_some() {
+            k.fail(
+                &format!("{path}.noise_density"),
+                "the noise is given twice, by `noise_rms` and by `noise_density`".into(),
+                "keep one: noise_rms = std, or noise_density = std / sqrt(rate / 2)".into(),
+            );
+        }
+    }
+    if let Some(v) = s.adc_range {
+        k.positive(&format!("{path}.adc_range"), v, "the ADC's range");
+        if !(2..=MAX_ADC_BITS).contains(&s.adc_bits) {
+            k.fail(
+                &format!("{path}.adc_bits"),
+                format!("an ADC has 2 to {MAX_ADC_BITS} bits, got {}", s.adc_bits),
+                "e.g. adc_bits = 24 (a vibration module) or 16".into(),
+            );
+        }
+    }
+}
+
+/// The acquisition groups: names and rates (that a rate divides the output rate is the
+/// run's check, which knows the scenario).
+fn acquisition_groups(k: &mut Checker, c: &Config) {
+    for (j, g) in c.acquisition.iter().enumerate() {
+        let path = format!("acquisition.{j}");
+        if !is_identifier(&g.name) {
+            k.fail(
+                &format!("{path}.name"),
+                format!(
+                    "a group's name names its signal files: letters, digits and `_`, starting with a letter, got `{}`",
+                    g.name
+                ),
+                "e.g. name = \"vibration\"".into(),
+            );
+        }
+        if c.acquisition[..j].iter().any(|o| o.name == g.name) {
+            k.fail(
+                &format!("{path}.name"),
+                format!("two acquisition groups are named `{}`", g.name),
+                "give every group a name of its own".into(),
+            );
+        }
+        k.positive(
+            &format!("{path}.rate_hz"),
+            g.rate_hz,
+            "a group's sample rate",
+        );
     }
 }
 
@@ -852,6 +954,7 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
             );
         }
     }
+    acquisition_groups(&mut k, c);
     k.positive(
         "drive.vf.ramp_hz_per_s",
         d.vf.ramp_hz_per_s,

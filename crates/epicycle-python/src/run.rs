@@ -234,6 +234,34 @@ impl Run {
         self.rec.channels.len()
     }
 
+    /// The acquisition groups' signals (`[[acquisition]]`, each at its own rate): group
+    /// name -> dict with `fs` [Hz], `time` [s] and `signals` (channel name -> float64
+    /// array). Empty when no sensor names a group.
+    #[getter]
+    fn groups<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for g in &self.rec.groups {
+            let signals = PyDict::new(py);
+            for (c, col) in g.channels.iter().zip(&g.data) {
+                signals.set_item(&c.name, PyArray1::from_slice(py, col))?;
+            }
+            let e = PyDict::new(py);
+            e.set_item("fs", g.sample_rate_hz)?;
+            e.set_item("time", PyArray1::from_vec(py, g.time()))?;
+            e.set_item("signals", signals)?;
+            d.set_item(&g.name, e)?;
+        }
+        Ok(d)
+    }
+
+    /// What the acquisition did to the sensors with noise or an ADC (as in `run.json`'s
+    /// `acquisition`): sensor, group, rate, noise standard deviation, the ADC's range,
+    /// bits, step and clipped samples.
+    #[getter]
+    fn acquisition<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.rec.acquisition)
+    }
+
     /// Channel name -> unit (`"A"`, `"rpm"`, `"m/s^2"`).
     #[getter]
     fn units(&self) -> std::collections::BTreeMap<String, &'static str> {

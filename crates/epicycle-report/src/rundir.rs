@@ -5,6 +5,7 @@
 //! same inputs give byte-identical files.
 
 use epicycle_io::{Signal, SignalSet};
+use epicycle_system::acquisition::Group;
 use epicycle_system::{Recording, SystemError, output};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -69,6 +70,36 @@ pub fn signal_set(rec: &Recording) -> SignalSet {
     }
 }
 
+/// An acquisition group's channels as a signal set with a leading `time_s` channel.
+pub fn group_set(g: &Group) -> SignalSet {
+    let fs = g.sample_rate_hz;
+    let mut signals = vec![Signal {
+        name: "time_s".into(),
+        unit: "s".into(),
+        fs_hz: fs,
+        samples: g.time(),
+    }];
+    for (c, d) in g.channels.iter().zip(&g.data) {
+        signals.push(Signal {
+            name: c.name.clone(),
+            unit: c.unit.to_string(),
+            fs_hz: fs,
+            samples: d.clone(),
+        });
+    }
+    SignalSet {
+        fs_hz: fs,
+        signals,
+        scalars: Vec::new(),
+    }
+}
+
+/// The name of the signal file of the acquisition group `group` in `format`:
+/// `signals-<group>.<format>`.
+pub fn group_file(group: &str, format: Format) -> String {
+    format!("signals-{group}.{}", format.name())
+}
+
 /// What to put in a run directory besides the signals.
 pub struct RunFiles<'a> {
     /// `run.json` contents.
@@ -113,6 +144,14 @@ pub fn write_run_dir(
         files.formats,
         files.force,
         |tmp, written| {
+            for g in &rec.groups {
+                let set = group_set(g);
+                for f in files.formats {
+                    let p = tmp.join(group_file(&g.name, *f));
+                    write_signals(&p, &set, *f)?;
+                    written.push(p);
+                }
+            }
             if files.figures {
                 crate::figures::run_figures(tmp, rec, files, written)?;
             }
@@ -159,6 +198,16 @@ pub fn write_signal_dir(
         .collect())
 }
 
+/// Write `set` at `p` in `format`.
+fn write_signals(p: &Path, set: &SignalSet, format: Format) -> Result<(), SystemError> {
+    match format {
+        Format::Csv => epicycle_io::csv::write_csv(p, set),
+        Format::Npz => epicycle_io::npz::write_npz_signals(p, set),
+        Format::Mat => epicycle_io::mat::write_mat_signals(p, set),
+    }
+    .map_err(|e| SystemError::output(p, e))
+}
+
 fn fill(
     tmp: &Path,
     set: &SignalSet,
@@ -172,12 +221,7 @@ fn fill(
             Format::Npz => "signals.npz",
             Format::Mat => "signals.mat",
         });
-        match f {
-            Format::Csv => epicycle_io::csv::write_csv(&p, set),
-            Format::Npz => epicycle_io::npz::write_npz_signals(&p, set),
-            Format::Mat => epicycle_io::mat::write_mat_signals(&p, set),
-        }
-        .map_err(|e| SystemError::output(&p, e))?;
+        write_signals(&p, set, *f)?;
         written.push(p);
     }
     let p = tmp.join("run.json");

@@ -276,6 +276,27 @@ pub fn warnings(
             ));
         }
     }
+    for a in &rec.acquisition {
+        if let Some(adc) = a.adc.as_ref().filter(|adc| adc.clipped_samples > 0) {
+            let n = match &a.group {
+                Some(g) => rec
+                    .groups
+                    .iter()
+                    .find(|x| &x.name == g)
+                    .map_or(0, |x| x.len()),
+                None => rec.len(),
+            };
+            w.push(format!(
+                "sensor `{}`: {} of {n} samples ({:.3} %) clipped by its ADC's range of +-{} {}, the first at {:.6} s; raise `adc_range`",
+                a.sensor,
+                adc.clipped_samples,
+                100.0 * adc.clipped_samples as f64 / n.max(1) as f64,
+                adc.range,
+                a.unit,
+                adc.first_clipped_s.unwrap_or(f64::NAN),
+            ));
+        }
+    }
     if let Some(r) = rec.start_residual.filter(|r| r.is_nan() || *r > 1.0) {
         w.push(format!(
             "the start state is not static: the operating-point search left a force of {r:.3e} N (about 1e-6 N in the built-in cases), so the run starts with a transient of that size (large mesh errors, or a load beyond what the gearbox carries)"

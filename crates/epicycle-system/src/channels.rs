@@ -188,6 +188,12 @@ impl Channel {
         (planet < planets.max(1) || !TABLE[def].per_planet()).then(|| Self::new(def, planet))
     }
 
+    /// The index among the parameter file's sensors of a sensor's channel (`None`: a
+    /// channel of the table).
+    pub fn sensor(&self) -> Option<usize> {
+        self.sensor
+    }
+
     /// The value of this channel in `s`.
     #[inline]
     pub fn read(&self, s: &Snapshot) -> f64 {

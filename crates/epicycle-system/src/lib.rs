@@ -31,6 +31,7 @@
 // on the error path does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod acquisition;
 pub mod analog;
 pub mod channels;
 pub mod multirate;

@@ -2,6 +2,7 @@
 //! integration with the switching events, divergence checks and the recorder.
 
 use crate::SystemError;
+use crate::acquisition::{Acquired, Group};
 use crate::analog::{Analog, Stages};
 use crate::channels::{Channel, channels, sensor_channels};
 use crate::multirate::Multirate;
@@ -28,6 +29,12 @@ pub struct Recording {
     pub start_s: f64,
     /// Samples, `data[channel][i]`.
     pub data: Vec<Vec<f64>>,
+    /// The sensors of acquisition groups, each group at its own rate (empty: none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub groups: Vec<Group>,
+    /// What the acquisition did to the sensors with noise or an ADC (empty: none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub acquisition: Vec<Acquired>,
     /// Solver step used [s].
     pub step_s: f64,
     /// Integration scheme.
@@ -184,6 +191,8 @@ pub fn simulate(
     let mut chosen = selected_channels(scenario, planets);
     chosen.extend(sensor_channels(&cfg.sensors));
     let mut sensors = Sensors::new(cfg, &train.gear, h)?;
+    // The acquisition groups' rates, checked before the run rather than after it.
+    crate::acquisition::group_factors(cfg, 1.0 / (h * per_sample as f64))?;
     let all_channels = scenario.output.channels.is_empty();
     let mut dec = Decimator::new(per_sample, chosen.len());
     // An encoder's held reading is sampled at the output instants, not filtered.
@@ -346,11 +355,13 @@ pub fn simulate(
         Stepper::Monolithic(rk) => (rk.stats, rk.stats),
         Stepper::Multirate(m) => (m.mechanical, m.electrical()),
     };
-    Ok(Recording {
+    let mut rec = Recording {
         channels: chosen,
         sample_rate_hz,
         start_s: i_from as f64 * h,
         data,
+        groups: Vec::new(),
+        acquisition: Vec::new(),
         step_s: h,
         scheme: scenario.solver.scheme,
         steps: stats.steps,
@@ -361,7 +372,9 @@ pub fn simulate(
         start_residual,
         setup_wall_s,
         integration_wall_s: t0.elapsed().as_secs_f64(),
-    })
+    };
+    crate::acquisition::acquire(cfg, scenario.noise_seed.unwrap_or(scenario.seed), &mut rec)?;
+    Ok(rec)
 }
 
 /// Samples per channel reserved before a run (about 2.6 s at 12.8 kHz; 1 MiB a channel).

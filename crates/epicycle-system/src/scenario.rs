@@ -396,6 +396,10 @@ pub struct Scenario {
     /// phases of the mesh errors and runouts, s > 0 draws them from the seed.
     #[serde(default)]
     pub seed: u64,
+    /// Seed of the sensors' noise (`docs/sensors.md`, "Acquisition"); unset: `seed`.
+    /// Setting it apart draws other noise over the same deterministic run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
     /// Supply; absent: `drive.supply` of the parameters.
     #[serde(default)]
     pub drive: Option<SupplyKind>,
