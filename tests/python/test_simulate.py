@@ -167,3 +167,45 @@ def test_the_type_stubs_cover_the_module():
         actual = {m for m in dir(getattr(_epicycle, cls)) if not m.startswith("_")}
         assert actual <= methods, (cls, actual - methods)
     assert (stub.parent / "py.typed").is_file()
+
+
+def test_acquisition_groups_noise_and_adc(tmp_path):
+    cfg = epicycle.Config.from_toml(
+        """
+[[acquisition]]
+name = "slow"
+rate_hz = 6400
+
+[[sensors]]
+name = "acc"
+kind = "accelerometer"
+angle_deg = 90.0
+noise_rms = 0.5
+adc_range = 100.0
+adc_bits = 12
+
+[[sensors]]
+name = "enc"
+kind = "encoder"
+group = "slow"
+"""
+    )
+    kw = {"duration": 0.2, "record_from": 0.0}
+    run = epicycle.simulate("steady-1200", cfg, **kw)
+    slow = run.groups["slow"]
+    assert slow["fs"] == 6400.0 and "enc" not in run
+    assert len(slow["time"]) == len(slow["signals"]["enc"]) == (len(run.time) + 1) // 2
+    (acquired,) = run.acquisition
+    step = 200.0 / 2**12
+    assert acquired["sensor"] == "acc" and acquired["adc"]["step"] == step
+    assert acquired["adc"]["clipped_samples"] == 0
+    codes = run["acc"] / step
+    np.testing.assert_array_equal(codes, np.round(codes))
+    # The same run again is the same to the bit; the files carry the group apart.
+    np.testing.assert_array_equal(epicycle.simulate("steady-1200", cfg, **kw)["acc"], run["acc"])
+    run.save(tmp_path / "r", formats=["npz"], figures=False)
+    d = np.load(tmp_path / "r" / "signals-slow.npz")
+    np.testing.assert_array_equal(d["enc"], slow["signals"]["enc"])
+    meta = json.loads((tmp_path / "r" / "run.json").read_text())
+    assert meta["groups"][0]["files"] == ["signals-slow.npz"]
+    assert meta["acquisition"][0]["noise_rms"] == 0.5
