@@ -107,8 +107,9 @@ pub struct Config {
     /// Local defects of the sun bearing (`[[bearing_faults]]`); none: a healthy bearing.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub bearing_faults: Vec<BearingFault>,
-    /// Measurement sensors (`[[sensors]]`), each recorded as a channel named after it;
-    /// none: no sensor channel (`docs/sensors.md`).
+    /// Measurement sensors (`[[sensors]]`), each recorded as a channel named after it
+    /// (`docs/sensors.md`); the defaults' two, a ring accelerometer and a motor encoder,
+    /// unless the file gives its own (`sensors = []`: none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sensors: Vec<Sensor>,
     /// Acquisition groups (`[[acquisition]]`): sample rates of their own for the sensors

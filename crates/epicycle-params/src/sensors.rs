@@ -11,7 +11,9 @@
 //! An encoder of `lines_per_rev` lines on one shaft, read by a counter of `clock_hz`,
 //! gives the shaft's instantaneous angular speed (rpm) by the elapsed-time method.
 //!
-//! None by default: the built-in system has no sensor and records no sensor channel.
+//! The built-in parameters have two (`defaults.toml`): a radial ring accelerometer at 12
+//! o'clock (`acc_top`) and a 1024-line motor encoder (`enc_motor`). A parameter file's own
+//! `[[sensors]]` replace them; `sensors = []` records none.
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 

@@ -654,10 +654,30 @@ sensitivity_mv_per_g = 10.0
     );
     assert_eq!(b.resonance_hz, Resonance(None));
     assert_eq!(b.planet_gains, [1.0, 0.9, 1.1]);
-    // Written and read back the same; the defaults have none and write none.
+    // Written and read back the same. The file's sensors replace the defaults' two, and
+    // `sensors = []` leaves none.
     assert_eq!(load_str(&c.to_toml(), "t.toml").unwrap(), c);
-    assert!(Config::default().sensors.is_empty());
-    assert!(!Config::default().to_toml().contains("sensors"));
+    let builtin: Vec<(String, SensorKind)> = Config::default()
+        .sensors
+        .iter()
+        .map(|s| (s.name.clone(), s.kind))
+        .collect();
+    assert_eq!(
+        builtin,
+        [
+            ("acc_top".to_string(), SensorKind::Accelerometer),
+            ("enc_motor".to_string(), SensorKind::Encoder)
+        ]
+    );
+    assert_eq!(Config::default().sensors[0].angle_deg, Some(90.0));
+    assert_eq!(c.sensors.len(), 2);
+    assert!(c.sensors.iter().all(|s| s.name != "enc_motor"));
+    assert!(
+        load_str("sensors = []\n", "n.toml")
+            .unwrap()
+            .sensors
+            .is_empty()
+    );
 }
 
 #[test]

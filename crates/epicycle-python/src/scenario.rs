@@ -28,7 +28,9 @@ pub fn scenarios(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyAny>>> {
 
 /// The recorder's channels (planet-indexed ones for `planets` planets): a list of dicts
 /// with `name`, `unit` and `description`, the list `epicycle scenarios --channels` prints.
-/// With `config`, its planets and its sensors' channels (`[[sensors]]`, one each).
+/// The sensors' channels (`[[sensors]]`, one each) follow: `config`'s, whose planets the
+/// list then takes too, or the built-in parameters' (a ring accelerometer and a motor
+/// encoder).
 #[pyfunction]
 #[pyo3(signature = (planets = 3, config = None))]
 pub fn channels<'py>(
@@ -44,11 +46,15 @@ pub fn channels<'py>(
         )));
     }
     let mut list = epicycle_system::channels::channels(planets);
-    if let Some(c) = config {
-        list.extend(epicycle_system::channels::sensor_channels(
-            &c.config.sensors,
-        ));
-    }
+    let builtin;
+    let sensors = match config {
+        Some(c) => &c.config.sensors,
+        None => {
+            builtin = crate::config::Config::builtin();
+            &builtin.config.sensors
+        }
+    };
+    list.extend(epicycle_system::channels::sensor_channels(sensors));
     to_python(py, &list)
 }
 

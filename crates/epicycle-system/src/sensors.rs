@@ -258,7 +258,7 @@ impl Accelerometer {
                     format!(
                         "the mounted resonance, {f} Hz, must lie below the solver grid's Nyquist frequency ({nyquist} Hz at solver.step_s = {h} s), where the sensor is sampled"
                     ),
-                    "lower it, shorten solver.step_s, or set resonance_hz = \"none\" (a flat transducer)",
+                    "lower it, shorten solver.step_s, or set resonance_hz = \"none\" (a flat transducer); `sensors = []` drops the built-in sensors",
                 ));
             }
             Some(f) => Some(Resonator::new(f, s.damping_ratio, h)),

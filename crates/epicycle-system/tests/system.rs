@@ -4,6 +4,14 @@
 use epicycle_params::Config;
 use epicycle_system::{Recording, Scenario, SystemError, simulate};
 
+/// The built-in parameters without their sensors (the model's channels only).
+fn bare() -> Config {
+    Config {
+        sensors: Vec::new(),
+        ..Config::default()
+    }
+}
+
 fn short(name: &str, duration: f64) -> Scenario {
     let mut s = Scenario::built_in(name).unwrap().unwrap();
     s.duration_s = duration;
@@ -19,7 +27,8 @@ fn divergence_stops_the_run_with_the_time_and_a_suggestion() {
     s.drive = Some(epicycle_params::SupplyKind::Grid);
     s.solver.step_s = 2e-4;
     s.output.full_rate = true;
-    match simulate(&Config::default(), &s, &mut |_| true) {
+    // Without the default accelerometer, whose 25 kHz resonance this grid cannot carry.
+    match simulate(&bare(), &s, &mut |_| true) {
         Err(SystemError::Diverged {
             time, suggestion, ..
         }) => {
@@ -1494,7 +1503,7 @@ mod sensors {
     fn encoders_in_a_run_read_the_shaft_speeds() {
         let mut s = short("steady-1200", 0.3);
         s.output.from_s = 0.1;
-        let plain = simulate(&Config::default(), &s, &mut |_| true).unwrap();
+        let plain = simulate(&super::bare(), &s, &mut |_| true).unwrap();
         let cfg = Config {
             sensors: vec![
                 encoder("enc_motor", EncoderShaft::Motor, Some(80e6)),
@@ -1536,7 +1545,7 @@ mod sensors {
     #[test]
     fn sensors_not_configured_cost_nothing() {
         let s = short("steady-600", 0.03);
-        let plain = simulate(&Config::default(), &s, &mut |_| true).unwrap();
+        let plain = simulate(&super::bare(), &s, &mut |_| true).unwrap();
         let cfg = Config {
             sensors: vec![sensor("acc_ring", 45.0)],
             ..Config::default()
@@ -1644,7 +1653,7 @@ mod memory {
     #[test]
     fn the_memory_estimate_counts_each_sensor_channel() {
         let s = Scenario::built_in("steady-1200").unwrap().unwrap();
-        let plain = recording_bytes(&s, &Config::default());
+        let plain = recording_bytes(&s, &super::bare());
         let cfg = epicycle_params::load_str(
             "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 90.0\n\n[[sensors]]\nname = \"ias\"\nkind = \"encoder\"\nshaft = \"motor\"\n",
             "sensors.toml",

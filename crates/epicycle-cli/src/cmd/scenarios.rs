@@ -16,7 +16,7 @@ pub struct Args {
     #[arg(long)]
     channels: bool,
     /// With --channels: the parameter file whose planets and sensors (`[[sensors]]`) the
-    /// list follows (default: the built-in system, 3 planets, no sensor).
+    /// list follows (default: the built-in system, 3 planets, its ring accelerometer and motor encoder).
     #[arg(long, requires = "channels")]
     config: Option<std::path::PathBuf>,
     /// Print as JSON.
