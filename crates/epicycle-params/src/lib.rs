@@ -46,7 +46,7 @@ pub use faults::{
 pub use gear::{Gear, GearSet, Mesh, MeshError, Planets, StiffnessModel};
 pub use motor::Motor;
 pub use sensors::{
-    Clock, EncoderShaft, PathWindow, Resonance, Sensor, SensorDirection, SensorKind,
+    Clock, EncoderShaft, HighPass, PathWindow, Resonance, Sensor, SensorDirection, SensorKind,
 };
 pub use source::ConfigSource;
 pub use support::{BearingModel, Carrier, Load, Shaft, Shafts, SunBearing, Support, Supports};

@@ -4,8 +4,9 @@
 //! An accelerometer is fixed on the ring (or the housing it is bolted to) at an angle of
 //! the fixed frame, measuring radially or tangentially. It hears each planet's ring-planet
 //! mesh force through a transmission path whose gain is a window of the planet's angular
-//! distance to it, and the ring body's own acceleration, through its mounted resonance
-//! and its sensitivity. `docs/sensors.md` states the model; the
+//! distance to it, and the ring body's own acceleration, through its mounted resonance,
+//! the low-frequency high-pass of its discharge and AC coupling (`high_pass_hz`, 0.5 Hz
+//! by default; `"none"` for a DC-coupled sensor) and its sensitivity. `docs/sensors.md` states the model; the
 //! drive-train crate (`epicycle-system`, `sensors.rs`) computes it.
 //!
 //! An encoder of `lines_per_rev` lines on one shaft, read by a counter of `clock_hz`,
@@ -188,6 +189,41 @@ impl<'de> Deserialize<'de> for Resonance {
     }
 }
 
+/// The low-frequency corner of the accelerometer's channel: a first-order high-pass's
+/// -3 dB frequency in Hz, or `"none"` (or 0) for a DC-coupled sensor (piezoresistive or
+/// MEMS, into a DC-coupled input).
+///
+/// A piezoelectric element's charge leaks through its insulation and the built-in
+/// amplifier's bias (the discharge time constant), and an IEPE/ICP supply's coupling
+/// capacitor or the acquisition's AC coupling adds another pole; one first-order corner
+/// stands for both. Default 0.5 Hz: within the 0.3 to 1 Hz (-3 dB) that general-purpose
+/// ICP accelerometers and AC-coupled inputs typically state, not a measured value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HighPass(pub Option<f64>);
+
+impl Default for HighPass {
+    fn default() -> Self {
+        HighPass(Some(0.5))
+    }
+}
+
+impl Serialize for HighPass {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self.0 {
+            Some(f) => s.serialize_f64(f),
+            None => s.serialize_str("none"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for HighPass {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        // Same spellings as a resonance; 0 is DC coupling too.
+        let Resonance(f) = Resonance::deserialize(d)?;
+        Ok(HighPass(f.filter(|&f| f != 0.0)))
+    }
+}
+
 fn half_width_deg() -> f64 {
     180.0
 }
@@ -255,6 +291,11 @@ pub struct Sensor {
     /// Sensitivity [mV/g], g = 9.80665 m/s^2.
     #[serde(default = "sensitivity")]
     pub sensitivity_mv_per_g: f64,
+    /// Low-frequency -3 dB corner of the first-order high-pass of the sensor's discharge
+    /// and AC coupling [Hz], or `"none"` (or 0): DC-coupled. Above 0, below the mounted
+    /// resonance and the solver grid's Nyquist frequency.
+    #[serde(default)]
+    pub high_pass_hz: HighPass,
     /// Encoder: the shaft it reads (`"motor"`, `"sun"`, `"carrier"` or `"load"`).
     #[serde(default)]
     pub shaft: EncoderShaft,

@@ -636,9 +636,22 @@ floor = 0.1
 planet_gains = [1.0, 0.9, 1.1]
 resonance_hz = "none"
 sensitivity_mv_per_g = 10.0
+high_pass_hz = "none"
+
+[[sensors]]
+name = "acc_dc"
+kind = "accelerometer"
+angle_deg = 180.0
+high_pass_hz = 0
+
+[[sensors]]
+name = "acc_ac"
+kind = "accelerometer"
+angle_deg = 270.0
+high_pass_hz = 2
 "#;
     let c = load_str(text, "s.toml").unwrap();
-    assert_eq!(c.sensors.len(), 2);
+    assert_eq!(c.sensors.len(), 4);
     let (a, b) = (&c.sensors[0], &c.sensors[1]);
     assert_eq!(a.name, "acc_top");
     assert_eq!(a.direction, SensorDirection::Radial);
@@ -654,6 +667,11 @@ sensitivity_mv_per_g = 10.0
     );
     assert_eq!(b.resonance_hz, Resonance(None));
     assert_eq!(b.planet_gains, [1.0, 0.9, 1.1]);
+    // The high-pass: 0.5 Hz by default; "none" and 0 are DC coupling.
+    assert_eq!(a.high_pass_hz, HighPass(Some(0.5)));
+    assert_eq!(b.high_pass_hz, HighPass(None));
+    assert_eq!(c.sensors[2].high_pass_hz, HighPass(None));
+    assert_eq!(c.sensors[3].high_pass_hz, HighPass(Some(2.0)));
     // Written and read back the same; the defaults have none and write none.
     assert_eq!(load_str(&c.to_toml(), "t.toml").unwrap(), c);
     assert!(Config::default().sensors.is_empty());
@@ -689,6 +707,10 @@ fn sensor_fields_are_checked_where_they_stand() {
         ("name", "name = \"2 acc\""),
         ("half_width_deg", "half_width_deg = 200.0"),
         ("resonance_hz", "resonance_hz = -5.0"),
+        ("high_pass_hz", "high_pass_hz = -0.5"),
+        ("high_pass_hz", "high_pass_hz = nan"),
+        ("high_pass_hz", "high_pass_hz = 30000.0"),
+        ("high_pass_hz", "resonance_hz = 1000\nhigh_pass_hz = 1000"),
     ] {
         let text = format!(
             "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n{line}\n"
@@ -713,6 +735,20 @@ fn sensor_fields_are_checked_where_they_stand() {
     }
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nresonance_hz = \"flat\"\n";
     assert!(load_str(text, "s.toml").is_err());
+    let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nhigh_pass_hz = \"ac\"\n";
+    assert!(load_str(text, "s.toml").is_err());
+    // Below a flat transducer's nonexistent resonance: any positive corner.
+    let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nresonance_hz = \"none\"\nhigh_pass_hz = 30000.0\n";
+    assert!(load_str(text, "s.toml").is_ok());
+    // The corner above the resonance: the rule says which.
+    let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nhigh_pass_hz = 25000\n";
+    match &load_str(text, "s.toml").unwrap_err() {
+        ConfigError::Invalid { path, rule, .. } => {
+            assert_eq!(path, "sensors.0.high_pass_hz");
+            assert!(rule.contains("below the mounted resonance"), "{rule}");
+        }
+        other => panic!("expected an invalid value error, got {other:?}"),
+    }
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\naxis = \"axial\"\n";
     match load_str(text, "s.toml").unwrap_err() {
         ConfigError::UnknownKey { key, .. } => assert_eq!(key, "axis"),

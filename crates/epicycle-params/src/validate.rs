@@ -180,6 +180,25 @@ fn accelerometer(k: &mut Checker, c: &Config, s: &Sensor, path: &str) {
         s.sensitivity_mv_per_g,
         "the sensitivity",
     );
+    // The corner above 0 and below the resonance: the passband lies between the two (the
+    // grid's Nyquist frequency, which needs the step, is the run's check).
+    if let Some(f) = s.high_pass_hz.0 {
+        let at = format!("{path}.high_pass_hz");
+        let resonance = s.resonance_hz.0.filter(|r| r.is_finite() && *r > 0.0);
+        if !(f.is_finite() && f > 0.0) {
+            k.positive(&at, f, "the high-pass corner");
+        } else if let Some(r) = resonance.filter(|&r| f >= r) {
+            k.fail(
+                &at,
+                format!(
+                    "the high-pass corner, {f} Hz, must lie below the mounted resonance ({r} Hz)"
+                ),
+                format!(
+                    "a piezoelectric sensor's corner is typically 0.3 to 1 Hz: set `{at}` below `{path}.resonance_hz`, or to \"none\" (DC-coupled)"
+                ),
+            );
+        }
+    }
 }
 
 /// A damaged tooth's location and sizes (the limits set by the tooth's geometry, such as a
