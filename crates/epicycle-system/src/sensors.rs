@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! a(t) = 1/m_p sum_n w(phi_n(t) - theta_s) g_n F_rn(t) c_e  +  a_ring(t) . e
-//! y(t) = S / g  (H * a)(t)   [mV]
+//! y(t) = S / g  (H_hp * H * a)(t)   [mV]
 //! ```
 //!
 //! - phi_n = psi_n + theta_c is planet n's angle in the fixed frame (psi_n its angle on
@@ -21,7 +21,11 @@
 //! - H is the mounted resonance, H(s) = w_n^2 / (s^2 + 2 zeta w_n s + w_n^2) (a
 //!   base-excited seismic transducer: |H| = 1 / sqrt((1 - r^2)^2 + (2 zeta r)^2),
 //!   r = f / f_n), discretised on the solver grid by the bilinear transform prewarped at
-//!   f_n ([`Resonator`]), and S the sensitivity.
+//!   f_n ([`Resonator`]), and S the sensitivity;
+//! - H_hp is the low-frequency high-pass of the piezoelectric element's discharge and the
+//!   AC coupling, H_hp(s) = s / (s + w_c) (|H_hp| = f / sqrt(f^2 + f_c^2), f_c =
+//!   `high_pass_hz`, none for a DC-coupled sensor), discretised by the bilinear transform
+//!   prewarped at f_c ([`HighPassFilter`]).
 //!
 //! An encoder of L lines on a shaft of angle theta(t) gives an edge each time theta crosses
 //! a line, k 2 pi / L. A counter timestamps each edge with its clock of f_c Hz, t_k =
@@ -40,7 +44,11 @@
 //! recorder's anti-alias decimation, which then applies as to every channel. Its filter
 //! starts settled on the first sample recorded (the lead of the decimation filter before
 //! the first output, about 1 ms at the defaults, covers the resonance's decay, 1 /
-//! (2 pi zeta f_n) = 0.32 ms at 25 kHz and zeta = 0.02).
+//! (2 pi zeta f_n) = 0.32 ms at 25 kHz and zeta = 0.02). The high-pass starts settled
+//! too, on the same sample: the sensor was powered long before the record, so the DC
+//! present at its start is removed from the first sample on (output 0 for a constant
+//! input); a DC change after it leaves a transient that decays with tau = 1 / w_c
+//! (0.32 s at 0.5 Hz).
 
 use crate::SystemError;
 use crate::system::Snapshot;
@@ -201,6 +209,75 @@ impl Resonator {
     }
 }
 
+/// The low-frequency high-pass H(s) = s / (s + w_c) of a piezoelectric sensor's discharge
+/// and AC coupling, on a grid of step h, by the bilinear transform prewarped at the
+/// corner f_c: with K = w_c / tan(w_c h / 2),
+///
+/// ```text
+/// y_k = b (u_k - u_{k-1}) + p y_{k-1},   b = K / (K + w_c),   p = (K - w_c) / (K + w_c).
+/// ```
+///
+/// The discrete gain at f is the analog gain at (K / 2 pi) tan(pi f h): exact at DC (0),
+/// at f_c (1 / sqrt 2) and at the grid's Nyquist frequency (1, the analog limit), and
+/// within 1e-9 of |H_hp| everywhere between for f_c = 0.5 Hz on 102.4 kHz (the warping
+/// shifts a frequency by (pi f h)^2 / 3 relative, where the gain's slope, f_c^2 /
+/// (f^2 + f_c^2), is negligible; `tests/system.rs`). The difference of successive inputs
+/// makes a constant input from a settled state give exactly 0. f_c must lie below the
+/// grid's Nyquist frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HighPassFilter {
+    /// b = K / (K + w_c).
+    b: f64,
+    /// The pole p = (K - w_c) / (K + w_c).
+    p: f64,
+    /// 1 - p = 2 w_c / (K + w_c), kept apart for the gain near DC (no cancellation).
+    q: f64,
+    /// The previous input and output.
+    last: (f64, f64),
+}
+
+impl HighPassFilter {
+    /// The high-pass of corner `f_c` [Hz] on the step `h` [s], at rest.
+    pub fn new(f_c: f64, h: f64) -> Self {
+        let wc = 2.0 * PI * f_c;
+        let k = wc / (0.5 * wc * h).tan();
+        Self {
+            b: k / (k + wc),
+            p: (k - wc) / (k + wc),
+            q: 2.0 * wc / (k + wc),
+            last: (0.0, 0.0),
+        }
+    }
+
+    /// The state of a constant input `u` applied for ever: the output 0 (the DC is
+    /// removed), the next sample of the same `u` gives 0.
+    pub fn settle(&mut self, u: f64) {
+        self.last = (u, 0.0);
+    }
+
+    /// One sample in, one out.
+    #[inline]
+    pub fn step(&mut self, u: f64) -> f64 {
+        let (u0, y0) = self.last;
+        let y = self.b * (u - u0) + self.p * y0;
+        self.last = (u, y);
+        y
+    }
+
+    /// The discrete filter's gain at `f` [Hz] on the step `h` [s]: b |1 - e^(-i w)| /
+    /// |1 - p e^(-i w)|, w = 2 pi f h, written with sin(w / 2) (no cancellation at low
+    /// frequency).
+    pub fn magnitude(&self, f: f64, h: f64) -> f64 {
+        let s = (PI * f * h).sin();
+        2.0 * self.b * s.abs() / (self.q * self.q + 4.0 * self.p * s * s).sqrt()
+    }
+}
+
+/// The analog gain of the high-pass of corner `f_c` at `f` [Hz]: f / sqrt(f^2 + f_c^2).
+pub fn high_pass_magnitude(f: f64, f_c: f64) -> f64 {
+    f / f.hypot(f_c)
+}
+
 /// The analog gain of the mounted resonance at `f` [Hz]: 1 / sqrt((1 - r^2)^2 +
 /// (2 zeta r)^2), r = f / f_n.
 pub fn resonance_magnitude(f: f64, f_n: f64, zeta: f64) -> f64 {
@@ -223,6 +300,8 @@ pub struct Accelerometer {
     /// The sensor's axis e in the fixed frame.
     axis: (f64, f64),
     resonator: Option<Resonator>,
+    /// The discharge and AC-coupling high-pass (none: DC-coupled).
+    high_pass: Option<HighPassFilter>,
     /// S / g [mV per m/s^2].
     mv_per_m_s2: f64,
 }
@@ -232,7 +311,8 @@ impl Accelerometer {
     /// planets at `psi` [rad] on the carrier, ring-planet working pressure angle
     /// `pressure_angle` [rad], sampled every `h` [s]. `s` must have passed
     /// [`Config::check`]; `path` locates it in the file (`sensors.0`) for the one rule
-    /// that needs the step: the resonance below the grid's Nyquist frequency.
+    /// that needs the step: the resonance and the high-pass corner below the grid's
+    /// Nyquist frequency.
     pub fn new(
         s: &Sensor,
         psi: &[f64],
@@ -264,6 +344,19 @@ impl Accelerometer {
             Some(f) => Some(Resonator::new(f, s.damping_ratio, h)),
             None => None,
         };
+        let high_pass = match s.high_pass_hz.0 {
+            Some(f) if f >= nyquist => {
+                return Err(FieldError::new(
+                    format!("{path}.high_pass_hz"),
+                    format!(
+                        "the high-pass corner, {f} Hz, must lie below the solver grid's Nyquist frequency ({nyquist} Hz at solver.step_s = {h} s), where the sensor is sampled"
+                    ),
+                    "a piezoelectric sensor's corner is typically 0.3 to 1 Hz; or set high_pass_hz = \"none\" (DC-coupled)",
+                ));
+            }
+            Some(f) => Some(HighPassFilter::new(f, h)),
+            None => None,
+        };
         Ok(Self {
             angle,
             window: Window::of(s),
@@ -272,6 +365,7 @@ impl Accelerometer {
             mesh_axis,
             axis,
             resonator,
+            high_pass,
             mv_per_m_s2: s.sensitivity_mv_per_g / G,
         })
     }
@@ -509,6 +603,17 @@ impl Sensors {
                     r.step(u)
                 }
                 None => u,
+            };
+            // DC-coupled: the resonator's output as it is (the same bits as without the
+            // high-pass).
+            let y = match &mut a.high_pass {
+                Some(hp) => {
+                    if start {
+                        hp.settle(y);
+                    }
+                    hp.step(y)
+                }
+                None => y,
             };
             s.sensors[k] = y * a.mv_per_m_s2;
         }

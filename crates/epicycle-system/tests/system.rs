@@ -983,15 +983,19 @@ mod anti_alias {
 mod sensors {
     use super::short;
     use epicycle_params::{
-        Clock, Config, EncoderShaft, PathWindow, Resonance, Sensor, SensorDirection, SensorKind,
+        Clock, Config, EncoderShaft, HighPass, PathWindow, Resonance, Sensor, SensorDirection,
+        SensorKind,
     };
     use epicycle_system::SystemError;
     use epicycle_system::sensors::{
-        Accelerometer, Encoder, Resonator, Window, resonance_magnitude,
+        Accelerometer, Encoder, HighPassFilter, Resonator, Window, high_pass_magnitude,
+        resonance_magnitude,
     };
     use epicycle_system::simulate;
     use std::f64::consts::PI;
 
+    /// An ideal accelerometer at `angle_deg`: flat (no mounted resonance) and DC-coupled
+    /// (no high-pass), Hann window of b = 180 deg.
     fn sensor(name: &str, angle_deg: f64) -> Sensor {
         Sensor {
             name: name.into(),
@@ -1007,6 +1011,7 @@ mod sensors {
             resonance_hz: Resonance(None),
             damping_ratio: 0.02,
             sensitivity_mv_per_g: 100.0,
+            high_pass_hz: HighPass(None),
             shaft: EncoderShaft::Motor,
             lines_per_rev: 1024,
             clock_hz: Clock(Some(80e6)),
@@ -1279,6 +1284,131 @@ mod sensors {
         let mut c = Resonator::new(25_000.0, 0.02, h);
         c.settle(3.0);
         assert!((0..100).all(|_| (c.step(3.0) - 3.0).abs() < 1e-12));
+    }
+
+    /// The discrete high-pass (bilinear, prewarped at f_c = 0.5 Hz, 102.4 kHz grid): gain
+    /// 0 at DC, 1 / sqrt(2) at f_c and 1 at the grid's Nyquist frequency; the analog gain
+    /// f / sqrt(f^2 + f_c^2) to 1e-9 from 0.01 Hz to Nyquist; the stepped filter's gain
+    /// for sines of 0.1, 0.5, 2, 10 and 1000 Hz; a constant gives 0 from the first sample
+    /// on; a step decays with tau = 1 / w_c.
+    #[test]
+    fn the_high_pass_is_the_discharge_corner() {
+        let h = 1.0 / 102_400.0;
+        let f_c = 0.5;
+        let hp = HighPassFilter::new(f_c, h);
+        assert_eq!(hp.magnitude(0.0, h), 0.0);
+        assert!((hp.magnitude(f_c, h) - 0.5f64.sqrt()).abs() < 1e-12);
+        assert!((hp.magnitude(51_200.0, h) - 1.0).abs() < 1e-12);
+        // The formula's gain on a logarithmic grid, 0.01 Hz to the Nyquist frequency.
+        let mut worst = 0.0f64;
+        for i in 0..=700 {
+            let f = 0.01 * 10f64.powf(i as f64 / 100.0);
+            let f = f.min(51_200.0);
+            let e = hp.magnitude(f, h) / high_pass_magnitude(f, f_c) - 1.0;
+            worst = worst.max(e.abs());
+        }
+        eprintln!(
+            "bilinear high-pass, f_c 0.5 Hz: largest gain error, 0.01 Hz to 51.2 kHz {worst:.2e}"
+        );
+        assert!(worst < 1e-9, "{worst}");
+        // Stepped sines: 8 s (25 tau) to settle, then the amplitude over 10 s (a whole
+        // number of periods of each, so sine and cosine are orthogonal on the samples).
+        let (settle, len) = (8 * 102_400, 10 * 102_400);
+        let mut worst_formula = 0.0f64;
+        let mut worst_analog = 0.0f64;
+        for f in [0.1, 0.5, 2.0, 10.0, 1_000.0] {
+            let mut s = HighPassFilter::new(f_c, h);
+            let w = 2.0 * PI * f * h;
+            s.settle(0.0);
+            let (mut re, mut im) = (0.0, 0.0);
+            for j in 0..settle + len {
+                let y = s.step((w * j as f64).sin());
+                if j >= settle {
+                    let (sn, cs) = (w * j as f64).sin_cos();
+                    re += y * cs;
+                    im += y * sn;
+                }
+            }
+            let amp = 2.0 * re.hypot(im) / len as f64;
+            let (d, a) = (hp.magnitude(f, h), high_pass_magnitude(f, f_c));
+            eprintln!("high-pass at {f} Hz: stepped gain {amp:.9}, discrete {d:.9}, analog {a:.9}");
+            worst_formula = worst_formula.max((amp / d - 1.0).abs());
+            worst_analog = worst_analog.max((amp / a - 1.0).abs());
+        }
+        eprintln!(
+            "high-pass, stepped sines: against the discrete gain {worst_formula:.2e}, against the analog {worst_analog:.2e}"
+        );
+        assert!(worst_formula < 1e-8, "{worst_formula}");
+        assert!(worst_analog < 1e-8, "{worst_analog}");
+        // Settled on a constant, exactly 0 from the first sample on.
+        let mut c = HighPassFilter::new(f_c, h);
+        c.settle(2.87);
+        assert!((0..100_000).all(|_| c.step(2.87) == 0.0));
+        // A step of 1 after it: y_n = b p^n, e^(-1) at t = tau = 1 / w_c (to 1e-4).
+        let tau = 1.0 / (2.0 * PI * f_c);
+        let n = (tau / h).round() as usize;
+        let mut y = 0.0;
+        for _ in 0..=n {
+            y = c.step(3.87);
+        }
+        eprintln!(
+            "high-pass step response at tau = {tau:.4} s: {y:.6} (e^-1 = {:.6})",
+            (-1.0f64).exp()
+        );
+        assert!(
+            (y / (-(n as f64 * h) / tau).exp() - 1.0).abs() < 1e-4,
+            "{y}"
+        );
+    }
+
+    /// In a run of steady-1200 the default sensor's high-pass (0.5 Hz) takes the mean mesh
+    /// force's DC part out of the channel; DC-coupled, the channel keeps it.
+    ///
+    /// The bound: the filter removes the first sample's instantaneous value u_0, not the
+    /// DC D, and the difference decays with tau = 1 / w_c = 0.318 s. Over the last 0.5 s
+    /// of a 1 s run its mean is at most (tau / 0.5) (e^(-0.5 / tau) - e^(-1 / tau)) =
+    /// 0.105 of |u_0 - D|, which is within the channel's swing about its mean; the lines
+    /// at multiples of f_c (3.24 Hz), which the high-pass passes (gain 0.988 at f_c),
+    /// leave in either channel the same mean over a window that is not a whole number of
+    /// their periods: |mean of the DC-coupled channel there - D|.
+    #[test]
+    fn the_high_pass_removes_the_mean_mesh_force() {
+        let mut ac = sensor("acc_ac", 90.0);
+        ac.high_pass_hz = HighPass::default();
+        assert_eq!(ac.high_pass_hz, HighPass(Some(0.5)));
+        let cfg = Config {
+            sensors: vec![ac, sensor("acc_dc", 90.0)],
+            ..Config::default()
+        };
+        let s = short("steady-1200", 1.0);
+        let rec = simulate(&cfg, &s, &mut |_| true).unwrap();
+        let (x, y) = (
+            rec.channel("acc_ac").unwrap(),
+            rec.channel("acc_dc").unwrap(),
+        );
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        // D: the DC-coupled channel's mean over the whole second (3.2 carrier periods).
+        let d = mean(y);
+        let swing = y.iter().fold(0.0f64, |m, v| m.max((v - d).abs()));
+        let last = x.len() - (0.5 * rec.sample_rate_hz) as usize;
+        let (m_ac, m_dc) = (mean(&x[last..]), mean(&y[last..]));
+        let tau = 1.0 / (2.0 * PI * 0.5);
+        let decay = tau / 0.5 * ((-0.5 / tau).exp() - (-1.0 / tau).exp());
+        let bound = decay * swing + (m_dc - d).abs();
+        eprintln!(
+            "steady-1200, last 0.5 s of 1 s: mean {m_ac:.4} mV high-passed, {m_dc:.4} mV DC-coupled (whole record {d:.4} mV, swing {swing:.2} mV); bound {bound:.3} mV"
+        );
+        // The DC-coupled channel keeps the DC (28.7 mV over the 2 s of the scenario).
+        assert!((m_dc - 28.7).abs() < 0.5, "{m_dc}");
+        assert!(m_ac.abs() < bound, "{m_ac} against {bound}");
+        assert!(m_ac.abs() < 0.05 * m_dc, "{m_ac}");
+        // What the high-pass leaves: the lines, about as large as in the DC-coupled channel.
+        let std = |v: &[f64], m: f64| {
+            (v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+        };
+        let (s_ac, s_dc) = (std(&x[last..], m_ac), std(&y[last..], m_dc));
+        eprintln!("std over the last 0.5 s: {s_ac:.4} mV high-passed, {s_dc:.4} mV DC-coupled");
+        assert!((s_ac / s_dc - 1.0).abs() < 0.01, "{s_ac} against {s_dc}");
     }
 
     /// The Hann-windowed DFT of the segment [start, start + len) of `x` at `f` [Hz]
@@ -1591,6 +1721,7 @@ mod sensors {
         far.window = PathWindow::Exponential;
         far.planet_gains = vec![1.0, 0.9, 1.1];
         far.resonance_hz = Resonance(Some(25_000.0));
+        far.high_pass_hz = HighPass(Some(0.5));
         let cfg = Config {
             sensors: vec![
                 sensor("acc", 10.0),
@@ -1644,6 +1775,20 @@ mod sensors {
         match simulate(&cfg, &s, &mut |_| true) {
             Err(SystemError::Sensor(e)) => {
                 assert_eq!(e.path, "sensors.0.resonance_hz");
+                assert!(e.rule.contains("Nyquist"), "{}", e.rule);
+            }
+            other => panic!("expected a sensor error, got {other:?}"),
+        }
+        // A DC-coupled transducer without resonance: the high-pass corner alone.
+        let mut fast = sensor("acc", 0.0);
+        fast.high_pass_hz = HighPass(Some(60_000.0));
+        let cfg = Config {
+            sensors: vec![fast],
+            ..Config::default()
+        };
+        match simulate(&cfg, &s, &mut |_| true) {
+            Err(SystemError::Sensor(e)) => {
+                assert_eq!(e.path, "sensors.0.high_pass_hz");
                 assert!(e.rule.contains("Nyquist"), "{}", e.rule);
             }
             other => panic!("expected a sensor error, got {other:?}"),
