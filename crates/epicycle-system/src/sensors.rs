@@ -219,7 +219,7 @@ impl Resonator {
 ///
 /// The discrete gain at f is the analog gain at (K / 2 pi) tan(pi f h): exact at DC (0),
 /// at f_c (1 / sqrt 2) and at the grid's Nyquist frequency (1, the analog limit), and
-/// within 1e-9 of |H_hp| everywhere between for f_c = 0.5 Hz on 102.4 kHz (the warping
+/// within 1e-10 of |H_hp| everywhere between for f_c = 0.5 Hz on 102.4 kHz (the warping
 /// shifts a frequency by (pi f h)^2 / 3 relative, where the gain's slope, f_c^2 /
 /// (f^2 + f_c^2), is negligible; `tests/system.rs`). The difference of successive inputs
 /// makes a constant input from a settled state give exactly 0. f_c must lie below the
