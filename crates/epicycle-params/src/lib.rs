@@ -46,7 +46,8 @@ pub use faults::{
 pub use gear::{Gear, GearSet, Mesh, MeshError, Planets, StiffnessModel};
 pub use motor::Motor;
 pub use sensors::{
-    Clock, EncoderShaft, PathWindow, Resonance, Sensor, SensorDirection, SensorKind,
+    Bandwidth, Clock, EncoderShaft, LineVoltage, PathWindow, Phase, Resonance, Sensor,
+    SensorDirection, SensorKind, SensorShaft, TorqueShaft,
 };
 pub use source::ConfigSource;
 pub use support::{BearingModel, Carrier, Load, Shaft, Shafts, SunBearing, Support, Supports};

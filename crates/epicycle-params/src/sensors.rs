@@ -11,6 +11,10 @@
 //! An encoder of `lines_per_rev` lines on one shaft, read by a counter of `clock_hz`,
 //! gives the shaft's instantaneous angular speed (rpm) by the elapsed-time method.
 //!
+//! A current sensor on one phase (A), a voltage sensor on the line voltage v_ab (V) and a
+//! torque transducer on one of the two shafts (N m) read a signal of the drive train with
+//! a gain error, an offset and a first-order low-pass of `bandwidth_hz` (none: ideal).
+//!
 //! None by default: the built-in system has no sensor and records no sensor channel.
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -25,6 +29,12 @@ pub enum SensorKind {
     /// An incremental shaft encoder read by a counter: the instantaneous angular speed
     /// (IAS) of one shaft by the elapsed-time method, in rpm.
     Encoder,
+    /// A phase current transducer (Hall effect, open or closed loop), in A.
+    Current,
+    /// A voltage transducer on the motor terminals' line voltage, in V.
+    Voltage,
+    /// A torque transducer on one of the two shafts, in N m.
+    Torque,
 }
 
 impl SensorKind {
@@ -33,6 +43,9 @@ impl SensorKind {
         match self {
             SensorKind::Accelerometer => "accelerometer",
             SensorKind::Encoder => "encoder",
+            SensorKind::Current => "current",
+            SensorKind::Voltage => "voltage",
+            SensorKind::Torque => "torque",
         }
     }
 }
@@ -62,6 +75,148 @@ impl EncoderShaft {
             EncoderShaft::Carrier => "carrier",
             EncoderShaft::Load => "load",
         }
+    }
+}
+
+/// The shaft a torque transducer is on: one of the two elastic shafts between rotors.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorqueShaft {
+    /// The motor-sun shaft, between the motor rotor and the sun gear.
+    #[default]
+    MotorSun,
+    /// The carrier-load shaft, between the carrier and the load rotor.
+    CarrierLoad,
+}
+
+impl TorqueShaft {
+    /// The name in the parameter file.
+    pub fn name(self) -> &'static str {
+        match self {
+            TorqueShaft::MotorSun => "motor-sun",
+            TorqueShaft::CarrierLoad => "carrier-load",
+        }
+    }
+}
+
+/// The value of a sensor's `shaft` key: a rotor (what an encoder reads) or a shaft between
+/// two rotors (what a torque transducer reads). Which of the two a kind takes is checked
+/// with the sensor's other fields ([`Config::check`](crate::Config::check)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SensorShaft {
+    /// A rotor: `"motor"`, `"sun"`, `"carrier"` or `"load"`.
+    Rotor(EncoderShaft),
+    /// A shaft: `"motor-sun"` or `"carrier-load"`.
+    Shaft(TorqueShaft),
+}
+
+impl SensorShaft {
+    /// Every name the key takes, rotors first.
+    pub const NAMES: [&'static str; 6] = [
+        "motor",
+        "sun",
+        "carrier",
+        "load",
+        "motor-sun",
+        "carrier-load",
+    ];
+
+    /// The name in the parameter file.
+    pub fn name(self) -> &'static str {
+        match self {
+            SensorShaft::Rotor(r) => r.name(),
+            SensorShaft::Shaft(s) => s.name(),
+        }
+    }
+}
+
+impl Serialize for SensorShaft {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for SensorShaft {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = String::deserialize(d)?;
+        Ok(match v.as_str() {
+            "motor" => SensorShaft::Rotor(EncoderShaft::Motor),
+            "sun" => SensorShaft::Rotor(EncoderShaft::Sun),
+            "carrier" => SensorShaft::Rotor(EncoderShaft::Carrier),
+            "load" => SensorShaft::Rotor(EncoderShaft::Load),
+            "motor-sun" => SensorShaft::Shaft(TorqueShaft::MotorSun),
+            "carrier-load" => SensorShaft::Shaft(TorqueShaft::CarrierLoad),
+            _ => return Err(serde::de::Error::unknown_variant(&v, &Self::NAMES)),
+        })
+    }
+}
+
+/// The motor phase a current sensor is on.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// Phase a.
+    #[default]
+    A,
+    /// Phase b.
+    B,
+    /// Phase c.
+    C,
+}
+
+impl Phase {
+    /// The name in the parameter file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::A => "a",
+            Phase::B => "b",
+            Phase::C => "c",
+        }
+    }
+
+    /// The phase's index in a, b, c order.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// The terminal voltage a voltage sensor reads: the line voltages the recorder carries
+/// through its analog front end (only v_ab: the phase-to-neutral voltages and the other
+/// line voltages are not signals of the model's recorder).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LineVoltage {
+    /// v_ab = v_a - v_b at the motor terminals.
+    #[default]
+    Ab,
+}
+
+impl LineVoltage {
+    /// The name in the parameter file.
+    pub fn name(self) -> &'static str {
+        match self {
+            LineVoltage::Ab => "ab",
+        }
+    }
+}
+
+/// The -3 dB bandwidth of a current, voltage or torque transducer: a frequency in Hz
+/// (a first-order low-pass), or `"none"` (the default) for an ideal, flat one.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Bandwidth(pub Option<f64>);
+
+impl Serialize for Bandwidth {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        Resonance(self.0).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Bandwidth {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        // Same spellings as a resonance (a number, or "none"); 0 is refused by the checks
+        // (a transducer that passes nothing), not read as "none".
+        let Resonance(f) = Resonance::deserialize(d)?;
+        Ok(Bandwidth(f))
     }
 }
 
@@ -208,14 +363,18 @@ fn lines_per_rev() -> u32 {
 }
 
 /// One sensor (`[[sensors]]`). Its channel is named `name` and recorded in mV (an
-/// accelerometer) or rpm (an encoder). The fields of the other kind are ignored.
+/// accelerometer), rpm (an encoder), A (a current sensor), V (a voltage sensor) or N m
+/// (a torque transducer). The fields of the other kinds are ignored (except `phase` on a
+/// voltage sensor and a shaft of the wrong sort, which are refused: they would silently
+/// measure something else).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sensor {
     /// The channel's name: letters, digits and `_`, starting with a letter; unique, and
     /// not the name of another channel.
     pub name: String,
-    /// What it is (`"accelerometer"` or `"encoder"`).
+    /// What it is (`"accelerometer"`, `"encoder"`, `"current"`, `"voltage"` or
+    /// `"torque"`).
     pub kind: SensorKind,
     /// Accelerometer: position on the ring in the fixed frame, counter-clockwise from the
     /// X axis [deg] (required).
@@ -255,9 +414,12 @@ pub struct Sensor {
     /// Sensitivity [mV/g], g = 9.80665 m/s^2.
     #[serde(default = "sensitivity")]
     pub sensitivity_mv_per_g: f64,
-    /// Encoder: the shaft it reads (`"motor"`, `"sun"`, `"carrier"` or `"load"`).
-    #[serde(default)]
-    pub shaft: EncoderShaft,
+    /// Encoder: the rotor it reads (`"motor"`, the default, `"sun"`, `"carrier"` or
+    /// `"load"`); torque transducer: the shaft it is on (`"motor-sun"`, the default, or
+    /// `"carrier-load"`). Unset: the kind's default ([`Sensor::rotor`],
+    /// [`Sensor::torque_shaft`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shaft: Option<SensorShaft>,
     /// Encoder: lines (counted edges) per revolution [-], 1 to 2^24.
     #[serde(default = "lines_per_rev")]
     pub lines_per_rev: u32,
@@ -265,4 +427,53 @@ pub struct Sensor {
     /// for an ideal counter.
     #[serde(default)]
     pub clock_hz: Clock,
+    /// Current sensor: the phase (`"a"`, the default, `"b"` or `"c"`). Refused on a
+    /// voltage sensor (the model records no phase-to-neutral voltage).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<Phase>,
+    /// Voltage sensor: the line voltage (`"ab"`, the default and only one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub line: Option<LineVoltage>,
+    /// Current, voltage and torque sensors: the relative gain error [-], y = (1 +
+    /// gain_error) x + offset (0.01: reads 1 % high), above -1.
+    #[serde(default)]
+    pub gain_error: f64,
+    /// Current, voltage and torque sensors: the offset added to the reading, in the
+    /// channel's unit [A, V or N m].
+    #[serde(default)]
+    pub offset: f64,
+    /// Current, voltage and torque sensors: the -3 dB bandwidth of a first-order low-pass
+    /// [Hz], or `"none"` (ideal); below the solver grid's Nyquist frequency.
+    #[serde(default)]
+    pub bandwidth_hz: Bandwidth,
+}
+
+impl Sensor {
+    /// An encoder's rotor (its `shaft`, default the motor; a shaft between rotors, which
+    /// the checks refuse on an encoder, reads as the motor).
+    pub fn rotor(&self) -> EncoderShaft {
+        match self.shaft {
+            Some(SensorShaft::Rotor(r)) => r,
+            _ => EncoderShaft::Motor,
+        }
+    }
+
+    /// A torque transducer's shaft (its `shaft`, default the motor-sun shaft; a rotor,
+    /// which the checks refuse on a torque transducer, reads as the default).
+    pub fn torque_shaft(&self) -> TorqueShaft {
+        match self.shaft {
+            Some(SensorShaft::Shaft(t)) => t,
+            _ => TorqueShaft::MotorSun,
+        }
+    }
+
+    /// A current sensor's phase (default a).
+    pub fn current_phase(&self) -> Phase {
+        self.phase.unwrap_or_default()
+    }
+
+    /// A voltage sensor's line voltage (default ab).
+    pub fn line_voltage(&self) -> LineVoltage {
+        self.line.unwrap_or_default()
+    }
 }

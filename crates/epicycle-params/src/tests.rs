@@ -746,16 +746,16 @@ clock_hz = 0
     };
     assert_eq!(a.kind, SensorKind::Encoder);
     assert_eq!(
-        (a.shaft, a.lines_per_rev, a.clock_hz),
+        (a.rotor(), a.lines_per_rev, a.clock_hz),
         (EncoderShaft::Motor, 1024, Clock(Some(80e6)))
     );
     assert!(a.angle_deg.is_none());
     assert_eq!(
-        (b.shaft, b.lines_per_rev, b.clock_hz),
+        (b.rotor(), b.lines_per_rev, b.clock_hz),
         (EncoderShaft::Carrier, 5000, Clock(None))
     );
     // 0 is the ideal counter, as "none".
-    assert_eq!((z.shaft, z.clock_hz), (EncoderShaft::Load, Clock(None)));
+    assert_eq!((z.rotor(), z.clock_hz), (EncoderShaft::Load, Clock(None)));
     assert_eq!(load_str(&c.to_toml(), "t.toml").unwrap(), c);
 }
 
@@ -790,4 +790,131 @@ fn encoder_fields_are_checked_where_they_stand() {
         ConfigError::Invalid { path, .. } => assert_eq!(path, "sensors.0.angle_deg"),
         other => panic!("expected an invalid value error, got {other:?}"),
     }
+}
+
+#[test]
+fn current_voltage_and_torque_sensors_parse_with_their_defaults_and_round_trip() {
+    let text = r#"
+[[sensors]]
+name = "i_sense"
+kind = "current"
+
+[[sensors]]
+name = "i_sense_c"
+kind = "current"
+phase = "c"
+gain_error = 0.01
+offset = 0.05
+bandwidth_hz = 20e3
+
+[[sensors]]
+name = "v_sense"
+kind = "voltage"
+bandwidth_hz = "none"
+
+[[sensors]]
+name = "t_in"
+kind = "torque"
+
+[[sensors]]
+name = "t_out"
+kind = "torque"
+shaft = "carrier-load"
+offset = -0.2
+bandwidth_hz = 1000
+"#;
+    let c = load_str(text, "s.toml").unwrap();
+    let [i, ic, v, t, to] = &c.sensors[..] else {
+        panic!("five sensors")
+    };
+    assert_eq!(i.kind, SensorKind::Current);
+    assert_eq!(
+        (i.current_phase(), i.gain_error, i.offset, i.bandwidth_hz),
+        (Phase::A, 0.0, 0.0, Bandwidth(None))
+    );
+    assert_eq!(
+        (
+            ic.current_phase(),
+            ic.gain_error,
+            ic.offset,
+            ic.bandwidth_hz
+        ),
+        (Phase::C, 0.01, 0.05, Bandwidth(Some(20e3)))
+    );
+    assert_eq!(v.kind, SensorKind::Voltage);
+    assert_eq!(
+        (v.line_voltage(), v.bandwidth_hz),
+        (LineVoltage::Ab, Bandwidth(None))
+    );
+    assert_eq!(
+        (t.kind, t.torque_shaft()),
+        (SensorKind::Torque, TorqueShaft::MotorSun)
+    );
+    assert_eq!(
+        (to.torque_shaft(), to.offset, to.bandwidth_hz),
+        (TorqueShaft::CarrierLoad, -0.2, Bandwidth(Some(1000.0)))
+    );
+    assert!(i.angle_deg.is_none() && t.shaft.is_none());
+    assert_eq!(load_str(&c.to_toml(), "t.toml").unwrap(), c);
+}
+
+#[test]
+fn transducer_fields_are_checked_where_they_stand() {
+    for (kind, field, line) in [
+        ("current", "bandwidth_hz", "bandwidth_hz = -20.0"),
+        ("current", "bandwidth_hz", "bandwidth_hz = 0"),
+        ("voltage", "bandwidth_hz", "bandwidth_hz = inf"),
+        ("torque", "bandwidth_hz", "bandwidth_hz = nan"),
+        ("current", "gain_error", "gain_error = -1.0"),
+        ("voltage", "gain_error", "gain_error = nan"),
+        ("torque", "offset", "offset = inf"),
+        // A voltage sensor has no phase: the model records no phase-to-neutral voltage.
+        ("voltage", "phase", "phase = \"a\""),
+        // A torque transducer is on a shaft, an encoder on a rotor.
+        ("torque", "shaft", "shaft = \"motor\""),
+        ("encoder", "shaft", "shaft = \"motor-sun\""),
+    ] {
+        let text = format!(
+            "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n\n[[sensors]]\nname = \"s\"\nkind = \"{kind}\"\n{line}\n"
+        );
+        match &load_str(&text, "s.toml").unwrap_err() {
+            ConfigError::Invalid {
+                path, span, rule, ..
+            } => {
+                assert_eq!(path, &format!("sensors.1.{field}"), "{kind}: {line}");
+                let s = span.expect("span");
+                assert_eq!(&text[s.offset()..s.offset() + s.len()], line);
+                eprintln!("{kind}, {line}: {rule}");
+            }
+            other => panic!("{kind}, {line}: expected an invalid value error, got {other:?}"),
+        }
+    }
+    // A phase, line or shaft that is not one: the parser's error, at the value, naming
+    // the ones there are.
+    for (kind, line, expected) in [
+        ("current", "phase = \"d\"", "`a`, `b`, `c`"),
+        ("voltage", "line = \"bc\"", "`ab`"),
+        (
+            "torque",
+            "shaft = \"sun-planet\"",
+            "`motor-sun`, `carrier-load`",
+        ),
+    ] {
+        let text = format!("[[sensors]]\nname = \"s\"\nkind = \"{kind}\"\n{line}\n");
+        match &load_str(&text, "s.toml").unwrap_err() {
+            ConfigError::Syntax { message, span, .. } => {
+                assert!(message.contains(expected), "{message}");
+                let s = span.expect("span");
+                assert!(
+                    line.contains(&text[s.offset()..s.offset() + s.len()]),
+                    "{message}"
+                );
+            }
+            other => panic!("{line}: expected a syntax error, got {other:?}"),
+        }
+    }
+    // The fields of the other kinds are ignored: a current sensor needs no angle, an
+    // accelerometer takes no notice of a bandwidth.
+    let text = "[[sensors]]\nname = \"i\"\nkind = \"current\"\nlines_per_rev = 0\n\n[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nbandwidth_hz = -1.0\n";
+    assert!(load_str(text, "s.toml").is_ok());
 }

@@ -3,7 +3,7 @@
 
 use crate::{
     BearingDefectKind, BearingFault, BearingModel, Config, FaultyGear, FieldError, Flank,
-    GearFault, PathWindow, Sensor, SensorKind,
+    GearFault, PathWindow, Sensor, SensorKind, SensorShaft,
 };
 
 struct Checker {
@@ -70,6 +70,66 @@ fn sensor(k: &mut Checker, c: &Config, s: &Sensor, path: &str) {
     match s.kind {
         SensorKind::Accelerometer => accelerometer(k, c, s, path),
         SensorKind::Encoder => encoder(k, s, path),
+        SensorKind::Current => transducer(k, s, path, "A"),
+        SensorKind::Voltage => {
+            if let Some(p) = s.phase {
+                k.fail(
+                    &format!("{path}.phase"),
+                    format!(
+                        "a voltage sensor reads the line voltage v_ab; the model records no phase-to-neutral voltage, got phase = \"{}\"",
+                        p.name()
+                    ),
+                    "remove `phase` (line = \"ab\" is the default)".into(),
+                );
+            }
+            transducer(k, s, path, "V");
+        }
+        SensorKind::Torque => {
+            if let Some(SensorShaft::Rotor(r)) = s.shaft {
+                k.fail(
+                    &format!("{path}.shaft"),
+                    format!(
+                        "a torque transducer is on a shaft between two rotors, got the rotor `{}`",
+                        r.name()
+                    ),
+                    "shaft = \"motor-sun\" (the default) or \"carrier-load\"".into(),
+                );
+            }
+            transducer(k, s, path, "N m");
+        }
+    }
+}
+
+/// The fields a current, voltage and torque sensor share: the gain error, the offset (in
+/// `unit`) and the bandwidth (its limit by the solver grid's Nyquist frequency is the
+/// run's, which knows the step).
+fn transducer(k: &mut Checker, s: &Sensor, path: &str, unit: &str) {
+    if !(s.gain_error.is_finite() && s.gain_error > -1.0) {
+        k.fail(
+            &format!("{path}.gain_error"),
+            format!(
+                "the relative gain error must be a number above -1 (a positive gain), got {}",
+                s.gain_error
+            ),
+            "e.g. gain_error = 0.01 for a reading 1 % high, 0 for none".into(),
+        );
+    }
+    if !s.offset.is_finite() {
+        k.fail(
+            &format!("{path}.offset"),
+            format!(
+                "the offset must be a finite number [{unit}], got {}",
+                s.offset
+            ),
+            format!("give the offset in {unit}, 0 for none"),
+        );
+    }
+    if let Some(f) = s.bandwidth_hz.0 {
+        k.positive(
+            &format!("{path}.bandwidth_hz"),
+            f,
+            "the transducer's bandwidth [Hz]",
+        );
     }
 }
 
@@ -90,6 +150,16 @@ fn encoder(k: &mut Checker, s: &Sensor, path: &str) {
     }
     if let Some(f) = s.clock_hz.0 {
         k.positive(&format!("{path}.clock_hz"), f, "the counter's clock");
+    }
+    if let Some(SensorShaft::Shaft(t)) = s.shaft {
+        k.fail(
+            &format!("{path}.shaft"),
+            format!(
+                "an encoder reads a rotor's angle, got the shaft `{}` (where a torque transducer is)",
+                t.name()
+            ),
+            "shaft = \"motor\" (the default), \"sun\", \"carrier\" or \"load\"".into(),
+        );
     }
 }
 

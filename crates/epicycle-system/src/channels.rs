@@ -238,6 +238,9 @@ pub fn sensor_channels(sensors: &[Sensor]) -> Vec<Channel> {
             unit: match s.kind {
                 SensorKind::Accelerometer => "mV",
                 SensorKind::Encoder => "rpm",
+                SensorKind::Current => "A",
+                SensorKind::Voltage => "V",
+                SensorKind::Torque => "N m",
             },
             description: match s.kind {
                 SensorKind::Accelerometer => format!(
@@ -248,8 +251,23 @@ pub fn sensor_channels(sensors: &[Sensor]) -> Vec<Channel> {
                 ),
                 SensorKind::Encoder => format!(
                     "encoder on the {} shaft, {} lines, instantaneous speed of the last line interval",
-                    s.shaft.name(),
+                    s.rotor().name(),
                     s.lines_per_rev
+                ),
+                SensorKind::Current => format!(
+                    "current sensor on phase {}, {}",
+                    s.current_phase().name(),
+                    transducer_description(s, "A")
+                ),
+                SensorKind::Voltage => format!(
+                    "voltage sensor on the line voltage v_{}, {}",
+                    s.line_voltage().name(),
+                    transducer_description(s, "V")
+                ),
+                SensorKind::Torque => format!(
+                    "torque transducer on the {} shaft, {}",
+                    s.torque_shaft().name(),
+                    transducer_description(s, "N m")
                 ),
             },
             def: 0,
@@ -257,6 +275,42 @@ pub fn sensor_channels(sensors: &[Sensor]) -> Vec<Channel> {
             sensor: Some(k),
         })
         .collect()
+}
+
+/// A current, voltage or torque sensor's errors and bandwidth in words ("ideal" without
+/// any), its offset in `unit`: "gain error 1 %, offset 0.01 A, bandwidth 20 kHz".
+fn transducer_description(s: &Sensor, unit: &str) -> String {
+    let mut parts = Vec::new();
+    if s.gain_error != 0.0 {
+        parts.push(format!(
+            "gain error {} %",
+            short_number(100.0 * s.gain_error)
+        ));
+    }
+    if s.offset != 0.0 {
+        parts.push(format!("offset {} {unit}", short_number(s.offset)));
+    }
+    match s.bandwidth_hz.0 {
+        Some(f) if f >= 1000.0 => parts.push(format!("bandwidth {} kHz", short_number(f / 1000.0))),
+        Some(f) => parts.push(format!("bandwidth {} Hz", short_number(f))),
+        None => {}
+    }
+    if parts.is_empty() {
+        "ideal".into()
+    } else {
+        parts.join(", ")
+    }
+}
+
+/// `v` rounded to 12 significant digits, as Rust prints it (100 * 0.07 reads 7, not
+/// 7.000000000000001).
+fn short_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let p = 10f64.powi(12 - v.abs().log10().ceil() as i32);
+    let r = (v * p).round() / p;
+    format!("{}", if r.is_finite() { r } else { v })
 }
 
 /// Whether `name` is a channel of some run (planet-indexed names for any planet count up

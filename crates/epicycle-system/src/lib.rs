@@ -24,8 +24,9 @@
 //!   integrated with the electrical states before they are sampled;
 //! - [`record`]: the digital anti-alias filtering and decimation to the output rate;
 //! - [`sensors`]: the parameter file's sensors (`[[sensors]]`), each a channel of its own:
-//!   accelerometers sampled on the solver grid before the decimation, encoders' held
-//!   speed readings sampled at the output instants past it.
+//!   accelerometers and current, voltage and torque transducers sampled on the solver
+//!   grid before the decimation, encoders' held speed readings sampled at the output
+//!   instants past it.
 
 // Scenario errors carry the file text for their diagnostic; built once per run, their size
 // on the error path does not matter.

@@ -36,6 +36,24 @@
 //! ([`Encoder`]); each output sample holds the IAS of the last completed interval and is
 //! taken at the output instant, past the anti-alias filter (`docs/sensors.md`).
 //!
+//! A current sensor (phase a, b or c), a voltage sensor (the line voltage v_ab) and a
+//! torque transducer (the motor-sun or carrier-load shaft) read one signal x(t) of the
+//! snapshot through a first-order low-pass of bandwidth f_c, with a relative gain error
+//! g and an offset o:
+//!
+//! ```text
+//! y(t) = (1 + g) (L * x)(t) + o,   L(s) = w_c / (s + w_c),  w_c = 2 pi f_c   [A, V, N m]
+//! ```
+//!
+//! L is discretised on the solver grid by the bilinear transform prewarped at f_c
+//! ([`Lowpass`]); without a bandwidth the sensor is ideal (L = 1, and with g = o = 0 its
+//! channel is the signal's to the bit). The phase currents and v_ab of the snapshot have
+//! passed the recorder's analog anti-alias filter ([`crate::analog`]) when the sensor
+//! reads them: the sensor's low-pass and that filter are both linear and time-invariant,
+//! so they commute, and the channel is what a rig's transducer followed by its
+//! acquisition's anti-alias filter records. The shaft torques are mechanical signals,
+//! not filtered before the sensor (as every mechanical channel).
+//!
 //! An accelerometer is sampled on the solver grid, where the recorder takes its rows, before the
 //! recorder's anti-alias decimation, which then applies as to every channel. Its filter
 //! starts settled on the first sample recorded (the lead of the decimation filter before
@@ -44,7 +62,9 @@
 
 use crate::SystemError;
 use crate::system::Snapshot;
-use epicycle_params::{Config, FieldError, PathWindow, Sensor, SensorDirection, SensorKind};
+use epicycle_params::{
+    Config, FieldError, LineVoltage, PathWindow, Sensor, SensorDirection, SensorKind, TorqueShaft,
+};
 use epicycle_planetary::PlanetaryModel;
 use std::f64::consts::PI;
 
@@ -208,6 +228,220 @@ pub fn resonance_magnitude(f: f64, f_n: f64, zeta: f64) -> f64 {
     1.0 / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt()
 }
 
+/// The first-order low-pass L(s) = w_c / (s + w_c) of a transducer's bandwidth f_c on a
+/// grid of step h, by the bilinear transform prewarped at f_c, s = K (1 - 1/z) / (1 + 1/z),
+/// K = w_c / tan(w_c h / 2):
+///
+/// ```text
+/// L(z) = b (1 + 1/z) / (1 + a / z),   b = t / (1 + t),  a = (t - 1) / (t + 1),  t = tan(pi f_c h)
+/// ```
+///
+/// exact at DC (gain 1) and at f_c (gain 1 / sqrt 2, phase -45 deg), the frequencies
+/// between compressed towards the grid's Nyquist frequency, where the discrete filter has
+/// its zero: the discrete gain at f is the analog gain at f_c tan(pi f h) / tan(pi f_c h),
+/// slightly above the analog one below f_c (`tests/system.rs` measures it). Transposed
+/// direct form II; f_c must lie below the grid's Nyquist frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lowpass {
+    /// b (= b_0 = b_1).
+    b: f64,
+    /// a (the pole is at -a).
+    a: f64,
+    /// The state.
+    s: f64,
+}
+
+impl Lowpass {
+    /// The low-pass of bandwidth `f_c` [Hz] on the step `h` [s], at rest.
+    pub fn new(f_c: f64, h: f64) -> Self {
+        let t = (PI * f_c * h).tan();
+        Self {
+            b: t / (1.0 + t),
+            a: (t - 1.0) / (t + 1.0),
+            s: 0.0,
+        }
+    }
+
+    /// The state of a constant input `u` applied for ever (output `u`).
+    pub fn settle(&mut self, u: f64) {
+        // Then y = b u + s = u: s = (1 - b) u (the DC gain 2 b / (1 + a) is 1).
+        self.s = (1.0 - self.b) * u;
+    }
+
+    /// One sample in, one out.
+    #[inline]
+    pub fn step(&mut self, u: f64) -> f64 {
+        let y = self.b * u + self.s;
+        self.s = self.b * u - self.a * y;
+        y
+    }
+
+    /// The discrete filter's gain at `f` [Hz] on the step `h` [s]: |b (1 + e^(-i w))| /
+    /// |1 + a e^(-i w)|, w = 2 pi f h.
+    pub fn magnitude(&self, f: f64, h: f64) -> f64 {
+        let w = 2.0 * PI * f * h;
+        let num = self.b * (2.0 + 2.0 * w.cos()).sqrt();
+        let den = (1.0 + 2.0 * self.a * w.cos() + self.a * self.a).sqrt();
+        num / den
+    }
+}
+
+/// The analog gain of the first-order low-pass of bandwidth `f_c` at `f` [Hz]:
+/// 1 / sqrt(1 + (f / f_c)^2).
+pub fn lowpass_magnitude(f: f64, f_c: f64) -> f64 {
+    1.0 / (1.0 + (f / f_c).powi(2)).sqrt()
+}
+
+/// The signal of the snapshot a current, voltage or torque sensor reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measurand {
+    /// Phase current i_a, i_b or i_c (index 0, 1, 2) [A].
+    PhaseCurrent(usize),
+    /// Line voltage v_ab at the motor terminals [V].
+    LineVoltageAb,
+    /// Torque in the motor-sun shaft [N m].
+    ShaftMotorSun,
+    /// Torque in the carrier-load shaft [N m].
+    ShaftCarrierLoad,
+}
+
+impl Measurand {
+    /// The signal of a current, voltage or torque sensor (`None` for another kind).
+    pub fn of(s: &Sensor) -> Option<Self> {
+        Some(match s.kind {
+            SensorKind::Current => Measurand::PhaseCurrent(s.current_phase().index()),
+            SensorKind::Voltage => match s.line_voltage() {
+                LineVoltage::Ab => Measurand::LineVoltageAb,
+            },
+            SensorKind::Torque => match s.torque_shaft() {
+                TorqueShaft::MotorSun => Measurand::ShaftMotorSun,
+                TorqueShaft::CarrierLoad => Measurand::ShaftCarrierLoad,
+            },
+            SensorKind::Accelerometer | SensorKind::Encoder => return None,
+        })
+    }
+
+    /// Its value in the snapshot: what the channels `i_a` ... `i_c`, `v_ab`,
+    /// `shaft_torque_motor_sun` and `shaft_torque_carrier_load` record.
+    #[inline]
+    pub fn read(self, s: &Snapshot) -> f64 {
+        match self {
+            Measurand::PhaseCurrent(k) => s.drive.i_abc[k],
+            Measurand::LineVoltageAb => s.drive.v_ab,
+            Measurand::ShaftMotorSun => s.shaft_motor_sun,
+            Measurand::ShaftCarrierLoad => s.shaft_carrier_load,
+        }
+    }
+}
+
+/// A current, voltage or torque transducer: y = (1 + g) (L * x) + o on one signal x of
+/// the snapshot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transducer {
+    measurand: Measurand,
+    /// 1 + g.
+    gain: f64,
+    /// o, in the channel's unit.
+    offset: f64,
+    lowpass: Option<Lowpass>,
+}
+
+impl Transducer {
+    /// The transducer of `s` (a current, voltage or torque sensor that passed
+    /// [`Config::check`]) sampled every `h` [s]; `path` locates it in the file
+    /// (`sensors.0`) for the rule that needs the step: the bandwidth below the grid's
+    /// Nyquist frequency.
+    pub fn new(s: &Sensor, h: f64, path: &str) -> Result<Self, FieldError> {
+        let Some(measurand) = Measurand::of(s) else {
+            return Err(FieldError::new(
+                format!("{path}.kind"),
+                format!(
+                    "a {} is not a current, voltage or torque sensor",
+                    s.kind.name()
+                ),
+                "kind = \"current\", \"voltage\" or \"torque\"",
+            ));
+        };
+        let nyquist = 0.5 / h;
+        let lowpass = match s.bandwidth_hz.0 {
+            Some(f) if !(f > 0.0 && f < nyquist) => {
+                return Err(FieldError::new(
+                    format!("{path}.bandwidth_hz"),
+                    format!(
+                        "the transducer's bandwidth, {f} Hz, must be positive and below the solver grid's Nyquist frequency ({nyquist} Hz at solver.step_s = {h} s), where the sensor is sampled"
+                    ),
+                    "lower it, shorten solver.step_s, or set bandwidth_hz = \"none\" (an ideal transducer)",
+                ));
+            }
+            Some(f) => Some(Lowpass::new(f, h)),
+            None => None,
+        };
+        // Config::check refuses these too; a sensor built without it is refused here.
+        if !(s.gain_error.is_finite() && s.gain_error > -1.0) {
+            return Err(FieldError::new(
+                format!("{path}.gain_error"),
+                format!(
+                    "the relative gain error must be a number above -1, got {}",
+                    s.gain_error
+                ),
+                "e.g. gain_error = 0.01 for a reading 1 % high",
+            ));
+        }
+        if !s.offset.is_finite() {
+            return Err(FieldError::new(
+                format!("{path}.offset"),
+                format!("the offset must be a finite number, got {}", s.offset),
+                "give the offset in the channel's unit, 0 for none",
+            ));
+        }
+        Ok(Self::with(measurand, s.gain_error, s.offset, lowpass))
+    }
+
+    /// A transducer of `measurand` with the relative gain error `gain_error` (above -1),
+    /// the offset `offset` (in the channel's unit) and the low-pass `lowpass` (none:
+    /// ideal).
+    pub fn with(
+        measurand: Measurand,
+        gain_error: f64,
+        offset: f64,
+        lowpass: Option<Lowpass>,
+    ) -> Self {
+        Self {
+            measurand,
+            gain: 1.0 + gain_error,
+            offset,
+            lowpass,
+        }
+    }
+
+    /// What it reads.
+    pub fn measurand(&self) -> Measurand {
+        self.measurand
+    }
+
+    /// The reading of the snapshot `s`; `start`: the first sample, on which the low-pass
+    /// settles.
+    #[inline]
+    pub fn sample(&mut self, s: &Snapshot, start: bool) -> f64 {
+        let x = self.measurand.read(s);
+        let x = match &mut self.lowpass {
+            Some(l) => {
+                if start {
+                    l.settle(x);
+                }
+                l.step(x)
+            }
+            None => x,
+        };
+        // An exact transducer passes the value as it is (x * 1 + 0 would turn -0 into +0).
+        if self.gain == 1.0 && self.offset == 0.0 {
+            x
+        } else {
+            self.gain * x + self.offset
+        }
+    }
+}
+
 /// One accelerometer, built for a gear set and a solver step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Accelerometer {
@@ -334,7 +568,7 @@ impl Encoder {
     /// The encoder of `s` (which must have passed [`Config::check`]).
     pub fn new(s: &Sensor) -> Self {
         Self::with(
-            s.shaft as usize,
+            s.rotor() as usize,
             s.lines_per_rev,
             s.clock_hz.0.filter(|&f| f > 0.0),
         )
@@ -437,6 +671,7 @@ const MAX_EDGES_PER_STEP: f64 = 65_536.0;
 enum Probe {
     Accelerometer(Accelerometer),
     Encoder(Encoder),
+    Transducer(Transducer),
 }
 
 /// The configured sensors of a run and their transducer states.
@@ -467,6 +702,11 @@ impl Sensors {
                         .map_err(SystemError::Sensor)
                 }
                 SensorKind::Encoder => Ok(Probe::Encoder(Encoder::new(s))),
+                SensorKind::Current | SensorKind::Voltage | SensorKind::Torque => {
+                    Transducer::new(s, h, &format!("sensors.{i}"))
+                        .map(Probe::Transducer)
+                        .map_err(SystemError::Sensor)
+                }
             })
             .collect::<Result<_, _>>()?;
         Ok(Self {
@@ -481,7 +721,8 @@ impl Sensors {
     }
 
     /// Sample every sensor at the snapshot `s` (one solver grid point after the other)
-    /// into `s.sensors`, in mV (accelerometers) or rpm (encoders).
+    /// into `s.sensors`, in mV (accelerometers), rpm (encoders), A, V or N m (current,
+    /// voltage and torque sensors).
     pub fn sample(&mut self, s: &mut Snapshot) {
         if s.sensors.len() != self.list.len() {
             s.sensors.resize(self.list.len(), 0.0);
@@ -497,6 +738,10 @@ impl Sensors {
                         e.start(s.time, s.angles[j], s.speeds[j]);
                     }
                     s.sensors[k] = e.advance(s.time, s.angles[j]) * RPM_PER_RAD_S;
+                    continue;
+                }
+                Probe::Transducer(t) => {
+                    s.sensors[k] = t.sample(s, start);
                     continue;
                 }
             };

@@ -983,11 +983,13 @@ mod anti_alias {
 mod sensors {
     use super::short;
     use epicycle_params::{
-        Clock, Config, EncoderShaft, PathWindow, Resonance, Sensor, SensorDirection, SensorKind,
+        Bandwidth, Clock, Config, EncoderShaft, PathWindow, Phase, Resonance, Sensor,
+        SensorDirection, SensorKind, SensorShaft, TorqueShaft,
     };
     use epicycle_system::SystemError;
     use epicycle_system::sensors::{
-        Accelerometer, Encoder, Resonator, Window, resonance_magnitude,
+        Accelerometer, Encoder, Lowpass, Measurand, Resonator, Transducer, Window,
+        lowpass_magnitude, resonance_magnitude,
     };
     use epicycle_system::simulate;
     use std::f64::consts::PI;
@@ -1007,9 +1009,14 @@ mod sensors {
             resonance_hz: Resonance(None),
             damping_ratio: 0.02,
             sensitivity_mv_per_g: 100.0,
-            shaft: EncoderShaft::Motor,
+            shaft: None,
             lines_per_rev: 1024,
             clock_hz: Clock(Some(80e6)),
+            phase: None,
+            line: None,
+            gain_error: 0.0,
+            offset: 0.0,
+            bandwidth_hz: Bandwidth(None),
         }
     }
 
@@ -1367,7 +1374,7 @@ mod sensors {
         Sensor {
             kind: SensorKind::Encoder,
             angle_deg: None,
-            shaft,
+            shaft: Some(SensorShaft::Rotor(shaft)),
             clock_hz: Clock(clock),
             ..sensor(name, 0.0)
         }
@@ -1596,6 +1603,8 @@ mod sensors {
                 sensor("acc", 10.0),
                 far,
                 encoder("enc", EncoderShaft::Motor, Some(80e6)),
+                transducer("i_sense", SensorKind::Current, 0.01, 0.02, Some(20e3)),
+                transducer("t_sense", SensorKind::Torque, 0.0, 0.0, None),
             ],
             ..Config::default()
         };
@@ -1614,8 +1623,10 @@ mod sensors {
                 snap.gear.ring_acceleration = (0.1, (1e-2 * i as f64).sin());
                 snap.time = i as f64 / 102_400.0;
                 snap.angles[0] = 125.0 * snap.time;
+                snap.drive.i_abc[0] = (300.0 * snap.time).sin();
+                snap.shaft_motor_sun = 50.0 + snap.time;
                 sensors.sample(&mut snap);
-                sum += snap.sensors[0] + snap.sensors[1] + snap.sensors[2];
+                sum += snap.sensors.iter().sum::<f64>();
             }
             sum
         });
@@ -1647,6 +1658,297 @@ mod sensors {
                 assert!(e.rule.contains("Nyquist"), "{}", e.rule);
             }
             other => panic!("expected a sensor error, got {other:?}"),
+        }
+        // A bandwidth at or above the grid's Nyquist frequency (51.2 kHz at the default
+        // step): refused by the run, naming the field.
+        for (kind, f) in [
+            (SensorKind::Current, 51_200.0),
+            (SensorKind::Voltage, 80_000.0),
+        ] {
+            let cfg = Config {
+                sensors: vec![
+                    transducer("ok", SensorKind::Torque, 0.0, 0.0, Some(10e3)),
+                    transducer("fast", kind, 0.0, 0.0, Some(f)),
+                ],
+                ..Config::default()
+            };
+            match simulate(&cfg, &s, &mut |_| true) {
+                Err(SystemError::Sensor(e)) => {
+                    assert_eq!(e.path, "sensors.1.bandwidth_hz", "{f}");
+                    assert!(e.rule.contains("Nyquist"), "{}", e.rule);
+                }
+                other => panic!("{f}: expected a sensor error, got {other:?}"),
+            }
+        }
+        // One that is not positive: refused by the parameter checks the run makes, and
+        // by the transducer itself where it is built without them.
+        for f in [-10.0, 0.0, f64::NAN] {
+            let cfg = Config {
+                sensors: vec![
+                    transducer("ok", SensorKind::Torque, 0.0, 0.0, Some(10e3)),
+                    transducer("bad", SensorKind::Torque, 0.0, 0.0, Some(f)),
+                ],
+                ..Config::default()
+            };
+            let e = simulate(&cfg, &s, &mut |_| true).unwrap_err();
+            assert!(e.to_string().contains("sensors.1.bandwidth_hz"), "{f}: {e}");
+            let e = Transducer::new(&cfg.sensors[1], 1.0 / 102_400.0, "sensors.1").unwrap_err();
+            assert_eq!(e.path, "sensors.1.bandwidth_hz", "{f}");
+        }
+        let mut bad = transducer("bad", SensorKind::Current, -1.0, 0.0, None);
+        let e = Transducer::new(&bad, 1.0 / 102_400.0, "sensors.0").unwrap_err();
+        assert_eq!(e.path, "sensors.0.gain_error");
+        bad.gain_error = 0.0;
+        bad.offset = f64::INFINITY;
+        let e = Transducer::new(&bad, 1.0 / 102_400.0, "sensors.0").unwrap_err();
+        assert_eq!(e.path, "sensors.0.offset");
+    }
+
+    /// A current, voltage or torque sensor of `kind` with the gain error `g`, the offset
+    /// `o` and the bandwidth `f_c` [Hz] (none: ideal), on its kind's default phase, line
+    /// voltage or shaft.
+    fn transducer(name: &str, kind: SensorKind, g: f64, o: f64, f_c: Option<f64>) -> Sensor {
+        Sensor {
+            kind,
+            angle_deg: None,
+            gain_error: g,
+            offset: o,
+            bandwidth_hz: Bandwidth(f_c),
+            ..sensor(name, 0.0)
+        }
+    }
+
+    /// Amplitude and phase [rad] of the sine at `f` [Hz] in `y` (sampled every `h`,
+    /// starting at t = 0 of the input sin(2 pi f t)), by projection on sin and cos over a
+    /// whole number of periods.
+    fn sine_fit(y: &[f64], f: f64, h: f64, from: usize) -> (f64, f64) {
+        let (mut ss, mut sc) = (0.0, 0.0);
+        for (j, v) in y.iter().enumerate().skip(from) {
+            let (sn, cs) = (2.0 * PI * f * j as f64 * h).sin_cos();
+            ss += v * sn;
+            sc += v * cs;
+        }
+        let n = (y.len() - from) as f64;
+        (2.0 * ss.hypot(sc) / n, sc.atan2(ss))
+    }
+
+    /// The bandwidth's first-order low-pass on the grid: unit gain at DC, 1 / sqrt 2 and
+    /// -45 deg at f_c, the measured gain of sines through the stepped filter equal to its
+    /// frequency response, which is the analog |H| = 1 / sqrt(1 + (f / f_c)^2) at the
+    /// prewarped frequency f_c tan(pi f h) / tan(pi f_c h).
+    #[test]
+    fn the_bandwidth_is_a_first_order_lowpass() {
+        let h = 1.0 / 102_400.0;
+        for f_c in [2_000.0, 20_000.0] {
+            let l = Lowpass::new(f_c, h);
+            assert!((l.magnitude(0.0, h) - 1.0).abs() < 1e-14);
+            assert!((l.magnitude(f_c, h) - 0.5f64.sqrt()).abs() < 1e-12);
+            let mut worst = 0.0f64;
+            for f in [
+                100.0, 400.0, 1_000.0, 2_000.0, 5_000.0, 10_000.0, 20_000.0, 40_000.0,
+            ] {
+                let mut s = Lowpass::new(f_c, h);
+                s.settle(0.0);
+                // 0.1 s to settle (the time constant is 80 us at 2 kHz), then 1 s: a
+                // whole number of periods of every integer frequency.
+                let y: Vec<f64> = (0..112_640)
+                    .map(|j| s.step((2.0 * PI * f * j as f64 * h).sin()))
+                    .collect();
+                let (amp, phase) = sine_fit(&y, f, h, 10_240);
+                let discrete = l.magnitude(f, h);
+                let warped = f_c * (PI * f * h).tan() / (PI * f_c * h).tan();
+                let analog = lowpass_magnitude(f, f_c);
+                eprintln!(
+                    "low-pass f_c {f_c} Hz at {f} Hz: measured {amp:.6}, discrete {discrete:.6}, analog {analog:.6} ({:+.3} %), phase {:.3} deg",
+                    100.0 * (amp / analog - 1.0),
+                    phase.to_degrees()
+                );
+                assert!(
+                    (amp / discrete - 1.0).abs() < 1e-9,
+                    "{f}: {amp} against {discrete}"
+                );
+                assert!((discrete / lowpass_magnitude(warped, f_c) - 1.0).abs() < 1e-12);
+                // The analog phase -atan(f / f_c) at the prewarped frequency.
+                let expected = -(warped / f_c).atan();
+                assert!(
+                    (phase - expected).abs() < 1e-9,
+                    "{f}: {phase} against {expected}"
+                );
+                if f <= 5_120.0 {
+                    worst = worst.max((amp / analog - 1.0).abs());
+                }
+                if f == f_c {
+                    assert!((amp - 0.5f64.sqrt()).abs() < 1e-9, "{amp}");
+                    assert!((phase + PI / 4.0).abs() < 1e-9, "{phase}");
+                }
+            }
+            eprintln!(
+                "low-pass f_c {f_c} Hz: largest gain error against the analog one to 5.12 kHz {worst:.3e}"
+            );
+            assert!(worst < 0.01, "{worst}");
+        }
+        // Settled on a constant, it stays there.
+        let mut c = Lowpass::new(20_000.0, h);
+        c.settle(3.0);
+        assert!((0..100).all(|_| (c.step(3.0) - 3.0).abs() < 1e-14));
+    }
+
+    /// Gain error and offset: y = (1 + g) x + o of the sample, to the bit, without and
+    /// after the low-pass; an ideal transducer returns its input as it is.
+    #[test]
+    fn the_gain_error_and_offset_are_applied_exactly() {
+        use epicycle_system::system::Snapshot;
+        let mut snap = Snapshot::default();
+        let (g, o) = (0.013, -0.25);
+        let h = 1.0 / 102_400.0;
+        let mut exact = Transducer::with(Measurand::PhaseCurrent(1), 0.0, 0.0, None);
+        let mut off = Transducer::with(Measurand::PhaseCurrent(1), g, o, None);
+        let mut filtered = Transducer::with(
+            Measurand::ShaftCarrierLoad,
+            g,
+            o,
+            Some(Lowpass::new(3e3, h)),
+        );
+        let mut reference = Lowpass::new(3e3, h);
+        for j in 0..1000 {
+            let x = 12.0 * (0.37 * j as f64).sin() - 1.0;
+            snap.drive.i_abc = [f64::NAN, x, f64::NAN];
+            snap.shaft_carrier_load = 3.0 * x;
+            assert_eq!(exact.sample(&snap, j == 0).to_bits(), x.to_bits());
+            assert_eq!(
+                off.sample(&snap, j == 0).to_bits(),
+                ((1.0 + g) * x + o).to_bits()
+            );
+            if j == 0 {
+                reference.settle(3.0 * x);
+            }
+            let l = reference.step(3.0 * x);
+            assert_eq!(
+                filtered.sample(&snap, j == 0).to_bits(),
+                ((1.0 + g) * l + o).to_bits()
+            );
+        }
+        snap.drive.i_abc[1] = -0.0;
+        assert_eq!(exact.sample(&snap, false).to_bits(), (-0.0f64).to_bits());
+    }
+
+    /// In a run: ideal current, voltage and torque sensors record the table's channels
+    /// to the bit; with a gain error and an offset, the affine map of them (through the
+    /// decimation filter, to rounding); with a bandwidth, the channel within the
+    /// low-pass's attenuation of the signal; the table's channels untouched.
+    #[test]
+    fn current_voltage_and_torque_sensors_in_a_run_read_their_signals() {
+        let s = short("steady-1200", 0.05);
+        let plain = simulate(&Config::default(), &s, &mut |_| true).unwrap();
+        let on = |mut t: Sensor, phase: Option<Phase>, shaft: Option<TorqueShaft>| {
+            t.phase = phase;
+            t.shaft = shaft.map(SensorShaft::Shaft);
+            t
+        };
+        let cur = SensorKind::Current;
+        let cfg = Config {
+            sensors: vec![
+                on(
+                    transducer("cs_a", cur, 0.0, 0.0, None),
+                    Some(Phase::A),
+                    None,
+                ),
+                on(
+                    transducer("cs_b", cur, 0.0, 0.0, None),
+                    Some(Phase::B),
+                    None,
+                ),
+                on(
+                    transducer("cs_c", cur, 0.0, 0.0, None),
+                    Some(Phase::C),
+                    None,
+                ),
+                transducer("vs_ab", SensorKind::Voltage, 0.0, 0.0, None),
+                transducer("ts_in", SensorKind::Torque, 0.0, 0.0, None),
+                on(
+                    transducer("ts_out", SensorKind::Torque, 0.0, 0.0, None),
+                    None,
+                    Some(TorqueShaft::CarrierLoad),
+                ),
+                transducer("cs_err", cur, 0.01, 0.05, None),
+                on(
+                    transducer("ts_err", SensorKind::Torque, -0.02, 0.3, None),
+                    None,
+                    Some(TorqueShaft::CarrierLoad),
+                ),
+                transducer("cs_bw", cur, 0.0, 0.0, Some(20e3)),
+                transducer("ts_bw", SensorKind::Torque, 0.0, 0.0, Some(2e3)),
+            ],
+            ..Config::default()
+        };
+        let rec = simulate(&cfg, &s, &mut |_| true).unwrap();
+        assert_eq!(rec.channels.len(), plain.channels.len() + cfg.sensors.len());
+        assert_eq!(rec.channels[..plain.channels.len()], plain.channels[..]);
+        assert_eq!(rec.data[..plain.data.len()], plain.data[..]);
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for (sensor, signal, unit) in [
+            ("cs_a", "i_a", "A"),
+            ("cs_b", "i_b", "A"),
+            ("cs_c", "i_c", "A"),
+            ("vs_ab", "v_ab", "V"),
+            ("ts_in", "shaft_torque_motor_sun", "N m"),
+            ("ts_out", "shaft_torque_carrier_load", "N m"),
+        ] {
+            let c = rec.channels.iter().find(|c| c.name == sensor).unwrap();
+            assert_eq!(c.unit, unit);
+            assert!(c.description.ends_with(", ideal"), "{}", c.description);
+            let (x, y) = (rec.channel(sensor).unwrap(), rec.channel(signal).unwrap());
+            assert!(x.len() > 600, "{}", x.len());
+            assert_eq!(bits(x), bits(y), "{sensor} against {signal}");
+        }
+        for (sensor, signal, g, o) in [
+            ("cs_err", "i_a", 0.01, 0.05),
+            ("ts_err", "shaft_torque_carrier_load", -0.02, 0.3),
+        ] {
+            let (x, y) = (rec.channel(sensor).unwrap(), rec.channel(signal).unwrap());
+            let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let worst = x
+                .iter()
+                .zip(y)
+                .map(|(x, y)| (x - ((1.0 + g) * y + o)).abs())
+                .fold(0.0f64, f64::max);
+            eprintln!(
+                "{sensor}: largest deviation from (1 + g) {signal} + o {worst:.2e} (signal up to {scale:.3})"
+            );
+            assert!(worst < 1e-12 * scale.max(1.0), "{sensor}: {worst}");
+        }
+        let d = &rec
+            .channels
+            .iter()
+            .find(|c| c.name == "cs_err")
+            .unwrap()
+            .description;
+        assert_eq!(
+            d,
+            "current sensor on phase a, gain error 1 %, offset 0.05 A"
+        );
+        let d = &rec
+            .channels
+            .iter()
+            .find(|c| c.name == "cs_bw")
+            .unwrap()
+            .description;
+        assert_eq!(d, "current sensor on phase a, bandwidth 20 kHz");
+        // With a bandwidth: the channel follows the signal within what the low-pass takes
+        // from it (its content is at the supply frequency and the mesh's, well below f_c).
+        for (sensor, signal) in [("cs_bw", "i_a"), ("ts_bw", "shaft_torque_motor_sun")] {
+            let (x, y) = (rec.channel(sensor).unwrap(), rec.channel(signal).unwrap());
+            let rms = |v: &mut dyn Iterator<Item = f64>| {
+                let (s, n) = v.fold((0.0, 0usize), |(s, n), e| (s + e * e, n + 1));
+                (s / n as f64).sqrt()
+            };
+            let diff = rms(&mut x.iter().zip(y).map(|(x, y)| x - y));
+            let size = rms(&mut y.iter().copied());
+            eprintln!("{sensor}: rms of the difference to {signal} {diff:.3e} of rms {size:.3}");
+            assert!(
+                diff > 0.0 && diff < 0.02 * size,
+                "{sensor}: {diff} against {size}"
+            );
         }
     }
 }
