@@ -136,9 +136,13 @@ def test_scenarios_and_templates(tmp_path):
     assert {c["name"] for c in epicycle.channels(4)} >= {"i_a", "sun_mesh_force_4"}
     cfg = epicycle.Config.from_toml(
         '[[sensors]]\nname = "acc_top"\nkind = "accelerometer"\nangle_deg = 90.0\n'
+        '[[sensors]]\nname = "i_sense"\nkind = "current"\nphase = "b"\nbandwidth_hz = 20e3\n'
+        '[[sensors]]\nname = "t_in"\nkind = "torque"\nshaft = "motor-sun"\n'
     )
     listed = {c["name"]: c for c in epicycle.channels(config=cfg)}
     assert listed["acc_top"]["unit"] == "mV" and "sun_mesh_force_3" in listed
+    assert listed["i_sense"]["unit"] == "A" and "phase b" in listed["i_sense"]["description"]
+    assert listed["t_in"]["unit"] == "N m"
 
 
 def test_params_are_the_default_tree_with_units_in_the_keys():
