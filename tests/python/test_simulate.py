@@ -93,7 +93,8 @@ def test_channels_duration_and_progress(tmp_path):
         channels=["i_a", "motor_speed_rpm"],
         progress=seen.append,
     )
-    assert sorted(run.signals) == ["i_a", "motor_speed_rpm"]
+    # The chosen channels, then every sensor of the parameters (the built-in two).
+    assert list(run.signals) == ["i_a", "motor_speed_rpm", "acc_top", "enc_motor"]
     assert seen == sorted(seen) and seen[-1] == pytest.approx(0.55, abs=0.01)
 
 
@@ -112,7 +113,8 @@ def test_to_pandas():
     run = epicycle.simulate("steady-600", duration=0.2, record_from=0.0, channels=["i_a", "i_b"])
     df = run.to_pandas()
     assert isinstance(df, pd.DataFrame)
-    assert list(df.columns) == ["i_a", "i_b"] and df.index.name == "time_s"
+    assert list(df.columns) == ["i_a", "i_b", "acc_top", "enc_motor"]
+    assert df.index.name == "time_s"
     assert np.array_equal(df["i_a"].to_numpy(), run["i_a"])
 
 
