@@ -9,6 +9,8 @@
 //! "alias-free bandwidth"). It is applied centred on each output instant (zero phase), with
 //! the first and last input values repeated at the ends of the run.
 
+use epicycle_gear::trig::F64x2;
+
 /// Modified Bessel function I0 (series), for the Kaiser window.
 fn bessel_i0(x: f64) -> f64 {
     let (mut sum, mut term) = (1.0, 1.0);
@@ -69,6 +71,8 @@ pub fn anti_alias_taps(factor: usize, atten_db: f64) -> Vec<f64> {
 #[derive(Debug, Clone)]
 pub struct Decimator {
     taps: Vec<f64>,
+    /// The whole blocks of eight of the taps' folded half, as aligned pairs.
+    taps_v: Vec<[F64x2; 4]>,
     factor: usize,
     channels: usize,
     /// Channel c's history at `ring[c * 2 len ..][.. 2 len]`: sample r at r mod len and at
@@ -84,13 +88,14 @@ pub struct Decimator {
     next_out: usize,
     /// One output row.
     acc: Vec<f64>,
-    /// Channels sampled at the output instants instead of filtered (empty: none).
-    direct: Vec<bool>,
+    /// The channels filtered, in order, and those sampled at the output instants instead.
+    filtered: Vec<usize>,
+    direct: Vec<usize>,
 }
 
-/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums (the compiler keeps them in
-/// vector registers and does not reorder a floating-point sum by itself).
-#[inline]
+/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums, written plainly: the order of
+/// the operations [`folded_dot_aligned`] keeps (what its test checks it against).
+#[cfg(test)]
 fn folded_dot(w: &[f64], a: &[f64], b: &[f64], w_h: f64, c: f64) -> f64 {
     let mut acc = [0.0f64; 8];
     let (cw, ca, cb) = (w.chunks_exact(8), a.chunks_exact(8), b.chunks_exact(8));
@@ -107,6 +112,57 @@ fn folded_dot(w: &[f64], a: &[f64], b: &[f64], w_h: f64, c: f64) -> f64 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
+/// `v` as blocks of eight and the rest.
+#[inline(always)]
+fn blocks(v: &[f64]) -> (impl Iterator<Item = &[f64; 8]>, &[f64]) {
+    let c = v.chunks_exact(8);
+    let rest = c.remainder();
+    (
+        c.map(|b| -> &[f64; 8] { b.try_into().expect("eight") }),
+        rest,
+    )
+}
+
+/// The taps' whole blocks of eight as aligned pairs, for [`folded_dot_aligned`].
+fn aligned_blocks(w: &[f64]) -> Vec<[F64x2; 4]> {
+    blocks(w)
+        .0
+        .map(|b| std::array::from_fn(|k| F64x2::new(b[2 * k], b[2 * k + 1])))
+        .collect()
+}
+
+/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums (a floating-point sum is not
+/// reordered by the compiler, so the partial sums are what lets it vectorise), the taps
+/// of the whole blocks of eight given as aligned pairs `wv` and the rest as `rw`. Aligned,
+/// the taps are multiplied straight from memory (SSE2 does that only for aligned
+/// operands): four loads and registers fewer per block than with the taps as a slice.
+/// Lane l of `acc[k]` holds partial sum 2 k + l.
+#[inline]
+fn folded_dot_aligned(
+    wv: &[[F64x2; 4]],
+    rw: &[f64],
+    a: &[f64],
+    b: &[f64],
+    w_h: f64,
+    c: f64,
+) -> f64 {
+    let (ca, ra) = blocks(a);
+    let (cb, rb) = blocks(b);
+    let mut acc = [F64x2::splat(0.0); 4];
+    let pair = |v: &[f64; 8], k: usize| F64x2::load(&[v[2 * k], v[2 * k + 1]]);
+    for ((w, a), b) in wv.iter().zip(ca).zip(cb) {
+        for k in 0..4 {
+            acc[k] = acc[k] + w[k] * (pair(a, k) + pair(b, k));
+        }
+    }
+    let mut tail = w_h * c;
+    for ((w, a), b) in rw.iter().zip(ra).zip(rb) {
+        tail += w * (a + b);
+    }
+    let (s04_15, s26_37) = (acc[0] + acc[2], acc[1] + acc[3]);
+    (s04_15.lo() + s04_15.hi()) + (s26_37.lo() + s26_37.hi()) + tail
+}
+
 impl Decimator {
     /// A decimator by `factor` (1: pass-through) for rows of `channels` values.
     pub fn new(factor: usize, channels: usize) -> Self {
@@ -116,8 +172,10 @@ impl Decimator {
             anti_alias_taps(factor, 90.0)
         };
         let len = taps.len();
+        let taps_v = aligned_blocks(&taps[..(len - 1) / 2]);
         Self {
             taps,
+            taps_v,
             factor: factor.max(1),
             channels,
             ring: vec![0.0; 2 * len * channels],
@@ -126,6 +184,7 @@ impl Decimator {
             real: 0,
             next_out: 0,
             acc: vec![0.0; channels],
+            filtered: (0..channels).collect(),
             direct: Vec::new(),
         }
     }
@@ -133,10 +192,10 @@ impl Decimator {
     /// Take `channel` out of the anti-alias filter: its output is its input at the
     /// output instant (the centre of the window), as a counter's held reading is sampled.
     pub fn set_direct(&mut self, channel: usize) {
-        if self.direct.is_empty() {
-            self.direct = vec![false; self.channels];
+        self.filtered.retain(|&c| c != channel);
+        if !self.direct.contains(&channel) {
+            self.direct.push(channel);
         }
-        self.direct[channel] = true;
     }
 
     /// Half length of the filter: the delay in input samples of a causal application.
@@ -159,14 +218,16 @@ impl Decimator {
         let rfirst = len - 1 - (self.pushed - 1) % len;
         let h = self.half();
         let (w, w_h) = (&self.taps[..h], self.taps[h]);
-        for (c, o) in self.acc.iter_mut().enumerate() {
-            let fw = &self.ring[c * 2 * len + first..][..h + 1];
-            let rv = &self.rev[c * 2 * len + rfirst..][..h];
-            *o = if self.direct.get(c) == Some(&true) {
-                fw[h]
-            } else {
-                folded_dot(w, &fw[..h], rv, w_h, fw[h])
-            };
+        let rw = &w[8 * self.taps_v.len()..];
+        let (ring, rev, acc) = (&self.ring, &self.rev, &mut self.acc);
+        let fw = |c: usize| &ring[c * 2 * len + first..][..h + 1];
+        let rv = |c: usize| &rev[c * 2 * len + rfirst..][..h];
+        for &c in &self.filtered {
+            let f = fw(c);
+            acc[c] = folded_dot_aligned(&self.taps_v, rw, &f[..h], rv(c), w_h, f[h]);
+        }
+        for &c in &self.direct {
+            acc[c] = fw(c)[h];
         }
         sink(&self.acc);
         self.next_out += 1;
@@ -288,6 +349,23 @@ mod tests {
                 "alias at {j}: {}",
                 out[2 * j + 1]
             );
+        }
+    }
+
+    /// The aligned form gives the plain form's result to the bit, for every length of
+    /// the taps' folded half (whole blocks of eight and a remainder).
+    #[test]
+    fn aligned_taps_give_the_plain_result() {
+        for n in [0, 1, 7, 8, 9, 114, 115] {
+            let v = |k: usize| -> Vec<f64> {
+                (0..n)
+                    .map(|i| ((i * 13 + k * 7) as f64 * 0.41).sin() * (1.0 + k as f64))
+                    .collect()
+            };
+            let (w, a, b) = (v(0), v(1), v(2));
+            let wv = aligned_blocks(&w);
+            let got = folded_dot_aligned(&wv, &w[8 * wv.len()..], &a, &b, 0.3, 1.7);
+            assert_eq!(got.to_bits(), folded_dot(&w, &a, &b, 0.3, 1.7).to_bits());
         }
     }
 
