@@ -32,6 +32,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod analog;
+pub mod angle;
 pub mod channels;
 pub mod multirate;
 pub mod output;

@@ -73,9 +73,10 @@ pub enum Window {
     },
 }
 
-/// `d` wrapped into [-pi, pi).
+/// `d` wrapped into [-pi, pi): (d + pi).rem_euclid(2 pi) - pi, the remainder without
+/// its function call ([`crate::angle::rem_tau`]).
 fn wrap(d: f64) -> f64 {
-    (d + PI).rem_euclid(2.0 * PI) - PI
+    crate::angle::rem_tau(d + PI) - PI
 }
 
 impl Window {
