@@ -38,6 +38,7 @@
 
 use epicycle_drive::DriveOutputs;
 use epicycle_drive::motor::phase_currents;
+use epicycle_gear::trig::F64x2;
 use std::cell::Cell;
 use std::f64::consts::PI;
 
@@ -160,6 +161,17 @@ pub struct Analog {
     rq: [C; MODES],
     /// phi3(p dt) = sum_n poly[n] dt^n, poly[n] = p^n / (n + 3)!, per mode.
     poly: [[C; PHI_TERMS]; MODES],
+    /// The same, real and imaginary parts, the two modes in the two lanes.
+    poly_lanes: [(F64x2, F64x2); PHI_TERMS],
+}
+
+/// The constants of the step are formed with the two modes in the two lanes of a vector.
+const _: () = assert!(MODES == 2);
+
+/// (a_re + i a_im)(b_re + i b_im) lane by lane, as [`C::mul`] forms it.
+#[inline(always)]
+fn mul_lanes(a: (F64x2, F64x2), b: (F64x2, F64x2)) -> (F64x2, F64x2) {
+    (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0)
 }
 
 impl Analog {
@@ -189,6 +201,10 @@ impl Analog {
             }
             C::new(wn, 0.0).div(d)
         });
+        let poly_lanes = std::array::from_fn(|n| {
+            let (a, b): (&[C; PHI_TERMS], &[C; PHI_TERMS]) = (&poly[0], &poly[1]);
+            (F64x2::new(a[n].re, b[n].re), F64x2::new(a[n].im, b[n].im))
+        });
         Self {
             fc,
             p,
@@ -199,6 +215,7 @@ impl Analog {
             coef: [[C::new(0.0, 0.0); 3]; MODES],
             rq: [C::new(0.0, 0.0); MODES],
             poly,
+            poly_lanes,
         }
     }
 
@@ -253,30 +270,85 @@ impl Analog {
     #[inline]
     fn coefficients(&mut self, dt: f64) {
         self.dt = dt;
+        let q: [C; MODES] = std::array::from_fn(|k| self.p[k].scale(dt));
+        if q.iter().all(|q| q.re * q.re + q.im * q.im <= 1.0) {
+            self.series_coefficients(dt, q);
+            return;
+        }
+        for (k, q) in q.into_iter().enumerate() {
+            (self.rq[k], self.coef[k]) = self.mode_coefficients(k, q, dt);
+        }
+    }
+
+    /// The constants of mode `k` with q = p_k dt, one mode at a time: e^q and the
+    /// weights of the start, midpoint and end inputs.
+    fn mode_coefficients(&self, k: usize, q: C, dt: f64) -> (C, [C; 3]) {
         let one = C::new(1.0, 0.0);
-        for k in 0..MODES {
-            let q = self.p[k].scale(dt);
-            let (phi1, phi2, phi3) = if q.re * q.re + q.im * q.im <= 1.0 {
-                let c = &self.poly[k];
-                let mut f = c[PHI_TERMS - 1];
-                for n in (0..PHI_TERMS - 1).rev() {
-                    f = C::new(f.re * dt + c[n].re, f.im * dt + c[n].im);
-                }
-                let phi2 = q.mul(f).add(C::new(0.5, 0.0));
-                (q.mul(phi2).add(one), phi2, f)
-            } else {
-                let (sn, cs) = q.im.sin_cos();
-                let e = C::new(cs, sn).scale(q.re.exp());
-                let phi1 = e.sub(one).div(q);
-                let phi2 = phi1.sub(one).div(q);
-                (phi1, phi2, phi2.sub(C::new(0.5, 0.0)).div(q))
-            };
-            self.rq[k] = q.mul(phi1).add(one);
-            self.coef[k] = [
+        let (phi1, phi2, phi3) = if q.re * q.re + q.im * q.im <= 1.0 {
+            let c = &self.poly[k];
+            let mut f = c[PHI_TERMS - 1];
+            for n in (0..PHI_TERMS - 1).rev() {
+                f = C::new(f.re * dt + c[n].re, f.im * dt + c[n].im);
+            }
+            let phi2 = q.mul(f).add(C::new(0.5, 0.0));
+            (q.mul(phi2).add(one), phi2, f)
+        } else {
+            let (sn, cs) = q.im.sin_cos();
+            let e = C::new(cs, sn).scale(q.re.exp());
+            let phi1 = e.sub(one).div(q);
+            let phi2 = phi1.sub(one).div(q);
+            (phi1, phi2, phi2.sub(C::new(0.5, 0.0)).div(q))
+        };
+        (
+            q.mul(phi1).add(one),
+            [
                 phi1.sub(phi2.scale(3.0)).add(phi3.scale(4.0)).scale(dt),
                 phi2.scale(4.0).sub(phi3.scale(8.0)).scale(dt),
                 phi3.scale(4.0).sub(phi2).scale(dt),
-            ];
+            ],
+        )
+    }
+
+    /// [`Analog::mode_coefficients`] by the series for both modes at once, in the lanes
+    /// of a vector: per lane the same operations in the same order (the same constants
+    /// to the bit), with half the arithmetic instructions.
+    #[inline]
+    fn series_coefficients(&mut self, dt: f64, q: [C; MODES]) {
+        let q = (F64x2::new(q[0].re, q[1].re), F64x2::new(q[0].im, q[1].im));
+        let dtv = F64x2::splat(dt);
+        let c = &self.poly_lanes;
+        let mut f = c[PHI_TERMS - 1];
+        for n in (0..PHI_TERMS - 1).rev() {
+            f = (f.0 * dtv + c[n].0, f.1 * dtv + c[n].1);
+        }
+        let (half, one, zero) = (F64x2::splat(0.5), F64x2::splat(1.0), F64x2::splat(0.0));
+        let (three, four, eight) = (F64x2::splat(3.0), F64x2::splat(4.0), F64x2::splat(8.0));
+        let m = mul_lanes(q, f);
+        let phi2 = (m.0 + half, m.1 + zero);
+        let m = mul_lanes(q, phi2);
+        let phi1 = (m.0 + one, m.1 + zero);
+        let phi3 = f;
+        let m = mul_lanes(q, phi1);
+        let rq = (m.0 + one, m.1 + zero);
+        let part = |g: &dyn Fn(F64x2, F64x2, F64x2) -> F64x2| {
+            (
+                g(phi1.0, phi2.0, phi3.0) * dtv,
+                g(phi1.1, phi2.1, phi3.1) * dtv,
+            )
+        };
+        let a0 = part(&|p1, p2, p3| p1 - p2 * three + p3 * four);
+        let a1 = part(&|_, p2, p3| p2 * four - p3 * eight);
+        let a2 = part(&|_, p2, p3| p3 * four - p2);
+        let lane = |v: (F64x2, F64x2), k: usize| {
+            if k == 0 {
+                C::new(v.0.lo(), v.1.lo())
+            } else {
+                C::new(v.0.hi(), v.1.hi())
+            }
+        };
+        for k in 0..MODES {
+            self.rq[k] = lane(rq, k);
+            self.coef[k] = [lane(a0, k), lane(a1, k), lane(a2, k)];
         }
     }
 
@@ -319,6 +391,26 @@ impl Analog {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both modes' constants at once give each mode's own, to the bit, over the sub-step
+    /// lengths the series takes (|p dt| <= 1).
+    #[test]
+    fn constants_in_lanes_equal_those_of_one_mode() {
+        let mut a = Analog::new(12_800.0);
+        let limit = 1.0 / (2.0 * PI * 12_800.0);
+        for j in 0..=1000 {
+            let dt = limit * j as f64 / 1000.0;
+            a.coefficients(dt);
+            for k in 0..MODES {
+                let (rq, coef) = a.mode_coefficients(k, a.p[k].scale(dt), dt);
+                let bits = |c: C| (c.re.to_bits(), c.im.to_bits());
+                assert_eq!(bits(a.rq[k]), bits(rq), "dt {dt}, mode {k}");
+                for (x, y) in a.coef[k].iter().zip(coef) {
+                    assert_eq!(bits(*x), bits(y), "dt {dt}, mode {k}");
+                }
+            }
+        }
+    }
 
     /// The step equals the exact solution for an input quadratic over each step (a fine
     /// RK4 of the modal equations as the reference), for short and long steps, and a
