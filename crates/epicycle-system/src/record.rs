@@ -60,14 +60,21 @@ pub fn anti_alias_taps(factor: usize, atten_db: f64) -> Vec<f64> {
     h
 }
 
+/// Samples a channel's history holds beyond the filter's window: the window's last
+/// `len - 1` samples are moved to the front once per `SLACK` samples.
+const SLACK: usize = 512;
+
 /// Zero-phase FIR decimator over rows of `channels` values.
 ///
-/// Each channel keeps its last `taps.len()` samples twice, in a ring of twice that length,
-/// so the window of every output is one contiguous slice per channel, read front to back
-/// (the access pattern the prefetcher follows; a row-major window of all channels spans
-/// more than the L1 cache and was twice as slow). A second ring holds the same samples in
-/// reverse order, so the symmetric taps weight the sum of the two samples they share with
-/// both read forwards (half the multiplications, and vectorised).
+/// Each channel keeps its samples in a history of [`SLACK`] more than `taps.len()`,
+/// written front to back; when it is full, its last `taps.len() - 1` samples move to its
+/// front. So the window of every output is one contiguous slice per channel, read front to
+/// back (the access pattern the prefetcher follows; a row-major window of all channels
+/// spans more than the L1 cache and was twice as slow), and a sample costs one store (a
+/// ring would need two, the window's wrap duplicated). A second history holds the same
+/// samples in reverse order, written back to front, so the symmetric taps weight the sum
+/// of the two samples they share with both read forwards (half the multiplications, and
+/// vectorised).
 #[derive(Debug, Clone)]
 pub struct Decimator {
     taps: Vec<f64>,
@@ -75,11 +82,15 @@ pub struct Decimator {
     taps_v: Vec<[F64x2; 4]>,
     factor: usize,
     channels: usize,
-    /// Channel c's history at `ring[c * 2 len ..][.. 2 len]`: sample r at r mod len and at
-    /// that plus len.
+    /// Channel c's history at `ring[c * stride ..][.. stride]`, the next sample at
+    /// `next`.
     ring: Vec<f64>,
-    /// The same in reverse: sample r at len - 1 - (r mod len) and at that plus len.
+    /// The same in reverse, the newest sample at `newest`, the older ones after it.
     rev: Vec<f64>,
+    /// `taps.len() + SLACK`.
+    stride: usize,
+    next: usize,
+    newest: usize,
     /// Number of samples per channel pushed (padding of `push` and `finish` included).
     pushed: usize,
     /// Samples that were real input.
@@ -178,8 +189,11 @@ impl Decimator {
             taps_v,
             factor: factor.max(1),
             channels,
-            ring: vec![0.0; 2 * len * channels],
-            rev: vec![0.0; 2 * len * channels],
+            ring: vec![0.0; (len + SLACK) * channels],
+            rev: vec![0.0; (len + SLACK) * channels],
+            stride: len + SLACK,
+            next: 0,
+            newest: len + SLACK,
             pushed: 0,
             real: 0,
             next_out: 0,
@@ -211,17 +225,14 @@ impl Decimator {
     /// The output centred on the sample `pushed - 1 - half`, from the last `len` samples.
     fn emit(&mut self, sink: &mut impl FnMut(&[f64])) {
         let len = self.taps.len();
-        // The window starts at sample pushed - len; from its slot the second copy keeps
-        // it contiguous.
-        let first = (self.pushed - len) % len;
-        // The reversed window starts with sample pushed - 1.
-        let rfirst = len - 1 - (self.pushed - 1) % len;
+        // The window: the last len samples, forwards and (from the newest) backwards.
+        let (first, rfirst, stride) = (self.next - len, self.newest, self.stride);
         let h = self.half();
         let (w, w_h) = (&self.taps[..h], self.taps[h]);
         let rw = &w[8 * self.taps_v.len()..];
         let (ring, rev, acc) = (&self.ring, &self.rev, &mut self.acc);
-        let fw = |c: usize| &ring[c * 2 * len + first..][..h + 1];
-        let rv = |c: usize| &rev[c * 2 * len + rfirst..][..h];
+        let fw = |c: usize| &ring[c * stride + first..][..h + 1];
+        let rv = |c: usize| &rev[c * stride + rfirst..][..h];
         for &c in &self.filtered {
             let f = fw(c);
             acc[c] = folded_dot_aligned(&self.taps_v, rw, &f[..h], rv(c), w_h, f[h]);
@@ -234,20 +245,30 @@ impl Decimator {
     }
 
     fn store(&mut self, row: &[f64]) {
-        let len = self.taps.len();
-        let slot = self.pushed % len;
+        let (keep, stride) = (self.taps.len() - 1, self.stride);
+        if self.next == stride {
+            for h in self.ring.chunks_exact_mut(stride) {
+                h.copy_within(stride - keep.., 0);
+            }
+            self.next = keep;
+        }
+        if self.newest == 0 {
+            for h in self.rev.chunks_exact_mut(stride) {
+                h.copy_within(..keep, stride - keep);
+            }
+            self.newest = stride - keep;
+        }
+        self.newest -= 1;
+        let (f, r) = (self.next, self.newest);
         let (fw, rv) = (
-            self.ring.chunks_exact_mut(2 * len),
-            self.rev.chunks_exact_mut(2 * len),
+            self.ring.chunks_exact_mut(stride),
+            self.rev.chunks_exact_mut(stride),
         );
         for ((v, fw), rv) in row.iter().zip(fw).zip(rv) {
-            let (lo, hi) = fw.split_at_mut(len);
-            lo[slot] = *v;
-            hi[slot] = *v;
-            let (lo, hi) = rv.split_at_mut(len);
-            lo[len - 1 - slot] = *v;
-            hi[len - 1 - slot] = *v;
+            fw[f] = *v;
+            rv[r] = *v;
         }
+        self.next += 1;
         self.pushed += 1;
     }
 
@@ -280,9 +301,12 @@ impl Decimator {
             return;
         }
         // The last row, read back from the histories.
-        let len = self.taps.len();
-        let slot = (self.pushed - 1) % len;
-        let last: Vec<f64> = self.ring.chunks_exact(2 * len).map(|h| h[slot]).collect();
+        let slot = self.next - 1;
+        let last: Vec<f64> = self
+            .ring
+            .chunks_exact(self.stride)
+            .map(|h| h[slot])
+            .collect();
         while self.next_out * self.factor < self.real {
             self.store(&last);
             self.emit_ready(&mut sink);
