@@ -34,6 +34,7 @@
 
 pub mod acquisition;
 pub mod analog;
+pub mod angle;
 pub mod channels;
 pub mod multirate;
 pub mod output;

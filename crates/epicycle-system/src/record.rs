@@ -9,6 +9,8 @@
 //! "alias-free bandwidth"). It is applied centred on each output instant (zero phase), with
 //! the first and last input values repeated at the ends of the run.
 
+use epicycle_gear::trig::F64x2;
+
 /// Modified Bessel function I0 (series), for the Kaiser window.
 fn bessel_i0(x: f64) -> f64 {
     let (mut sum, mut term) = (1.0, 1.0);
@@ -58,24 +60,37 @@ pub fn anti_alias_taps(factor: usize, atten_db: f64) -> Vec<f64> {
     h
 }
 
+/// Samples a channel's history holds beyond the filter's window: the window's last
+/// `len - 1` samples are moved to the front once per `SLACK` samples.
+const SLACK: usize = 512;
+
 /// Zero-phase FIR decimator over rows of `channels` values.
 ///
-/// Each channel keeps its last `taps.len()` samples twice, in a ring of twice that length,
-/// so the window of every output is one contiguous slice per channel, read front to back
-/// (the access pattern the prefetcher follows; a row-major window of all channels spans
-/// more than the L1 cache and was twice as slow). A second ring holds the same samples in
-/// reverse order, so the symmetric taps weight the sum of the two samples they share with
-/// both read forwards (half the multiplications, and vectorised).
+/// Each channel keeps its samples in a history of [`SLACK`] more than `taps.len()`,
+/// written front to back; when it is full, its last `taps.len() - 1` samples move to its
+/// front. So the window of every output is one contiguous slice per channel, read front to
+/// back (the access pattern the prefetcher follows; a row-major window of all channels
+/// spans more than the L1 cache and was twice as slow), and a sample costs one store (a
+/// ring would need two, the window's wrap duplicated). A second history holds the same
+/// samples in reverse order, written back to front, so the symmetric taps weight the sum
+/// of the two samples they share with both read forwards (half the multiplications, and
+/// vectorised).
 #[derive(Debug, Clone)]
 pub struct Decimator {
     taps: Vec<f64>,
+    /// The whole blocks of eight of the taps' folded half, as aligned pairs.
+    taps_v: Vec<[F64x2; 4]>,
     factor: usize,
     channels: usize,
-    /// Channel c's history at `ring[c * 2 len ..][.. 2 len]`: sample r at r mod len and at
-    /// that plus len.
+    /// Channel c's history at `ring[c * stride ..][.. stride]`, the next sample at
+    /// `next`.
     ring: Vec<f64>,
-    /// The same in reverse: sample r at len - 1 - (r mod len) and at that plus len.
+    /// The same in reverse, the newest sample at `newest`, the older ones after it.
     rev: Vec<f64>,
+    /// `taps.len() + SLACK`.
+    stride: usize,
+    next: usize,
+    newest: usize,
     /// Number of samples per channel pushed (padding of `push` and `finish` included).
     pushed: usize,
     /// Samples that were real input.
@@ -84,13 +99,14 @@ pub struct Decimator {
     next_out: usize,
     /// One output row.
     acc: Vec<f64>,
-    /// Channels sampled at the output instants instead of filtered (empty: none).
-    direct: Vec<bool>,
+    /// The channels filtered, in order, and those sampled at the output instants instead.
+    filtered: Vec<usize>,
+    direct: Vec<usize>,
 }
 
-/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums (the compiler keeps them in
-/// vector registers and does not reorder a floating-point sum by itself).
-#[inline]
+/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums, written plainly: the order of
+/// the operations [`folded_dot_aligned`] keeps (what its test checks it against).
+#[cfg(test)]
 fn folded_dot(w: &[f64], a: &[f64], b: &[f64], w_h: f64, c: f64) -> f64 {
     let mut acc = [0.0f64; 8];
     let (cw, ca, cb) = (w.chunks_exact(8), a.chunks_exact(8), b.chunks_exact(8));
@@ -107,6 +123,57 @@ fn folded_dot(w: &[f64], a: &[f64], b: &[f64], w_h: f64, c: f64) -> f64 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
+/// `v` as blocks of eight and the rest.
+#[inline(always)]
+fn blocks(v: &[f64]) -> (impl Iterator<Item = &[f64; 8]>, &[f64]) {
+    let c = v.chunks_exact(8);
+    let rest = c.remainder();
+    (
+        c.map(|b| -> &[f64; 8] { b.try_into().expect("eight") }),
+        rest,
+    )
+}
+
+/// The taps' whole blocks of eight as aligned pairs, for [`folded_dot_aligned`].
+fn aligned_blocks(w: &[f64]) -> Vec<[F64x2; 4]> {
+    blocks(w)
+        .0
+        .map(|b| std::array::from_fn(|k| F64x2::new(b[2 * k], b[2 * k + 1])))
+        .collect()
+}
+
+/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums (a floating-point sum is not
+/// reordered by the compiler, so the partial sums are what lets it vectorise), the taps
+/// of the whole blocks of eight given as aligned pairs `wv` and the rest as `rw`. Aligned,
+/// the taps are multiplied straight from memory (SSE2 does that only for aligned
+/// operands): four loads and registers fewer per block than with the taps as a slice.
+/// Lane l of `acc[k]` holds partial sum 2 k + l.
+#[inline]
+fn folded_dot_aligned(
+    wv: &[[F64x2; 4]],
+    rw: &[f64],
+    a: &[f64],
+    b: &[f64],
+    w_h: f64,
+    c: f64,
+) -> f64 {
+    let (ca, ra) = blocks(a);
+    let (cb, rb) = blocks(b);
+    let mut acc = [F64x2::splat(0.0); 4];
+    let pair = |v: &[f64; 8], k: usize| F64x2::load(&[v[2 * k], v[2 * k + 1]]);
+    for ((w, a), b) in wv.iter().zip(ca).zip(cb) {
+        for k in 0..4 {
+            acc[k] = acc[k] + w[k] * (pair(a, k) + pair(b, k));
+        }
+    }
+    let mut tail = w_h * c;
+    for ((w, a), b) in rw.iter().zip(ra).zip(rb) {
+        tail += w * (a + b);
+    }
+    let (s04_15, s26_37) = (acc[0] + acc[2], acc[1] + acc[3]);
+    (s04_15.lo() + s04_15.hi()) + (s26_37.lo() + s26_37.hi()) + tail
+}
+
 impl Decimator {
     /// A decimator by `factor` (1: pass-through) for rows of `channels` values.
     pub fn new(factor: usize, channels: usize) -> Self {
@@ -116,16 +183,22 @@ impl Decimator {
             anti_alias_taps(factor, 90.0)
         };
         let len = taps.len();
+        let taps_v = aligned_blocks(&taps[..(len - 1) / 2]);
         Self {
             taps,
+            taps_v,
             factor: factor.max(1),
             channels,
-            ring: vec![0.0; 2 * len * channels],
-            rev: vec![0.0; 2 * len * channels],
+            ring: vec![0.0; (len + SLACK) * channels],
+            rev: vec![0.0; (len + SLACK) * channels],
+            stride: len + SLACK,
+            next: 0,
+            newest: len + SLACK,
             pushed: 0,
             real: 0,
             next_out: 0,
             acc: vec![0.0; channels],
+            filtered: (0..channels).collect(),
             direct: Vec::new(),
         }
     }
@@ -133,10 +206,10 @@ impl Decimator {
     /// Take `channel` out of the anti-alias filter: its output is its input at the
     /// output instant (the centre of the window), as a counter's held reading is sampled.
     pub fn set_direct(&mut self, channel: usize) {
-        if self.direct.is_empty() {
-            self.direct = vec![false; self.channels];
+        self.filtered.retain(|&c| c != channel);
+        if !self.direct.contains(&channel) {
+            self.direct.push(channel);
         }
-        self.direct[channel] = true;
     }
 
     /// Half length of the filter: the delay in input samples of a causal application.
@@ -152,41 +225,50 @@ impl Decimator {
     /// The output centred on the sample `pushed - 1 - half`, from the last `len` samples.
     fn emit(&mut self, sink: &mut impl FnMut(&[f64])) {
         let len = self.taps.len();
-        // The window starts at sample pushed - len; from its slot the second copy keeps
-        // it contiguous.
-        let first = (self.pushed - len) % len;
-        // The reversed window starts with sample pushed - 1.
-        let rfirst = len - 1 - (self.pushed - 1) % len;
+        // The window: the last len samples, forwards and (from the newest) backwards.
+        let (first, rfirst, stride) = (self.next - len, self.newest, self.stride);
         let h = self.half();
         let (w, w_h) = (&self.taps[..h], self.taps[h]);
-        for (c, o) in self.acc.iter_mut().enumerate() {
-            let fw = &self.ring[c * 2 * len + first..][..h + 1];
-            let rv = &self.rev[c * 2 * len + rfirst..][..h];
-            *o = if self.direct.get(c) == Some(&true) {
-                fw[h]
-            } else {
-                folded_dot(w, &fw[..h], rv, w_h, fw[h])
-            };
+        let rw = &w[8 * self.taps_v.len()..];
+        let (ring, rev, acc) = (&self.ring, &self.rev, &mut self.acc);
+        let fw = |c: usize| &ring[c * stride + first..][..h + 1];
+        let rv = |c: usize| &rev[c * stride + rfirst..][..h];
+        for &c in &self.filtered {
+            let f = fw(c);
+            acc[c] = folded_dot_aligned(&self.taps_v, rw, &f[..h], rv(c), w_h, f[h]);
+        }
+        for &c in &self.direct {
+            acc[c] = fw(c)[h];
         }
         sink(&self.acc);
         self.next_out += 1;
     }
 
     fn store(&mut self, row: &[f64]) {
-        let len = self.taps.len();
-        let slot = self.pushed % len;
+        let (keep, stride) = (self.taps.len() - 1, self.stride);
+        if self.next == stride {
+            for h in self.ring.chunks_exact_mut(stride) {
+                h.copy_within(stride - keep.., 0);
+            }
+            self.next = keep;
+        }
+        if self.newest == 0 {
+            for h in self.rev.chunks_exact_mut(stride) {
+                h.copy_within(..keep, stride - keep);
+            }
+            self.newest = stride - keep;
+        }
+        self.newest -= 1;
+        let (f, r) = (self.next, self.newest);
         let (fw, rv) = (
-            self.ring.chunks_exact_mut(2 * len),
-            self.rev.chunks_exact_mut(2 * len),
+            self.ring.chunks_exact_mut(stride),
+            self.rev.chunks_exact_mut(stride),
         );
         for ((v, fw), rv) in row.iter().zip(fw).zip(rv) {
-            let (lo, hi) = fw.split_at_mut(len);
-            lo[slot] = *v;
-            hi[slot] = *v;
-            let (lo, hi) = rv.split_at_mut(len);
-            lo[len - 1 - slot] = *v;
-            hi[len - 1 - slot] = *v;
+            fw[f] = *v;
+            rv[r] = *v;
         }
+        self.next += 1;
         self.pushed += 1;
     }
 
@@ -219,9 +301,12 @@ impl Decimator {
             return;
         }
         // The last row, read back from the histories.
-        let len = self.taps.len();
-        let slot = (self.pushed - 1) % len;
-        let last: Vec<f64> = self.ring.chunks_exact(2 * len).map(|h| h[slot]).collect();
+        let slot = self.next - 1;
+        let last: Vec<f64> = self
+            .ring
+            .chunks_exact(self.stride)
+            .map(|h| h[slot])
+            .collect();
         while self.next_out * self.factor < self.real {
             self.store(&last);
             self.emit_ready(&mut sink);
@@ -288,6 +373,23 @@ mod tests {
                 "alias at {j}: {}",
                 out[2 * j + 1]
             );
+        }
+    }
+
+    /// The aligned form gives the plain form's result to the bit, for every length of
+    /// the taps' folded half (whole blocks of eight and a remainder).
+    #[test]
+    fn aligned_taps_give_the_plain_result() {
+        for n in [0, 1, 7, 8, 9, 114, 115] {
+            let v = |k: usize| -> Vec<f64> {
+                (0..n)
+                    .map(|i| ((i * 13 + k * 7) as f64 * 0.41).sin() * (1.0 + k as f64))
+                    .collect()
+            };
+            let (w, a, b) = (v(0), v(1), v(2));
+            let wv = aligned_blocks(&w);
+            let got = folded_dot_aligned(&wv, &w[8 * wv.len()..], &a, &b, 0.3, 1.7);
+            assert_eq!(got.to_bits(), folded_dot(&w, &a, &b, 0.3, 1.7).to_bits());
         }
     }
 
