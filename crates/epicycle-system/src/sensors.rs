@@ -530,6 +530,10 @@ pub struct Accelerometer {
     gain_per_kg: Vec<f64>,
     /// Planet angles psi_n on the carrier [rad].
     psi: Vec<f64>,
+    /// For the raised cosine (Hann, b = 180 deg) only: (cos, sin) of psi_n - theta_s per
+    /// planet, so that w = (1 + cos(theta_c + psi_n - theta_s)) / 2 takes one sin_cos of
+    /// the carrier angle a sample for all planets (empty for the other windows).
+    raised_cosine: Vec<(f64, f64)>,
     /// c_e: the unit ring-planet force on the ring along the sensor's axis.
     mesh_axis: f64,
     /// The sensor's axis e in the fixed frame.
@@ -597,6 +601,16 @@ impl Accelerometer {
             window: Window::of(s),
             gain_per_kg,
             psi: psi.to_vec(),
+            raised_cosine: match (s.window, s.half_width_deg) {
+                (PathWindow::Hann, 180.0) => psi
+                    .iter()
+                    .map(|p| {
+                        let (sin, cos) = (p - angle).sin_cos();
+                        (cos, sin)
+                    })
+                    .collect(),
+                _ => Vec::new(),
+            },
             mesh_axis,
             axis,
             resonator,
@@ -611,8 +625,21 @@ impl Accelerometer {
     #[inline]
     pub fn path_acceleration(&self, carrier_angle: f64, ring_mesh_force: &[f64]) -> f64 {
         let mut sum = 0.0;
-        for ((psi, g), f) in self.psi.iter().zip(&self.gain_per_kg).zip(ring_mesh_force) {
-            sum += self.window.weight(psi + carrier_angle - self.angle) * g * f;
+        if self.raised_cosine.is_empty() {
+            for ((psi, g), f) in self.psi.iter().zip(&self.gain_per_kg).zip(ring_mesh_force) {
+                sum += self.window.weight(psi + carrier_angle - self.angle) * g * f;
+            }
+        } else {
+            // cos^2(d / 2) = (1 + cos d) / 2, and cos(theta_c + a_n) by the angle sum.
+            let (sin, cos) = carrier_angle.sin_cos();
+            for ((&(ca, sa), g), f) in self
+                .raised_cosine
+                .iter()
+                .zip(&self.gain_per_kg)
+                .zip(ring_mesh_force)
+            {
+                sum += 0.5 * (1.0 + (cos * ca - sin * sa)) * g * f;
+            }
         }
         sum * self.mesh_axis
     }
