@@ -38,8 +38,12 @@ def test_geometry_rules_are_checked_when_a_config_is_made():
 def test_bad_arguments_raise_value_and_type_errors(tmp_path):
     with pytest.raises(epicycle.ConfigError, match="duration"):
         epicycle.simulate("steady-1200", duration=-1.0)
-    with pytest.raises(epicycle.ConfigError, match="unknown channel `i_x`"):
-        epicycle.simulate("steady-1200", duration=0.1, channels=["i_x"])
+    # A name shaped like a sensor's is checked against the parameters' sensors by the run;
+    # one that no sensor may take, by the scenario's own check.
+    with pytest.raises(epicycle.ConfigError, match="unknown channel `i_x`.*acc_top, enc_motor"):
+        epicycle.simulate("steady-1200", duration=0.6, channels=["i_x"])
+    with pytest.raises(epicycle.ConfigError, match="unknown channel `i-x`"):
+        epicycle.simulate("steady-1200", duration=0.6, channels=["i-x"])
     with pytest.raises(ValueError, match="neither a built-in scenario nor a file.*steady-1200"):
         epicycle.simulate("steady-12000")
     with pytest.raises(ValueError, match="run_series"):

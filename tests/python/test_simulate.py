@@ -93,8 +93,8 @@ def test_channels_duration_and_progress(tmp_path):
         channels=["i_a", "motor_speed_rpm"],
         progress=seen.append,
     )
-    # The chosen channels, then every sensor of the parameters (the built-in two).
-    assert list(run.signals) == ["i_a", "motor_speed_rpm", "acc_top", "enc_motor"]
+    # A chosen list records what it names, no sensor it leaves out.
+    assert list(run.signals) == ["i_a", "motor_speed_rpm"]
     assert seen == sorted(seen) and seen[-1] == pytest.approx(0.55, abs=0.01)
 
 
@@ -113,8 +113,7 @@ def test_to_pandas():
     run = epicycle.simulate("steady-600", duration=0.2, record_from=0.0, channels=["i_a", "i_b"])
     df = run.to_pandas()
     assert isinstance(df, pd.DataFrame)
-    assert list(df.columns) == ["i_a", "i_b", "acc_top", "enc_motor"]
-    assert df.index.name == "time_s"
+    assert list(df.columns) == ["i_a", "i_b"] and df.index.name == "time_s"
     assert np.array_equal(df["i_a"].to_numpy(), run["i_a"])
 
 
@@ -142,6 +141,7 @@ def test_scenarios_and_templates(tmp_path):
         '[[sensors]]\nname = "t_in"\nkind = "torque"\nshaft = "motor-sun"\n'
     )
     listed = {c["name"]: c for c in epicycle.channels(config=cfg)}
+    assert "enc_motor" in {c["name"] for c in epicycle.channels()}
     assert listed["acc_top"]["unit"] == "mV" and "sun_mesh_force_3" in listed
     assert listed["i_sense"]["unit"] == "A" and "phase b" in listed["i_sense"]["description"]
     assert listed["t_in"]["unit"] == "N m"

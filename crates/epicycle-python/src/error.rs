@@ -153,7 +153,9 @@ pub fn system_error(e: SystemError, source: &ConfigSource) -> PyErr {
         | SystemError::OutputBusy { .. }
         | SystemError::SeriesChanged { .. }) => OutputError::new_err(e.to_string()),
         e @ SystemError::SeriesFailed { .. } => SimulationError::new_err(e.to_string()),
-        e @ SystemError::DuplicateRun { .. } => ConfigError::new_err(e.to_string()),
+        e @ (SystemError::DuplicateRun { .. } | SystemError::UnknownChannel { .. }) => {
+            ConfigError::new_err(e.to_string())
+        }
         e @ SystemError::NoSuchRun { .. } => PyIndexError::new_err(e.to_string()),
         e @ (SystemError::TooLarge { .. }
         | SystemError::Interrupted { .. }

@@ -64,6 +64,19 @@ pub enum SystemError {
     /// channel, or its resonance lies above the solver grid's Nyquist frequency.
     #[error("{}: {}", .0.path, .0.rule)]
     Sensor(epicycle_params::FieldError),
+    /// A scenario's channel list names what the run does not record: neither a channel of
+    /// the recorder nor a sensor of the parameters.
+    #[error(
+        "output.channels.{index}: unknown channel `{name}`, neither a channel of the recorder (`epicycle scenarios --channels`) nor a sensor of the parameters ({sensors})"
+    )]
+    UnknownChannel {
+        /// Its place in the list.
+        index: usize,
+        /// The name.
+        name: String,
+        /// The parameters' sensors, listed (or "none").
+        sensors: String,
+    },
     /// The solution diverged.
     #[error("the simulation diverged at t = {time:.6} s: {reason}")]
     Diverged {

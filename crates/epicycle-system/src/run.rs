@@ -11,7 +11,7 @@ use crate::scenario::{Initial, Scenario, Scheme};
 use crate::sensors::Sensors;
 use crate::system::{DriveTrain, GEAR, Load, MOTOR_ANGLE, MOTOR_SPEED, RPM, Snapshot};
 use epicycle_drive::DriveChain;
-use epicycle_params::{Config, SensorKind};
+use epicycle_params::{Config, Sensor, SensorKind};
 use epicycle_planetary::PlanetaryModel;
 use epicycle_planetary::operating_point::operating_point;
 use epicycle_planetary::state::{CARRIER, RING, SUN, THETA, pos};
@@ -160,17 +160,67 @@ pub fn initial_state(train: &mut DriveTrain, scenario: &Scenario) -> (Vec<f64>, 
     (x, residual)
 }
 
-/// The channels recorded by `scenario` (all when its list is empty), in its order.
-pub fn selected_channels(scenario: &Scenario, planets: usize) -> Vec<Channel> {
+/// The sensors `scenario` records of the parameters' `sensors`: all of them when its
+/// channel list is empty, else those the list names (in the file's order).
+pub fn recorded_sensors(scenario: &Scenario, sensors: &[Sensor]) -> Vec<Sensor> {
+    let list = &scenario.output.channels;
+    sensors
+        .iter()
+        .filter(|s| list.is_empty() || list.contains(&s.name))
+        .cloned()
+        .collect()
+}
+
+/// The channels recorded by `scenario` with a gear set of `planets` planets and the
+/// recorded sensors `sensors` ([`recorded_sensors`]): the whole table then the sensors
+/// when its list is empty, else the list's channels in its order (a name that is neither
+/// a channel of the table for these planets nor one of `sensors` is skipped:
+/// [`unknown_channels`] names them).
+pub fn selected_channels(scenario: &Scenario, planets: usize, sensors: &[Sensor]) -> Vec<Channel> {
+    let of_sensors = sensor_channels(sensors);
     if scenario.output.channels.is_empty() {
-        return channels(planets);
+        let mut all = channels(planets);
+        all.extend(of_sensors);
+        return all;
     }
     scenario
         .output
         .channels
         .iter()
-        .filter_map(|name| Channel::named(name, planets))
+        .filter_map(|name| {
+            Channel::named(name, planets)
+                .or_else(|| of_sensors.iter().find(|c| &c.name == name).cloned())
+        })
         .collect()
+}
+
+/// The names in `scenario`'s channel list that the parameters `config` do not record:
+/// not a channel of the table (for any planet count: one past the gear set's is skipped),
+/// nor one of its sensors (index in the list, name).
+pub fn unknown_channels(scenario: &Scenario, config: &Config) -> Vec<(usize, String)> {
+    scenario
+        .output
+        .channels
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| {
+            !crate::channels::is_known_channel(n) && !config.sensors.iter().any(|s| &s.name == *n)
+        })
+        .map(|(i, n)| (i, n.clone()))
+        .collect()
+}
+
+/// The names of `cfg`'s sensors, for messages ("none" without).
+pub fn sensor_list(cfg: &Config) -> String {
+    match cfg.sensors.is_empty() {
+        true => "none".into(),
+        false => cfg
+            .sensors
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
 }
 
 /// Simulate `scenario` with the parameters `cfg`. `progress` is called now and then with
@@ -181,25 +231,44 @@ pub fn simulate(
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Recording, SystemError> {
     let t0 = std::time::Instant::now();
+    if let Some((index, name)) = unknown_channels(scenario, cfg).into_iter().next() {
+        return Err(SystemError::UnknownChannel {
+            index,
+            name,
+            sensors: sensor_list(cfg),
+        });
+    }
+    // Only the sensors the scenario records are built and sampled.
+    let recorded;
+    let cfg = if scenario.output.channels.is_empty() {
+        cfg
+    } else {
+        recorded = Config {
+            sensors: recorded_sensors(scenario, &cfg.sensors),
+            ..cfg.clone()
+        };
+        &recorded
+    };
     let mut train = build(cfg, scenario)?;
     let (mut x, start_residual) = initial_state(&mut train, scenario);
     let setup_wall_s = t0.elapsed().as_secs_f64();
     let t0 = std::time::Instant::now();
     let (h, per_sample) = scenario.step_plan();
     let planets = train.gear.planets();
-    // The sensors' channels follow the table's (none configured: nothing computed).
-    let mut chosen = selected_channels(scenario, planets);
-    chosen.extend(sensor_channels(&cfg.sensors));
+    // The sensors' channels follow the table's, or come where the list puts them (none
+    // recorded: nothing computed).
+    let chosen = selected_channels(scenario, planets, &cfg.sensors);
     let mut sensors = Sensors::new(cfg, &train.gear, h)?;
     // The acquisition groups' rates, checked before the run rather than after it.
     crate::acquisition::group_factors(cfg, 1.0 / (h * per_sample as f64))?;
     let all_channels = scenario.output.channels.is_empty();
     let mut dec = Decimator::new(per_sample, chosen.len());
     // An encoder's held reading is sampled at the output instants, not filtered.
-    let first_sensor = chosen.len() - cfg.sensors.len();
-    for (k, s) in cfg.sensors.iter().enumerate() {
-        if s.kind == SensorKind::Encoder {
-            dec.set_direct(first_sensor + k);
+    for (j, c) in chosen.iter().enumerate() {
+        if c.sensor()
+            .is_some_and(|k| cfg.sensors[k].kind == SensorKind::Encoder)
+        {
+            dec.set_direct(j);
         }
     }
     let half = dec.delay();
@@ -387,9 +456,8 @@ pub fn recording_bytes(scenario: &Scenario, config: &Config) -> f64 {
     let (h, per_sample) = scenario.step_plan();
     let samples =
         ((scenario.duration_s - scenario.output.from_s) / (h * per_sample as f64)).max(0.0) + 1.0;
-    // Every configured sensor is recorded besides the selected channels.
-    let channels =
-        selected_channels(scenario, config.planets.count as usize).len() + config.sensors.len();
+    let sensors = recorded_sensors(scenario, &config.sensors);
+    let channels = selected_channels(scenario, config.planets.count as usize, &sensors).len();
     samples * channels as f64 * 8.0
 }
 

@@ -730,12 +730,16 @@ impl Scenario {
                 "set output.from_s below duration_s",
             ));
         }
+        // A name that is not the table's may be a sensor's of the parameter file, which
+        // the run checks (`run::unknown_channels`); here only what no sensor may be called.
         for (i, c) in self.output.channels.iter().enumerate() {
-            if !crate::channels::is_known_channel(c) {
+            let sensor_like = c.chars().next().is_some_and(|ch| ch.is_ascii_alphabetic())
+                && c.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+            if !crate::channels::is_known_channel(c) && !sensor_like {
                 e.push(FieldError::new(
                     format!("output.channels.{i}"),
                     format!("unknown channel `{c}`"),
-                    "`epicycle scenarios --channels` lists the channel names",
+                    "`epicycle scenarios --channels` lists the channel names (the sensors' too, with --config)",
                 ));
             }
         }

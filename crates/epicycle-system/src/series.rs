@@ -89,6 +89,16 @@ impl Series {
         source: &ConfigSource,
         config: &Config,
     ) -> Result<Self, SystemError> {
+        if let Some((index, name)) = crate::run::unknown_channels(scenario, config)
+            .into_iter()
+            .next()
+        {
+            return Err(SystemError::UnknownChannel {
+                index,
+                name,
+                sensors: crate::run::sensor_list(config),
+            });
+        }
         let points = scenario.series_points();
         let mut runs: Vec<PlannedRun> = Vec::with_capacity(points.len());
         for (index, point) in points.into_iter().enumerate() {

@@ -1694,13 +1694,45 @@ mod sensors {
                 .all(|v| v.is_finite())
         );
         assert!(plain.channels.iter().all(|c| c.unit != "mV"));
-        // With a chosen list of channels the sensors come after them.
+        // A chosen list records what it names, sensors among them, in its order; a
+        // sensor it leaves out is not recorded.
         let mut chosen = short("steady-600", 0.03);
+        chosen.output.channels = vec!["acc_ring".into(), "ring_acc_y".into()];
+        let r = simulate(&cfg, &chosen, &mut |_| true).unwrap();
+        let names: Vec<&str> = r.channels.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["acc_ring", "ring_acc_y"]);
+        assert_eq!(r.channel("acc_ring"), with.channel("acc_ring"));
+        assert_eq!(r.channel("ring_acc_y"), with.channel("ring_acc_y"));
         chosen.output.channels = vec!["ring_acc_y".into()];
         let r = simulate(&cfg, &chosen, &mut |_| true).unwrap();
         let names: Vec<&str> = r.channels.iter().map(|c| c.name.as_str()).collect();
-        assert_eq!(names, ["ring_acc_y", "acc_ring"]);
-        assert_eq!(r.channel("acc_ring"), with.channel("acc_ring"));
+        assert_eq!(names, ["ring_acc_y"]);
+        // A name that is neither the table's nor a sensor's: refused before the run, and
+        // by the series that plans it.
+        chosen.output.channels = vec!["ring_acc_y".into(), "acc_rign".into()];
+        assert!(chosen.check().is_empty(), "a sensor's name may be listed");
+        for e in [
+            simulate(&cfg, &chosen, &mut |_| true).unwrap_err(),
+            epicycle_system::series::Series::new(
+                &chosen,
+                &epicycle_params::ConfigSource::builtin(),
+                &cfg,
+            )
+            .err()
+            .unwrap(),
+        ] {
+            match e {
+                SystemError::UnknownChannel {
+                    index,
+                    name,
+                    sensors,
+                } => assert_eq!(
+                    (index, name.as_str(), sensors.as_str()),
+                    (1, "acc_rign", "acc_ring")
+                ),
+                other => panic!("{other:?}"),
+            }
+        }
     }
 
     #[global_allocator]

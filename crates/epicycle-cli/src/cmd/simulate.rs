@@ -108,6 +108,10 @@ fn render(e: SystemError, loaded: &super::Loaded) -> miette::Report {
             )
         }
         SystemError::Drive(d) => miette::Report::new(d),
+        e @ SystemError::UnknownChannel { .. } => miette::miette!(
+            help = "list a channel of `epicycle scenarios --channels --config FILE`, or define the sensor in [[sensors]]",
+            "{e}"
+        ),
         SystemError::SeriesParameters { levels, error } => miette::Report::new(*error).wrap_err(
             format!("the series' parameters {levels} do not make a valid parameter set"),
         ),
