@@ -81,6 +81,7 @@ class Scenario:
         channels: Sequence[str] | None = None,
         record_from: float | None = None,
         seed: int | None = None,
+        noise_seed: int | None = None,
     ) -> Scenario: ...
     @property
     def name(self) -> str: ...

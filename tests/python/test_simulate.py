@@ -209,6 +209,12 @@ group = "slow"
     np.testing.assert_array_equal(codes, np.round(codes))
     # The same run again is the same to the bit; the files carry the group apart.
     np.testing.assert_array_equal(epicycle.simulate("steady-1200", cfg, **kw)["acc"], run["acc"])
+    # Another noise seed: other noise over the same run (the model's channels identical).
+    other = epicycle.simulate(
+        epicycle.Scenario.builtin("steady-1200").replace(noise_seed=9), cfg, **kw
+    )
+    assert not np.array_equal(other["acc"], run["acc"])
+    np.testing.assert_array_equal(other["ring_acc_y"], run["ring_acc_y"])
     run.save(tmp_path / "r", formats=["npz"], figures=False)
     d = np.load(tmp_path / "r" / "signals-slow.npz")
     np.testing.assert_array_equal(d["enc"], slow["signals"]["enc"])

@@ -207,16 +207,22 @@ impl Scenario {
     }
 
     /// A copy with some fields replaced: `duration` [s], `channels` (names as in
-    /// `epicycle.channels()`), `record_from` [s] (start of the recorded window) and `seed`.
-    #[pyo3(signature = (*, duration = None, channels = None, record_from = None, seed = None))]
+    /// `epicycle.channels()`), `record_from` [s] (start of the recorded window), `seed` and
+    /// `noise_seed` (the sensors' noise drawn apart from the run's phases).
+    #[pyo3(signature = (*, duration = None, channels = None, record_from = None, seed = None, noise_seed = None))]
     fn replace(
         &self,
         duration: Option<f64>,
         channels: Option<Vec<String>>,
         record_from: Option<f64>,
         seed: Option<u64>,
+        noise_seed: Option<u64>,
     ) -> PyResult<Self> {
-        self.with_fields(duration, channels, record_from, seed)
+        let mut s = self.with_fields(duration, channels, record_from, seed)?;
+        if noise_seed.is_some() {
+            s.scenario.noise_seed = noise_seed;
+        }
+        Ok(s)
     }
 
     /// The scenario's name (its run directory's name).
