@@ -511,6 +511,45 @@ mod analyze_cm {
         }
         let files = figure_files(&v, "figures");
         assert!(files.iter().any(|f| f == "planetary_tsa.png"), "{files:?}");
+        assert_eq!(
+            p["sensor_rev"], 0.0,
+            "the fixed-frame Y channel is no sensor's"
+        );
+        // the built-in accelerometer's channel: planet 1 passes it (theta_s - phi_1) mod
+        // 360 deg of carrier rotation after the first sample, from run.json
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+        let phi_1 = meta["planet_angles_at_start_deg"][0].as_f64().unwrap();
+        assert!((0.0..360.0).contains(&phi_1), "{phi_1}");
+        let acc = json(&epicycle(&[
+            "analyze",
+            file.to_str().unwrap(),
+            "--channel",
+            "acc_top",
+            "--tsa",
+            "planetary",
+            "--speed-channel",
+            "sun_speed_rpm",
+            "--json",
+        ]));
+        let want = (90.0 - phi_1).rem_euclid(360.0) / 360.0;
+        let got = acc["planetary_tsa"]["sensor_rev"].as_f64().unwrap();
+        assert!((got - want).abs() < 1e-12, "{got} {want}");
+        // the flag still decides when given
+        let given = json(&epicycle(&[
+            "analyze",
+            file.to_str().unwrap(),
+            "--channel",
+            "acc_top",
+            "--tsa",
+            "planetary",
+            "--speed-channel",
+            "sun_speed_rpm",
+            "--sensor-deg",
+            "36",
+            "--json",
+        ]));
+        assert_eq!(given["planetary_tsa"]["sensor_rev"], 0.1);
         // the bare flag: the shaft's TSA, as before
         let plain = json(&epicycle(&[
             "analyze",

@@ -255,6 +255,7 @@ impl CommitRun for RunDirWriter {
             "step_s": rec.step_s,
             "sample_rate_hz": rec.sample_rate_hz,
             "start_s": rec.start_s,
+            "planet_angles_at_start_deg": rec.planet_angles_at_start_deg,
             "samples": rec.len(),
             "simulated_s": sc.duration_s,
             "wall_time_s": wall_s,

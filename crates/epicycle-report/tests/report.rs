@@ -61,6 +61,7 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
         start_s: 0.0,
         data: vec![vec![1.0, 2.0, 3.0]],
         groups: Vec::new(),
+        planet_angles_at_start_deg: Vec::new(),
         acquisition: Vec::new(),
         step_s: 0.1,
         scheme: epicycle_system::Scheme::Multirate,

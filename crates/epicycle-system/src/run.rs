@@ -32,6 +32,10 @@ pub struct Recording {
     /// The sensors of acquisition groups, each group at its own rate (empty: none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub groups: Vec<Group>,
+    /// Each planet's angle in the fixed frame at the first recorded sample, psi_n +
+    /// theta_c, counter-clockwise from X [deg] in [0, 360), planet 1 first: where the
+    /// planets stand against a fixed sensor when the record starts.
+    pub planet_angles_at_start_deg: Vec<f64>,
     /// What the acquisition did to the sensors with noise or an ADC (empty: none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub acquisition: Vec<Acquired>,
@@ -302,6 +306,15 @@ pub fn simulate(
         (a, Stages::default())
     });
     let mut snap = Snapshot::default();
+    // The carrier's angle at the first recorded sample (grid point i_from), and the
+    // planets' angles on the carrier.
+    let mut carrier_at_start = 0.0;
+    let psi: Vec<f64> = train
+        .gear
+        .planet_geometry()
+        .iter()
+        .map(|p| p.angle)
+        .collect();
     let mut scratch = vec![0.0; train.gear.state_len()];
     let mut row = Vec::with_capacity(chosen.len());
     // The decimated rows go straight into the channel columns (no second copy of the
@@ -377,6 +390,9 @@ pub fn simulate(
             }
         }
         if record {
+            if i == i_from {
+                carrier_at_start = snap.carrier_angle;
+            }
             if !sensors.is_empty() {
                 sensors.sample(&mut snap);
             }
@@ -430,6 +446,10 @@ pub fn simulate(
         start_s: i_from as f64 * h,
         data,
         groups: Vec::new(),
+        planet_angles_at_start_deg: psi
+            .iter()
+            .map(|p| (p + carrier_at_start).to_degrees().rem_euclid(360.0))
+            .collect(),
         acquisition: Vec::new(),
         step_s: h,
         scheme: scenario.solver.scheme,

@@ -81,9 +81,11 @@ pub struct Args {
     #[arg(long)]
     window_teeth: Option<f64>,
     /// Carrier angle [deg] from the first sample at which planet 1 passes the sensor
-    /// (--tsa planetary).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    sensor_deg: f64,
+    /// (--tsa planetary). Default: from the `run.json` beside an epicycle signal file when
+    /// the channel is one of its accelerometers (its angle and the planets' at the
+    /// record's start), else 0.
+    #[arg(long, allow_hyphen_values = true)]
+    sensor_deg: Option<f64>,
     /// Tachometer channel of the same file (the shaft angle of --tsa and --order).
     #[arg(long)]
     tacho: Option<String>,
@@ -179,6 +181,25 @@ const FLAGS: &[(&str, &str)] = &[
     ("baseline", "--baseline"),
 ];
 
+/// The carrier angle [deg] from the first sample at which planet 1 passes the sensor of
+/// `channel`, from the `run.json` beside the epicycle signal file `file`: the sensor's
+/// `angle_deg` theta_s and planet 1's fixed-frame angle phi_1 at the record's first
+/// sample (`planet_angles_at_start_deg`) give (theta_s - phi_1) mod 360 (the carrier turns
+/// counter-clockwise, the planets with it). `None` when there is no such file, or the
+/// channel is not one of its accelerometers.
+fn sensor_deg_from_run(file: &std::path::Path, channel: Option<&str>) -> Option<f64> {
+    let text = std::fs::read_to_string(file.with_file_name("run.json")).ok()?;
+    let run: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let channel = channel?;
+    let sensor = run["parameters"]["sensors"]
+        .as_array()?
+        .iter()
+        .find(|s| s["name"] == channel && s["kind"] == "accelerometer")?;
+    let theta_s = sensor["angle_deg"].as_f64()?;
+    let phi_1 = run["planet_angles_at_start_deg"].get(0)?.as_f64()?;
+    Some((theta_s - phi_1).rem_euclid(360.0))
+}
+
 /// Run the analysis and print the report.
 pub fn run(a: Args) -> miette::Result<()> {
     // the parameters give the tooth counts, pole pairs and bearing of the expected lines
@@ -218,7 +239,11 @@ pub fn run(a: Args) -> miette::Result<()> {
                 planetary: planetary.then(|| PlanetaryChoice {
                     samples_per_tooth: a.samples_per_tooth,
                     window_teeth: a.window_teeth,
-                    sensor_rev: a.sensor_deg / 360.0,
+                    sensor_rev: a
+                        .sensor_deg
+                        .or_else(|| sensor_deg_from_run(&a.file, a.channel.as_deref()))
+                        .unwrap_or(0.0)
+                        / 360.0,
                     ..PlanetaryChoice::from_config(&loaded.config)
                 }),
             }
