@@ -5,7 +5,7 @@
 //! every chart's axis ranges, so tests can check a figure without looking at it.
 
 use super::{FONT, Kind, PlotError, Result, Series, Style, check_size, clip_y, decimate};
-use super::{ensure_font, kind, range, rgb};
+use super::{ensure_font, kind, png_file, range, rgb};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{BoldPoints, Ranged};
 use plotters::coord::types::RangedCoordf64;
@@ -297,12 +297,9 @@ pub fn chart_grid(path: &Path, fig: &super::Figure, rows: &[Vec<Chart>]) -> Resu
             rows,
             &ranges,
         ),
-        Kind::Png => grid(
-            &BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
-            fig,
-            rows,
-            &ranges,
-        ),
+        Kind::Png => png_file(path, (fig.width, fig.height), |a| {
+            grid(a, fig, rows, &ranges)
+        }),
     };
     r.map_err(|m| PlotError::Draw {
         path: path.to_path_buf(),

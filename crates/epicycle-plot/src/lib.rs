@@ -324,14 +324,9 @@ fn render_line(
             markers,
             floor,
         ),
-        Kind::Png => line_chart(
-            &BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
-            fig,
-            pts,
-            colour,
-            markers,
-            floor,
-        ),
+        Kind::Png => png_file(path, (fig.width, fig.height), |a| {
+            line_chart(a, fig, pts, colour, markers, floor)
+        }),
     };
     r.map_err(|m| PlotError::Draw {
         path: path.to_path_buf(),
@@ -564,12 +559,9 @@ pub fn spectrogram(path: &Path, fig: &Figure, h: &Heatmap, bar_label: &str) -> R
             h,
             bar_label,
         ),
-        Kind::Png => heat_chart(
-            &BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
-            fig,
-            h,
-            bar_label,
-        ),
+        Kind::Png => png_file(path, (fig.width, fig.height), |a| {
+            heat_chart(a, fig, h, bar_label)
+        }),
     };
     r.map_err(|m| PlotError::Draw {
         path: path.to_path_buf(),
@@ -971,18 +963,41 @@ pub fn panels(path: &Path, fig: &Figure, panels: &[Panel]) -> Result<()> {
             xr,
             &y_ranges,
         ),
-        Kind::Png => panels_chart(
-            &BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
-            fig,
-            panels,
-            xr,
-            &y_ranges,
-        ),
+        Kind::Png => png_file(path, (fig.width, fig.height), |a| {
+            panels_chart(a, fig, panels, xr, &y_ranges)
+        }),
     };
     r.map_err(|m| PlotError::Draw {
         path: path.to_path_buf(),
         message: m,
     })
+}
+
+/// Draws with `draw` on a bitmap of `size` and writes it to `path` as an 8-bit RGB PNG,
+/// deflated at zlib's default level with adaptive row filters: plotters' own writer uses
+/// the fastest deflate, whose files of these line figures are about three times larger.
+fn png_file<T>(
+    path: &Path,
+    (w, h): (u32, u32),
+    draw: impl FnOnce(
+        &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    ) -> std::result::Result<T, String>,
+) -> std::result::Result<T, String> {
+    let mut buf = vec![0u8; w as usize * h as usize * 3];
+    let out = {
+        let area = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        draw(&area)?
+    };
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Default);
+    enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(&buf).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())?;
+    Ok(out)
 }
 
 #[cfg(test)]
