@@ -283,6 +283,7 @@ impl CommitRun for RunDirWriter {
             lines: (summary.mesh_hz.or_nan(), fc, summary.supply_hz.or_nan()),
             events_s: &events,
             fault_lines: &fault_lines,
+            planets: cfg.planets.count as usize,
             gear_ratio,
             figures: self.figures,
             force: self.force,

@@ -118,6 +118,9 @@ pub struct RunFiles<'a> {
     /// Times of the run's events [s]: inverter faults and steps of the speed reference or
     /// the load (the waveform zooms look at the first one in the record).
     pub events_s: &'a [f64],
+    /// Number of planets N (`sensors.png` marks the multiples of N f_c, the carrier lines a
+    /// sensor fixed on the ring hears); 0: unknown (none marked).
+    pub planets: usize,
     /// Gear ratio, sun speed over carrier speed [-] (the load torque referred to the motor
     /// shaft in `torque.png`).
     pub gear_ratio: f64,

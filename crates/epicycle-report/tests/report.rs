@@ -19,6 +19,7 @@ fn files<'a>(meta: &'a serde_json::Value, formats: &'a [Format]) -> RunFiles<'a>
         lines: (100.0, 1.0, 20.0),
         events_s: &[],
         fault_lines: &[],
+        planets: 3,
         gear_ratio: 6.0,
         figures: false,
         force: false,
@@ -202,6 +203,7 @@ fn run_figures_have_no_overlapping_labels_and_axes_that_span_the_record() {
             ),
             events_s: &events,
             fault_lines: &[],
+            planets: cfg.planets.count as usize,
             gear_ratio: 1.0 / set.carrier_speed(1.0),
             figures: true,
             force: false,
@@ -218,9 +220,16 @@ fn run_figures_have_no_overlapping_labels_and_axes_that_span_the_record() {
                 "vibration.png",
                 "current_spectrum.png",
                 "vibration_spectrum.png",
+                "sensors.png",
             ]
         } else {
-            &["speed.png", "current.png", "torque.png", "vibration.png"]
+            &[
+                "speed.png",
+                "current.png",
+                "torque.png",
+                "vibration.png",
+                "sensors.png",
+            ]
         };
         assert_eq!(names, expected, "{}", sc.name);
         let t = rec.time();
@@ -264,7 +273,7 @@ fn run_figures_have_no_overlapping_labels_and_axes_that_span_the_record() {
                     );
                 }
             }
-            if !name.contains("spectrum") {
+            if !name.contains("spectrum") && name != "sensors.png" {
                 // The first chart is the whole record: exactly its first to last sample.
                 assert_eq!(l.charts[0].x_range, (t0, t1), "{}/{name}", sc.name);
             }
@@ -309,6 +318,117 @@ fn run_figures_have_no_overlapping_labels_and_axes_that_span_the_record() {
         }
         assert!(written.iter().all(|p| p.exists()));
     }
+}
+
+/// `sensors.png` and `.svg` are drawn for a run with sensor channels (the built-in
+/// `acc_top` and `enc_motor`), also for a record too short for their spectra, and not for
+/// a run without sensors (`sensors = []`).
+#[test]
+fn the_sensor_figure_is_drawn_only_for_runs_with_sensors() {
+    let none = epicycle_params::load_str("sensors = []\n", "no-sensors.toml").unwrap();
+    let guard = tempfile::Builder::new()
+        .prefix("epicycle-sensors-")
+        .tempdir()
+        .expect("create a temporary directory");
+    let meta = serde_json::json!({});
+    let formats = [Format::Npz];
+    // 0.1 s: 1281 samples; 0.004 s: 52, fewer than a spectrum panel needs.
+    for (name, cfg, duration, expect) in [
+        ("with", Config::default(), 0.1, true),
+        ("short", Config::default(), 0.004, true),
+        ("without", none, 0.1, false),
+    ] {
+        let rec = simulate(&cfg, &short("steady-1200", duration), &mut |_| true).unwrap();
+        assert_eq!(
+            rec.channels.iter().any(|c| c.sensor().is_some()),
+            expect,
+            "{name}: sensor channels"
+        );
+        let mut f = files(&meta, &formats);
+        f.figures = true;
+        // steady-1200's mesh, carrier and supply frequencies.
+        f.lines = (285.1, 3.24, 40.0);
+        let dir = guard.path().join(name);
+        let written = write_run_dir(&dir, &rec, &f).unwrap();
+        for ext in ["png", "svg"] {
+            let p = dir.join(format!("sensors.{ext}"));
+            assert_eq!(p.exists(), expect, "{name}: {}", p.display());
+            assert_eq!(written.contains(&p), expect, "{name}: listed");
+        }
+        // The other figures are drawn either way.
+        assert!(dir.join("vibration.png").exists(), "{name}");
+        if expect {
+            let svg = std::fs::read_to_string(dir.join("sensors.svg")).unwrap();
+            assert!(svg.contains("acc_top"), "{name}: the accelerometer's panel");
+            assert!(svg.contains("enc_motor"), "{name}: the encoder's panel");
+            assert_eq!(
+                svg.contains("too short for a spectrum"),
+                name == "short",
+                "{name}: a record too short for a spectrum says so"
+            );
+        }
+    }
+}
+
+/// The sensors' figure of the gallery's faulty case (`docs/examples/sun-missing-tooth.toml`),
+/// 0.1 s: the envelope spectrum beside the waveform, the fault lines marked, no label on
+/// another and every label placed.
+#[test]
+fn the_sensor_figure_of_a_missing_sun_tooth_has_its_labels_apart() {
+    use epicycle_report::figures;
+    let cfg = epicycle_params::load_str(
+        include_str!("../../../docs/examples/sun-missing-tooth.toml"),
+        "sun-missing-tooth.toml",
+    )
+    .unwrap();
+    assert_eq!(cfg.gear_faults.len(), 1);
+    let rec = simulate(&cfg, &short("steady-1200", 0.1), &mut |_| true).unwrap();
+    let meta = serde_json::json!({});
+    // steady-1200's lines and the sun tooth's fault frequency N f_m / z_s.
+    let fsf = 3.0 * 285.1 / 17.0;
+    let fault_lines = [
+        ("f_sun,fault".to_string(), fsf),
+        ("2 f_sun,fault".to_string(), 2.0 * fsf),
+        ("3 f_sun,fault".to_string(), 3.0 * fsf),
+    ];
+    let mut f = files(&meta, &[]);
+    f.figures = true;
+    f.lines = (285.1, 3.24, 40.0);
+    f.fault_lines = &fault_lines;
+    let dir = tempfile::tempdir().unwrap();
+    let mut written = Vec::new();
+    let layouts = figures::run_figures(dir.path(), &rec, &f, &mut written).unwrap();
+    let (_, l) = layouts
+        .iter()
+        .find(|l| l.0 == "sensors.png")
+        .expect("sensors.png drawn");
+    if let Some((a, b)) = l.overlap() {
+        panic!(
+            "`{}` {:?} overlaps `{}` {:?}",
+            a.text, a.rect, b.text, b.rect
+        );
+    }
+    for c in &l.charts {
+        assert!(
+            c.unplaced.is_empty(),
+            "labels without a place: {:?}",
+            c.unplaced
+        );
+    }
+    for tb in &l.texts {
+        assert!(
+            tb.rect.0 >= 0 && tb.rect.2 <= 1200 && tb.rect.1 >= 0,
+            "{tb:?}"
+        );
+    }
+    // Spectrum, two zooms, waveform and envelope spectrum, IAS and its spectrum.
+    assert_eq!(l.charts.len(), 7);
+    assert!(l.texts.iter().any(|t| t.text == "f_sun,fault"));
+    assert!(
+        l.texts
+            .iter()
+            .any(|t| t.text == "acc_top: envelope spectrum")
+    );
 }
 
 #[test]
