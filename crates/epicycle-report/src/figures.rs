@@ -682,13 +682,13 @@ fn envelope_db(
 }
 
 /// The chart of an envelope spectrum `d` up to `fmax` with the `fault_lines` marked,
-/// found or absent.
+/// found or absent; the absent ones' labels.
 fn envelope_chart<'a>(
     d: &'a Db,
     unit: &str,
     fmax: f64,
     fault_lines: &[(String, f64)],
-) -> Chart<'a> {
+) -> (Chart<'a>, Vec<String>) {
     let (m, absent) = marks(d, fault_lines, &[], 0.6, true);
     let mut c = spectrum_chart(d, unit, fmax, m);
     c.notes.push(format!(
@@ -699,7 +699,7 @@ fn envelope_chart<'a>(
             format!("; dashed, hollow: absent: {}", absent.join(", "))
         }
     ));
-    c
+    (c, absent)
 }
 
 /// `envelope_spectrum`: the envelope spectrum of the ring vibration in the band the fast
@@ -712,7 +712,7 @@ fn envelope_spectrum(
     fault_lines: &[(String, f64)],
 ) -> Result<plot::Layout, SystemError> {
     let (d, fmax, _) = envelope_db(p, rec.sample_rate_hz, x, fault_lines)?;
-    let c = envelope_chart(&d, "m/s^2", fmax, fault_lines);
+    let (c, _) = envelope_chart(&d, "m/s^2", fmax, fault_lines);
     let fig = plot::Figure {
         height: 660,
         ..plot::Figure::new(
@@ -1258,15 +1258,20 @@ fn sensors(
                         top.title = format!("{}: spectrum, 0 to 3.6 f_m", trace.title());
                         top.notes.push(MEDIAN_NOTE.into());
                         top.notes.push(format!(
-                            "marks: mesh harmonics{}, the multiple of N f_c nearest each (N = {} planets: the lines a fixed sensor hears), found{}",
-                            if files.fault_lines.is_empty() { "" } else { ", fault lines" },
-                            files.planets,
-                            if absent.is_empty() {
-                                String::new()
+                            "marks: mesh harmonics{}, the multiple of N f_c nearest each where found (N = {} planets: the lines a fixed sensor hears)",
+                            if files.fault_lines.is_empty() {
+                                ""
                             } else {
-                                format!("; dashed, hollow: expected, absent: {}", absent.join(", "))
-                            }
+                                ", fault lines"
+                            },
+                            files.planets,
                         ));
+                        if !absent.is_empty() {
+                            top.notes.push(format!(
+                                "dashed, hollow: expected, absent: {}",
+                                absent.join(", ")
+                            ));
+                        }
                         let mut zooms = Vec::new();
                         if mesh_ok && carrier_ok {
                             for h in [1, 2] {
@@ -1336,12 +1341,17 @@ fn sensors(
                 }
                 let mut row = vec![w];
                 if let Some((d, fmax, band)) = envelope {
-                    let mut c = envelope_chart(d, unit, *fmax, files.fault_lines);
+                    let (mut c, absent) = envelope_chart(d, unit, *fmax, files.fault_lines);
                     c.title = format!("{}: envelope spectrum", trace.channel.name);
                     // Notes that fit half the figure's width.
-                    c.notes[0] = band.clone();
-                    c.notes
-                        .insert(0, short_spectrum_note(d, trace.x.len(), trace.fs));
+                    c.notes = vec![
+                        short_spectrum_note(d, trace.x.len(), trace.fs),
+                        band.clone(),
+                    ];
+                    if !absent.is_empty() {
+                        c.notes
+                            .push(format!("dashed, hollow: absent: {}", absent.join(", ")));
+                    }
                     row.push(c);
                 }
                 rows.push(row);
@@ -1415,10 +1425,8 @@ fn sensors(
                         sc.title = format!("{}: IAS spectrum", trace.channel.name);
                         sc.notes = vec![short_spectrum_note(d, dev.len(), trace.fs)];
                         if !absent.is_empty() {
-                            sc.notes.push(format!(
-                                "dashed, hollow: expected, absent: {}",
-                                absent.join(", ")
-                            ));
+                            sc.notes
+                                .push(format!("dashed, hollow: absent: {}", absent.join(", ")));
                         }
                         row.push(sc);
                     }
