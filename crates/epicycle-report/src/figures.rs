@@ -1441,14 +1441,18 @@ fn sensors(
                 let c = match spectrum {
                     Some(d) if trace.kind == SensorKind::Torque => {
                         let fmax = acc_fmax(files, trace.fs);
-                        let mut lines = Vec::new();
+                        // The mesh harmonics in the band (the shaft carries the mesh
+                        // ripple) and the fault lines.
+                        let mut lines: Vec<(String, f64)> = Vec::new();
                         if mesh_ok {
-                            lines.push(("f_m".to_string(), fm));
-                            lines.push(("2f_m".to_string(), 2.0 * fm));
+                            lines.extend(
+                                (1..=3).map(|m| (times_label(m, "f_m"), f64::from(m) * fm)),
+                            );
                         }
                         lines.extend(files.fault_lines.iter().cloned());
                         let (m, absent) = marks(d, &lines, &[], 0.6, true);
                         let mut c = spectrum_chart(d, unit, fmax, m);
+                        c.notes.push(MEDIAN_NOTE.into());
                         if !absent.is_empty() {
                             c.notes.push(format!(
                                 "dashed, hollow: expected, absent: {}",

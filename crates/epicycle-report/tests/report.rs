@@ -431,6 +431,67 @@ fn the_sensor_figure_of_a_missing_sun_tooth_has_its_labels_apart() {
     );
 }
 
+/// Every kind of sensor at once, two accelerometers among them: a block of charts per
+/// kind (the accelerometer's four, the encoder's two, one spectrum each for the current,
+/// voltage and torque sensors), the second accelerometer named, no label on another.
+#[test]
+fn the_sensor_figure_has_a_block_per_kind_of_sensor() {
+    use epicycle_report::figures;
+    let cfg = epicycle_params::load_str(
+        "[[sensors]]\nname = \"acc_top\"\nkind = \"accelerometer\"\nangle_deg = 90.0\n\n\
+         [[sensors]]\nname = \"acc_side\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n\n\
+         [[sensors]]\nname = \"enc_carrier\"\nkind = \"encoder\"\nshaft = \"carrier\"\n\n\
+         [[sensors]]\nname = \"i_sense\"\nkind = \"current\"\nbandwidth_hz = 20e3\n\n\
+         [[sensors]]\nname = \"v_sense\"\nkind = \"voltage\"\n\n\
+         [[sensors]]\nname = \"torque_in\"\nkind = \"torque\"\n",
+        "all-kinds.toml",
+    )
+    .unwrap();
+    let rec = simulate(&cfg, &short("steady-1200", 0.1), &mut |_| true).unwrap();
+    let meta = serde_json::json!({});
+    let mut f = files(&meta, &[]);
+    f.figures = true;
+    f.lines = (285.1, 3.24, 40.0);
+    let dir = tempfile::tempdir().unwrap();
+    let mut written = Vec::new();
+    let layouts = figures::run_figures(dir.path(), &rec, &f, &mut written).unwrap();
+    let (_, l) = layouts
+        .iter()
+        .find(|l| l.0 == "sensors.png")
+        .expect("sensors.png drawn");
+    if let Some((a, b)) = l.overlap() {
+        panic!(
+            "`{}` {:?} overlaps `{}` {:?}",
+            a.text, a.rect, b.text, b.rect
+        );
+    }
+    for c in &l.charts {
+        assert!(
+            c.unplaced.is_empty(),
+            "labels without a place: {:?}",
+            c.unplaced
+        );
+    }
+    for tb in &l.texts {
+        assert!(
+            tb.rect.0 >= 0 && tb.rect.2 <= 1200 && tb.rect.1 >= 0,
+            "{tb:?}"
+        );
+    }
+    assert_eq!(l.charts.len(), 4 + 2 + 3);
+    assert!(
+        l.texts
+            .iter()
+            .any(|t| t.text == "also recorded, not drawn: acc_side")
+    );
+    for name in ["i_sense (", "v_sense (", "torque_in ("] {
+        assert!(
+            l.texts.iter().any(|t| t.text.starts_with(name)),
+            "{name} has its chart"
+        );
+    }
+}
+
 #[test]
 fn summaries_of_a_few_channels_say_what_holds_and_never_nan() {
     use epicycle_gear::PlanetarySet;
