@@ -23,7 +23,7 @@
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// What a sensor is.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SensorKind {
     /// A piezoelectric accelerometer on the ring or housing (fixed frame).

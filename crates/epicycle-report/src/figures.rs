@@ -20,6 +20,7 @@
 
 use crate::rundir::RunFiles;
 use epicycle_analysis as an;
+use epicycle_params::SensorKind;
 use epicycle_plot as plot;
 use epicycle_plot::{Chart, Mark, MarkKind, Series, Span, Style};
 use epicycle_system::{Channel, Recording, SystemError};
@@ -936,31 +937,6 @@ pub fn spectrogram(
     plot::spectrogram(path, fig, &h, &db_label(unit))
 }
 
-/// What a sensor measures, from its channel's unit (the units
-/// `epicycle_system::channels::sensor_channels` gives each kind); the order of the rows of
-/// `sensors.png`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum SensorKind {
-    Accelerometer,
-    Encoder,
-    Current,
-    Voltage,
-    Torque,
-}
-
-impl SensorKind {
-    fn of_unit(unit: &str) -> Option<Self> {
-        match unit {
-            "mV" => Some(Self::Accelerometer),
-            "rpm" => Some(Self::Encoder),
-            "A" => Some(Self::Current),
-            "V" => Some(Self::Voltage),
-            "N m" => Some(Self::Torque),
-            _ => None,
-        }
-    }
-}
-
 /// A sensor's recorded channel: its channel (name, unit, description) and samples at
 /// their rate from their start, the output's or the sensor's acquisition group's.
 struct SensorTrace<'a> {
@@ -1009,7 +985,7 @@ fn sensor_traces(rec: &Recording) -> Vec<SensorTrace<'_>> {
         .filter(|(_, d, fs, _)| d.len() >= 4 && fs.is_finite() && *fs > 0.0)
         .filter_map(|(c, d, fs, start_s)| {
             Some(SensorTrace {
-                kind: SensorKind::of_unit(c.unit)?,
+                kind: c.sensor_kind()?,
                 channel: c,
                 x: d,
                 fs,

@@ -5,6 +5,7 @@
 //! same inputs give byte-identical files.
 
 use epicycle_io::{Signal, SignalSet};
+use epicycle_system::Channel;
 use epicycle_system::acquisition::Group;
 use epicycle_system::{Recording, SystemError, output};
 use serde::Serialize;
@@ -48,38 +49,23 @@ impl Format {
 
 /// The recording as a signal set with a leading `time_s` channel.
 pub fn signal_set(rec: &Recording) -> SignalSet {
-    let fs = rec.sample_rate_hz;
-    let mut signals = vec![Signal {
-        name: "time_s".into(),
-        unit: "s".into(),
-        fs_hz: fs,
-        samples: rec.time(),
-    }];
-    for (c, d) in rec.channels.iter().zip(&rec.data) {
-        signals.push(Signal {
-            name: c.name.clone(),
-            unit: c.unit.to_string(),
-            fs_hz: fs,
-            samples: d.clone(),
-        });
-    }
-    SignalSet {
-        fs_hz: fs,
-        signals,
-        scalars: Vec::new(),
-    }
+    set_of(rec.sample_rate_hz, rec.time(), &rec.channels, &rec.data)
 }
 
 /// An acquisition group's channels as a signal set with a leading `time_s` channel.
 pub fn group_set(g: &Group) -> SignalSet {
-    let fs = g.sample_rate_hz;
+    set_of(g.sample_rate_hz, g.time(), &g.channels, &g.data)
+}
+
+/// Channels sampled at `fs` [Hz] at the times `time` [s], as a signal set led by `time_s`.
+fn set_of(fs: f64, time: Vec<f64>, channels: &[Channel], data: &[Vec<f64>]) -> SignalSet {
     let mut signals = vec![Signal {
         name: "time_s".into(),
         unit: "s".into(),
         fs_hz: fs,
-        samples: g.time(),
+        samples: time,
     }];
-    for (c, d) in g.channels.iter().zip(&g.data) {
+    for (c, d) in channels.iter().zip(data) {
         signals.push(Signal {
             name: c.name.clone(),
             unit: c.unit.to_string(),

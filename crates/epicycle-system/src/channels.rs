@@ -161,6 +161,9 @@ pub struct Channel {
     /// unused).
     #[serde(skip)]
     sensor: Option<usize>,
+    /// What that sensor is.
+    #[serde(skip)]
+    sensor_kind: Option<SensorKind>,
 }
 
 impl Channel {
@@ -179,6 +182,7 @@ impl Channel {
             def,
             planet,
             sensor: None,
+            sensor_kind: None,
         }
     }
 
@@ -192,6 +196,11 @@ impl Channel {
     /// channel of the table).
     pub fn sensor(&self) -> Option<usize> {
         self.sensor
+    }
+
+    /// What the sensor of a sensor's channel is (`None`: a channel of the table).
+    pub fn sensor_kind(&self) -> Option<SensorKind> {
+        self.sensor_kind
     }
 
     /// The value of this channel in `s`.
@@ -279,6 +288,7 @@ pub fn sensor_channels(sensors: &[Sensor]) -> Vec<Channel> {
             def: 0,
             planet: 0,
             sensor: Some(k),
+            sensor_kind: Some(s.kind),
         })
         .collect()
 }
