@@ -78,7 +78,7 @@ mod tests {
             check((2.0 * u - 0.5) * scale);
         }
         let ulps = |x: f64, k: i64| f64::from_bits((x.to_bits() as i64 + k) as u64);
-        for k in (-20..200_000).chain((0..40).map(|e| 1 << e)).chain([
+        for k in (-20i64..200_000).chain((0..40).map(|e| 1i64 << e)).chain([
             (1 << 26) - 1,
             1 << 26,
             (1 << 26) + 1,
