@@ -118,6 +118,9 @@ pub struct Outputs {
     pub sun_displacement: (f64, f64),
     /// Sun bearing force on the sun, fixed frame, and its equivalent stiffness (Eq. 13).
     pub bearing: BearingForce,
+    /// Cosine and sine of the carrier angle theta_c [-], as the model evaluates them (for
+    /// what turns carrier-frame quantities into the fixed frame, the sensors).
+    pub carrier_trig: (f64, f64),
 }
 
 impl Outputs {
@@ -619,6 +622,7 @@ impl PlanetaryModel {
                 let m = &self.mass;
                 let (ax, ay) = (ring_f.lo() / m[RING], ring_f.hi() / m[RING]);
                 o.ring_acceleration = (cc * ax - sc * ay, sc * ax + cc * ay);
+                o.carrier_trig = (cc, sc);
                 o.ring_acceleration_carrier = (ax, ay);
                 let d = rot.to_fixed(F64x2::load_from(&qc[3 * SUN..]));
                 o.sun_displacement = (d.lo(), d.hi());

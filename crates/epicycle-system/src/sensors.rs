@@ -624,6 +624,14 @@ impl Accelerometer {
     /// `ring_mesh_force` [N] (planet 1 first).
     #[inline]
     pub fn path_acceleration(&self, carrier_angle: f64, ring_mesh_force: &[f64]) -> f64 {
+        let (sin, cos) = carrier_angle.sin_cos();
+        self.path_term(carrier_angle, (cos, sin), ring_mesh_force)
+    }
+
+    /// [`Accelerometer::path_acceleration`] with the carrier angle's cosine and sine
+    /// `trig` given (the gear model's, in a run).
+    #[inline]
+    fn path_term(&self, carrier_angle: f64, trig: (f64, f64), ring_mesh_force: &[f64]) -> f64 {
         let mut sum = 0.0;
         if self.raised_cosine.is_empty() {
             for ((psi, g), f) in self.psi.iter().zip(&self.gain_per_kg).zip(ring_mesh_force) {
@@ -631,7 +639,7 @@ impl Accelerometer {
             }
         } else {
             // cos^2(d / 2) = (1 + cos d) / 2, and cos(theta_c + a_n) by the angle sum.
-            let (sin, cos) = carrier_angle.sin_cos();
+            let (cos, sin) = trig;
             for ((&(ca, sa), g), f) in self
                 .raised_cosine
                 .iter()
@@ -649,8 +657,11 @@ impl Accelerometer {
     #[inline]
     pub fn acceleration(&self, s: &Snapshot) -> f64 {
         let (ax, ay) = s.gear.ring_acceleration;
-        self.path_acceleration(s.carrier_angle, &s.gear.ring_mesh_force)
-            + ax * self.axis.0
+        self.path_term(
+            s.carrier_angle,
+            s.gear.carrier_trig,
+            &s.gear.ring_mesh_force,
+        ) + ax * self.axis.0
             + ay * self.axis.1
     }
 }
