@@ -374,6 +374,36 @@ fn the_sensor_figure_is_drawn_only_for_runs_with_sensors() {
 /// The sensors' figure of the gallery's faulty case (`docs/examples/sun-missing-tooth.toml`),
 /// 0.1 s: the envelope spectrum beside the waveform, the fault lines marked, no label on
 /// another and every label placed.
+
+/// The layout of `sensors.png` among a run's figures, checked: no two texts overlap,
+/// every label placed, every text inside the 1200 px wide figure.
+fn sensors_layout(layouts: &[(String, epicycle_plot::Layout)]) -> &epicycle_plot::Layout {
+    let (_, l) = layouts
+        .iter()
+        .find(|l| l.0 == "sensors.png")
+        .expect("sensors.png drawn");
+    if let Some((a, b)) = l.overlap() {
+        panic!(
+            "`{}` {:?} overlaps `{}` {:?}",
+            a.text, a.rect, b.text, b.rect
+        );
+    }
+    for c in &l.charts {
+        assert!(
+            c.unplaced.is_empty(),
+            "labels without a place: {:?}",
+            c.unplaced
+        );
+    }
+    for tb in &l.texts {
+        assert!(
+            tb.rect.0 >= 0 && tb.rect.2 <= 1200 && tb.rect.1 >= 0,
+            "{tb:?}"
+        );
+    }
+    l
+}
+
 #[test]
 fn the_sensor_figure_of_a_missing_sun_tooth_has_its_labels_apart() {
     use epicycle_report::figures;
@@ -399,29 +429,7 @@ fn the_sensor_figure_of_a_missing_sun_tooth_has_its_labels_apart() {
     let dir = tempfile::tempdir().unwrap();
     let mut written = Vec::new();
     let layouts = figures::run_figures(dir.path(), &rec, &f, &mut written).unwrap();
-    let (_, l) = layouts
-        .iter()
-        .find(|l| l.0 == "sensors.png")
-        .expect("sensors.png drawn");
-    if let Some((a, b)) = l.overlap() {
-        panic!(
-            "`{}` {:?} overlaps `{}` {:?}",
-            a.text, a.rect, b.text, b.rect
-        );
-    }
-    for c in &l.charts {
-        assert!(
-            c.unplaced.is_empty(),
-            "labels without a place: {:?}",
-            c.unplaced
-        );
-    }
-    for tb in &l.texts {
-        assert!(
-            tb.rect.0 >= 0 && tb.rect.2 <= 1200 && tb.rect.1 >= 0,
-            "{tb:?}"
-        );
-    }
+    let l = sensors_layout(&layouts);
     // Spectrum, two zooms, waveform and envelope spectrum, IAS and its spectrum.
     assert_eq!(l.charts.len(), 7);
     assert!(l.texts.iter().any(|t| t.text == "f_sun,fault"));
@@ -456,29 +464,7 @@ fn the_sensor_figure_has_a_block_per_kind_of_sensor() {
     let dir = tempfile::tempdir().unwrap();
     let mut written = Vec::new();
     let layouts = figures::run_figures(dir.path(), &rec, &f, &mut written).unwrap();
-    let (_, l) = layouts
-        .iter()
-        .find(|l| l.0 == "sensors.png")
-        .expect("sensors.png drawn");
-    if let Some((a, b)) = l.overlap() {
-        panic!(
-            "`{}` {:?} overlaps `{}` {:?}",
-            a.text, a.rect, b.text, b.rect
-        );
-    }
-    for c in &l.charts {
-        assert!(
-            c.unplaced.is_empty(),
-            "labels without a place: {:?}",
-            c.unplaced
-        );
-    }
-    for tb in &l.texts {
-        assert!(
-            tb.rect.0 >= 0 && tb.rect.2 <= 1200 && tb.rect.1 >= 0,
-            "{tb:?}"
-        );
-    }
+    let l = sensors_layout(&layouts);
     assert_eq!(l.charts.len(), 4 + 2 + 3);
     assert!(
         l.texts
