@@ -371,10 +371,6 @@ fn the_sensor_figure_is_drawn_only_for_runs_with_sensors() {
     }
 }
 
-/// The sensors' figure of the gallery's faulty case (`docs/examples/sun-missing-tooth.toml`),
-/// 0.1 s: the envelope spectrum beside the waveform, the fault lines marked, no label on
-/// another and every label placed.
-
 /// The layout of `sensors.png` among a run's figures, checked: no two texts overlap,
 /// every label placed, every text inside the 1200 px wide figure.
 fn sensors_layout(layouts: &[(String, epicycle_plot::Layout)]) -> &epicycle_plot::Layout {
@@ -404,6 +400,9 @@ fn sensors_layout(layouts: &[(String, epicycle_plot::Layout)]) -> &epicycle_plot
     l
 }
 
+/// The sensors' figure of the gallery's faulty case (`docs/examples/sun-missing-tooth.toml`),
+/// 0.1 s: the envelope spectrum beside the waveform, the fault lines marked, no label on
+/// another and every label placed.
 #[test]
 fn the_sensor_figure_of_a_missing_sun_tooth_has_its_labels_apart() {
     use epicycle_report::figures;
