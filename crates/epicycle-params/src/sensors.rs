@@ -216,7 +216,7 @@ pub struct Bandwidth(pub Option<f64>);
 
 impl Serialize for Bandwidth {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        Resonance(self.0).serialize(s)
+        hz_or_none(self.0, s)
     }
 }
 
@@ -242,10 +242,7 @@ impl Default for Clock {
 
 impl Serialize for Clock {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self.0 {
-            Some(f) => s.serialize_f64(f),
-            None => s.serialize_str("none"),
-        }
+        hz_or_none(self.0, s)
     }
 }
 
@@ -303,6 +300,15 @@ impl PathWindow {
     }
 }
 
+/// A frequency in Hz, or `"none"`: how the frequency fields that may be absent
+/// ([`Resonance`], [`Clock`], [`Bandwidth`], [`HighPass`]) are written.
+fn hz_or_none<S: Serializer>(f: Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    match f {
+        Some(f) => s.serialize_f64(f),
+        None => s.serialize_str("none"),
+    }
+}
+
 /// The mounted resonance of the transducer: a frequency in Hz, or `"none"` for an ideal
 /// transducer (flat response).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -316,10 +322,7 @@ impl Default for Resonance {
 
 impl Serialize for Resonance {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self.0 {
-            Some(f) => s.serialize_f64(f),
-            None => s.serialize_str("none"),
-        }
+        hz_or_none(self.0, s)
     }
 }
 
@@ -372,10 +375,7 @@ impl Default for HighPass {
 
 impl Serialize for HighPass {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self.0 {
-            Some(f) => s.serialize_f64(f),
-            None => s.serialize_str("none"),
-        }
+        hz_or_none(self.0, s)
     }
 }
 
