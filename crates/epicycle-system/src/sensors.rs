@@ -82,6 +82,24 @@ const RPM_PER_RAD_S: f64 = 30.0 / PI;
 /// Standard gravity [m/s^2], the g of a sensitivity in mV/g.
 pub const G: f64 = 9.80665;
 
+/// A transducer's characteristic frequency `f` [Hz] on the solver grid of step `h` [s]:
+/// `f` itself when it lies above 0 and below the grid's Nyquist frequency, where the
+/// sensor is sampled and a discrete filter can hold it; else the error naming the field
+/// `path`, with `what` it is and `help`.
+fn on_grid(f: f64, h: f64, path: &str, what: &str, help: &str) -> Result<f64, FieldError> {
+    let nyquist = 0.5 / h;
+    if f > 0.0 && f < nyquist {
+        return Ok(f);
+    }
+    Err(FieldError::new(
+        path,
+        format!(
+            "{what}, {f} Hz, must lie above 0 and below the solver grid's Nyquist frequency ({nyquist} Hz at solver.step_s = {h} s), where the sensor is sampled"
+        ),
+        help,
+    ))
+}
+
 /// The transmission-path window: the path gain against the angular distance d between a
 /// planet and the sensor, 2 pi periodic and even.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -440,18 +458,17 @@ impl Transducer {
                 "kind = \"current\", \"voltage\" or \"torque\"",
             ));
         };
-        let nyquist = 0.5 / h;
         let lowpass = match s.bandwidth_hz.0 {
-            Some(f) if !(f > 0.0 && f < nyquist) => {
-                return Err(FieldError::new(
-                    format!("{path}.bandwidth_hz"),
-                    format!(
-                        "the transducer's bandwidth, {f} Hz, must be positive and below the solver grid's Nyquist frequency ({nyquist} Hz at solver.step_s = {h} s), where the sensor is sampled"
-                    ),
+            Some(f) => Some(Lowpass::new(
+                on_grid(
+                    f,
+                    h,
+                    &format!("{path}.bandwidth_hz"),
+                    "the transducer's bandwidth",
                     "lower it, shorten solver.step_s, or set bandwidth_hz = \"none\" (an ideal transducer)",
-                ));
-            }
-            Some(f) => Some(Lowpass::new(f, h)),
+                )?,
+                h,
+            )),
             None => None,
         };
         // Config::check refuses these too; a sensor built without it is refused here.
@@ -569,31 +586,31 @@ impl Accelerometer {
             SensorDirection::Radial => (pressure_angle.sin(), (angle.cos(), angle.sin())),
             SensorDirection::Tangential => (-pressure_angle.cos(), (-angle.sin(), angle.cos())),
         };
-        let nyquist = 0.5 / h;
         let resonator = match s.resonance_hz.0 {
-            Some(f) if f >= nyquist => {
-                return Err(FieldError::new(
-                    format!("{path}.resonance_hz"),
-                    format!(
-                        "the mounted resonance, {f} Hz, must lie below the solver grid's Nyquist frequency ({nyquist} Hz at solver.step_s = {h} s), where the sensor is sampled"
-                    ),
+            Some(f) => Some(Resonator::new(
+                on_grid(
+                    f,
+                    h,
+                    &format!("{path}.resonance_hz"),
+                    "the mounted resonance",
                     "lower it, shorten solver.step_s, or set resonance_hz = \"none\" (a flat transducer); `sensors = []` drops the built-in sensors",
-                ));
-            }
-            Some(f) => Some(Resonator::new(f, s.damping_ratio, h)),
+                )?,
+                s.damping_ratio,
+                h,
+            )),
             None => None,
         };
         let high_pass = match s.high_pass_hz.0 {
-            Some(f) if f >= nyquist => {
-                return Err(FieldError::new(
-                    format!("{path}.high_pass_hz"),
-                    format!(
-                        "the high-pass corner, {f} Hz, must lie below the solver grid's Nyquist frequency ({nyquist} Hz at solver.step_s = {h} s), where the sensor is sampled"
-                    ),
+            Some(f) => Some(HighPassFilter::new(
+                on_grid(
+                    f,
+                    h,
+                    &format!("{path}.high_pass_hz"),
+                    "the high-pass corner",
                     "a piezoelectric sensor's corner is typically 0.3 to 1 Hz; or set high_pass_hz = \"none\" (DC-coupled)",
-                ));
-            }
-            Some(f) => Some(HighPassFilter::new(f, h)),
+                )?,
+                h,
+            )),
             None => None,
         };
         Ok(Self {
