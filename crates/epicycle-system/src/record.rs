@@ -105,22 +105,29 @@ pub struct Decimator {
 }
 
 /// sum_k w_k (a_k + b_k) + w_h c with eight partial sums, written plainly: the order of
-/// the operations [`folded_dot_aligned`] keeps (what its test checks it against).
-#[cfg(test)]
+/// the operations [`folded_dot_aligned`] keeps (what its test checks it against). The
+/// partial sums in two groups of four, of the first and the second half of each block of
+/// eight, so that with AVX each group is one 256-bit register; they pass through
+/// `black_box` before the final sum, which keeps the compiler from pairing the groups'
+/// lanes instead (two shuffles per block).
+#[inline(always)]
 fn folded_dot(w: &[f64], a: &[f64], b: &[f64], w_h: f64, c: f64) -> f64 {
-    let mut acc = [0.0f64; 8];
+    let (mut lo, mut hi) = ([0.0f64; 4], [0.0f64; 4]);
     let (cw, ca, cb) = (w.chunks_exact(8), a.chunks_exact(8), b.chunks_exact(8));
     let (rw, ra, rb) = (cw.remainder(), ca.remainder(), cb.remainder());
     for ((w, a), b) in cw.zip(ca).zip(cb) {
-        for i in 0..8 {
-            acc[i] += w[i] * (a[i] + b[i]);
+        for i in 0..4 {
+            lo[i] += w[i] * (a[i] + b[i]);
+            hi[i] += w[4 + i] * (a[4 + i] + b[4 + i]);
         }
     }
     let mut tail = w_h * c;
     for ((w, a), b) in rw.iter().zip(ra).zip(rb) {
         tail += w * (a + b);
     }
-    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+    let (lo, hi) = std::hint::black_box((lo, hi));
+    let s: [f64; 4] = std::array::from_fn(|i| lo[i] + hi[i]);
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 /// `v` as blocks of eight and the rest.
@@ -148,7 +155,7 @@ fn aligned_blocks(w: &[f64]) -> Vec<[F64x2; 4]> {
 /// the taps are multiplied straight from memory (SSE2 does that only for aligned
 /// operands): four loads and registers fewer per block than with the taps as a slice.
 /// Lane l of `acc[k]` holds partial sum 2 k + l.
-#[inline]
+#[inline(always)]
 fn folded_dot_aligned(
     wv: &[[F64x2; 4]],
     rw: &[f64],
@@ -224,23 +231,12 @@ impl Decimator {
 
     /// The output centred on the sample `pushed - 1 - half`, from the last `len` samples.
     fn emit(&mut self, sink: &mut impl FnMut(&[f64])) {
-        let len = self.taps.len();
-        // The window: the last len samples, forwards and (from the newest) backwards.
-        let (first, rfirst, stride) = (self.next - len, self.newest, self.stride);
-        let h = self.half();
-        let (w, w_h) = (&self.taps[..h], self.taps[h]);
-        let rw = &w[8 * self.taps_v.len()..];
-        let (ring, rev, acc) = (&self.ring, &self.rev, &mut self.acc);
-        let fw = |c: usize| &ring[c * stride + first..][..h + 1];
-        let rv = |c: usize| &rev[c * stride + rfirst..][..h];
-        for &c in &self.filtered {
-            let f = fw(c);
-            acc[c] = folded_dot_aligned(&self.taps_v, rw, &f[..h], rv(c), w_h, f[h]);
-        }
-        for &c in &self.direct {
-            acc[c] = fw(c)[h];
-        }
-        sink(&self.acc);
+        // The row is filled by a free function (compiled per instruction set) that takes
+        // the decimator and the row apart; taking the row out allocates nothing.
+        let mut acc = std::mem::take(&mut self.acc);
+        emit_row(self, &mut acc);
+        sink(&acc);
+        self.acc = acc;
         self.next_out += 1;
     }
 
@@ -311,6 +307,38 @@ impl Decimator {
             self.store(&last);
             self.emit_ready(&mut sink);
         }
+    }
+}
+
+/// The output row centred on the sample `pushed - 1 - half`, from the last `len` samples
+/// of each channel's histories.
+///
+/// Compiled for the x86-64 baseline (SSE2) and for AVX2, the version the CPU runs chosen
+/// once at run time (`multiversion`): with AVX2 the sums take a block of eight taps in two
+/// 256-bit registers ([`folded_dot`]: 11 instructions, against 27 for
+/// [`folded_dot_aligned`] with SSE2). The compiler contracts no multiplication and
+/// addition into a fused multiply-add unless told, so both versions compute each partial
+/// sum by the same operations in the same order: the same outputs to the bit.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn emit_row(d: &Decimator, acc: &mut [f64]) {
+    let len = d.taps.len();
+    // The window: the last len samples, forwards and (from the newest) backwards.
+    let (first, rfirst, stride) = (d.next - len, d.newest, d.stride);
+    let h = d.half();
+    let (w, w_h) = (&d.taps[..h], d.taps[h]);
+    let rw = &w[8 * d.taps_v.len()..];
+    let fw = |c: usize| &d.ring[c * stride + first..][..h + 1];
+    let rv = |c: usize| &d.rev[c * stride + rfirst..][..h];
+    for &c in &d.filtered {
+        let f = fw(c);
+        acc[c] = if multiversion::target::target_cfg_f!(target_feature = "avx2") {
+            folded_dot(w, &f[..h], rv(c), w_h, f[h])
+        } else {
+            folded_dot_aligned(&d.taps_v, rw, &f[..h], rv(c), w_h, f[h])
+        };
+    }
+    for &c in &d.direct {
+        acc[c] = fw(c)[h];
     }
 }
 
@@ -443,6 +471,43 @@ mod tests {
                         w[c]
                     );
                 }
+            }
+        }
+    }
+
+    /// Whichever version of the sums the CPU runs (AVX2 where it has it), each output is
+    /// the baseline form's sum over its window to the bit: the padded input's window,
+    /// folded, through [`folded_dot_aligned`].
+    #[test]
+    fn outputs_equal_the_baseline_sums_to_the_bit() {
+        let (factor, ch, n) = (8, 5, 3000);
+        let x: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                (0..ch)
+                    .map(|c| ((i * 7 + c * 13) as f64 * 0.37).sin() * (1.0 + c as f64))
+                    .collect()
+            })
+            .collect();
+        let mut got = Vec::new();
+        let mut dec = Decimator::new(factor, ch);
+        for r in &x {
+            dec.push(r, |o: &[f64]| got.push(o.to_vec()));
+        }
+        dec.finish(|o: &[f64]| got.push(o.to_vec()));
+        let taps = anti_alias_taps(factor, 90.0);
+        let (len, h) = (taps.len(), (taps.len() - 1) / 2);
+        let wv = aligned_blocks(&taps[..h]);
+        let rw = &taps[8 * wv.len()..h];
+        // Sample k of the padded input: the first row before the start, the last after
+        // the end.
+        let padded = |k: usize, c: usize| x[k.saturating_sub(h).min(n - 1)][c];
+        assert_eq!(got.len(), n.div_ceil(factor));
+        for (j, row) in got.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                let win: Vec<f64> = (0..len).map(|k| padded(j * factor + k, c)).collect();
+                let rev: Vec<f64> = win.iter().rev().take(h).copied().collect();
+                let want = folded_dot_aligned(&wv, rw, &win[..h], &rev, taps[h], win[h]);
+                assert_eq!(v.to_bits(), want.to_bits(), "output {j}, channel {c}");
             }
         }
     }
