@@ -136,10 +136,6 @@ impl Stages {
     pub fn calls(&self) -> usize {
         self.calls.get()
     }
-
-    fn get(&self) -> [[f64; INPUTS]; 4] {
-        std::array::from_fn(|k| std::array::from_fn(|i| self.u[k][i].get()))
-    }
 }
 
 /// The filter states of every input, and the modal constants.
@@ -248,18 +244,7 @@ impl Analog {
         if dt != self.dt {
             self.coefficients(dt);
         }
-        let u = stages.get();
-        let um: [f64; INPUTS] = std::array::from_fn(|i| 0.5 * (u[1][i] + u[2][i]));
-        let (u0, u1) = (&u[0], &u[3]);
-        for k in 0..MODES {
-            let (e, a) = (self.rq[k], self.coef[k]);
-            let (re, im) = (&mut self.re[k], &mut self.im[k]);
-            for i in 0..INPUTS {
-                let (zr, zi) = (re[i], im[i]);
-                re[i] = e.re * zr - e.im * zi + a[0].re * u0[i] + a[1].re * um[i] + a[2].re * u1[i];
-                im[i] = e.re * zi + e.im * zr + a[0].im * u0[i] + a[1].im * um[i] + a[2].im * u1[i];
-            }
-        }
+        step_states(self, stages);
     }
 
     /// The step's constants, with q = p dt: e^q = 1 + q phi1, and the weights of the
@@ -388,6 +373,32 @@ impl Analog {
     }
 }
 
+/// The modal states' step with the constants of `a` and the stage inputs `u`: per input
+/// independent, so the compiler forms it over the inputs in vector lanes.
+///
+/// Compiled for the x86-64 baseline (SSE2, two inputs a lane pair) and for AVX2 (four),
+/// the version the CPU runs chosen once at run time (`multiversion`). The compiler
+/// contracts no multiplication and addition into a fused multiply-add unless told, so
+/// both compute each input by the same operations in the same order: the same states to
+/// the bit.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
+fn step_states(a: &mut Analog, stages: &Stages) {
+    // The stage inputs read where they are (a copy of them was a call to memcpy).
+    let u = |k: usize, i: usize| stages.u[k][i].get();
+    let um: [f64; INPUTS] = std::array::from_fn(|i| 0.5 * (u(1, i) + u(2, i)));
+    let u0: [f64; INPUTS] = std::array::from_fn(|i| u(0, i));
+    let u1: [f64; INPUTS] = std::array::from_fn(|i| u(3, i));
+    for k in 0..MODES {
+        let (e, c) = (a.rq[k], a.coef[k]);
+        let (re, im) = (&mut a.re[k], &mut a.im[k]);
+        for i in 0..INPUTS {
+            let (zr, zi) = (re[i], im[i]);
+            re[i] = e.re * zr - e.im * zi + c[0].re * u0[i] + c[1].re * um[i] + c[2].re * u1[i];
+            im[i] = e.re * zi + e.im * zr + c[0].im * u0[i] + c[1].im * um[i] + c[2].im * u1[i];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -407,6 +418,50 @@ mod tests {
                 assert_eq!(bits(a.rq[k]), bits(rq), "dt {dt}, mode {k}");
                 for (x, y) in a.coef[k].iter().zip(coef) {
                     assert_eq!(bits(*x), bits(y), "dt {dt}, mode {k}");
+                }
+            }
+        }
+    }
+
+    /// Whichever version of the states' step the CPU runs (AVX2 where it has it), the
+    /// states are those of the update written out input by input, to the bit.
+    #[test]
+    fn states_step_as_written_to_the_bit() {
+        let mut a = Analog::new(12_800.0);
+        a.settle(&[1.0, -2.0, 0.5, 3.0, 0.8, 12.0, 300.0, 40.0]);
+        let stages = Stages::default();
+        for n in 0..50 {
+            let dt = 1e-7 + 2e-7 * n as f64;
+            let u: [[f64; INPUTS]; 4] = std::array::from_fn(|k| {
+                std::array::from_fn(|i| {
+                    ((n * 31 + k * 7 + i * 3) as f64 * 0.61).sin() * (i + 1) as f64
+                })
+            });
+            for s in u {
+                stages.record(s);
+            }
+            let before = a.clone();
+            a.advance(dt, &stages);
+            for k in 0..MODES {
+                let (e, c) = (a.rq[k], a.coef[k]);
+                // Input i's four stage values.
+                let stage = |i: usize| u.map(|s| s[i]);
+                for i in 0..INPUTS {
+                    let [u0, ua, ub, u1] = stage(i);
+                    let um = 0.5 * (ua + ub);
+                    let (zr, zi) = (before.re[k][i], before.im[k][i]);
+                    let re = e.re * zr - e.im * zi + c[0].re * u0 + c[1].re * um + c[2].re * u1;
+                    let im = e.re * zi + e.im * zr + c[0].im * u0 + c[1].im * um + c[2].im * u1;
+                    assert_eq!(
+                        a.re[k][i].to_bits(),
+                        re.to_bits(),
+                        "step {n}, mode {k}, input {i}"
+                    );
+                    assert_eq!(
+                        a.im[k][i].to_bits(),
+                        im.to_bits(),
+                        "step {n}, mode {k}, input {i}"
+                    );
                 }
             }
         }
