@@ -526,7 +526,7 @@ impl DriveChain {
     /// f_supply]`, the values of [`DriveChain::outputs`] (the phase currents as their
     /// alpha-beta pair, of which they are linear) without what the recorder does not
     /// take. `torque` is the motor's torque at `x` (what [`DriveChain::rhs`] returned).
-    #[inline]
+    #[inline(always)]
     pub fn analog_inputs(&self, t: f64, x: &[f64], w_m: f64, torque: f64) -> [f64; 8] {
         let psi_r = (x[2] * x[2] + x[3] * x[3]).sqrt();
         let rotated = || {
