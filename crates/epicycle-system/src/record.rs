@@ -68,12 +68,10 @@ const SLACK: usize = 512;
 ///
 /// Each channel keeps its samples in a history of [`SLACK`] more than `taps.len()`,
 /// written front to back; when it is full, its last `taps.len() - 1` samples move to its
-/// front. So the window of every output is one contiguous slice per channel, read front to
-/// back (the access pattern the prefetcher follows; a row-major window of all channels
-/// spans more than the L1 cache and was twice as slow), and a sample costs one store (a
-/// ring would need two, the window's wrap duplicated). A second history holds the same
-/// samples in reverse order, written back to front, so the symmetric taps weight the sum
-/// of the two samples they share with both read forwards (half the multiplications, and
+/// front. So the window of every output is one contiguous slice per channel, and a sample
+/// costs one store (a ring would need two, the window's wrap duplicated). The symmetric
+/// taps weight the sum of the two samples they share: the window's lower half read
+/// forwards and its upper half backwards, block by block (half the multiplications, and
 /// vectorised).
 #[derive(Debug, Clone)]
 pub struct Decimator {
@@ -85,12 +83,9 @@ pub struct Decimator {
     /// Channel c's history at `ring[c * stride ..][.. stride]`, the next sample at
     /// `next`.
     ring: Vec<f64>,
-    /// The same in reverse, the newest sample at `newest`, the older ones after it.
-    rev: Vec<f64>,
     /// `taps.len() + SLACK`.
     stride: usize,
     next: usize,
-    newest: usize,
     /// Number of samples per channel pushed (padding of `push` and `finish` included).
     pushed: usize,
     /// Samples that were real input.
@@ -104,25 +99,26 @@ pub struct Decimator {
     direct: Vec<usize>,
 }
 
-/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums, written plainly: the order of
-/// the operations [`folded_dot_aligned`] keeps (what its test checks it against). The
-/// partial sums in two groups of four, of the first and the second half of each block of
-/// eight, so that with AVX each group is one 256-bit register; they pass through
-/// `black_box` before the final sum, which keeps the compiler from pairing the groups'
-/// lanes instead (two shuffles per block).
+/// sum_k w_k (a_k + b_k) + w_h c, b_k = `up[h - 1 - k]` (the window's upper half read
+/// backwards), with eight partial sums, written plainly: the order of the operations
+/// [`folded_dot_aligned`] keeps (what its test checks it against). The partial sums in two
+/// groups of four, of the first and the second half of each block of eight, so that with
+/// AVX each group is one 256-bit register; they pass through `black_box` before the final
+/// sum, which keeps the compiler from pairing the groups' lanes instead (two shuffles per
+/// block).
 #[inline(always)]
-fn folded_dot(w: &[f64], a: &[f64], b: &[f64], w_h: f64, c: f64) -> f64 {
+fn folded_dot(w: &[f64], a: &[f64], up: &[f64], w_h: f64, c: f64) -> f64 {
     let (mut lo, mut hi) = ([0.0f64; 4], [0.0f64; 4]);
-    let (cw, ca, cb) = (w.chunks_exact(8), a.chunks_exact(8), b.chunks_exact(8));
-    let (rw, ra, rb) = (cw.remainder(), ca.remainder(), cb.remainder());
-    for ((w, a), b) in cw.zip(ca).zip(cb) {
+    let (cw, ca, cu) = (w.chunks_exact(8), a.chunks_exact(8), up.rchunks_exact(8));
+    let (rw, ra, ru) = (cw.remainder(), ca.remainder(), cu.remainder());
+    for ((w, a), u) in cw.zip(ca).zip(cu) {
         for i in 0..4 {
-            lo[i] += w[i] * (a[i] + b[i]);
-            hi[i] += w[4 + i] * (a[4 + i] + b[4 + i]);
+            lo[i] += w[i] * (a[i] + u[7 - i]);
+            hi[i] += w[4 + i] * (a[4 + i] + u[3 - i]);
         }
     }
     let mut tail = w_h * c;
-    for ((w, a), b) in rw.iter().zip(ra).zip(rb) {
+    for ((w, a), b) in rw.iter().zip(ra).zip(ru.iter().rev()) {
         tail += w * (a + b);
     }
     let (lo, hi) = std::hint::black_box((lo, hi));
@@ -149,9 +145,10 @@ fn aligned_blocks(w: &[f64]) -> Vec<[F64x2; 4]> {
         .collect()
 }
 
-/// sum_k w_k (a_k + b_k) + w_h c with eight partial sums (a floating-point sum is not
-/// reordered by the compiler, so the partial sums are what lets it vectorise), the taps
-/// of the whole blocks of eight given as aligned pairs `wv` and the rest as `rw`. Aligned,
+/// sum_k w_k (a_k + b_k) + w_h c, b_k = `up[h - 1 - k]`, with eight partial sums (a
+/// floating-point sum is not reordered by the compiler, so the partial sums are what lets
+/// it vectorise), the taps of the whole blocks of eight given as aligned pairs `wv` and
+/// the rest as `rw`. Aligned,
 /// the taps are multiplied straight from memory (SSE2 does that only for aligned
 /// operands): four loads and registers fewer per block than with the taps as a slice.
 /// Lane l of `acc[k]` holds partial sum 2 k + l.
@@ -160,21 +157,24 @@ fn folded_dot_aligned(
     wv: &[[F64x2; 4]],
     rw: &[f64],
     a: &[f64],
-    b: &[f64],
+    up: &[f64],
     w_h: f64,
     c: f64,
 ) -> f64 {
     let (ca, ra) = blocks(a);
-    let (cb, rb) = blocks(b);
+    let cu = up.rchunks_exact(8);
+    let ru = cu.remainder();
     let mut acc = [F64x2::splat(0.0); 4];
     let pair = |v: &[f64; 8], k: usize| F64x2::load(&[v[2 * k], v[2 * k + 1]]);
-    for ((w, a), b) in wv.iter().zip(ca).zip(cb) {
+    // (b_2k, b_2k+1) of a block: the pair (u_6-2k, u_7-2k) of its upper-half chunk, swapped.
+    let back = |u: &[f64], k: usize| F64x2::load(&[u[6 - 2 * k], u[7 - 2 * k]]).swap();
+    for ((w, a), u) in wv.iter().zip(ca).zip(cu) {
         for k in 0..4 {
-            acc[k] = acc[k] + w[k] * (pair(a, k) + pair(b, k));
+            acc[k] = acc[k] + w[k] * (pair(a, k) + back(u, k));
         }
     }
     let mut tail = w_h * c;
-    for ((w, a), b) in rw.iter().zip(ra).zip(rb) {
+    for ((w, a), b) in rw.iter().zip(ra).zip(ru.iter().rev()) {
         tail += w * (a + b);
     }
     let (s04_15, s26_37) = (acc[0] + acc[2], acc[1] + acc[3]);
@@ -197,10 +197,8 @@ impl Decimator {
             factor: factor.max(1),
             channels,
             ring: vec![0.0; (len + SLACK) * channels],
-            rev: vec![0.0; (len + SLACK) * channels],
             stride: len + SLACK,
             next: 0,
-            newest: len + SLACK,
             pushed: 0,
             real: 0,
             next_out: 0,
@@ -248,21 +246,9 @@ impl Decimator {
             }
             self.next = keep;
         }
-        if self.newest == 0 {
-            for h in self.rev.chunks_exact_mut(stride) {
-                h.copy_within(..keep, stride - keep);
-            }
-            self.newest = stride - keep;
-        }
-        self.newest -= 1;
-        let (f, r) = (self.next, self.newest);
-        let (fw, rv) = (
-            self.ring.chunks_exact_mut(stride),
-            self.rev.chunks_exact_mut(stride),
-        );
-        for ((v, fw), rv) in row.iter().zip(fw).zip(rv) {
-            fw[f] = *v;
-            rv[r] = *v;
+        let f = self.next;
+        for (v, h) in row.iter().zip(self.ring.chunks_exact_mut(stride)) {
+            h[f] = *v;
         }
         self.next += 1;
         self.pushed += 1;
@@ -322,19 +308,19 @@ impl Decimator {
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 fn emit_row(d: &Decimator, acc: &mut [f64]) {
     let len = d.taps.len();
-    // The window: the last len samples, forwards and (from the newest) backwards.
-    let (first, rfirst, stride) = (d.next - len, d.newest, d.stride);
+    // The window: the last len samples, its lower half, centre and upper half.
+    let (first, stride) = (d.next - len, d.stride);
     let h = d.half();
     let (w, w_h) = (&d.taps[..h], d.taps[h]);
     let rw = &w[8 * d.taps_v.len()..];
-    let fw = |c: usize| &d.ring[c * stride + first..][..h + 1];
-    let rv = |c: usize| &d.rev[c * stride + rfirst..][..h];
+    let fw = |c: usize| &d.ring[c * stride + first..][..len];
     for &c in &d.filtered {
         let f = fw(c);
+        let (lower, up) = (&f[..h], &f[h + 1..]);
         acc[c] = if multiversion::target::target_cfg_f!(target_feature = "avx2") {
-            folded_dot(w, &f[..h], rv(c), w_h, f[h])
+            folded_dot(w, lower, up, w_h, f[h])
         } else {
-            folded_dot_aligned(&d.taps_v, rw, &f[..h], rv(c), w_h, f[h])
+            folded_dot_aligned(&d.taps_v, rw, lower, up, w_h, f[h])
         };
     }
     for &c in &d.direct {
@@ -505,8 +491,7 @@ mod tests {
         for (j, row) in got.iter().enumerate() {
             for (c, v) in row.iter().enumerate() {
                 let win: Vec<f64> = (0..len).map(|k| padded(j * factor + k, c)).collect();
-                let rev: Vec<f64> = win.iter().rev().take(h).copied().collect();
-                let want = folded_dot_aligned(&wv, rw, &win[..h], &rev, taps[h], win[h]);
+                let want = folded_dot_aligned(&wv, rw, &win[..h], &win[h + 1..], taps[h], win[h]);
                 assert_eq!(v.to_bits(), want.to_bits(), "output {j}, channel {c}");
             }
         }
