@@ -427,25 +427,36 @@ mod tests {
             .collect()
     }
 
+    /// `n` rows of `ch` channels of a test signal, channel c scaled by 1 + c.
+    fn rows(n: usize, ch: usize) -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| {
+                (0..ch)
+                    .map(|c| ((i * 7 + c * 13) as f64 * 0.37).sin() * (1.0 + c as f64))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The decimator's output rows for the input rows `x`.
+    fn decimate(x: &[Vec<f64>], factor: usize) -> Vec<Vec<f64>> {
+        let mut got = Vec::new();
+        let mut dec = Decimator::new(factor, x.first().map_or(0, Vec::len));
+        for r in x {
+            dec.push(r, |o: &[f64]| got.push(o.to_vec()));
+        }
+        dec.finish(|o: &[f64]| got.push(o.to_vec()));
+        got
+    }
+
     #[test]
     fn decimator_matches_the_direct_convolution_to_rounding() {
         // 19 channels (two full blocks and a partial one), lengths around the filter's.
         let ch = 19;
         for (factor, n) in [(8, 1001), (8, 100), (4, 37), (16, 3000), (8, 1)] {
-            let x: Vec<Vec<f64>> = (0..n)
-                .map(|i| {
-                    (0..ch)
-                        .map(|c| ((i * 7 + c * 13) as f64 * 0.37).sin() * (1.0 + c as f64))
-                        .collect()
-                })
-                .collect();
+            let x = rows(n, ch);
             let want = reference(&x, factor);
-            let mut got = Vec::new();
-            let mut dec = Decimator::new(factor, ch);
-            for r in &x {
-                dec.push(r, |o: &[f64]| got.push(o.to_vec()));
-            }
-            dec.finish(|o: &[f64]| got.push(o.to_vec()));
+            let got = decimate(&x, factor);
             assert_eq!(got.len(), want.len(), "factor {factor}, n {n}");
             for (j, (g, w)) in got.iter().zip(&want).enumerate() {
                 for c in 0..ch {
@@ -467,19 +478,8 @@ mod tests {
     #[test]
     fn outputs_equal_the_baseline_sums_to_the_bit() {
         let (factor, ch, n) = (8, 5, 3000);
-        let x: Vec<Vec<f64>> = (0..n)
-            .map(|i| {
-                (0..ch)
-                    .map(|c| ((i * 7 + c * 13) as f64 * 0.37).sin() * (1.0 + c as f64))
-                    .collect()
-            })
-            .collect();
-        let mut got = Vec::new();
-        let mut dec = Decimator::new(factor, ch);
-        for r in &x {
-            dec.push(r, |o: &[f64]| got.push(o.to_vec()));
-        }
-        dec.finish(|o: &[f64]| got.push(o.to_vec()));
+        let x = rows(n, ch);
+        let got = decimate(&x, factor);
         let taps = anti_alias_taps(factor, 90.0);
         let (len, h) = (taps.len(), (taps.len() - 1) / 2);
         let wv = aligned_blocks(&taps[..h]);
