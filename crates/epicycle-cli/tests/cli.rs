@@ -521,34 +521,28 @@ mod analyze_cm {
             serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
         let phi_1 = meta["planet_angles_at_start_deg"][0].as_f64().unwrap();
         assert!((0.0..360.0).contains(&phi_1), "{phi_1}");
-        let acc = json(&epicycle(&[
-            "analyze",
-            file.to_str().unwrap(),
-            "--channel",
-            "acc_top",
-            "--tsa",
-            "planetary",
-            "--speed-channel",
-            "sun_speed_rpm",
-            "--json",
-        ]));
+        // The planetary TSA of acc_top, with `extra` arguments.
+        let acc_tsa = |extra: &[&str]| {
+            let mut args = vec![
+                "analyze",
+                file.to_str().unwrap(),
+                "--channel",
+                "acc_top",
+                "--tsa",
+                "planetary",
+                "--speed-channel",
+                "sun_speed_rpm",
+                "--json",
+            ];
+            args.extend_from_slice(extra);
+            json(&epicycle(&args))
+        };
+        let acc = acc_tsa(&[]);
         let want = (90.0 - phi_1).rem_euclid(360.0) / 360.0;
         let got = acc["planetary_tsa"]["sensor_rev"].as_f64().unwrap();
         assert!((got - want).abs() < 1e-12, "{got} {want}");
         // the flag still decides when given
-        let given = json(&epicycle(&[
-            "analyze",
-            file.to_str().unwrap(),
-            "--channel",
-            "acc_top",
-            "--tsa",
-            "planetary",
-            "--speed-channel",
-            "sun_speed_rpm",
-            "--sensor-deg",
-            "36",
-            "--json",
-        ]));
+        let given = acc_tsa(&["--sensor-deg", "36"]);
         assert_eq!(given["planetary_tsa"]["sensor_rev"], 0.1);
         // the bare flag: the shaft's TSA, as before
         let plain = json(&epicycle(&[
