@@ -1798,53 +1798,41 @@ mod sensors {
             Err(SystemError::Sensor(e)) => assert_eq!(e.path, "sensors.1.name"),
             other => panic!("expected a sensor error, got {other:?}"),
         }
+        // The run refuses `sensors`, naming `path`, for a frequency above the grid's
+        // Nyquist frequency.
+        let refused_above_nyquist = |sensors: Vec<Sensor>, path: &str| {
+            let cfg = Config {
+                sensors,
+                ..Config::default()
+            };
+            match simulate(&cfg, &s, &mut |_| true) {
+                Err(SystemError::Sensor(e)) => {
+                    assert_eq!(e.path, path);
+                    assert!(e.rule.contains("Nyquist"), "{}", e.rule);
+                }
+                other => panic!("{path}: expected a sensor error, got {other:?}"),
+            }
+        };
         let mut fast = sensor("acc", 0.0);
         fast.resonance_hz = Resonance(Some(60_000.0));
-        let cfg = Config {
-            sensors: vec![fast],
-            ..Config::default()
-        };
-        match simulate(&cfg, &s, &mut |_| true) {
-            Err(SystemError::Sensor(e)) => {
-                assert_eq!(e.path, "sensors.0.resonance_hz");
-                assert!(e.rule.contains("Nyquist"), "{}", e.rule);
-            }
-            other => panic!("expected a sensor error, got {other:?}"),
-        }
+        refused_above_nyquist(vec![fast], "sensors.0.resonance_hz");
         // A DC-coupled transducer without resonance: the high-pass corner alone.
         let mut fast = sensor("acc", 0.0);
         fast.high_pass_hz = HighPass(Some(60_000.0));
-        let cfg = Config {
-            sensors: vec![fast],
-            ..Config::default()
-        };
-        match simulate(&cfg, &s, &mut |_| true) {
-            Err(SystemError::Sensor(e)) => {
-                assert_eq!(e.path, "sensors.0.high_pass_hz");
-                assert!(e.rule.contains("Nyquist"), "{}", e.rule);
-            }
-            other => panic!("expected a sensor error, got {other:?}"),
-        }
+        refused_above_nyquist(vec![fast], "sensors.0.high_pass_hz");
         // A bandwidth at or above the grid's Nyquist frequency (51.2 kHz at the default
         // step): refused by the run, naming the field.
         for (kind, f) in [
             (SensorKind::Current, 51_200.0),
             (SensorKind::Voltage, 80_000.0),
         ] {
-            let cfg = Config {
-                sensors: vec![
+            refused_above_nyquist(
+                vec![
                     transducer("ok", SensorKind::Torque, 0.0, 0.0, Some(10e3)),
                     transducer("fast", kind, 0.0, 0.0, Some(f)),
                 ],
-                ..Config::default()
-            };
-            match simulate(&cfg, &s, &mut |_| true) {
-                Err(SystemError::Sensor(e)) => {
-                    assert_eq!(e.path, "sensors.1.bandwidth_hz", "{f}");
-                    assert!(e.rule.contains("Nyquist"), "{}", e.rule);
-                }
-                other => panic!("{f}: expected a sensor error, got {other:?}"),
-            }
+                "sensors.1.bandwidth_hz",
+            );
         }
         // One that is not positive: refused by the parameter checks the run makes, and
         // by the transducer itself where it is built without them.
