@@ -242,22 +242,21 @@ pub fn channels(planets: usize) -> Vec<Channel> {
     c
 }
 
-/// The channels of the parameter file's sensors, in its order (recorded after the
-/// table's, in mV or rpm).
+/// The channels of the parameter file's sensors, in its order (after the table's when a
+/// scenario records everything), each in its kind's unit.
 pub fn sensor_channels(sensors: &[Sensor]) -> Vec<Channel> {
     sensors
         .iter()
         .enumerate()
-        .map(|(k, s)| Channel {
-            name: s.name.clone(),
-            unit: match s.kind {
+        .map(|(k, s)| {
+            let unit = match s.kind {
                 SensorKind::Accelerometer => "mV",
                 SensorKind::Encoder => "rpm",
                 SensorKind::Current => "A",
                 SensorKind::Voltage => "V",
                 SensorKind::Torque => "N m",
-            },
-            description: match s.kind {
+            };
+            let description = match s.kind {
                 SensorKind::Accelerometer => format!(
                     "accelerometer at {} deg, {}, {} window",
                     s.angle_deg.unwrap_or(0.0),
@@ -272,23 +271,28 @@ pub fn sensor_channels(sensors: &[Sensor]) -> Vec<Channel> {
                 SensorKind::Current => format!(
                     "current sensor on phase {}, {}",
                     s.current_phase().name(),
-                    transducer_description(s, "A")
+                    transducer_description(s, unit)
                 ),
                 SensorKind::Voltage => format!(
                     "voltage sensor on the line voltage v_{}, {}",
                     s.line_voltage().name(),
-                    transducer_description(s, "V")
+                    transducer_description(s, unit)
                 ),
                 SensorKind::Torque => format!(
                     "torque transducer on the {} shaft, {}",
                     s.torque_shaft().name(),
-                    transducer_description(s, "N m")
+                    transducer_description(s, unit)
                 ),
-            },
-            def: 0,
-            planet: 0,
-            sensor: Some(k),
-            sensor_kind: Some(s.kind),
+            };
+            Channel {
+                name: s.name.clone(),
+                unit,
+                description,
+                def: 0,
+                planet: 0,
+                sensor: Some(k),
+                sensor_kind: Some(s.kind),
+            }
         })
         .collect()
 }
