@@ -216,15 +216,11 @@ pub fn unknown_channels(scenario: &Scenario, config: &Config) -> Vec<(usize, Str
 
 /// The names of `cfg`'s sensors, for messages ("none" without).
 pub fn sensor_list(cfg: &Config) -> String {
-    match cfg.sensors.is_empty() {
-        true => "none".into(),
-        false => cfg
-            .sensors
-            .iter()
-            .map(|s| s.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
+    if cfg.sensors.is_empty() {
+        return "none".into();
     }
+    let names: Vec<&str> = cfg.sensors.iter().map(|s| s.name.as_str()).collect();
+    names.join(", ")
 }
 
 /// Simulate `scenario` with the parameters `cfg`. `progress` is called now and then with
