@@ -19,6 +19,7 @@
 //!   lines a sensor fixed on the ring hears and the fault lines marked (the function `sensors`).
 
 use crate::rundir::RunFiles;
+use crate::summary::mean;
 use epicycle_analysis as an;
 use epicycle_params::SensorKind;
 use epicycle_plot as plot;
@@ -633,14 +634,19 @@ fn current_spectrum(
 /// The envelope spectrum of `x` (sampled at `fs`) in the band the fast kurtogram picks
 /// (Antoni 2007), up to 1.25 times the highest of `fault_lines`; that frequency; the band
 /// in a short note (for a chart of half the figure's width).
+/// `x` less its mean.
+fn centred(x: &[f64]) -> Vec<f64> {
+    let m = mean(x);
+    x.iter().map(|v| v - m).collect()
+}
+
 fn envelope_db(
     p: &Path,
     fs: f64,
     x: &[f64],
     fault_lines: &[(String, f64)],
 ) -> Result<(Db, f64, String), SystemError> {
-    let mean = x.iter().sum::<f64>() / x.len() as f64;
-    let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let centred = centred(x);
     let fmax = fault_lines.iter().map(|l| l.1).fold(0.0, f64::max) * 1.25;
     // Bands at least 2 fmax wide, so that the envelope keeps every marked line: level k
     // has bands of fs / 2^(k+1).
@@ -740,9 +746,7 @@ fn vibration_spectrum(
     } else {
         rec.sample_rate_hz / 8.0
     };
-    let mean = x.iter().sum::<f64>() / x.len() as f64;
-    let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
-    let d = db_spectrum(p, rec.sample_rate_hz, &centred, fmax)?;
+    let d = db_spectrum(p, rec.sample_rate_hz, &centred(x), fmax)?;
     let lines: Vec<(String, f64)> = if ok {
         vec![
             ("f_m-f_c".into(), fm - fc),
@@ -956,8 +960,7 @@ impl SensorTrace<'_> {
 
     /// The samples less their mean (a spectrum's DC bin would set its dB axis).
     fn centred(&self) -> Vec<f64> {
-        let mean = self.x.iter().sum::<f64>() / self.x.len() as f64;
-        self.x.iter().map(|v| v - mean).collect()
+        centred(self.x)
     }
 
     /// "acc_top (accelerometer at 90 deg, radial, hann window)".
@@ -1150,7 +1153,7 @@ fn sensors(
             }
             SensorKind::Encoder => {
                 let dev = trace.centred();
-                let mean = trace.x.iter().sum::<f64>() / trace.x.len() as f64;
+                let mean = mean(trace.x);
                 // A moving mean over one mesh period: the counter's quantisation and the
                 // mesh ripple averaged out, a tooth fault's dip kept.
                 let smooth = mesh_ok

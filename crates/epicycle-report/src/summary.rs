@@ -111,7 +111,8 @@ pub struct Summary {
     pub derived: BTreeMap<&'static str, &'static str>,
 }
 
-fn mean(x: &[f64]) -> f64 {
+/// The mean of `x` (NaN without samples).
+pub(crate) fn mean(x: &[f64]) -> f64 {
     if x.is_empty() {
         f64::NAN
     } else {
