@@ -175,6 +175,7 @@ def stiffness(
     *,
     harmonics: int | None = None,
     out: PathLike | None = None,
+    force: bool = False,
 ) -> dict[str, Any]:
     """Gear geometry and mesh stiffness: {"summary", "stiffness", "units"}."""
 
@@ -186,6 +187,7 @@ def modes(
     harmonics: int | None = None,
     max_freq_hz: float | None = None,
     out: PathLike | None = None,
+    force: bool = False,
 ) -> dict[str, Any]:
     """Natural frequencies and the Campbell diagram: {"summary", "modes", "campbell", "units"}."""
 
@@ -239,6 +241,7 @@ def analyze(
     baseline: npt.ArrayLike | None = None,
     baseline_speed: npt.ArrayLike | None = None,
     baseline_tacho: npt.ArrayLike | None = None,
+    force: bool = False,
 ) -> dict[str, Any]:
     """Indices, spectrum, peaks, envelope, STFT and the expected lines of a signal;
     kurtogram, TSA (of a shaft, or the planetary windowed one) and gear indicators,

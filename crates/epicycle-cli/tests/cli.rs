@@ -1308,7 +1308,7 @@ mod simulate {
 
     /// A diagnostic as one line: miette's wrapping and margins removed (its continuation
     /// bars are `│`, or `|` where the terminal is not known to show Unicode).
-    fn flat(s: &str) -> String {
+    pub(super) fn flat(s: &str) -> String {
         s.replace(['│', '|'], " ")
             .split_whitespace()
             .collect::<Vec<_>>()
@@ -2363,5 +2363,70 @@ mod output {
             stderr.contains("cannot write to standard output") && !stderr.contains("panicked"),
             "{stderr}"
         );
+    }
+
+    /// `stiffness`, `modes` and `analyze --out` follow the output policy of `simulate`:
+    /// a folder of the user's, or an epicycle result of another kind (a run directory),
+    /// is left as it was unless `--force`; their own earlier folder is replaced whole.
+    #[test]
+    fn study_folders_replace_only_their_own_earlier_folder() {
+        let dir = super::tmp_dir("study-out");
+        let mine = dir.join("mine");
+        std::fs::create_dir(&mine).unwrap();
+        for name in ["stiffness.csv", "modes.csv", "campbell.csv", "spectrum.png"] {
+            std::fs::write(mine.join(name), "the user's own").unwrap();
+        }
+        let run = dir.join("run");
+        std::fs::create_dir(&run).unwrap();
+        std::fs::write(run.join("run.json"), "{}").unwrap();
+        std::fs::write(run.join("spectrum.png"), "the run's own").unwrap();
+        let csv = dir.join("x.csv");
+        let rows: String = (0..2048)
+            .map(|i| format!("{},{}\n", i as f64 / 2048.0, (0.3 * i as f64).sin()))
+            .collect();
+        std::fs::write(&csv, format!("time_s,x\n{rows}")).unwrap();
+        let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
+        let commands = |out: &str| -> Vec<Vec<String>> {
+            vec![
+                vec!["stiffness".into(), "--out".into(), out.into()],
+                vec!["modes".into(), "--out".into(), out.into()],
+                vec!["analyze".into(), s(&csv), "--out".into(), out.into()],
+            ]
+        };
+        for target in [&mine, &run] {
+            for args in commands(&s(target)) {
+                let out = super::epicycle(&args.iter().map(String::as_str).collect::<Vec<_>>());
+                let stderr = super::simulate::flat(&String::from_utf8_lossy(&out.stderr));
+                assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+                assert!(stderr.contains("nothing was written"), "{args:?}: {stderr}");
+            }
+        }
+        for name in ["stiffness.csv", "modes.csv", "campbell.csv", "spectrum.png"] {
+            assert_eq!(
+                std::fs::read_to_string(mine.join(name)).unwrap(),
+                "the user's own"
+            );
+        }
+        assert_eq!(
+            std::fs::read_to_string(run.join("spectrum.png")).unwrap(),
+            "the run's own"
+        );
+        // Each study into a folder of its own, twice: the second replaces the first.
+        for (k, args) in commands("").into_iter().enumerate() {
+            let out_dir = dir.join(format!("study{k}"));
+            let mut args = args;
+            *args.last_mut().unwrap() = s(&out_dir);
+            let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+            for _ in 0..2 {
+                let out = super::epicycle(&argv);
+                let stderr = String::from_utf8_lossy(&out.stderr);
+                assert!(out.status.success(), "{args:?}: {stderr}");
+            }
+            assert!(out_dir.join("epicycle-study.json").is_file());
+        }
+        // With --force the user's folder is replaced.
+        let out = super::epicycle(&["stiffness", "--out", &s(&mine), "--force"]);
+        assert!(out.status.success());
+        assert!(!mine.join("modes.csv").exists());
     }
 }

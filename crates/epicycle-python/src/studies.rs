@@ -56,12 +56,13 @@ fn figure_formats(figures: bool) -> Vec<FigureFormat> {
 /// of the Fourier fit (default: the command's). `out`: also write its CSV and figures
 /// there. Returns `{"summary", "stiffness": {column: array}, "units"}`.
 #[pyfunction]
-#[pyo3(signature = (config = None, *, harmonics = None, out = None))]
+#[pyo3(signature = (config = None, *, harmonics = None, out = None, force = false))]
 pub fn stiffness<'py>(
     py: Python<'py>,
     config: Option<&Bound<'py, PyAny>>,
     harmonics: Option<usize>,
     out: Option<PathBuf>,
+    force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config_of(config)?;
     let opts = StiffnessOptions { harmonics };
@@ -69,7 +70,7 @@ pub fn stiffness<'py>(
         .detach(|| epicycle_report::stiffness::stiffness(&cfg.config, &opts))
         .map_err(|e| study_error(e, &cfg.source))?;
     if let Some(dir) = out {
-        py.detach(|| study.write(&dir))
+        py.detach(|| study.write(&dir, force))
             .map_err(|e| study_error(e, &cfg.source))?;
     }
     study_dict(py, &study)
@@ -81,7 +82,7 @@ pub fn stiffness<'py>(
 /// `harmonics`: the Campbell diagram's speed range and mesh harmonics. `out`: also write
 /// its CSV files and figure there. Returns `{"summary", "modes", "campbell", "units"}`.
 #[pyfunction]
-#[pyo3(signature = (config = None, *, speed_rpm = None, max_speed_rpm = None, harmonics = None, max_freq_hz = None, out = None))]
+#[pyo3(signature = (config = None, *, speed_rpm = None, max_speed_rpm = None, harmonics = None, max_freq_hz = None, out = None, force = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn modes<'py>(
     py: Python<'py>,
@@ -91,6 +92,7 @@ pub fn modes<'py>(
     harmonics: Option<usize>,
     max_freq_hz: Option<f64>,
     out: Option<PathBuf>,
+    force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config_of(config)?;
     let default = ModesOptions::default();
@@ -104,7 +106,7 @@ pub fn modes<'py>(
         .detach(|| epicycle_report::modes::modes(&cfg.config, &opts))
         .map_err(|e| study_error(e, &cfg.source))?;
     if let Some(dir) = out {
-        py.detach(|| study.write(&dir))
+        py.detach(|| study.write(&dir, force))
             .map_err(|e| study_error(e, &cfg.source))?;
     }
     study_dict(py, &study)
@@ -214,7 +216,7 @@ pub fn drive<'py>(
 /// "planetary_tsa_sun", "planetary_tsa_planets", "order",
 /// "order_map" (speed_rpm, order, amplitude [frames x orders]), "cepstrum", "units"}`.
 #[pyfunction]
-#[pyo3(signature = (x, fs, *, rpm = None, band = None, envelope = false, stft = false, window = "hann", peaks = 10, kind = None, supply_hz = None, slip = None, tolerance_hz = None, name = "signal", unit = "", config = None, out = None, kurtogram = false, levels = None, bearing = None, tsa = None, tacho = None, pulses_per_rev = 1, speed = None, shaft_teeth = None, indicators = false, order = false, cepstrum = false, samples_per_tooth = 16, window_teeth = None, sensor_deg = 0.0, baseline = None, baseline_speed = None, baseline_tacho = None))]
+#[pyo3(signature = (x, fs, *, rpm = None, band = None, envelope = false, stft = false, window = "hann", peaks = 10, kind = None, supply_hz = None, slip = None, tolerance_hz = None, name = "signal", unit = "", config = None, out = None, kurtogram = false, levels = None, bearing = None, tsa = None, tacho = None, pulses_per_rev = 1, speed = None, shaft_teeth = None, indicators = false, order = false, cepstrum = false, samples_per_tooth = 16, window_teeth = None, sensor_deg = 0.0, baseline = None, baseline_speed = None, baseline_tacho = None, force = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn analyze<'py>(
     py: Python<'py>,
@@ -251,6 +253,7 @@ pub fn analyze<'py>(
     baseline: Option<&Bound<'py, PyAny>>,
     baseline_speed: Option<&Bound<'py, PyAny>>,
     baseline_tacho: Option<&Bound<'py, PyAny>>,
+    force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let samples = samples_of(py, "x", x)?;
     let cfg = config_of(config)?;
@@ -352,7 +355,7 @@ pub fn analyze<'py>(
         .detach(|| {
             let mut a = epicycle_report::analyze::analyze_signal(&signal, &opts)?;
             if let Some(dir) = &out {
-                a.write(dir, &formats)?;
+                a.write(dir, &formats, force)?;
             }
             Ok::<_, StudyError>(a)
         })

@@ -14,7 +14,7 @@ pub use cm::{
 };
 
 use crate::figures::{self, db_label};
-use crate::study::{Column, FigureFormat, StudyError, Table, create_dir, positive};
+use crate::study::{Column, FigureFormat, StudyError, Table, positive, write_study_dir};
 use epicycle_analysis as an;
 use epicycle_io as eio;
 use epicycle_params::Config;
@@ -1047,19 +1047,32 @@ impl Analysis {
         t
     }
 
-    /// Draw the figures into `dir` (created if needed) in each of `formats`: waveform,
-    /// spectrum (expected lines marked), envelope spectrum (fault and bearing lines marked)
-    /// and spectrogram when computed; recorded in the summary and returned.
+    /// Draw the figures into the folder `dir` in each of `formats`: waveform, spectrum
+    /// (expected lines marked), envelope spectrum (fault and bearing lines marked) and
+    /// spectrogram when computed; complete or absent, replacing only an earlier `analyze`
+    /// folder or an empty one unless `force`. The files are recorded in the summary and
+    /// returned.
     pub fn write(
         &mut self,
         dir: &Path,
         formats: &[FigureFormat],
+        force: bool,
     ) -> Result<Vec<String>, StudyError> {
-        create_dir(dir)?;
-        let mut files = Vec::new();
-        for f in formats {
-            self.draw(dir, f.ext(), &mut files)?;
+        if formats.is_empty() {
+            return Err(StudyError::argument(
+                "formats",
+                "[]",
+                "no figure format: nothing would be written",
+                "give png, svg or both",
+            ));
         }
+        let files = write_study_dir(dir, "analyze", force, |tmp| {
+            let mut files = Vec::new();
+            for f in formats {
+                self.draw(tmp, f.ext(), &mut files)?;
+            }
+            Ok(files.into_iter().map(PathBuf::from).collect())
+        })?;
         self.summary.figures = files.clone();
         Ok(files)
     }

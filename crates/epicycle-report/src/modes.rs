@@ -2,7 +2,7 @@
 //! linearised gearbox, the frequencies at a speed (gyroscopic terms) and the Campbell
 //! diagram with its crossings.
 
-use crate::study::{Column, StudyError, Table, create_dir, write_text};
+use crate::study::{Column, StudyError, Table, write_study_dir, write_text};
 use epicycle_params::Config;
 use epicycle_planetary::PlanetaryModel;
 use epicycle_planetary::modal::{
@@ -10,7 +10,7 @@ use epicycle_planetary::modal::{
 };
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Sun speeds of the Campbell diagram: this many intervals from 0 to the highest speed.
 const CAMPBELL_INTERVALS: usize = 40;
@@ -249,45 +249,52 @@ impl ModesStudy {
         ]
     }
 
-    /// Write `modes.csv`, `campbell.csv`, `campbell.svg` and `campbell.png` into `dir`
-    /// (created if needed); the files are recorded in the summary and returned.
-    pub fn write(&mut self, dir: &Path) -> Result<Vec<String>, StudyError> {
-        create_dir(dir)?;
-        let mut files = Vec::new();
-        let mut csv = String::from("mode,frequency_hz,kind,multiplicity");
-        for c in &self.analysis.coordinates {
-            let _ = write!(csv, ",{c}");
-        }
-        csv.push('\n');
-        for (i, m) in self.analysis.modes.iter().enumerate() {
-            let _ = write!(
-                csv,
-                "{},{:.6},{:?},{}",
-                i + 1,
-                m.frequency_hz,
-                m.kind,
-                m.multiplicity
-            );
-            for v in &m.shape {
-                let _ = write!(csv, ",{v:.6e}");
+    /// Write the folder `dir`: `modes.csv`, `campbell.csv`, `campbell.svg` and
+    /// `campbell.png`, complete or absent; it replaces only an earlier `modes` folder or an
+    /// empty one unless `force`. The files are recorded in the summary and returned.
+    pub fn write(&mut self, dir: &Path, force: bool) -> Result<Vec<String>, StudyError> {
+        let files = write_study_dir(dir, "modes", force, |tmp| {
+            let mut files = Vec::new();
+            let mut csv = String::from("mode,frequency_hz,kind,multiplicity");
+            for c in &self.analysis.coordinates {
+                let _ = write!(csv, ",{c}");
             }
             csv.push('\n');
-        }
-        let path = dir.join("modes.csv");
-        write_text(&path, &csv)?;
-        files.push(path.display().to_string());
-        let path = dir.join("campbell.csv");
-        write_text(&path, &campbell_csv(&self.campbell))?;
-        files.push(path.display().to_string());
-        let curves = natural_curves(&self.campbell, &rigid(&self.analysis));
-        files.extend(campbell_figure(
-            dir,
-            &self.campbell,
-            &curves,
-            &self.summary.crossings,
-            self.max_freq_hz,
-            self.summary.planets,
-        )?);
+            for (i, m) in self.analysis.modes.iter().enumerate() {
+                let _ = write!(
+                    csv,
+                    "{},{:.6},{:?},{}",
+                    i + 1,
+                    m.frequency_hz,
+                    m.kind,
+                    m.multiplicity
+                );
+                for v in &m.shape {
+                    let _ = write!(csv, ",{v:.6e}");
+                }
+                csv.push('\n');
+            }
+            let path = tmp.join("modes.csv");
+            write_text(&path, &csv)?;
+            files.push(path);
+            let path = tmp.join("campbell.csv");
+            write_text(&path, &campbell_csv(&self.campbell))?;
+            files.push(path);
+            let curves = natural_curves(&self.campbell, &rigid(&self.analysis));
+            files.extend(
+                campbell_figure(
+                    tmp,
+                    &self.campbell,
+                    &curves,
+                    &self.summary.crossings,
+                    self.max_freq_hz,
+                    self.summary.planets,
+                )?
+                .into_iter()
+                .map(PathBuf::from),
+            );
+            Ok(files)
+        })?;
         self.summary.files = files.clone();
         Ok(files)
     }

@@ -162,25 +162,11 @@ pub fn write_signal_dir(
     force: bool,
     extra: impl FnOnce(&Path, &mut Vec<PathBuf>) -> Result<(), SystemError>,
 ) -> Result<Vec<PathBuf>, SystemError> {
-    let parent = output::parent_of(dir);
-    std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
-    output::check_replaceable(dir, force)?;
-    let tmp = output::beside(dir, "partial");
-    if tmp.exists() {
-        let _ = std::fs::remove_dir_all(&tmp);
-    }
-    std::fs::create_dir(&tmp).map_err(|e| SystemError::output(&tmp, e))?;
-    let written = match fill(&tmp, set, metadata, formats).and_then(|mut w| {
-        extra(&tmp, &mut w)?;
-        Ok(w)
-    }) {
-        Ok(w) => w,
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&tmp);
-            return Err(e);
-        }
-    };
-    output::commit(&tmp, dir, force)?;
+    let written = output::write_dir(dir, output::OutputKind::Run, force, |tmp| {
+        let mut w = fill(tmp, set, metadata, formats)?;
+        extra(tmp, &mut w)?;
+        Ok::<_, SystemError>(w)
+    })?;
     Ok(written
         .into_iter()
         .filter_map(|p| p.file_name().map(|n| dir.join(n)))

@@ -2,13 +2,13 @@
 //! time-varying mesh stiffness of both meshes (energy method and Fourier fit) and the mesh
 //! phases.
 
-use crate::study::{Column, StudyError, Table, create_dir, write_text};
+use crate::study::{Column, StudyError, Table, write_study_dir, write_text};
 use epicycle_gear::stiffness::{PairStiffness, mesh_stiffness};
 use epicycle_gear::{MeshPair, MeshPhases, PlanetarySet};
 use epicycle_params::Config;
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Mesh cycles shown in the figure.
 const FIGURE_CYCLES: usize = 3;
@@ -315,28 +315,40 @@ impl StiffnessStudy {
         })
     }
 
-    /// Write `stiffness.csv`, `stiffness.svg` and `stiffness.png` into `dir` (created if
-    /// needed); the files are recorded in the summary and returned.
-    pub fn write(&mut self, dir: &Path) -> Result<Vec<String>, StudyError> {
-        create_dir(dir)?;
-        let csv_path = dir.join("stiffness.csv");
-        write_text(
-            &csv_path,
-            &csv(
-                &self.set,
-                &self.sun_planet,
-                &self.ring_planet,
-                self.samples_per_cycle,
-            ),
-        )?;
-        let mut files = vec![csv_path.display().to_string()];
-        files.extend(figure(dir, &self.set, &self.sun_planet, &self.ring_planet)?);
-        if let Some(table) = self.fault_table() {
-            let path = dir.join("fault_stiffness.csv");
-            write_text(&path, &table_csv(&table))?;
-            files.push(path.display().to_string());
-            files.extend(fault_figure(dir, &self.faults)?);
-        }
+    /// Write the folder `dir`: `stiffness.csv`, `stiffness.svg` and `stiffness.png` (and
+    /// the fault tables and figure), complete or absent; it replaces only an earlier
+    /// `stiffness` folder or an empty one unless `force`. The files are recorded in the
+    /// summary and returned.
+    pub fn write(&mut self, dir: &Path, force: bool) -> Result<Vec<String>, StudyError> {
+        let files = write_study_dir(dir, "stiffness", force, |tmp| {
+            let csv_path = tmp.join("stiffness.csv");
+            write_text(
+                &csv_path,
+                &csv(
+                    &self.set,
+                    &self.sun_planet,
+                    &self.ring_planet,
+                    self.samples_per_cycle,
+                ),
+            )?;
+            let mut files = vec![csv_path];
+            files.extend(
+                figure(tmp, &self.set, &self.sun_planet, &self.ring_planet)?
+                    .into_iter()
+                    .map(PathBuf::from),
+            );
+            if let Some(table) = self.fault_table() {
+                let path = tmp.join("fault_stiffness.csv");
+                write_text(&path, &table_csv(&table))?;
+                files.push(path);
+                files.extend(
+                    fault_figure(tmp, &self.faults)?
+                        .into_iter()
+                        .map(PathBuf::from),
+                );
+            }
+            Ok(files)
+        })?;
         self.summary.files = files.clone();
         Ok(files)
     }

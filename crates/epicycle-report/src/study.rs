@@ -12,7 +12,7 @@
 use epicycle_params::FieldError;
 use epicycle_system::SystemError;
 use serde::Serialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One column of a table: a name, the unit of its values and the values.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -170,6 +170,9 @@ impl StudyError {
         match self {
             StudyError::Argument { help, .. } => Some(help),
             StudyError::Config(e) => Some(&e.help),
+            StudyError::Output(SystemError::OutputExists { .. }) => {
+                Some("choose another folder, or replace it with --force (Python: force=True)")
+            }
             _ => None,
         }
     }
@@ -247,9 +250,32 @@ pub(crate) fn check_config(cfg: &epicycle_params::Config) -> Result<(), StudyErr
     }
 }
 
-/// Create `dir` and its parents.
-pub(crate) fn create_dir(dir: &Path) -> Result<(), StudyError> {
-    std::fs::create_dir_all(dir).map_err(|e| StudyError::output(dir, e))
+/// Write the folder `dir` of the study `study` (its command's name), complete or absent,
+/// under the output policy of every command (`epicycle_system::output`): it replaces only
+/// an absent or empty folder or an earlier folder of the same study unless `force`.
+/// `fill` writes the files into the temporary folder it is given and returns their paths;
+/// the folder is marked by `epicycle_system::output::STUDY_MARKER`, which lists them. The
+/// paths returned are those in `dir`.
+pub(crate) fn write_study_dir(
+    dir: &Path,
+    study: &'static str,
+    force: bool,
+    fill: impl FnOnce(&Path) -> Result<Vec<PathBuf>, StudyError>,
+) -> Result<Vec<String>, StudyError> {
+    use epicycle_system::output;
+    let _lock = output::lock(dir)?;
+    output::write_dir(dir, output::OutputKind::Study(study), force, |tmp| {
+        let names: Vec<String> = fill(tmp)?
+            .iter()
+            .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .collect();
+        let marker = serde_json::json!({ "study": study, "files": names });
+        write_text(&tmp.join(output::STUDY_MARKER), &format!("{marker:#}\n"))?;
+        Ok(names
+            .iter()
+            .map(|n| dir.join(n).display().to_string())
+            .collect())
+    })
 }
 
 /// Write `text` to `path`.

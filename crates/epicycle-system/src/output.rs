@@ -1,9 +1,12 @@
 //! Output locations: the rules that keep a run from deleting what it did not make.
 //!
-//! - A destination may be replaced only if it is absent, an empty directory, or a run or
-//!   series directory that epicycle wrote (it holds `run.json`, `series.json` or, for a
-//!   series under way, `epicycle-series.json`);
-//!   anything else (a file, a directory of the user's) is refused unless forced.
+//! - One policy for every command that writes: a destination may be replaced only if it
+//!   is absent, an empty directory, or a result of the same kind that epicycle wrote
+//!   ([`OutputKind`]: a run directory holds `run.json`; a series directory `series.json`
+//!   or, while under way, `epicycle-series.json`; the folder of a study such as
+//!   `stiffness --out` its `epicycle-study.json` naming the study); anything else (a
+//!   file, a directory of the user's, a result of another kind, such as a run directory
+//!   given to `analyze --out`) is refused unless forced.
 //! - Results are built under a temporary name beside the destination,
 //!   `.<name>.partial-<pid>`, and renamed into place when complete; an older result moves
 //!   aside to `.<name>.old-<pid>` for the moment of the swap. Temporary directories left
@@ -45,17 +48,62 @@ pub fn unique(kind: &str) -> String {
     format!("{kind}{n}")
 }
 
-/// Whether `dir` is a run or series directory written by epicycle (a series under way
-/// holds its definition file, [`crate::series::DEFINITION_FILE`]).
-pub fn is_epicycle_output(dir: &Path) -> bool {
-    dir.join("run.json").is_file()
-        || dir.join("series.json").is_file()
-        || dir.join(crate::series::DEFINITION_FILE).is_file()
+/// The marker file of a study's folder (`stiffness --out`, `modes --out`, `analyze --out`):
+/// a JSON object whose `study` names the command that wrote it.
+pub const STUDY_MARKER: &str = "epicycle-study.json";
+
+/// What an epicycle result directory is, told by the file that marks it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutputKind {
+    /// One run (`run.json`): `simulate` without a series, `drive`.
+    Run,
+    /// A series of runs (`series.json`, or [`crate::series::DEFINITION_FILE`] while under
+    /// way).
+    Series,
+    /// The folder of a study, named by its command (`stiffness`, `modes`, `analyze`),
+    /// marked by [`STUDY_MARKER`].
+    Study(&'static str),
 }
 
-/// May `dest` be replaced by a new result? Absent, an empty directory or an epicycle
-/// output: yes; anything else only with `force`.
-pub fn check_replaceable(dest: &Path, force: bool) -> Result<(), SystemError> {
+impl OutputKind {
+    /// What the kind is, in a message: "a run directory", "the folder of `analyze`".
+    pub fn describe(self) -> String {
+        match self {
+            OutputKind::Run => "a run directory".into(),
+            OutputKind::Series => "a series directory".into(),
+            OutputKind::Study(s) => format!("the folder of an `epicycle {s}` study"),
+        }
+    }
+
+    /// The kind of the epicycle result at `dir`, if it is one.
+    pub fn of(dir: &Path) -> Option<OutputKind> {
+        if dir.join("series.json").is_file() || dir.join(crate::series::DEFINITION_FILE).is_file() {
+            return Some(OutputKind::Series);
+        }
+        if dir.join("run.json").is_file() {
+            return Some(OutputKind::Run);
+        }
+        let marker = std::fs::read(dir.join(STUDY_MARKER)).ok()?;
+        let v: serde_json::Value = serde_json::from_slice(&marker).ok()?;
+        let study = v.get("study")?.as_str()?;
+        STUDIES
+            .iter()
+            .find(|s| **s == study)
+            .map(|&s| OutputKind::Study(s))
+    }
+}
+
+/// The studies that write a folder marked by [`STUDY_MARKER`].
+pub const STUDIES: [&str; 3] = ["stiffness", "modes", "analyze"];
+
+/// Whether `dir` is an epicycle result of any kind.
+pub fn is_epicycle_output(dir: &Path) -> bool {
+    OutputKind::of(dir).is_some()
+}
+
+/// May `dest` be replaced by a new result of `kind`? Absent, an empty directory or an
+/// epicycle result of the same kind: yes; anything else only with `force`.
+pub fn check_replaceable(dest: &Path, kind: OutputKind, force: bool) -> Result<(), SystemError> {
     let Ok(meta) = std::fs::symlink_metadata(dest) else {
         return Ok(());
     };
@@ -64,16 +112,21 @@ pub fn check_replaceable(dest: &Path, force: bool) -> Result<(), SystemError> {
     }
     let what = if meta.is_dir() {
         let empty = std::fs::read_dir(dest).is_ok_and(|mut d| d.next().is_none());
-        if empty || is_epicycle_output(dest) {
-            return Ok(());
+        match OutputKind::of(dest) {
+            _ if empty => return Ok(()),
+            Some(k) if k == kind => return Ok(()),
+            Some(k) => format!("{}, which {} would replace", k.describe(), kind.describe()),
+            None => format!(
+                "a directory that is not an epicycle result (no run.json, series.json, {} or {STUDY_MARKER} in it)",
+                crate::series::DEFINITION_FILE
+            ),
         }
-        "a directory that is not an epicycle run (no run.json, series.json or epicycle-series.json in it)"
     } else {
-        "a file"
+        "a file".into()
     };
     Err(SystemError::OutputExists {
         path: dest.display().to_string(),
-        what: what.into(),
+        what,
     })
 }
 
@@ -210,8 +263,8 @@ pub fn probe_writable(dest: &Path) -> Result<(), SystemError> {
 
 /// Move the complete result `tmp` to `dest`, replacing what [`check_replaceable`] allows
 /// there (checked again now); `tmp` is removed if that fails.
-pub fn commit(tmp: &Path, dest: &Path, force: bool) -> Result<(), SystemError> {
-    if let Err(e) = check_replaceable(dest, force) {
+pub fn commit(tmp: &Path, dest: &Path, kind: OutputKind, force: bool) -> Result<(), SystemError> {
+    if let Err(e) = check_replaceable(dest, kind, force) {
         let _ = std::fs::remove_dir_all(tmp);
         return Err(e);
     }
@@ -239,6 +292,36 @@ pub fn commit(tmp: &Path, dest: &Path, force: bool) -> Result<(), SystemError> {
     Ok(())
 }
 
+/// Build a result of `kind` at `dest`, complete or absent: `fill` writes it into a
+/// temporary directory beside `dest` (which it is given), and the result is moved into
+/// place by [`commit`]; on an error of `fill` nothing is left behind. `dest` must be one
+/// [`check_replaceable`] allows (checked before `fill` runs and again at the move).
+pub fn write_dir<T, E: From<SystemError>>(
+    dest: &Path,
+    kind: OutputKind,
+    force: bool,
+    fill: impl FnOnce(&Path) -> Result<T, E>,
+) -> Result<T, E> {
+    let parent = parent_of(dest);
+    std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
+    check_replaceable(dest, kind, force)?;
+    clean_stale(dest);
+    let tmp = beside(dest, "partial");
+    if tmp.exists() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    std::fs::create_dir(&tmp).map_err(|e| SystemError::output(&tmp, e))?;
+    let value = match fill(&tmp) {
+        Ok(v) => v,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+    };
+    commit(&tmp, dest, kind, force)?;
+    Ok(value)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -247,21 +330,68 @@ mod tests {
     fn only_absent_empty_or_epicycle_destinations_are_replaceable() {
         let t = tempfile::tempdir().unwrap();
         let d = t.path();
-        assert!(check_replaceable(&d.join("absent"), false).is_ok());
+        assert!(check_replaceable(&d.join("absent"), OutputKind::Run, false).is_ok());
         std::fs::create_dir(d.join("empty")).unwrap();
-        assert!(check_replaceable(&d.join("empty"), false).is_ok());
+        assert!(check_replaceable(&d.join("empty"), OutputKind::Run, false).is_ok());
         std::fs::create_dir(d.join("mine")).unwrap();
         std::fs::write(d.join("mine/thesis.tex"), "x").unwrap();
         assert!(matches!(
-            check_replaceable(&d.join("mine"), false),
+            check_replaceable(&d.join("mine"), OutputKind::Run, false),
             Err(SystemError::OutputExists { .. })
         ));
-        assert!(check_replaceable(&d.join("mine"), true).is_ok());
+        assert!(check_replaceable(&d.join("mine"), OutputKind::Run, true).is_ok());
         std::fs::write(d.join("file"), "x").unwrap();
-        assert!(check_replaceable(&d.join("file"), false).is_err());
+        assert!(check_replaceable(&d.join("file"), OutputKind::Run, false).is_err());
         std::fs::create_dir(d.join("run")).unwrap();
         std::fs::write(d.join("run/run.json"), "{}").unwrap();
-        assert!(check_replaceable(&d.join("run"), false).is_ok());
+        assert!(check_replaceable(&d.join("run"), OutputKind::Run, false).is_ok());
+    }
+
+    #[test]
+    fn a_result_replaces_only_a_result_of_its_own_kind() {
+        let t = tempfile::tempdir().unwrap();
+        let d = t.path();
+        std::fs::create_dir(d.join("run")).unwrap();
+        std::fs::write(d.join("run/run.json"), "{}").unwrap();
+        std::fs::create_dir(d.join("fig")).unwrap();
+        std::fs::write(d.join("fig").join(STUDY_MARKER), r#"{"study": "analyze"}"#).unwrap();
+        std::fs::create_dir(d.join("odd")).unwrap();
+        std::fs::write(d.join("odd").join(STUDY_MARKER), r#"{"study": "rm -rf"}"#).unwrap();
+        let may = |dir: &str, kind| check_replaceable(&d.join(dir), kind, false).is_ok();
+        assert!(may("run", OutputKind::Run));
+        assert!(!may("run", OutputKind::Study("analyze")));
+        assert!(!may("run", OutputKind::Series));
+        assert!(may("fig", OutputKind::Study("analyze")));
+        assert!(!may("fig", OutputKind::Study("stiffness")));
+        assert!(!may("fig", OutputKind::Run));
+        // A marker naming no study of epicycle's marks nothing.
+        assert!(!may("odd", OutputKind::Study("analyze")));
+        let e = check_replaceable(&d.join("run"), OutputKind::Study("analyze"), false)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("a run directory"), "{e}");
+    }
+
+    #[test]
+    fn a_directory_is_written_whole_or_not_at_all() {
+        let t = tempfile::tempdir().unwrap();
+        let dest = t.path().join("out");
+        let kind = OutputKind::Study("stiffness");
+        let failed: Result<(), SystemError> = write_dir(&dest, kind, false, |tmp| {
+            std::fs::write(tmp.join("a.csv"), "1").unwrap();
+            Err(SystemError::output(tmp, "disk full"))
+        });
+        assert!(failed.is_err());
+        assert!(!dest.exists());
+        assert_eq!(std::fs::read_dir(t.path()).unwrap().count(), 0);
+        write_dir::<_, SystemError>(&dest, kind, false, |tmp| {
+            std::fs::write(tmp.join(STUDY_MARKER), r#"{"study": "stiffness"}"#).unwrap();
+            std::fs::write(tmp.join("a.csv"), "2").unwrap();
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(std::fs::read_to_string(dest.join("a.csv")).unwrap(), "2");
+        assert_eq!(std::fs::read_dir(t.path()).unwrap().count(), 1);
     }
 
     #[test]

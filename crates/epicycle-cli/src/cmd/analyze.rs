@@ -112,9 +112,13 @@ pub struct Args {
     /// Real and power cepstra, and the strongest rahmonics.
     #[arg(long)]
     cepstrum: bool,
-    /// Folder for the figures (created if needed); no figures without it.
+    /// Folder for the figures (created if needed); no figures without it. It replaces only
+    /// an earlier analyze folder (one with epicycle-study.json) or an empty folder
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Replace whatever is at the --out folder.
+    #[arg(long)]
+    force: bool,
     /// Figure format: png, svg or both.
     #[arg(long, default_value = "png", value_parser = ["png", "svg", "both"])]
     format: String,
@@ -259,7 +263,7 @@ pub fn run(a: Args) -> miette::Result<()> {
             "both" => &[FigureFormat::Png, FigureFormat::Svg],
             _ => &[FigureFormat::Png],
         };
-        study.write(dir, formats).map_err(err)?;
+        study.write(dir, formats, a.force).map_err(err)?;
     }
     super::emit(a.json, &study.summary, |s| s.text())
 }

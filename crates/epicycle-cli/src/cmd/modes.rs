@@ -26,6 +26,10 @@ pub struct Args {
     /// Directory for the CSV files and figures.
     #[arg(long, default_value = "runs/modes")]
     out: PathBuf,
+    /// Replace whatever is at the output folder. Without it only an earlier folder of this
+    /// command (one with epicycle-study.json) or an empty folder is replaced
+    #[arg(long)]
+    force: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -50,6 +54,6 @@ pub fn run(a: Args) -> miette::Result<()> {
     let loaded = super::load(a.config.as_deref())?;
     let err = |e| super::study_error(e, &loaded, FLAGS);
     let mut study = modes(&loaded.config, &opts).map_err(err)?;
-    study.write(&a.out).map_err(err)?;
+    study.write(&a.out, a.force).map_err(err)?;
     super::emit(a.json, &study.summary, |s| s.text())
 }

@@ -16,6 +16,10 @@ pub struct Args {
     /// Directory for the CSV of stiffness against mesh angle and the figures.
     #[arg(long, default_value = "runs/stiffness")]
     out: PathBuf,
+    /// Replace whatever is at the output folder. Without it only an earlier folder of this
+    /// command (one with epicycle-study.json) or an empty folder is replaced
+    #[arg(long)]
+    force: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -29,6 +33,6 @@ pub fn run(a: Args) -> miette::Result<()> {
         harmonics: a.harmonics,
     };
     let mut study = stiffness(&loaded.config, &opts).map_err(err)?;
-    study.write(&a.out).map_err(err)?;
+    study.write(&a.out, a.force).map_err(err)?;
     super::emit(a.json, &study.summary, |s| s.text())
 }
