@@ -171,7 +171,8 @@ impl SeriesWriter {
     }
 
     /// Rebuild `series.json` and `index.csv` from every manifest and return the state:
-    /// `{"runs", "ok", "failed": [(name, error)], "missing": [names]}`.
+    /// `{"runs", "ok", "failed": [(name, error)], "missing": [names], "damaged": [(name,
+    /// what differs)]}`.
     fn finish<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let state = py
             .detach(|| series::finish(&self.out, &self.series))
@@ -182,6 +183,7 @@ impl SeriesWriter {
         d.set_item("ok", state.ok)?;
         d.set_item("failed", state.failed)?;
         d.set_item("missing", state.missing)?;
+        d.set_item("damaged", state.damaged)?;
         Ok(d)
     }
 

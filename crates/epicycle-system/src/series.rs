@@ -20,9 +20,13 @@
 //!   flushed to disk;
 //! - `manifest-<label>.jsonl` ([`Manifest`]), one per shard (`1-of-1` unsharded), one
 //!   [`ManifestLine`] appended and fsynced per finished run, after its directory: a run is
-//!   done when a manifest says so. Concurrent shards never write the same file; a
-//!   truncated last line (a crash mid-write) is ignored and its run done again; a run
-//!   listed by several manifests counts once;
+//!   done when a manifest says so and its directory still holds the files the line
+//!   records ([`RecordedFile`]: name, size and SHA-256 of each): a resume checks every
+//!   recorded run against them ([`Manifest::done`]) and runs again one whose directory was
+//!   removed, truncated or changed since, and `index.csv` calls such a run `damaged`.
+//!   Concurrent shards never write the same file (two writers of one run take turns at
+//!   its directory); a truncated last line (a crash mid-write) is ignored and its run done
+//!   again; a run listed by several manifests counts once;
 //! - `series.json` and `index.csv`, rebuilt from every manifest by [`finish`] at the end
 //!   of each [`run`] (and whenever a caller asks).
 //!
@@ -275,6 +279,9 @@ pub struct RunEntry<R> {
     /// Where its directory is now.
     #[serde(skip)]
     pub dir: PathBuf,
+    /// The files of its directory as committed (recorded in its manifest line).
+    #[serde(skip)]
+    pub files: Vec<RecordedFile>,
     /// What the commit reported.
     #[serde(flatten)]
     pub report: R,
@@ -520,6 +527,117 @@ pub struct ManifestLine {
     /// Its `series.json` entry (levels and report), for a run that is ok.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub entry: Option<Box<RawValue>>,
+    /// The files of its directory as committed, for a run that is ok.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub files: Option<Vec<RecordedFile>>,
+}
+
+/// One file of a committed run's directory, as its manifest line records it: what a
+/// resume checks the directory against.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RecordedFile {
+    /// The file's name in the run directory.
+    pub name: String,
+    /// Its size [bytes].
+    pub bytes: u64,
+    /// The SHA-256 of its contents (lower-case hex).
+    pub sha256: String,
+}
+
+/// How closely [`verify_run`] checks a run directory against its manifest line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verify {
+    /// Every recorded file present with its size (a `stat` each).
+    Sizes,
+    /// Sizes and SHA-256 of the contents (reads every file).
+    Contents,
+}
+
+/// The regular files of the run directory `dir` with their sizes and SHA-256, by name.
+pub fn record_files(dir: &Path) -> Result<Vec<RecordedFile>, SystemError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| SystemError::output(dir, e))?;
+    let mut files = Vec::new();
+    for e in entries.flatten() {
+        let path = e.path();
+        if !path.is_file() {
+            continue;
+        }
+        let (bytes, sha256) = digest_file(&path).map_err(|e| SystemError::output(&path, e))?;
+        files.push(RecordedFile {
+            name: e.file_name().to_string_lossy().into_owned(),
+            bytes,
+            sha256,
+        });
+    }
+    files.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(files)
+}
+
+/// Size and SHA-256 (hex) of the file at `path`, read in blocks.
+fn digest_file(path: &Path) -> std::io::Result<(u64, String)> {
+    use std::io::Read;
+    let mut f = std::fs::File::open(path)?;
+    let mut hash = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    let mut bytes = 0u64;
+    loop {
+        let n = f.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        hash.update(&buf[..n]);
+        bytes += n as u64;
+    }
+    Ok((bytes, hex(&hash.finalize())))
+}
+
+fn hex(bytes: &[u8]) -> String {
+    use std::fmt::Write as _;
+    bytes.iter().fold(String::new(), |mut s, b| {
+        let _ = write!(s, "{b:02x}");
+        s
+    })
+}
+
+/// Check the run directory `dir` against the files its manifest line records (`None`: a
+/// line of an older manifest, which records none: the directory's `run.json` must be
+/// there). `Err` says what differs.
+pub fn verify_run(dir: &Path, files: Option<&[RecordedFile]>, how: Verify) -> Result<(), String> {
+    let Some(files) = files else {
+        return match dir.join("run.json").is_file() {
+            true => Ok(()),
+            false => Err("its directory or its run.json is missing".into()),
+        };
+    };
+    if !dir.is_dir() {
+        return Err("its directory is missing".into());
+    }
+    for f in files {
+        let path = dir.join(&f.name);
+        let size = match std::fs::metadata(&path) {
+            Ok(m) if m.is_file() => m.len(),
+            _ => return Err(format!("`{}` is missing", f.name)),
+        };
+        if size != f.bytes {
+            return Err(format!(
+                "`{}` has {size} bytes, {} when it was recorded",
+                f.name, f.bytes
+            ));
+        }
+        if how == Verify::Contents {
+            match digest_file(&path) {
+                Ok((_, sha)) if sha == f.sha256 => {}
+                Ok(_) => {
+                    return Err(format!(
+                        "`{}` was changed after it was recorded (its SHA-256 differs)",
+                        f.name
+                    ));
+                }
+                Err(e) => return Err(format!("`{}` cannot be read: {e}", f.name)),
+            }
+        }
+    }
+    Ok(())
 }
 
 impl ManifestLine {
@@ -535,6 +653,7 @@ impl ManifestLine {
             definition: series.definition.sha256.clone(),
             error: None,
             entry: Some(text),
+            files: Some(entry.files.clone()),
         })
     }
 
@@ -551,6 +670,7 @@ impl ManifestLine {
             definition: series.definition.sha256.clone(),
             error: Some(error.to_string()),
             entry: None,
+            files: None,
         })
     }
 }
@@ -667,7 +787,7 @@ impl Manifest {
         let def = &series.definition;
         let meta = std::fs::symlink_metadata(out).ok();
         if restart && meta.is_some() {
-            output::check_replaceable(out, force)?;
+            output::check_replaceable(out, output::OutputKind::Series, force)?;
             if let Some(&pid) = live_writers(out).first() {
                 return Err(SystemError::OutputBusy {
                     path: out.display().to_string(),
@@ -702,7 +822,7 @@ impl Manifest {
                 }
                 None => {
                     // What epicycle did not write: refused as any destination is.
-                    output::check_replaceable(out, false)?;
+                    output::check_replaceable(out, output::OutputKind::Series, false)?;
                     return Err(SystemError::OutputExists {
                         path: out.display().to_string(),
                         what: "something epicycle did not write".into(),
@@ -757,13 +877,14 @@ impl Manifest {
         Ok(l)
     }
 
-    /// The names of the runs committed (status ok), over all the directory's manifests.
+    /// The names of the runs committed (status ok) over all the directory's manifests
+    /// whose directories still hold what their lines record, contents included
+    /// ([`Verify::Contents`]): a run removed, truncated or changed since is not done.
     pub fn done(&self) -> Result<BTreeSet<String>, SystemError> {
-        Ok(self
-            .lines()?
+        Ok(outcomes_of(&self.dir, self.lines()?, Verify::Contents)
             .into_iter()
-            .filter(|l| l.status == Status::Ok)
-            .map(|l| l.run)
+            .filter(|(_, o)| matches!(o, Outcome::Ok(_)))
+            .map(|(name, _)| name)
             .collect())
     }
 
@@ -858,14 +979,23 @@ pub fn commit_point<C: CommitRun>(
         output::clean_stale(&dir);
     }
     let (rec, wall) = series.simulate_point(index, progress)?;
+    // Two writers of one run (an unsharded process and a shard) take turns at its
+    // directory: each replaces it whole, and records what it wrote. A single run's
+    // destination is held by its caller's lock already.
+    let _turn = match series.is_series {
+        true => Some(wait_lock(&dir)?),
+        false => None,
+    };
     let report = commit.commit(run, &rec, wall, &dir)?;
     output::sync_tree(&dir)?;
+    let files = record_files(&dir)?;
     Ok(RunEntry {
         run: run.name.clone(),
         index,
         title: run.title.clone(),
         point: run.point.clone(),
         dir,
+        files,
         report,
     })
 }
@@ -881,24 +1011,60 @@ pub struct SeriesState {
     pub failed: Vec<(String, String)>,
     /// Names of the runs not finished yet, in the series' order.
     pub missing: Vec<String>,
+    /// (name, what differs) of the runs committed whose directories no longer hold what
+    /// their manifest lines record (removed, truncated or changed since), in the series'
+    /// order: run again on resume.
+    pub damaged: Vec<(String, String)>,
 }
 
-/// Each run's last word over the manifests of `series` in `dir`: ok wins over failed
-/// (any shard's), else the last failure read.
-fn outcomes(dir: &Path, series: &Series) -> Result<BTreeMap<String, ManifestLine>, SystemError> {
-    let mut by_run: BTreeMap<String, ManifestLine> = BTreeMap::new();
-    for l in read_manifests(dir)? {
-        if l.definition != series.definition.sha256 {
-            continue;
-        }
-        let keep_old = by_run
-            .get(&l.run)
-            .is_some_and(|old| old.status == Status::Ok);
-        if !keep_old {
-            by_run.insert(l.run.clone(), l);
-        }
+/// How a run of a series directory stands, by its manifest lines.
+#[derive(Debug, Clone)]
+enum Outcome {
+    /// Committed, and its directory holds what the line records.
+    Ok(ManifestLine),
+    /// Committed, but its directory no longer holds what any of its lines records (the
+    /// reason, for the last of them).
+    Damaged(String),
+    /// Its last try failed (the line says why).
+    Failed(ManifestLine),
+}
+
+/// Each run's outcome over the manifest lines `lines` of the series directory `dir`: of
+/// its ok lines, the last whose directory checks out (`how`) wins; ok lines none of which
+/// checks out make it damaged; else the last failure read.
+fn outcomes_of(dir: &Path, lines: Vec<ManifestLine>, how: Verify) -> BTreeMap<String, Outcome> {
+    let mut by_run: BTreeMap<String, Vec<ManifestLine>> = BTreeMap::new();
+    for l in lines {
+        by_run.entry(l.run.clone()).or_default().push(l);
     }
-    Ok(by_run)
+    by_run
+        .into_iter()
+        .filter_map(|(name, lines)| {
+            let run_dir = dir.join(&name);
+            let mut why = None;
+            for l in lines.iter().rev().filter(|l| l.status == Status::Ok) {
+                match verify_run(&run_dir, l.files.as_deref(), how) {
+                    Ok(()) => return Some((name, Outcome::Ok(l.clone()))),
+                    Err(e) => {
+                        why.get_or_insert(e);
+                    }
+                }
+            }
+            let outcome = match why {
+                Some(why) => Outcome::Damaged(why),
+                None => Outcome::Failed(lines.into_iter().next_back()?),
+            };
+            Some((name, outcome))
+        })
+        .collect()
+}
+
+/// Each run's outcome over the manifests of `series` in `dir` (lines of another
+/// definition left out), the directories checked by size.
+fn outcomes(dir: &Path, series: &Series) -> Result<BTreeMap<String, Outcome>, SystemError> {
+    let mut lines = read_manifests(dir)?;
+    lines.retain(|l| l.definition == series.definition.sha256);
+    Ok(outcomes_of(dir, lines, Verify::Sizes))
 }
 
 /// Rebuild `series.json` (the entries of the committed runs, in the series' order, one
@@ -916,15 +1082,16 @@ pub fn finish(out: &Path, series: &Series) -> Result<SeriesState, SystemError> {
     let mut entries: Vec<&str> = Vec::new();
     for r in &series.runs {
         match by_run.get(&r.name) {
-            Some(l) if l.status == Status::Ok => {
+            Some(Outcome::Ok(l)) => {
                 state.ok += 1;
                 if let Some(e) = &l.entry {
                     entries.push(e.get());
                 }
             }
-            Some(l) => state
+            Some(Outcome::Failed(l)) => state
                 .failed
                 .push((r.name.clone(), l.error.clone().unwrap_or_default())),
+            Some(Outcome::Damaged(why)) => state.damaged.push((r.name.clone(), why.clone())),
             None => state.missing.push(r.name.clone()),
         }
     }
@@ -1030,12 +1197,10 @@ fn report_cells(entry: &str) -> Vec<(String, String)> {
 /// `index.csv`: a row per run in the series' order; the columns are `run`, `index`, a
 /// column per level the series sets (`speed_rpm`, `load_n_m`, `faults` as in the run
 /// names, one per parameter by its dotted path), `seed` (every run's), `path` (relative to
-/// the series directory), `status` (`ok`, `failed` or `missing`), `error`, then the
+/// the series directory), `status` (`ok`, `failed`, `damaged`: committed, but its
+/// directory no longer holds what was recorded, or `missing`), `error`, then the
 /// report's fields ([`report_cells`]), empty for a run without report.
-fn index_csv(
-    series: &Series,
-    by_run: &BTreeMap<String, ManifestLine>,
-) -> Result<Vec<u8>, csv::Error> {
+fn index_csv(series: &Series, by_run: &BTreeMap<String, Outcome>) -> Result<Vec<u8>, csv::Error> {
     let runs = &series.runs;
     let speed = runs.iter().any(|r| r.point.speed_rpm.is_some());
     let load = runs.iter().any(|r| r.point.load_n_m.is_some());
@@ -1049,11 +1214,7 @@ fn index_csv(
     let cells: Vec<Vec<(String, String)>> = runs
         .iter()
         .map(|r| match by_run.get(&r.name) {
-            Some(ManifestLine {
-                status: Status::Ok,
-                entry: Some(e),
-                ..
-            }) => report_cells(e.get()),
+            Some(Outcome::Ok(ManifestLine { entry: Some(e), .. })) => report_cells(e.get()),
             _ => Vec::new(),
         })
         .collect();
@@ -1108,12 +1269,14 @@ fn index_csv(
         );
         row.push(r.scenario.seed.to_string());
         row.push(r.name.clone());
-        row.push(match line.map(|l| l.status) {
-            Some(Status::Ok) => "ok".into(),
-            Some(Status::Failed) => "failed".into(),
-            None => "missing".into(),
-        });
-        row.push(line.and_then(|l| l.error.clone()).unwrap_or_default());
+        let (status, error) = match line {
+            Some(Outcome::Ok(_)) => ("ok", String::new()),
+            Some(Outcome::Failed(l)) => ("failed", l.error.clone().unwrap_or_default()),
+            Some(Outcome::Damaged(why)) => ("damaged", why.clone()),
+            None => ("missing", String::new()),
+        };
+        row.push(status.into());
+        row.push(error);
         let by_name: BTreeMap<&str, &str> = cells
             .iter()
             .map(|(k, v)| (k.as_str(), v.as_str()))
@@ -1296,7 +1459,7 @@ fn run_single<C: CommitRun>(
     options: &Options,
     progress: &dyn Progress,
 ) -> Result<SeriesReport<C::Report>, SystemError> {
-    output::check_replaceable(out, options.force)?;
+    output::check_replaceable(out, output::OutputKind::Run, options.force)?;
     let _lock = output::lock(out)?;
     output::clean_stale(out);
     output::probe_writable(out)?;

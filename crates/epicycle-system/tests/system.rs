@@ -414,7 +414,14 @@ mod series {
         // The series directory, marked as a series, with no run in it.
         assert!(out.join(series::DEFINITION_FILE).is_file());
         assert!(index(&out).1.iter().all(|(_, s)| s == "missing"));
-        assert!(epicycle_system::output::check_replaceable(&out, false).is_ok());
+        assert!(
+            epicycle_system::output::check_replaceable(
+                &out,
+                epicycle_system::output::OutputKind::Series,
+                false
+            )
+            .is_ok()
+        );
     }
 
     /// Sets the stop flag as it commits a run, like a Ctrl-C during the writing.
@@ -673,6 +680,113 @@ mod series {
             serde_json::from_str(&std::fs::read_to_string(out.join("series.json")).unwrap())
                 .unwrap();
         assert_eq!(listed.as_array().unwrap().len(), 2);
+    }
+
+    #[test]
+    fn a_run_removed_or_changed_after_it_was_recorded_is_run_again() {
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join("pair");
+        let p = plan(&two_loads("")).unwrap();
+        let stop = AtomicBool::new(false);
+        let marker = Marker { fail: None };
+        series::run(&p, &out, &marker, &opts(1, &stop), &NoProgress).unwrap();
+        // The first run's directory removed; one byte of the second's file changed, its
+        // size kept.
+        std::fs::remove_dir_all(out.join("load-006.0Nm")).unwrap();
+        let file = out.join("load-012.0Nm/run.txt");
+        let mut bytes = std::fs::read(&file).unwrap();
+        bytes[0] ^= 0x20;
+        std::fs::write(&file, &bytes).unwrap();
+        // The index checks sizes: the removed run is damaged, the other still ok.
+        let state = series::finish(&out, &p).unwrap();
+        assert_eq!(state.ok, 1);
+        assert_eq!(state.damaged.len(), 1, "{state:?}");
+        assert_eq!(state.damaged[0].0, "load-006.0Nm");
+        assert!(state.damaged[0].1.contains("missing"), "{state:?}");
+        assert_eq!(
+            index(&out).1,
+            [
+                ("load-006.0Nm".to_string(), "damaged".to_string()),
+                ("load-012.0Nm".to_string(), "ok".to_string())
+            ]
+        );
+        // A resume checks the contents too: both are run again.
+        let m = series::Manifest::open(&out, &p, "1-of-1", false, false).unwrap();
+        assert!(m.done().unwrap().is_empty());
+        drop(m);
+        let r = series::run(&p, &out, &marker, &opts(1, &stop), &NoProgress).unwrap();
+        assert_eq!((r.already_done, r.runs.len()), (0, 2));
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "load-012.0Nm");
+        let state = series::finish(&out, &p).unwrap();
+        assert_eq!((state.ok, state.damaged.len()), (2, 0));
+        // A truncated file is damaged by its size alone.
+        std::fs::write(&file, "load").unwrap();
+        let state = series::finish(&out, &p).unwrap();
+        assert!(
+            state.damaged[0]
+                .1
+                .contains("`run.txt` has 4 bytes, 12 when it was recorded"),
+            "{state:?}"
+        );
+    }
+
+    /// Writes the run's name into `dir/run.txt` through a temporary directory renamed into
+    /// place, as the run directories of `epicycle-report` are.
+    struct Renamed;
+
+    impl CommitRun for Renamed {
+        type Report = First;
+
+        fn commit(
+            &self,
+            run: &PlannedRun,
+            rec: &Recording,
+            _wall_s: f64,
+            dir: &Path,
+        ) -> Result<First, SystemError> {
+            use epicycle_system::output;
+            output::write_dir(dir, output::OutputKind::Run, false, |tmp| {
+                std::fs::write(tmp.join("run.json"), "{}").unwrap();
+                std::fs::write(tmp.join("run.txt"), &run.name).unwrap();
+                Ok::<_, SystemError>(())
+            })?;
+            Ok(First {
+                i_a: rec.channel("i_a").unwrap()[..4].to_vec(),
+            })
+        }
+    }
+
+    #[test]
+    fn an_unsharded_writer_and_a_shard_at_once_take_turns_at_a_run() {
+        let p = plan(&two_loads("seeds = [0, 1]\n")).unwrap();
+        let stop = AtomicBool::new(false);
+        for _ in 0..3 {
+            let guard = tempfile::tempdir().unwrap();
+            let out = guard.path().join("grid");
+            std::thread::scope(|scope| {
+                let all =
+                    scope.spawn(|| series::run(&p, &out, &Renamed, &opts(1, &stop), &NoProgress));
+                let first = scope.spawn(|| {
+                    let shard = series::Shard::parse("1/2").unwrap();
+                    series::run(
+                        &p,
+                        &out,
+                        &Renamed,
+                        &series::Options {
+                            shard: Some(shard),
+                            ..opts(1, &stop)
+                        },
+                        &NoProgress,
+                    )
+                });
+                for h in [all, first] {
+                    let r = h.join().unwrap();
+                    assert!(r.is_ok(), "{:?}", r.err());
+                }
+            });
+            let state = series::finish(&out, &p).unwrap();
+            assert_eq!((state.ok, state.damaged.len()), (4, 0), "{state:?}");
+        }
     }
 
     #[test]
