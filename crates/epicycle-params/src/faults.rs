@@ -243,13 +243,45 @@ impl GearFault {
         }
     }
 
-    /// The size in a word, for run names: `1.5mm`, `0.2x1.0x5.0mm` (a spall's depth,
-    /// length and width), empty for a missing tooth.
+    /// The size and every other field that sets the damage, for run names: `1.5mm`
+    /// (a crack's length, then `-30deg` for an angle other than 45 deg, `-past60deg` for
+    /// a second segment's angle, `-parabolic` and `-front5.0mm` for its front),
+    /// `0.2x1.0x5.0mm-r20.5mm` (a spall's depth, length and width and its start radius,
+    /// `-ringflank` on a planet's ring flank), `0.5mm` (a chip's height, `-w4.0mm` for a
+    /// chipped width), empty for a missing tooth. Two faults that differ in any field
+    /// have different words.
     fn size(&self) -> String {
         match self {
-            GearFault::Crack(c) => format!("{:?}mm", c.length_mm),
-            GearFault::Spall(s) => format!("{:?}x{:?}x{:?}mm", s.depth_mm, s.length_mm, s.width_mm),
-            GearFault::Chip(c) => format!("{:?}mm", c.height_mm),
+            GearFault::Crack(c) => {
+                let mut w = format!("{:?}mm", c.length_mm);
+                if c.angle_deg != default_crack_angle() {
+                    w += &format!("-{:?}deg", c.angle_deg);
+                }
+                if let Some(a) = c.angle_past_centreline_deg {
+                    w += &format!("-past{a:?}deg");
+                }
+                if c.front == CrackFront::Parabolic {
+                    w += "-parabolic";
+                }
+                if let Some(f) = c.front_width_mm {
+                    w += &format!("-front{f:?}mm");
+                }
+                w
+            }
+            GearFault::Spall(s) => {
+                let mut w = format!(
+                    "{:?}x{:?}x{:?}mm-r{:?}mm",
+                    s.depth_mm, s.length_mm, s.width_mm, s.start_radius_mm
+                );
+                if s.gear == FaultyGear::Planet && s.flank == Flank::Ring {
+                    w += "-ringflank";
+                }
+                w
+            }
+            GearFault::Chip(c) => match c.width_mm {
+                Some(width) => format!("{:?}mm-w{width:?}mm", c.height_mm),
+                None => format!("{:?}mm", c.height_mm),
+            },
             GearFault::Missing(_) => String::new(),
         }
     }
@@ -365,14 +397,26 @@ fn default_defect_angle() -> f64 {
 }
 
 impl fmt::Display for BearingFault {
-    /// The defect in a run name: `outer-race-0.5x0.05mm` (width x depth), with
-    /// `-ball3` for a rolling element.
+    /// The defect in a run name: `outer-race-0.5x0.05mm` (width x depth), with `-ball3`
+    /// for a rolling element, `-at180deg` for an angle other than 270 deg and `-ramped`
+    /// (`-ramped0.3-0.2` for entry and exit fractions other than 0.5 and 0.1) for a ramped
+    /// profile: two defects that differ in any field have different names.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.kind.name())?;
         if self.kind == BearingDefectKind::RollingElement {
             write!(f, "-ball{}", self.ball)?;
         }
-        write!(f, "-{:?}x{:?}mm", self.width_mm, self.depth_mm)
+        write!(f, "-{:?}x{:?}mm", self.width_mm, self.depth_mm)?;
+        if self.angle_deg != default_defect_angle() {
+            write!(f, "-at{:?}deg", self.angle_deg)?;
+        }
+        if self.profile == DefectProfile::Ramped {
+            write!(f, "-ramped")?;
+            if self.entry_fraction != default_entry() || self.exit_fraction != default_exit() {
+                write!(f, "{:?}-{:?}", self.entry_fraction, self.exit_fraction)?;
+            }
+        }
+        Ok(())
     }
 }
 

@@ -459,6 +459,50 @@ mod fuzz {
     }
 }
 
+/// Faults that differ in any one field have different names (the run names of a
+/// series of fault sets), and the defaults add nothing to a name.
+#[test]
+fn faults_that_differ_in_any_field_name_themselves_differently() {
+    let gear = [
+        r#"kind = "crack", gear = "sun", length_mm = 1.0"#,
+        r#"kind = "crack", gear = "sun", length_mm = 1.0, angle_deg = 30.0"#,
+        r#"kind = "crack", gear = "sun", length_mm = 1.0, angle_past_centreline_deg = 60.0"#,
+        r#"kind = "crack", gear = "sun", length_mm = 1.0, front = "parabolic""#,
+        r#"kind = "crack", gear = "sun", length_mm = 1.0, front = "parabolic", front_width_mm = 5.0"#,
+        r#"kind = "spall", gear = "planet", start_radius_mm = 34.0, length_mm = 1.0, width_mm = 5.0, depth_mm = 0.2"#,
+        r#"kind = "spall", gear = "planet", start_radius_mm = 33.0, length_mm = 1.0, width_mm = 5.0, depth_mm = 0.2"#,
+        r#"kind = "spall", gear = "planet", flank = "ring", start_radius_mm = 34.0, length_mm = 1.0, width_mm = 5.0, depth_mm = 0.2"#,
+        r#"kind = "chip", gear = "ring", height_mm = 0.5"#,
+        r#"kind = "chip", gear = "ring", height_mm = 0.5, width_mm = 4.0"#,
+    ];
+    let bearing = [
+        r#"kind = "outer-race", width_mm = 1.0, depth_mm = 0.05"#,
+        r#"kind = "outer-race", width_mm = 1.0, depth_mm = 0.05, angle_deg = 180.0"#,
+        r#"kind = "outer-race", width_mm = 1.0, depth_mm = 0.05, profile = "ramped""#,
+        r#"kind = "outer-race", width_mm = 1.0, depth_mm = 0.05, profile = "ramped", entry_fraction = 0.3"#,
+        r#"kind = "outer-race", width_mm = 1.0, depth_mm = 0.05, profile = "ramped", exit_fraction = 0.2"#,
+    ];
+    let mut names = std::collections::BTreeSet::new();
+    for g in gear {
+        let c = load_str(&format!("gear_faults = [{{ {g} }}]\n"), "f.toml").unwrap();
+        assert!(names.insert(c.gear_faults[0].to_string()), "{g}: {names:?}");
+    }
+    for b in bearing {
+        let c = load_str(&format!("bearing_faults = [{{ {b} }}]\n"), "f.toml").unwrap();
+        assert!(
+            names.insert(c.bearing_faults[0].to_string()),
+            "{b}: {names:?}"
+        );
+    }
+    for plain in [
+        "sun-t0-crack-1.0mm",
+        "ring-t0-chip-0.5mm",
+        "outer-race-1.0x0.05mm",
+    ] {
+        assert!(names.contains(plain), "{plain}: {names:?}");
+    }
+}
+
 #[test]
 fn gear_and_bearing_faults_parse_and_name_themselves() {
     let text = r#"
@@ -494,7 +538,7 @@ depth_mm = 0.05
         names,
         [
             "sun-t3-crack-1.5mm",
-            "planet2-t0-spall-0.2x1.0x5.0mm",
+            "planet2-t0-spall-0.2x1.0x5.0mm-r34.0mm-ringflank",
             "ring-t40-missing"
         ]
     );
