@@ -19,7 +19,9 @@
 
 use epicycle_gear::PlanetarySet;
 use epicycle_gear::memo::Memo;
-use epicycle_gear::phasing::{MeshPhases, MeshSide, ToothEngagement, ToothOf, tooth_engagements};
+use epicycle_gear::phasing::{
+    MeshPhases, MeshSide, ToothEngagement, ToothOf, sun_phase0, tooth_engagements,
+};
 use epicycle_gear::stiffness::{EnergyMethod, ring_planet_method, sun_planet_method};
 use epicycle_gear::tooth_fault::{CrackFront as GearCrackFront, Engagement, ToothDamage};
 use epicycle_params::{Config, CrackFront, FaultyGear, FieldError, Flank, GearFault};
@@ -324,6 +326,91 @@ pub fn planet_faults(
         }
     }
     Ok(out)
+}
+
+/// Mesh cycles over which [`load_path_gap`] looks for an instant without a load path: the
+/// pattern of missing teeth repeats after the least common multiple of the damaged gears'
+/// tooth counts, which for three gears can exceed this; beyond it the check is not made.
+pub const LOAD_PATH_HORIZON_CYCLES: u64 = 200_000;
+
+/// Mesh positions sampled per cycle by [`load_path_gap`].
+const LOAD_PATH_SAMPLES_PER_CYCLE: u64 = 64;
+
+/// The first mesh position (cycles of the mesh, from zero planet rotation) at which the
+/// missing teeth of `cfg` leave no planet with a tooth pair in contact on both of its
+/// meshes, so that nothing carries torque from the sun to the carrier; `None` when every
+/// instant has one (always without missing teeth).
+///
+/// In rigid kinematics every planet turns alike relative to the carrier, so its sun-mesh
+/// position is `sun_phase0(n) + x` and its ring-mesh position that plus `ring_sun`, over
+/// one common `x`. Pairs enter contact at whole mesh positions (the engagements of
+/// [`tooth_engagements`]) and stay for a contact ratio of cycles; a pair is lost when
+/// it holds a missing tooth of either gear. A planet carries load at `x` only when its
+/// sun mesh and its ring mesh each have a pair left in contact. Cracks, spalls and chips
+/// weaken a pair but leave it in contact, so only missing teeth count. Checked at 64
+/// positions per cycle over one period of the missing teeth's pattern (at most
+/// [`LOAD_PATH_HORIZON_CYCLES`]).
+pub fn load_path_gap(set: &PlanetarySet, phases: &MeshPhases, cfg: &Config) -> Option<f64> {
+    let missing: Vec<&GearFault> = cfg
+        .gear_faults
+        .iter()
+        .filter(|f| matches!(f, GearFault::Missing(_)))
+        .collect();
+    if missing.is_empty() {
+        return None;
+    }
+    let planets = set.planet_count();
+    // Engagements of the missing teeth, per planet and mesh (0: sun, 1: ring).
+    let mut lost: Vec<[Vec<ToothEngagement>; 2]> = vec![[Vec::new(), Vec::new()]; planets];
+    let mut period: u64 = 1;
+    for f in &missing {
+        let at = f.location();
+        let (of, z) = match at.gear {
+            FaultyGear::Sun => (ToothOf::Sun, set.sun.teeth),
+            FaultyGear::Planet => (ToothOf::Planet(at.planet as usize - 1), set.planet.teeth),
+            FaultyGear::Ring => (ToothOf::Ring, set.ring.teeth),
+        };
+        period = lcm(period, u64::from(z)).min(LOAD_PATH_HORIZON_CYCLES);
+        for e in tooth_engagements(set, phases, of, at.tooth) {
+            let side = usize::from(e.mesh == MeshSide::Ring);
+            lost[e.planet][side].push(e);
+        }
+    }
+    let span = [
+        set.sun_planet.contact_ratio(),
+        set.ring_planet.contact_ratio(),
+    ];
+    // Whether a pair in contact at mesh position `tau` on `side` of planet `n` holds no
+    // missing tooth: the pairs in contact entered at the whole positions in
+    // (tau - span, tau].
+    let intact = |n: usize, side: usize, tau: f64| {
+        let newest = tau.floor();
+        let pairs = span[side].ceil() as usize + 1;
+        (0..pairs).map(|j| newest - j as f64).any(|c| {
+            tau - c < span[side]
+                && !lost[n][side].iter().any(|e| {
+                    let u = e.since_entry(c);
+                    u < 0.5 || u > e.period - 0.5
+                })
+        })
+    };
+    let sun0: Vec<f64> = (0..planets).map(|n| sun_phase0(phases, n)).collect();
+    (0..period * LOAD_PATH_SAMPLES_PER_CYCLE)
+        .map(|i| i as f64 / LOAD_PATH_SAMPLES_PER_CYCLE as f64)
+        .find(|&x| {
+            !(0..planets)
+                .any(|n| intact(n, 0, sun0[n] + x) && intact(n, 1, sun0[n] + phases.ring_sun + x))
+        })
+}
+
+fn lcm(a: u64, b: u64) -> u64 {
+    fn gcd(a: u64, b: u64) -> u64 {
+        if b == 0 { a } else { gcd(b, a % b) }
+    }
+    if a == 0 || b == 0 {
+        return a.max(b);
+    }
+    a / gcd(a, b) * b
 }
 
 /// The sun-bearing defects of `cfg` (SI), in the order of `[[bearing_faults]]`.

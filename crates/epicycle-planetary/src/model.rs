@@ -305,9 +305,21 @@ impl PlanetaryModel {
         let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets)?;
         let (sp, rp) = mesh_stiffness(&set, &cfg.mesh);
         let mut model = Self::new(set, sp.model, rp.model, cfg);
-        model.tooth_faults =
-            crate::faults::planet_faults(&model.set, &MeshPhases::new(&model.set), cfg)
-                .map_err(PlanetaryError::Invalid)?;
+        let phases = MeshPhases::new(&model.set);
+        model.tooth_faults = crate::faults::planet_faults(&model.set, &phases, cfg)
+            .map_err(PlanetaryError::Invalid)?;
+        if let Some(x) = crate::faults::load_path_gap(&model.set, &phases, cfg) {
+            return Err(PlanetaryError::Invalid(epicycle_params::FieldError::new(
+                "gear_faults",
+                format!(
+                    "the missing teeth leave no planet with a tooth pair in contact on both its \
+                     sun and ring meshes at {x:.3} mesh cycles: nothing carries the torque from \
+                     the sun to the carrier, and the gear set cannot run under load"
+                ),
+                "leave fewer teeth missing: at every instant some planet must keep a pair in \
+                 contact with the sun and one with the ring",
+            )));
+        }
         if cfg.bearing_faults.is_empty() {
             return Ok(model);
         }

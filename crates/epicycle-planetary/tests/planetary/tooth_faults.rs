@@ -205,3 +205,70 @@ fn a_fault_built_again_takes_its_tables_from_the_memo_unchanged() {
     assert_eq!(first.tooth_faults()[2].sun.len(), 1);
     assert_eq!(first.tooth_faults()[2].ring.len(), 1);
 }
+
+/// A gear set whose missing teeth leave an instant with no planet in contact on both its
+/// meshes cannot carry load, and is refused with the reason; one that keeps a load path
+/// runs, and its mesh stiffness (an independent reading: the model's own, along a rigid
+/// rotation) shows at every position a planet whose two meshes both carry.
+#[test]
+fn missing_teeth_that_break_the_load_path_are_refused() {
+    let every = |gear: FaultyGear, planet: u32, teeth: u32| -> Vec<GearFault> {
+        (0..teeth).map(|t| missing(gear, planet, t)).collect()
+    };
+    let c = Config::default();
+    let (zs, zp, zr) = (c.gear.sun.teeth, c.gear.planet.teeth, c.gear.ring.teeth);
+    let mut all_planets = Vec::new();
+    for p in 1..=c.planets.count {
+        all_planets.extend(every(FaultyGear::Planet, p, zp));
+    }
+    for faults in [
+        every(FaultyGear::Sun, 1, zs),
+        every(FaultyGear::Ring, 1, zr),
+        all_planets,
+    ] {
+        let e = PlanetaryModel::from_config(&config(faults)).err().unwrap();
+        let text = e.to_string();
+        assert!(text.contains("cannot run under load"), "{text}");
+    }
+    // Seeded sets of a few missing teeth: those accepted keep a load path throughout.
+    let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = |n: u32| {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng % u64::from(n)) as u32
+    };
+    let (mut accepted, mut refused) = (0, 0);
+    for _ in 0..12 {
+        let mut faults: Vec<GearFault> = Vec::new();
+        for _ in 0..6 {
+            let f = match next(3) {
+                0 => missing(FaultyGear::Sun, 1, next(zs)),
+                1 => missing(FaultyGear::Ring, 1, next(zr)),
+                _ => missing(FaultyGear::Planet, 1 + next(c.planets.count), next(zp)),
+            };
+            if !faults.contains(&f) {
+                faults.push(f);
+            }
+        }
+        let Ok(m) = PlanetaryModel::from_config(&config(faults)) else {
+            refused += 1;
+            continue;
+        };
+        accepted += 1;
+        let mean = {
+            let k = stiffness_at(&PlanetaryModel::from_config(&config(vec![])).unwrap(), 0.0);
+            k.iter().map(|p| p.0.min(p.1)).sum::<f64>() / k.len() as f64
+        };
+        for i in 0..(zs * 8) {
+            let k = stiffness_at(&m, f64::from(i) / 8.0 + 0.01);
+            assert!(
+                k.iter()
+                    .any(|&(ks, kr)| ks > 0.05 * mean && kr > 0.05 * mean),
+                "no planet carries at {} cycles: {k:?}",
+                f64::from(i) / 8.0
+            );
+        }
+    }
+    assert!(accepted > 0, "accepted {accepted}, refused {refused}");
+}
