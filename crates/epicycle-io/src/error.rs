@@ -45,6 +45,21 @@ pub enum IoError {
         /// What is wrong.
         message: String,
     },
+    /// A checksum the format stores (the CRC-32 of a zip member, the Adler-32 of a zlib
+    /// stream) does not match the data read: the file is damaged.
+    #[error("{}: {member}: the {kind} checksum does not match (computed {found:#010x}, stored {expected:#010x}): the file is damaged", path.display())]
+    Checksum {
+        /// The file.
+        path: PathBuf,
+        /// The part of the file checked (an npz member, a MAT element).
+        member: String,
+        /// The checksum (`CRC-32`, `Adler-32`).
+        kind: &'static str,
+        /// The checksum stored in the file.
+        expected: u32,
+        /// The checksum of the data read.
+        found: u32,
+    },
     /// The content is valid but uses a feature this reader does not handle.
     #[error("{}: unsupported {format} content: {message}", path.display())]
     Unsupported {

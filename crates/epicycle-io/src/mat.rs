@@ -530,7 +530,10 @@ fn parse_elements(
 
 /// Inflate a compressed element: its first 8 bytes are the tag of the element inside,
 /// whose declared size is checked against the reading limit before anything more is
-/// inflated, and no more than that is inflated.
+/// inflated. The element is a zlib stream (RFC 1950): a two-byte header, deflate data
+/// and the Adler-32 of the inflated bytes. The stream is inflated to its end, which must
+/// be the inner element's (and its padding), and its Adler-32 checked, so that a damaged
+/// or truncated stream is an error, never a short or altered array.
 fn inflate_element(path: &Path, data: &[u8], at: usize, big: bool) -> Result<Vec<u8>> {
     let bad = |e: String| {
         format_err(
@@ -540,9 +543,26 @@ fn inflate_element(path: &Path, data: &[u8], at: usize, big: bool) -> Result<Vec
             format!("compressed element at byte {at}: {e}"),
         )
     };
-    let mut z = flate2::read::ZlibDecoder::new(data);
+    let damaged = |e: std::io::Error| bad(format!("the zlib stream is damaged or truncated ({e})"));
+    let (cmf, flg) = match data {
+        [c, f, ..] => (*c, *f),
+        _ => return Err(bad(format!("{} bytes, no zlib header", data.len()))),
+    };
+    // compression method 8 (deflate), a window of at most 32 KiB, the header check, and
+    // no preset dictionary (MATLAB uses none)
+    if cmf & 0x0f != 8 || cmf >> 4 > 7 || (u16::from(cmf) << 8 | u16::from(flg)) % 31 != 0 {
+        return Err(bad(format!(
+            "not a zlib stream (header {cmf:#04x} {flg:#04x})"
+        )));
+    }
+    if flg & 0x20 != 0 {
+        return Err(bad("a zlib stream with a preset dictionary".into()));
+    }
+    let mut z = flate2::read::DeflateDecoder::new(&data[2..]);
+    let mut adler = Adler32::new();
     let mut tag = [0u8; 8];
-    z.read_exact(&mut tag).map_err(|e| bad(e.to_string()))?;
+    z.read_exact(&mut tag).map_err(damaged)?;
+    adler.update(&tag);
     let word = |b: [u8; 4]| {
         if big {
             u32::from_be_bytes(b)
@@ -568,10 +588,76 @@ fn inflate_element(path: &Path, data: &[u8], at: usize, big: bool) -> Result<Vec
     let most = (data.len() as u64).saturating_mul(1032).saturating_add(64);
     let mut out = Vec::with_capacity(8 + inner.min(most) as usize);
     out.extend_from_slice(&tag);
-    z.take(inner)
+    (&mut z)
+        .take(inner)
         .read_to_end(&mut out)
-        .map_err(|e| bad(e.to_string()))?;
+        .map_err(damaged)?;
+    adler.update(&out[8..]);
+    // The stream must end here, but for the padding of the inner element to 8 bytes
+    // (a writer may leave it out of the element's size); reading to the end makes the
+    // inflater check the end of the deflate data.
+    let mut rest = [0u8; 8];
+    let mut extra = 0;
+    loop {
+        let n = z.read(&mut rest).map_err(damaged)?;
+        if n == 0 {
+            break;
+        }
+        adler.update(&rest[..n]);
+        extra += n;
+        if extra > 7 {
+            return Err(bad(format!(
+                "the zlib stream holds more than the {inner} bytes its element declares"
+            )));
+        }
+    }
+    let end = 2 + z.total_in() as usize;
+    let stored = data
+        .get(end..end + 4)
+        .ok_or_else(|| bad("the zlib stream ends without its Adler-32 checksum".into()))?;
+    let expected = u32::from_be_bytes([stored[0], stored[1], stored[2], stored[3]]);
+    if adler.sum() != expected {
+        return Err(IoError::Checksum {
+            path: path.to_path_buf(),
+            member: format!("compressed element at byte {at}"),
+            kind: "Adler-32",
+            expected,
+            found: adler.sum(),
+        });
+    }
     Ok(out)
+}
+
+/// The Adler-32 checksum of RFC 1950 (two sums modulo 65521).
+struct Adler32 {
+    a: u32,
+    b: u32,
+}
+
+impl Adler32 {
+    const MOD: u32 = 65521;
+    /// The most bytes summed before the sums must be reduced, so that `b` cannot
+    /// overflow u32 (zlib's NMAX).
+    const BLOCK: usize = 5552;
+
+    fn new() -> Self {
+        Adler32 { a: 1, b: 0 }
+    }
+
+    fn update(&mut self, bytes: &[u8]) {
+        for block in bytes.chunks(Self::BLOCK) {
+            for &x in block {
+                self.a += u32::from(x);
+                self.b += self.a;
+            }
+            self.a %= Self::MOD;
+            self.b %= Self::MOD;
+        }
+    }
+
+    fn sum(&self) -> u32 {
+        (self.b << 16) | self.a
+    }
 }
 
 /// One variable to write: a `rows x cols` double matrix, `data` column-major.

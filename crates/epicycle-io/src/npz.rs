@@ -346,7 +346,7 @@ fn npz_members(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
     // times at most; a stored member not at all), whatever its header claims.
     let mut total = archive;
     for i in 0..za.len() {
-        let f = za
+        let mut f = za
             .by_index(i)
             .map_err(|e| format_err(path, FMT, None, e.to_string()))?;
         let name = f
@@ -361,9 +361,12 @@ fn npz_members(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
             _ => f.compressed_size().saturating_mul(1032).saturating_add(64),
         };
         let mut bytes = Vec::with_capacity(size.min(most) as usize);
-        f.take(size)
+        let read_err =
+            |e: std::io::Error| format_err(path, FMT, None, format!("member {name}: {e}"));
+        (&mut f)
+            .take(size)
             .read_to_end(&mut bytes)
-            .map_err(|e| format_err(path, FMT, None, format!("member {name}: {e}")))?;
+            .map_err(read_err)?;
         if (bytes.len() as u64) < size {
             return Err(format_err(
                 path,
@@ -373,6 +376,29 @@ fn npz_members(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
                     "member {name} holds {} bytes, not the {size} it declares",
                     bytes.len()
                 ),
+            ));
+        }
+        // The zip format's CRC-32 of the member's data: the zip reader checks it only
+        // when a member is read past its end, which the size limit above stops short of.
+        let expected = f.crc32();
+        let mut crc = flate2::Crc::new();
+        crc.update(&bytes);
+        if crc.sum() != expected {
+            return Err(IoError::Checksum {
+                path: path.to_path_buf(),
+                member: format!("member {name}"),
+                kind: "CRC-32",
+                expected,
+                found: crc.sum(),
+            });
+        }
+        // and the member ends where it says (a deflated member could hold more)
+        if f.read(&mut [0u8; 1]).map_err(read_err)? != 0 {
+            return Err(format_err(
+                path,
+                FMT,
+                None,
+                format!("member {name} holds more than the {size} bytes it declares"),
             ));
         }
         out.push((name, bytes));

@@ -1228,7 +1228,7 @@ mod fuzz {
     }
 
     /// A MAT file whose variables are each wrapped in a miCOMPRESSED element.
-    fn compressed_mat(plain: &[u8]) -> Vec<u8> {
+    pub(crate) fn compressed_mat(plain: &[u8]) -> Vec<u8> {
         let mut out = plain[..128].to_vec();
         let mut at = 128;
         while at + 8 <= plain.len() {
@@ -1849,5 +1849,178 @@ mod tdms {
         let r =
             epicycle_io::limits::with_max_bytes(8 * 4096 + 8192, || read_signals(&p, Some(1.0)));
         assert_eq!(r.unwrap().signals[0].samples.len(), 4096);
+    }
+}
+
+/// Damage a format can detect is detected: every checksum the format defines is checked,
+/// every length against the file, and a rate derived from the file against its physical
+/// range; what a damaged file would have read as is never returned.
+mod integrity {
+    use super::tmp;
+    use epicycle_io::{IoError, Signal, SignalSet, mat, npz, read_signals};
+    use std::io::Write;
+
+    /// One channel `x` of 64 samples of a unit sine and a rate.
+    fn sine_set() -> SignalSet {
+        let fs = 1024.0;
+        SignalSet {
+            fs_hz: fs,
+            signals: vec![Signal {
+                name: "x".into(),
+                unit: "V".into(),
+                fs_hz: fs,
+                samples: (0..64)
+                    .map(|i| (std::f64::consts::TAU * 50.0 * i as f64 / fs).sin())
+                    .collect(),
+            }],
+            scalars: vec![],
+        }
+    }
+
+    /// The offset and length of the data of the zip member `name` in `zip` (its local
+    /// header gives both, as the writers here fill it in; the compressed size in the
+    /// zip64 extra field when the header's is 0xFFFFFFFF).
+    fn member_data(zip: &[u8], name: &str) -> (usize, usize) {
+        let mut at = 0;
+        while let Some(i) = zip[at..].windows(4).position(|w| w == b"PK\x03\x04") {
+            let h = at + i;
+            let u16_at = |o: usize| u16::from_le_bytes([zip[o], zip[o + 1]]) as usize;
+            let mut size = u32::from_le_bytes(zip[h + 18..h + 22].try_into().unwrap()) as usize;
+            let (n, m) = (u16_at(h + 26), u16_at(h + 28));
+            if size == u32::MAX as usize {
+                // zip64 extra field (id 1): uncompressed, then compressed size
+                let x = h + 30 + n;
+                assert_eq!(u16_at(x), 1, "zip64 extra field first");
+                size = u64::from_le_bytes(zip[x + 12..x + 20].try_into().unwrap()) as usize;
+            }
+            if &zip[h + 30..h + 30 + n] == name.as_bytes() {
+                return (h + 30 + n + m, size);
+            }
+            at = h + 4;
+        }
+        panic!("no member {name}");
+    }
+
+    /// Every byte of the member `x.npy` changed in turn: each file is an error, never
+    /// other values. `checksum`: each error is the CRC-32 one (a stored member's data
+    /// reach the check unchanged; a deflated member's may already fail to inflate, and
+    /// the unused bits after the end of its last block change nothing).
+    fn every_flip_is_refused(file: &[u8], checksum: bool) {
+        let (data, len) = member_data(file, "x.npy");
+        let p = tmp("damaged.npz");
+        let mut crc_errors = 0;
+        let mut unchanged = 0;
+        for i in data..data + len {
+            let mut b = file.to_vec();
+            b[i] ^= 0x40;
+            std::fs::write(&*p, &b).unwrap();
+            let e = match read_signals(&p, None) {
+                Ok(set) => {
+                    let x = &set.signals[0].samples;
+                    let rms = (x.iter().map(|v| v * v).sum::<f64>() / 64.0).sqrt();
+                    assert!(
+                        x == &sine_set().signals[0].samples,
+                        "byte {i} changed: read as good, rms {rms}"
+                    );
+                    unchanged += 1;
+                    continue;
+                }
+                Err(e) => e,
+            };
+            let m = e.to_string();
+            assert!(m.contains("damaged.npz"), "{m}");
+            if let IoError::Checksum { member, kind, .. } = &e {
+                assert!(member.contains("x.npy") && *kind == "CRC-32", "{m}");
+                assert!(m.contains("does not match") && m.contains("damaged"), "{m}");
+                crc_errors += 1;
+            } else {
+                assert!(!checksum, "byte {i}: {m}");
+            }
+        }
+        assert!(crc_errors > 0 && unchanged <= 1, "{crc_errors} {unchanged}");
+    }
+
+    #[test]
+    fn npz_members_whose_crc_32_does_not_match_are_refused() {
+        // stored, as numpy.savez and this crate write
+        let p = tmp("good.npz");
+        npz::write_npz_signals(&p, &sine_set()).unwrap();
+        let stored = std::fs::read(&*p).unwrap();
+        assert_eq!(
+            read_signals(&p, None).unwrap().signals[0],
+            sine_set().signals[0]
+        );
+        every_flip_is_refused(&stored, true);
+        // deflated, as numpy.savez_compressed writes
+        let mut zw = zip::ZipWriter::new(std::fs::File::create(&*p).unwrap());
+        let opt = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        zw.start_file("x.npy", opt).unwrap();
+        zw.write_all(&npz::npy_bytes(&[64], &sine_set().signals[0].samples))
+            .unwrap();
+        zw.start_file("fs_hz.npy", opt).unwrap();
+        zw.write_all(&npz::npy_bytes(&[], &[1024.0])).unwrap();
+        zw.finish().unwrap();
+        let deflated = std::fs::read(&*p).unwrap();
+        assert_eq!(
+            read_signals(&p, None).unwrap().signals[0].samples,
+            sine_set().signals[0].samples
+        );
+        every_flip_is_refused(&deflated, false);
+    }
+
+    /// A MAT file whose elements are each compressed, and the offset and length of the
+    /// zlib stream of its first element (the channel `x`).
+    fn compressed_mat() -> (Vec<u8>, usize, usize) {
+        let p = tmp("plain.mat");
+        mat::write_mat_signals(&p, &sine_set()).unwrap();
+        let b = super::fuzz::compressed_mat(&std::fs::read(&*p).unwrap());
+        assert_eq!(u32::from_le_bytes(b[128..132].try_into().unwrap()), 15);
+        let n = u32::from_le_bytes(b[132..136].try_into().unwrap()) as usize;
+        (b, 136, n)
+    }
+
+    #[test]
+    fn a_damaged_or_truncated_compressed_mat_element_is_refused() {
+        let (good, z, n) = compressed_mat();
+        let p = tmp("damaged.mat");
+        std::fs::write(&*p, &good).unwrap();
+        let set = read_signals(&p, None).unwrap();
+        assert_eq!(set.signals[0].samples, sine_set().signals[0].samples);
+        let refused = |b: &[u8], what: &str| {
+            std::fs::write(&*p, b).unwrap();
+            match read_signals(&p, None) {
+                Ok(s) => panic!(
+                    "{what}: read as good, {} samples",
+                    s.signals[0].samples.len()
+                ),
+                Err(e) => {
+                    assert!(e.to_string().contains("damaged.mat"), "{what}: {e}");
+                    e
+                }
+            }
+        };
+        // every byte of the stream changed in turn, the Adler-32 trailer included
+        let mut adler_errors = 0;
+        for i in z..z + n {
+            let mut b = good.clone();
+            b[i] ^= 0x10;
+            let e = refused(&b, &format!("byte {i} changed"));
+            if let IoError::Checksum { kind, member, .. } = &e {
+                assert_eq!(*kind, "Adler-32");
+                assert!(member.contains("byte 128"), "{e}");
+                adler_errors += 1;
+            }
+        }
+        // the trailer's own four bytes can only be caught by the checksum
+        assert!(adler_errors >= 4, "{adler_errors}");
+        // the stream cut short by 1 to 8 bytes, the element's size saying so
+        for cut in 1..=8 {
+            let mut b = good[..z + n - cut].to_vec();
+            b[132..136].copy_from_slice(&((n - cut) as u32).to_le_bytes());
+            b.extend(vec![0u8; cut.div_ceil(8) * 8 - cut]);
+            b.extend(&good[z + n..]);
+            refused(&b, &format!("{cut} bytes cut"));
+        }
     }
 }
