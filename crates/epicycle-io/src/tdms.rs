@@ -39,9 +39,13 @@
 //! `0x69130000`, data type `0xFFFFFFFF`, `kTocDAQmxRawData`: scaled hardware samples);
 //! extended-precision, complex and fixed-point data or properties; arrays of more than
 //! one dimension; strings in interleaved data; interleaved channels of different lengths;
-//! versions other than 4712/4713. Damaged files (wrong tag, truncated lead-in or metadata,
-//! offsets past the end, counts larger than the bytes present) are [`IoError::Format`]
-//! naming the file and the byte offset. Counts in the file are checked against the bytes
+//! versions other than 4712/4713. Damaged files are [`IoError::Format`] naming the file
+//! and the byte offset: a wrong tag; a table of contents with a bit TDMS does not define,
+//! raw data bytes without `kTocRawData`, or a first segment without `kTocMetaData`; a
+//! truncated lead-in or metadata; offsets past the end of the file or the raw data
+//! starting past the segment's end; raw data that is not a whole number of the chunks the
+//! metadata describes (but in an unfinished last segment); counts larger than the bytes
+//! present. Counts in the file are checked against the bytes
 //! present before anything is allocated, and the samples (8 bytes each as f64) against
 //! the reading limit.
 //!
@@ -75,6 +79,9 @@ const TOC_RAW_DATA: u32 = 1 << 3;
 const TOC_INTERLEAVED: u32 = 1 << 5;
 const TOC_BIG_ENDIAN: u32 = 1 << 6;
 const TOC_DAQMX: u32 = 1 << 7;
+/// Every bit the format defines in the table of contents; another one set is damage.
+const TOC_KNOWN: u32 =
+    TOC_META_DATA | TOC_NEW_OBJ_LIST | TOC_RAW_DATA | TOC_INTERLEAVED | TOC_BIG_ENDIAN | TOC_DAQMX;
 const NO_DATA: u32 = 0xFFFF_FFFF;
 const SAME_AS_BEFORE: u32 = 0;
 const DAQMX_FORMAT_CHANGING: u32 = 0x6912_0000;
@@ -532,6 +539,23 @@ pub fn parse_tdms(path: &Path, b: &[u8]) -> Result<TdmsFile> {
             ));
         }
         let toc = u32::from_le_bytes([b[pos + 4], b[pos + 5], b[pos + 6], b[pos + 7]]);
+        if toc & !TOC_KNOWN != 0 {
+            return Err(at(
+                path,
+                seg,
+                format!(
+                    "table of contents {toc:#010x} sets bits {:#010x} that TDMS does not define",
+                    toc & !TOC_KNOWN
+                ),
+            ));
+        }
+        if seg == 0 && toc & TOC_META_DATA == 0 {
+            return Err(at(
+                path,
+                seg,
+                "the first segment has no metadata (kTocMetaData), so nothing describes its data",
+            ));
+        }
         let big = toc & TOC_BIG_ENDIAN != 0;
         let mut c = Cursor {
             path,
@@ -726,7 +750,17 @@ pub fn parse_tdms(path: &Path, b: &[u8]) -> Result<TdmsFile> {
             }
         }
 
-        if toc & TOC_RAW_DATA != 0 && raw_start < end {
+        if toc & TOC_RAW_DATA == 0 && raw_start < end {
+            return Err(at(
+                path,
+                raw_start,
+                format!(
+                    "{} bytes of raw data in a segment whose table of contents has no kTocRawData",
+                    end - raw_start
+                ),
+            ));
+        }
+        if raw_start < end {
             let raw = &b[raw_start..end];
             let with_data: Vec<(usize, Index)> = list
                 .iter()

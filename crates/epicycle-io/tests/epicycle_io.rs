@@ -1856,9 +1856,11 @@ mod tdms {
 /// every length against the file, and a rate derived from the file against its physical
 /// range; what a damaged file would have read as is never returned.
 mod integrity {
+    use super::tdms::{META_RAW, index, one_channel, segment};
     use super::tmp;
-    use epicycle_io::{IoError, Signal, SignalSet, mat, npz, read_signals};
+    use epicycle_io::{IoError, Signal, SignalSet, mat, npz, read_signals, tdms};
     use std::io::Write;
+    use std::path::Path;
 
     /// One channel `x` of 64 samples of a unit sine and a rate.
     fn sine_set() -> SignalSet {
@@ -2022,5 +2024,112 @@ mod integrity {
             b.extend(&good[z + n..]);
             refused(&b, &format!("{cut} bytes cut"));
         }
+    }
+
+    /// The same channels with the same values, bit for bit (NaN included).
+    fn same(a: &[(String, Vec<f64>)], b: &[(String, Vec<f64>)]) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        a.len() == b.len()
+            && a.iter()
+                .zip(b)
+                .all(|((n, x), (m, y))| n == m && bits(x) == bits(y))
+    }
+
+    /// The ToC of every segment of the three TDMS files with each of its 32 bits
+    /// flipped in turn: the file is refused, or its channels hold the values of the file
+    /// undamaged, but for the flips that make another valid file (listed), read as
+    /// nptdms 1.14 reads them. A cleared kTocRawData left the segment's raw data unread
+    /// (fewer values; nptdms reads them), and an undefined bit was ignored.
+    #[test]
+    fn tdms_table_of_contents_flags_that_disagree_with_the_file_are_refused() {
+        let dir = epicycle_testkit::measured::tdms_dir();
+        for f in super::tdms::FILES {
+            let good = std::fs::read(dir.join(f)).unwrap();
+            let values = |t: &tdms::TdmsFile| -> Vec<(String, Vec<f64>)> {
+                let c = t.channels.iter();
+                c.map(|c| (c.full_name(), c.data.clone())).collect()
+            };
+            let want = tdms::parse_tdms(Path::new(f), &good).unwrap();
+            let mut seg = 0;
+            let mut k = 0;
+            while seg + 28 <= good.len() {
+                let toc = u32::from_le_bytes(good[seg + 4..seg + 8].try_into().unwrap());
+                let big = toc & (1 << 6) != 0;
+                let mut next = [0u8; 8];
+                next.copy_from_slice(&good[seg + 12..seg + 20]);
+                let next = if big {
+                    u64::from_be_bytes(next)
+                } else {
+                    u64::from_le_bytes(next)
+                };
+                for bit in 0..32 {
+                    let mut b = good.clone();
+                    b[seg + 4..seg + 8].copy_from_slice(&(toc ^ (1 << bit)).to_le_bytes());
+                    let what = format!("{f} segment {k} bit {bit}");
+                    let Ok(ours) = tdms::parse_tdms(Path::new(f), &b) else {
+                        continue;
+                    };
+                    let lengths: Vec<(String, usize)> = ours
+                        .channels
+                        .iter()
+                        .map(|c| (c.full_name(), c.data.len()))
+                        .collect();
+                    match (f, k, bit) {
+                        // kTocInterleavedData: the same bytes in the other layout, as
+                        // valid a file as the first (nptdms reads the same values)
+                        (_, _, 5) => {
+                            let want: Vec<_> = want
+                                .channels
+                                .iter()
+                                .map(|c| (c.full_name(), c.data.len()))
+                                .collect();
+                            assert_eq!(lengths, want, "{what}");
+                        }
+                        // kTocNewObjList in the second segment: `be/p`, no longer
+                        // listed, leaves its bytes to `be/r`, 4 chunks of one u32
+                        // instead of one of two; as nptdms reads it
+                        ("big_endian.tdms", 1, 2) => {
+                            let be_r = ours.channel("be", "r").unwrap();
+                            assert_eq!(be_r.data.len(), 8, "{what}");
+                        }
+                        // the same values (a segment's metadata skipped may leave out
+                        // a property it set)
+                        _ => assert!(
+                            same(&values(&ours), &values(&want)),
+                            "{what}: read, and differently"
+                        ),
+                    }
+                }
+                seg += 28 + next as usize;
+                k += 1;
+            }
+            assert!(k >= 2, "{f}: {k} segments");
+        }
+    }
+
+    #[test]
+    fn tdms_lead_in_flags_without_their_data_are_refused() {
+        let raw: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let format = |b: &[u8], says: &str| {
+            let r = tdms::parse_tdms(Path::new("bad.tdms"), b);
+            let m = r.as_ref().map(|_| ()).unwrap_err().to_string();
+            assert!(matches!(r, Err(IoError::Format { .. })), "{m}");
+            assert!(m.contains("bad.tdms") && m.contains(says), "{m}");
+        };
+        let meta = one_channel(&index(10, 2));
+        // raw data bytes without kTocRawData
+        format(&segment(META_RAW & !(1 << 3), &meta, &raw), "kTocRawData");
+        // a ToC bit TDMS does not define
+        format(
+            &segment(META_RAW | (1 << 4), &meta, &raw),
+            "does not define",
+        );
+        format(
+            &segment(META_RAW | (1 << 20), &meta, &raw),
+            "does not define",
+        );
+        // a first segment without metadata: nothing describes its bytes
+        format(&segment(1 << 3, &[], &raw), "kTocMetaData");
+        format(&segment(0, &[], &[]), "kTocMetaData");
     }
 }
