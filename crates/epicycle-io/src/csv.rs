@@ -271,7 +271,11 @@ fn rate_from_time(
         }
     }
     let tol = (half_unit(&text.0, t[0]) + half_unit(&text.1, t[n - 1])) / span;
-    Ok(sensible_rate(1.0 / dt, tol.max(1e-15)))
+    crate::rate::check_file_rate(
+        path,
+        sensible_rate(1.0 / dt, tol.max(1e-15)),
+        &format!("the time column (mean step {dt:e} s)"),
+    )
 }
 
 /// Decimals of a written time [s] at the rate `fs_hz`: the sample period to six

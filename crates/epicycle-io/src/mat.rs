@@ -56,8 +56,9 @@ pub fn read_mat(path: &Path) -> Result<Vec<MatVariable>> {
 /// it), empty when there is none; a `units` struct that is not of that form, or has a
 /// field naming no variable of the file, is an [`IoError::Format`] error. MAT files do
 /// not store a sampling rate: `fs_hz` is used when given, otherwise a scalar variable
-/// named `fs_hz`, `fs`, `Fs`, `sample_rate` or `sampling_rate` \[Hz\]; without either
-/// this is an [`IoError::SamplingRate`] error.
+/// named `fs_hz`, `fs`, `Fs`, `sample_rate` or `sampling_rate` \[Hz\], which must lie
+/// in [`crate::rate::FILE_RATE_RANGE_HZ`]; without either this is an
+/// [`IoError::SamplingRate`] error.
 pub fn read_mat_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
     let buf = read_bytes(path)?;
     let (vars, units) = parse_mat_with_units(path, &buf)?;
@@ -92,11 +93,19 @@ pub fn read_mat_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
     }
     let stored = ["fs_hz", "fs", "Fs", "sample_rate", "sampling_rate"]
         .iter()
-        .find_map(|n| scalars.iter().find(|(s, _)| s == n).map(|(_, v)| *v));
-    let fs = fs_hz.or(stored).ok_or_else(|| IoError::SamplingRate {
-        path: path.to_path_buf(),
-        message: "a MAT file stores no sampling rate: give it (e.g. --fs 12000)".into(),
-    })?;
+        .find_map(|n| scalars.iter().find(|(s, _)| s == n));
+    let fs = match (fs_hz, stored) {
+        (Some(f), _) => f,
+        (None, Some((n, f))) => {
+            crate::rate::check_file_rate(path, *f, &format!("the variable `{n}`"))?
+        }
+        (None, None) => {
+            return Err(IoError::SamplingRate {
+                path: path.to_path_buf(),
+                message: "a MAT file stores no sampling rate: give it (e.g. --fs 12000)".into(),
+            });
+        }
+    };
     if !(fs.is_finite() && fs > 0.0) {
         return Err(IoError::SamplingRate {
             path: path.to_path_buf(),

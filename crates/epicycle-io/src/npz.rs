@@ -551,14 +551,25 @@ pub fn read_npz_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
             }
         }
     }
-    let fs = fs_hz
-        .or(set.scalar("fs_hz"))
-        .or(set.scalar("fs"))
-        .filter(|f| f.is_finite() && *f > 0.0)
-        .ok_or_else(|| IoError::SamplingRate {
-            path: path.to_path_buf(),
-            message: "no positive `fs_hz` array in the npz and none given".into(),
-        })?;
+    let stored = ["fs_hz", "fs"]
+        .iter()
+        .find_map(|n| set.scalar(n).map(|f| (*n, f)));
+    let fs = match (fs_hz, stored) {
+        (Some(f), _) => Some(f),
+        // a stored rate that is not positive is reported as missing, below
+        (None, Some((_, f))) if !(f.is_finite() && f > 0.0) => None,
+        (None, Some((n, f))) => Some(crate::rate::check_file_rate(
+            path,
+            f,
+            &format!("the array `{n}`"),
+        )?),
+        (None, None) => None,
+    }
+    .filter(|f| f.is_finite() && *f > 0.0)
+    .ok_or_else(|| IoError::SamplingRate {
+        path: path.to_path_buf(),
+        message: "no positive `fs_hz` array in the npz and none given".into(),
+    })?;
     set.fs_hz = fs;
     for s in &mut set.signals {
         s.fs_hz = fs;

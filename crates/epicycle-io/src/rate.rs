@@ -13,6 +13,36 @@
 //! exactly 65536 Hz. `5.00000E-05` gives 20000 Hz. A `dx` printed with 15 or more
 //! digits is used as is. When `dx` comes as binary f32 (not text), the precision is
 //! that of f32 (`6e-8`).
+//!
+//! A rate read from a file must also lie in [`FILE_RATE_RANGE_HZ`].
+
+use std::path::Path;
+
+use crate::error::{IoError, Result};
+
+/// The sampling rates a file may imply \[Hz\]: from 1 mHz (a sample every 1000 s, slow
+/// condition monitoring) to 1 GHz (a fast digitiser). A rate outside it that a reader
+/// derives from a file (a CSV time column, a UFF increment, a TDMS `wf_increment`, an
+/// `fs_hz` stored in a MAT or npz file) is damage, not a measurement.
+pub const FILE_RATE_RANGE_HZ: std::ops::RangeInclusive<f64> = 1e-3..=1e9;
+
+/// `fs_hz`, derived from `path` as `what` says (`"the time column"`, ...), if it lies in
+/// [`FILE_RATE_RANGE_HZ`]; an [`IoError::SamplingRate`] naming the file and the rate if
+/// not (or if it is not a number).
+pub(crate) fn check_file_rate(path: &Path, fs_hz: f64, what: &str) -> Result<f64> {
+    if FILE_RATE_RANGE_HZ.contains(&fs_hz) {
+        return Ok(fs_hz);
+    }
+    Err(IoError::SamplingRate {
+        path: path.to_path_buf(),
+        message: format!(
+            "{what} implies a sampling rate of {fs_hz:e} Hz, outside the physical range of \
+             {:e} Hz to {:e} Hz: the file is damaged",
+            FILE_RATE_RANGE_HZ.start(),
+            FILE_RATE_RANGE_HZ.end()
+        ),
+    })
+}
 
 /// Significant digits of a number written in decimal (`"1.52588E-05"` -> 6,
 /// `"0.000125"` -> 3, `"20000"` -> 5).

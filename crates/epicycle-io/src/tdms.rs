@@ -55,7 +55,9 @@
 //!   channel's name is unique: a name then does not change when a group is added), by
 //!   group in the order groups first appear, then in file order; the unit is the `unit_string` property (NI's convention), else empty.
 //! - The rate is `1 / wf_increment` (the waveform property LabVIEW writes), rounded by
-//!   the rule of [`crate::rate`] with the precision of f64 (f32 if stored so). A set has
+//!   the rule of [`crate::rate`] with the precision of f64 (f32 if stored so). A numeric
+//!   channel whose positive `wf_increment` gives a rate outside
+//!   [`crate::rate::FILE_RATE_RANGE_HZ`] is an [`IoError::SamplingRate`] error. A set has
 //!   one rate: the requested channel's; without one, `fs_hz` when given, else the most
 //!   common rate of the file's channels (the first channel's on a tie). Channels at other
 //!   rates are left out of the set. A channel without `wf_increment` takes `fs_hz`; with
@@ -901,6 +903,20 @@ pub fn tdms_signal_set(
         path: path.to_path_buf(),
         message,
     };
+    // a positive increment whose rate is not physical is damage, whichever channel is read
+    for ch in file.channels.iter().filter(|c| numeric(c)) {
+        if let Some(inc) = ch
+            .property("wf_increment")
+            .and_then(Value::as_f64)
+            .filter(|v| v.is_finite() && *v > 0.0)
+        {
+            crate::rate::check_file_rate(
+                path,
+                channel_rate(ch).unwrap_or(1.0 / inc),
+                &format!("channel `{}`: wf_increment {inc:e} s", ch.full_name()),
+            )?;
+        }
+    }
     let target = match channel {
         Some(name) => {
             let ch = file

@@ -140,6 +140,11 @@ fn parse_header(path: &Path, lines: &mut Lines, first_line: usize) -> Result<Hea
             message: format!("UFF58 line {no7}: abscissa increment {dx} s is not positive"),
         });
     }
+    let fs_hz = crate::rate::check_file_rate(
+        path,
+        rate_from_printed_increment(dx, dx_text),
+        &format!("data set `{id1}`: the abscissa increment {dx_text} s (line {no7})"),
+    )?;
     // record 9 (ordinate): I10, 3I5, 1X, A20 label, 1X, A20 unit
     let rec9: Vec<char> = hl[8].1.chars().collect();
     let label = field(&rec9, 26, 46);
@@ -158,7 +163,7 @@ fn parse_header(path: &Path, lines: &mut Lines, first_line: usize) -> Result<Hea
         data_type,
         n: n as usize,
         even,
-        fs_hz: rate_from_printed_increment(dx, dx_text),
+        fs_hz,
     })
 }
 

@@ -1858,7 +1858,7 @@ mod tdms {
 mod integrity {
     use super::tdms::{META_RAW, index, one_channel, segment};
     use super::tmp;
-    use epicycle_io::{IoError, Signal, SignalSet, mat, npz, read_signals, tdms};
+    use epicycle_io::{IoError, Signal, SignalSet, csv, mat, npz, read_signals, tdms};
     use std::io::Write;
     use std::path::Path;
 
@@ -2131,5 +2131,81 @@ mod integrity {
         // a first segment without metadata: nothing describes its bytes
         format(&segment(1 << 3, &[], &raw), "kTocMetaData");
         format(&segment(0, &[], &[]), "kTocMetaData");
+    }
+
+    /// Rates a file implies outside 1 mHz .. 1 GHz are refused by every reader that takes
+    /// a rate from the file, naming the file and the rate.
+    #[test]
+    fn a_rate_outside_the_physical_range_is_refused() {
+        let refused = |r: epicycle_io::Result<SignalSet>, file: &str, rate: &str| {
+            let e = r.unwrap_err();
+            let m = e.to_string();
+            assert!(matches!(e, IoError::SamplingRate { .. }), "{m}");
+            assert!(
+                m.contains(file) && m.contains(rate) && m.contains("physical range"),
+                "{m}"
+            );
+        };
+        let r = |t: &str| csv::parse_csv(Path::new("r.csv"), t.as_bytes(), &Default::default());
+        let rows = |step: &str| {
+            let mut t = "time,x\n".to_string();
+            for i in 0..5 {
+                t.push_str(&format!("{i}{step},{i}\n"));
+            }
+            t
+        };
+        refused(r(&rows("e-300")), "r.csv", "1e300 Hz");
+        refused(r(&rows("e300")), "r.csv", "1e-300 Hz");
+        assert_eq!(r(&rows("e-3")).unwrap().fs_hz, 1000.0);
+
+        let uff = |dx: &str| {
+            let head = super::honest::UFF_HEAD.replace("1.52588E-05", dx);
+            format!("{head} 1.00000E+00 2.00000E+00 3.00000E+00 4.00000E+00 5.00000E+00\n    -1\n")
+        };
+        let p = tmp("r.uff");
+        for (dx, rate) in [("1.00000-300", "1e300 Hz"), ("1.00000+300", "1e-300 Hz")] {
+            std::fs::write(&*p, uff(dx)).unwrap();
+            refused(read_signals(&p, None), "r.uff", rate);
+        }
+        std::fs::write(&*p, uff("1.52588E-05")).unwrap();
+        assert_eq!(read_signals(&p, None).unwrap().fs_hz, 65536.0);
+
+        let mut set = sine_set();
+        let p = tmp("r.npz");
+        let m = tmp("r.mat");
+        for fs in [1e300, 1e-300] {
+            set.fs_hz = fs;
+            npz::write_npz_signals(&p, &set).unwrap();
+            refused(read_signals(&p, None), "r.npz", &format!("{fs:e} Hz"));
+            mat::write_mat_signals(&m, &set).unwrap();
+            refused(read_signals(&m, None), "r.mat", &format!("{fs:e} Hz"));
+            // a rate given in place of the file's is used
+            assert_eq!(read_signals(&p, Some(10.0)).unwrap().fs_hz, 10.0);
+            assert_eq!(read_signals(&m, Some(10.0)).unwrap().fs_hz, 10.0);
+        }
+
+        // a TDMS channel's wf_increment
+        let tdms_with = |inc: f64| {
+            let mut meta = 1u32.to_le_bytes().to_vec();
+            let name = "/'g'/'c'";
+            meta.extend((name.len() as u32).to_le_bytes());
+            meta.extend(name.as_bytes());
+            meta.extend(index(10, 2));
+            meta.extend(1u32.to_le_bytes());
+            let prop = "wf_increment";
+            meta.extend((prop.len() as u32).to_le_bytes());
+            meta.extend(prop.as_bytes());
+            meta.extend(10u32.to_le_bytes());
+            meta.extend(inc.to_le_bytes());
+            let raw: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+            segment(META_RAW, &meta, &raw)
+        };
+        let p = tmp("r.tdms");
+        for (inc, rate) in [(1e-300, "1e300 Hz"), (1e300, "1e-300 Hz")] {
+            std::fs::write(&*p, tdms_with(inc)).unwrap();
+            refused(read_signals(&p, None), "r.tdms", rate);
+        }
+        std::fs::write(&*p, tdms_with(1e-3)).unwrap();
+        assert_eq!(read_signals(&p, None).unwrap().fs_hz, 1000.0);
     }
 }
