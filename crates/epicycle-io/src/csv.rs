@@ -11,7 +11,11 @@
 //!   [`CsvOptions::time_column`], or detected: `t`, `time`, `time_s`, `zeit`, or a name
 //!   starting with `time`). The time column must be uniform (every step within 5 % of
 //!   the mean step); the rate `(n - 1) / (t_last - t_first)` is rounded to the shortest
-//!   decimal within the precision of the printed times (rule of [`crate::rate`]).
+//!   decimal within the precision of the printed times (rule of [`crate::rate`]). Every
+//!   time must be finite and later than the one before (an error names the line of the
+//!   first that is not), and the rate within [`crate::rate::FILE_RATE_RANGE_HZ`].
+//! * Every data row has as many fields as the first row, each a number: a last row cut
+//!   short (fewer fields, or a number cut like `1.23e`) is an error naming its line.
 //! * Every error names the file and the line.
 //!
 //! Writing: a header `name [unit],...` and one row per sample. The first column is the
@@ -251,12 +255,34 @@ fn rate_from_time(
             message: "one row only: the time column gives no rate".into(),
         });
     }
+    // every time finite and later than the one before, before any step is measured
+    for i in 0..n {
+        let bad = if !t[i].is_finite() {
+            Some(format!("time {} s is not a finite number", t[i]))
+        } else if i > 0 && t[i] <= t[i - 1] {
+            Some(format!(
+                "time {} s does not come after the time before it ({} s)",
+                t[i],
+                t[i - 1]
+            ))
+        } else {
+            None
+        };
+        if let Some(m) = bad {
+            return Err(format_err(
+                path,
+                FMT,
+                Some(rows[i].0),
+                format!("{m}: the time column must increase strictly"),
+            ));
+        }
+    }
     let span = t[n - 1] - t[0];
     let dt = span / (n - 1) as f64;
     if !(dt > 0.0 && dt.is_finite()) {
         return Err(IoError::SamplingRate {
             path: path.to_path_buf(),
-            message: "the time column does not increase".into(),
+            message: format!("the time column spans {span} s, which gives no rate"),
         });
     }
     for i in 1..n {

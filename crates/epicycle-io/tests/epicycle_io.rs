@@ -2133,6 +2133,55 @@ mod integrity {
         format(&segment(0, &[], &[]), "kTocMetaData");
     }
 
+    #[test]
+    fn a_csv_time_column_must_be_finite_and_increase() {
+        let r = |t: &str| csv::parse_csv(Path::new("t.csv"), t.as_bytes(), &Default::default());
+        let refused = |t: &str, line: usize, says: &str| {
+            let m = r(t).unwrap_err().to_string();
+            assert!(
+                m.contains("t.csv") && m.contains(&format!("line {line}")) && m.contains(says),
+                "{m}"
+            );
+        };
+        refused("time,x\n0,1\n0.001,2\nnan,3\n0.003,4\n", 4, "not a finite");
+        refused("time,x\nNaN,1\n0.001,2\n0.002,3\n", 2, "not a finite");
+        refused("time,x\n0,1\n0.001,2\n0.002,3\ninf,4\n", 5, "not a finite");
+        refused(
+            "time,x\n0,1\n0.001,2\n0.001,3\n0.003,4\n",
+            4,
+            "does not come after",
+        );
+        refused(
+            "time,x\n0.003,1\n0.002,2\n0.001,3\n",
+            3,
+            "does not come after",
+        );
+        assert_eq!(r("time,x\n0,1\n0.001,2\n0.002,3\n").unwrap().fs_hz, 1000.0);
+    }
+
+    /// A last row cut short, with or without its newline, is an error naming its line.
+    #[test]
+    fn a_csv_cut_inside_its_last_row_is_refused() {
+        let head = "time,x,y\n0.000,0,1\n0.001,0.5,2\n0.002,1,3\n";
+        for (last, says) in [
+            ("0.0123,0.5", "2 fields, the header has 3"),
+            ("0.0123,0.5\n", "2 fields, the header has 3"),
+            ("0.003,1.5,1.23e", "`1.23e`"),
+            ("0.003,1.23e", "2 fields"),
+            ("0.003,1.5,-", "`-`"),
+            ("0.003,1.5,", "`` in column `y`"),
+        ] {
+            let t = format!("{head}{last}");
+            let m = csv::parse_csv(Path::new("cut.csv"), t.as_bytes(), &Default::default())
+                .unwrap_err()
+                .to_string();
+            assert!(
+                m.contains("cut.csv") && m.contains("line 5") && m.contains(says),
+                "{last}: {m}"
+            );
+        }
+    }
+
     /// Rates a file implies outside 1 mHz .. 1 GHz are refused by every reader that takes
     /// a rate from the file, naming the file and the rate.
     #[test]
