@@ -18,6 +18,13 @@
 //! line. [`SignalSet::channel`] refuses a channel whose samples are not all finite
 //! ([`IoError::NotFinite`]). The sampling-rate rounding rule for increments printed with
 //! few digits is in [`rate`].
+//!
+//! Damaged files: every checksum a format defines is checked (the CRC-32 of each npz
+//! member, the Adler-32 of each compressed MAT element: [`IoError::Checksum`]), every
+//! length is checked against the file, and a number derived from the file that has a
+//! physical range is checked against it (a sampling rate within
+//! [`rate::FILE_RATE_RANGE_HZ`], a time column finite and strictly increasing). A file
+//! that fails is an error naming it, never values read from damaged bytes.
 
 #![warn(missing_docs)]
 
