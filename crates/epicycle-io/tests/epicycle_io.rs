@@ -1228,7 +1228,7 @@ mod fuzz {
     }
 
     /// A MAT file whose variables are each wrapped in a miCOMPRESSED element.
-    fn compressed_mat(plain: &[u8]) -> Vec<u8> {
+    pub(crate) fn compressed_mat(plain: &[u8]) -> Vec<u8> {
         let mut out = plain[..128].to_vec();
         let mut at = 128;
         while at + 8 <= plain.len() {
@@ -1849,5 +1849,412 @@ mod tdms {
         let r =
             epicycle_io::limits::with_max_bytes(8 * 4096 + 8192, || read_signals(&p, Some(1.0)));
         assert_eq!(r.unwrap().signals[0].samples.len(), 4096);
+    }
+}
+
+/// Damage a format can detect is detected: every checksum the format defines is checked,
+/// every length against the file, and a rate derived from the file against its physical
+/// range; what a damaged file would have read as is never returned.
+mod integrity {
+    use super::tdms::{META_RAW, index, one_channel, segment};
+    use super::tmp;
+    use epicycle_io::{IoError, Signal, SignalSet, csv, mat, npz, read_signals, tdms};
+    use std::io::Write;
+    use std::path::Path;
+
+    /// One channel `x` of 64 samples of a unit sine and a rate.
+    fn sine_set() -> SignalSet {
+        let fs = 1024.0;
+        SignalSet {
+            fs_hz: fs,
+            signals: vec![Signal {
+                name: "x".into(),
+                unit: "V".into(),
+                fs_hz: fs,
+                samples: (0..64)
+                    .map(|i| (std::f64::consts::TAU * 50.0 * i as f64 / fs).sin())
+                    .collect(),
+            }],
+            scalars: vec![],
+        }
+    }
+
+    /// The offset and length of the data of the zip member `name` in `zip` (its local
+    /// header gives both, as the writers here fill it in; the compressed size in the
+    /// zip64 extra field when the header's is 0xFFFFFFFF).
+    fn member_data(zip: &[u8], name: &str) -> (usize, usize) {
+        let mut at = 0;
+        while let Some(i) = zip[at..].windows(4).position(|w| w == b"PK\x03\x04") {
+            let h = at + i;
+            let u16_at = |o: usize| u16::from_le_bytes([zip[o], zip[o + 1]]) as usize;
+            let mut size = u32::from_le_bytes(zip[h + 18..h + 22].try_into().unwrap()) as usize;
+            let (n, m) = (u16_at(h + 26), u16_at(h + 28));
+            if size == u32::MAX as usize {
+                // zip64 extra field (id 1): uncompressed, then compressed size
+                let x = h + 30 + n;
+                assert_eq!(u16_at(x), 1, "zip64 extra field first");
+                size = u64::from_le_bytes(zip[x + 12..x + 20].try_into().unwrap()) as usize;
+            }
+            if &zip[h + 30..h + 30 + n] == name.as_bytes() {
+                return (h + 30 + n + m, size);
+            }
+            at = h + 4;
+        }
+        panic!("no member {name}");
+    }
+
+    /// Every byte of the member `x.npy` changed in turn: each file is an error, never
+    /// other values. `checksum`: each error is the CRC-32 one (a stored member's data
+    /// reach the check unchanged; a deflated member's may already fail to inflate, and
+    /// the unused bits after the end of its last block change nothing).
+    fn every_flip_is_refused(file: &[u8], checksum: bool) {
+        let (data, len) = member_data(file, "x.npy");
+        let p = tmp("damaged.npz");
+        let mut crc_errors = 0;
+        let mut unchanged = 0;
+        for i in data..data + len {
+            let mut b = file.to_vec();
+            b[i] ^= 0x40;
+            std::fs::write(&*p, &b).unwrap();
+            let e = match read_signals(&p, None) {
+                Ok(set) => {
+                    let x = &set.signals[0].samples;
+                    let rms = (x.iter().map(|v| v * v).sum::<f64>() / 64.0).sqrt();
+                    assert!(
+                        x == &sine_set().signals[0].samples,
+                        "byte {i} changed: read as good, rms {rms}"
+                    );
+                    unchanged += 1;
+                    continue;
+                }
+                Err(e) => e,
+            };
+            let m = e.to_string();
+            assert!(m.contains("damaged.npz"), "{m}");
+            if let IoError::Checksum { member, kind, .. } = &e {
+                assert!(member.contains("x.npy") && *kind == "CRC-32", "{m}");
+                assert!(m.contains("does not match") && m.contains("damaged"), "{m}");
+                crc_errors += 1;
+            } else {
+                assert!(!checksum, "byte {i}: {m}");
+            }
+        }
+        assert!(crc_errors > 0 && unchanged <= 1, "{crc_errors} {unchanged}");
+    }
+
+    #[test]
+    fn npz_members_whose_crc_32_does_not_match_are_refused() {
+        // stored, as numpy.savez and this crate write
+        let p = tmp("good.npz");
+        npz::write_npz_signals(&p, &sine_set()).unwrap();
+        let stored = std::fs::read(&*p).unwrap();
+        assert_eq!(
+            read_signals(&p, None).unwrap().signals[0],
+            sine_set().signals[0]
+        );
+        every_flip_is_refused(&stored, true);
+        // deflated, as numpy.savez_compressed writes
+        let mut zw = zip::ZipWriter::new(std::fs::File::create(&*p).unwrap());
+        let opt = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        zw.start_file("x.npy", opt).unwrap();
+        zw.write_all(&npz::npy_bytes(&[64], &sine_set().signals[0].samples))
+            .unwrap();
+        zw.start_file("fs_hz.npy", opt).unwrap();
+        zw.write_all(&npz::npy_bytes(&[], &[1024.0])).unwrap();
+        zw.finish().unwrap();
+        let deflated = std::fs::read(&*p).unwrap();
+        assert_eq!(
+            read_signals(&p, None).unwrap().signals[0].samples,
+            sine_set().signals[0].samples
+        );
+        every_flip_is_refused(&deflated, false);
+    }
+
+    /// A MAT file whose elements are each compressed, and the offset and length of the
+    /// zlib stream of its first element (the channel `x`).
+    fn compressed_mat() -> (Vec<u8>, usize, usize) {
+        let p = tmp("plain.mat");
+        mat::write_mat_signals(&p, &sine_set()).unwrap();
+        let b = super::fuzz::compressed_mat(&std::fs::read(&*p).unwrap());
+        assert_eq!(u32::from_le_bytes(b[128..132].try_into().unwrap()), 15);
+        let n = u32::from_le_bytes(b[132..136].try_into().unwrap()) as usize;
+        (b, 136, n)
+    }
+
+    #[test]
+    fn a_damaged_or_truncated_compressed_mat_element_is_refused() {
+        let (good, z, n) = compressed_mat();
+        let p = tmp("damaged.mat");
+        std::fs::write(&*p, &good).unwrap();
+        let set = read_signals(&p, None).unwrap();
+        assert_eq!(set.signals[0].samples, sine_set().signals[0].samples);
+        let refused = |b: &[u8], what: &str| {
+            std::fs::write(&*p, b).unwrap();
+            match read_signals(&p, None) {
+                Ok(s) => panic!(
+                    "{what}: read as good, {} samples",
+                    s.signals[0].samples.len()
+                ),
+                Err(e) => {
+                    assert!(e.to_string().contains("damaged.mat"), "{what}: {e}");
+                    e
+                }
+            }
+        };
+        // every byte of the stream changed in turn, the Adler-32 trailer included
+        let mut adler_errors = 0;
+        for i in z..z + n {
+            let mut b = good.clone();
+            b[i] ^= 0x10;
+            let e = refused(&b, &format!("byte {i} changed"));
+            if let IoError::Checksum { kind, member, .. } = &e {
+                assert_eq!(*kind, "Adler-32");
+                assert!(member.contains("byte 128"), "{e}");
+                adler_errors += 1;
+            }
+        }
+        // the trailer's own four bytes can only be caught by the checksum
+        assert!(adler_errors >= 4, "{adler_errors}");
+        // the stream cut short by 1 to 8 bytes, the element's size saying so
+        for cut in 1..=8 {
+            let mut b = good[..z + n - cut].to_vec();
+            b[132..136].copy_from_slice(&((n - cut) as u32).to_le_bytes());
+            b.extend(vec![0u8; cut.div_ceil(8) * 8 - cut]);
+            b.extend(&good[z + n..]);
+            refused(&b, &format!("{cut} bytes cut"));
+        }
+    }
+
+    /// The same channels with the same values, bit for bit (NaN included).
+    fn same(a: &[(String, Vec<f64>)], b: &[(String, Vec<f64>)]) -> bool {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        a.len() == b.len()
+            && a.iter()
+                .zip(b)
+                .all(|((n, x), (m, y))| n == m && bits(x) == bits(y))
+    }
+
+    /// The ToC of every segment of the three TDMS files with each of its 32 bits
+    /// flipped in turn: the file is refused, or its channels hold the values of the file
+    /// undamaged, but for the flips that make another valid file (listed), read as
+    /// nptdms 1.14 reads them. A cleared kTocRawData left the segment's raw data unread
+    /// (fewer values; nptdms reads them), and an undefined bit was ignored.
+    #[test]
+    fn tdms_table_of_contents_flags_that_disagree_with_the_file_are_refused() {
+        let dir = epicycle_testkit::measured::tdms_dir();
+        for f in super::tdms::FILES {
+            let good = std::fs::read(dir.join(f)).unwrap();
+            let values = |t: &tdms::TdmsFile| -> Vec<(String, Vec<f64>)> {
+                let c = t.channels.iter();
+                c.map(|c| (c.full_name(), c.data.clone())).collect()
+            };
+            let want = tdms::parse_tdms(Path::new(f), &good).unwrap();
+            let mut seg = 0;
+            let mut k = 0;
+            while seg + 28 <= good.len() {
+                let toc = u32::from_le_bytes(good[seg + 4..seg + 8].try_into().unwrap());
+                let big = toc & (1 << 6) != 0;
+                let mut next = [0u8; 8];
+                next.copy_from_slice(&good[seg + 12..seg + 20]);
+                let next = if big {
+                    u64::from_be_bytes(next)
+                } else {
+                    u64::from_le_bytes(next)
+                };
+                for bit in 0..32 {
+                    let mut b = good.clone();
+                    b[seg + 4..seg + 8].copy_from_slice(&(toc ^ (1 << bit)).to_le_bytes());
+                    let what = format!("{f} segment {k} bit {bit}");
+                    let Ok(ours) = tdms::parse_tdms(Path::new(f), &b) else {
+                        continue;
+                    };
+                    let lengths: Vec<(String, usize)> = ours
+                        .channels
+                        .iter()
+                        .map(|c| (c.full_name(), c.data.len()))
+                        .collect();
+                    match (f, k, bit) {
+                        // kTocInterleavedData: the same bytes in the other layout, as
+                        // valid a file as the first (nptdms reads the same values)
+                        (_, _, 5) => {
+                            let want: Vec<_> = want
+                                .channels
+                                .iter()
+                                .map(|c| (c.full_name(), c.data.len()))
+                                .collect();
+                            assert_eq!(lengths, want, "{what}");
+                        }
+                        // kTocNewObjList in the second segment: `be/p`, no longer
+                        // listed, leaves its bytes to `be/r`, 4 chunks of one u32
+                        // instead of one of two; as nptdms reads it
+                        ("big_endian.tdms", 1, 2) => {
+                            let be_r = ours.channel("be", "r").unwrap();
+                            assert_eq!(be_r.data.len(), 8, "{what}");
+                        }
+                        // the same values (a segment's metadata skipped may leave out
+                        // a property it set)
+                        _ => assert!(
+                            same(&values(&ours), &values(&want)),
+                            "{what}: read, and differently"
+                        ),
+                    }
+                }
+                seg += 28 + next as usize;
+                k += 1;
+            }
+            assert!(k >= 2, "{f}: {k} segments");
+        }
+    }
+
+    #[test]
+    fn tdms_lead_in_flags_without_their_data_are_refused() {
+        let raw: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let format = |b: &[u8], says: &str| {
+            let r = tdms::parse_tdms(Path::new("bad.tdms"), b);
+            let m = r.as_ref().map(|_| ()).unwrap_err().to_string();
+            assert!(matches!(r, Err(IoError::Format { .. })), "{m}");
+            assert!(m.contains("bad.tdms") && m.contains(says), "{m}");
+        };
+        let meta = one_channel(&index(10, 2));
+        // raw data bytes without kTocRawData
+        format(&segment(META_RAW & !(1 << 3), &meta, &raw), "kTocRawData");
+        // a ToC bit TDMS does not define
+        format(
+            &segment(META_RAW | (1 << 4), &meta, &raw),
+            "does not define",
+        );
+        format(
+            &segment(META_RAW | (1 << 20), &meta, &raw),
+            "does not define",
+        );
+        // a first segment without metadata: nothing describes its bytes
+        format(&segment(1 << 3, &[], &raw), "kTocMetaData");
+        format(&segment(0, &[], &[]), "kTocMetaData");
+    }
+
+    #[test]
+    fn a_csv_time_column_must_be_finite_and_increase() {
+        let r = |t: &str| csv::parse_csv(Path::new("t.csv"), t.as_bytes(), &Default::default());
+        let refused = |t: &str, line: usize, says: &str| {
+            let m = r(t).unwrap_err().to_string();
+            assert!(
+                m.contains("t.csv") && m.contains(&format!("line {line}")) && m.contains(says),
+                "{m}"
+            );
+        };
+        refused("time,x\n0,1\n0.001,2\nnan,3\n0.003,4\n", 4, "not a finite");
+        refused("time,x\nNaN,1\n0.001,2\n0.002,3\n", 2, "not a finite");
+        refused("time,x\n0,1\n0.001,2\n0.002,3\ninf,4\n", 5, "not a finite");
+        refused(
+            "time,x\n0,1\n0.001,2\n0.001,3\n0.003,4\n",
+            4,
+            "does not come after",
+        );
+        refused(
+            "time,x\n0.003,1\n0.002,2\n0.001,3\n",
+            3,
+            "does not come after",
+        );
+        assert_eq!(r("time,x\n0,1\n0.001,2\n0.002,3\n").unwrap().fs_hz, 1000.0);
+    }
+
+    /// A last row cut short, with or without its newline, is an error naming its line.
+    #[test]
+    fn a_csv_cut_inside_its_last_row_is_refused() {
+        let head = "time,x,y\n0.000,0,1\n0.001,0.5,2\n0.002,1,3\n";
+        for (last, says) in [
+            ("0.0123,0.5", "2 fields, the header has 3"),
+            ("0.0123,0.5\n", "2 fields, the header has 3"),
+            ("0.003,1.5,1.23e", "`1.23e`"),
+            ("0.003,1.23e", "2 fields"),
+            ("0.003,1.5,-", "`-`"),
+            ("0.003,1.5,", "`` in column `y`"),
+        ] {
+            let t = format!("{head}{last}");
+            let m = csv::parse_csv(Path::new("cut.csv"), t.as_bytes(), &Default::default())
+                .unwrap_err()
+                .to_string();
+            assert!(
+                m.contains("cut.csv") && m.contains("line 5") && m.contains(says),
+                "{last}: {m}"
+            );
+        }
+    }
+
+    /// Rates a file implies outside 1 mHz .. 1 GHz are refused by every reader that takes
+    /// a rate from the file, naming the file and the rate.
+    #[test]
+    fn a_rate_outside_the_physical_range_is_refused() {
+        let refused = |r: epicycle_io::Result<SignalSet>, file: &str, rate: &str| {
+            let e = r.unwrap_err();
+            let m = e.to_string();
+            assert!(matches!(e, IoError::SamplingRate { .. }), "{m}");
+            assert!(
+                m.contains(file) && m.contains(rate) && m.contains("physical range"),
+                "{m}"
+            );
+        };
+        let r = |t: &str| csv::parse_csv(Path::new("r.csv"), t.as_bytes(), &Default::default());
+        let rows = |step: &str| {
+            let mut t = "time,x\n".to_string();
+            for i in 0..5 {
+                t.push_str(&format!("{i}{step},{i}\n"));
+            }
+            t
+        };
+        refused(r(&rows("e-300")), "r.csv", "1e300 Hz");
+        refused(r(&rows("e300")), "r.csv", "1e-300 Hz");
+        assert_eq!(r(&rows("e-3")).unwrap().fs_hz, 1000.0);
+
+        let uff = |dx: &str| {
+            let head = super::honest::UFF_HEAD.replace("1.52588E-05", dx);
+            format!("{head} 1.00000E+00 2.00000E+00 3.00000E+00 4.00000E+00 5.00000E+00\n    -1\n")
+        };
+        let p = tmp("r.uff");
+        for (dx, rate) in [("1.00000-300", "1e300 Hz"), ("1.00000+300", "1e-300 Hz")] {
+            std::fs::write(&*p, uff(dx)).unwrap();
+            refused(read_signals(&p, None), "r.uff", rate);
+        }
+        std::fs::write(&*p, uff("1.52588E-05")).unwrap();
+        assert_eq!(read_signals(&p, None).unwrap().fs_hz, 65536.0);
+
+        let mut set = sine_set();
+        let p = tmp("r.npz");
+        let m = tmp("r.mat");
+        for fs in [1e300, 1e-300] {
+            set.fs_hz = fs;
+            npz::write_npz_signals(&p, &set).unwrap();
+            refused(read_signals(&p, None), "r.npz", &format!("{fs:e} Hz"));
+            mat::write_mat_signals(&m, &set).unwrap();
+            refused(read_signals(&m, None), "r.mat", &format!("{fs:e} Hz"));
+            // a rate given in place of the file's is used
+            assert_eq!(read_signals(&p, Some(10.0)).unwrap().fs_hz, 10.0);
+            assert_eq!(read_signals(&m, Some(10.0)).unwrap().fs_hz, 10.0);
+        }
+
+        // a TDMS channel's wf_increment
+        let tdms_with = |inc: f64| {
+            let mut meta = 1u32.to_le_bytes().to_vec();
+            let name = "/'g'/'c'";
+            meta.extend((name.len() as u32).to_le_bytes());
+            meta.extend(name.as_bytes());
+            meta.extend(index(10, 2));
+            meta.extend(1u32.to_le_bytes());
+            let prop = "wf_increment";
+            meta.extend((prop.len() as u32).to_le_bytes());
+            meta.extend(prop.as_bytes());
+            meta.extend(10u32.to_le_bytes());
+            meta.extend(inc.to_le_bytes());
+            let raw: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+            segment(META_RAW, &meta, &raw)
+        };
+        let p = tmp("r.tdms");
+        for (inc, rate) in [(1e-300, "1e300 Hz"), (1e300, "1e-300 Hz")] {
+            std::fs::write(&*p, tdms_with(inc)).unwrap();
+            refused(read_signals(&p, None), "r.tdms", rate);
+        }
+        std::fs::write(&*p, tdms_with(1e-3)).unwrap();
+        assert_eq!(read_signals(&p, None).unwrap().fs_hz, 1000.0);
     }
 }
