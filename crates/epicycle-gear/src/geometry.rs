@@ -505,6 +505,7 @@ impl PlanetarySet {
             backlash: g.backlash_um * 1e-6,
         };
         set.check_teeth()?;
+        set.check_rims()?;
         set.check_meshes()?;
         set.check_assembly(planets)?;
         set.check_neighbours(planets)?;
@@ -558,6 +559,34 @@ impl PlanetarySet {
                 ),
                 "reduce the ring's profile shift or use more ring teeth".into(),
             ));
+        }
+        Ok(())
+    }
+
+    /// The rim under the teeth of the sun and the planets: their bores at least a module
+    /// inside the root circle. ISO 6336-3's rim thickness factor covers rims down to half
+    /// the tooth height (1.125 m for the basic rack); a thinner rim, or a bore beyond the
+    /// root circle, leaves no body for the fillet foundation the stiffness stands on.
+    fn check_rims(&self) -> Result<(), GearError> {
+        let m = self.tooth_system.module;
+        for (name, g) in [("sun", &self.sun), ("planet", &self.planet)] {
+            let max = g.root_radius - m;
+            if g.body_radius > max {
+                return Err(err(
+                    &format!("gear.{name}.body_radius_mm"),
+                    format!(
+                        "the {name}'s bore radius ({:.3} mm) leaves a rim of {:.3} mm under its root circle ({:.3} mm): less than a module ({:.3} mm)",
+                        g.body_radius * 1e3,
+                        (g.root_radius - g.body_radius) * 1e3,
+                        g.root_radius * 1e3,
+                        m * 1e3
+                    ),
+                    format!(
+                        "give a bore radius of at most {:.3} mm (root radius less one module)",
+                        max * 1e3
+                    ),
+                ));
+            }
         }
         Ok(())
     }

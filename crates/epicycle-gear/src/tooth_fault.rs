@@ -308,7 +308,8 @@ impl ToothDamage {
                     return Err(FieldError::new(
                         field("angle"),
                         format!(
-                            "the crack angle to the centreline must lie in (0, pi/2] rad, got {angle}"
+                            "the crack angle to the centreline must lie in (0, pi/2] rad ((0, 90] deg), got {angle} rad ({} deg)",
+                            angle.to_degrees()
                         ),
                         "give the angle in radians; the papers use 45 deg = 0.785 rad",
                     ));
@@ -317,9 +318,10 @@ impl ToothDamage {
                     return Err(FieldError::new(
                         field("angle_past_centreline"),
                         format!(
-                            "the angle of the crack's second segment to the centreline must lie in [0, pi/2] rad, got {angle_past_centreline}"
+                            "the angle of the crack's second segment to the centreline must lie in [0, pi/2] rad ([0, 90] deg), got {angle_past_centreline} rad ({} deg)",
+                            angle_past_centreline.to_degrees()
                         ),
-                        "give the angle in radians",
+                        "give the angle in radians (90 deg = pi/2 = 1.571 rad)",
                     ));
                 }
                 if let CrackFront::Parabolic { width } = along_width {
@@ -1170,6 +1172,14 @@ mod tests {
         assert_eq!(path_of(c(f64::NAN, DEG45, DEG45, u)), "faults.sun.length");
         assert_eq!(path_of(c(1e-3, 0.0, DEG45, u)), "faults.sun.angle");
         assert_eq!(path_of(c(1e-3, 2.0, DEG45, u)), "faults.sun.angle");
+        // Reached from code, in SI: the rule gives the limit and the value in degrees too.
+        let rule = c(1e-3, 2.0, DEG45, u).validate(g, l, "f").unwrap_err().rule;
+        assert!(
+            rule.contains("(0, 90] deg") && rule.contains("114.59"),
+            "{rule}"
+        );
+        let rule = c(1e-3, DEG45, 2.0, u).validate(g, l, "f").unwrap_err().rule;
+        assert!(rule.contains("[0, 90] deg"), "{rule}");
         assert_eq!(
             path_of(c(1e-3, DEG45, -0.1, u)),
             "faults.sun.angle_past_centreline"

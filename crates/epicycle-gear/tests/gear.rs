@@ -76,8 +76,9 @@ mod geometry {
     #[test]
     fn standard_external_pair_contact_ratio() {
         // Standard 20/40 pair, m = 1, no shifts: by hand, r_a = 11 and 21 mm, r_b = r cos 20 deg.
+        // Bores of this size's own (the defaults' are for the paper's 2 mm module).
         let cfg = load_str(
-            "[gear]\nmodule_mm = 1.0\nworking_center_distance_mm = 30.0\n[gear.sun]\nteeth = 20\n[gear.planet]\nteeth = 40\nprofile_shift = 0.0\n[gear.ring]\nteeth = 100\n[planets]\ncount = 3\n",
+            "[gear]\nmodule_mm = 1.0\nworking_center_distance_mm = 30.0\n[gear.sun]\nteeth = 20\nbody_radius_mm = 5.0\n[gear.planet]\nteeth = 40\nprofile_shift = 0.0\nbody_radius_mm = 10.0\n[gear.ring]\nteeth = 100\n[planets]\ncount = 3\n",
             "s.toml",
         )
         .unwrap();
@@ -188,6 +189,22 @@ mod checks {
     fn negative_face_width_is_refused_by_the_parameters() {
         let e = load_str("[gear.sun]\nface_width_mm = -26.0\n", "w.toml").unwrap_err();
         assert_eq!(e.field_path(), Some("gear.sun.face_width_mm"));
+    }
+
+    #[test]
+    fn a_bore_without_a_rim_under_the_teeth_is_refused() {
+        // The sun's root circle is 15.76 mm (x = 0.63): a bore of 15 mm leaves 0.76 mm, less
+        // than the 2 mm module; 13.7 mm leaves just over a module.
+        let f = set_of("[gear.sun]\nbody_radius_mm = 15.0\n").unwrap_err();
+        assert_eq!(f.field().path, "gear.sun.body_radius_mm");
+        assert!(
+            f.field().rule.contains("less than a module"),
+            "{}",
+            f.field().rule
+        );
+        assert!(set_of("[gear.sun]\nbody_radius_mm = 13.7\n").is_ok());
+        let f = set_of("[gear.planet]\nbody_radius_mm = 31.0\n").unwrap_err();
+        assert_eq!(f.field().path, "gear.planet.body_radius_mm");
     }
 
     #[test]
