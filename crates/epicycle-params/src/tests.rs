@@ -1076,3 +1076,185 @@ fn transducer_fields_are_checked_where_they_stand() {
     let text = "[[sensors]]\nname = \"i\"\nkind = \"current\"\nlines_per_rev = 0\n\n[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nbandwidth_hz = -1.0\n";
     assert!(load_str(text, "s.toml").is_ok());
 }
+
+/// Every numeric leaf of a parameter table, with its dotted path (array entries by their
+/// index: `sensors.0.angle_deg`, `mesh_error.planet_runout_phase_deg.0`).
+fn numeric_leaves(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
+    let at = |k: &str| match prefix {
+        "" => k.to_string(),
+        p => format!("{p}.{k}"),
+    };
+    match v {
+        toml::Value::Table(t) => t.iter().for_each(|(k, v)| numeric_leaves(&at(k), v, out)),
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .for_each(|(i, v)| numeric_leaves(&at(&i.to_string()), v, out)),
+        toml::Value::Integer(_) | toml::Value::Float(_) => out.push(prefix.to_string()),
+        _ => {}
+    }
+}
+
+/// The value at a dotted path of [`numeric_leaves`].
+fn leaf_mut<'a>(v: &'a mut toml::Value, path: &str) -> &'a mut toml::Value {
+    path.split('.').fold(v, |v, part| match v {
+        toml::Value::Array(a) => &mut a[part.parse::<usize>().unwrap()],
+        v => &mut v[part],
+    })
+}
+
+/// Whether a refusal names `path`: a rule about it, or a parse error at its value.
+fn names_field(e: &ConfigError, text: &str, path: &str) -> bool {
+    match e {
+        ConfigError::Invalid { .. } => std::iter::once(e)
+            .chain(match e {
+                ConfigError::Invalid { others, .. } => others.iter(),
+                _ => [].iter(),
+            })
+            .any(|e| e.field_path() == Some(path)),
+        ConfigError::Syntax { span: Some(s), .. } => {
+            let value = ConfigSource::new("t", text)
+                .span_of(path)
+                .expect("the leaf");
+            value.contains(&s.offset())
+        }
+        _ => false,
+    }
+}
+
+/// Every number of the parameter file has a physical range: each numeric leaf of the
+/// defaults (their sensors included), set to a huge, a hugely negative, a tiny value and
+/// the non-finite ones, is refused with the field named, unless the field takes it.
+#[test]
+fn every_number_of_the_defaults_is_range_checked() {
+    let defaults: toml::Value = toml::from_str(DEFAULTS_TOML).unwrap();
+    let mut leaves = Vec::new();
+    numeric_leaves("", &defaults, &mut leaves);
+    assert!(leaves.len() > 100, "{} leaves", leaves.len());
+    let with = |path: &str, x: toml::Value| {
+        let mut v = defaults.clone();
+        *leaf_mut(&mut v, path) = x;
+        let text = toml::to_string(&v).unwrap();
+        (load_str(&text, "t.toml"), text)
+    };
+    let mut wrong = Vec::new();
+    for path in &leaves {
+        let integer = matches!(
+            leaf_mut(&mut defaults.clone(), path),
+            toml::Value::Integer(_)
+        );
+        let values: Vec<toml::Value> = if integer {
+            [i64::MAX, i64::MIN, -1].map(toml::Value::Integer).to_vec()
+        } else {
+            [
+                1e300,
+                -1e300,
+                1e-300,
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ]
+            .map(toml::Value::Float)
+            .to_vec()
+        };
+        for x in values {
+            match with(path, x.clone()) {
+                (Err(e), text) if !names_field(&e, &text, path) => {
+                    wrong.push(format!("{path} = {x}: refused without naming it: {e}"))
+                }
+                (Err(_), _) => {}
+                // 1e-300 is as good as zero where zero is a value of the field (a
+                // backlash, a support stiffness, a phase): the same physics.
+                (Ok(_), _) if x.as_float() == Some(1e-300) => {
+                    if with(path, toml::Value::Float(0.0)).0.is_err() {
+                        wrong.push(format!("{path} = 1e-300: accepted, but 0 is refused"));
+                    }
+                }
+                (Ok(_), _) => wrong.push(format!("{path} = {x}: accepted")),
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// The values the issue found accepted: each refused at its field, the rule with its unit.
+#[test]
+fn values_beyond_the_physical_range_are_refused_with_their_unit() {
+    for (text, field, unit) in [
+        ("[gear]\nbacklash_um = 1e6\n", "gear.backlash_um", "um"),
+        (
+            "[gear.sun]\nbody_radius_mm = 20.0\n",
+            "gear.sun.body_radius_mm",
+            "mm",
+        ),
+        (
+            "[sun_bearing]\nclearance_um = 1e6\n",
+            "sun_bearing.clearance_um",
+            "um",
+        ),
+        (
+            "[drive]\npwm_frequency_hz = 1e9\n",
+            "drive.pwm_frequency_hz",
+            "Hz",
+        ),
+        (
+            "[[bearing_faults]]\nkind = \"outer-race\"\nangle_deg = 1e20\nwidth_mm = 1.0\ndepth_mm = 0.1\n",
+            "bearing_faults.0.angle_deg",
+            "deg",
+        ),
+        (
+            "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 1e20\n",
+            "sensors.0.angle_deg",
+            "deg",
+        ),
+    ] {
+        match load_str(text, "r.toml").unwrap_err() {
+            ConfigError::Invalid { path, rule, .. } => {
+                assert_eq!(path, field, "{text}");
+                assert!(rule.contains(&format!("] {unit}")), "{rule}");
+            }
+            other => panic!("{text}: expected an invalid value, got {other:?}"),
+        }
+    }
+    // The bounds keep the paper's values and the ones the examples use.
+    for text in [
+        "[gear]\nbacklash_um = 500.0\n",
+        "[sun_bearing]\nclearance_um = 10.0\n",
+        "[drive]\npwm_frequency_hz = 100e3\n",
+        "[[bearing_faults]]\nkind = \"outer-race\"\nangle_deg = -90.0\nwidth_mm = 1.0\ndepth_mm = 0.1\n",
+    ] {
+        assert!(load_str(text, "r.toml").is_ok(), "{text}");
+    }
+}
+
+/// The refused paths of a text, the first error's and its related ones', with the rules.
+fn refusals(text: &str) -> Vec<(String, String)> {
+    match load_str(text, "f.toml") {
+        Err(ConfigError::Invalid {
+            path, rule, others, ..
+        }) => std::iter::once((path, rule))
+            .chain(others.iter().filter_map(|o| match o {
+                ConfigError::Invalid { path, rule, .. } => Some((path.clone(), rule.clone())),
+                _ => None,
+            }))
+            .collect(),
+        Err(other) => vec![(String::new(), format!("{other:?}"))],
+        Ok(_) => Vec::new(),
+    }
+}
+
+#[test]
+fn a_crack_angle_is_checked_in_degrees_at_its_field() {
+    for angle in ["95", "0", "-10", "nan"] {
+        let text = format!(
+            "[[gear_faults]]\nkind = \"crack\"\ngear = \"sun\"\nlength_mm = 1.0\nangle_deg = {angle}\n"
+        );
+        let r = refusals(&text);
+        assert_eq!(r[0].0, "gear_faults.0.angle_deg", "{angle}: {r:?}");
+        assert!(r[0].1.contains("(0, 90] deg"), "{}", r[0].1);
+    }
+    let text = "[[gear_faults]]\nkind = \"crack\"\ngear = \"sun\"\nlength_mm = 1.0\nangle_past_centreline_deg = 91.0\n";
+    let r = refusals(text);
+    assert_eq!(r[0].0, "gear_faults.0.angle_past_centreline_deg");
+    assert!(r[0].1.contains("[0, 90] deg"), "{}", r[0].1);
+}
