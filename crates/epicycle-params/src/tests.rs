@@ -565,6 +565,7 @@ front_width_mm = 10.0
 [[gear_faults]]
 kind = "spall"
 gear = "planet"
+tooth = 1
 start_radius_mm = 33.0
 length_mm = 1.0
 width_mm = 1.0
@@ -1240,6 +1241,113 @@ fn refusals(text: &str) -> Vec<(String, String)> {
             .collect(),
         Err(other) => vec![(String::new(), format!("{other:?}"))],
         Ok(_) => Vec::new(),
+    }
+}
+
+#[test]
+fn a_tooth_has_one_damage_state() {
+    let missing = |gear: &str, tooth: u32| {
+        format!("[[gear_faults]]\nkind = \"missing\"\ngear = \"{gear}\"\ntooth = {tooth}\n")
+    };
+    let crack = "[[gear_faults]]\nkind = \"crack\"\ngear = \"sun\"\ntooth = 3\nlength_mm = 1.0\n";
+    // The same tooth twice, or a crack and a missing tooth on one: the second is refused,
+    // naming the first.
+    for text in [
+        format!("{}{}", missing("sun", 3), missing("sun", 3)),
+        format!("{crack}{}", missing("sun", 3)),
+    ] {
+        let r = refusals(&text);
+        assert_eq!(r.len(), 1, "{r:?}");
+        assert_eq!(r[0].0, "gear_faults.1.tooth");
+        assert!(r[0].1.contains("`gear_faults.0`"), "{}", r[0].1);
+        // The span points at the second entry's tooth.
+        let ConfigError::Invalid { span, help, .. } = load_str(&text, "f.toml").unwrap_err() else {
+            panic!()
+        };
+        let s = span.expect("span");
+        assert_eq!(s.offset(), text.rfind("tooth = 3").unwrap());
+        assert!(help.contains("one entry per tooth"), "{help}");
+    }
+    // Other teeth, gears and planets are other teeth.
+    let planet = |planet: u32, flank: &str| {
+        format!(
+            "[[gear_faults]]\nkind = \"spall\"\ngear = \"planet\"\nplanet = {planet}\ntooth = 2\nflank = \"{flank}\"\nstart_radius_mm = 33.0\nlength_mm = 1.0\nwidth_mm = 5.0\ndepth_mm = 0.1\n"
+        )
+    };
+    for text in [
+        format!("{}{}", missing("sun", 3), missing("ring", 3)),
+        format!("{}{}", missing("sun", 3), missing("sun", 4)),
+        format!("{}{}", planet(1, "sun"), planet(2, "sun")),
+        // One planet tooth's two flanks: two meshes, two damage states.
+        format!("{}{}", planet(1, "sun"), planet(1, "ring")),
+    ] {
+        assert_eq!(refusals(&text), [], "{text}");
+    }
+    // Two spalls on one flank, or a spall and a missing tooth on a planet tooth.
+    let missing_planet =
+        "[[gear_faults]]\nkind = \"missing\"\ngear = \"planet\"\nplanet = 1\ntooth = 2\n";
+    for text in [
+        format!("{}{}", planet(1, "ring"), planet(1, "ring")),
+        format!("{}{missing_planet}", planet(1, "ring")),
+    ] {
+        assert_eq!(refusals(&text)[0].0, "gear_faults.1.tooth", "{text}");
+    }
+}
+
+#[test]
+fn a_bearing_defect_is_given_once() {
+    let defect = |kind: &str, angle: f64, ball: u32| {
+        format!(
+            "[[bearing_faults]]\nkind = \"{kind}\"\nangle_deg = {angle:?}\nball = {ball}\nwidth_mm = 1.0\ndepth_mm = 0.05\n"
+        )
+    };
+    // 1 mm on the outer race (radius 23.5 mm) spans 2.4 deg: centres 1 deg apart overlap.
+    for text in [
+        format!(
+            "{}{}",
+            defect("outer-race", 270.0, 1),
+            defect("outer-race", 270.0, 1)
+        ),
+        format!(
+            "{}{}",
+            defect("outer-race", 270.0, 1),
+            defect("outer-race", 271.0, 1)
+        ),
+        format!(
+            "{}{}",
+            defect("outer-race", 359.5, 1),
+            defect("outer-race", -0.5, 1)
+        ),
+        format!(
+            "{}{}",
+            defect("rolling-element", 0.0, 2),
+            defect("rolling-element", 5.0, 2)
+        ),
+    ] {
+        let r = refusals(&text);
+        assert_eq!(r.len(), 1, "{text}: {r:?}");
+        assert_eq!(r[0].0, "bearing_faults.1.angle_deg");
+        assert!(r[0].1.contains("`bearing_faults.0`"), "{}", r[0].1);
+    }
+    // Apart on one race, on the other race, on another ball.
+    for text in [
+        format!(
+            "{}{}",
+            defect("outer-race", 270.0, 1),
+            defect("outer-race", 90.0, 1)
+        ),
+        format!(
+            "{}{}",
+            defect("outer-race", 270.0, 1),
+            defect("inner-race", 270.0, 1)
+        ),
+        format!(
+            "{}{}",
+            defect("rolling-element", 0.0, 1),
+            defect("rolling-element", 0.0, 2)
+        ),
+    ] {
+        assert_eq!(refusals(&text), [], "{text}");
     }
 }
 

@@ -613,6 +613,99 @@ fn gear_fault(k: &mut Checker, c: &Config, f: &GearFault, path: &str) {
     }
 }
 
+/// Whether two gear faults damage the same tooth surface: the same tooth (same gear, same
+/// planet for planet teeth), except a spall on a planet tooth's sun flank and one on its
+/// ring flank, which act on different meshes.
+fn same_damage_state(a: &GearFault, b: &GearFault) -> bool {
+    if a.location() != b.location() {
+        return false;
+    }
+    !matches!(
+        (a, b),
+        (GearFault::Spall(x), GearFault::Spall(y))
+            if x.gear == FaultyGear::Planet && x.flank != y.flank
+    )
+}
+
+/// One damage state per tooth: the stiffness changes of two entries on one tooth would add
+/// (a missing tooth listed twice removes it twice; a crack and a missing tooth sum), which
+/// no damage does.
+fn one_damage_per_tooth(k: &mut Checker, c: &Config) {
+    for (i, f) in c.gear_faults.iter().enumerate() {
+        if let Some(j) = c.gear_faults[..i]
+            .iter()
+            .position(|o| same_damage_state(o, f))
+        {
+            let first = &c.gear_faults[j];
+            k.fail(
+                &format!("gear_faults.{i}.tooth"),
+                format!(
+                    "the tooth {} already has a fault, the {} of `gear_faults.{j}`: a tooth has one damage state",
+                    f.location(),
+                    first.kind()
+                ),
+                format!(
+                    "give one entry per tooth: describe the damage of {} in `gear_faults.{j}` alone (on a planet tooth, a spall on the sun flank and one on the ring flank may be two entries)",
+                    f.location()
+                ),
+            );
+        }
+    }
+}
+
+/// A bearing defect's centre and half-width as angles [deg] about the axis it turns on:
+/// on its race at the race's contact radius, or on its ball about the ball's centre (the
+/// bearing model's geometry). None when a size is not a finite number (refused
+/// elsewhere).
+fn defect_extent(c: &Config, f: &BearingFault) -> Option<(f64, f64)> {
+    let b = &c.sun_bearing;
+    let contact = 0.5 * b.ball_diameter_mm * b.contact_angle_deg.to_radians().cos();
+    let radius = match f.kind {
+        BearingDefectKind::OuterRace => 0.5 * b.pitch_diameter_mm + contact,
+        BearingDefectKind::InnerRace => 0.5 * b.pitch_diameter_mm - contact,
+        BearingDefectKind::RollingElement => 0.5 * b.ball_diameter_mm,
+    };
+    let half = (0.5 * f.width_mm / radius).to_degrees();
+    (half.is_finite() && f.angle_deg.is_finite() && radius > 0.0).then_some((f.angle_deg, half))
+}
+
+/// One entry per defect: two defects of one kind (on one ball, for rolling elements) whose
+/// angular extents overlap are one pit. The bearing model lowers a ball over several
+/// defects by the deepest one only, so the second entry would be partly ignored.
+fn one_entry_per_defect(k: &mut Checker, c: &Config) {
+    let same_surface = |a: &BearingFault, b: &BearingFault| {
+        a.kind == b.kind && (a.kind != BearingDefectKind::RollingElement || a.ball == b.ball)
+    };
+    for (i, f) in c.bearing_faults.iter().enumerate() {
+        let Some((centre, half)) = defect_extent(c, f) else {
+            continue;
+        };
+        let overlapping = c.bearing_faults[..i].iter().position(|o| {
+            same_surface(o, f)
+                && defect_extent(c, o).is_some_and(|(oc, oh)| {
+                    // The angular distance of the centres, within half a turn.
+                    let d = ((centre - oc + 180.0).rem_euclid(360.0) - 180.0).abs();
+                    d == 0.0 || d < half + oh
+                })
+        });
+        if let Some(j) = overlapping {
+            k.fail(
+                &format!("bearing_faults.{i}.angle_deg"),
+                format!(
+                    "the defect overlaps `bearing_faults.{j}` on the same {}: two entries describe one pit",
+                    match f.kind {
+                        BearingDefectKind::RollingElement => format!("ball ({})", f.ball),
+                        kind => kind.name().replace('-', " "),
+                    }
+                ),
+                format!(
+                    "give one entry per defect: widen `bearing_faults.{j}` to cover both, or move this one clear of it"
+                ),
+            );
+        }
+    }
+}
+
 /// A sun-bearing defect's sizes and its rolling element.
 fn bearing_fault(k: &mut Checker, c: &Config, f: &BearingFault, path: &str) {
     let field = |name: &str| format!("{path}.{name}");
@@ -1497,9 +1590,11 @@ pub(crate) fn check(c: &Config) -> Vec<FieldError> {
     for (i, f) in c.gear_faults.iter().enumerate() {
         gear_fault(&mut k, c, f, &format!("gear_faults.{i}"));
     }
+    one_damage_per_tooth(&mut k, c);
     for (i, f) in c.bearing_faults.iter().enumerate() {
         bearing_fault(&mut k, c, f, &format!("bearing_faults.{i}"));
     }
+    one_entry_per_defect(&mut k, c);
     for (i, s) in c.sensors.iter().enumerate() {
         sensor(&mut k, c, s, &format!("sensors.{i}"));
         if c.sensors[..i].iter().any(|o| o.name == s.name) {
