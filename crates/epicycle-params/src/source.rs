@@ -223,15 +223,39 @@ impl ConfigSource {
         let span = e.span();
         let message = e.message().trim().to_string();
         if let Some(unknown) = parse_unknown_field(&message) {
-            let table = span
-                .as_ref()
-                .map(|s| self.table_header_before(s.start))
-                .unwrap_or_else(|| "the top level".to_string());
+            // An entry of an internally tagged list (`[[gear_faults]]`, by its `kind`) is
+            // read from a buffered copy that has lost its place in the file (the parser
+            // points at the list, or nowhere): the entry is found by the key it holds.
+            let at_key = span.as_ref().is_some_and(|s| {
+                self.text
+                    .get(s.clone())
+                    .is_some_and(|t| t.starts_with(unknown.key.as_str()))
+            });
+            let entry = match at_key {
+                false => self.entry_with_unknown_key(&unknown),
+                true => None,
+            };
+            let (table, span, here) = match entry {
+                Some((path, kind, at)) => {
+                    let here = match kind {
+                        Some(kind) => format!("of a `{kind}` entry"),
+                        None => "of this entry".to_string(),
+                    };
+                    (path, at, here)
+                }
+                None => (
+                    span.as_ref()
+                        .map(|s| self.table_header_before(s.start))
+                        .unwrap_or_else(|| "the top level".to_string()),
+                    span,
+                    "here".to_string(),
+                ),
+            };
             let nearest = nearest(&unknown.key, &unknown.expected);
             let valid = unknown.expected.join(", ");
             let help = match &nearest {
-                Some(n) => format!("did you mean `{n}`? Valid keys here: {valid}"),
-                None => format!("valid keys here: {valid}"),
+                Some(n) => format!("did you mean `{n}`? Valid keys {here}: {valid}"),
+                None => format!("valid keys {here}: {valid}"),
             };
             return ConfigError::UnknownKey {
                 key: unknown.key,
@@ -283,6 +307,7 @@ impl ConfigSource {
             let ConfigError::UnknownKey { key, table, .. } = &err else {
                 break;
             };
+            // `[gear.sun]`, or an entry `gear_faults.0`.
             let path: Vec<String> = table
                 .trim_start_matches('[')
                 .trim_end_matches(']')
@@ -321,6 +346,33 @@ impl ConfigSource {
             others.extend(found.into_iter().skip(1));
         }
         first
+    }
+
+    /// The entry of a top-level array of tables that holds `unknown.key` where it is not
+    /// one of the valid keys: its dotted path (`gear_faults.0`), its `kind` and the span
+    /// of the key.
+    fn entry_with_unknown_key(
+        &self,
+        unknown: &Unknown,
+    ) -> Option<(String, Option<String>, Option<std::ops::Range<usize>>)> {
+        let doc = toml_edit::Document::parse(self.text.clone()).ok()?;
+        if unknown.expected.contains(&unknown.key) {
+            return None;
+        }
+        doc.as_table().iter().find_map(|(name, item)| {
+            let tables = item.as_array_of_tables()?;
+            let (i, entry) = tables
+                .iter()
+                .enumerate()
+                .find(|(_, t)| t.contains_key(&unknown.key))?;
+            let path = format!("{name}.{i}");
+            let kind = entry
+                .get("kind")
+                .and_then(|k| k.as_str())
+                .map(str::to_string);
+            let span = self.span_of(&format!("{path}.{}", unknown.key));
+            Some((path, kind, span))
+        })
     }
 
     /// The `[table]` header in force at a byte offset, for messages.
@@ -426,6 +478,20 @@ fn remove_key(item: &mut toml_edit::Item, path: &[String], key: &str) -> bool {
             .as_table_like_mut()
             .and_then(|t| t.remove(key))
             .is_some(),
+        // An entry of an array of tables, by its index.
+        Some((p, rest)) if item.is_array_of_tables() => {
+            let entry = p
+                .parse::<usize>()
+                .ok()
+                .and_then(|i| item.as_array_of_tables_mut()?.get_mut(i));
+            match (entry, rest.split_first()) {
+                (Some(t), None) => t.remove(key).is_some(),
+                (Some(t), Some((q, deeper))) => t
+                    .get_mut(q.as_str())
+                    .is_some_and(|next| remove_key(next, deeper, key)),
+                (None, _) => false,
+            }
+        }
         Some((p, rest)) => item
             .get_mut(p.as_str())
             .is_some_and(|next| remove_key(next, rest, key)),

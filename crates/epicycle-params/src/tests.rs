@@ -1352,6 +1352,71 @@ fn a_bearing_defect_is_given_once() {
 }
 
 #[test]
+fn an_unknown_key_of_a_fault_entry_is_reported_at_the_entry() {
+    let text = "[[gear_faults]]\nkind = \"missing\"\ngear = \"ring\"\n\n[[gear_faults]]\nkind = \"crack\"\ngear = \"sun\"\nlenght_mm = 1.0\n\n[[gear_faults]]\nkind = \"chip\"\ngear = \"sun\"\ntooth = 2\nheight_mm = 0.5\nwidht_mm = 1.0\n";
+    let e = load_str(text, "f.toml").unwrap_err();
+    let ConfigError::UnknownKey {
+        key,
+        table,
+        nearest,
+        span,
+        help,
+        others: _,
+        ..
+    } = &e
+    else {
+        panic!("expected an unknown key, got {e:?}");
+    };
+    assert_eq!(
+        (key.as_str(), table.as_str()),
+        ("lenght_mm", "gear_faults.1")
+    );
+    assert_eq!(nearest.as_deref(), Some("length_mm"));
+    let s = span.expect("a place");
+    assert_eq!(&text[s.offset()..s.offset() + s.len()], "lenght_mm = 1.0");
+    assert!(
+        help.contains("`crack` entry") && help.contains("angle_deg"),
+        "{help}"
+    );
+    assert_eq!(e.to_string(), "unknown key `lenght_mm` in gear_faults.1");
+    // Every one, each in its own entry with its kind's keys.
+    let text = "[[gear_faults]]\nkind = \"crack\"\ngear = \"sun\"\nlength_mm = 1.0\nangel_deg = 30.0\n\n[[gear_faults]]\nkind = \"chip\"\ngear = \"sun\"\ntooth = 2\nheight_mm = 0.5\nwidht_mm = 1.0\n";
+    let e = load_str(text, "f.toml").unwrap_err();
+    let ConfigError::UnknownKey {
+        key, table, others, ..
+    } = &e
+    else {
+        panic!("expected an unknown key, got {e:?}");
+    };
+    assert_eq!(
+        (key.as_str(), table.as_str()),
+        ("angel_deg", "gear_faults.0")
+    );
+    let [
+        ConfigError::UnknownKey {
+            key,
+            table,
+            help,
+            span,
+            ..
+        },
+    ] = &others[..]
+    else {
+        panic!("{others:?}");
+    };
+    assert_eq!(
+        (key.as_str(), table.as_str()),
+        ("widht_mm", "gear_faults.1")
+    );
+    assert!(
+        help.contains("`chip` entry") && help.contains("height_mm"),
+        "{help}"
+    );
+    let s = span.expect("a place");
+    assert_eq!(&text[s.offset()..s.offset() + s.len()], "widht_mm = 1.0");
+}
+
+#[test]
 fn a_crack_angle_is_checked_in_degrees_at_its_field() {
     for angle in ["95", "0", "-10", "nan"] {
         let text = format!(
