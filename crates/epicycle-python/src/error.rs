@@ -156,6 +156,15 @@ pub fn system_error(e: SystemError, source: &ConfigSource) -> PyErr {
         e @ (SystemError::DuplicateRun { .. } | SystemError::UnknownChannel { .. }) => {
             ConfigError::new_err(e.to_string())
         }
+        SystemError::SeriesFaults { ref error, .. } => {
+            let err = ConfigError::new_err(format!("{e}\n  help: {}", error.help));
+            Python::attach(|py| {
+                let value = err.value(py);
+                let _ = value.setattr("path", error.path.clone());
+                let _ = value.setattr("help", error.help.clone());
+            });
+            err
+        }
         e @ SystemError::NoSuchRun { .. } => PyIndexError::new_err(e.to_string()),
         e @ (SystemError::TooLarge { .. }
         | SystemError::Interrupted { .. }

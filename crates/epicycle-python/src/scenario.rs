@@ -156,8 +156,23 @@ impl Scenario {
         if let Some(seed) = seed {
             s.scenario.seed = seed;
         }
-        let errors = s.scenario.check();
+        let mut errors = s.scenario.check();
         if !errors.is_empty() {
+            // Name the arguments of the call that set the fields.
+            let from = s.scenario.output.from_s;
+            for e in &mut errors {
+                let argument = match e.path.as_str() {
+                    "output.from_s" => format!(
+                        "the recording starts at `record_from` = {from} s (the scenario's own unless given): give record_from below duration"
+                    ),
+                    "duration_s" => "the argument is `duration`".to_string(),
+                    p if p.starts_with("output.channels") => {
+                        "the argument is `channels`".to_string()
+                    }
+                    _ => continue,
+                };
+                e.help = format!("{}; in Python: {argument}", e.help);
+            }
             return Err(field_errors(&errors));
         }
         Ok(s)

@@ -333,6 +333,45 @@ fn short_number(v: f64) -> String {
     format!("{}", if r.is_finite() { r } else { v })
 }
 
+/// The name of `candidates` nearest to the unknown `name` (at most two letters inserted,
+/// removed, changed or swapped, and fewer than a third of its letters), for a "did you
+/// mean" in a message.
+pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let limit = 2.min(name.chars().count() / 3).max(1);
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(name, c), c))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+/// Optimal string alignment distance: insertions, deletions, substitutions and swaps of
+/// neighbours, each costing one.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = v;
+        }
+    }
+    d[a.len()][b.len()]
+}
+
 /// Whether `name` is a channel of some run (planet-indexed names for any planet count up
 /// to [`MAX_PLANETS`]).
 pub fn is_known_channel(name: &str) -> bool {
@@ -342,6 +381,16 @@ pub fn is_known_channel(name: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_mistyped_name_finds_the_nearest_channel() {
+        let names = ["i_a", "i_b", "motor_speed_rpm", "acc_ring", "torque_e"];
+        assert_eq!(closest("motor_sped_rpm", names), Some("motor_speed_rpm"));
+        assert_eq!(closest("acc_rign", names), Some("acc_ring"));
+        assert_eq!(closest("torqeu_e", names), Some("torque_e"));
+        assert_eq!(closest("i_x", names), Some("i_a"));
+        assert_eq!(closest("vibration", names), None);
+    }
 
     #[test]
     fn channel_names() {

@@ -67,7 +67,8 @@ pub enum SystemError {
     /// A scenario's channel list names what the run does not record: neither a channel of
     /// the recorder nor a sensor of the parameters.
     #[error(
-        "output.channels.{index}: unknown channel `{name}`, neither a channel of the recorder (`epicycle scenarios --channels`) nor a sensor of the parameters ({sensors})"
+        "output.channels.{index}: unknown channel `{name}`, neither a channel of the recorder (`epicycle scenarios --channels`) nor a sensor of the parameters ({sensors}){}",
+        .nearest.as_ref().map_or(String::new(), |n| format!("; did you mean `{n}`?"))
     )]
     UnknownChannel {
         /// Its place in the list.
@@ -76,6 +77,8 @@ pub enum SystemError {
         name: String,
         /// The parameters' sensors, listed (or "none").
         sensors: String,
+        /// The channel or sensor with the nearest name, if one is near.
+        nearest: Option<String>,
     },
     /// The solution diverged.
     #[error("the simulation diverged at t = {time:.6} s: {reason}")]
@@ -176,6 +179,15 @@ pub enum SystemError {
         /// What the parameter file's rules say.
         #[source]
         error: Box<epicycle_params::ConfigError>,
+    },
+    /// A series' fault set does not fit the gearbox of the parameter file (a tooth it does
+    /// not have, a crack through its tooth, missing teeth that leave no load path).
+    #[error("the series' fault set at {levels} does not fit the parameter file's gearbox: `{}`: {}", .error.path, .error.rule)]
+    SeriesFaults {
+        /// The point's levels.
+        levels: String,
+        /// The rule, its path in the scenario file (`series.gear_faults.2.0.tooth`).
+        error: epicycle_params::FieldError,
     },
     /// Two points of a series would write the same run directory.
     #[error("two runs of the series are both named `{name}` ({first}; {second})")]

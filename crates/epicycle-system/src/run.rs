@@ -214,6 +214,41 @@ pub fn unknown_channels(scenario: &Scenario, config: &Config) -> Vec<(usize, Str
         .collect()
 }
 
+/// The first sensor of `cfg` whose name is a model channel's or the time column's: its
+/// channel would stand beside one of the same name in every signal file.
+pub fn sensor_name_clash(cfg: &Config) -> Option<epicycle_params::FieldError> {
+    cfg.sensors.iter().enumerate().find_map(|(i, s)| {
+        let clash = s.name == "time_s" || crate::channels::is_known_channel(&s.name);
+        clash.then(|| {
+            epicycle_params::FieldError::new(
+                format!("sensors.{i}.name"),
+                format!(
+                    "`{}` is the name of a channel of the model (or of the time column): a sensor's channel needs a name of its own",
+                    s.name
+                ),
+                "rename the sensor, e.g. with a prefix of its kind (`acc_`, `cur_`, `enc_`)",
+            )
+        })
+    })
+}
+
+/// The error for the unknown channel `name` at `output.channels.{index}`, with the
+/// recorder's channel or `cfg`'s sensor of the nearest name.
+pub(crate) fn unknown_channel(index: usize, name: String, cfg: &Config) -> SystemError {
+    let channels = crate::channels::channels(cfg.planets.count as usize);
+    let names = channels
+        .iter()
+        .map(|c| c.name.as_str())
+        .chain(cfg.sensors.iter().map(|s| s.name.as_str()));
+    let nearest = crate::channels::closest(&name, names).map(str::to_string);
+    SystemError::UnknownChannel {
+        index,
+        name,
+        sensors: sensor_list(cfg),
+        nearest,
+    }
+}
+
 /// The names of `cfg`'s sensors, for messages ("none" without).
 pub fn sensor_list(cfg: &Config) -> String {
     if cfg.sensors.is_empty() {
@@ -231,12 +266,11 @@ pub fn simulate(
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Recording, SystemError> {
     let t0 = std::time::Instant::now();
+    if let Some(e) = sensor_name_clash(cfg) {
+        return Err(SystemError::Sensor(e));
+    }
     if let Some((index, name)) = unknown_channels(scenario, cfg).into_iter().next() {
-        return Err(SystemError::UnknownChannel {
-            index,
-            name,
-            sensors: sensor_list(cfg),
-        });
+        return Err(unknown_channel(index, name, cfg));
     }
     // Only the sensors the scenario records are built and sampled.
     let recorded;

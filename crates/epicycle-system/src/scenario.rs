@@ -438,14 +438,20 @@ fn parameter_error(e: &ConfigError, v: f64) -> String {
 }
 
 /// The parameter rules' complaints about `config`'s fault list `list`, renamed to the
-/// series' fault set `at` (`gear_faults.0.tooth` -> `series.gear_faults.2.0.tooth`).
+/// series' fault set `at` (`gear_faults.0.length_mm` -> `series.gear_faults.2.0.length_mm`).
+/// The rules that depend on the gearbox (which tooth, planet or ball exists) are left to
+/// the series, which checks each set against the parameter file's gearbox
+/// (`series::Series::new`): the defaults' gearbox is not the user's.
 fn faults_checked(config: &Config, list: &str, at: &str) -> Vec<FieldError> {
     config
         .check()
         .into_iter()
         .filter_map(|f| {
             let rest = f.path.strip_prefix(list)?;
-            Some(FieldError::new(format!("{at}{rest}"), f.rule, f.help))
+            let of_the_gearbox = [".tooth", ".planet", ".ball"]
+                .iter()
+                .any(|field| rest.ends_with(field));
+            (!of_the_gearbox).then(|| FieldError::new(format!("{at}{rest}"), f.rule, f.help))
         })
         .collect()
 }
@@ -729,6 +735,16 @@ impl Scenario {
                 ),
                 "set output.from_s below duration_s",
             ));
+        }
+        // Each channel once: a file has one column per name.
+        for (i, c) in self.output.channels.iter().enumerate() {
+            if let Some(first) = self.output.channels[..i].iter().position(|d| d == c) {
+                e.push(FieldError::new(
+                    format!("output.channels.{i}"),
+                    format!("`{c}` is listed twice (first as output.channels.{first})"),
+                    "list each channel once",
+                ));
+            }
         }
         // A name that is not the table's may be a sensor's of the parameter file, which
         // the run checks (`run::unknown_channels`); here only what no sensor may be called.
@@ -1115,6 +1131,30 @@ mod tests {
         assert!(h <= 1e-5);
     }
 
+    /// A channel listed twice, or a sensor named like a channel of the model, is refused
+    /// before the run, where it stands (they failed after the simulation, writing the
+    /// files: a duplicate npz member, two `time_s` columns).
+    #[test]
+    fn a_channel_twice_or_a_sensor_named_as_a_channel_is_refused_before_the_run() {
+        let text = "name = \"c\"\nduration_s = 0.05\n[speed]\npoints = [[0.0, 600.0]]\n[output]\nchannels = [\"i_a\", \"i_b\", \"i_a\"]\n";
+        let e = Scenario::parse(text, "c.toml").unwrap_err();
+        assert_eq!(e.field_path(), Some("output.channels.2"), "{e:?}");
+        let s = Scenario::parse(&text.replace(", \"i_a\"]", "]"), "c.toml").unwrap();
+        for name in ["time_s", "i_a", "motor_speed_rpm"] {
+            let params =
+                format!("[[sensors]]\nname = \"{name}\"\nkind = \"current\"\nphase = \"a\"\n");
+            let source = ConfigSource::new("p.toml", &params);
+            let config = source.parse().unwrap();
+            let e = crate::series::Series::new(&s, &source, &config).unwrap_err();
+            assert!(
+                matches!(&e, crate::SystemError::Sensor(f) if f.path == "sensors.0.name"),
+                "{name}: {e:?}"
+            );
+            let e = crate::run::simulate(&config, &s, &mut |_| true).unwrap_err();
+            assert!(matches!(e, crate::SystemError::Sensor(_)), "{name}: {e:?}");
+        }
+    }
+
     #[test]
     fn gear_and_bearing_fault_sets_are_series_levels_with_names() {
         let text = r#"
@@ -1139,13 +1179,42 @@ bearing_faults = [[], [{ kind = "outer-race", width_mm = 1.0, depth_mm = 0.05 }]
                 "load-012.0Nm-planet2-t3-missing-outer-race-1.0x0.05mm",
             ]
         );
-        // A fault set the default gearbox refuses is named where it stands.
-        let bad = text.replace("tooth = 3", "tooth = 34");
+        // A rule of the fault alone is named where it stands.
+        let bad = text.replace("length_mm = 1.0", "length_mm = -1.0");
         let e = Scenario::parse(&bad, "gf.toml").unwrap_err();
         assert_eq!(
             e.field_path(),
-            Some("series.gear_faults.2.0.tooth"),
+            Some("series.gear_faults.1.0.length_mm"),
             "{e:?}"
         );
+        // Which teeth there are is the parameter file's: the series checks each set
+        // against its gearbox, before the first run, and names the set in the scenario.
+        let series = |text: &str, params: &str| {
+            let s = Scenario::parse(text, "gf.toml").unwrap();
+            let source = ConfigSource::new("p.toml", params);
+            let config = source.parse().unwrap();
+            crate::series::Series::new(&s, &source, &config).err()
+        };
+        let path = |e: Option<crate::SystemError>| match e {
+            Some(crate::SystemError::SeriesFaults { error, .. }) => error.path,
+            other => format!("{other:?}"),
+        };
+        let teeth = Config::default().gear.planet.teeth;
+        let beyond = text.replace("tooth = 3", &format!("tooth = {teeth}"));
+        assert_eq!(path(series(&beyond, "")), "series.gear_faults.2.0.tooth");
+        let through = text.replace("length_mm = 1.0", "length_mm = 12.0");
+        assert_eq!(
+            path(series(&through, "")),
+            "series.gear_faults.1.0.length_mm"
+        );
+        let all_sun: Vec<String> = (0..Config::default().gear.sun.teeth)
+            .map(|t| format!("{{ kind = \"missing\", gear = \"sun\", tooth = {t} }}"))
+            .collect();
+        let unloadable = text.replace(
+            r#"[{ kind = "missing", gear = "planet", planet = 2, tooth = 3 }]"#,
+            &format!("[{}]", all_sun.join(", ")),
+        );
+        assert_eq!(path(series(&unloadable, "")), "series.gear_faults.2");
+        assert!(series(text, "").is_none());
     }
 }

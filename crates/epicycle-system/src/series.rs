@@ -37,7 +37,7 @@ use crate::SystemError;
 use crate::output;
 use crate::run::{Recording, recording_bytes, simulate};
 use crate::scenario::{Scenario, SeriesPoint};
-use epicycle_params::{Config, ConfigSource};
+use epicycle_params::{Config, ConfigSource, FieldError};
 use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use sha2::{Digest, Sha256};
@@ -93,18 +93,20 @@ impl Series {
         source: &ConfigSource,
         config: &Config,
     ) -> Result<Self, SystemError> {
+        if let Some(e) = crate::run::sensor_name_clash(config) {
+            return Err(SystemError::Sensor(e));
+        }
         if let Some((index, name)) = crate::run::unknown_channels(scenario, config)
             .into_iter()
             .next()
         {
-            return Err(SystemError::UnknownChannel {
-                index,
-                name,
-                sensors: crate::run::sensor_list(config),
-            });
+            return Err(crate::run::unknown_channel(index, name, config));
         }
         let points = scenario.series_points();
         let mut runs: Vec<PlannedRun> = Vec::with_capacity(points.len());
+        // The fault sets (with the parameter values they meet) already built once: a
+        // gearbox is built per distinct combination, not per point.
+        let mut fitted: BTreeSet<String> = BTreeSet::new();
         for (index, point) in points.into_iter().enumerate() {
             let mut config = if point.parameters.is_empty() {
                 config.clone()
@@ -128,11 +130,27 @@ impl Series {
                 if let Some(b) = &point.bearing_faults {
                     config.bearing_faults = b.clone();
                 }
-                if let Some(error) = source.locate_all(config.check()) {
+                let (of_faults, others): (Vec<_>, Vec<_>) =
+                    config.check().into_iter().partition(|f| {
+                        f.path.starts_with("gear_faults") || f.path.starts_with("bearing_faults")
+                    });
+                if let Some(f) = of_faults.first() {
+                    return Err(fault_error(scenario, &point, f));
+                }
+                if let Some(error) = source.locate_all(others) {
                     return Err(SystemError::SeriesParameters {
                         levels: point.label().trim_start_matches("at ").to_string(),
                         error: Box::new(error),
                     });
+                }
+                let key = format!(
+                    "{:?}\n{:?}\n{:?}",
+                    point.gear_faults, point.bearing_faults, point.parameters
+                );
+                if fitted.insert(key)
+                    && let Err(e) = epicycle_planetary::PlanetaryModel::from_config(&config)
+                {
+                    return Err(fault_error(scenario, &point, e.field()));
                 }
             }
             let name = point.dir_name();
@@ -223,6 +241,41 @@ impl Series {
         let t0 = Instant::now();
         let rec = simulate(&run.config, &run.scenario, progress)?;
         Ok((rec, t0.elapsed().as_secs_f64()))
+    }
+}
+
+/// The rule `f` broken by a point's fault sets or by the gearbox built with them, as an
+/// error at the set's place in the scenario file (`gear_faults.0.tooth` of the point's
+/// parameters -> `series.gear_faults.2.0.tooth`). The point's gearbox is built as its run
+/// will build it, so that a set the parameter file's gearbox cannot take (a tooth it does
+/// not have, a crack through its tooth, missing teeth that leave no load path) is refused
+/// before the first run.
+fn fault_error(scenario: &Scenario, point: &SeriesPoint, f: &FieldError) -> SystemError {
+    let series = scenario.series.as_ref();
+    let place = |list: &str, rest: &str, at: Option<usize>| match at {
+        Some(k) => format!("series.{list}.{k}{rest}"),
+        None => format!("{list}{rest}"),
+    };
+    let path = if let Some(rest) = f.path.strip_prefix("gear_faults") {
+        let at = series.and_then(|s| {
+            s.gear_faults
+                .iter()
+                .position(|g| Some(g) == point.gear_faults.as_ref())
+        });
+        place("gear_faults", rest, at)
+    } else if let Some(rest) = f.path.strip_prefix("bearing_faults") {
+        let at = series.and_then(|s| {
+            s.bearing_faults
+                .iter()
+                .position(|b| Some(b) == point.bearing_faults.as_ref())
+        });
+        place("bearing_faults", rest, at)
+    } else {
+        f.path.clone()
+    };
+    SystemError::SeriesFaults {
+        levels: point.label().trim_start_matches("at ").to_string(),
+        error: FieldError::new(path, f.rule.clone(), f.help.clone()),
     }
 }
 

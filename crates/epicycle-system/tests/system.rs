@@ -1840,9 +1840,10 @@ mod sensors {
                     index,
                     name,
                     sensors,
+                    nearest,
                 } => assert_eq!(
-                    (index, name.as_str(), sensors.as_str()),
-                    (1, "acc_rign", "acc_ring")
+                    (index, name.as_str(), sensors.as_str(), nearest.as_deref()),
+                    (1, "acc_rign", "acc_ring", Some("acc_ring"))
                 ),
                 other => panic!("{other:?}"),
             }

@@ -115,6 +115,12 @@ fn render(e: SystemError, loaded: &super::Loaded) -> miette::Report {
         SystemError::SeriesParameters { levels, error } => miette::Report::new(*error).wrap_err(
             format!("the series' parameters {levels} do not make a valid parameter set"),
         ),
+        SystemError::SeriesFaults { levels, error } => miette::miette!(
+            help = error.help,
+            "the series' fault set at {levels} does not fit the parameter file's gearbox: `{}`: {}",
+            error.path,
+            error.rule
+        ),
         SystemError::Interrupted { time } => {
             miette::miette!("interrupted at t = {time:.3} s: no run directory was written")
         }
@@ -167,6 +173,13 @@ pub fn run(a: Args) -> miette::Result<()> {
                 "unknown format `{f}`"
             )
         })?);
+    }
+    if formats.is_empty() {
+        return Err(miette::miette!(
+            help = "give csv, npz and/or mat, comma-separated",
+            "--format `{}`: no signal format, so no signal file would be written",
+            a.format
+        ));
     }
     let loaded = super::load(a.config.as_deref())?;
     let out = a
