@@ -1335,7 +1335,7 @@ mod simulate {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success());
         assert!(
-            flat(&stderr).contains("is a directory that is not an epicycle run"),
+            flat(&stderr).contains("is a directory that is not an epicycle result"),
             "{stderr}"
         );
         assert_eq!(
@@ -2428,5 +2428,54 @@ mod output {
         let out = super::epicycle(&["stiffness", "--out", &s(&mine), "--force"]);
         assert!(out.status.success());
         assert!(!mine.join("modes.csv").exists());
+    }
+
+    /// Options that would write nothing, or a parameter file that is not there, are
+    /// errors, not silently ignored.
+    #[test]
+    fn a_request_that_would_write_nothing_or_a_missing_file_is_an_error() {
+        let dir = super::tmp_dir("nothing");
+        let out = dir.join("run");
+        let o = super::epicycle(&[
+            "simulate",
+            "steady-600",
+            "--duration",
+            "0.02",
+            "--from",
+            "0",
+            "--format",
+            "",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let stderr = super::simulate::flat(&String::from_utf8_lossy(&o.stderr));
+        assert_eq!(o.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("no signal format"), "{stderr}");
+        assert!(!out.exists());
+        let csv = dir.join("x.csv");
+        std::fs::write(&csv, "time_s,x\n0,1\n0.001,2\n0.002,3\n0.003,4\n").unwrap();
+        let missing = dir.join("no-such-params.toml");
+        let o = super::epicycle(&[
+            "analyze",
+            csv.to_str().unwrap(),
+            "--config",
+            missing.to_str().unwrap(),
+        ]);
+        let stderr = super::simulate::flat(&String::from_utf8_lossy(&o.stderr));
+        assert_eq!(o.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("no-such-params.toml"), "{stderr}");
+        let o = super::epicycle(&[
+            "drive",
+            "--fault",
+            "a-lower@100",
+            "--duration",
+            "0.3",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let stderr = super::simulate::flat(&String::from_utf8_lossy(&o.stderr));
+        assert_eq!(o.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("at or after the end"), "{stderr}");
+        assert!(!out.exists());
     }
 }

@@ -327,6 +327,18 @@ pub fn drive_until(
             "give the fault time in seconds from the start, e.g. a-lower@1.0",
         ));
     }
+    // A fault after the end would never happen: a healthy run labelled faulty.
+    if let Some(f) = opts.faults.iter().find(|f| f.time >= duration) {
+        return Err(StudyError::argument(
+            "faults",
+            f,
+            format!(
+                "the fault comes at {} s, at or after the end of the {duration} s run",
+                f.time
+            ),
+            "give a fault time within the run, or a longer duration",
+        ));
+    }
     // Signals are sampled, not anti-alias filtered: with the switch-level inverter a
     // sample period that is a multiple of the PWM period would hide the current ripple
     // (every sample at the carrier valley), so that supply is recorded at 50 kHz.

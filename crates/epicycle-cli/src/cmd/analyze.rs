@@ -209,7 +209,9 @@ pub fn run(a: Args) -> miette::Result<()> {
     // the parameters give the tooth counts, pole pairs and bearing of the expected lines
     let planetary = a.tsa.as_deref() == Some("planetary");
     let tsa = a.tsa.is_some() || a.indicators;
-    let loaded = super::load(a.config.as_deref().filter(|_| a.rpm.is_some() || tsa))?;
+    // A parameter file given is read and checked even where no option uses it: a
+    // missing or invalid file is an error, not silently ignored.
+    let loaded = super::load(a.config.as_deref())?;
     let err = |e| super::study_error(e, &loaded, FLAGS);
     let opts = AnalyzeOptions {
         window: a.window,
