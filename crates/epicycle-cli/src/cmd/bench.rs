@@ -102,6 +102,9 @@ fn bench_config(planets: usize) -> (epicycle_params::Config, &'static str) {
         cfg.gear.ring.teeth = 72;
         cfg.gear.planet.profile_shift = Some(0.3);
         cfg.gear.working_center_distance_mm = Some(54.0);
+        // The 18-tooth planet's reference radius is 13.5 mm: its bore inside that, with a
+        // rim under the teeth (the paper's 20 mm bore is for its 34-tooth planet).
+        cfg.gear.planet.body_radius_mm = 8.0;
         "36/18/72"
     } else {
         "17/34/88"

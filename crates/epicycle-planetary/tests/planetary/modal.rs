@@ -12,7 +12,7 @@ use epicycle_planetary::modal::{
 fn lin_parker_like(n: u32) -> PlanetaryModel {
     let mut c: Config = load_str(
         &format!(
-            "[gear]\nworking_center_distance_mm = 60.0\n[gear.sun]\nteeth = 40\n[gear.planet]\nteeth = 20\nprofile_shift = 0.0\n[gear.ring]\nteeth = 80\n[planets]\ncount = {n}\n[mesh]\nsun_planet_stiffness_n_per_m = 5.0e8\nring_planet_stiffness_n_per_m = 5.0e8\n"
+            "[gear]\nworking_center_distance_mm = 60.0\n[gear.sun]\nteeth = 40\n[gear.planet]\nteeth = 20\nprofile_shift = 0.0\nbody_radius_mm = 12.0\n[gear.ring]\nteeth = 80\n[planets]\ncount = {n}\n[mesh]\nsun_planet_stiffness_n_per_m = 5.0e8\nring_planet_stiffness_n_per_m = 5.0e8\n"
         ),
         "lp.toml",
     )

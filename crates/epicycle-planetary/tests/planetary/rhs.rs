@@ -57,7 +57,7 @@ fn comparison_models() -> Vec<(String, PlanetaryModel)> {
     for n in [3u32, 4, 5, 6] {
         let mut c: Config = epicycle_params::load_str(
             &format!(
-                "[gear]\nworking_center_distance_mm = 60.0\n[gear.sun]\nteeth = 40\n[gear.planet]\nteeth = 20\nprofile_shift = 0.0\n[gear.ring]\nteeth = 80\n[planets]\ncount = {n}\n"
+                "[gear]\nworking_center_distance_mm = 60.0\n[gear.sun]\nteeth = 40\n[gear.planet]\nteeth = 20\nprofile_shift = 0.0\nbody_radius_mm = 12.0\n[gear.ring]\nteeth = 80\n[planets]\ncount = {n}\n"
             ),
             "set.toml",
         )
