@@ -114,8 +114,8 @@ def simulate(
     config: a :class:`Config`, a parameter file or TOML text; default: the built-in
         parameters (the paper's gearbox and motor).
     duration: simulated time [s], replacing the scenario's.
-    channels: names of the channels to record (``epicycle.channels()``), replacing the
-        scenario's; default: the scenario's (all when it names none).
+    channels: names of the channels to record (``epicycle.channels()``), or one name,
+        replacing the scenario's; default: the scenario's (all when it names none).
     record_from: start of the recorded window [s] (``output.from_s``), replacing the
         scenario's; what comes before it is simulated, not recorded.
     progress: True for a progress bar (tqdm, when installed), or a callable given the
@@ -128,6 +128,8 @@ def simulate(
     ``[series]`` is run with :func:`run_series`.
     """
     sc = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
+    if isinstance(channels, str):
+        channels = [channels]
     total = duration if duration is not None else sc.duration
     callback, bar = _progress(progress, total, "s", sc.name)
     try:

@@ -65,6 +65,23 @@ class Dataset:
         """The committed runs' rows (dicts of index.csv), in the series' order."""
         return [r for r in self._rows if r["status"] == "ok"]
 
+    def _why_empty(self, length):
+        """Why a data set gives no window: no run committed (with the first failures), or
+        runs shorter than a window."""
+        ok = self.runs()
+        if not ok:
+            failed = [r for r in self._rows if r["status"] != "ok"]
+            causes = sorted({r["error"] for r in failed if r.get("error")})
+            said = "; ".join(causes[:3]) or "none finished"
+            return (
+                f"{self.path}: no run of the {len(self._rows)} in the data set was committed "
+                f"(index.csv: {', '.join(sorted({r['status'] for r in failed}))}); {said}"
+            )
+        return (
+            f"{self.path}: every committed run is shorter than one window of {length} samples: "
+            "give a smaller length, or record longer runs"
+        )
+
     def _signals(self, row, channels):
         run = self.path / row["path"]
         for name in ("signals.npz", "signals.mat", "signals.csv"):
@@ -106,14 +123,17 @@ class Dataset:
         Returns (X, labels): X float32 [n, channels, length]; labels one entry per window:
         a pandas DataFrame of the level columns plus ``run`` (pandas installed), else a
         dict of numpy arrays. Runs are read one at a time and only the windows kept, so
-        the set never has to fit in memory whole in float64 with every channel.
+        the set never has to fit in memory whole in float64 with every channel. A set
+        that gives no window (no run committed, or every run shorter than ``length``)
+        raises ``ValueError`` saying which, with the runs' errors.
         """
         parts, label_rows = [], []
         for x, row in self.iter_windows(channels, length, hop):
             parts.append(x)
             label_rows.extend([row] * len(x))
-        n_channels = 1 if isinstance(channels, str) else len(channels)
-        X = np.concatenate(parts) if parts else np.empty((0, n_channels, length), np.float32)
+        if not label_rows:
+            raise ValueError(self._why_empty(length))
+        X = np.concatenate(parts)
         keys = ["run", *self.labels]
         columns = {k: np.array([_number(r[k]) for r in label_rows]) for k in keys}
         try:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import concurrent.futures
 import json
-import multiprocessing
 import os
 
 from . import _epicycle
@@ -76,7 +75,9 @@ def sweep(
     client: a ``dask.distributed.Client`` (a ``LocalCluster``, a ``dask-jobqueue``
         ``SLURMCluster``/``PBSCluster``, any scheduler): one task per run, ``retries``
         times again if it raises (a worker that dies is replaced and its task rescheduled by
-        Dask). Without a client: a local pool of ``jobs`` processes (default: one per core).
+        Dask). Without a client: ``jobs`` runs at once on threads of this process (default:
+        one per core; a run does not hold the GIL), which works from a plain script with no
+        ``if __name__ == "__main__":`` guard.
     out: the series directory; the workers must see it (a shared file system on a cluster).
         A directory holding the same series resumes: only the runs no manifest lists are
         run; another definition is refused unless ``restart=True``.
@@ -84,9 +85,11 @@ def sweep(
     progress: True for a tqdm bar of runs done, failed and remaining, or a callable given
         (done, failed, remaining) after each run.
 
-    Returns ``{"dir", "runs", "ok", "failed": [(name, error)], "missing": [names]}`` after
-    rebuilding ``series.json`` and ``index.csv``. A run whose simulation fails is recorded
-    as failed and the others go on; running the sweep again tries it again.
+    Returns ``{"dir", "runs", "ok", "failed": [(name, error)], "missing": [names],
+    "damaged": [(name, what differs)]}`` after rebuilding ``series.json`` and
+    ``index.csv``. A run whose simulation fails is recorded as failed and the others go on;
+    running the sweep again tries it again. When every run the call ran failed for one
+    cause, it raises ``SimulationError`` with that cause.
     """
     sc = scenario if isinstance(scenario, _epicycle.Scenario) else _epicycle.Scenario.load(scenario)
     label = "dask" if client is not None else "pool"
@@ -103,9 +106,24 @@ def sweep(
                 _on_pool(jobs, writer, todo, counts)
         finally:
             counts.close()
-        return writer.finish()
+        result = writer.finish()
+        _raise_if_all_failed(result, counts)
+        return result
     finally:
         writer.close()
+
+
+def _raise_if_all_failed(result, counts):
+    """Every run this call ran failed, for one cause: that is no data set but a mistake
+    of the call (a bad parameter, an unwritable folder), raised as such."""
+    if counts.failed == 0 or counts.done > 0:
+        return
+    causes = sorted({error for _, error in result["failed"]})
+    if len(causes) == 1:
+        raise _epicycle.SimulationError(
+            f"every run of the sweep ({counts.failed}) failed: {causes[0]} "
+            f"(index.csv in {result['dir']} lists them; running the sweep again tries them again)"
+        )
 
 
 def _record(writer, index, future_result, counts):
@@ -145,9 +163,11 @@ def _on_dask(client, writer, todo, retries, counts):
 
 def _on_pool(jobs, writer, todo, counts):
     workers = jobs or os.cpu_count() or 1
-    # Fresh interpreters, not forks of this one (whose threads a fork would not carry).
-    context = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    # Threads of this process: a run is simulated by the library without the GIL, so
+    # `jobs` threads run `jobs` runs at once. Processes started by `spawn` would import
+    # the caller's script again, which without an `if __name__ == "__main__":` guard
+    # starts the sweep again inside every worker and breaks the pool.
+    with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
         futures = {pool.submit(_run_point, writer.task(i)): i for i in todo}
         try:
             for f in concurrent.futures.as_completed(futures):

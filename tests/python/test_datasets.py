@@ -1,4 +1,4 @@
-"""Data sets: sweep on a process pool and on a Dask LocalCluster (a worker killed mid-run),
+"""Data sets: sweep on the local pool and on a Dask LocalCluster (a worker killed mid-run),
 resuming, shards, and the Dataset loader."""
 
 import json
@@ -142,3 +142,45 @@ def test_dataset_windows_and_index(reference):
         ds.windows(["ring_acc_y"])
     with pytest.raises(FileNotFoundError, match="index.csv"):
         epicycle.Dataset(reference / NAMES[0])
+
+
+def test_a_sweep_runs_from_a_plain_script_without_a_main_guard(tmp_path):
+    """The README's line pasted into a file, no `if __name__ == "__main__":`: the local pool
+    starts no interpreter that would run the script again."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "make_set.py"
+    script.write_text(
+        "import epicycle\n"
+        f"s = epicycle.Scenario.from_dict({SERIES!r})\n"
+        "state = epicycle.sweep(s, 'out', jobs=2, formats=['npz'], figures=False)\n"
+        "print(state['ok'], len(state['failed']))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, str(script)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["4", "0"], done.stdout + done.stderr
+
+
+def test_a_sweep_whose_runs_all_fail_for_one_cause_raises_it(tmp_path):
+    # A sensor whose resonance lies above the solver grid's Nyquist frequency is refused
+    # by every run as it starts: one cause, every run failed.
+    config = '[[sensors]]\nname = "acc_fast"\nkind = "accelerometer"\nresonance_hz = 400000.0\n'
+    channels = [*SERIES["output"]["channels"], "acc_fast"]
+    s = scenario(output={"from_s": 1.5, "channels": channels})
+    with pytest.raises(epicycle.SimulationError, match="every run of the sweep"):
+        epicycle.sweep(s, tmp_path / "ds", config, jobs=2, formats=["npz"], figures=False)
+    # The set has no window, and says why instead of giving an empty array.
+    with pytest.raises(ValueError, match="no run of the 4"):
+        epicycle.Dataset(tmp_path / "ds").windows(["i_a"], length=256)
+
+
+def test_windows_longer_than_every_run_raise(reference):
+    with pytest.raises(ValueError, match="shorter than one window"):
+        epicycle.Dataset(reference).windows(["i_a"], length=10**7)

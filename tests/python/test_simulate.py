@@ -221,3 +221,13 @@ group = "slow"
     meta = json.loads((tmp_path / "r" / "run.json").read_text())
     assert meta["groups"][0]["files"] == ["signals-slow.npz"]
     assert meta["acquisition"][0]["noise_rms"] == 0.5
+
+
+def test_one_channel_by_name_a_mistyped_one_and_a_late_record_from():
+    one = epicycle.simulate("steady-600", duration=0.05, channels="i_a", record_from=0.0)
+    assert list(one.signals) == ["i_a"]
+    with pytest.raises(epicycle.ConfigError, match="did you mean `motor_speed_rpm`"):
+        epicycle.simulate("steady-600", duration=0.05, channels=["motor_sped_rpm"], record_from=0)
+    # steady-600 records from 0.5 s: a shorter run names the argument that moves it.
+    with pytest.raises(epicycle.ConfigError, match="record_from"):
+        epicycle.simulate("steady-600", duration=0.3)
