@@ -118,7 +118,7 @@ def test_a_dask_sweep_survives_a_killed_worker(reference, tmp_path):
             progress=kill_a_busy_worker,
         )
     assert killed, "no worker was busy to be killed"
-    assert state["ok"] == 4 and state["failed"] == [] and state["missing"] == []
+    assert state["ok"] == 4 and state["failed"] == [] and state["missing"] == [], state
     assert npz_bytes(out) == npz_bytes(reference)
     lines = [json.loads(x) for x in (out / "manifest-dask.jsonl").read_text().splitlines()]
     assert sorted(x["run"] for x in lines) == NAMES  # each run recorded once
@@ -159,6 +159,7 @@ def test_a_sweep_runs_from_a_plain_script_without_a_main_guard(tmp_path):
     )
     done = subprocess.run(
         [sys.executable, str(script)],
+        check=False,
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -171,7 +172,10 @@ def test_a_sweep_runs_from_a_plain_script_without_a_main_guard(tmp_path):
 def test_a_sweep_whose_runs_all_fail_for_one_cause_raises_it(tmp_path):
     # A sensor whose resonance lies above the solver grid's Nyquist frequency is refused
     # by every run as it starts: one cause, every run failed.
-    config = '[[sensors]]\nname = "acc_fast"\nkind = "accelerometer"\nresonance_hz = 400000.0\n'
+    config = (
+        '[[sensors]]\nname = "acc_fast"\nkind = "accelerometer"\nangle_deg = 90.0\n'
+        "resonance_hz = 400000.0\n"
+    )
     channels = [*SERIES["output"]["channels"], "acc_fast"]
     s = scenario(output={"from_s": 1.5, "channels": channels})
     with pytest.raises(epicycle.SimulationError, match="every run of the sweep"):

@@ -49,7 +49,7 @@ def test_bad_arguments_raise_value_and_type_errors(tmp_path):
     with pytest.raises(ValueError, match="run_series"):
         epicycle.simulate("load-series")
     with pytest.raises(TypeError):
-        epicycle.simulate("steady-1200", channels="i_a")
+        epicycle.simulate("steady-1200", channels=7)
     with pytest.raises(TypeError, match="a number is needed"):
         epicycle.Config().with_values({"gear.sun.teeth": "19"})
     with pytest.raises(ValueError, match="unknown format"):

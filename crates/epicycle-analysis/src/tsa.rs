@@ -328,8 +328,16 @@ pub fn planetary_tsa(
             format!("must be in (0, Zr = {zr}], got {width}"),
         ));
     }
-    if !opt.sensor_rev.is_finite() {
-        return Err(invalid("sensor angle [rev]", "must be finite"));
+    // Within one turn either way: a larger angle loses its fraction of a turn to
+    // rounding (1e20 deg reads as 0), so it is refused rather than reduced.
+    if !(opt.sensor_rev.is_finite() && opt.sensor_rev.abs() <= 1.0) {
+        return Err(invalid(
+            "sensor angle [rev]",
+            format!(
+                "must lie within one turn, -360 to 360 deg, got {} deg",
+                360.0 * opt.sensor_rev
+            ),
+        ));
     }
     let sc = zr * q;
     let (a0, a1) = (
@@ -642,5 +650,40 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    /// A sensor angle beyond a turn would lose its fraction of a turn (1e20 deg reads as
+    /// 0 deg): refused, naming the range; within a turn, an angle and the same less a
+    /// turn give the same average.
+    #[test]
+    fn a_sensor_angle_beyond_a_turn_is_refused() {
+        let teeth = GearTeeth {
+            sun: 17,
+            planet: 34,
+            ring: 88,
+            planets: 3,
+        };
+        let fs = 4000.0;
+        let angle: Vec<f64> = (0..(fs * 6.0) as usize).map(|i| i as f64 / fs).collect();
+        let x: Vec<f64> = angle.iter().map(|a| (TAU * 88.0 * a).sin()).collect();
+        let at = |deg: f64| {
+            let opt = PlanetaryTsaOptions {
+                samples_per_tooth: 4,
+                sensor_rev: deg / 360.0,
+                ..PlanetaryTsaOptions::default()
+            };
+            planetary_tsa(&x, &angle, &teeth, &opt)
+        };
+        for deg in [1e20, -1e20, 361.0, f64::NAN] {
+            let e = at(deg).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(e.contains("within one turn"), "{deg}: {e}");
+        }
+        let (a, b) = (at(30.0).unwrap(), at(30.0 - 360.0).unwrap());
+        let most = a.planets[0]
+            .iter()
+            .zip(&b.planets[0])
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        assert!(most < 1e-9, "{most}");
     }
 }

@@ -290,12 +290,35 @@ mod analyze {
             (vec!["analyze", c, "--channel", "nope"], "available"),
             (vec!["analyze", c, "--window", "kaiser"], "unknown window"),
             (vec!["analyze", "Cargo.toml"], "unknown extension"),
+            // A bearing without fault frequencies is refused as it is read, in its own
+            // words, not as a struct when its lines are first needed.
+            (
+                vec![
+                    "analyze",
+                    c,
+                    "--kurtogram",
+                    "--rpm",
+                    "1000",
+                    "--bearing",
+                    "0,7.9,39,0",
+                ],
+                "0 elements, d = 7.9 mm",
+            ),
+            (
+                vec!["analyze", c, "--bearing", "9,79,39,0"],
+                "larger than the element",
+            ),
+            (
+                vec!["analyze", c, "--bearing", "9,7.9,39,95"],
+                "contact angle",
+            ),
         ] {
             let out = epicycle(&args);
             let err = String::from_utf8_lossy(&out.stderr);
             assert!(!out.status.success(), "{args:?} succeeded");
             assert!(err.contains(needle), "{args:?}: {err}");
             assert!(!err.contains("panicked"), "{args:?}: {err}");
+            assert!(!err.contains("BearingGeometry"), "{args:?}: {err}");
         }
     }
 }

@@ -416,6 +416,81 @@ mod fuzz {
         t
     }
 
+    /// Every kind of entry of the fault, sensor and acquisition tables, each with its
+    /// optional fields: what the edits of the second base text damage.
+    const TABLES: &str = r#"
+[[gear_faults]]
+kind = "crack"
+gear = "sun"
+tooth = 3
+length_mm = 1.5
+angle_deg = 40.0
+angle_past_centreline_deg = 30.0
+front = "parabolic"
+front_width_mm = 10.0
+
+[[gear_faults]]
+kind = "spall"
+gear = "planet"
+planet = 2
+flank = "ring"
+start_radius_mm = 34.0
+length_mm = 1.0
+width_mm = 5.0
+depth_mm = 0.2
+
+[[gear_faults]]
+kind = "chip"
+gear = "ring"
+tooth = 7
+height_mm = 0.5
+width_mm = 4.0
+
+[[gear_faults]]
+kind = "missing"
+gear = "planet"
+planet = 1
+tooth = 5
+
+[[bearing_faults]]
+kind = "rolling-element"
+ball = 2
+angle_deg = 30.0
+width_mm = 1.0
+depth_mm = 0.05
+profile = "ramped"
+entry_fraction = 0.4
+exit_fraction = 0.2
+
+[[acquisition]]
+name = "daq"
+rate_hz = 6400
+
+[[sensors]]
+name = "acc_slow"
+kind = "accelerometer"
+angle_deg = 0.0
+group = "daq"
+noise_rms = 0.5
+adc_range = 100.0
+adc_bits = 16
+high_pass_hz = 2.0
+
+[[sensors]]
+name = "cur_a"
+kind = "current"
+phase = "a"
+gain_error = 0.01
+offset = 0.05
+bandwidth_hz = 20e3
+noise_density = 0.001
+
+[[sensors]]
+name = "tq"
+kind = "torque"
+shaft = "carrier-load"
+"#;
+
     fn input() -> impl Strategy<Value = String> {
         prop_oneof![
             1 => proptest::collection::vec(any::<char>(), 0..512)
@@ -423,7 +498,19 @@ mod fuzz {
             1 => "([a-z_]{1,12}( ?= ?[-0-9.e+a-z\"\\[\\], ]{0,12})?|\\[[a-z_.]{0,20}\\]|#.*)?(\n([a-z_]{1,12} = [-0-9.e+a-z\"\\[\\], ]{0,12}|\\[[a-z_.]{0,20}\\]))*",
             6 => proptest::collection::vec(edit(), 1..6)
                 .prop_map(|e| apply(crate::DEFAULTS_TOML, &e)),
+            4 => proptest::collection::vec(edit(), 1..6)
+                .prop_map(|e| apply(&format!("{}{TABLES}", crate::DEFAULTS_TOML), &e)),
         ]
+    }
+
+    /// The second base text is valid as it stands: the edits start from a file that
+    /// parses, so that they reach the tables' checks.
+    #[test]
+    fn the_tables_base_text_parses() {
+        let text = format!("{}{TABLES}", crate::DEFAULTS_TOML);
+        if let Err(e) = ConfigSource::new("tables.toml", &text).parse() {
+            panic!("{e}");
+        }
     }
 
     #[test]

@@ -156,7 +156,7 @@ pub fn system_error(e: SystemError, source: &ConfigSource) -> PyErr {
         e @ (SystemError::DuplicateRun { .. } | SystemError::UnknownChannel { .. }) => {
             ConfigError::new_err(e.to_string())
         }
-        SystemError::SeriesFaults { ref error, .. } => {
+        SystemError::Step(ref error) | SystemError::SeriesFaults { ref error, .. } => {
             let err = ConfigError::new_err(format!("{e}\n  help: {}", error.help));
             Python::attach(|py| {
                 let value = err.value(py);

@@ -217,6 +217,13 @@ pub fn run_point(
         .map_err(|e| crate::error::config_error(&e))?;
     let series = Series::new(&scenario, &cfg.source, &cfg.config)
         .map_err(|e| system_error(e, &cfg.source))?;
+    // Recorded already (a task recomputed after its worker died holding the result):
+    // the recorded line, the directory left as it was recorded.
+    if let Some(line) =
+        series::recorded(&series, index, &out).map_err(|e| system_error(e, &cfg.source))?
+    {
+        return serde_json::to_string(&line).map_err(internal);
+    }
     let writer = RunDirWriter {
         formats: formats_of(Some(formats))?,
         figures,
@@ -232,6 +239,7 @@ pub fn run_point(
             e @ (SystemError::Diverged { .. }
             | SystemError::Planetary(_)
             | SystemError::Sensor(_)
+            | SystemError::Step(_)
             | SystemError::Drive(_)),
         ) => ManifestLine::failed(&series, index, &e.to_string()),
         Err(e) => return Err(system_error(e, &cfg.source)),

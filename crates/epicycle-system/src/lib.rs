@@ -64,6 +64,10 @@ pub enum SystemError {
     /// channel, or its resonance lies above the solver grid's Nyquist frequency.
     #[error("{}: {}", .0.path, .0.rule)]
     Sensor(epicycle_params::FieldError),
+    /// The solver's step is too long for the model: RK4 is unstable on the gearbox's
+    /// fastest mode (`path` names the step, the rule gives the longest stable one).
+    #[error("{}: {}", .0.path, .0.rule)]
+    Step(epicycle_params::FieldError),
     /// A scenario's channel list names what the run does not record: neither a channel of
     /// the recorder nor a sensor of the parameters.
     #[error(

@@ -134,6 +134,37 @@ pub fn build(cfg: &Config, scenario: &Scenario) -> Result<DriveTrain, SystemErro
     })
 }
 
+/// RK4's stability limit on the imaginary axis: a mode of angular frequency omega grows
+/// without bound for omega h above 2 sqrt(2).
+const RK4_STABLE_OMEGA_H: f64 = 2.0 * std::f64::consts::SQRT_2;
+
+/// Refuse a step `h` [s] on which RK4 is unstable for the gearbox's fastest mode (of the
+/// linearised model, mesh stiffness at its mean). Such a step need not diverge: the
+/// growing mode is held by the loss of tooth contact, and the run ends with a vibration
+/// several times the converged one (steady-1200 without sensors, 3e-5 s: ring RMS 1.85
+/// against 0.267 m/s^2), a plausible-looking wrong answer.
+pub fn check_step(train: &DriveTrain, h: f64) -> Result<(), SystemError> {
+    let f = epicycle_planetary::modal::modes(&train.gear)
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .fold(0.0, f64::max);
+    let omega = std::f64::consts::TAU * f;
+    if omega * h <= RK4_STABLE_OMEGA_H {
+        return Ok(());
+    }
+    let longest = RK4_STABLE_OMEGA_H / omega;
+    Err(SystemError::Step(epicycle_params::FieldError::new(
+        "solver.step_s",
+        format!(
+            "a step of {h:e} s is too long for the gearbox's fastest mode ({:.0} Hz): RK4 is \
+             unstable for 2 pi f h above 2 sqrt(2), so above {longest:.3e} s",
+            f
+        ),
+        format!("give solver.step_s at most {longest:.3e} s (the paper's solver uses 1e-5 s)"),
+    )))
+}
+
 /// The initial state of `train` for `scenario` (and the first discrete update at t = 0),
 /// with the residual of the operating-point search when the scenario starts from one.
 pub fn initial_state(train: &mut DriveTrain, scenario: &Scenario) -> (Vec<f64>, Option<f64>) {
@@ -284,10 +315,11 @@ pub fn simulate(
         &recorded
     };
     let mut train = build(cfg, scenario)?;
+    let (h, per_sample) = scenario.step_plan();
+    check_step(&train, h)?;
     let (mut x, start_residual) = initial_state(&mut train, scenario);
     let setup_wall_s = t0.elapsed().as_secs_f64();
     let t0 = std::time::Instant::now();
-    let (h, per_sample) = scenario.step_plan();
     let planets = train.gear.planets();
     // The sensors' channels follow the table's, or come where the list puts them (none
     // recorded: nothing computed).

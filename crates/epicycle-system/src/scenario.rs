@@ -27,7 +27,25 @@ pub enum Initial {
 #[serde(deny_unknown_fields)]
 pub struct Profile {
     /// Break points (time [s], value).
+    #[serde(deserialize_with = "pairs")]
     pub points: Vec<[f64; 2]>,
+}
+
+/// Points of exactly two numbers each: a third number (`[0.0, 1200.0, 5.0]`) is a
+/// mistake, not something to ignore.
+fn pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    let raw: Vec<Vec<f64>> = Vec::deserialize(d)?;
+    raw.into_iter()
+        .enumerate()
+        .map(|(i, p)| match p[..] {
+            [t, v] => Ok([t, v]),
+            _ => Err(serde::de::Error::custom(format!(
+                "point {i} has {} number{}, not 2: write each point as [time_s, value]",
+                p.len(),
+                if p.len() == 1 { "" } else { "s" }
+            ))),
+        })
+        .collect()
 }
 
 impl Profile {
@@ -1129,6 +1147,16 @@ mod tests {
         assert_eq!(n, 8);
         assert!((h * n as f64 - 1.0 / 12_800.0).abs() < 1e-18);
         assert!(h <= 1e-5);
+    }
+
+    #[test]
+    fn a_profile_point_is_two_numbers() {
+        let text = "name = \"p\"\nduration_s = 0.05\n[speed]\npoints = [[0.0, 600.0], [0.01, 700.0, 5.0]]\n";
+        let e = Scenario::parse(text, "p.toml").unwrap_err().to_string();
+        assert!(e.contains("point 1 has 3 numbers, not 2"), "{e}");
+        let e = Scenario::parse(&text.replace(", 700.0, 5.0]", "]"), "p.toml").unwrap_err();
+        assert!(e.to_string().contains("point 1 has 1 number, not 2"), "{e}");
+        assert!(Scenario::parse(&text.replace(", 5.0]", "]"), "p.toml").is_ok());
     }
 
     /// A channel listed twice, or a sensor named like a channel of the model, is refused

@@ -666,6 +666,18 @@ pub fn verify_run(dir: &Path, files: Option<&[RecordedFile]>, how: Verify) -> Re
         return Err("its directory is missing".into());
     }
     for f in files {
+        // A name of the run directory itself, never a path out of it (a damaged or
+        // forged manifest line reads nothing elsewhere).
+        let plain = !f.name.is_empty()
+            && f.name != "."
+            && f.name != ".."
+            && !f.name.contains(['/', '\\', '\0']);
+        if !plain {
+            return Err(format!(
+                "the manifest records a file `{}` that is no file name",
+                f.name
+            ));
+        }
         let path = dir.join(&f.name);
         let size = match std::fs::metadata(&path) {
             Ok(m) if m.is_file() => m.len(),
@@ -772,7 +784,14 @@ pub struct Manifest {
     path: PathBuf,
     file: std::fs::File,
     definition: String,
+    /// The names of the series' runs.
+    runs: BTreeSet<String>,
     _lock: output::OutputLock,
+}
+
+/// The names of `series`' runs.
+fn run_names(series: &Series) -> BTreeSet<String> {
+    series.runs.iter().map(|r| r.name.clone()).collect()
 }
 
 /// Whether `label` may name a manifest (`manifest-<label>.jsonl`).
@@ -914,6 +933,7 @@ impl Manifest {
             path,
             file,
             definition: def.sha256.clone(),
+            runs: run_names(series),
             _lock: lock,
         })
     }
@@ -934,11 +954,13 @@ impl Manifest {
     /// whose directories still hold what their lines record, contents included
     /// ([`Verify::Contents`]): a run removed, truncated or changed since is not done.
     pub fn done(&self) -> Result<BTreeSet<String>, SystemError> {
-        Ok(outcomes_of(&self.dir, self.lines()?, Verify::Contents)
-            .into_iter()
-            .filter(|(_, o)| matches!(o, Outcome::Ok(_)))
-            .map(|(name, _)| name)
-            .collect())
+        Ok(
+            outcomes_of(&self.dir, &self.runs, self.lines()?, Verify::Contents)
+                .into_iter()
+                .filter(|(_, o)| matches!(o, Outcome::Ok(_)))
+                .map(|(name, _)| name)
+                .collect(),
+        )
     }
 
     /// Append `line` and flush it to disk (fsync). Refused for a line of another
@@ -1053,6 +1075,31 @@ pub fn commit_point<C: CommitRun>(
     })
 }
 
+/// The manifest line of run `index` of `series` in the series directory `out`, when a
+/// manifest records it as committed and its directory still holds what the line records
+/// (contents checked). A task run again after its first result was recorded (a worker
+/// that held that result died, and the scheduler recomputes it) returns this line instead
+/// of writing the directory again, which would leave files other than the recorded ones.
+pub fn recorded(
+    series: &Series,
+    index: usize,
+    out: &Path,
+) -> Result<Option<ManifestLine>, SystemError> {
+    let run = series.runs.get(index).ok_or(SystemError::NoSuchRun {
+        index,
+        runs: series.len(),
+    })?;
+    let mut lines = read_manifests(out)?;
+    lines.retain(|l| l.definition == series.definition.sha256 && l.run == run.name);
+    let names = BTreeSet::from([run.name.clone()]);
+    Ok(
+        match outcomes_of(out, &names, lines, Verify::Contents).remove(&run.name) {
+            Some(Outcome::Ok(line)) => Some(line),
+            _ => None,
+        },
+    )
+}
+
 /// A series directory's state, from its manifests ([`finish`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SeriesState {
@@ -1085,10 +1132,19 @@ enum Outcome {
 /// Each run's outcome over the manifest lines `lines` of the series directory `dir`: of
 /// its ok lines, the last whose directory checks out (`how`) wins; ok lines none of which
 /// checks out make it damaged; else the last failure read.
-fn outcomes_of(dir: &Path, lines: Vec<ManifestLine>, how: Verify) -> BTreeMap<String, Outcome> {
+fn outcomes_of(
+    dir: &Path,
+    names: &BTreeSet<String>,
+    lines: Vec<ManifestLine>,
+    how: Verify,
+) -> BTreeMap<String, Outcome> {
+    // Lines of the series' own runs (`names`) only: the name of a line is a directory of
+    // the series only when the series has a run of that name.
     let mut by_run: BTreeMap<String, Vec<ManifestLine>> = BTreeMap::new();
     for l in lines {
-        by_run.entry(l.run.clone()).or_default().push(l);
+        if names.contains(l.run.as_str()) {
+            by_run.entry(l.run.clone()).or_default().push(l);
+        }
     }
     by_run
         .into_iter()
@@ -1117,7 +1173,7 @@ fn outcomes_of(dir: &Path, lines: Vec<ManifestLine>, how: Verify) -> BTreeMap<St
 fn outcomes(dir: &Path, series: &Series) -> Result<BTreeMap<String, Outcome>, SystemError> {
     let mut lines = read_manifests(dir)?;
     lines.retain(|l| l.definition == series.definition.sha256);
-    Ok(outcomes_of(dir, lines, Verify::Sizes))
+    Ok(outcomes_of(dir, &run_names(series), lines, Verify::Sizes))
 }
 
 /// Rebuild `series.json` (the entries of the committed runs, in the series' order, one

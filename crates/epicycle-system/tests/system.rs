@@ -20,14 +20,35 @@ fn short(name: &str, duration: f64) -> Scenario {
 }
 
 #[test]
-fn divergence_stops_the_run_with_the_time_and_a_suggestion() {
-    // The grid supply has no switching events to shorten the steps: 2e-4 s is far beyond
-    // the stability limit of RK4 for the gearbox's kHz modes.
-    let mut s = short("steady-600", 0.05);
-    s.drive = Some(epicycle_params::SupplyKind::Grid);
-    s.solver.step_s = 2e-4;
+fn a_step_beyond_rk4_stability_for_the_fastest_mode_is_refused_before_the_run() {
+    // 3e-5 s puts the gearbox's 18.3 kHz mode at 2 pi f h = 3.4, beyond RK4's 2 sqrt(2):
+    // that run did not diverge but ended with a ring vibration 7 times the converged one.
+    // 2.5e-5 s (2.87, held by the damping) ran within 0.3 % of 1e-5 s and is refused too;
+    // 2e-5 s runs.
+    let mut s = short("steady-1200", 0.02);
     s.output.full_rate = true;
-    // Without the default accelerometer, whose 25 kHz resonance this grid cannot carry.
+    for (step, refused) in [(3e-5, true), (2.5e-5, true), (2e-5, false)] {
+        s.solver.step_s = step;
+        match simulate(&bare(), &s, &mut |_| true) {
+            Err(SystemError::Step(f)) => {
+                assert!(refused, "{step}: {f:?}");
+                assert_eq!(f.path, "solver.step_s");
+                assert!(
+                    f.rule.contains("18287 Hz") && f.help.contains("2.462e-5"),
+                    "{f:?}"
+                );
+            }
+            Ok(_) => assert!(!refused, "{step} ran"),
+            Err(e) => panic!("{step}: {e}"),
+        }
+    }
+}
+
+#[test]
+fn divergence_stops_the_run_with_the_time_and_a_suggestion() {
+    // A load torque of 1e12 N m: the speeds run away at once.
+    let mut s = short("steady-600", 0.05);
+    s.load.torque = epicycle_system::scenario::Profile::constant(1e12);
     match simulate(&bare(), &s, &mut |_| true) {
         Err(SystemError::Diverged {
             time, suggestion, ..
@@ -728,6 +749,165 @@ mod series {
                 .contains("`run.txt` has 4 bytes, 12 when it was recorded"),
             "{state:?}"
         );
+    }
+
+    /// Manifests damaged in every way a crash, a full disk or a hand edit can (bytes
+    /// changed, lines cut, fields of a line replaced, run names and recorded files that
+    /// point out of the series directory): reading them, resuming and rebuilding the index
+    /// never panic, and a run is done only when its directory holds what its line records.
+    #[test]
+    fn fuzz_manifests() {
+        use proptest::prelude::*;
+        use proptest::test_runner::TestRunner;
+        let guard = tempfile::tempdir().unwrap();
+        let good = guard.path().join("good");
+        let p = plan(&two_loads("")).unwrap();
+        let stop = AtomicBool::new(false);
+        series::run(
+            &p,
+            &good,
+            &Marker { fail: None },
+            &opts(1, &stop),
+            &NoProgress,
+        )
+        .unwrap();
+        let text = std::fs::read_to_string(good.join("manifest-1-of-1.jsonl")).unwrap();
+        let lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let outside = guard.path().join("secret.txt");
+        std::fs::write(&outside, "not the series'").unwrap();
+        #[derive(Debug, Clone)]
+        enum Edit {
+            Byte(usize, u8),
+            Cut(usize),
+            Field(usize, &'static str, String),
+            Line(String),
+        }
+        let field_value = prop_oneof![
+            Just("\"../secret.txt\"".to_string()),
+            Just("\"load-006.0Nm\"".to_string()),
+            Just("[{\"name\":\"../secret.txt\",\"bytes\":15,\"sha256\":\"x\"}]".to_string()),
+            Just(
+                "[{\"name\":\"run.txt\",\"bytes\":18446744073709551615,\"sha256\":\"\"}]"
+                    .to_string()
+            ),
+            Just("[]".to_string()),
+            Just("null".to_string()),
+            Just("\"ok\"".to_string()),
+            Just("\"failed\"".to_string()),
+            Just("-1".to_string()),
+            Just("1e400".to_string()),
+            "[ -~]{0,16}",
+        ];
+        let edit = prop_oneof![
+            3 => (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Edit::Byte(i, b)),
+            1 => any::<usize>().prop_map(Edit::Cut),
+            4 => (
+                any::<usize>(),
+                proptest::sample::select(vec!["run", "index", "status", "definition", "files", "entry", "error"]),
+                field_value,
+            )
+                .prop_map(|(i, f, v)| Edit::Field(i, f, v)),
+            1 => "[ -~]{0,64}".prop_map(Edit::Line),
+        ];
+        let t0 = std::time::Instant::now();
+        let ran = std::cell::Cell::new(0);
+        let r = TestRunner::new(epicycle_testkit::fuzz::config(256, 0x3a_11f3)).run(
+            &proptest::collection::vec(edit, 1..5),
+            |edits| {
+                ran.set(ran.get() + 1);
+                let mut text = lines.join("\n") + "\n";
+                for e in &edits {
+                    match e {
+                        Edit::Byte(i, b) => {
+                            let mut bytes = text.into_bytes();
+                            let n = bytes.len().max(1);
+                            if let Some(x) = bytes.get_mut(i % n) {
+                                *x = *b;
+                            }
+                            text = String::from_utf8_lossy(&bytes).into_owned();
+                        }
+                        Edit::Cut(i) => {
+                            let mut end = i % (text.len() + 1);
+                            while !text.is_char_boundary(end) {
+                                end -= 1;
+                            }
+                            text.truncate(end);
+                        }
+                        Edit::Field(i, f, v) => {
+                            let mut ls: Vec<String> = text.lines().map(str::to_string).collect();
+                            let n = ls.len().max(1);
+                            if let Some(l) = ls.get_mut(i % n)
+                                && let Ok(serde_json::Value::Object(mut m)) =
+                                    serde_json::from_str::<serde_json::Value>(l)
+                            {
+                                let value = serde_json::from_str(v)
+                                    .unwrap_or(serde_json::Value::String(v.clone()));
+                                m.insert(f.to_string(), value);
+                                *l = serde_json::Value::Object(m).to_string();
+                            }
+                            text = ls.join("\n") + "\n";
+                        }
+                        Edit::Line(l) => text.push_str(&format!("{l}\n")),
+                    }
+                }
+                let out = guard.path().join(format!("case{}", ran.get()));
+                std::fs::create_dir(&out).unwrap();
+                for e in std::fs::read_dir(&good).unwrap().flatten() {
+                    let (from, to) = (e.path(), out.join(e.file_name()));
+                    if from.is_dir() {
+                        std::fs::create_dir(&to).unwrap();
+                        for f in std::fs::read_dir(&from).unwrap().flatten() {
+                            std::fs::copy(f.path(), to.join(f.file_name())).unwrap();
+                        }
+                    } else {
+                        std::fs::copy(&from, &to).unwrap();
+                    }
+                }
+                std::fs::write(out.join("manifest-1-of-1.jsonl"), &text).unwrap();
+                let lines =
+                    series::read_manifests(&out).map_err(|e| TestCaseError::fail(e.to_string()))?;
+                let m = series::Manifest::open(&out, &p, "1-of-1", false, false)
+                    .map_err(|e| TestCaseError::fail(e.to_string()))?;
+                let done = m.done().map_err(|e| TestCaseError::fail(e.to_string()))?;
+                drop(m);
+                for name in &done {
+                    prop_assert!(p.runs().iter().any(|r| &r.name == name), "{name}");
+                    // A run done has a line whose recorded files are its directory's.
+                    let recorded = lines.iter().any(|l| {
+                        &l.run == name
+                            && l.files.as_deref().is_some_and(|f| {
+                                series::verify_run(
+                                    &out.join(name),
+                                    Some(f),
+                                    series::Verify::Contents,
+                                )
+                                .is_ok()
+                            })
+                    });
+                    prop_assert!(recorded, "{name} done without a line that checks out");
+                }
+                let state =
+                    series::finish(&out, &p).map_err(|e| TestCaseError::fail(e.to_string()))?;
+                prop_assert_eq!(
+                    state.ok + state.failed.len() + state.missing.len() + state.damaged.len(),
+                    state.runs
+                );
+                prop_assert_eq!(
+                    std::fs::read_to_string(&outside).unwrap(),
+                    "not the series'"
+                );
+                std::fs::remove_dir_all(&out).unwrap();
+                Ok(())
+            },
+        );
+        eprintln!(
+            "fuzz manifests: {} inputs in {:.2?}",
+            ran.get(),
+            t0.elapsed()
+        );
+        if let Err(e) = r {
+            panic!("fuzz manifests: {e}");
+        }
     }
 
     /// Writes the run's name into `dir/run.txt` through a temporary directory renamed into

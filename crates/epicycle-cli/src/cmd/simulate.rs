@@ -97,6 +97,7 @@ fn render(e: SystemError, loaded: &super::Loaded) -> miette::Report {
     match e {
         SystemError::Planetary(p) => loaded.field_error(p.field()),
         SystemError::Sensor(f) => loaded.field_error(&f),
+        SystemError::Step(f) => miette::miette!(help = f.help, "`{}`: {}", f.path, f.rule),
         SystemError::Diverged {
             time,
             reason,

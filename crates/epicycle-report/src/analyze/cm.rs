@@ -138,7 +138,28 @@ impl std::str::FromStr for BearingOptions {
             .map(|p| p.parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| bad())?;
-        Ok(Self::from_mm(n, v[0], v[1], v[2]))
+        let b = Self::from_mm(n, v[0], v[1], v[2]);
+        // A geometry without fault frequencies is refused as it is read, not when its
+        // lines are first needed.
+        an::bearing_frequencies(&b.geometry, 1.0).map_err(|e| {
+            format!("bearing `{s}` ({b}): {e}; give N,d_mm,D_mm,angle_deg with N >= 1, 0 < d < D and |angle| < 90")
+        })?;
+        Ok(b)
+    }
+}
+
+impl std::fmt::Display for BearingOptions {
+    /// `9 elements, d = 7.94 mm, D = 39.04 mm, contact angle 0 deg`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let g = &self.geometry;
+        write!(
+            f,
+            "{} elements, d = {} mm, D = {} mm, contact angle {} deg",
+            g.elements,
+            g.element_diameter_m * 1e3,
+            g.pitch_diameter_m * 1e3,
+            g.contact_angle_rad.to_degrees()
+        )
     }
 }
 
@@ -666,7 +687,7 @@ fn bearing_lines(
     let f = an::bearing_frequencies(&b.geometry, rpm / 60.0).map_err(|e| {
         StudyError::argument(
             "bearing",
-            format!("{:?}", b.geometry),
+            format!("{} ({b})", b.name),
             e.to_string(),
             "give skf-6205 or N,d_mm,D_mm,angle_deg with d < D and |angle| < 90",
         )
