@@ -144,24 +144,34 @@ const RK4_STABLE_OMEGA_H: f64 = 2.0 * std::f64::consts::SQRT_2;
 /// several times the converged one (steady-1200 without sensors, 3e-5 s: ring RMS 1.85
 /// against 0.267 m/s^2), a plausible-looking wrong answer.
 pub fn check_step(train: &DriveTrain, h: f64) -> Result<(), SystemError> {
-    let f = epicycle_planetary::modal::modes(&train.gear)
-        .modes
-        .iter()
-        .map(|m| m.frequency_hz)
-        .fold(0.0, f64::max);
-    let omega = std::f64::consts::TAU * f;
+    let (w2, shapes, mass) = epicycle_planetary::modal::normal_modes(&train.gear);
+    let Some((last, &w2_max)) = w2.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
+        return Ok(());
+    };
+    let omega = w2_max.sqrt();
     if omega * h <= RK4_STABLE_OMEGA_H {
         return Ok(());
     }
+    // The coordinate holding most of the mode's kinetic energy names the part.
+    let j = (0..shapes.nrows())
+        .max_by(|&a, &b| {
+            let e = |k: usize| shapes[(k, last)].powi(2) * mass[(k, k)];
+            e(a).total_cmp(&e(b))
+        })
+        .unwrap_or(0);
+    let (part, params) = state_parameters(train, GEAR + j);
+    let f = omega / std::f64::consts::TAU;
     let longest = RK4_STABLE_OMEGA_H / omega;
     Err(SystemError::Step(epicycle_params::FieldError::new(
         "solver.step_s",
         format!(
-            "a step of {h:e} s is too long for the gearbox's fastest mode ({:.0} Hz): RK4 is \
-             unstable for 2 pi f h above 2 sqrt(2), so above {longest:.3e} s",
-            f
+            "a step of {h:e} s is too long for the gearbox's fastest mode ({f:.0} Hz, mostly \
+             {part}): RK4 is unstable for 2 pi f h above 2 sqrt(2), so above {longest:.3e} s"
         ),
-        format!("give solver.step_s at most {longest:.3e} s (the paper's solver uses 1e-5 s)"),
+        format!(
+            "give solver.step_s at most {longest:.3e} s (the paper's solver uses 1e-5 s), or check the parameters of that part ({}; a very stiff support or a tiny mass makes a fast mode)",
+            params.join(", ")
+        ),
     )))
 }
 

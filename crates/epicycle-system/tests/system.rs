@@ -61,18 +61,17 @@ fn divergence_stops_the_run_with_the_time_and_a_suggestion() {
 }
 
 #[test]
-fn divergence_names_the_part_and_its_parameters() {
-    // A planet of 0.1 g on its 1e8 N/m bearing: a mode far beyond the step.
+fn a_mode_too_fast_for_the_step_names_the_part_and_its_parameters() {
+    // A planet of 0.1 g on its 1e8 N/m bearing: a mode far beyond the step, refused
+    // before the run (it diverged after it started).
     let mut cfg = Config::default();
     cfg.gear.planet.mass_kg = 1e-7;
     match simulate(&cfg, &short("steady-600", 0.05), &mut |_| true) {
-        Err(SystemError::Diverged {
-            reason, suggestion, ..
-        }) => {
-            assert!(reason.contains("planet"), "{reason}");
-            assert!(suggestion.contains("`gear.planet.mass_kg`"), "{suggestion}");
+        Err(SystemError::Step(f)) => {
+            assert!(f.rule.contains("planet"), "{f:?}");
+            assert!(f.help.contains("`gear.planet.mass_kg`"), "{f:?}");
         }
-        other => panic!("expected a divergence, got {:?}", other.map(|r| r.len())),
+        other => panic!("expected a refused step, got {:?}", other.map(|r| r.len())),
     }
 }
 
