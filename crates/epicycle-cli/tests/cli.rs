@@ -276,6 +276,87 @@ mod analyze {
         assert!((e0 - 107.3).abs() < 1.0, "{e0}");
     }
 
+    /// An npz record of `n` samples at 12.8 kHz: a 300 Hz tone, and a `speed` channel
+    /// of `rpm`.
+    fn write_tone_npz(dir: &std::path::Path, n: usize, rpm: f64) -> PathBuf {
+        let x: Vec<f64> = (0..n)
+            .map(|i| (std::f64::consts::TAU * 300.0 * i as f64 / 12_800.0).sin())
+            .collect();
+        let p = dir.join("tone.npz");
+        epicycle_io::npz::write_npz(
+            &p,
+            &[("x", &x), ("speed", &vec![rpm; n]), ("fs_hz", &[12_800.0])],
+        )
+        .unwrap();
+        p
+    }
+
+    fn refused(args: &[&str], env: Option<(&str, &str)>) -> String {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_epicycle"));
+        c.args(args);
+        if let Some((k, v)) = env {
+            c.env(k, v);
+        }
+        let out = c.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr).to_string();
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(!err.contains("panicked") && !err.contains("allocation"), "{err}");
+        err
+    }
+
+    /// A 4 MB record read under a 64 MiB limit: analysed plainly, refused with --band,
+    /// --stft and --envelope (about twenty copies of the record at the zoom), the message
+    /// naming the estimate and the limit, whether the limit comes from the environment or
+    /// --max-memory.
+    #[test]
+    fn the_peak_of_an_analysis_is_held_to_the_memory_limit() {
+        let dir = tmp_dir("peak");
+        let f = write_tone_npz(&dir, 1 << 19, 1200.0);
+        let f = f.to_str().unwrap();
+        let mut plain = Command::new(env!("CARGO_BIN_EXE_epicycle"));
+        plain.args(["analyze", f, "--channel", "x", "--json"]);
+        plain.env("EPICYCLE_MAX_MEMORY", "64M");
+        json(&plain.output().unwrap());
+        let heavy = ["analyze", f, "--channel", "x", "--band", "100:2000", "--stft"];
+        let err = refused(&heavy, Some(("EPICYCLE_MAX_MEMORY", "64M")));
+        assert!(
+            err.contains("524288 samples")
+                && err.contains("would need about")
+                && err.contains("memory limit of 67.1 MB"),
+            "{err}"
+        );
+        let mut args = heavy.to_vec();
+        args.extend(["--envelope", "--max-memory", "64M"]);
+        let err = refused(&args, None);
+        assert!(err.contains("memory limit of 67.1 MB"), "{err}");
+    }
+
+    /// Requests whose work or memory scales with a number given: a speed channel of
+    /// 1e12 rpm, --rpm 1e9 with --tsa planetary or --order, a million samples per mesh
+    /// period. Each is refused before it allocates, naming the flag; none aborts or runs
+    /// for minutes.
+    #[test]
+    fn runaway_requests_are_refused_naming_the_flag() {
+        let dir = tmp_dir("runaway");
+        let f = write_tone_npz(&dir, 25_600, 1e12);
+        let f = f.to_str().unwrap();
+        let base = ["analyze", f, "--channel", "x"];
+        for (extra, needle) in [
+            (&["--speed-channel", "speed", "--tsa"][..], "--speed-channel"),
+            (&["--speed-channel", "speed", "--order"], "--speed-channel"),
+            (&["--rpm", "1e9", "--tsa", "planetary"], "--rpm"),
+            (&["--rpm", "1e9", "--order"], "--rpm"),
+            (
+                &["--rpm", "1200", "--tsa", "planetary", "--samples-per-tooth", "1000000"],
+                "--samples-per-tooth 1000000",
+            ),
+        ] {
+            let args: Vec<&str> = base.iter().chain(extra).copied().collect();
+            let err = refused(&args, None);
+            assert!(err.contains(needle), "{args:?}: {err}");
+        }
+    }
+
     #[test]
     fn bad_arguments_give_messages_not_panics() {
         let dir = tmp_dir("csv");

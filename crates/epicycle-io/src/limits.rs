@@ -7,6 +7,10 @@
 //! The limit is, in order: the one set for the calling thread ([`with_max_bytes`]), the
 //! one set for the process ([`set_max_bytes`]), `EPICYCLE_MAX_MEMORY`, half of the
 //! machine's memory, or none where that is unknown.
+//!
+//! A computation on what was read (the analysis of a signal) holds several arrays of the
+//! record's length at once: it estimates its peak before it allocates and refuses with
+//! [`OverLimit`] ([`check_peak`]), so that the limit bounds the peak, not only the file.
 
 use crate::error::{IoError, Result};
 use std::cell::Cell;
@@ -85,6 +89,31 @@ pub fn with_max_bytes<R>(bytes: u64, f: impl FnOnce() -> R) -> R {
     r
 }
 
+/// A computation whose estimated peak memory is above the limit.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{what} would need about {:.1} MB at its peak, above the memory limit of {:.1} MB (set EPICYCLE_MAX_MEMORY, or --max-memory, to allow more)", *bytes as f64 / 1e6, *limit as f64 / 1e6)]
+pub struct OverLimit {
+    /// What would be computed.
+    pub what: String,
+    /// Its estimated peak \[bytes\].
+    pub bytes: u64,
+    /// The limit \[bytes\].
+    pub limit: u64,
+}
+
+/// `bytes` at the peak of `what` fit the limit in force, or [`OverLimit`].
+pub fn check_peak(what: &str, bytes: u64) -> std::result::Result<(), OverLimit> {
+    let limit = max_bytes();
+    if bytes > limit {
+        return Err(OverLimit {
+            what: what.to_string(),
+            bytes,
+            limit,
+        });
+    }
+    Ok(())
+}
+
 /// `bytes` of `what` in `path` fit the limit, or a typed error.
 pub(crate) fn check(path: &Path, what: &str, bytes: u64) -> Result<()> {
     let limit = max_bytes();
@@ -123,5 +152,17 @@ mod tests {
             assert!(check(Path::new("f"), "x", 1000).is_ok());
         });
         assert_eq!(max_bytes(), outside);
+    }
+
+    #[test]
+    fn a_peak_above_the_limit_names_both() {
+        let e = with_max_bytes(2_000_000, || check_peak("the analysis", 3_500_000)).unwrap_err();
+        assert_eq!((e.bytes, e.limit), (3_500_000, 2_000_000));
+        let m = e.to_string();
+        assert!(
+            m.contains("the analysis would need about 3.5 MB") && m.contains("2.0 MB"),
+            "{m}"
+        );
+        assert!(with_max_bytes(2_000_000, || check_peak("x", 2_000_000)).is_ok());
     }
 }

@@ -9,7 +9,7 @@ use epicycle_params::{ConfigError as LibConfigError, ConfigSource};
 use epicycle_system::SystemError;
 use miette::{Diagnostic, GraphicalReportHandler, GraphicalTheme};
 use pyo3::exceptions::{
-    PyFileNotFoundError, PyIndexError, PyOSError, PyRuntimeError, PyValueError,
+    PyFileNotFoundError, PyIndexError, PyMemoryError, PyOSError, PyRuntimeError, PyValueError,
 };
 use pyo3::prelude::*;
 
@@ -188,7 +188,8 @@ pub fn io_error(e: epicycle_io::IoError) -> PyErr {
 
 /// The exception for a study's error: `ValueError` for an option or an unusable signal,
 /// `ConfigError` for a parameter (pointed into its file), the reader's for a file,
-/// `SimulationError` for a divergence, `OutputError` for a result that cannot be written.
+/// `SimulationError` for a divergence, `OutputError` for a result that cannot be written,
+/// `MemoryError` for a request whose estimated peak is above the memory limit.
 pub fn study_error(e: epicycle_report::StudyError, source: &ConfigSource) -> PyErr {
     use epicycle_report::StudyError as S;
     match e {
@@ -204,6 +205,7 @@ pub fn study_error(e: epicycle_report::StudyError, source: &ConfigSource) -> PyE
         S::Diverged { .. } => SimulationError::new_err(e.to_string()),
         S::Stopped { .. } => PyValueError::new_err(e.to_string()),
         S::Output(system) => system_error(system, source),
+        S::Memory(_) => PyMemoryError::new_err(e.to_string()),
     }
 }
 

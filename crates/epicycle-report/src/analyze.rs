@@ -6,6 +6,7 @@
 //! and gear indicators, the order spectrum and order map, and the cepstrum ([`cm`]).
 
 mod cm;
+mod memory;
 pub use cm::{
     BEARING_TOLERANCE, BaselineSource, BearingLineOut, BearingOptions, BearingReport, CepstrumOut,
     CepstrumPeak, CmData, IndicatorsOut, KurtogramOut, MIN_QUEFRENCY_S, Map, OrderOut, OrderPeak,
@@ -335,8 +336,8 @@ pub fn analyze_file(
     fs_hz: Option<f64>,
     opts: &AnalyzeOptions,
 ) -> Result<Analysis, StudyError> {
-    let set = eio::read_signals_for(path, fs_hz, channel)?;
-    let sig = set.channel(channel, path)?.clone();
+    let mut set = eio::read_signals_for(path, fs_hz, channel)?;
+    let sig_name = set.channel(channel, path)?.name.clone();
     // a channel of the file named as the shaft speed: its samples
     let mut opts = opts.clone();
     let named = |option: &str, name: &str| -> Result<Vec<f64>, StudyError> {
@@ -374,18 +375,18 @@ pub fn analyze_file(
                 "give a signal file of a healthy run with the signal's channel",
             )
         };
-        let bset = eio::read_signals_for(bp, fs_hz, Some(&sig.name))
+        let bset = eio::read_signals_for(bp, fs_hz, Some(&sig_name))
             .map_err(|e| unreadable(e.to_string()))?;
         let bsig = bset
-            .channel(Some(&sig.name), bp)
+            .channel(Some(&sig_name), bp)
             .map_err(|e| unreadable(e.to_string()))?;
-        if (bsig.fs_hz - sig.fs_hz).abs() > 1e-9 * sig.fs_hz {
+        if (bsig.fs_hz - set.fs_hz).abs() > 1e-9 * set.fs_hz {
             return Err(StudyError::argument(
                 "baseline",
                 bp.display(),
                 format!(
                     "sampled at {} Hz, the signal at {} Hz",
-                    bsig.fs_hz, sig.fs_hz
+                    bsig.fs_hz, set.fs_hz
                 ),
                 "give a baseline record of the same channel at the signal's rate",
             ));
@@ -425,9 +426,18 @@ pub fn analyze_file(
         .iter()
         .find(|(n, v)| n.to_ascii_uppercase().ends_with("RPM") && v.is_finite() && *v > 0.0)
         .cloned();
-    let mut a = analyze_inner(&sig, &opts, file_rpm)?;
+    // the signal moved out of the set, not copied: the analysis holds the record once
+    let channels = set.names();
+    let index = set
+        .signals
+        .iter()
+        .position(|s| s.name == sig_name)
+        .unwrap_or_default();
+    let sig = set.signals.swap_remove(index);
+    drop(set);
+    let mut a = analyze_inner(sig, &opts, file_rpm)?;
     a.summary.file = path.display().to_string();
-    a.summary.channels = set.names();
+    a.summary.channels = channels;
     Ok(a)
 }
 
@@ -439,17 +449,17 @@ pub fn analyze(x: &[f64], fs_hz: f64, opts: &AnalyzeOptions) -> Result<Analysis,
         fs_hz,
         samples: x.to_vec(),
     };
-    analyze_signal(&sig, opts)
+    analyze_inner(sig, opts, None)
 }
 
 /// Analyse `sig` (its name and unit label the figures and choose the line table).
 pub fn analyze_signal(sig: &eio::Signal, opts: &AnalyzeOptions) -> Result<Analysis, StudyError> {
-    analyze_inner(sig, opts, None)
+    analyze_inner(sig.clone(), opts, None)
 }
 
 /// [`analyze_signal`] with the file's speed scalar (name, rpm), if any.
 fn analyze_inner(
-    sig: &eio::Signal,
+    sig: eio::Signal,
     opts: &AnalyzeOptions,
     file_rpm: Option<(String, f64)>,
 ) -> Result<Analysis, StudyError> {
@@ -499,6 +509,32 @@ fn analyze_inner(
     if opts.kurtogram {
         cm::check_levels(opts.kurtogram_levels, x.len())?;
     }
+    let stft_opt = if opts.stft {
+        let seg = match opts.segment {
+            Some(s) => s,
+            None => ((fs * 0.25).round().min(1e12) as usize)
+                .next_power_of_two()
+                .min(prev_pow2(x.len() / 4))
+                .max(16),
+        };
+        Some(an::StftOptions::with_overlap(opts.window, seg, 0.75)?)
+    } else {
+        None
+    };
+    let zoom_points = |resolution_hz: f64| {
+        opts.band_hz.map(|(lo, hi)| {
+            (((hi - lo) / resolution_hz * 4.0).ceil() as usize + 1).clamp(64, 40_001)
+        })
+    };
+    // the peak estimated before anything of the record's length is allocated
+    check_memory(&memory::Request {
+        n: x.len(),
+        inputs: input_samples(opts),
+        opts,
+        zoom_points: zoom_points(fs / x.len().max(1) as f64),
+        stft: stft_opt.map(|o| stft_size(x.len(), &o)),
+        grid: (opts.tsa.is_some() || opts.order).then(|| memory::default_grid(x.len())),
+    })?;
     let indices = an::time_indices(x)?;
     let full = an::amplitude_spectrum_with(
         x,
@@ -512,8 +548,7 @@ fn analyze_inner(
     // the spectrum used for peaks and the figure: the zoom over the band, else the full one
     let spec = match opts.band_hz {
         Some((lo, hi)) => {
-            let pts =
-                (((hi - lo) / full.resolution_hz * 4.0).ceil() as usize + 1).clamp(64, 40_001);
+            let pts = zoom_points(full.resolution_hz).unwrap_or(64);
             let mean = indices.mean;
             let xc: Vec<f64> = x.iter().map(|v| v - mean).collect();
             an::zoom_spectrum(&xc, fs, opts.window, lo, hi, pts)?
@@ -530,7 +565,7 @@ fn analyze_inner(
     );
     let kin = match &opts.kinematics {
         None => None,
-        Some(k) => Some(kinematics(k, sig, &spec)?),
+        Some(k) => Some(kinematics(k, &sig, &spec)?),
     };
     let env = if opts.envelope {
         let s = an::envelope_spectrum(
@@ -552,18 +587,9 @@ fn analyze_inner(
     } else {
         None
     };
-    let stft = if opts.stft {
-        let seg = match opts.segment {
-            Some(s) => s,
-            None => ((fs * 0.25).round().min(1e12) as usize)
-                .next_power_of_two()
-                .min(prev_pow2(x.len() / 4))
-                .max(16),
-        };
-        let opt = an::StftOptions::with_overlap(opts.window, seg, 0.75)?;
-        Some((an::stft::stft(x, fs, &opt)?, opt))
-    } else {
-        None
+    let stft = match stft_opt {
+        Some(opt) => Some((an::stft::stft(x, fs, &opt)?, opt)),
+        None => None,
     };
     let summary = AnalyzeReport {
         file: String::new(),
@@ -598,7 +624,7 @@ fn analyze_inner(
     };
     let mut a = Analysis {
         summary,
-        signal: sig.clone(),
+        signal: sig,
         spectrum: spec,
         envelope: env.map(|e| e.0),
         stft: stft.map(|s| s.0),
@@ -679,6 +705,23 @@ fn condition_monitoring(
         _ => None,
     };
     let base = base.as_ref().map(|(x, a)| (*x, a.as_slice()));
+    // the angle grid of the TSA and the order analysis, checked before it is allocated
+    if let Some((ang, source, _)) = &angle {
+        let option = match source.as_str() {
+            "tacho" => "tacho",
+            "speed" => "speed",
+            _ => "rpm",
+        };
+        let grid = cm::angle_grid(ang, fs, opts.tsa.as_ref(), opts.order, option)?;
+        check_memory(&memory::Request {
+            n: x.len(),
+            inputs: input_samples(opts),
+            opts,
+            zoom_points: a.summary.band_hz.map(|_| a.spectrum.len()),
+            stft: a.stft.as_ref().map(|s| (s.n_frames(), s.n_bins)),
+            grid: Some(grid),
+        })?;
+    }
     if opts.kurtogram {
         let bearing = opts.bearing.clone().or_else(|| {
             opts.kinematics
@@ -757,6 +800,40 @@ fn condition_monitoring(
         a.summary.cepstrum = Some(out);
         a.cm.cepstrum = Some((real, power));
     }
+    Ok(())
+}
+
+/// Samples the analysis holds besides the record: a shaft speed or tachometer record,
+/// a baseline record and its own.
+fn input_samples(opts: &AnalyzeOptions) -> usize {
+    let shaft = |s: &Option<ShaftSpeed>| match s {
+        Some(ShaftSpeed::Tacho { samples, .. }) => samples.len(),
+        Some(ShaftSpeed::Speed { rpm }) => rpm.len(),
+        _ => 0,
+    };
+    let baseline = match &opts.baseline {
+        Some(BaselineSource::Samples { samples, shaft: s }) => samples.len() + shaft(s),
+        _ => 0,
+    };
+    shaft(&opts.shaft) + baseline
+}
+
+/// Frames and lines per frame of the STFT of `n` samples (none when the record is
+/// shorter than a frame, which the STFT refuses).
+fn stft_size(n: usize, o: &an::StftOptions) -> (usize, usize) {
+    if o.hop == 0 || n < o.segment_len {
+        return (0, 0);
+    }
+    ((n - o.segment_len) / o.hop + 1, o.segment_len / 2 + 1)
+}
+
+/// The estimated peak of `r` within the memory limit, or the error naming both.
+fn check_memory(r: &memory::Request) -> Result<(), StudyError> {
+    let (bytes, stage) = memory::peak_bytes(r);
+    eio::limits::check_peak(
+        &format!("the analysis of {} samples (at {stage})", r.n),
+        bytes,
+    )?;
     Ok(())
 }
 

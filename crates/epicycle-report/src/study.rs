@@ -108,6 +108,9 @@ pub enum ErrorKind {
     Stopped,
     /// A result file cannot be written.
     Output,
+    /// The request would need more memory than the limit: ask for less, or raise the
+    /// limit.
+    Memory,
 }
 
 /// Why a study could not be computed or written. Every study checks its options and returns
@@ -150,6 +153,10 @@ pub enum StudyError {
     /// A result file cannot be written.
     #[error(transparent)]
     Output(#[from] SystemError),
+    /// The estimated peak memory of the request is above the limit
+    /// (`epicycle_io::limits`).
+    #[error(transparent)]
+    Memory(#[from] epicycle_io::limits::OverLimit),
 }
 
 impl StudyError {
@@ -162,6 +169,7 @@ impl StudyError {
             StudyError::Diverged { .. } => ErrorKind::Diverged,
             StudyError::Stopped { .. } => ErrorKind::Stopped,
             StudyError::Output(_) => ErrorKind::Output,
+            StudyError::Memory(_) => ErrorKind::Memory,
         }
     }
 

@@ -692,6 +692,96 @@ mod studies {
         assert!(e.to_string().contains("-1"), "{e}");
     }
 
+    /// The memory limit bounds the analysis's estimated peak, not only the record: a
+    /// record of 2 MB under a limit of 32 MiB is refused with --band (the zoom's chirp-z
+    /// buffers hold about twenty copies of it), naming the estimate and the limit, and
+    /// analysed without.
+    #[test]
+    fn the_peak_of_an_analysis_is_held_to_the_memory_limit() {
+        let fs = 12_800.0;
+        let x: Vec<f64> = (0..1 << 18)
+            .map(|i| (std::f64::consts::TAU * 300.0 * i as f64 / fs).sin())
+            .collect();
+        let band = AnalyzeOptions {
+            band_hz: Some((100.0, 2000.0)),
+            envelope: true,
+            stft: true,
+            ..Default::default()
+        };
+        let limit = 32 << 20;
+        let r = epicycle_io::limits::with_max_bytes(limit, || analyze(&x, fs, &band));
+        let e = r.map(|_| ()).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Memory, "{e}");
+        let StudyError::Memory(m) = &e else {
+            panic!("{e}")
+        };
+        assert_eq!(m.limit, limit);
+        assert!(m.bytes > limit && m.bytes < 40 * 8 * x.len() as u64, "{m:?}");
+        let text = e.to_string();
+        assert!(
+            text.contains(&format!("{:.1} MB", m.bytes as f64 / 1e6))
+                && text.contains("33.6 MB")
+                && text.contains("262144 samples"),
+            "{text}"
+        );
+        let plain = epicycle_io::limits::with_max_bytes(limit, || {
+            analyze(&x, fs, &AnalyzeOptions::default())
+        });
+        assert!(plain.is_ok(), "{:?}", plain.err());
+    }
+
+    /// A shaft speed above Nyquist (1e12 rpm at 12.8 kHz), or a planetary TSA whose
+    /// angle grid would be many times the record (1e9 rpm, or a million samples per mesh
+    /// period), is refused before the grid is allocated, naming the option.
+    #[test]
+    fn an_angle_grid_beyond_the_record_is_refused_naming_the_option() {
+        use epicycle_report::analyze::{PlanetaryChoice, ShaftSpeed, TsaChoice};
+        let fs = 12_800.0;
+        let n = 25_600;
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
+        let cfg = Config::default();
+        let tsa = Some(TsaChoice::from_config(&cfg));
+        let planetary = Some(TsaChoice {
+            planetary: Some(PlanetaryChoice::from_config(&cfg)),
+            ..TsaChoice::from_config(&cfg)
+        });
+        let name = |r: Result<_, StudyError>| match r.map(|_| ()) {
+            Err(StudyError::Argument { name, rule, .. }) => (name, rule),
+            other => panic!("{other:?}"),
+        };
+        let speed = Some(ShaftSpeed::Speed {
+            rpm: vec![1e12; n],
+        });
+        for (tsa, order) in [(tsa, false), (None, true)] {
+            let opts = AnalyzeOptions {
+                shaft: speed.clone(),
+                tsa,
+                order,
+                ..Default::default()
+            };
+            let (n, rule) = name(analyze(&x, fs, &opts));
+            assert_eq!(n, "speed");
+            assert!(rule.contains("Nyquist"), "{rule}");
+        }
+        let at = |rpm: f64, q: usize| AnalyzeOptions {
+            shaft: Some(ShaftSpeed::Constant { rpm }),
+            tsa: planetary.map(|mut t| {
+                if let Some(p) = t.planetary.as_mut() {
+                    p.samples_per_tooth = q;
+                }
+                t
+            }),
+            ..Default::default()
+        };
+        let (n, rule) = name(analyze(&x, fs, &at(1e9, 16)));
+        assert_eq!(n, "rpm", "{rule}");
+        let (n, rule) = name(analyze(&x, fs, &at(1200.0, 1_000_000)));
+        assert_eq!(n, "samples_per_tooth", "{rule}");
+        let (n, rule) = name(analyze(&x, fs, &at(3000.0, 1024)));
+        assert_eq!(n, "samples_per_tooth", "{rule}");
+        assert!(rule.contains("angle grid"), "{rule}");
+    }
+
     #[test]
     fn a_bad_parameter_is_a_config_error_naming_the_field() {
         let mut cfg = Config::default();

@@ -125,6 +125,11 @@ pub struct Args {
     /// Print the results as JSON.
     #[arg(long)]
     json: bool,
+    /// Memory limit (bytes, or with K, M, G, T: `4G`): the file as read and the
+    /// analysis's estimated peak keep to it; default: EPICYCLE_MAX_MEMORY, else half of
+    /// the machine's memory.
+    #[arg(long, value_parser = super::parse_size)]
+    max_memory: Option<f64>,
 }
 
 fn positive(s: &str) -> Result<f64, String> {
@@ -212,6 +217,7 @@ pub fn run(a: Args) -> miette::Result<()> {
     // A parameter file given is read and checked even where no option uses it: a
     // missing or invalid file is an error, not silently ignored.
     let loaded = super::load(a.config.as_deref())?;
+    super::max_memory(a.max_memory)?;
     let err = |e| super::study_error(e, &loaded, FLAGS);
     let opts = AnalyzeOptions {
         window: a.window,

@@ -594,6 +594,138 @@ pub(crate) fn shaft_angle(
     }
 }
 
+/// Most samples the angle grid of the TSA, the planetary TSA or the order analysis may
+/// hold, as a multiple of the record's: the band-limited interpolation's work and memory
+/// grow with the grid. A shaft's grid is under twice the record (the power of two at or
+/// above its samples per revolution); the planetary TSA's is `q f_mesh / fs` times the
+/// record, 8 at the default 16 samples per mesh period with the mesh at Nyquist.
+pub const MAX_GRID_RATIO: usize = 16;
+
+/// Grids of up to this many samples are allowed whatever the record's length (a short
+/// record averaged finely).
+pub const MIN_GRID_LIMIT: usize = 1 << 20;
+
+/// Most samples per mesh period of the planetary TSA: 64 times the default, well past
+/// the record's own resolution of any mesh below Nyquist.
+pub const MAX_SAMPLES_PER_TOOTH: usize = 1024;
+
+/// Whole revolutions of `spr` samples in an angle track from `a0` to `a1` [rev], counted
+/// from the first whole one, as `epicycle_analysis` counts them.
+fn whole_revolutions(a0: f64, a1: f64, spr: usize) -> f64 {
+    (((a1 - a0.ceil()) * spr as f64 + 1.0).floor() / spr as f64).floor()
+}
+
+/// The samples of the angle grid that the TSA (`tsa`) and the order analysis (`order`)
+/// of a record with the shaft angle `angle` [rev] at `fs` resample it onto: the largest
+/// of them, checked. The shaft must turn less than half a revolution per sample (its
+/// frequency below Nyquist; `option` names where its speed came from), and the grid may
+/// hold at most [`MAX_GRID_RATIO`] times the record's samples.
+pub(crate) fn angle_grid(
+    angle: &[f64],
+    fs: f64,
+    tsa: Option<&TsaChoice>,
+    order: bool,
+    option: &str,
+) -> Result<usize, StudyError> {
+    let n = angle.len();
+    if n < 2 {
+        return Ok(0);
+    }
+    let (a0, a1) = (angle[0], angle[n - 1]);
+    let span = a1 - a0;
+    let per_sample = span / (n - 1) as f64;
+    let rpm = per_sample * fs * 60.0;
+    if !(per_sample.is_finite() && per_sample < 0.5) {
+        return Err(StudyError::argument(
+            option,
+            format!("{rpm:.6e} rpm (mean)"),
+            format!(
+                "the shaft turns {per_sample:.4e} revolutions per sample: its frequency {:.6e} Hz is above the Nyquist frequency {} Hz, so no average or order spectrum of it can be taken",
+                rpm / 60.0,
+                fs / 2.0
+            ),
+            format!(
+                "give the shaft's speed in rpm (below {:.6e} rpm at {fs} Hz), or a record sampled faster",
+                30.0 * fs
+            ),
+        ));
+    }
+    let limit = n.saturating_mul(MAX_GRID_RATIO).max(MIN_GRID_LIMIT);
+    let mut grid = 0usize;
+    if let Some(t) = tsa {
+        let (len, what) = match &t.planetary {
+            Some(p) => {
+                let q = p.samples_per_tooth;
+                if !(2..=MAX_SAMPLES_PER_TOOTH).contains(&q) {
+                    return Err(StudyError::argument(
+                        "samples_per_tooth",
+                        q,
+                        format!("must be 2 ..= {MAX_SAMPLES_PER_TOOTH} samples per mesh period"),
+                        "the default 16 resolves the mesh; give 2 to 1024",
+                    ));
+                }
+                let t = &p.teeth;
+                let ratio = t.sun as f64 / (t.sun + t.ring).max(1) as f64;
+                let sc = (t.ring as usize).max(1).saturating_mul(q);
+                let revs = whole_revolutions(a0 * ratio, a1 * ratio, sc);
+                let len = revs * sc as f64;
+                (
+                    len,
+                    format!(
+                        "{revs:.0} carrier revolutions of Zr {} x {q} samples per mesh period: the mesh at {:.6e} Hz sampled {q} times per period",
+                        t.ring,
+                        per_sample * ratio * t.ring as f64 * fs
+                    ),
+                )
+            }
+            None => {
+                let s = ((1.0 / per_sample).ceil().max(2.0) as usize).next_power_of_two();
+                let revs = whole_revolutions(a0, a1, s);
+                (
+                    revs * s as f64,
+                    format!("{revs:.0} revolutions of {s} samples"),
+                )
+            }
+        };
+        if len > limit as f64 {
+            let name = if t.planetary.is_some() {
+                "samples_per_tooth"
+            } else {
+                option
+            };
+            let value = match &t.planetary {
+                Some(p) => p.samples_per_tooth.to_string(),
+                None => format!("{rpm:.6e} rpm (mean)"),
+            };
+            return Err(StudyError::argument(
+                name,
+                value,
+                format!(
+                    "the average's angle grid would hold {len:.0} samples ({what}), more than {MAX_GRID_RATIO} times the record's {n} (at most {limit})"
+                ),
+                "give fewer samples per mesh period, check the speed (--rpm, --speed-channel, --tacho), or analyse a shorter record",
+            ));
+        }
+        grid = grid.max(len as usize);
+    }
+    if order {
+        let spr = order_spr(angle);
+        let len = whole_revolutions(a0, a1, spr) * spr as f64;
+        if len > limit as f64 {
+            return Err(StudyError::argument(
+                option,
+                format!("{rpm:.6e} rpm (mean)"),
+                format!(
+                    "the order analysis's angle grid would hold {len:.0} samples ({spr} per revolution), more than {MAX_GRID_RATIO} times the record's {n} (at most {limit})"
+                ),
+                "check the speed (--rpm, --speed-channel, --tacho), or analyse a shorter record",
+            ));
+        }
+        grid = grid.max(len as usize);
+    }
+    Ok(grid)
+}
+
 /// Mean speed of an angle track [rpm].
 pub(crate) fn mean_rpm(angle: &[f64], fs: f64) -> f64 {
     match (angle.first(), angle.last()) {
