@@ -479,6 +479,8 @@ fn one_chart<DB: DrawingBackend>(
             .y_label_area_size(86)
             .build_cartesian_2d(x0..x1, ya..yb)
     };
+    let (x0, x1) = crate::axis_span(x0, x1)?;
+    let (y0, y1) = crate::axis_span(y0, y1)?;
     let probe = build(y0, y1).map_err(e)?;
     let (pw, ph) = probe.plotting_area().dim_in_pixel();
     let (px0, py0) = probe.plotting_area().get_base_pixel();

@@ -138,12 +138,25 @@ enum Kind {
     Png,
 }
 
+/// Largest side of a figure \[px\]: a PNG's pixels are held in memory (3 bytes each),
+/// 800 MB at this size squared.
+pub const MAX_SIDE_PX: u32 = 16_384;
+
 fn check_size(path: &Path, fig: &Figure) -> Result<()> {
     if fig.width < 240 || fig.height < 160 {
         return Err(PlotError::NoData {
             path: path.to_path_buf(),
             what: format!(
                 "figure {} x {} px is too small (at least 240 x 160)",
+                fig.width, fig.height
+            ),
+        });
+    }
+    if fig.width > MAX_SIDE_PX || fig.height > MAX_SIDE_PX {
+        return Err(PlotError::NoData {
+            path: path.to_path_buf(),
+            what: format!(
+                "figure {} x {} px is too large (at most {MAX_SIDE_PX} px a side)",
                 fig.width, fig.height
             ),
         });
@@ -181,6 +194,19 @@ fn range(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
         return Some((lo - d, hi + d));
     }
     Some((lo, hi))
+}
+
+/// `lo..hi` as an axis range: both ends finite, `hi > lo` and their difference finite.
+/// plotters' tick search does not end on a range that is not (an infinite floor, a span
+/// of values near `f64::MAX`), so every chart checks its ranges here first.
+pub(crate) fn axis_span(lo: f64, hi: f64) -> std::result::Result<(f64, f64), String> {
+    if lo.is_finite() && hi.is_finite() && hi > lo && (hi - lo).is_finite() {
+        Ok((lo, hi))
+    } else {
+        Err(format!(
+            "the axis range {lo:e}..{hi:e} is not a finite span (values too large to draw)"
+        ))
+    }
 }
 
 /// Reduce a polyline to at most `2 * buckets` points keeping each bucket's min and max.
@@ -230,18 +256,19 @@ fn line_chart<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(e)?;
     let (x0, x1) = range(pts.iter().map(|p| p.0)).ok_or("no finite x")?;
     let (mut y0, y1) = range(pts.iter().map(|p| p.1)).ok_or("no finite y")?;
-    if let Some(f) = y_floor {
+    if let Some(f) = y_floor.filter(|f| f.is_finite() && *f < y1) {
         y0 = y0.max(f);
     }
     let pad = 0.05 * (y1 - y0);
-    let (y0, y1) = (
+    let (y0, y1) = axis_span(
         y0 - pad,
         y1 + if markers.is_empty() {
             pad
         } else {
             0.35 * (y1 - y0)
         },
-    );
+    )?;
+    let (x0, x1) = axis_span(x0, x1)?;
     let mut chart = ChartBuilder::on(root)
         .caption(&fig.title, (FONT, 24))
         .margin(14)
@@ -450,8 +477,9 @@ fn heat_chart<DB: DrawingBackend>(
     } else {
         1.0
     };
-    let (t0, t1) = (h.times_s[0] - dt / 2.0, h.times_s[n_frames - 1] + dt / 2.0);
-    let (f0, f1) = (0.0, nb as f64 * h.df_hz);
+    let (t0, t1) = axis_span(h.times_s[0] - dt / 2.0, h.times_s[n_frames - 1] + dt / 2.0)?;
+    let (f0, f1) = axis_span(0.0, nb as f64 * h.df_hz)?;
+    let (vmin, vmax) = axis_span(vmin, vmax).map_err(|m| format!("colour bar: {m}"))?;
     let (main, bar) = root.split_horizontally(fig.width - 120);
     let mut chart = ChartBuilder::on(&main)
         .caption(&fig.title, (FONT, 24))
@@ -773,7 +801,8 @@ fn panels_chart<DB: DrawingBackend>(
     for (k, (area, p)) in body.split_evenly((n, 1)).iter().zip(panels).enumerate() {
         let last = k + 1 == n;
         let (plot, legend) = area.split_horizontally(area.dim_in_pixel().0 - legend_w);
-        let (y0, y1) = y_ranges[k];
+        let (y0, y1) = axis_span(y_ranges[k].0, y_ranges[k].1)?;
+        let (x0, x1) = axis_span(x0, x1)?;
         let mut b = ChartBuilder::on(&plot);
         b.margin(10)
             .x_label_area_size(if last { 50 } else { 30 })

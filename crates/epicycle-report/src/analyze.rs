@@ -1211,7 +1211,12 @@ impl Analysis {
         };
         let db: Vec<f64> = spec.amplitude_db(1.0)[..n_show].to_vec();
         let freqs: Vec<f64> = spec.frequencies_hz()[..n_show].to_vec();
-        let top = db.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        // the floor under the finite top (an overflowed line is drawn at the top)
+        let top = db
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
         let title = match kin {
             Some(k) => format!(
                 "Spectrum: {name} ({} window), expected lines at {:.0} rpm",
@@ -1530,7 +1535,12 @@ impl Analysis {
                 .iter()
                 .map(|&v| an::to_db(v, 1.0))
                 .collect();
-            let top = db.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            // the floor under the finite top (an overflowed line is drawn at the top)
+            let top = db
+                .iter()
+                .copied()
+                .filter(|v| v.is_finite())
+                .fold(f64::NEG_INFINITY, f64::max);
             let p = dir.join(format!("order.{ext}"));
             plot::spectrum(
                 &p,
