@@ -114,6 +114,27 @@ fn bench_config(planets: usize) -> (epicycle_params::Config, &'static str) {
     (cfg, label)
 }
 
+/// Most solver steps one `bench` may take, over all its runs (the memory runs' 1.5
+/// million included): about ten minutes of the full model at its default step.
+pub const MAX_BENCH_STEPS: f64 = 2e8;
+
+/// Longest simulated run [s]: its recording of every channel is held in memory.
+pub const MAX_DURATION_S: f64 = 100.0;
+
+/// Most runs per model.
+pub const MAX_RUNS: usize = 100;
+
+/// The benchmark's scenario: steady 1200 rpm for `duration` s at the solver step `step`,
+/// every channel recorded from the start.
+fn scenario(supply: SupplyKind, step: f64, duration: f64) -> miette::Result<Scenario> {
+    let mut s = Scenario::built_in("steady-1200").expect("built in")?;
+    s.duration_s = duration;
+    s.output.from_s = 0.0;
+    s.drive = Some(supply);
+    s.solver.step_s = step;
+    Ok(s)
+}
+
 /// One timed run: (integration wall time, setup wall time, step used, channel count).
 fn coupled(
     cfg: &epicycle_params::Config,
@@ -121,11 +142,7 @@ fn coupled(
     step: f64,
     duration: f64,
 ) -> miette::Result<(f64, f64, f64, usize)> {
-    let mut s = Scenario::built_in("steady-1200").expect("built in")?;
-    s.duration_s = duration;
-    s.output.from_s = 0.0;
-    s.drive = Some(supply);
-    s.solver.step_s = step;
+    let s = scenario(supply, step, duration)?;
     let r = simulate(cfg, &s, &mut |_| true).map_err(|e| miette::miette!("{e}"))?;
     Ok((
         r.integration_wall_s,
@@ -182,10 +199,18 @@ fn cracked(mut cfg: epicycle_params::Config) -> epicycle_params::Config {
 
 /// Measure and report.
 pub fn run(a: Args) -> miette::Result<()> {
-    if a.runs == 0 || !(a.duration.is_finite() && a.duration > 0.0) {
+    if a.runs == 0 || a.runs > MAX_RUNS {
         return Err(miette::miette!(
-            help = "e.g. --runs 3 --duration 1",
-            "--runs must be at least 1 and --duration positive"
+            help = "e.g. --runs 3",
+            "--runs {}: give 1 to {MAX_RUNS} runs per model",
+            a.runs
+        ));
+    }
+    if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= MAX_DURATION_S) {
+        return Err(miette::miette!(
+            help = "e.g. --duration 1",
+            "--duration {}: give a positive duration of at most {MAX_DURATION_S} s (each run's recording is held in memory)",
+            a.duration
         ));
     }
     if let Some(n) = a.planets.iter().find(|n| !(3..=8).contains(*n)) {
@@ -204,21 +229,19 @@ pub fn run(a: Args) -> miette::Result<()> {
             "--steps {h}: a step must be positive and at most 1e-4 s"
         ));
     }
-    let memory = if a.no_memory {
-        None
-    } else {
-        let (cfg, _) = bench_config(3);
-        let (_, _, _, channels) = coupled(&cfg, SupplyKind::FocSwitching, 1e-5, 5.0)?;
-        let p5 = peak_rss_mib();
-        coupled(&cfg, SupplyKind::FocSwitching, 1e-5, 10.0)?;
-        let p10 = peak_rss_mib();
-        p5.zip(p10).map(|(p5, p10)| Memory {
-            peak_5s_mib: p5,
-            peak_10s_mib: p10,
-            growth_mib_per_s: (p10 - p5) / 5.0,
-            signals_mib_per_s: channels as f64 * 12_800.0 * 8.0 / (1024.0 * 1024.0),
-        })
-    };
+    // Each step as a scenario would take it: the anti-alias filter of the 12.8 kHz
+    // recording bounds the steps per sample, so the step from below.
+    for &h in &a.steps {
+        let s = scenario(SupplyKind::FocSwitching, h, a.duration)?;
+        if let Some(e) = s.check().into_iter().next() {
+            return Err(miette::miette!(
+                help = "e.g. --steps 1e-5,5e-6,2e-5",
+                "--steps {h}: {} (a scenario's {})",
+                e.rule,
+                e.path
+            ));
+        }
+    }
     let mut cases: Vec<(&str, SupplyKind, usize, f64)> = vec![
         (FULL, SupplyKind::FocSwitching, 3, 1e-5),
         (CRACKED, SupplyKind::FocSwitching, 3, 1e-5),
@@ -242,6 +265,53 @@ pub fn run(a: Args) -> miette::Result<()> {
             }
         }
     }
+    // The work asked for, bounded before any run starts: the timed runs, their repeats,
+    // the drive alone (at its own step) and the memory runs.
+    let steps_taken: f64 = cases
+        .iter()
+        .map(|c| (a.runs as f64 * a.duration + 0.01) / c.3)
+        .sum::<f64>()
+        + a.runs as f64 * a.duration * 12_800.0 * 8.0
+        + if a.no_memory { 0.0 } else { 15.0 / 1e-5 };
+    if steps_taken > MAX_BENCH_STEPS {
+        return Err(miette::miette!(
+            help = "fewer --runs, a shorter --duration, fewer --planets or longer --steps",
+            "--runs {} x --duration {} s over {} cases would take {steps_taken:.3e} solver steps, above the bench's budget of {MAX_BENCH_STEPS:.0e}",
+            a.runs,
+            a.duration,
+            cases.len()
+        ));
+    }
+    // The largest recording in memory at once, against the memory limit.
+    let limit = epicycle_io::limits::max_bytes() as f64;
+    for &(_, supply, n, h) in &cases {
+        let (cfg, _) = bench_config(n);
+        let bytes = epicycle_system::run::recording_bytes(&scenario(supply, h, a.duration)?, &cfg);
+        if bytes > limit {
+            return Err(miette::miette!(
+                help = "a shorter --duration, or raise the limit (EPICYCLE_MAX_MEMORY)",
+                "--duration {} s: a run's recording would take {:.1} MB, above the memory limit of {:.1} MB",
+                a.duration,
+                bytes / 1e6,
+                limit / 1e6
+            ));
+        }
+    }
+    let memory = if a.no_memory {
+        None
+    } else {
+        let (cfg, _) = bench_config(3);
+        let (_, _, _, channels) = coupled(&cfg, SupplyKind::FocSwitching, 1e-5, 5.0)?;
+        let p5 = peak_rss_mib();
+        coupled(&cfg, SupplyKind::FocSwitching, 1e-5, 10.0)?;
+        let p10 = peak_rss_mib();
+        p5.zip(p10).map(|(p5, p10)| Memory {
+            peak_5s_mib: p5,
+            peak_10s_mib: p10,
+            growth_mib_per_s: (p10 - p5) / 5.0,
+            signals_mib_per_s: channels as f64 * 12_800.0 * 8.0 / (1024.0 * 1024.0),
+        })
+    };
     let mut rows = Vec::new();
     for (name, supply, n, h) in cases {
         let (cfg, gear_set) = bench_config(n);
