@@ -357,6 +357,31 @@ mod analyze {
         }
     }
 
+    /// A record near 1e300 overflows its zoomed spectrum to infinity: the figures are
+    /// drawn (or refused) at once, not after minutes in the axis's tick search.
+    #[test]
+    fn figures_of_a_huge_signal_finish() {
+        let dir = tmp_dir("huge");
+        let x: Vec<f64> = (0..100_000)
+            .map(|i| 1e300 * (std::f64::consts::TAU * 300.0 * i as f64 / 12_800.0).sin())
+            .collect();
+        let f = dir.join("huge.npz");
+        epicycle_io::npz::write_npz(&f, &[("x", &x), ("fs_hz", &[12_800.0])]).unwrap();
+        let out_dir = dir.join("fig");
+        let out = epicycle(&[
+            "analyze",
+            f.to_str().unwrap(),
+            "--band",
+            "100:2000",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(out.status.success(), "{err}");
+        assert!(out_dir.join("spectrum.png").is_file());
+    }
+
     #[test]
     fn bad_arguments_give_messages_not_panics() {
         let dir = tmp_dir("csv");
@@ -2387,6 +2412,26 @@ mod bench {
         let h = five[0]["step_s"].as_f64().unwrap();
         assert!((h - 1.0 / 12_800.0 / 4.0).abs() < 1e-15, "{h}");
         assert!(v["memory"].is_null());
+    }
+
+    /// A step too short for the recording's anti-alias filter (1e-12 s asked for
+    /// 17.8 GB), a duration or a run count past the bench's budget: refused before any
+    /// run, naming the flag.
+    #[test]
+    fn bench_refuses_runaway_steps_durations_and_runs() {
+        for (args, needle) in [
+            (&["--steps", "1e-12"][..], "--steps 0.000000000001"),
+            (&["--duration", "1e9"], "--duration 1000000000"),
+            (&["--runs", "1000000"], "--runs 1000000"),
+            (&["--runs", "100", "--duration", "100"], "budget"),
+        ] {
+            let mut all = vec!["bench", "--no-memory"];
+            all.extend(args);
+            let out = epicycle(&all);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{all:?}");
+            assert!(err.contains(needle), "{all:?}: {err}");
+        }
     }
 
     #[test]
