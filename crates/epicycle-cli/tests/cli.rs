@@ -300,7 +300,10 @@ mod analyze {
         let out = c.output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr).to_string();
         assert!(!out.status.success(), "{args:?} succeeded");
-        assert!(!err.contains("panicked") && !err.contains("allocation"), "{err}");
+        assert!(
+            !err.contains("panicked") && !err.contains("allocation"),
+            "{err}"
+        );
         err
     }
 
@@ -317,7 +320,15 @@ mod analyze {
         plain.args(["analyze", f, "--channel", "x", "--json"]);
         plain.env("EPICYCLE_MAX_MEMORY", "64M");
         json(&plain.output().unwrap());
-        let heavy = ["analyze", f, "--channel", "x", "--band", "100:2000", "--stft"];
+        let heavy = [
+            "analyze",
+            f,
+            "--channel",
+            "x",
+            "--band",
+            "100:2000",
+            "--stft",
+        ];
         let err = refused(&heavy, Some(("EPICYCLE_MAX_MEMORY", "64M")));
         assert!(
             err.contains("524288 samples")
@@ -342,12 +353,22 @@ mod analyze {
         let f = f.to_str().unwrap();
         let base = ["analyze", f, "--channel", "x"];
         for (extra, needle) in [
-            (&["--speed-channel", "speed", "--tsa"][..], "--speed-channel"),
+            (
+                &["--speed-channel", "speed", "--tsa"][..],
+                "--speed-channel",
+            ),
             (&["--speed-channel", "speed", "--order"], "--speed-channel"),
             (&["--rpm", "1e9", "--tsa", "planetary"], "--rpm"),
             (&["--rpm", "1e9", "--order"], "--rpm"),
             (
-                &["--rpm", "1200", "--tsa", "planetary", "--samples-per-tooth", "1000000"],
+                &[
+                    "--rpm",
+                    "1200",
+                    "--tsa",
+                    "planetary",
+                    "--samples-per-tooth",
+                    "1000000",
+                ],
                 "--samples-per-tooth 1000000",
             ),
         ] {

@@ -716,7 +716,10 @@ mod studies {
             panic!("{e}")
         };
         assert_eq!(m.limit, limit);
-        assert!(m.bytes > limit && m.bytes < 40 * 8 * x.len() as u64, "{m:?}");
+        assert!(
+            m.bytes > limit && m.bytes < 40 * 8 * x.len() as u64,
+            "{m:?}"
+        );
         let text = e.to_string();
         assert!(
             text.contains(&format!("{:.1} MB", m.bytes as f64 / 1e6))
@@ -749,9 +752,7 @@ mod studies {
             Err(StudyError::Argument { name, rule, .. }) => (name, rule),
             other => panic!("{other:?}"),
         };
-        let speed = Some(ShaftSpeed::Speed {
-            rpm: vec![1e12; n],
-        });
+        let speed = Some(ShaftSpeed::Speed { rpm: vec![1e12; n] });
         for (tsa, order) in [(tsa, false), (None, true)] {
             let opts = AnalyzeOptions {
                 shaft: speed.clone(),
