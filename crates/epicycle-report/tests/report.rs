@@ -948,3 +948,187 @@ mod cwru {
         );
     }
 }
+
+/// The analysis options fuzzed over short records: every combination of spectra, bands,
+/// kinematics, kurtogram, TSA (shaft and planetary), order and cepstrum with numbers
+/// from the sensible to the absurd (negative, zero, NaN, 1e300 rpm, a million samples per
+/// tooth, teeth counts of 0). Each input gives an analysis or a typed error, under a
+/// memory limit of 256 MiB, never a panic or an allocation abort; the work of each is
+/// bounded by the options' own limits.
+mod fuzz_analysis {
+    use epicycle_analysis as an;
+    use epicycle_report::analyze::{
+        AnalyzeOptions, KinematicsOptions, PlanetaryChoice, ShaftSpeed, TsaChoice, analyze_signal,
+    };
+    use proptest::prelude::*;
+    use proptest::test_runner::TestRunner;
+
+    fn number() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            4 => 0.0..3000.0f64,
+            1 => proptest::sample::select(vec![
+                0.0, -1.0, f64::NAN, f64::INFINITY, -f64::INFINITY, 1e-300, 1e9, 1e12, 1e300,
+                f64::MAX, f64::MIN_POSITIVE,
+            ]),
+            1 => any::<f64>(),
+        ]
+    }
+
+    fn count() -> impl Strategy<Value = usize> {
+        prop_oneof![
+            4 => 0usize..64,
+            1 => proptest::sample::select(vec![0usize, 1, 2, 1 << 20, 1_000_000, usize::MAX]),
+        ]
+    }
+
+    fn teeth() -> impl Strategy<Value = an::GearTeeth> {
+        (0u32..120, 0u32..120, 0u32..240, 0u32..9).prop_map(|(sun, planet, ring, planets)| {
+            an::GearTeeth {
+                sun,
+                planet,
+                ring,
+                planets,
+            }
+        })
+    }
+
+    fn options() -> impl Strategy<Value = AnalyzeOptions> {
+        let spectra = (
+            proptest::sample::select(vec![
+                an::Window::Hann,
+                an::Window::Rectangular,
+                an::Window::FlatTop,
+            ]),
+            proptest::option::of((number(), number())),
+            any::<bool>(),
+            any::<bool>(),
+            proptest::option::of(count()),
+            count(),
+        );
+        let kinematics = proptest::option::of(
+            (
+                number(),
+                proptest::option::of(number()),
+                proptest::option::of(number()),
+                proptest::option::of(number()),
+                teeth(),
+                0u32..6,
+            )
+                .prop_map(|(rpm, supply_hz, slip, tolerance_hz, teeth, pole_pairs)| {
+                    KinematicsOptions {
+                        rpm,
+                        supply_hz,
+                        slip,
+                        tolerance_hz,
+                        signal_kind: None,
+                        teeth,
+                        pole_pairs,
+                        bearing: None,
+                    }
+                }),
+        );
+        let cm = (
+            any::<bool>(),
+            proptest::option::of(count()),
+            proptest::option::of(number().prop_map(|rpm| ShaftSpeed::Constant { rpm })),
+            proptest::option::of(
+                (
+                    0u32..200,
+                    any::<bool>(),
+                    proptest::option::of(
+                        (teeth(), count(), proptest::option::of(number()), number()).prop_map(
+                            |(teeth, samples_per_tooth, window_teeth, sensor_rev)| {
+                                PlanetaryChoice {
+                                    teeth,
+                                    samples_per_tooth,
+                                    window_teeth,
+                                    sensor_rev,
+                                }
+                            },
+                        ),
+                    ),
+                )
+                    .prop_map(|(teeth, indicators, planetary)| TsaChoice {
+                        teeth,
+                        indicators,
+                        planetary,
+                    }),
+            ),
+            any::<bool>(),
+            any::<bool>(),
+        );
+        (spectra, kinematics, cm).prop_map(
+            |(
+                (window, band_hz, envelope, stft, segment, peaks),
+                kinematics,
+                (kurtogram, kurtogram_levels, shaft, tsa, order, cepstrum),
+            )| {
+                AnalyzeOptions {
+                    window,
+                    band_hz,
+                    envelope,
+                    stft,
+                    segment,
+                    peaks,
+                    kinematics,
+                    kurtogram,
+                    kurtogram_levels,
+                    shaft,
+                    tsa,
+                    order,
+                    cepstrum,
+                    ..AnalyzeOptions::default()
+                }
+            },
+        )
+    }
+
+    fn signal() -> impl Strategy<Value = epicycle_io::Signal> {
+        (
+            prop_oneof![4 => 0usize..8192, 1 => Just(0usize), 1 => Just(1usize)],
+            prop_oneof![4 => Just(12_800.0), 1 => number()],
+            prop_oneof![4 => Just(1.0), 1 => number()],
+        )
+            .prop_map(|(n, fs_hz, scale)| epicycle_io::Signal {
+                name: "acc_top".into(),
+                unit: "mV".into(),
+                fs_hz,
+                samples: (0..n)
+                    .map(|i| {
+                        let t = i as f64 / 12_800.0;
+                        scale
+                            * ((std::f64::consts::TAU * 285.0 * t).sin()
+                                + 0.1 * (i as f64 * 0.7).sin())
+                    })
+                    .collect(),
+            })
+    }
+
+    #[test]
+    fn analysis_options() {
+        let t0 = std::time::Instant::now();
+        let (ran, analysed) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
+        let r = TestRunner::new(epicycle_testkit::fuzz::config(1024, 0xa4_a1f5)).run(
+            &(signal(), options()),
+            |(sig, opts)| {
+                ran.set(ran.get() + 1);
+                let out =
+                    epicycle_io::limits::with_max_bytes(256 << 20, || analyze_signal(&sig, &opts));
+                match out {
+                    Ok(_) => analysed.set(analysed.get() + 1),
+                    Err(e) => prop_assert!(!e.to_string().is_empty()),
+                }
+                Ok(())
+            },
+        );
+        eprintln!(
+            "fuzz analysis: {} inputs ({} analysed) in {:.2?}",
+            ran.get(),
+            analysed.get(),
+            t0.elapsed()
+        );
+        if let Err(e) = r {
+            panic!("fuzz analysis: {e}");
+        }
+    }
+}

@@ -700,7 +700,26 @@ pub(crate) fn angle_grid(
                 )
             }
             None => {
-                let s = ((1.0 / per_sample).ceil().max(2.0) as usize).next_power_of_two();
+                // Samples per revolution, a power of two: checked against the grid's
+                // limit before the cast (a shaft barely turning asks for more than a
+                // usize holds).
+                let per_rev = (1.0 / per_sample).ceil().max(2.0);
+                let s = match (per_rev <= limit as f64)
+                    .then(|| (per_rev as usize).checked_next_power_of_two())
+                    .flatten()
+                {
+                    Some(s) => s,
+                    None => {
+                        return Err(StudyError::argument(
+                            option,
+                            format!("{rpm:.6e} rpm (mean)"),
+                            format!(
+                                "the shaft turns once in {per_rev:.3e} samples: one revolution of the average would hold more than {limit} samples ({MAX_GRID_RATIO} times the record's {n})"
+                            ),
+                            "check the speed (--rpm, --speed-channel, --tacho) and the sampling rate",
+                        ));
+                    }
+                };
                 let revs = whole_revolutions(a0, a1, s);
                 (
                     revs * s as f64,
