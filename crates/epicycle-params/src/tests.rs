@@ -1432,29 +1432,18 @@ fn a_bearing_defect_is_given_once() {
             "[[bearing_faults]]\nkind = \"{kind}\"\nangle_deg = {angle:?}\nball = {ball}\nwidth_mm = 1.0\ndepth_mm = 0.05\n"
         )
     };
+    let pair = |((k1, a1, b1), (k2, a2, b2)): ((&str, f64, u32), (&str, f64, u32))| {
+        defect(k1, a1, b1) + &defect(k2, a2, b2)
+    };
     // 1 mm on the outer race (radius 23.5 mm) spans 2.4 deg: centres 1 deg apart overlap.
     for text in [
-        format!(
-            "{}{}",
-            defect("outer-race", 270.0, 1),
-            defect("outer-race", 270.0, 1)
-        ),
-        format!(
-            "{}{}",
-            defect("outer-race", 270.0, 1),
-            defect("outer-race", 271.0, 1)
-        ),
-        format!(
-            "{}{}",
-            defect("outer-race", 359.5, 1),
-            defect("outer-race", -0.5, 1)
-        ),
-        format!(
-            "{}{}",
-            defect("rolling-element", 0.0, 2),
-            defect("rolling-element", 5.0, 2)
-        ),
-    ] {
+        (("outer-race", 270.0, 1), ("outer-race", 270.0, 1)),
+        (("outer-race", 270.0, 1), ("outer-race", 271.0, 1)),
+        (("outer-race", 359.5, 1), ("outer-race", -0.5, 1)),
+        (("rolling-element", 0.0, 2), ("rolling-element", 5.0, 2)),
+    ]
+    .map(pair)
+    {
         let r = refusals(&text);
         assert_eq!(r.len(), 1, "{text}: {r:?}");
         assert_eq!(r[0].0, "bearing_faults.1.angle_deg");
@@ -1462,22 +1451,12 @@ fn a_bearing_defect_is_given_once() {
     }
     // Apart on one race, on the other race, on another ball.
     for text in [
-        format!(
-            "{}{}",
-            defect("outer-race", 270.0, 1),
-            defect("outer-race", 90.0, 1)
-        ),
-        format!(
-            "{}{}",
-            defect("outer-race", 270.0, 1),
-            defect("inner-race", 270.0, 1)
-        ),
-        format!(
-            "{}{}",
-            defect("rolling-element", 0.0, 1),
-            defect("rolling-element", 0.0, 2)
-        ),
-    ] {
+        (("outer-race", 270.0, 1), ("outer-race", 90.0, 1)),
+        (("outer-race", 270.0, 1), ("inner-race", 270.0, 1)),
+        (("rolling-element", 0.0, 1), ("rolling-element", 0.0, 2)),
+    ]
+    .map(pair)
+    {
         assert_eq!(refusals(&text), [], "{text}");
     }
 }

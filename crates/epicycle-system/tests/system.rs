@@ -225,6 +225,24 @@ mod series {
         Series::new(s, &source, &source.parse().unwrap())
     }
 
+    /// The two-load series committed by [`Marker`] into `<tempdir>/<name>`: the guard
+    /// that keeps the directory, the series directory and its plan.
+    fn committed(name: &str) -> (tempfile::TempDir, std::path::PathBuf, Series) {
+        let guard = tempfile::tempdir().unwrap();
+        let out = guard.path().join(name);
+        let p = plan(&two_loads("")).unwrap();
+        let stop = AtomicBool::new(false);
+        series::run(
+            &p,
+            &out,
+            &Marker { fail: None },
+            &opts(1, &stop),
+            &NoProgress,
+        )
+        .unwrap();
+        (guard, out, p)
+    }
+
     /// The first samples of a run's phase current.
     #[derive(Debug, serde::Serialize)]
     struct First {
@@ -653,18 +671,8 @@ mod series {
 
     #[test]
     fn a_truncated_last_line_is_ignored_and_a_run_in_two_manifests_counts_once() {
-        let guard = tempfile::tempdir().unwrap();
-        let out = guard.path().join("pair");
-        let p = plan(&two_loads("")).unwrap();
+        let (_guard, out, p) = committed("pair");
         let stop = AtomicBool::new(false);
-        series::run(
-            &p,
-            &out,
-            &Marker { fail: None },
-            &opts(1, &stop),
-            &NoProgress,
-        )
-        .unwrap();
         let manifest = out.join("manifest-1-of-1.jsonl");
         let text = std::fs::read_to_string(&manifest).unwrap();
         let lines: Vec<&str> = text.lines().collect();
@@ -704,12 +712,9 @@ mod series {
 
     #[test]
     fn a_run_removed_or_changed_after_it_was_recorded_is_run_again() {
-        let guard = tempfile::tempdir().unwrap();
-        let out = guard.path().join("pair");
-        let p = plan(&two_loads("")).unwrap();
+        let (_guard, out, p) = committed("pair");
         let stop = AtomicBool::new(false);
         let marker = Marker { fail: None };
-        series::run(&p, &out, &marker, &opts(1, &stop), &NoProgress).unwrap();
         // The first run's directory removed; one byte of the second's file changed, its
         // size kept.
         std::fs::remove_dir_all(out.join("load-006.0Nm")).unwrap();
@@ -758,18 +763,7 @@ mod series {
     fn fuzz_manifests() {
         use proptest::prelude::*;
         use proptest::test_runner::TestRunner;
-        let guard = tempfile::tempdir().unwrap();
-        let good = guard.path().join("good");
-        let p = plan(&two_loads("")).unwrap();
-        let stop = AtomicBool::new(false);
-        series::run(
-            &p,
-            &good,
-            &Marker { fail: None },
-            &opts(1, &stop),
-            &NoProgress,
-        )
-        .unwrap();
+        let (guard, good, p) = committed("good");
         let text = std::fs::read_to_string(good.join("manifest-1-of-1.jsonl")).unwrap();
         let lines: Vec<String> = text.lines().map(str::to_string).collect();
         let outside = guard.path().join("secret.txt");
