@@ -1,4 +1,8 @@
-//! The summary of a run: steady-state figures over the last quarter of the recording.
+//! The summary of a run: steady-state figures over the last quarter of the recording,
+//! cut to a whole number of supply periods where the speed is steady and the supply
+//! frequency known (a mean or RMS over a fraction of a period more is biased by that
+//! fraction: 20.09 periods gave phase RMS of 8.358 / 8.357 / 8.331 A in `steady-1200`,
+//! whole periods 8.3484 A for all three).
 //! Each is the mean of its recorded channel, or derived from what was recorded where
 //! the kinematics give it (`Summary::derived` says how), or says why it is not there
 //! ([`Fact::Missing`]): never NaN.
@@ -79,7 +83,9 @@ impl Fact {
     }
 }
 
-/// Steady-state figures of a run, over the last quarter of the recording.
+/// Steady-state figures of a run, over the last quarter of the recording (the whole
+/// supply periods that end at its last sample, when the speed is steady and the supply
+/// frequency known: `periods`).
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct Summary {
     /// Mean motor speed [rpm].
@@ -106,6 +112,9 @@ pub struct Summary {
     /// means over it, and slip and mesh frequency, which only a steady speed has, are not
     /// given.
     pub reference_changing: bool,
+    /// The whole supply periods the means and RMS values are taken over (`None`: over the
+    /// last quarter as it is, the reference changing or the supply frequency unknown).
+    pub periods: Option<u64>,
     /// The figures not read from their own channel, by field name, with what they were
     /// derived from (`"carrier_speed_rpm": "motor_speed_rpm through the gear ratio"`).
     pub derived: BTreeMap<&'static str, &'static str>,
@@ -120,14 +129,54 @@ pub(crate) fn mean(x: &[f64]) -> f64 {
     }
 }
 
-fn rms_about_mean(x: &[f64]) -> f64 {
-    let m = mean(x);
-    (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64).sqrt()
+/// The window a figure is averaged over: the samples of a tail, or the span of `span`
+/// sample intervals that ends at its last sample (a whole number of periods), integrated
+/// by the trapezoidal rule with its first, partial interval interpolated linearly.
+#[derive(Debug, Clone, Copy)]
+enum Window {
+    Samples,
+    Span(f64),
 }
 
-fn rms(x: &[f64]) -> f64 {
+impl Window {
+    /// The mean of `f(x)` over the window (NaN without samples).
+    fn mean(self, x: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+        let n = x.len();
+        match self {
+            Window::Span(span) if n >= 2 && span > 0.0 && span <= (n - 1) as f64 => {
+                // The window starts at the fractional index s of the record.
+                let s = (n - 1) as f64 - span;
+                let j0 = s.ceil() as usize;
+                let g = |j: usize| f(x[j]);
+                let mut sum = 0.5 * (g(j0) + g(n - 1));
+                for j in j0 + 1..n - 1 {
+                    sum += g(j);
+                }
+                if j0 == n - 1 {
+                    sum = 0.0;
+                }
+                let a = j0 as f64 - s;
+                if a > 0.0 {
+                    // g at s, interpolated between the samples j0 - 1 and j0.
+                    let gs = g(j0) + (g(j0 - 1) - g(j0)) * a;
+                    sum += 0.5 * a * (gs + g(j0));
+                }
+                sum / span
+            }
+            _ if n == 0 => f64::NAN,
+            _ => x.iter().map(|v| f(*v)).sum::<f64>() / n as f64,
+        }
+    }
+}
+
+fn rms_about_mean(x: &[f64], w: Window) -> f64 {
+    let m = w.mean(x, |v| v);
+    w.mean(x, |v| (v - m) * (v - m)).sqrt()
+}
+
+fn rms(x: &[f64], w: Window) -> f64 {
     // No samples: NaN (no value), like `mean`.
-    (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+    w.mean(x, |v| v * v).sqrt()
 }
 
 /// The frequency of the strongest line of `x` between `lo` and `hi` [Hz] (interpolated
@@ -180,40 +229,46 @@ pub fn summarise(
             (lo.min(*v), hi.max(*v))
         });
     let reference_changing = hi - lo > 1.0 + 0.01 * hi.abs().max(lo.abs());
-    let mut w = mean(tail("motor_speed_rpm"));
-    let mut sun = mean(tail("sun_speed_rpm"));
-    let mut carrier = mean(tail("carrier_speed_rpm"));
-    let load = mean(tail("load_speed_rpm"));
-    if !carrier.is_finite() && load.is_finite() && !reference_changing {
-        carrier = load;
-        derived.insert(
-            "carrier_speed_rpm",
-            "load_speed_rpm (their shaft's mean twist does not change)",
-        );
-    }
-    if !sun.is_finite() {
-        if w.is_finite() && !reference_changing {
-            sun = w;
+    // The speeds from their channels, or derived (said so in `derived`), with the
+    // channels' means over the window `avg` takes.
+    let speeds = |avg: &dyn Fn(&str) -> f64, derived: &mut BTreeMap<&'static str, &'static str>| {
+        let mut w = avg("motor_speed_rpm");
+        let mut sun = avg("sun_speed_rpm");
+        let mut carrier = avg("carrier_speed_rpm");
+        let load = avg("load_speed_rpm");
+        if !carrier.is_finite() && load.is_finite() && !reference_changing {
+            carrier = load;
             derived.insert(
-                "sun_speed_rpm",
-                "motor_speed_rpm (their shaft's mean twist does not change)",
+                "carrier_speed_rpm",
+                "load_speed_rpm (their shaft's mean twist does not change)",
             );
-        } else if carrier.is_finite() {
-            sun = set.sun_speed(carrier);
-            derived.insert("sun_speed_rpm", "the carrier speed through the gear ratio");
         }
-    }
-    if !w.is_finite() && sun.is_finite() && !reference_changing {
-        w = sun;
-        derived.insert(
-            "motor_speed_rpm",
-            "the sun speed (their shaft's mean twist does not change)",
-        );
-    }
-    if !carrier.is_finite() && sun.is_finite() {
-        carrier = set.carrier_speed(sun);
-        derived.insert("carrier_speed_rpm", "the sun speed through the gear ratio");
-    }
+        if !sun.is_finite() {
+            if w.is_finite() && !reference_changing {
+                sun = w;
+                derived.insert(
+                    "sun_speed_rpm",
+                    "motor_speed_rpm (their shaft's mean twist does not change)",
+                );
+            } else if carrier.is_finite() {
+                sun = set.sun_speed(carrier);
+                derived.insert("sun_speed_rpm", "the carrier speed through the gear ratio");
+            }
+        }
+        if !w.is_finite() && sun.is_finite() && !reference_changing {
+            w = sun;
+            derived.insert(
+                "motor_speed_rpm",
+                "the sun speed (their shaft's mean twist does not change)",
+            );
+        }
+        if !carrier.is_finite() && sun.is_finite() {
+            carrier = set.carrier_speed(sun);
+            derived.insert("carrier_speed_rpm", "the sun speed through the gear ratio");
+        }
+        (w, sun, carrier)
+    };
+    let (w, sun, carrier) = speeds(&|name| mean(tail(name)), &mut derived);
     let mut fe = mean(tail("f_supply"));
     if !fe.is_finite() && w.is_finite() && !reference_changing {
         let f_rot = pole_pairs * w.abs() / 60.0;
@@ -228,6 +283,19 @@ pub fn summarise(
             }
         }
     }
+    // Whole supply periods within the last quarter, ending at its last sample.
+    let span = (n - from).saturating_sub(1) as f64;
+    let periods = (!reference_changing && fe.is_finite() && fe > 0.0)
+        .then(|| (span / rec.sample_rate_hz * fe).floor())
+        .filter(|k| *k >= 1.0);
+    let window = periods.map_or(Window::Samples, |k| {
+        Window::Span(k / fe * rec.sample_rate_hz)
+    });
+    let avg = |name: &str| window.mean(tail(name), |v| v);
+    let (w, sun, carrier) = match periods {
+        Some(_) => speeds(&avg, &mut derived),
+        None => (w, sun, carrier),
+    };
     let steady = |v: f64| {
         if reference_changing {
             Fact::Missing(Missing::NotSteady)
@@ -243,11 +311,12 @@ pub fn summarise(
         carrier_speed_rpm: Fact::of(carrier),
         supply_hz: Fact::of(fe),
         slip: steady((fe - pole_pairs * w / 60.0) / fe),
-        torque_n_m: Fact::of(mean(tail("torque_e"))),
-        current_rms_a: ["i_a", "i_b", "i_c"].map(|c| Fact::of(rms(tail(c)))),
-        vibration_rms_m_s2: Fact::of(rms_about_mean(tail("ring_acc_y"))),
+        torque_n_m: Fact::of(avg("torque_e")),
+        current_rms_a: ["i_a", "i_b", "i_c"].map(|c| Fact::of(rms(tail(c), window))),
+        vibration_rms_m_s2: Fact::of(rms_about_mean(tail("ring_acc_y"), window)),
         mesh_hz: steady(set.mesh_frequency(sun / 60.0)),
         reference_changing,
+        periods: periods.map(|k| k as u64),
         derived,
     }
 }
@@ -336,4 +405,42 @@ pub fn warnings(
         ));
     }
     w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Over whole periods the mean square of a sine is half its square amplitude whatever
+    /// the phase and however many samples a period holds (318.57 here, as 40.18 Hz at
+    /// 12.8 kHz); over the samples of a window holding a fraction of a period more it is
+    /// not.
+    #[test]
+    fn whole_periods_give_the_rms_of_a_sine_at_every_phase() {
+        let (fs, f) = (12_800.0, 40.179);
+        let k = 20.0;
+        let span = k / f * fs;
+        for phase in [0.0, 0.7, 2.1, 4.0] {
+            let x: Vec<f64> = (0..6401)
+                .map(|i| (std::f64::consts::TAU * f * i as f64 / fs + phase).sin())
+                .collect();
+            let whole = rms(&x, Window::Span(span));
+            assert!(
+                (whole - 0.5f64.sqrt()).abs() < 2e-6,
+                "phase {phase}: {whole}"
+            );
+            let mean = Window::Span(span).mean(&x, |v| v);
+            assert!(mean.abs() < 1e-5, "phase {phase}: {mean}");
+        }
+        // The plain window over 20.09 periods is off by up to 3e-3 of the RMS.
+        let off = (0..4)
+            .map(|p| {
+                let x: Vec<f64> = (0..6401)
+                    .map(|i| (std::f64::consts::TAU * f * i as f64 / fs + p as f64).sin())
+                    .collect();
+                (rms(&x, Window::Samples) - 0.5f64.sqrt()).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(off > 1e-3, "{off}");
+    }
 }

@@ -857,3 +857,34 @@ mod cwru {
         );
     }
 }
+
+/// The summary's means and RMS values are over whole supply periods: the three phase
+/// currents of `steady-1200`, a balanced set, have one RMS (over the last quarter as it
+/// was, 20.09 periods, they differed by 0.027 A).
+#[test]
+fn the_summary_takes_the_phase_rms_over_whole_supply_periods() {
+    use epicycle_gear::PlanetarySet;
+    use epicycle_report::summarise;
+    let cfg = Config::default();
+    let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).unwrap();
+    let mut sc = Scenario::built_in("steady-1200").unwrap().unwrap();
+    sc.output.channels = [
+        "i_a",
+        "i_b",
+        "i_c",
+        "f_supply",
+        "motor_speed_rpm",
+        "speed_ref_rpm",
+    ]
+    .map(String::from)
+    .to_vec();
+    let rec = simulate(&cfg, &sc, &mut |_| true).unwrap();
+    let s = summarise(&rec, cfg.motor.pole_pairs as f64, &set, Some(&sc.speed));
+    let rms = s.current_rms_a.map(|f| f.value().unwrap());
+    println!("RMS {rms:?} over {:?} periods", s.periods);
+    assert_eq!(s.periods, Some(20));
+    for r in &rms[1..] {
+        assert!((r - rms[0]).abs() < 1e-4, "{rms:?}");
+    }
+    assert!((rms[0] - 8.3484).abs() < 1e-3, "{rms:?}");
+}
