@@ -27,6 +27,19 @@ pub enum Read {
     Planet(fn(&Snapshot, usize) -> f64),
 }
 
+/// How the recorder decimates a channel to the output rate ([`crate::record`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decimation {
+    /// The linear-phase anti-alias FIR: flat pass band, 90 dB stop band; it rings at a
+    /// step (about 9 % of the step either side).
+    Linear,
+    /// A quantity that cannot be negative (a stiffness, zero while out of contact): a
+    /// kernel of non-negative taps, whose output lies between the smallest and the
+    /// largest input of its window, so it neither rings below zero nor above the peak;
+    /// its pass band droops and its stop band is shallow ([`crate::record::non_negative_taps`]).
+    NonNegative,
+}
+
 /// One row of the channel table.
 pub struct ChannelDef {
     /// Name; for a per-planet channel the stem, `_<n>` is appended (1-based).
@@ -37,6 +50,8 @@ pub struct ChannelDef {
     pub description: &'static str,
     /// How the value is read.
     pub read: Read,
+    /// How the recorder decimates it.
+    pub decimation: Decimation,
 }
 
 impl ChannelDef {
@@ -51,12 +66,14 @@ const fn train(
     unit: &'static str,
     description: &'static str,
     read: fn(&Snapshot) -> f64,
+    decimation: Decimation,
 ) -> ChannelDef {
     ChannelDef {
         name,
         unit,
         description,
         read: Read::Train(read),
+        decimation,
     }
 }
 
@@ -65,27 +82,40 @@ const fn planet(
     unit: &'static str,
     description: &'static str,
     read: fn(&Snapshot, usize) -> f64,
+    decimation: Decimation,
 ) -> ChannelDef {
     ChannelDef {
         name,
         unit,
         description,
         read: Read::Planet(read),
+        decimation,
     }
+}
+
+/// The decimation of a row: `non_negative` when it is marked so, else linear.
+macro_rules! decimation {
+    () => {
+        Decimation::Linear
+    };
+    (non_negative) => {
+        Decimation::NonNegative
+    };
 }
 
 /// The table and the recorder's direct reading of a whole row, both from one list: the
 /// rows of `train { name, unit, description, |snapshot| value; ... }` and
-/// `planet { name, unit, description, |snapshot, planet| value; ... }`.
+/// `planet { name, unit, description, |snapshot, planet| value; ... }`, a row marked
+/// `[non_negative]` before its name decimated as [`Decimation::NonNegative`].
 macro_rules! channel_table {
     (
-        train { $( $tn:ident, $tu:literal, $td:literal, |$ts:ident| $te:expr; )* }
-        planet { $( $pn:ident, $pu:literal, $pd:literal, |$ps:ident, $pi:ident| $pe:expr; )* }
+        train { $( $([$tk:ident])? $tn:ident, $tu:literal, $td:literal, |$ts:ident| $te:expr; )* }
+        planet { $( $([$pk:ident])? $pn:ident, $pu:literal, $pd:literal, |$ps:ident, $pi:ident| $pe:expr; )* }
     ) => {
         /// Every channel, in the order of a recorded row (train channels, then per planet).
         pub static TABLE: &[ChannelDef] = &[
-            $( train(stringify!($tn), $tu, $td, |$ts| $te), )*
-            $( planet(stringify!($pn), $pu, $pd, |$ps, $pi| $pe), )*
+            $( train(stringify!($tn), $tu, $td, |$ts| $te, decimation!($($tk)?)), )*
+            $( planet(stringify!($pn), $pu, $pd, |$ps, $pi| $pe, decimation!($($pk)?)), )*
         ];
 
         /// All channels of a run with `planets` planets into `row`, in row order: the same
@@ -127,14 +157,14 @@ channel_table! {
         sun_y, "m", "sun centre displacement, fixed-frame Y", |s| s.gear.sun_displacement.1;
         bearing_fx, "N", "sun bearing force on the sun, fixed-frame X", |s| s.gear.bearing.fx;
         bearing_fy, "N", "sun bearing force on the sun, fixed-frame Y", |s| s.gear.bearing.fy;
-        bearing_kx, "N/m", "sun bearing equivalent stiffness in X (Eq. 13)", |s| s.gear.bearing.kx;
-        bearing_ky, "N/m", "sun bearing equivalent stiffness in Y (Eq. 13)", |s| s.gear.bearing.ky;
+        [non_negative] bearing_kx, "N/m", "sun bearing equivalent stiffness in X (Eq. 13)", |s| s.gear.bearing.kx;
+        [non_negative] bearing_ky, "N/m", "sun bearing equivalent stiffness in Y (Eq. 13)", |s| s.gear.bearing.ky;
     }
     planet {
         sun_mesh_force, "N", "sun-planet {n} mesh force", |s, n| s.gear.sun_mesh_force[n];
         ring_mesh_force, "N", "ring-planet {n} mesh force", |s, n| s.gear.ring_mesh_force[n];
-        sun_mesh_stiffness, "N/m", "sun-planet {n} mesh stiffness", |s, n| s.gear.sun_mesh_stiffness[n];
-        ring_mesh_stiffness, "N/m", "ring-planet {n} mesh stiffness", |s, n| s.gear.ring_mesh_stiffness[n];
+        [non_negative] sun_mesh_stiffness, "N/m", "sun-planet {n} mesh stiffness", |s, n| s.gear.sun_mesh_stiffness[n];
+        [non_negative] ring_mesh_stiffness, "N/m", "ring-planet {n} mesh stiffness", |s, n| s.gear.ring_mesh_stiffness[n];
     }
 }
 
@@ -201,6 +231,14 @@ impl Channel {
     /// What the sensor of a sensor's channel is (`None`: a channel of the table).
     pub fn sensor_kind(&self) -> Option<SensorKind> {
         self.sensor_kind
+    }
+
+    /// How the recorder decimates it (a sensor's channel: linearly).
+    pub fn decimation(&self) -> Decimation {
+        match self.sensor {
+            Some(_) => Decimation::Linear,
+            None => TABLE[self.def].decimation,
+        }
     }
 
     /// The value of this channel in `s`.

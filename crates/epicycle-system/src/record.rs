@@ -8,6 +8,11 @@
 //! the pass band survives (the 0.4-0.5 f_out band is not protected, as in a real DAQ's
 //! "alias-free bandwidth"). It is applied centred on each output instant (zero phase), with
 //! the first and last input values repeated at the ends of the run.
+//!
+//! A channel that cannot be negative ([`crate::channels::Decimation::NonNegative`]: a mesh
+//! or bearing stiffness, zero while out of contact) takes [`non_negative_taps`] instead:
+//! the FIR above has negative taps, and at the edges of a missing tooth's gap its ringing
+//! recorded a sun mesh stiffness of -2.35e7 N/m.
 
 use epicycle_gear::trig::F64x2;
 
@@ -60,6 +65,36 @@ pub fn anti_alias_taps(factor: usize, atten_db: f64) -> Vec<f64> {
     h
 }
 
+/// The kernel of the non-negative channels for decimation by `factor`: the cubic B-spline,
+/// a box of `factor` samples convolved with itself four times (4 factor - 3 taps, four
+/// output periods wide), unit gain at DC. Every tap is positive, so an output is a
+/// weighted mean of its window's inputs: never below the smallest, never above the
+/// largest. The price is the response: (sin(pi f / f_out) / (factor sin(pi f / (factor
+/// f_out))))^4, -0.03 dB at 0.02 f_out (the mesh frequency at 1200 rpm), -1.4 dB at 0.16
+/// f_out, -9.5 dB at 0.4 f_out; it is zero at every multiple of f_out, so nothing folds onto
+/// DC, and what folds onto f from f_out - f is attenuated by -159 dB at 0.01 f_out, -102 dB
+/// at 0.05, -76 dB at 0.1, -23 dB at 0.4 f_out (the linear filter's 90 dB). Such a channel's
+/// spectrum is
+/// a smoothed view above a few per cent of the output rate; its values are bounded as the
+/// quantity is.
+pub fn non_negative_taps(factor: usize) -> Vec<f64> {
+    let d = factor.max(1);
+    // Integer counts: the box convolved four times, exact; the division by d^4 too when d
+    // is a power of two.
+    let mut h: Vec<u64> = vec![1];
+    for _ in 0..4 {
+        let mut next = vec![0u64; h.len() + d - 1];
+        for (i, v) in h.iter().enumerate() {
+            for n in &mut next[i..i + d] {
+                *n += v;
+            }
+        }
+        h = next;
+    }
+    let total = (d as f64).powi(4);
+    h.iter().map(|v| *v as f64 / total).collect()
+}
+
 /// Samples a channel's history holds beyond the filter's window: the window's last
 /// `len - 1` samples are moved to the front once per `SLACK` samples.
 const SLACK: usize = 512;
@@ -97,6 +132,10 @@ pub struct Decimator {
     /// The channels filtered, in order, and those sampled at the output instants instead.
     filtered: Vec<usize>,
     direct: Vec<usize>,
+    /// The channels that take [`non_negative_taps`], and those taps (odd length, at most
+    /// the main filter's).
+    non_negative: Vec<usize>,
+    positive_taps: Vec<f64>,
 }
 
 /// sum_k w_k (a_k + b_k) + w_h c, b_k = `up[h - 1 - k]` (the window's upper half read
@@ -205,6 +244,22 @@ impl Decimator {
             acc: vec![0.0; channels],
             filtered: (0..channels).collect(),
             direct: Vec::new(),
+            non_negative: Vec::new(),
+            positive_taps: if factor <= 1 {
+                vec![1.0]
+            } else {
+                non_negative_taps(factor)
+            },
+        }
+    }
+
+    /// Decimate `channel` with [`non_negative_taps`]: a quantity that cannot be negative
+    /// stays so (the main filter's ringing would take it below zero next to a step).
+    pub fn set_non_negative(&mut self, channel: usize) {
+        self.filtered.retain(|&c| c != channel);
+        self.direct.retain(|&c| c != channel);
+        if !self.non_negative.contains(&channel) {
+            self.non_negative.push(channel);
         }
     }
 
@@ -325,6 +380,12 @@ fn emit_row(d: &Decimator, acc: &mut [f64]) {
     }
     for &c in &d.direct {
         acc[c] = fw(c)[h];
+    }
+    // The non-negative channels: their kernel centred on the same sample.
+    let hp = (d.positive_taps.len() - 1) / 2;
+    for &c in &d.non_negative {
+        let f = &fw(c)[h - hp..=h + hp];
+        acc[c] = d.positive_taps.iter().zip(f).map(|(w, v)| w * v).sum();
     }
 }
 
@@ -494,6 +555,50 @@ mod tests {
                 let want = folded_dot_aligned(&wv, rw, &win[..h], &win[h + 1..], taps[h], win[h]);
                 assert_eq!(v.to_bits(), want.to_bits(), "output {j}, channel {c}");
             }
+        }
+    }
+
+    /// The non-negative kernel: positive taps summing to one, centred, its response that of
+    /// the fourth power of a box; a non-negative channel decimated with it is never
+    /// negative next to a step to zero, where the linear filter rings below it, and the
+    /// other channels are filtered as without it.
+    #[test]
+    fn a_non_negative_channel_stays_non_negative() {
+        let h = non_negative_taps(8);
+        assert_eq!(h.len(), 29);
+        assert!(h.iter().all(|v| *v > 0.0));
+        assert_eq!(h.iter().sum::<f64>(), 1.0);
+        assert!(h.iter().zip(h.iter().rev()).all(|(a, b)| a == b));
+        for f in [0.02, 0.16, 0.4] {
+            let box_ = ((std::f64::consts::PI * f).sin()
+                / (8.0 * (std::f64::consts::PI * f / 8.0).sin()))
+            .powi(4);
+            assert!((response(&h, f / 8.0) - box_).abs() < 1e-12, "{f}");
+        }
+        // A stiffness-like signal: a level with gaps of zero.
+        let x: Vec<Vec<f64>> = (0..2000)
+            .map(|i| {
+                let v = if (i / 150) % 4 == 3 { 0.0 } else { 4e8 };
+                vec![v, v]
+            })
+            .collect();
+        let run = |positive: bool| {
+            let mut dec = Decimator::new(8, 2);
+            if positive {
+                dec.set_non_negative(1);
+            }
+            let mut got = Vec::new();
+            for r in &x {
+                dec.push(r, |o: &[f64]| got.push(o.to_vec()));
+            }
+            dec.finish(|o: &[f64]| got.push(o.to_vec()));
+            got
+        };
+        let (plain, positive) = (run(false), run(true));
+        assert!(plain.iter().any(|r| r[1] < -1e6), "the linear filter rings");
+        for (p, q) in plain.iter().zip(&positive) {
+            assert_eq!(p[0].to_bits(), q[0].to_bits());
+            assert!((0.0..=4e8).contains(&q[1]), "{}", q[1]);
         }
     }
 

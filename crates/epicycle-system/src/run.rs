@@ -298,11 +298,15 @@ pub fn simulate(
     let all_channels = scenario.output.channels.is_empty();
     let mut dec = Decimator::new(per_sample, chosen.len());
     // An encoder's held reading is sampled at the output instants, not filtered.
+    // A quantity that cannot be negative is decimated with a kernel of positive taps.
     for (j, c) in chosen.iter().enumerate() {
         if c.sensor()
             .is_some_and(|k| cfg.sensors[k].kind == SensorKind::Encoder)
         {
             dec.set_direct(j);
+        }
+        if c.decimation() == crate::channels::Decimation::NonNegative {
+            dec.set_non_negative(j);
         }
     }
     let half = dec.delay();
