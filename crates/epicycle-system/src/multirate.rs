@@ -23,15 +23,26 @@
 //!    9e-5 rpm (the speed controller samples it);
 //! 3. the electrical states (with the predictor) are integrated from t to t + h with RK4,
 //!    split at every scheduled event and located state event exactly as in the monolithic
-//!    scheme; T_e(t + h) is taken from the state reached and T_e(t + h/2) by linear
-//!    interpolation within the electrical step that holds the midpoint (T_e is smooth
-//!    between switching instants, and the electrical steps end at every one of them);
-//! 4. the mechanics' stages 2-4 use those torques: a classical RK4 for the mechanics with
-//!    the torque as a known function of time.
+//!    scheme, and with them, as a sixth state, the integral of T_e: its RK4 quadrature over
+//!    the sub-steps gives the step average of T_e;
+//! 4. the mechanics' four stages take that step average as the drive torque (stage 1's
+//!    motor acceleration is formed again with it): a classical RK4 for the mechanics with
+//!    the torque held at its mean over the step.
 //!
+//! Why the step average and not the torque at the grid points and the midpoint: T_e
+//! carries the PWM's ripple up to 100 kHz and beyond (the tenth carrier harmonic, 100 kHz,
+//! 44 dB below the mean torque at 1200 rpm), above the grid's Nyquist frequency (51.2 kHz
+//! at the default step). Point samples fold it: the RK4 weights 1/6, 4/6, 1/6 at t, t + h/2
+//! and t + h pass 100 kHz at 0.33 of its amplitude onto 102.4 - 100 = 2.4 kHz, where the
+//! mechanics answered it (the motor-sun shaft torque had lines at 2400 Hz and 2400 +- 6 f_e
+//! up to -113 dB re its mean, moving with the step, and through the motor speed they came
+//! back into T_e). The step average is the torque's impulse over the step, exact to the
+//! electrical RK4's order: its response sin(pi f h) / (pi f h) is zero at the grid rate
+//! and 0.024 at 100 kHz (-23 dB below the point samples'), 1 - 2.5e-6 at 40 Hz.
+
 //! The scheme differs from the monolithic one at the level of the truncation error: the
-//! shaft-torque extrapolation in the speed predictor, the midpoint interpolation and the
-//! kinks of T_e(t) at the switching instants inside a mechanical step. `tests/system.rs`
+//! shaft-torque extrapolation in the speed predictor and the torque held at its step
+//! average within a mechanical step. `tests/system.rs`
 //! compares the two schemes; the figures are in `docs/scenarios.md` ("Solver").
 
 use crate::analog::{Analog, Stages};
@@ -75,7 +86,7 @@ struct Electrical<'a> {
 
 impl Hybrid for Electrical<'_> {
     fn dim(&self) -> usize {
-        DriveChain::N_STATES + 1
+        DriveChain::N_STATES + 2
     }
 
     #[inline(always)]
@@ -87,6 +98,7 @@ impl Hybrid for Electrical<'_> {
         }
         let shaft = self.shaft.0 + self.shaft.1 * (t - self.motor.t0);
         dx[MECH] = (te - shaft - self.rotor.1 * w) / self.rotor.0;
+        dx[IMPULSE] = te;
     }
 
     fn next_event(&self, t: f64) -> f64 {
@@ -118,14 +130,17 @@ pub struct Multirate {
     k3: Vec<f64>,
     k4: Vec<f64>,
     tmp: Vec<f64>,
-    /// The electrical states and the motor-speed predictor.
-    xe: [f64; MECH + 1],
+    /// The electrical states, the motor-speed predictor and the integral of T_e over the
+    /// step.
+    xe: [f64; IMPULSE + 1],
     /// Mechanical steps and gearbox evaluations (`steps`, `rhs_evals`).
     pub mechanical: Stats,
 }
 
-/// First mechanical state.
+/// First mechanical state (in the electrical part: the motor-speed predictor).
 const MECH: usize = DriveChain::N_STATES;
+/// The electrical part's integral of T_e from the step start [N m s].
+const IMPULSE: usize = MECH + 1;
 
 impl Multirate {
     /// A stepper for `train` with the regular step `h` [s].
@@ -133,8 +148,8 @@ impl Multirate {
         let n = train.len();
         let v = || vec![0.0; n];
         Self {
-            electrical: Rk4::new(MECH + 1, DriveChain::N_GUARDS, h),
-            xe: [0.0; MECH + 1],
+            electrical: Rk4::new(IMPULSE + 1, DriveChain::N_GUARDS, h),
+            xe: [0.0; IMPULSE + 1],
             k1: v(),
             k2: v(),
             k3: v(),
@@ -187,7 +202,7 @@ impl Multirate {
             Some((f, s)) => (Some(f), Some(s)),
             None => (None, None),
         };
-        let (te_mid, te_end) = {
+        let te_mean = {
             let DriveTrain {
                 drive, speed_ref, ..
             } = &mut *train;
@@ -206,42 +221,38 @@ impl Multirate {
             };
             self.xe[..MECH].copy_from_slice(&x[..MECH]);
             self.xe[MECH] = x[MOTOR_SPEED];
+            self.xe[IMPULSE] = 0.0;
             let xe = &mut self.xe;
-            let (mut ta, mut te_a) = (t, te0);
-            let mut te_mid = te0;
-            // T_e is smooth between switching instants: its midpoint value by linear
-            // interpolation within the electrical step that holds the midpoint.
+            let mut ta = t;
             let reached = self
                 .electrical
-                .advance_observed(&mut e, t, xe, t_end, |e, tb, xb| {
-                    let te_b = e.drive.motor.torque(&xb[..MECH]);
-                    if ta < t_mid && tb >= t_mid {
-                        te_mid = te_a + (te_b - te_a) * ((t_mid - ta) / (tb - ta));
-                    }
+                .advance_observed(&mut e, t, xe, t_end, |e, tb, _| {
                     if let (Some(f), Some(s)) = (filter.as_deref_mut(), e.stages) {
                         f.advance(tb - ta, s);
                     }
-                    (ta, te_a) = (tb, te_b);
+                    ta = tb;
                 });
             if !xe.iter().all(|v| v.is_finite()) || reached < t {
                 return t;
             }
             x[..MECH].copy_from_slice(&xe[..MECH]);
-            (te_mid, e.drive.motor.torque(&xe[..MECH]))
+            xe[IMPULSE] / dt
         };
 
-        // Stages 2-4 of the mechanics with the torques of the electrical trajectory.
+        // The four stages of the mechanics with the step-averaged torque: stage 1's motor
+        // acceleration again, stages 2-4.
         let train = &*train;
+        self.k1[MOTOR_SPEED] = train.motor_acceleration(x, te_mean);
         let m = MECH..n;
         let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
             rk4_stage(&mut tmp[m.clone()], &x[m.clone()], &k[m.clone()], c);
         };
         stage(&mut self.tmp, &self.k1, 0.5 * dt);
-        train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k2, None);
+        train.mech_rhs(t_mid, &self.tmp, te_mean, &mut self.k2, None);
         stage(&mut self.tmp, &self.k2, 0.5 * dt);
-        train.mech_rhs(t_mid, &self.tmp, te_mid, &mut self.k3, None);
+        train.mech_rhs(t_mid, &self.tmp, te_mean, &mut self.k3, None);
         stage(&mut self.tmp, &self.k3, dt);
-        train.mech_rhs(t_end, &self.tmp, te_end, &mut self.k4, None);
+        train.mech_rhs(t_end, &self.tmp, te_mean, &mut self.k4, None);
         let ks = [&self.k1, &self.k2, &self.k3, &self.k4].map(|k| &k[m.clone()]);
         rk4_update(&mut x[m], ks, dt);
         self.mechanical.steps += 1;

@@ -175,13 +175,24 @@ impl DriveTrain {
         let w = x[MOTOR_SPEED];
         let (t_ms, t_cl) = self.shaft_torques(x);
         dx[MOTOR_ANGLE] = w;
-        dx[MOTOR_SPEED] = (te - t_ms - self.motor_friction * w) / self.motor_inertia;
+        dx[MOTOR_SPEED] = self.rotor_acceleration(w, te, t_ms);
         let n = self.gear.state_len();
         self.gear_rhs(x, (t_ms, t_cl), &mut dx[GEAR..GEAR + n], out);
         let l = self.load_angle();
         let wl = x[l + 1];
         dx[l] = wl;
         dx[l + 1] = (t_cl + self.load.torque_at(t, wl)) / self.load_inertia;
+    }
+
+    /// The motor rotor's acceleration [rad/s^2] at the state `x` under the electrical torque
+    /// `te` [N m] (what [`DriveTrain::mech_rhs`] puts into the motor speed's derivative).
+    pub fn motor_acceleration(&self, x: &[f64], te: f64) -> f64 {
+        self.rotor_acceleration(x[MOTOR_SPEED], te, self.shaft_torques(x).0)
+    }
+
+    #[inline(always)]
+    fn rotor_acceleration(&self, w: f64, te: f64, t_ms: f64) -> f64 {
+        (te - t_ms - self.motor_friction * w) / self.motor_inertia
     }
 
     /// The recorded quantities at (t, x) except the gearbox's, which the caller has
