@@ -50,6 +50,15 @@ const MODES: usize = ORDER / 2;
 pub const INPUTS: usize = 8;
 /// The cut-off frequency (-3 dB) as a multiple of the output sample rate [-].
 pub const CUTOFF_PER_OUTPUT_RATE: f64 = 1.0;
+/// The inputs that pass the second section as well: the torque and v_ab.
+pub const STEEP_INPUTS: [usize; 2] = [5, 6];
+/// The second section's cut-off as a multiple of the first's [-].
+pub const STEEP_CUTOFF_RATIO: f64 = 3.0;
+/// Terms of phi3's series in the second section's constants, used for |p dt| <= 2.5
+/// ([`STEEP_SERIES_RADIUS`]: the default step's longest sub-step has 2.36): the first term
+/// left out weighs 2.5^16 / 19! = 2e-11.
+const STEEP_TERMS: usize = 16;
+const STEEP_SERIES_RADIUS: f64 = 2.5;
 
 /// Terms of the series of phi3 in the step's constants, used for |p dt| <= 1: the first
 /// term left out weighs 1/11! (2.5e-8) against phi3's 1/6, and an error there changes
@@ -159,6 +168,27 @@ pub struct Analog {
     poly: [[C; PHI_TERMS]; MODES],
     /// The same, real and imaginary parts, the two modes in the two lanes.
     poly_lanes: [(F64x2, F64x2); PHI_TERMS],
+    /// The second section of [`STEEP_INPUTS`]: its upper poles, its modal states per
+    /// steep input, their step constants and phi3's series in lanes.
+    steep: Steep,
+}
+
+/// The second section of the filter of the torque and v_ab: a Butterworth of order
+/// [`ORDER`] at [`STEEP_CUTOFF_RATIO`] times the first's cut-off, in series with it. The
+/// product has the poles of both; its partial fractions reuse the first section's modal
+/// states (the same poles, the same input) with residues of their own, and add one state
+/// per pole of the second.
+#[derive(Debug, Clone)]
+struct Steep {
+    p: [C; MODES],
+    /// Residues of the product at the first section's poles and at the second's.
+    r1: [C; MODES],
+    r2: [C; MODES],
+    re: [[f64; 2]; MODES],
+    im: [[f64; 2]; MODES],
+    coef: [[C; 3]; MODES],
+    rq: [C; MODES],
+    poly_lanes: [(F64x2, F64x2); STEEP_TERMS],
 }
 
 /// The constants of the step are formed with the two modes in the two lanes of a vector.
@@ -178,16 +208,7 @@ impl Analog {
         // Poles in the upper half-plane: the first half of the list (angles from
         // pi/2 + pi/2N to pi).
         let p: [C; MODES] = std::array::from_fn(|k| all[k]);
-        let poly = std::array::from_fn(|k| {
-            let mut c = [C::new(0.0, 0.0); PHI_TERMS];
-            let (mut pn, mut fact) = (C::new(1.0, 0.0), 6.0);
-            for (n, c) in c.iter_mut().enumerate() {
-                *c = pn.scale(1.0 / fact);
-                pn = pn.mul(p[k]);
-                fact *= (n + 4) as f64;
-            }
-            c
-        });
+        let poly = std::array::from_fn(|k| series_of_phi3(p[k]));
         let r = std::array::from_fn(|k| {
             let mut d = C::new(1.0, 0.0);
             for (j, q) in all.iter().enumerate() {
@@ -201,6 +222,35 @@ impl Analog {
             let (a, b): (&[C; PHI_TERMS], &[C; PHI_TERMS]) = (&poly[0], &poly[1]);
             (F64x2::new(a[n].re, b[n].re), F64x2::new(a[n].im, b[n].im))
         });
+        // The second section and the residues of the product of both.
+        let w2 = 2.0 * PI * fc * STEEP_CUTOFF_RATIO;
+        let all2 = poles(w2);
+        let p2: [C; MODES] = std::array::from_fn(|k| all2[k]);
+        let gain = wn * w2.powi(ORDER as i32);
+        let every: Vec<C> = all.iter().chain(all2.iter()).copied().collect();
+        let residue = |pk: C| {
+            let mut d = C::new(1.0, 0.0);
+            for q in &every {
+                if *q != pk {
+                    d = d.mul(pk.sub(*q));
+                }
+            }
+            C::new(gain, 0.0).div(d)
+        };
+        let steep_poly: [[C; STEEP_TERMS]; MODES] = std::array::from_fn(|k| series_of_phi3(p2[k]));
+        let steep = Steep {
+            p: p2,
+            r1: std::array::from_fn(|k| residue(p[k])),
+            r2: std::array::from_fn(|k| residue(p2[k])),
+            re: [[0.0; 2]; MODES],
+            im: [[0.0; 2]; MODES],
+            coef: [[C::new(0.0, 0.0); 3]; MODES],
+            rq: [C::new(0.0, 0.0); MODES],
+            poly_lanes: std::array::from_fn(|n| {
+                let (a, b) = (&steep_poly[0], &steep_poly[1]);
+                (F64x2::new(a[n].re, b[n].re), F64x2::new(a[n].im, b[n].im))
+            }),
+        };
         Self {
             fc,
             p,
@@ -212,6 +262,7 @@ impl Analog {
             rq: [C::new(0.0, 0.0); MODES],
             poly,
             poly_lanes,
+            steep,
         }
     }
 
@@ -233,6 +284,10 @@ impl Analog {
             for ((re, im), u) in self.re[k].iter_mut().zip(&mut self.im[k]).zip(u) {
                 (*re, *im) = (w.re * u, w.im * u);
             }
+            let w = C::new(-1.0, 0.0).div(self.steep.p[k]);
+            for (j, &i) in STEEP_INPUTS.iter().enumerate() {
+                (self.steep.re[k][j], self.steep.im[k][j]) = (w.re * u[i], w.im * u[i]);
+            }
         }
     }
 
@@ -243,6 +298,7 @@ impl Analog {
     pub fn advance(&mut self, dt: f64, stages: &Stages) {
         if dt != self.dt {
             self.coefficients(dt);
+            self.steep_coefficients(dt);
         }
         step_states(self, stages);
     }
@@ -278,11 +334,7 @@ impl Analog {
             let phi2 = q.mul(f).add(C::new(0.5, 0.0));
             (q.mul(phi2).add(one), phi2, f)
         } else {
-            let (sn, cs) = q.im.sin_cos();
-            let e = C::new(cs, sn).scale(q.re.exp());
-            let phi1 = e.sub(one).div(q);
-            let phi2 = phi1.sub(one).div(q);
-            (phi1, phi2, phi2.sub(C::new(0.5, 0.0)).div(q))
+            closed_form_phi(q)
         };
         (
             q.mul(phi1).add(one),
@@ -299,48 +351,37 @@ impl Analog {
     /// to the bit), with half the arithmetic instructions.
     #[inline]
     fn series_coefficients(&mut self, dt: f64, q: [C; MODES]) {
-        let q = (F64x2::new(q[0].re, q[1].re), F64x2::new(q[0].im, q[1].im));
-        let dtv = F64x2::splat(dt);
-        let c = &self.poly_lanes;
-        let mut f = c[PHI_TERMS - 1];
-        for n in (0..PHI_TERMS - 1).rev() {
-            f = (f.0 * dtv + c[n].0, f.1 * dtv + c[n].1);
+        (self.rq, self.coef) = lane_constants(&self.poly_lanes, dt, q);
+    }
+
+    /// The second section's constants: by the series in lanes for |p dt| <=
+    /// [`STEEP_SERIES_RADIUS`], else by the closed forms.
+    #[inline]
+    fn steep_coefficients(&mut self, dt: f64) {
+        let q: [C; MODES] = std::array::from_fn(|k| self.steep.p[k].scale(dt));
+        let r2 = STEEP_SERIES_RADIUS * STEEP_SERIES_RADIUS;
+        if q.iter().all(|q| q.re * q.re + q.im * q.im <= r2) {
+            (self.steep.rq, self.steep.coef) = lane_constants(&self.steep.poly_lanes, dt, q);
+            return;
         }
-        let (half, one, zero) = (F64x2::splat(0.5), F64x2::splat(1.0), F64x2::splat(0.0));
-        let (three, four, eight) = (F64x2::splat(3.0), F64x2::splat(4.0), F64x2::splat(8.0));
-        let m = mul_lanes(q, f);
-        let phi2 = (m.0 + half, m.1 + zero);
-        let m = mul_lanes(q, phi2);
-        let phi1 = (m.0 + one, m.1 + zero);
-        let phi3 = f;
-        let m = mul_lanes(q, phi1);
-        let rq = (m.0 + one, m.1 + zero);
-        let part = |g: &dyn Fn(F64x2, F64x2, F64x2) -> F64x2| {
-            (
-                g(phi1.0, phi2.0, phi3.0) * dtv,
-                g(phi1.1, phi2.1, phi3.1) * dtv,
-            )
-        };
-        let a0 = part(&|p1, p2, p3| p1 - p2 * three + p3 * four);
-        let a1 = part(&|_, p2, p3| p2 * four - p3 * eight);
-        let a2 = part(&|_, p2, p3| p3 * four - p2);
-        let lane = |v: (F64x2, F64x2), k: usize| {
-            if k == 0 {
-                C::new(v.0.lo(), v.1.lo())
-            } else {
-                C::new(v.0.hi(), v.1.hi())
-            }
-        };
-        for k in 0..MODES {
-            self.rq[k] = lane(rq, k);
-            self.coef[k] = [lane(a0, k), lane(a1, k), lane(a2, k)];
+        for (k, q) in q.into_iter().enumerate() {
+            (self.steep.rq[k], self.steep.coef[k]) = closed_form_constants(q, dt);
         }
     }
 
-    /// The filtered value of input `i`.
+    /// The filtered value of input `i` (of [`STEEP_INPUTS`]: through both sections).
     #[inline]
     pub fn output(&self, i: usize) -> f64 {
         let mut y = 0.0;
+        if let Some(j) = STEEP_INPUTS.iter().position(|&s| s == i) {
+            let st = &self.steep;
+            for k in 0..MODES {
+                let (r, q) = (st.r1[k], st.r2[k]);
+                y += 2.0 * (r.re * self.re[k][i] - r.im * self.im[k][i]);
+                y += 2.0 * (q.re * st.re[k][j] - q.im * st.im[k][j]);
+            }
+            return y;
+        }
         for k in 0..MODES {
             let r = self.r[k];
             y += 2.0 * (r.re * self.re[k][i] - r.im * self.im[k][i]);
@@ -359,6 +400,20 @@ impl Analog {
         o.f_supply = self.output(7);
     }
 
+    /// The complex frequency response of [`STEEP_INPUTS`]' filter (both sections) at `f`
+    /// [Hz] from its modal form.
+    pub fn steep_response(&self, f: f64) -> (f64, f64) {
+        let s = C::new(0.0, 2.0 * PI * f);
+        let st = &self.steep;
+        let mut h = C::new(0.0, 0.0);
+        for k in 0..MODES {
+            for (r, p) in [(st.r1[k], self.p[k]), (st.r2[k], st.p[k])] {
+                h = h.add(r.div(s.sub(p))).add(r.conj().div(s.sub(p.conj())));
+            }
+        }
+        (h.re, h.im)
+    }
+
     /// The filter's complex frequency response at `f` [Hz] from its modal form (what the
     /// tests check against the analytic magnitude).
     pub fn response(&self, f: f64) -> (f64, f64) {
@@ -371,6 +426,84 @@ impl Analog {
         }
         (h.re, h.im)
     }
+}
+
+/// phi3(p dt) = sum_n c[n] dt^n with c[n] = p^n / (n + 3)!, the first `N` terms.
+fn series_of_phi3<const N: usize>(p: C) -> [C; N] {
+    let mut c = [C::new(0.0, 0.0); N];
+    let (mut pn, mut fact) = (C::new(1.0, 0.0), 6.0);
+    for (n, c) in c.iter_mut().enumerate() {
+        *c = pn.scale(1.0 / fact);
+        pn = pn.mul(p);
+        fact *= (n + 4) as f64;
+    }
+    c
+}
+
+/// phi1, phi2, phi3 of q by their closed forms (for |q| past the series' radius).
+fn closed_form_phi(q: C) -> (C, C, C) {
+    let one = C::new(1.0, 0.0);
+    let (sn, cs) = q.im.sin_cos();
+    let e = C::new(cs, sn).scale(q.re.exp());
+    let phi1 = e.sub(one).div(q);
+    let phi2 = phi1.sub(one).div(q);
+    (phi1, phi2, phi2.sub(C::new(0.5, 0.0)).div(q))
+}
+
+/// e^q and the weights of the start, midpoint and end inputs from the closed forms.
+fn closed_form_constants(q: C, dt: f64) -> (C, [C; 3]) {
+    let one = C::new(1.0, 0.0);
+    let (phi1, phi2, phi3) = closed_form_phi(q);
+    (
+        q.mul(phi1).add(one),
+        [
+            phi1.sub(phi2.scale(3.0)).add(phi3.scale(4.0)).scale(dt),
+            phi2.scale(4.0).sub(phi3.scale(8.0)).scale(dt),
+            phi3.scale(4.0).sub(phi2).scale(dt),
+        ],
+    )
+}
+
+/// The step's constants of two modes at once, a mode per vector lane, phi3 by its series
+/// `c` (in lanes) in dt, q = p dt: e^q and the weights of the start, midpoint and end
+/// inputs, as [`Analog::mode_coefficients`] forms them.
+#[inline(always)]
+fn lane_constants(c: &[(F64x2, F64x2)], dt: f64, q: [C; MODES]) -> ([C; MODES], [[C; 3]; MODES]) {
+    let q = (F64x2::new(q[0].re, q[1].re), F64x2::new(q[0].im, q[1].im));
+    let dtv = F64x2::splat(dt);
+    let mut f = c[c.len() - 1];
+    for n in (0..c.len() - 1).rev() {
+        f = (f.0 * dtv + c[n].0, f.1 * dtv + c[n].1);
+    }
+    let (half, one, zero) = (F64x2::splat(0.5), F64x2::splat(1.0), F64x2::splat(0.0));
+    let (three, four, eight) = (F64x2::splat(3.0), F64x2::splat(4.0), F64x2::splat(8.0));
+    let m = mul_lanes(q, f);
+    let phi2 = (m.0 + half, m.1 + zero);
+    let m = mul_lanes(q, phi2);
+    let phi1 = (m.0 + one, m.1 + zero);
+    let phi3 = f;
+    let m = mul_lanes(q, phi1);
+    let rq = (m.0 + one, m.1 + zero);
+    let part = |g: &dyn Fn(F64x2, F64x2, F64x2) -> F64x2| {
+        (
+            g(phi1.0, phi2.0, phi3.0) * dtv,
+            g(phi1.1, phi2.1, phi3.1) * dtv,
+        )
+    };
+    let a0 = part(&|p1, p2, p3| p1 - p2 * three + p3 * four);
+    let a1 = part(&|_, p2, p3| p2 * four - p3 * eight);
+    let a2 = part(&|_, p2, p3| p3 * four - p2);
+    let lane = |v: (F64x2, F64x2), k: usize| {
+        if k == 0 {
+            C::new(v.0.lo(), v.1.lo())
+        } else {
+            C::new(v.0.hi(), v.1.hi())
+        }
+    };
+    (
+        std::array::from_fn(|k| lane(rq, k)),
+        std::array::from_fn(|k| [lane(a0, k), lane(a1, k), lane(a2, k)]),
+    )
 }
 
 /// The modal states' step with the constants of `a` and the stage inputs `u`: per input
@@ -395,6 +528,17 @@ fn step_states(a: &mut Analog, stages: &Stages) {
             let (zr, zi) = (re[i], im[i]);
             re[i] = e.re * zr - e.im * zi + c[0].re * u0[i] + c[1].re * um[i] + c[2].re * u1[i];
             im[i] = e.re * zi + e.im * zr + c[0].im * u0[i] + c[1].im * um[i] + c[2].im * u1[i];
+        }
+    }
+    let st = &mut a.steep;
+    for k in 0..MODES {
+        let (e, c) = (st.rq[k], st.coef[k]);
+        for (j, &i) in STEEP_INPUTS.iter().enumerate() {
+            let (zr, zi) = (st.re[k][j], st.im[k][j]);
+            st.re[k][j] =
+                e.re * zr - e.im * zi + c[0].re * u0[i] + c[1].re * um[i] + c[2].re * u1[i];
+            st.im[k][j] =
+                e.re * zi + e.im * zr + c[0].im * u0[i] + c[1].im * um[i] + c[2].im * u1[i];
         }
     }
 }

@@ -7,6 +7,7 @@
 //!
 //! | module | what |
 //! |---|---|
+//! | [`artefacts`] | folds of the PWM lines on the solver grid, no negative stiffness from the decimation |
 //! | [`common`] | the runs (cached: `OnceLock`, so each scenario is simulated once), channel windows and statistics, kinematics, spectral lines |
 //! | [`table3`] | Table 3: ring vibration and stator-current lines at four speeds, equal and unequal planet spacing |
 //! | [`start_stop`] | Sect. 5.1: the start-stop ramp |
@@ -22,6 +23,7 @@
 //! frequency grid (`epicycle_testkit::lines`), enough to locate a line to a few hundredths
 //! of a hertz in a 2 s record.
 
+mod artefacts;
 mod cm_on_faults;
 mod common;
 mod convergence;
