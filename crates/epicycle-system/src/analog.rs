@@ -15,7 +15,13 @@
 //! output sample rate (12.8 kHz at the rig's 12.8 kHz), unit gain at DC: 1 - 3.3e-4 at
 //! 0.4 f_out (the top of the decimator's pass band), -70.6 dB at 97.6 kHz (the lowest
 //! frequency that folds into the output band from the 102.4 kHz grid), a group delay of
-//! 32.5 us at low frequency. Its state is
+//! 32.5 us at low frequency. The torque and v_ab ([`STEEP_INPUTS`]) pass a second section
+//! in series, the same Butterworth at [`STEEP_CUTOFF_RATIO`] times the cut-off (38.4 kHz):
+//! -104.7 dB at 100 kHz, 1 - 3.3e-4 at 0.4 f_out, 43.3 us of group delay. Their PWM content
+//! at the grid's fold frequencies is 19 dB (torque) and 43 dB (v_ab) above the currents':
+//! v_ab's sidebands at 100 kHz +- f_e, -25.8 dB re its fundamental, left folds at -98.5 dB
+//! with the first section alone, -131.6 dB with both. The currents, the flux and the
+//! supply frequency keep the first section alone. Its state is
 //! integrated with the electrical states, on the same RK4 sub-steps, which end at every
 //! switching instant: the voltage steps meet the filter exactly where they meet the
 //! motor. The drive's signals ([`epicycle_drive::DriveChain::analog_inputs`]: the phase
@@ -54,11 +60,11 @@ pub const CUTOFF_PER_OUTPUT_RATE: f64 = 1.0;
 pub const STEEP_INPUTS: [usize; 2] = [5, 6];
 /// The second section's cut-off as a multiple of the first's [-].
 pub const STEEP_CUTOFF_RATIO: f64 = 3.0;
-/// Terms of phi3's series in the second section's constants, used for |p dt| <= 2.5
+/// Terms of phi3's series in the second section's constants, used for |p dt| <= 2.4
 /// ([`STEEP_SERIES_RADIUS`]: the default step's longest sub-step has 2.36): the first term
-/// left out weighs 2.5^16 / 19! = 2e-11.
-const STEEP_TERMS: usize = 16;
-const STEEP_SERIES_RADIUS: f64 = 2.5;
+/// left out weighs 2.4^12 / 15! = 2.8e-8 against phi3's 1/6, as the first section's 1/11!.
+const STEEP_TERMS: usize = 12;
+const STEEP_SERIES_RADIUS: f64 = 2.4;
 
 /// Terms of the series of phi3 in the step's constants, used for |p dt| <= 1: the first
 /// term left out weighs 1/11! (2.5e-8) against phi3's 1/6, and an error there changes
@@ -530,16 +536,22 @@ fn step_states(a: &mut Analog, stages: &Stages) {
             im[i] = e.re * zi + e.im * zr + c[0].im * u0[i] + c[1].im * um[i] + c[2].im * u1[i];
         }
     }
+    // The second section's states: the two steep inputs in the lanes of a vector (per
+    // lane the operations of the loop above, in its order).
     let st = &mut a.steep;
+    let [i0, i1] = STEEP_INPUTS;
+    let pair = |v: &[f64; INPUTS]| F64x2::new(v[i0], v[i1]);
+    let (u0, um, u1) = (pair(&u0), pair(&um), pair(&u1));
     for k in 0..MODES {
         let (e, c) = (st.rq[k], st.coef[k]);
-        for (j, &i) in STEEP_INPUTS.iter().enumerate() {
-            let (zr, zi) = (st.re[k][j], st.im[k][j]);
-            st.re[k][j] =
-                e.re * zr - e.im * zi + c[0].re * u0[i] + c[1].re * um[i] + c[2].re * u1[i];
-            st.im[k][j] =
-                e.re * zi + e.im * zr + c[0].im * u0[i] + c[1].im * um[i] + c[2].im * u1[i];
-        }
+        let sp = F64x2::splat;
+        let (zr, zi) = (F64x2::load(&st.re[k]), F64x2::load(&st.im[k]));
+        let re =
+            sp(e.re) * zr - sp(e.im) * zi + sp(c[0].re) * u0 + sp(c[1].re) * um + sp(c[2].re) * u1;
+        let im =
+            sp(e.re) * zi + sp(e.im) * zr + sp(c[0].im) * u0 + sp(c[1].im) * um + sp(c[2].im) * u1;
+        st.re[k] = [re.lo(), re.hi()];
+        st.im[k] = [im.lo(), im.hi()];
     }
 }
 
@@ -565,6 +577,29 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The torque's and v_ab's filter is the product of the two Butterworth sections:
+    /// its modal response against the analytic magnitude, unit gain at DC.
+    #[test]
+    fn the_steep_inputs_pass_both_sections() {
+        let fc = 12_800.0;
+        let a = Analog::new(fc);
+        for f in [
+            0.0, 40.0, 2000.0, 5120.0, 12_800.0, 38_400.0, 97_600.0, 100_000.0,
+        ] {
+            let (re, im) = a.steep_response(f);
+            let want =
+                butterworth_magnitude(f, fc) * butterworth_magnitude(f, STEEP_CUTOFF_RATIO * fc);
+            let got = (re * re + im * im).sqrt();
+            assert!(
+                (got / want - 1.0).abs() < 1e-9,
+                "{f} Hz: {got} against {want}"
+            );
+        }
+        let db = 20.0 * butterworth_magnitude(100_000.0, fc).log10()
+            + 20.0 * butterworth_magnitude(100_000.0, STEEP_CUTOFF_RATIO * fc).log10();
+        assert!((db + 104.7).abs() < 0.05, "{db}");
     }
 
     /// Whichever version of the states' step the CPU runs (AVX2 where it has it), the
