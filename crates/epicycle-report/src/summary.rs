@@ -114,6 +114,7 @@ pub struct Summary {
     pub reference_changing: bool,
     /// The whole supply periods the means and RMS values are taken over (`None`: over the
     /// last quarter as it is, the reference changing or the supply frequency unknown).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub periods: Option<u64>,
     /// The figures not read from their own channel, by field name, with what they were
     /// derived from (`"carrier_speed_rpm": "motor_speed_rpm through the gear ratio"`).

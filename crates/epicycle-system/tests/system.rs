@@ -1589,10 +1589,41 @@ mod sensors {
             .max_by(|a, b| a.1.total_cmp(&b.1))
             .unwrap();
         let want = Resonator::new(3_000.0, 0.05, h);
+        // Where the resonance is: the centre of its half-power band (interpolated on the
+        // 10 Hz grid), in the estimate and in the discrete resonator. The peak of |H1|
+        // itself is not it: the band is 300 Hz wide and flat to 2 % within 30 Hz of its
+        // top, where the estimate from six segments scatters by about as much.
+        let band_centre = |g: &dyn Fn(f64) -> f64| {
+            let grid: Vec<(f64, f64)> = (0..=400)
+                .map(|i| {
+                    let f = 1_000.0 + 10.0 * i as f64;
+                    (f, g(f))
+                })
+                .collect();
+            let top = grid.iter().fold(0.0f64, |m, p| m.max(p.1));
+            let half = top / 2f64.sqrt();
+            let cross =
+                |a: (f64, f64), b: (f64, f64)| a.0 + (b.0 - a.0) * (half - a.1) / (b.1 - a.1);
+            let up = grid.windows(2).find(|w| w[0].1 < half && w[1].1 >= half);
+            let down = grid
+                .windows(2)
+                .rev()
+                .find(|w| w[0].1 >= half && w[1].1 < half);
+            match (up, down) {
+                (Some(u), Some(d)) => 0.5 * (cross(u[0], u[1]) + cross(d[0], d[1])),
+                _ => f64::NAN,
+            }
+        };
+        let centre = band_centre(&|f| h1(x, y, fs, f, len));
+        let centre_want = band_centre(&|f| want.magnitude(f, h));
         eprintln!(
-            "mounted resonance: peak of |H1| at {peak} Hz, {height:.3} (configured 3000 Hz, 1/(2 zeta) = 10)"
+            "mounted resonance: peak of |H1| at {peak} Hz, {height:.3}; half-power centre {centre:.1} Hz against the discrete resonator's {centre_want:.1} Hz (configured 3000 Hz, 1/(2 zeta) = 10)"
         );
-        assert!((peak - 3_000.0).abs() <= 20.0, "{peak}");
+        assert!(
+            (centre - centre_want).abs() <= 20.0,
+            "{centre} {centre_want}"
+        );
+        assert!((peak - 3_000.0).abs() <= 50.0, "{peak}");
         assert!((height - 10.0).abs() < 0.5, "{height}");
         let mut worst = 0.0f64;
         for f in [500.0, 1_000.0, 2_000.0, 2_500.0, 3_500.0, 4_000.0, 5_000.0] {

@@ -13,9 +13,12 @@ use crate::common::*;
 /// Fold positions: 2400 Hz +- k f_e, odd k for the voltage (the carrier's even multiples
 /// carry odd sidebands), multiples of 6 for the torque.
 fn fold_positions(f_e: f64, ks: impl Iterator<Item = u32>) -> Vec<f64> {
-    ks.flat_map(|k| [2400.0 - k as f64 * f_e, 2400.0 + k as f64 * f_e])
+    let mut f: Vec<f64> = ks
+        .flat_map(|k| [2400.0 - k as f64 * f_e, 2400.0 + k as f64 * f_e])
         .filter(|f| *f > 0.0)
-        .collect()
+        .collect();
+    f.dedup();
+    f
 }
 
 /// The quarter-step run of `steady-1200`, the channels the test reads.
