@@ -18,7 +18,7 @@
 //! 32.5 us at low frequency. The torque and v_ab ([`STEEP_INPUTS`]) pass a second section
 //! in series, the same Butterworth at [`STEEP_CUTOFF_RATIO`] times the cut-off (38.4 kHz):
 //! -104.7 dB at 100 kHz, 1 - 3.3e-4 at 0.4 f_out, 43.3 us of group delay. Their PWM content
-//! at the grid's fold frequencies is 19 dB (torque) and 43 dB (v_ab) above the currents':
+//! at the grid's fold frequencies is 26 dB (torque) and 43 dB (v_ab) above the currents':
 //! v_ab's sidebands at 100 kHz +- f_e, -25.8 dB re its fundamental, left folds at -98.5 dB
 //! with the first section alone, -131.6 dB with both. The currents, the flux and the
 //! supply frequency keep the first section alone. Its state is
@@ -367,7 +367,8 @@ impl Analog {
         let q: [C; MODES] = std::array::from_fn(|k| self.steep.p[k].scale(dt));
         let r2 = STEEP_SERIES_RADIUS * STEEP_SERIES_RADIUS;
         if q.iter().all(|q| q.re * q.re + q.im * q.im <= r2) {
-            (self.steep.rq, self.steep.coef) = lane_constants(&self.steep.poly_lanes, dt, q);
+            let f = estrin_phi3(&self.steep.poly_lanes, dt);
+            (self.steep.rq, self.steep.coef) = constants_from_phi3(f, dt, q);
             return;
         }
         for (k, q) in q.into_iter().enumerate() {
@@ -475,12 +476,46 @@ fn closed_form_constants(q: C, dt: f64) -> (C, [C; 3]) {
 /// inputs, as [`Analog::mode_coefficients`] forms them.
 #[inline(always)]
 fn lane_constants(c: &[(F64x2, F64x2)], dt: f64, q: [C; MODES]) -> ([C; MODES], [[C; 3]; MODES]) {
-    let q = (F64x2::new(q[0].re, q[1].re), F64x2::new(q[0].im, q[1].im));
     let dtv = F64x2::splat(dt);
     let mut f = c[c.len() - 1];
     for n in (0..c.len() - 1).rev() {
         f = (f.0 * dtv + c[n].0, f.1 * dtv + c[n].1);
     }
+    constants_from_phi3(f, dt, q)
+}
+
+/// phi3 of the second section's series ([`STEEP_TERMS`] = 12 terms) in dt by Estrin's
+/// scheme: the pairs c_2k + c_2k+1 dt, then pairs of those in dt^2, then in dt^4 and dt^8.
+/// Four dependent multiply-adds instead of Horner's eleven (the sum is latency-bound: the
+/// constants are formed at every electrical sub-step); the same terms, rounded otherwise.
+#[inline(always)]
+fn estrin_phi3(c: &[(F64x2, F64x2); STEEP_TERMS], dt: f64) -> (F64x2, F64x2) {
+    let d1 = F64x2::splat(dt);
+    let d2 = d1 * d1;
+    let d4 = d2 * d2;
+    let d8 = d4 * d4;
+    let p: [(F64x2, F64x2); 6] = std::array::from_fn(|k| {
+        (
+            c[2 * k].0 + c[2 * k + 1].0 * d1,
+            c[2 * k].1 + c[2 * k + 1].1 * d1,
+        )
+    });
+    let q: [(F64x2, F64x2); 3] = std::array::from_fn(|j| {
+        (
+            p[2 * j].0 + p[2 * j + 1].0 * d2,
+            p[2 * j].1 + p[2 * j + 1].1 * d2,
+        )
+    });
+    let r0 = (q[0].0 + q[1].0 * d4, q[0].1 + q[1].1 * d4);
+    (r0.0 + q[2].0 * d8, r0.1 + q[2].1 * d8)
+}
+
+/// e^q and the weights of the start, midpoint and end inputs of two modes, a mode per lane,
+/// from phi3 `f` (lanes): phi2 = 1/2 + q phi3, phi1 = 1 + q phi2, e^q = 1 + q phi1.
+#[inline(always)]
+fn constants_from_phi3(f: (F64x2, F64x2), dt: f64, q: [C; MODES]) -> ([C; MODES], [[C; 3]; MODES]) {
+    let q = (F64x2::new(q[0].re, q[1].re), F64x2::new(q[0].im, q[1].im));
+    let dtv = F64x2::splat(dt);
     let (half, one, zero) = (F64x2::splat(0.5), F64x2::splat(1.0), F64x2::splat(0.0));
     let (three, four, eight) = (F64x2::splat(3.0), F64x2::splat(4.0), F64x2::splat(8.0));
     let m = mul_lanes(q, f);

@@ -385,7 +385,21 @@ fn emit_row(d: &Decimator, acc: &mut [f64]) {
     let hp = (d.positive_taps.len() - 1) / 2;
     for &c in &d.non_negative {
         let f = &fw(c)[h - hp..=h + hp];
-        acc[c] = d.positive_taps.iter().zip(f).map(|(w, v)| w * v).sum();
+        // Four partial sums: a single chain of additions waits on each one.
+        let mut part = [0.0f64; 4];
+        let (cw, cf) = (d.positive_taps.chunks_exact(4), f.chunks_exact(4));
+        let tail: f64 = cw
+            .remainder()
+            .iter()
+            .zip(cf.remainder())
+            .map(|(w, v)| w * v)
+            .sum();
+        for (w, v) in cw.zip(cf) {
+            for l in 0..4 {
+                part[l] += w[l] * v[l];
+            }
+        }
+        acc[c] = (part[0] + part[1]) + (part[2] + part[3]) + tail;
     }
 }
 
