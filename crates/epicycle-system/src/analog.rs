@@ -15,7 +15,13 @@
 //! output sample rate (12.8 kHz at the rig's 12.8 kHz), unit gain at DC: 1 - 3.3e-4 at
 //! 0.4 f_out (the top of the decimator's pass band), -70.6 dB at 97.6 kHz (the lowest
 //! frequency that folds into the output band from the 102.4 kHz grid), a group delay of
-//! 32.5 us at low frequency. Its state is
+//! 32.5 us at low frequency. The torque and v_ab ([`STEEP_INPUTS`]) pass a second section
+//! in series, the same Butterworth at [`STEEP_CUTOFF_RATIO`] times the cut-off (38.4 kHz):
+//! -104.7 dB at 100 kHz, 1 - 3.3e-4 at 0.4 f_out, 43.3 us of group delay. Their PWM content
+//! at the grid's fold frequencies is 26 dB (torque) and 43 dB (v_ab) above the currents':
+//! v_ab's sidebands at 100 kHz +- f_e, -25.8 dB re its fundamental, left folds at -98.5 dB
+//! with the first section alone, -131.6 dB with both. The currents, the flux and the
+//! supply frequency keep the first section alone. Its state is
 //! integrated with the electrical states, on the same RK4 sub-steps, which end at every
 //! switching instant: the voltage steps meet the filter exactly where they meet the
 //! motor. The drive's signals ([`epicycle_drive::DriveChain::analog_inputs`]: the phase
@@ -50,6 +56,15 @@ const MODES: usize = ORDER / 2;
 pub const INPUTS: usize = 8;
 /// The cut-off frequency (-3 dB) as a multiple of the output sample rate [-].
 pub const CUTOFF_PER_OUTPUT_RATE: f64 = 1.0;
+/// The inputs that pass the second section as well: the torque and v_ab.
+pub const STEEP_INPUTS: [usize; 2] = [5, 6];
+/// The second section's cut-off as a multiple of the first's [-].
+pub const STEEP_CUTOFF_RATIO: f64 = 3.0;
+/// Terms of phi3's series in the second section's constants, used for |p dt| <= 2.4
+/// ([`STEEP_SERIES_RADIUS`]: the default step's longest sub-step has 2.36): the first term
+/// left out weighs 2.4^12 / 15! = 2.8e-8 against phi3's 1/6, as the first section's 1/11!.
+const STEEP_TERMS: usize = 12;
+const STEEP_SERIES_RADIUS: f64 = 2.4;
 
 /// Terms of the series of phi3 in the step's constants, used for |p dt| <= 1: the first
 /// term left out weighs 1/11! (2.5e-8) against phi3's 1/6, and an error there changes
@@ -159,6 +174,27 @@ pub struct Analog {
     poly: [[C; PHI_TERMS]; MODES],
     /// The same, real and imaginary parts, the two modes in the two lanes.
     poly_lanes: [(F64x2, F64x2); PHI_TERMS],
+    /// The second section of [`STEEP_INPUTS`]: its upper poles, its modal states per
+    /// steep input, their step constants and phi3's series in lanes.
+    steep: Steep,
+}
+
+/// The second section of the filter of the torque and v_ab: a Butterworth of order
+/// [`ORDER`] at [`STEEP_CUTOFF_RATIO`] times the first's cut-off, in series with it. The
+/// product has the poles of both; its partial fractions reuse the first section's modal
+/// states (the same poles, the same input) with residues of their own, and add one state
+/// per pole of the second.
+#[derive(Debug, Clone)]
+struct Steep {
+    p: [C; MODES],
+    /// Residues of the product at the first section's poles and at the second's.
+    r1: [C; MODES],
+    r2: [C; MODES],
+    re: [[f64; 2]; MODES],
+    im: [[f64; 2]; MODES],
+    coef: [[C; 3]; MODES],
+    rq: [C; MODES],
+    poly_lanes: [(F64x2, F64x2); STEEP_TERMS],
 }
 
 /// The constants of the step are formed with the two modes in the two lanes of a vector.
@@ -178,16 +214,7 @@ impl Analog {
         // Poles in the upper half-plane: the first half of the list (angles from
         // pi/2 + pi/2N to pi).
         let p: [C; MODES] = std::array::from_fn(|k| all[k]);
-        let poly = std::array::from_fn(|k| {
-            let mut c = [C::new(0.0, 0.0); PHI_TERMS];
-            let (mut pn, mut fact) = (C::new(1.0, 0.0), 6.0);
-            for (n, c) in c.iter_mut().enumerate() {
-                *c = pn.scale(1.0 / fact);
-                pn = pn.mul(p[k]);
-                fact *= (n + 4) as f64;
-            }
-            c
-        });
+        let poly = std::array::from_fn(|k| series_of_phi3(p[k]));
         let r = std::array::from_fn(|k| {
             let mut d = C::new(1.0, 0.0);
             for (j, q) in all.iter().enumerate() {
@@ -201,6 +228,35 @@ impl Analog {
             let (a, b): (&[C; PHI_TERMS], &[C; PHI_TERMS]) = (&poly[0], &poly[1]);
             (F64x2::new(a[n].re, b[n].re), F64x2::new(a[n].im, b[n].im))
         });
+        // The second section and the residues of the product of both.
+        let w2 = 2.0 * PI * fc * STEEP_CUTOFF_RATIO;
+        let all2 = poles(w2);
+        let p2: [C; MODES] = std::array::from_fn(|k| all2[k]);
+        let gain = wn * w2.powi(ORDER as i32);
+        let every: Vec<C> = all.iter().chain(all2.iter()).copied().collect();
+        let residue = |pk: C| {
+            let mut d = C::new(1.0, 0.0);
+            for q in &every {
+                if *q != pk {
+                    d = d.mul(pk.sub(*q));
+                }
+            }
+            C::new(gain, 0.0).div(d)
+        };
+        let steep_poly: [[C; STEEP_TERMS]; MODES] = std::array::from_fn(|k| series_of_phi3(p2[k]));
+        let steep = Steep {
+            p: p2,
+            r1: std::array::from_fn(|k| residue(p[k])),
+            r2: std::array::from_fn(|k| residue(p2[k])),
+            re: [[0.0; 2]; MODES],
+            im: [[0.0; 2]; MODES],
+            coef: [[C::new(0.0, 0.0); 3]; MODES],
+            rq: [C::new(0.0, 0.0); MODES],
+            poly_lanes: std::array::from_fn(|n| {
+                let (a, b) = (&steep_poly[0], &steep_poly[1]);
+                (F64x2::new(a[n].re, b[n].re), F64x2::new(a[n].im, b[n].im))
+            }),
+        };
         Self {
             fc,
             p,
@@ -212,6 +268,7 @@ impl Analog {
             rq: [C::new(0.0, 0.0); MODES],
             poly,
             poly_lanes,
+            steep,
         }
     }
 
@@ -233,6 +290,10 @@ impl Analog {
             for ((re, im), u) in self.re[k].iter_mut().zip(&mut self.im[k]).zip(u) {
                 (*re, *im) = (w.re * u, w.im * u);
             }
+            let w = C::new(-1.0, 0.0).div(self.steep.p[k]);
+            for (j, &i) in STEEP_INPUTS.iter().enumerate() {
+                (self.steep.re[k][j], self.steep.im[k][j]) = (w.re * u[i], w.im * u[i]);
+            }
         }
     }
 
@@ -243,6 +304,7 @@ impl Analog {
     pub fn advance(&mut self, dt: f64, stages: &Stages) {
         if dt != self.dt {
             self.coefficients(dt);
+            self.steep_coefficients(dt);
         }
         step_states(self, stages);
     }
@@ -278,11 +340,7 @@ impl Analog {
             let phi2 = q.mul(f).add(C::new(0.5, 0.0));
             (q.mul(phi2).add(one), phi2, f)
         } else {
-            let (sn, cs) = q.im.sin_cos();
-            let e = C::new(cs, sn).scale(q.re.exp());
-            let phi1 = e.sub(one).div(q);
-            let phi2 = phi1.sub(one).div(q);
-            (phi1, phi2, phi2.sub(C::new(0.5, 0.0)).div(q))
+            closed_form_phi(q)
         };
         (
             q.mul(phi1).add(one),
@@ -299,48 +357,38 @@ impl Analog {
     /// to the bit), with half the arithmetic instructions.
     #[inline]
     fn series_coefficients(&mut self, dt: f64, q: [C; MODES]) {
-        let q = (F64x2::new(q[0].re, q[1].re), F64x2::new(q[0].im, q[1].im));
-        let dtv = F64x2::splat(dt);
-        let c = &self.poly_lanes;
-        let mut f = c[PHI_TERMS - 1];
-        for n in (0..PHI_TERMS - 1).rev() {
-            f = (f.0 * dtv + c[n].0, f.1 * dtv + c[n].1);
+        (self.rq, self.coef) = lane_constants(&self.poly_lanes, dt, q);
+    }
+
+    /// The second section's constants: by the series in lanes for |p dt| <=
+    /// [`STEEP_SERIES_RADIUS`], else by the closed forms.
+    #[inline]
+    fn steep_coefficients(&mut self, dt: f64) {
+        let q: [C; MODES] = std::array::from_fn(|k| self.steep.p[k].scale(dt));
+        let r2 = STEEP_SERIES_RADIUS * STEEP_SERIES_RADIUS;
+        if q.iter().all(|q| q.re * q.re + q.im * q.im <= r2) {
+            let f = estrin_phi3(&self.steep.poly_lanes, dt);
+            (self.steep.rq, self.steep.coef) = constants_from_phi3(f, dt, q);
+            return;
         }
-        let (half, one, zero) = (F64x2::splat(0.5), F64x2::splat(1.0), F64x2::splat(0.0));
-        let (three, four, eight) = (F64x2::splat(3.0), F64x2::splat(4.0), F64x2::splat(8.0));
-        let m = mul_lanes(q, f);
-        let phi2 = (m.0 + half, m.1 + zero);
-        let m = mul_lanes(q, phi2);
-        let phi1 = (m.0 + one, m.1 + zero);
-        let phi3 = f;
-        let m = mul_lanes(q, phi1);
-        let rq = (m.0 + one, m.1 + zero);
-        let part = |g: &dyn Fn(F64x2, F64x2, F64x2) -> F64x2| {
-            (
-                g(phi1.0, phi2.0, phi3.0) * dtv,
-                g(phi1.1, phi2.1, phi3.1) * dtv,
-            )
-        };
-        let a0 = part(&|p1, p2, p3| p1 - p2 * three + p3 * four);
-        let a1 = part(&|_, p2, p3| p2 * four - p3 * eight);
-        let a2 = part(&|_, p2, p3| p3 * four - p2);
-        let lane = |v: (F64x2, F64x2), k: usize| {
-            if k == 0 {
-                C::new(v.0.lo(), v.1.lo())
-            } else {
-                C::new(v.0.hi(), v.1.hi())
-            }
-        };
-        for k in 0..MODES {
-            self.rq[k] = lane(rq, k);
-            self.coef[k] = [lane(a0, k), lane(a1, k), lane(a2, k)];
+        for (k, q) in q.into_iter().enumerate() {
+            (self.steep.rq[k], self.steep.coef[k]) = closed_form_constants(q, dt);
         }
     }
 
-    /// The filtered value of input `i`.
+    /// The filtered value of input `i` (of [`STEEP_INPUTS`]: through both sections).
     #[inline]
     pub fn output(&self, i: usize) -> f64 {
         let mut y = 0.0;
+        if let Some(j) = STEEP_INPUTS.iter().position(|&s| s == i) {
+            let st = &self.steep;
+            for k in 0..MODES {
+                let (r, q) = (st.r1[k], st.r2[k]);
+                y += 2.0 * (r.re * self.re[k][i] - r.im * self.im[k][i]);
+                y += 2.0 * (q.re * st.re[k][j] - q.im * st.im[k][j]);
+            }
+            return y;
+        }
         for k in 0..MODES {
             let r = self.r[k];
             y += 2.0 * (r.re * self.re[k][i] - r.im * self.im[k][i]);
@@ -359,6 +407,20 @@ impl Analog {
         o.f_supply = self.output(7);
     }
 
+    /// The complex frequency response of [`STEEP_INPUTS`]' filter (both sections) at `f`
+    /// [Hz] from its modal form.
+    pub fn steep_response(&self, f: f64) -> (f64, f64) {
+        let s = C::new(0.0, 2.0 * PI * f);
+        let st = &self.steep;
+        let mut h = C::new(0.0, 0.0);
+        for k in 0..MODES {
+            for (r, p) in [(st.r1[k], self.p[k]), (st.r2[k], st.p[k])] {
+                h = h.add(r.div(s.sub(p))).add(r.conj().div(s.sub(p.conj())));
+            }
+        }
+        (h.re, h.im)
+    }
+
     /// The filter's complex frequency response at `f` [Hz] from its modal form (what the
     /// tests check against the analytic magnitude).
     pub fn response(&self, f: f64) -> (f64, f64) {
@@ -371,6 +433,118 @@ impl Analog {
         }
         (h.re, h.im)
     }
+}
+
+/// phi3(p dt) = sum_n c[n] dt^n with c[n] = p^n / (n + 3)!, the first `N` terms.
+fn series_of_phi3<const N: usize>(p: C) -> [C; N] {
+    let mut c = [C::new(0.0, 0.0); N];
+    let (mut pn, mut fact) = (C::new(1.0, 0.0), 6.0);
+    for (n, c) in c.iter_mut().enumerate() {
+        *c = pn.scale(1.0 / fact);
+        pn = pn.mul(p);
+        fact *= (n + 4) as f64;
+    }
+    c
+}
+
+/// phi1, phi2, phi3 of q by their closed forms (for |q| past the series' radius).
+fn closed_form_phi(q: C) -> (C, C, C) {
+    let one = C::new(1.0, 0.0);
+    let (sn, cs) = q.im.sin_cos();
+    let e = C::new(cs, sn).scale(q.re.exp());
+    let phi1 = e.sub(one).div(q);
+    let phi2 = phi1.sub(one).div(q);
+    (phi1, phi2, phi2.sub(C::new(0.5, 0.0)).div(q))
+}
+
+/// e^q and the weights of the start, midpoint and end inputs from the closed forms.
+fn closed_form_constants(q: C, dt: f64) -> (C, [C; 3]) {
+    let one = C::new(1.0, 0.0);
+    let (phi1, phi2, phi3) = closed_form_phi(q);
+    (
+        q.mul(phi1).add(one),
+        [
+            phi1.sub(phi2.scale(3.0)).add(phi3.scale(4.0)).scale(dt),
+            phi2.scale(4.0).sub(phi3.scale(8.0)).scale(dt),
+            phi3.scale(4.0).sub(phi2).scale(dt),
+        ],
+    )
+}
+
+/// The step's constants of two modes at once, a mode per vector lane, phi3 by its series
+/// `c` (in lanes) in dt, q = p dt: e^q and the weights of the start, midpoint and end
+/// inputs, as [`Analog::mode_coefficients`] forms them.
+#[inline(always)]
+fn lane_constants(c: &[(F64x2, F64x2)], dt: f64, q: [C; MODES]) -> ([C; MODES], [[C; 3]; MODES]) {
+    let dtv = F64x2::splat(dt);
+    let mut f = c[c.len() - 1];
+    for n in (0..c.len() - 1).rev() {
+        f = (f.0 * dtv + c[n].0, f.1 * dtv + c[n].1);
+    }
+    constants_from_phi3(f, dt, q)
+}
+
+/// phi3 of the second section's series ([`STEEP_TERMS`] = 12 terms) in dt by Estrin's
+/// scheme: the pairs c_2k + c_2k+1 dt, then pairs of those in dt^2, then in dt^4 and dt^8.
+/// Four dependent multiply-adds instead of Horner's eleven (the sum is latency-bound: the
+/// constants are formed at every electrical sub-step); the same terms, rounded otherwise.
+#[inline(always)]
+fn estrin_phi3(c: &[(F64x2, F64x2); STEEP_TERMS], dt: f64) -> (F64x2, F64x2) {
+    let d1 = F64x2::splat(dt);
+    let d2 = d1 * d1;
+    let d4 = d2 * d2;
+    let d8 = d4 * d4;
+    let p: [(F64x2, F64x2); 6] = std::array::from_fn(|k| {
+        (
+            c[2 * k].0 + c[2 * k + 1].0 * d1,
+            c[2 * k].1 + c[2 * k + 1].1 * d1,
+        )
+    });
+    let q: [(F64x2, F64x2); 3] = std::array::from_fn(|j| {
+        (
+            p[2 * j].0 + p[2 * j + 1].0 * d2,
+            p[2 * j].1 + p[2 * j + 1].1 * d2,
+        )
+    });
+    let r0 = (q[0].0 + q[1].0 * d4, q[0].1 + q[1].1 * d4);
+    (r0.0 + q[2].0 * d8, r0.1 + q[2].1 * d8)
+}
+
+/// e^q and the weights of the start, midpoint and end inputs of two modes, a mode per lane,
+/// from phi3 `f` (lanes): phi2 = 1/2 + q phi3, phi1 = 1 + q phi2, e^q = 1 + q phi1.
+#[inline(always)]
+fn constants_from_phi3(f: (F64x2, F64x2), dt: f64, q: [C; MODES]) -> ([C; MODES], [[C; 3]; MODES]) {
+    let q = (F64x2::new(q[0].re, q[1].re), F64x2::new(q[0].im, q[1].im));
+    let dtv = F64x2::splat(dt);
+    let (half, one, zero) = (F64x2::splat(0.5), F64x2::splat(1.0), F64x2::splat(0.0));
+    let (three, four, eight) = (F64x2::splat(3.0), F64x2::splat(4.0), F64x2::splat(8.0));
+    let m = mul_lanes(q, f);
+    let phi2 = (m.0 + half, m.1 + zero);
+    let m = mul_lanes(q, phi2);
+    let phi1 = (m.0 + one, m.1 + zero);
+    let phi3 = f;
+    let m = mul_lanes(q, phi1);
+    let rq = (m.0 + one, m.1 + zero);
+    let part = |g: &dyn Fn(F64x2, F64x2, F64x2) -> F64x2| {
+        (
+            g(phi1.0, phi2.0, phi3.0) * dtv,
+            g(phi1.1, phi2.1, phi3.1) * dtv,
+        )
+    };
+    let a0 = part(&|p1, p2, p3| p1 - p2 * three + p3 * four);
+    let a1 = part(&|_, p2, p3| p2 * four - p3 * eight);
+    let a2 = part(&|_, p2, p3| p3 * four - p2);
+    let lane = |v: (F64x2, F64x2), k: usize| {
+        if k == 0 {
+            C::new(v.0.lo(), v.1.lo())
+        } else {
+            C::new(v.0.hi(), v.1.hi())
+        }
+    };
+    (
+        std::array::from_fn(|k| lane(rq, k)),
+        std::array::from_fn(|k| [lane(a0, k), lane(a1, k), lane(a2, k)]),
+    )
 }
 
 /// The modal states' step with the constants of `a` and the stage inputs `u`: per input
@@ -397,6 +571,23 @@ fn step_states(a: &mut Analog, stages: &Stages) {
             im[i] = e.re * zi + e.im * zr + c[0].im * u0[i] + c[1].im * um[i] + c[2].im * u1[i];
         }
     }
+    // The second section's states: the two steep inputs in the lanes of a vector (per
+    // lane the operations of the loop above, in its order).
+    let st = &mut a.steep;
+    let [i0, i1] = STEEP_INPUTS;
+    let pair = |v: &[f64; INPUTS]| F64x2::new(v[i0], v[i1]);
+    let (u0, um, u1) = (pair(&u0), pair(&um), pair(&u1));
+    for k in 0..MODES {
+        let (e, c) = (st.rq[k], st.coef[k]);
+        let sp = F64x2::splat;
+        let (zr, zi) = (F64x2::load(&st.re[k]), F64x2::load(&st.im[k]));
+        let re =
+            sp(e.re) * zr - sp(e.im) * zi + sp(c[0].re) * u0 + sp(c[1].re) * um + sp(c[2].re) * u1;
+        let im =
+            sp(e.re) * zi + sp(e.im) * zr + sp(c[0].im) * u0 + sp(c[1].im) * um + sp(c[2].im) * u1;
+        st.re[k] = [re.lo(), re.hi()];
+        st.im[k] = [im.lo(), im.hi()];
+    }
 }
 
 #[cfg(test)]
@@ -421,6 +612,29 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The torque's and v_ab's filter is the product of the two Butterworth sections:
+    /// its modal response against the analytic magnitude, unit gain at DC.
+    #[test]
+    fn the_steep_inputs_pass_both_sections() {
+        let fc = 12_800.0;
+        let a = Analog::new(fc);
+        for f in [
+            0.0, 40.0, 2000.0, 5120.0, 12_800.0, 38_400.0, 97_600.0, 100_000.0,
+        ] {
+            let (re, im) = a.steep_response(f);
+            let want =
+                butterworth_magnitude(f, fc) * butterworth_magnitude(f, STEEP_CUTOFF_RATIO * fc);
+            let got = (re * re + im * im).sqrt();
+            assert!(
+                (got / want - 1.0).abs() < 1e-9,
+                "{f} Hz: {got} against {want}"
+            );
+        }
+        let db = 20.0 * butterworth_magnitude(100_000.0, fc).log10()
+            + 20.0 * butterworth_magnitude(100_000.0, STEEP_CUTOFF_RATIO * fc).log10();
+        assert!((db + 104.7).abs() < 0.05, "{db}");
     }
 
     /// Whichever version of the states' step the CPU runs (AVX2 where it has it), the
