@@ -1,10 +1,9 @@
 //! `epicycle.params()` and `epicycle.Config`: the parameter tree, read and overridden with
 //! the command line's rules (`epicycle_params::ConfigSource`).
 
-use crate::error::{config_error, system_error};
+use crate::error::front_error;
 use crate::text_or_path;
 use epicycle_params::{Config as LibConfig, ConfigSource};
-use epicycle_planetary::PlanetaryModel;
 use pyo3::exceptions::{PyKeyError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt};
@@ -45,15 +44,14 @@ impl Config {
     /// Parse `source` with `values` and run every check.
     pub(crate) fn build(source: ConfigSource, values: Vec<(String, f64)>) -> PyResult<Self> {
         let pairs: Vec<(&str, f64)> = values.iter().map(|(k, v)| (k.as_str(), *v)).collect();
-        let config = source.parse_with(&pairs).map_err(|e| config_error(&e))?;
-        // The same checks as every command: the gear set's geometry (coaxiality, assembly,
-        // interference) and the model built from it.
-        PlanetaryModel::from_config(&config)
-            .map_err(|e| system_error(epicycle_system::SystemError::Planetary(e), &source))?;
+        // The same checks as every command: the rules, the gear set's geometry
+        // (coaxiality, assembly, interference) and the model built from it.
+        let loaded = epicycle::Parameters::from_text(source.name(), source.text(), &pairs)
+            .map_err(|e| front_error(e, &source))?;
         Ok(Self {
-            source,
+            source: loaded.source,
             values,
-            config,
+            config: loaded.config,
         })
     }
 

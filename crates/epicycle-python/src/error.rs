@@ -5,8 +5,8 @@
 //! a terminal. `ConfigError` also carries `path` (the dotted key, when the error is about
 //! one) and `help` as attributes for programs that react to them.
 
+use epicycle::{RunnerError, SystemError};
 use epicycle_params::{ConfigError as LibConfigError, ConfigSource};
-use epicycle_system::SystemError;
 use miette::{Diagnostic, GraphicalReportHandler, GraphicalTheme};
 use pyo3::exceptions::{
     PyFileNotFoundError, PyIndexError, PyMemoryError, PyOSError, PyRuntimeError, PyValueError,
@@ -111,19 +111,25 @@ pub fn field_errors(errors: &[epicycle_params::FieldError]) -> PyErr {
     err
 }
 
+/// A message with its help under it, as the exceptions carry it.
+fn with_help(message: impl std::fmt::Display, help: Option<String>) -> String {
+    match help {
+        Some(h) => format!("{message}\n  help: {h}"),
+        None => message.to_string(),
+    }
+}
+
 /// The exception for a run's or a series' error. `source` locates the model crates' field
-/// errors in the parameter text the run was built from.
-pub fn system_error(e: SystemError, source: &ConfigSource) -> PyErr {
+/// errors in the parameter text the run was built from; every other error is its message
+/// with its own help.
+pub fn runner_error(e: RunnerError, source: &ConfigSource) -> PyErr {
+    use epicycle::RunnerError as R;
+    if let Some(f) = e.field() {
+        return config_error(&source.locate(&f));
+    }
+    let message = with_help(&e, e.help());
     match e {
-        SystemError::Planetary(p) => config_error(&source.locate(p.field())),
-        SystemError::Sensor(f) => config_error(&source.locate(&f)),
-        SystemError::Drive(d) => match d {
-            epicycle_drive::DriveError::Invalid { path, rule, help } => {
-                config_error(&source.locate(&epicycle_params::FieldError::new(path, rule, help)))
-            }
-            other => PyValueError::new_err(render(&other)),
-        },
-        SystemError::SeriesParameters { levels, error } => {
+        R::SeriesParameters { levels, error } => {
             let err = config_error(&error);
             Python::attach(|py| {
                 let message = format!(
@@ -141,23 +147,19 @@ pub fn system_error(e: SystemError, source: &ConfigSource) -> PyErr {
                 new
             })
         }
-        SystemError::Diverged {
-            time,
-            reason,
-            suggestion,
-        } => SimulationError::new_err(format!(
-            "the simulation diverged at t = {time:.6} s: {reason}\n  help: {suggestion}"
-        )),
-        e @ (SystemError::Output { .. }
-        | SystemError::OutputExists { .. }
-        | SystemError::OutputBusy { .. }
-        | SystemError::SeriesChanged { .. }) => OutputError::new_err(e.to_string()),
-        e @ SystemError::SeriesFailed { .. } => SimulationError::new_err(e.to_string()),
-        e @ (SystemError::DuplicateRun { .. } | SystemError::UnknownChannel { .. }) => {
-            ConfigError::new_err(e.to_string())
+        R::System(SystemError::Drive(d)) => PyValueError::new_err(render(&d)),
+        R::System(SystemError::Diverged { .. }) | R::SeriesFailed { .. } => {
+            SimulationError::new_err(message)
         }
-        SystemError::Step(ref error) | SystemError::SeriesFaults { ref error, .. } => {
-            let err = ConfigError::new_err(format!("{e}\n  help: {}", error.help));
+        R::Output { .. }
+        | R::OutputExists { .. }
+        | R::OutputBusy { .. }
+        | R::SeriesChanged { .. } => OutputError::new_err(message),
+        R::DuplicateRun { .. } | R::System(SystemError::UnknownChannel { .. }) => {
+            ConfigError::new_err(message)
+        }
+        R::System(SystemError::Step(ref error)) | R::SeriesFaults { ref error, .. } => {
+            let err = ConfigError::new_err(message);
             Python::attach(|py| {
                 let value = err.value(py);
                 let _ = value.setattr("path", error.path.clone());
@@ -165,11 +167,22 @@ pub fn system_error(e: SystemError, source: &ConfigSource) -> PyErr {
             });
             err
         }
-        e @ SystemError::NoSuchRun { .. } => PyIndexError::new_err(e.to_string()),
-        e @ (SystemError::TooLarge { .. }
-        | SystemError::Interrupted { .. }
-        | SystemError::SeriesInterrupted { .. }
-        | SystemError::BadShard { .. }) => PyValueError::new_err(e.to_string()),
+        R::NoSuchRun { .. } => PyIndexError::new_err(message),
+        _ => PyValueError::new_err(message),
+    }
+}
+
+/// The exception for the front door's error: a configuration error as `ConfigError`
+/// pointing into its text, fields set from Python as `ConfigError` naming the argument,
+/// a scenario that is neither built in nor a file as `ValueError` listing the built-in
+/// ones, a run's error as [`runner_error`].
+pub fn front_error(e: epicycle::Error, source: &ConfigSource) -> PyErr {
+    match e {
+        epicycle::Error::Config(c) => config_error(&c),
+        epicycle::Error::Fields(errors) => field_errors(&errors),
+        epicycle::Error::Runner(r) => runner_error(r, source),
+        epicycle::Error::Read { .. } => PyOSError::new_err(e.to_string()),
+        other => PyValueError::new_err(with_help(&other, other.help())),
     }
 }
 
@@ -204,7 +217,7 @@ pub fn study_error(e: epicycle_report::StudyError, source: &ConfigSource) -> PyE
         S::Read(io) => io_error(io),
         S::Diverged { .. } => SimulationError::new_err(e.to_string()),
         S::Stopped { .. } => PyValueError::new_err(e.to_string()),
-        S::Output(system) => system_error(system, source),
+        S::Output(e) => runner_error(e, source),
         S::Memory(_) => PyMemoryError::new_err(e.to_string()),
     }
 }

@@ -1,14 +1,14 @@
 //! `epicycle.simulate`, `epicycle.Run` and `epicycle.run_series`: one run in memory, or a
 //! series written to disk, through the library's series runner
-//! (`epicycle_system::series`) and run-directory writer (`epicycle_report`).
+//! (`epicycle_runner::series`) and run-directory writer (`epicycle_report`).
 
 use crate::config::{Config, to_python};
 use crate::control::interruptible;
-use crate::error::system_error;
+use crate::error::runner_error as system_error;
 use crate::scenario::Scenario;
 use epicycle_report::{Assessment, Format, RunDirWriter, assess, solver_record};
+use epicycle_runner::series::{self, CommitRun, PlannedRun, Series};
 use epicycle_system::Recording;
-use epicycle_system::series::{self, CommitRun, PlannedRun, Series};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
@@ -31,18 +31,11 @@ pub(crate) fn config_of(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
     }
 }
 
-/// The memory limit of the recordings [bytes]: `EPICYCLE_MAX_MEMORY`, else half of the
-/// machine's memory, as on the command line.
+/// The memory limit of the recordings [bytes], as on the command line
+/// ([`epicycle::memory::limit`]; the readers keep to it too).
 fn memory_limit(max_memory: Option<f64>) -> PyResult<f64> {
-    match max_memory {
-        Some(v) if v > 0.0 => Ok(v),
-        Some(v) => Err(PyValueError::new_err(format!(
-            "max_memory = {v}: give a positive number of bytes"
-        ))),
-        None => epicycle_io::limits::default_max_bytes()
-            .map(|b| b as f64)
-            .map_err(PyValueError::new_err),
-    }
+    epicycle::memory::limit(max_memory)
+        .map_err(|e| crate::error::front_error(e, &epicycle_params::ConfigSource::builtin()))
 }
 
 /// The formats named by `formats` (default: all three).

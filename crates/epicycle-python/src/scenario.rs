@@ -2,8 +2,9 @@
 //! reads it (`epicycle_system::Scenario`).
 
 use crate::config::to_python;
-use crate::error::{config_error, field_errors};
+use crate::error::{config_error, front_error};
 use crate::text_or_path;
+use epicycle_params::ConfigSource;
 use epicycle_system::Scenario as LibScenario;
 use epicycle_system::scenario::BUILT_IN;
 use pyo3::exceptions::PyValueError;
@@ -111,23 +112,14 @@ impl Scenario {
         if let Ok(s) = any.cast::<Scenario>() {
             return Ok(s.get().clone());
         }
-        if let Ok(name) = any.extract::<String>()
-            && BUILT_IN.iter().any(|(n, _)| *n == name)
-        {
-            return builtin(&name);
-        }
         let is_path = any.extract::<String>().is_ok_and(|s| !s.contains('\n'))
             || any.hasattr("__fspath__").unwrap_or(false);
         if is_path {
+            // A built-in name or a scenario file, as on the command line.
             let path: std::path::PathBuf = any.extract()?;
-            if !path.is_file() {
-                let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
-                return Err(PyValueError::new_err(format!(
-                    "`{}` is neither a built-in scenario nor a file: the built-in scenarios are {}",
-                    path.display(),
-                    names.join(", ")
-                )));
-            }
+            let scenario = epicycle::scenario::load(&path.to_string_lossy())
+                .map_err(|e| front_error(e, &ConfigSource::builtin()))?;
+            return Ok(Self { scenario });
         }
         let (name, text) = text_or_path(any, "<scenario>")?;
         Self::parse(&name, &text)
@@ -143,39 +135,16 @@ impl Scenario {
         record_from: Option<f64>,
         seed: Option<u64>,
     ) -> PyResult<Self> {
-        let mut s = self.clone();
-        if let Some(d) = duration {
-            s.scenario.duration_s = d;
-        }
-        if let Some(c) = channels {
-            s.scenario.output.channels = c;
-        }
-        if let Some(f) = record_from {
-            s.scenario.output.from_s = f;
-        }
-        if let Some(seed) = seed {
-            s.scenario.seed = seed;
-        }
-        let mut errors = s.scenario.check();
-        if !errors.is_empty() {
-            // Name the arguments of the call that set the fields.
-            let from = s.scenario.output.from_s;
-            for e in &mut errors {
-                let argument = match e.path.as_str() {
-                    "output.from_s" => format!(
-                        "the recording starts at `record_from` = {from} s (the scenario's own unless given): give record_from below duration"
-                    ),
-                    "duration_s" => "the argument is `duration`".to_string(),
-                    p if p.starts_with("output.channels") => {
-                        "the argument is `channels`".to_string()
-                    }
-                    _ => continue,
-                };
-                e.help = format!("{}; in Python: {argument}", e.help);
-            }
-            return Err(field_errors(&errors));
-        }
-        Ok(s)
+        let overrides = epicycle::Overrides {
+            duration_s: duration,
+            from_s: record_from,
+            channels,
+            seed,
+        };
+        let scenario = overrides
+            .apply(&self.scenario, epicycle::Shell::Python)
+            .map_err(|e| front_error(e, &ConfigSource::builtin()))?;
+        Ok(Self { scenario })
     }
 }
 

@@ -1,5 +1,5 @@
 //! The pieces of `epicycle.sweep` (a series on a process pool or a Dask cluster): the
-//! client's `SeriesWriter` over the library's manifest (`epicycle_system::series::Manifest`),
+//! client's `SeriesWriter` over the library's manifest (`epicycle_runner::series::Manifest`),
 //! and `run_point`, the task a worker process runs (`series::commit_point`). The task is
 //! described by plain values (the scenario as TOML, the parameter file's name and text and
 //! the values set on it, the point's index and the output), so that any process, on any
@@ -7,12 +7,13 @@
 
 use crate::config::Config;
 use crate::control::interruptible;
-use crate::error::system_error;
+use crate::error::runner_error as system_error;
 use crate::run::{config_of, formats_of};
 use crate::scenario::Scenario;
 use epicycle_params::ConfigSource;
 use epicycle_report::RunDirWriter;
-use epicycle_system::series::{self, Manifest, ManifestLine, Series};
+use epicycle_runner::RunnerError;
+use epicycle_runner::series::{self, Manifest, ManifestLine, Series};
 use epicycle_system::{Scenario as LibScenario, SystemError};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -130,7 +131,7 @@ impl SeriesWriter {
     fn task(&self, index: usize) -> PyResult<Task> {
         if index >= self.series.len() {
             return Err(system_error(
-                SystemError::NoSuchRun {
+                RunnerError::NoSuchRun {
                     index,
                     runs: self.series.len(),
                 },
@@ -236,11 +237,13 @@ pub fn run_point(
     let line = match result {
         Ok(entry) => ManifestLine::ok(&series, &entry),
         Err(
-            e @ (SystemError::Diverged { .. }
-            | SystemError::Planetary(_)
-            | SystemError::Sensor(_)
-            | SystemError::Step(_)
-            | SystemError::Drive(_)),
+            e @ RunnerError::System(
+                SystemError::Diverged { .. }
+                | SystemError::Planetary(_)
+                | SystemError::Sensor(_)
+                | SystemError::Step(_)
+                | SystemError::Drive(_),
+            ),
         ) => ManifestLine::failed(&series, index, &e.to_string()),
         Err(e) => return Err(system_error(e, &cfg.source)),
     }

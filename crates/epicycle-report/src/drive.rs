@@ -3,13 +3,13 @@
 //! like `epicycle simulate`'s (the same channel names and units where the quantity is the
 //! same, the same signal files and a `run.json`), readable by `epicycle analyze`.
 
-use crate::rundir::{Format, write_signal_dir};
 use crate::study::{Column, FigureFormat, StudyError, Table, positive};
 use epicycle_drive::harness::{Harness, Sample};
 use epicycle_drive::{Fault, SupplyKind};
 use epicycle_io::{Signal, SignalSet};
 use epicycle_params::Config;
-use epicycle_system::SystemError;
+use epicycle_runner::RunnerError;
+use epicycle_runner::rundir::{Format, write_signal_dir};
 use serde::Serialize;
 use std::f64::consts::PI;
 use std::path::Path;
@@ -563,7 +563,7 @@ impl DriveStudy {
     /// panels sharing the time axis, and a fourth with the torque axis zoomed on the
     /// averaging window (a start at the current limit does not flatten the running torque);
     /// the fault times are marked in each.
-    fn figure(&self, path: &Path) -> Result<(), SystemError> {
+    fn figure(&self, path: &Path) -> Result<(), RunnerError> {
         use epicycle_plot::{Figure, Panel, Series, Style};
         let t = self.column("time_s");
         let w_ref = self.column("speed_ref_rpm");
@@ -683,7 +683,7 @@ impl DriveStudy {
                 "",
             )
         };
-        epicycle_plot::panels(path, &fig, &panels).map_err(|e| SystemError::output(path, e))
+        epicycle_plot::panels(path, &fig, &panels).map_err(|e| RunnerError::output(path, e))
     }
 }
 

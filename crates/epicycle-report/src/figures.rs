@@ -18,14 +18,45 @@
 //! - `sensors` (runs with sensor channels): what each kind of sensor reads, with the
 //!   lines a sensor fixed on the ring hears and the fault lines marked (the function `sensors`).
 
-use crate::rundir::RunFiles;
 use crate::summary::mean;
 use epicycle_analysis as an;
 use epicycle_params::SensorKind;
 use epicycle_plot as plot;
 use epicycle_plot::{Chart, Mark, MarkKind, Series, Span, Style};
-use epicycle_system::{Channel, Recording, SystemError};
+use epicycle_runner::{Format, RunnerError};
+use epicycle_system::{Channel, Recording};
 use std::path::{Path, PathBuf};
+
+/// What to put in a run directory besides the signals.
+pub struct RunFiles<'a> {
+    /// `run.json` contents.
+    pub metadata: &'a serde_json::Value,
+    /// Signal formats.
+    pub formats: &'a [Format],
+    /// Steady run: spectra with the expected lines; otherwise spectrograms.
+    pub steady: bool,
+    /// Mesh frequency, carrier frequency and supply frequency for the spectrum markers and
+    /// the length of the waveform zooms [Hz] (NaN where the run does not know one).
+    pub lines: (f64, f64, f64),
+    /// The fault frequencies of the run's gear and bearing faults and their harmonics
+    /// (label, [Hz]), marked on the envelope spectrum; empty for a healthy gearbox (no
+    /// envelope figure).
+    pub fault_lines: &'a [(String, f64)],
+    /// Times of the run's events [s]: inverter faults and steps of the speed reference or
+    /// the load (the waveform zooms look at the first one in the record).
+    pub events_s: &'a [f64],
+    /// Number of planets N (`sensors.png` marks the multiples of N f_c, the carrier lines a
+    /// sensor fixed on the ring hears); 0: unknown (none marked).
+    pub planets: usize,
+    /// Gear ratio, sun speed over carrier speed [-] (the load torque referred to the motor
+    /// shaft in `torque.png`).
+    pub gear_ratio: f64,
+    /// Whether to draw the figures.
+    pub figures: bool,
+    /// Replace whatever is at the destination, not only an earlier epicycle result (see
+    /// `epicycle_runner::output`).
+    pub force: bool,
+}
 
 /// Blue of a measured trace, black of a reference, orange of a load.
 const TRACE: (u8, u8, u8) = (20, 70, 160);
@@ -40,14 +71,14 @@ pub fn run_figures(
     rec: &Recording,
     files: &RunFiles,
     written: &mut Vec<PathBuf>,
-) -> Result<Vec<(String, plot::Layout)>, SystemError> {
+) -> Result<Vec<(String, plot::Layout)>, RunnerError> {
     let mut layouts = Vec::new();
     if rec.len() < 4 {
         // Too short for any figure; the summary's warnings say so.
         return Ok(layouts);
     }
     for ext in ["png", "svg"] {
-        let mut put = |name: &str, r: Result<Option<plot::Layout>, SystemError>| {
+        let mut put = |name: &str, r: Result<Option<plot::Layout>, RunnerError>| {
             let p = dir.join(format!("{name}.{ext}"));
             match r {
                 Ok(Some(l)) => {
@@ -108,8 +139,8 @@ pub fn run_figures(
     Ok(layouts)
 }
 
-fn draw_err<E: std::fmt::Display>(p: &Path) -> impl Fn(E) -> SystemError + '_ {
-    move |e| SystemError::output(p, e)
+fn draw_err<E: std::fmt::Display>(p: &Path) -> impl Fn(E) -> RunnerError + '_ {
+    move |e| RunnerError::output(p, e)
 }
 
 /// The recorded times [s] (time since the start of the run).
@@ -136,7 +167,7 @@ fn sig(v: f64, sig: i32) -> String {
 
 /// The motor speed with its reference (the deviation from a constant reference when the
 /// speed stays within 1 % of it).
-fn speed(p: &Path, rec: &Recording) -> Result<Option<plot::Layout>, SystemError> {
+fn speed(p: &Path, rec: &Recording) -> Result<Option<plot::Layout>, RunnerError> {
     let Some(w) = rec.channel("motor_speed_rpm") else {
         return Ok(None);
     };
@@ -267,7 +298,7 @@ fn wave(
     rec: &Recording,
     files: &RunFiles,
     w: &Wave,
-) -> Result<Option<plot::Layout>, SystemError> {
+) -> Result<Option<plot::Layout>, RunnerError> {
     let Some(x) = rec.channel(w.channel) else {
         return Ok(None);
     };
@@ -417,7 +448,7 @@ struct Db {
     note: String,
 }
 
-fn db_spectrum(p: &Path, fs: f64, x: &[f64], fmax_hz: f64) -> Result<Db, SystemError> {
+fn db_spectrum(p: &Path, fs: f64, x: &[f64], fmax_hz: f64) -> Result<Db, RunnerError> {
     let spec = an::amplitude_spectrum(x, fs, an::Window::Hann).map_err(draw_err(p))?;
     let n = spec
         .index_of(fmax_hz.min(fs / 2.0))
@@ -615,7 +646,7 @@ fn current_spectrum(
     files: &RunFiles,
     title: &str,
     unit: &str,
-) -> Result<plot::Layout, SystemError> {
+) -> Result<plot::Layout, RunnerError> {
     let (fm, _, fe) = files.lines;
     let fmax = current_fmax(files, rec.sample_rate_hz);
     let d = db_spectrum(p, rec.sample_rate_hz, x, fmax)?;
@@ -645,7 +676,7 @@ fn envelope_db(
     fs: f64,
     x: &[f64],
     fault_lines: &[(String, f64)],
-) -> Result<(Db, f64, String), SystemError> {
+) -> Result<(Db, f64, String), RunnerError> {
     let centred = centred(x);
     let fmax = fault_lines.iter().map(|l| l.1).fold(0.0, f64::max) * 1.25;
     // Bands at least 2 fmax wide, so that the envelope keeps every marked line: level k
@@ -717,7 +748,7 @@ fn envelope_spectrum(
     rec: &Recording,
     x: &[f64],
     fault_lines: &[(String, f64)],
-) -> Result<plot::Layout, SystemError> {
+) -> Result<plot::Layout, RunnerError> {
     let (d, fmax, _) = envelope_db(p, rec.sample_rate_hz, x, fault_lines)?;
     let (c, _) = envelope_chart(&d, "m/s^2", fmax, fault_lines);
     let fig = plot::Figure {
@@ -738,7 +769,7 @@ fn vibration_spectrum(
     files: &RunFiles,
     title: &str,
     unit: &str,
-) -> Result<plot::Layout, SystemError> {
+) -> Result<plot::Layout, RunnerError> {
     let (fm, fc, _) = files.lines;
     let ok = fm.is_finite() && fm > 0.0;
     let fmax = if ok {
@@ -879,7 +910,7 @@ fn run_spectrogram(
     x: &[f64],
     title: &str,
     unit: &str,
-) -> Result<(), SystemError> {
+) -> Result<(), RunnerError> {
     let fs = rec.sample_rate_hz;
     let seg = 2048.min(x.len().next_power_of_two() / 2).max(64);
     let opt = an::StftOptions::with_overlap(an::Window::Hann, seg, 0.875).map_err(draw_err(p))?;
@@ -1112,7 +1143,7 @@ fn sensors(
     p: &Path,
     rec: &Recording,
     files: &RunFiles,
-) -> Result<Option<plot::Layout>, SystemError> {
+) -> Result<Option<plot::Layout>, RunnerError> {
     let traces = sensor_traces(rec);
     let mut kinds: Vec<SensorKind> = traces.iter().map(|t| t.kind).collect();
     kinds.sort();

@@ -2,8 +2,8 @@
 //!
 //! What a run leaves for people and scripts, kept out of the physics crates:
 //!
-//! - [`rundir`]: run directories (signals as CSV, NPZ and MAT, `run.json`, figures),
-//!   complete or absent;
+//! - [`write_run_dir`]: a run directory (the signal files and `run.json` of
+//!   `epicycle_runner::rundir`, with the figures), complete or absent;
 //! - [`summary`]: the steady-state summary of a run;
 //! - [`figures`]: the figures of a run directory and the figure helpers `epicycle analyze`
 //!   shares with it;
@@ -12,7 +12,7 @@
 //!   columns with units and a `write` of its files: [`stiffness`], [`modes`], [`drive`],
 //!   [`analyze`]; what they share (tables, errors) is in [`study`];
 //! - [`RunDirWriter`]: the [`CommitRun`] that `epicycle simulate` (and any other caller of
-//!   [`epicycle_system::series::run`]) uses to write each finished run.
+//!   [`epicycle_runner::series::run`]) uses to write each finished run.
 
 #![warn(missing_docs)]
 
@@ -21,21 +21,46 @@ pub mod drive;
 pub mod faults;
 pub mod figures;
 pub mod modes;
-pub mod rundir;
 pub mod stiffness;
 pub mod study;
 pub mod summary;
 
-pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
+pub use epicycle_runner::{Format, signal_set};
+pub use figures::RunFiles;
 pub use study::{Column, ErrorKind, FigureFormat, Study, StudyError, Table};
 pub use summary::{Fact, Missing, Summary, summarise, warnings};
 
 use epicycle_analysis as an;
 use epicycle_gear::PlanetarySet;
-use epicycle_system::series::{CommitRun, PlannedRun};
-use epicycle_system::{Recording, Scenario, SystemError};
+use epicycle_runner::{CommitRun, PlannedRun, RunnerError};
+use epicycle_system::{Recording, Scenario};
 use serde::Serialize;
 use std::path::Path;
+use std::path::PathBuf;
+
+/// Write a complete run directory at `dir`: the signal files and `run.json` of
+/// [`epicycle_runner::rundir::write_run_dir`] and, unless `files.figures` is false, the
+/// figures; returns the files. Replaces only what `epicycle_runner::output` allows unless
+/// `files.force`, and is complete or absent.
+pub fn write_run_dir(
+    dir: &Path,
+    rec: &Recording,
+    files: &RunFiles,
+) -> Result<Vec<PathBuf>, RunnerError> {
+    epicycle_runner::rundir::write_run_dir(
+        dir,
+        rec,
+        files.metadata,
+        files.formats,
+        files.force,
+        |tmp, written| {
+            if files.figures {
+                figures::run_figures(tmp, rec, files, written)?;
+            }
+            Ok(())
+        },
+    )
+}
 
 /// The report of one written run (also its entry in `series.json`).
 #[derive(Debug, Clone, Serialize)]
@@ -105,11 +130,11 @@ pub struct Assessment {
 
 /// Assess a finished run of a series (what [`RunDirWriter`] reports, and what the Python
 /// package's `Run.summary` shows without writing anything).
-pub fn assess(run: &PlannedRun, rec: &Recording) -> Result<Assessment, SystemError> {
+pub fn assess(run: &PlannedRun, rec: &Recording) -> Result<Assessment, RunnerError> {
     let cfg = &run.config;
     // The run has built this gear set from the same parameters, so it cannot fail here.
     let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).map_err(|e| {
-        SystemError::output(
+        RunnerError::output(
             std::path::Path::new(&run.name),
             format!("the gear set of the run: {e}"),
         )
@@ -231,7 +256,7 @@ impl CommitRun for RunDirWriter {
         rec: &Recording,
         wall_s: f64,
         dir: &Path,
-    ) -> Result<RunReport, SystemError> {
+    ) -> Result<RunReport, RunnerError> {
         let (cfg, sc) = (&run.config, &run.scenario);
         let Assessment {
             summary,
@@ -268,7 +293,7 @@ impl CommitRun for RunDirWriter {
                 "start_s": g.start_s,
                 "samples": g.len(),
                 "channels": g.channels,
-                "files": self.formats.iter().map(|f| rundir::group_file(&g.name, *f)).collect::<Vec<_>>(),
+                "files": self.formats.iter().map(|f| epicycle_runner::rundir::group_file(&g.name, *f)).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
             "acquisition": rec.acquisition,
             "summary": summary,

@@ -10,7 +10,7 @@
 //! summary and renders the errors.
 
 use epicycle_params::FieldError;
-use epicycle_system::SystemError;
+use epicycle_runner::RunnerError;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -152,7 +152,7 @@ pub enum StudyError {
     },
     /// A result file cannot be written.
     #[error(transparent)]
-    Output(#[from] SystemError),
+    Output(#[from] RunnerError),
     /// The estimated peak memory of the request is above the limit
     /// (`epicycle_io::limits`).
     #[error(transparent)]
@@ -178,7 +178,7 @@ impl StudyError {
         match self {
             StudyError::Argument { help, .. } => Some(help),
             StudyError::Config(e) => Some(&e.help),
-            StudyError::Output(SystemError::OutputExists { .. }) => {
+            StudyError::Output(RunnerError::OutputExists { .. }) => {
                 Some("choose another folder, or replace it with --force (Python: force=True)")
             }
             _ => None,
@@ -202,7 +202,7 @@ impl StudyError {
 
     /// A file that could not be written.
     pub(crate) fn output(path: &Path, message: impl std::fmt::Display) -> Self {
-        StudyError::Output(SystemError::output(path, message))
+        StudyError::Output(RunnerError::output(path, message))
     }
 }
 
@@ -259,10 +259,10 @@ pub(crate) fn check_config(cfg: &epicycle_params::Config) -> Result<(), StudyErr
 }
 
 /// Write the folder `dir` of the study `study` (its command's name), complete or absent,
-/// under the output policy of every command (`epicycle_system::output`): it replaces only
+/// under the output policy of every command (`epicycle_runner::output`): it replaces only
 /// an absent or empty folder or an earlier folder of the same study unless `force`.
 /// `fill` writes the files into the temporary folder it is given and returns their paths;
-/// the folder is marked by `epicycle_system::output::STUDY_MARKER`, which lists them. The
+/// the folder is marked by `epicycle_runner::output::STUDY_MARKER`, which lists them. The
 /// paths returned are those in `dir`.
 pub(crate) fn write_study_dir(
     dir: &Path,
@@ -270,7 +270,7 @@ pub(crate) fn write_study_dir(
     force: bool,
     fill: impl FnOnce(&Path) -> Result<Vec<PathBuf>, StudyError>,
 ) -> Result<Vec<String>, StudyError> {
-    use epicycle_system::output;
+    use epicycle_runner::output;
     let _lock = output::lock(dir)?;
     output::write_dir(dir, output::OutputKind::Study(study), force, |tmp| {
         let names: Vec<String> = fill(tmp)?

@@ -2,7 +2,7 @@
 
 use epicycle_params::Config;
 use epicycle_report::{Format, RunFiles, write_run_dir};
-use epicycle_system::{Channel, Recording, Scenario, SystemError, simulate};
+use epicycle_system::{Channel, Recording, Scenario, simulate};
 
 fn short(name: &str, duration: f64) -> Scenario {
     let mut s = Scenario::built_in(name).unwrap().unwrap();
@@ -83,7 +83,10 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
     let formats = [Format::Npz, Format::Mat, Format::Csv];
     let dir = tmp.join("run");
     let e = write_run_dir(&dir, &bad, &files(&meta, &formats)).unwrap_err();
-    assert!(matches!(e, SystemError::Output { .. }), "{e}");
+    assert!(
+        matches!(e, epicycle_runner::RunnerError::Output { .. }),
+        "{e}"
+    );
     assert!(!dir.exists(), "a half-written run directory was left");
     assert_eq!(
         std::fs::read_dir(tmp).unwrap().count(),
@@ -101,7 +104,7 @@ fn a_failed_write_leaves_no_directory_and_keeps_the_old_one() {
 fn a_series_written_by_the_run_directory_writer() {
     use epicycle_params::ConfigSource;
     use epicycle_report::RunDirWriter;
-    use epicycle_system::series::{self, NoProgress, Series};
+    use epicycle_runner::series::{self, NoProgress, Series};
     let text = "name = \"pair\"\nduration_s = 0.05\n[speed]\npoints = [[0.0, 600.0]]\n[series]\nload_n_m = [6.0, 12.0]\n";
     let scenario = Scenario::parse(text, "pair.toml").unwrap();
     let source = ConfigSource::builtin();

@@ -290,6 +290,19 @@ pub(crate) fn unknown_channel(index: usize, name: String, cfg: &Config) -> Syste
     }
 }
 
+/// Refuse what a run of `scenario` on `config` could not record: a sensor named as a
+/// model channel (`SystemError::Sensor`), a listed channel that is neither a channel nor
+/// a sensor (`SystemError::UnknownChannel`, the first of them).
+pub fn check_channels(scenario: &Scenario, config: &Config) -> Result<(), SystemError> {
+    if let Some(e) = sensor_name_clash(config) {
+        return Err(SystemError::Sensor(e));
+    }
+    if let Some((index, name)) = unknown_channels(scenario, config).into_iter().next() {
+        return Err(unknown_channel(index, name, config));
+    }
+    Ok(())
+}
+
 /// The names of `cfg`'s sensors, for messages ("none" without).
 pub fn sensor_list(cfg: &Config) -> String {
     if cfg.sensors.is_empty() {

@@ -1173,7 +1173,7 @@ mod tests {
                 format!("[[sensors]]\nname = \"{name}\"\nkind = \"current\"\nphase = \"a\"\n");
             let source = ConfigSource::new("p.toml", &params);
             let config = source.parse().unwrap();
-            let e = crate::series::Series::new(&s, &source, &config).unwrap_err();
+            let e = crate::check_channels(&s, &config).unwrap_err();
             assert!(
                 matches!(&e, crate::SystemError::Sensor(f) if f.path == "sensors.0.name"),
                 "{name}: {e:?}"
@@ -1215,34 +1215,5 @@ bearing_faults = [[], [{ kind = "outer-race", width_mm = 1.0, depth_mm = 0.05 }]
             Some("series.gear_faults.1.0.length_mm"),
             "{e:?}"
         );
-        // Which teeth there are is the parameter file's: the series checks each set
-        // against its gearbox, before the first run, and names the set in the scenario.
-        let series = |text: &str, params: &str| {
-            let s = Scenario::parse(text, "gf.toml").unwrap();
-            let source = ConfigSource::new("p.toml", params);
-            let config = source.parse().unwrap();
-            crate::series::Series::new(&s, &source, &config).err()
-        };
-        let path = |e: Option<crate::SystemError>| match e {
-            Some(crate::SystemError::SeriesFaults { error, .. }) => error.path,
-            other => format!("{other:?}"),
-        };
-        let teeth = Config::default().gear.planet.teeth;
-        let beyond = text.replace("tooth = 3", &format!("tooth = {teeth}"));
-        assert_eq!(path(series(&beyond, "")), "series.gear_faults.2.0.tooth");
-        let through = text.replace("length_mm = 1.0", "length_mm = 12.0");
-        assert_eq!(
-            path(series(&through, "")),
-            "series.gear_faults.1.0.length_mm"
-        );
-        let all_sun: Vec<String> = (0..Config::default().gear.sun.teeth)
-            .map(|t| format!("{{ kind = \"missing\", gear = \"sun\", tooth = {t} }}"))
-            .collect();
-        let unloadable = text.replace(
-            r#"[{ kind = "missing", gear = "planet", planet = 2, tooth = 3 }]"#,
-            &format!("[{}]", all_sun.join(", ")),
-        );
-        assert_eq!(path(series(&unloadable, "")), "series.gear_faults.2");
-        assert!(series(text, "").is_none());
     }
 }

@@ -42,7 +42,7 @@ pub fn run(a: Args) -> miette::Result<()> {
     let loaded = super::load(a.config.as_deref())?;
     let cfg = &loaded.config;
     let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets)
-        .map_err(|e| loaded.field_error(e.field()))?;
+        .map_err(|e| miette::Report::new(loaded.locate(e.field())))?;
     let bearing = HertzBearing::from_params(&cfg.sun_bearing);
     let listing = Listing {
         kinds: &FAULT_KINDS,

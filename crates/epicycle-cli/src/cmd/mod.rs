@@ -30,41 +30,52 @@ pub mod scenarios;
 pub mod simulate;
 pub mod stiffness;
 
-use epicycle_params::{Config, ConfigSource, FieldError};
 use std::path::Path;
 
-/// Parameters and the text they came from.
-pub struct Loaded {
-    /// The parameters (defaults overlaid with the user's file).
-    pub config: Config,
-    /// The user's file, or the built-in defaults.
-    pub source: ConfigSource,
+/// Parameters and the text they came from (the library's [`epicycle::Parameters`]).
+pub type Loaded = epicycle::Parameters;
+
+/// Load the parameters: the built-in defaults, overlaid with a user file when given, and
+/// checked with the gear set built from them.
+pub fn load(path: Option<&Path>) -> miette::Result<Loaded> {
+    epicycle::Parameters::load(path).map_err(|e| front_error(e, None))
 }
 
-impl Loaded {
-    /// A model crate's complaint about a field, pointed at the field in the file.
-    pub fn field_error(&self, e: &FieldError) -> miette::Report {
-        miette::Report::new(self.source.locate(e))
+/// A diagnostic of the front door's error: a configuration error points into its text, a
+/// run's field error into the parameters `loaded` (when known); every other error is its
+/// message and its help.
+pub fn front_error(e: epicycle::Error, loaded: Option<&Loaded>) -> miette::Report {
+    match e {
+        epicycle::Error::Config(c) => miette::Report::new(c),
+        epicycle::Error::Runner(r) => match loaded {
+            Some(l) => runner_error(r, l),
+            None => with_help(&r, r.help()),
+        },
+        other => with_help(&other, other.help()),
     }
 }
 
-/// Load the parameters: the built-in defaults, overlaid with a user file when given.
-pub fn load(path: Option<&Path>) -> miette::Result<Loaded> {
-    match path {
-        None => Ok(Loaded {
-            config: Config::default(),
-            source: ConfigSource::builtin(),
-        }),
-        Some(p) => {
-            let text =
-                std::fs::read_to_string(p).map_err(|e| epicycle_params::ConfigError::Io {
-                    path: p.display().to_string(),
-                    source: e,
-                })?;
-            let source = ConfigSource::new(&p.display().to_string(), &text);
-            let config = source.parse()?;
-            Ok(Loaded { config, source })
-        }
+/// A diagnostic of a run's or a series' error: a parameter's field error points into the
+/// parameter file, a series' parameter set keeps its own diagnostic under the levels.
+pub fn runner_error(e: epicycle::RunnerError, loaded: &Loaded) -> miette::Report {
+    use epicycle::RunnerError as R;
+    if let Some(f) = e.field() {
+        return miette::Report::new(loaded.locate(&f));
+    }
+    match e {
+        R::SeriesParameters { levels, error } => miette::Report::new(*error).wrap_err(format!(
+            "the series' parameters {levels} do not make a valid parameter set"
+        )),
+        R::System(epicycle::SystemError::Drive(d)) => miette::Report::new(d),
+        other => with_help(&other, other.help()),
+    }
+}
+
+/// A message with its help under it.
+fn with_help(e: &dyn std::fmt::Display, help: Option<String>) -> miette::Report {
+    match help {
+        Some(h) => miette::miette!(help = h, "{e}"),
+        None => miette::miette!("{e}"),
     }
 }
 
@@ -78,7 +89,7 @@ pub fn study_error(
 ) -> miette::Report {
     use epicycle_report::StudyError as E;
     match e {
-        E::Config(fe) => loaded.field_error(&fe),
+        E::Config(fe) => miette::Report::new(loaded.locate(&fe)),
         E::Argument {
             name,
             value,
@@ -131,21 +142,10 @@ pub fn emit<T: serde::Serialize>(
 
 /// A size in bytes for `--max-memory` (`4G`, `512M`, bytes).
 pub fn parse_size(s: &str) -> Result<f64, String> {
-    epicycle_io::limits::parse_size(s).map(|b| b as f64)
+    epicycle::memory::parse_size(s)
 }
 
-/// The memory limit [bytes]: the option, else `EPICYCLE_MAX_MEMORY`, else half of the
-/// machine's memory (no limit where that is unknown); the readers keep to it too.
+/// The memory limit [bytes] of [`epicycle::memory::limit`]; the readers keep to it too.
 pub fn max_memory(option: Option<f64>) -> miette::Result<f64> {
-    let bytes = match option {
-        Some(v) => v,
-        None => epicycle_io::limits::default_max_bytes().map_err(|e| {
-            miette::miette!(
-                help = "set EPICYCLE_MAX_MEMORY to e.g. 8G, or unset it",
-                "{e}"
-            )
-        })? as f64,
-    };
-    epicycle_io::limits::set_max_bytes(bytes.min(u64::MAX as f64) as u64);
-    Ok(bytes)
+    epicycle::memory::limit(option).map_err(|e| front_error(e, None))
 }

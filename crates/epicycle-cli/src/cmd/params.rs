@@ -20,7 +20,7 @@ pub fn run(a: Args) -> miette::Result<()> {
     // The same checks as `stiffness`, `modes` and `simulate`: the gear set's geometry
     // (coaxiality, assembly, interference) and the model built from it.
     epicycle_planetary::PlanetaryModel::from_config(&loaded.config)
-        .map_err(|e| loaded.field_error(e.field()))?;
+        .map_err(|e| miette::Report::new(loaded.locate(e.field())))?;
     let cfg = loaded.config;
     if a.json {
         outln!(

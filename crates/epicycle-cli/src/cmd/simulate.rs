@@ -1,11 +1,10 @@
 //! `epicycle simulate`: run a scenario on the coupled drive chain and write a run directory.
 
 use epicycle_report::{Fact, Format, RunDirWriter, RunReport};
-use epicycle_system::scenario::{BUILT_IN, SeriesPoint};
-use epicycle_system::series::{self, PlannedRun, RunEntry, Series};
-use epicycle_system::{Scenario, SystemError};
+use epicycle_runner::series::{self, PlannedRun, RunEntry, Series};
+use epicycle_system::SeriesPoint;
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -73,99 +72,19 @@ struct Written<'a> {
     files: Vec<String>,
 }
 
-fn resolve(name: &str) -> miette::Result<Scenario> {
-    if let Some(s) = Scenario::built_in(name) {
-        return Ok(s?);
-    }
-    let path = Path::new(name);
-    if path.exists() {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| miette::miette!("cannot read `{name}`: {e}"))?;
-        return Ok(Scenario::parse(&text, name)?);
-    }
-    let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
-    Err(miette::miette!(
-        help = format!(
-            "built-in scenarios: {}; or give the path of a scenario file",
-            names.join(", ")
-        ),
-        "`{name}` is neither a built-in scenario nor a file"
-    ))
-}
-
-fn render(e: SystemError, loaded: &super::Loaded) -> miette::Report {
-    match e {
-        SystemError::Planetary(p) => loaded.field_error(p.field()),
-        SystemError::Sensor(f) => loaded.field_error(&f),
-        SystemError::Step(f) => miette::miette!(help = f.help, "`{}`: {}", f.path, f.rule),
-        SystemError::Diverged {
-            time,
-            reason,
-            suggestion,
-        } => {
-            miette::miette!(
-                help = suggestion,
-                "the simulation diverged at t = {time:.6} s: {reason}"
-            )
-        }
-        SystemError::Drive(d) => miette::Report::new(d),
-        e @ SystemError::UnknownChannel { .. } => miette::miette!(
-            help = "list a channel of `epicycle scenarios --channels --config FILE`, or define the sensor in [[sensors]]",
-            "{e}"
-        ),
-        SystemError::SeriesParameters { levels, error } => miette::Report::new(*error).wrap_err(
-            format!("the series' parameters {levels} do not make a valid parameter set"),
-        ),
-        SystemError::SeriesFaults { levels, error } => miette::miette!(
-            help = error.help,
-            "the series' fault set at {levels} does not fit the parameter file's gearbox: `{}`: {}",
-            error.path,
-            error.rule
-        ),
-        SystemError::Interrupted { time } => {
-            miette::miette!("interrupted at t = {time:.3} s: no run directory was written")
-        }
-        SystemError::SeriesInterrupted { done, runs } => miette::miette!(
-            help = "run the same command again to resume: only the missing runs are run",
-            "interrupted with {done} of {runs} runs done: the finished runs are kept"
-        ),
-        SystemError::SeriesFailed { failed, runs } => {
-            let list: Vec<String> = failed.iter().map(|(n, e)| format!("  {n}: {e}")).collect();
-            miette::miette!(
-                help = "the other runs are kept, and index.csv lists every run's status; the same command runs the failed ones again",
-                "{} of {runs} runs failed:\n{}",
-                failed.len(),
-                list.join("\n")
-            )
-        }
-        SystemError::SeriesChanged { path, what } => miette::miette!(
-            help =
-                "--restart removes what it holds and starts the series over; or give another --out",
-            "`{path}` holds {what}: nothing was run"
-        ),
-        other => miette::miette!("{other}"),
-    }
-}
-
 /// Run and write.
 pub fn run(a: Args) -> miette::Result<()> {
-    let mut scenario = resolve(&a.scenario)?;
-    if let Some(d) = a.duration {
-        scenario.duration_s = d;
-    }
-    if let Some(f) = a.from {
-        scenario.output.from_s = f;
-    }
-    if a.duration.is_some() || a.from.is_some() {
-        if let Some(e) = scenario.check().into_iter().next() {
-            let help = if e.path == "output.from_s" {
-                format!("{}; on the command line: --from S", e.help)
-            } else {
-                e.help.clone()
-            };
-            return Err(miette::miette!(help = help, "`{}`: {}", e.path, e.rule));
-        }
-    }
+    let front = |e| super::front_error(e, None);
+    let overrides = epicycle::Overrides {
+        duration_s: a.duration,
+        from_s: a.from,
+        ..Default::default()
+    };
+    let scenario = overrides.apply(
+        &epicycle::scenario::load(&a.scenario).map_err(front)?,
+        epicycle::Shell::Cli,
+    );
+    let scenario = scenario.map_err(front)?;
     let mut formats = Vec::new();
     for f in a.format.split(',').filter(|s| !s.trim().is_empty()) {
         formats.push(Format::parse(f).ok_or_else(|| {
@@ -207,8 +126,8 @@ pub fn run(a: Args) -> miette::Result<()> {
         .map(series::Shard::parse)
         .transpose()
         .map_err(|e| miette::miette!("{e}"))?;
-    let series =
-        Series::new(&scenario, &loaded.source, &loaded.config).map_err(|e| render(e, &loaded))?;
+    let series = Series::new(&scenario, &loaded.source, &loaded.config)
+        .map_err(|e| super::runner_error(e, &loaded))?;
     if shard.is_some() && !series.is_series() {
         return Err(miette::miette!(
             help = "--shard splits the points of a scenario with [series]",
@@ -236,7 +155,7 @@ pub fn run(a: Args) -> miette::Result<()> {
     };
     let result = series::run(&series, &out, &writer, &options, &bars);
     bars.clear();
-    let report = result.map_err(|e| render(e, &loaded))?;
+    let report = result.map_err(|e| super::runner_error(e, &loaded))?;
     let written: Vec<Written> = report
         .runs
         .iter()

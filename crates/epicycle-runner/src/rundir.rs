@@ -1,13 +1,14 @@
 //! Run directories: the recorded signals as CSV, NumPy `.npz` and MATLAB `.mat`, the
-//! metadata `run.json`, and the figures. A directory is written under a temporary name
+//! metadata `run.json`, and what the caller adds (the figures of `epicycle-report`). A directory is written under a temporary name
 //! beside its destination and renamed into place only when complete, so a run directory is
 //! complete or absent. The signal files depend only on the inputs (no time stamps), so the
 //! same inputs give byte-identical files.
 
+use crate::{RunnerError, output};
 use epicycle_io::{Signal, SignalSet};
 use epicycle_system::Channel;
+use epicycle_system::Recording;
 use epicycle_system::acquisition::Group;
-use epicycle_system::{Recording, SystemError, output};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -86,73 +87,37 @@ pub fn group_file(group: &str, format: Format) -> String {
     format!("signals-{group}.{}", format.name())
 }
 
-/// What to put in a run directory besides the signals.
-pub struct RunFiles<'a> {
-    /// `run.json` contents.
-    pub metadata: &'a serde_json::Value,
-    /// Signal formats.
-    pub formats: &'a [Format],
-    /// Steady run: spectra with the expected lines; otherwise spectrograms.
-    pub steady: bool,
-    /// Mesh frequency, carrier frequency and supply frequency for the spectrum markers and
-    /// the length of the waveform zooms [Hz] (NaN where the run does not know one).
-    pub lines: (f64, f64, f64),
-    /// The fault frequencies of the run's gear and bearing faults and their harmonics
-    /// (label, [Hz]), marked on the envelope spectrum; empty for a healthy gearbox (no
-    /// envelope figure).
-    pub fault_lines: &'a [(String, f64)],
-    /// Times of the run's events [s]: inverter faults and steps of the speed reference or
-    /// the load (the waveform zooms look at the first one in the record).
-    pub events_s: &'a [f64],
-    /// Number of planets N (`sensors.png` marks the multiples of N f_c, the carrier lines a
-    /// sensor fixed on the ring hears); 0: unknown (none marked).
-    pub planets: usize,
-    /// Gear ratio, sun speed over carrier speed [-] (the load torque referred to the motor
-    /// shaft in `torque.png`).
-    pub gear_ratio: f64,
-    /// Whether to draw the figures.
-    pub figures: bool,
-    /// Replace whatever is at the destination, not only an earlier epicycle result (see
-    /// `epicycle_system::output`).
-    pub force: bool,
-}
-
-/// Write a complete run directory at `dir`; returns the files. It replaces only what
-/// `epicycle_system::output::check_replaceable` allows (an earlier run, an empty
-/// directory) unless `files.force`, and is complete or absent.
+/// Write a complete run directory at `dir`: the recording's signals in `formats`
+/// (`signals.<format>`, and `signals-<group>.<format>` per acquisition group), `run.json`
+/// (`metadata`) and what `extra` adds into the temporary directory it is given (the
+/// figures); returns the files. It replaces only what [`output::check_replaceable`]
+/// allows (an earlier run, an empty directory) unless `force`, and is complete or absent.
 pub fn write_run_dir(
     dir: &Path,
     rec: &Recording,
-    files: &RunFiles,
-) -> Result<Vec<PathBuf>, SystemError> {
+    metadata: &serde_json::Value,
+    formats: &[Format],
+    force: bool,
+    extra: impl FnOnce(&Path, &mut Vec<PathBuf>) -> Result<(), RunnerError>,
+) -> Result<Vec<PathBuf>, RunnerError> {
     let set = signal_set(rec);
-    write_signal_dir(
-        dir,
-        &set,
-        files.metadata,
-        files.formats,
-        files.force,
-        |tmp, written| {
-            for g in &rec.groups {
-                let set = group_set(g);
-                for f in files.formats {
-                    let p = tmp.join(group_file(&g.name, *f));
-                    write_signals(&p, &set, *f)?;
-                    written.push(p);
-                }
+    write_signal_dir(dir, &set, metadata, formats, force, |tmp, written| {
+        for g in &rec.groups {
+            let set = group_set(g);
+            for f in formats {
+                let p = tmp.join(group_file(&g.name, *f));
+                write_signals(&p, &set, *f)?;
+                written.push(p);
             }
-            if files.figures {
-                crate::figures::run_figures(tmp, rec, files, written)?;
-            }
-            Ok(())
-        },
-    )
+        }
+        extra(tmp, written)
+    })
 }
 
 /// Write a complete directory at `dir` of the signals `set` (one file per format, named
 /// `signals.<format>`), `run.json` (`metadata`) and what `extra` adds into the temporary
 /// directory it is given (figures); returns the files. Replaces only what
-/// `epicycle_system::output::check_replaceable` allows unless `force`, and is complete or
+/// [`output::check_replaceable`] allows unless `force`, and is complete or
 /// absent.
 pub fn write_signal_dir(
     dir: &Path,
@@ -160,12 +125,12 @@ pub fn write_signal_dir(
     metadata: &serde_json::Value,
     formats: &[Format],
     force: bool,
-    extra: impl FnOnce(&Path, &mut Vec<PathBuf>) -> Result<(), SystemError>,
-) -> Result<Vec<PathBuf>, SystemError> {
+    extra: impl FnOnce(&Path, &mut Vec<PathBuf>) -> Result<(), RunnerError>,
+) -> Result<Vec<PathBuf>, RunnerError> {
     let written = output::write_dir(dir, output::OutputKind::Run, force, |tmp| {
         let mut w = fill(tmp, set, metadata, formats)?;
         extra(tmp, &mut w)?;
-        Ok::<_, SystemError>(w)
+        Ok::<_, RunnerError>(w)
     })?;
     Ok(written
         .into_iter()
@@ -174,13 +139,13 @@ pub fn write_signal_dir(
 }
 
 /// Write `set` at `p` in `format`.
-fn write_signals(p: &Path, set: &SignalSet, format: Format) -> Result<(), SystemError> {
+fn write_signals(p: &Path, set: &SignalSet, format: Format) -> Result<(), RunnerError> {
     match format {
         Format::Csv => epicycle_io::csv::write_csv(p, set),
         Format::Npz => epicycle_io::npz::write_npz_signals(p, set),
         Format::Mat => epicycle_io::mat::write_mat_signals(p, set),
     }
-    .map_err(|e| SystemError::output(p, e))
+    .map_err(|e| RunnerError::output(p, e))
 }
 
 fn fill(
@@ -188,7 +153,7 @@ fn fill(
     set: &SignalSet,
     metadata: &serde_json::Value,
     formats: &[Format],
-) -> Result<Vec<PathBuf>, SystemError> {
+) -> Result<Vec<PathBuf>, RunnerError> {
     let mut written = Vec::new();
     for f in formats {
         let p = tmp.join(match f {
@@ -199,9 +164,9 @@ fn fill(
         write_signals(&p, set, *f)?;
         written.push(p);
     }
-    let p = tmp.join("run.json");
-    let text = serde_json::to_string_pretty(metadata).map_err(|e| SystemError::output(&p, e))?;
-    std::fs::write(&p, text + "\n").map_err(|e| SystemError::output(&p, e))?;
+    let p = tmp.join(output::RUN_FILE);
+    let text = serde_json::to_string_pretty(metadata).map_err(|e| RunnerError::output(&p, e))?;
+    std::fs::write(&p, text + "\n").map_err(|e| RunnerError::output(&p, e))?;
     written.push(p);
     Ok(written)
 }

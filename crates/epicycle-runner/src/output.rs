@@ -19,8 +19,16 @@
 //! - What must survive a power loss (a series' runs before their manifest line) is flushed
 //!   to disk: [`sync_tree`], [`sync_dir`].
 
-use crate::SystemError;
+use crate::RunnerError;
 use std::path::{Path, PathBuf};
+
+/// What marks a run directory: its metadata.
+pub const RUN_FILE: &str = "run.json";
+/// What marks a series directory while it is under way (and after): the series'
+/// definition, written first.
+pub const DEFINITION_FILE: &str = "epicycle-series.json";
+/// The list of a series' finished runs, rebuilt from the manifests at its end.
+pub const SERIES_FILE: &str = "series.json";
 
 /// The folder a destination is in (`.` for a bare name).
 pub fn parent_of(dest: &Path) -> &Path {
@@ -57,7 +65,7 @@ pub const STUDY_MARKER: &str = "epicycle-study.json";
 pub enum OutputKind {
     /// One run (`run.json`): `simulate` without a series, `drive`.
     Run,
-    /// A series of runs (`series.json`, or [`crate::series::DEFINITION_FILE`] while under
+    /// A series of runs (`series.json`, or [`DEFINITION_FILE`] while under
     /// way).
     Series,
     /// The folder of a study, named by its command (`stiffness`, `modes`, `analyze`),
@@ -77,10 +85,10 @@ impl OutputKind {
 
     /// The kind of the epicycle result at `dir`, if it is one.
     pub fn of(dir: &Path) -> Option<OutputKind> {
-        if dir.join("series.json").is_file() || dir.join(crate::series::DEFINITION_FILE).is_file() {
+        if dir.join(SERIES_FILE).is_file() || dir.join(DEFINITION_FILE).is_file() {
             return Some(OutputKind::Series);
         }
-        if dir.join("run.json").is_file() {
+        if dir.join(RUN_FILE).is_file() {
             return Some(OutputKind::Run);
         }
         let marker = std::fs::read(dir.join(STUDY_MARKER)).ok()?;
@@ -103,7 +111,7 @@ pub fn is_epicycle_output(dir: &Path) -> bool {
 
 /// May `dest` be replaced by a new result of `kind`? Absent, an empty directory or an
 /// epicycle result of the same kind: yes; anything else only with `force`.
-pub fn check_replaceable(dest: &Path, kind: OutputKind, force: bool) -> Result<(), SystemError> {
+pub fn check_replaceable(dest: &Path, kind: OutputKind, force: bool) -> Result<(), RunnerError> {
     let Ok(meta) = std::fs::symlink_metadata(dest) else {
         return Ok(());
     };
@@ -118,13 +126,13 @@ pub fn check_replaceable(dest: &Path, kind: OutputKind, force: bool) -> Result<(
             Some(k) => format!("{}, which {} would replace", k.describe(), kind.describe()),
             None => format!(
                 "a directory that is not an epicycle result (no run.json, series.json, {} or {STUDY_MARKER} in it)",
-                crate::series::DEFINITION_FILE
+                DEFINITION_FILE
             ),
         }
     } else {
         "a file".into()
     };
-    Err(SystemError::OutputExists {
+    Err(RunnerError::OutputExists {
         path: dest.display().to_string(),
         what,
     })
@@ -178,15 +186,15 @@ impl Drop for OutputLock {
 
 /// Take the lock of `dest` (creating its folder). Refused while another live process
 /// holds it.
-pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
+pub fn lock(dest: &Path) -> Result<OutputLock, RunnerError> {
     let parent = parent_of(dest);
-    std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
+    std::fs::create_dir_all(parent).map_err(|e| RunnerError::output(parent, e))?;
     let path = parent.join(format!(".{}.lock", name_of(dest)));
     // The process id is written to a file of this process's own and linked into place
     // (atomic, and refused when the lock exists), so a lock is never seen half-written.
     let mine = beside(dest, &unique("lock"));
     std::fs::write(&mine, std::process::id().to_string())
-        .map_err(|e| SystemError::output(&mine, e))?;
+        .map_err(|e| RunnerError::output(&mine, e))?;
     let taken = (|| {
         for _ in 0..2 {
             match std::fs::hard_link(&mine, &path) {
@@ -197,7 +205,7 @@ pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
                         .and_then(|s| s.trim().parse::<u32>().ok());
                     match holder {
                         Some(pid) if alive(pid) => {
-                            return Err(SystemError::OutputBusy {
+                            return Err(RunnerError::OutputBusy {
                                 path: dest.display().to_string(),
                                 pid,
                             });
@@ -208,10 +216,10 @@ pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
                         }
                     }
                 }
-                Err(e) => return Err(SystemError::output(&path, e)),
+                Err(e) => return Err(RunnerError::output(&path, e)),
             }
         }
-        Err(SystemError::output(
+        Err(RunnerError::output(
             &path,
             "the lock file keeps reappearing",
         ))
@@ -221,12 +229,12 @@ pub fn lock(dest: &Path) -> Result<OutputLock, SystemError> {
 }
 
 /// Flush the directory `dir` itself (its entries: new names, renames) to disk.
-pub fn sync_dir(dir: &Path) -> Result<(), SystemError> {
+pub fn sync_dir(dir: &Path) -> Result<(), RunnerError> {
     #[cfg(unix)]
     {
         std::fs::File::open(dir)
             .and_then(|d| d.sync_all())
-            .map_err(|e| SystemError::output(dir, e))?;
+            .map_err(|e| RunnerError::output(dir, e))?;
     }
     #[cfg(not(unix))]
     let _ = dir;
@@ -235,14 +243,14 @@ pub fn sync_dir(dir: &Path) -> Result<(), SystemError> {
 
 /// Flush the run directory `dir` to disk: every file in it (not below), itself, and its
 /// folder (where it was renamed into place).
-pub fn sync_tree(dir: &Path) -> Result<(), SystemError> {
-    let entries = std::fs::read_dir(dir).map_err(|e| SystemError::output(dir, e))?;
+pub fn sync_tree(dir: &Path) -> Result<(), RunnerError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| RunnerError::output(dir, e))?;
     for e in entries.flatten() {
         let p = e.path();
         if p.is_file() {
             std::fs::File::open(&p)
                 .and_then(|f| f.sync_all())
-                .map_err(|e| SystemError::output(&p, e))?;
+                .map_err(|e| RunnerError::output(&p, e))?;
         }
     }
     sync_dir(dir)?;
@@ -250,12 +258,12 @@ pub fn sync_tree(dir: &Path) -> Result<(), SystemError> {
 }
 
 /// Check that `dest`'s folder takes new files (before any simulation).
-pub fn probe_writable(dest: &Path) -> Result<(), SystemError> {
+pub fn probe_writable(dest: &Path) -> Result<(), RunnerError> {
     let parent = parent_of(dest);
-    std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
+    std::fs::create_dir_all(parent).map_err(|e| RunnerError::output(parent, e))?;
     let probe = beside(dest, "probe");
     std::fs::write(&probe, b"").map_err(|e| {
-        SystemError::output(parent, format!("the folder does not take new files: {e}"))
+        RunnerError::output(parent, format!("the folder does not take new files: {e}"))
     })?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
@@ -263,7 +271,7 @@ pub fn probe_writable(dest: &Path) -> Result<(), SystemError> {
 
 /// Move the complete result `tmp` to `dest`, replacing what [`check_replaceable`] allows
 /// there (checked again now); `tmp` is removed if that fails.
-pub fn commit(tmp: &Path, dest: &Path, kind: OutputKind, force: bool) -> Result<(), SystemError> {
+pub fn commit(tmp: &Path, dest: &Path, kind: OutputKind, force: bool) -> Result<(), RunnerError> {
     if let Err(e) = check_replaceable(dest, kind, force) {
         let _ = std::fs::remove_dir_all(tmp);
         return Err(e);
@@ -272,14 +280,14 @@ pub fn commit(tmp: &Path, dest: &Path, kind: OutputKind, force: bool) -> Result<
     let had = std::fs::symlink_metadata(dest).is_ok();
     if had && let Err(e) = std::fs::rename(dest, &old) {
         let _ = std::fs::remove_dir_all(tmp);
-        return Err(SystemError::output(dest, e));
+        return Err(RunnerError::output(dest, e));
     }
     if let Err(e) = std::fs::rename(tmp, dest) {
         let _ = std::fs::remove_dir_all(tmp);
         if had {
             let _ = std::fs::rename(&old, dest);
         }
-        return Err(SystemError::output(dest, e));
+        return Err(RunnerError::output(dest, e));
     }
     if had {
         let removed = if old.is_dir() {
@@ -287,7 +295,7 @@ pub fn commit(tmp: &Path, dest: &Path, kind: OutputKind, force: bool) -> Result<
         } else {
             std::fs::remove_file(&old)
         };
-        removed.map_err(|e| SystemError::output(&old, e))?;
+        removed.map_err(|e| RunnerError::output(&old, e))?;
     }
     Ok(())
 }
@@ -296,21 +304,21 @@ pub fn commit(tmp: &Path, dest: &Path, kind: OutputKind, force: bool) -> Result<
 /// temporary directory beside `dest` (which it is given), and the result is moved into
 /// place by [`commit`]; on an error of `fill` nothing is left behind. `dest` must be one
 /// [`check_replaceable`] allows (checked before `fill` runs and again at the move).
-pub fn write_dir<T, E: From<SystemError>>(
+pub fn write_dir<T, E: From<RunnerError>>(
     dest: &Path,
     kind: OutputKind,
     force: bool,
     fill: impl FnOnce(&Path) -> Result<T, E>,
 ) -> Result<T, E> {
     let parent = parent_of(dest);
-    std::fs::create_dir_all(parent).map_err(|e| SystemError::output(parent, e))?;
+    std::fs::create_dir_all(parent).map_err(|e| RunnerError::output(parent, e))?;
     check_replaceable(dest, kind, force)?;
     clean_stale(dest);
     let tmp = beside(dest, "partial");
     if tmp.exists() {
         let _ = std::fs::remove_dir_all(&tmp);
     }
-    std::fs::create_dir(&tmp).map_err(|e| SystemError::output(&tmp, e))?;
+    std::fs::create_dir(&tmp).map_err(|e| RunnerError::output(&tmp, e))?;
     let value = match fill(&tmp) {
         Ok(v) => v,
         Err(e) => {
@@ -337,7 +345,7 @@ mod tests {
         std::fs::write(d.join("mine/thesis.tex"), "x").unwrap();
         assert!(matches!(
             check_replaceable(&d.join("mine"), OutputKind::Run, false),
-            Err(SystemError::OutputExists { .. })
+            Err(RunnerError::OutputExists { .. })
         ));
         assert!(check_replaceable(&d.join("mine"), OutputKind::Run, true).is_ok());
         std::fs::write(d.join("file"), "x").unwrap();
@@ -377,14 +385,14 @@ mod tests {
         let t = tempfile::tempdir().unwrap();
         let dest = t.path().join("out");
         let kind = OutputKind::Study("stiffness");
-        let failed: Result<(), SystemError> = write_dir(&dest, kind, false, |tmp| {
+        let failed: Result<(), RunnerError> = write_dir(&dest, kind, false, |tmp| {
             std::fs::write(tmp.join("a.csv"), "1").unwrap();
-            Err(SystemError::output(tmp, "disk full"))
+            Err(RunnerError::output(tmp, "disk full"))
         });
         assert!(failed.is_err());
         assert!(!dest.exists());
         assert_eq!(std::fs::read_dir(t.path()).unwrap().count(), 0);
-        write_dir::<_, SystemError>(&dest, kind, false, |tmp| {
+        write_dir::<_, RunnerError>(&dest, kind, false, |tmp| {
             std::fs::write(tmp.join(STUDY_MARKER), r#"{"study": "stiffness"}"#).unwrap();
             std::fs::write(tmp.join("a.csv"), "2").unwrap();
             Ok(())
@@ -401,7 +409,7 @@ mod tests {
         let held = lock(&dest).unwrap();
         assert!(matches!(
             lock(&dest),
-            Err(SystemError::OutputBusy { pid, .. }) if pid == std::process::id()
+            Err(RunnerError::OutputBusy { pid, .. }) if pid == std::process::id()
         ));
         drop(held);
         let again = lock(&dest).unwrap();

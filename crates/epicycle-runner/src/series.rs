@@ -33,11 +33,12 @@
 //! A scenario without a series is one run, committed at the destination itself, complete
 //! or absent, without manifest.
 
-use crate::SystemError;
+use crate::RunnerError;
 use crate::output;
-use crate::run::{Recording, recording_bytes, simulate};
-use crate::scenario::{Scenario, SeriesPoint};
 use epicycle_params::{Config, ConfigSource, FieldError};
+use epicycle_system::SystemError;
+use epicycle_system::{Recording, recording_bytes, simulate};
+use epicycle_system::{Scenario, SeriesPoint};
 use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use sha2::{Digest, Sha256};
@@ -48,12 +49,9 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-/// The file that marks a series directory and holds its [`Definition`].
-pub const DEFINITION_FILE: &str = "epicycle-series.json";
 /// The index of a series directory: one row per run ([`finish`]).
 pub const INDEX_FILE: &str = "index.csv";
-/// The list of a series' finished runs, rebuilt from the manifests ([`finish`]).
-pub const SERIES_FILE: &str = "series.json";
+pub use crate::output::{DEFINITION_FILE, SERIES_FILE};
 
 /// One run of a series: its levels, and the scenario and parameters they make.
 #[derive(Debug, Clone)]
@@ -65,7 +63,7 @@ pub struct PlannedRun {
     /// The scenario with the levels in place (no series of its own).
     pub scenario: Scenario,
     /// The parameters: the file's, with the point's parameter values in place and the
-    /// phases its seed draws ([`crate::seed`]).
+    /// phases its seed draws ([`epicycle_system::seeded`]).
     pub config: Config,
     /// The run's directory name within its series (`load-012.0Nm`).
     pub name: String,
@@ -86,22 +84,14 @@ pub struct Series {
 impl Series {
     /// Expand `scenario`'s series over the parameters of `source` (already parsed as
     /// `config`). Every point's parameter set is built and checked here (with the phases
-    /// of its seed, [`crate::seed`]), and run names must be unique, so a series that cannot
+    /// of its seed, [`epicycle_system::seeded`]), and run names must be unique, so a series that cannot
     /// run fails before its first run.
     pub fn new(
         scenario: &Scenario,
         source: &ConfigSource,
         config: &Config,
-    ) -> Result<Self, SystemError> {
-        if let Some(e) = crate::run::sensor_name_clash(config) {
-            return Err(SystemError::Sensor(e));
-        }
-        if let Some((index, name)) = crate::run::unknown_channels(scenario, config)
-            .into_iter()
-            .next()
-        {
-            return Err(crate::run::unknown_channel(index, name, config));
-        }
+    ) -> Result<Self, RunnerError> {
+        epicycle_system::check_channels(scenario, config)?;
         let points = scenario.series_points();
         let mut runs: Vec<PlannedRun> = Vec::with_capacity(points.len());
         // The fault sets (with the parameter values they meet) already built once: a
@@ -118,7 +108,7 @@ impl Series {
                     .collect();
                 source
                     .parse_with(&values)
-                    .map_err(|error| SystemError::SeriesParameters {
+                    .map_err(|error| RunnerError::SeriesParameters {
                         levels: point.label().trim_start_matches("at ").to_string(),
                         error: Box::new(error),
                     })?
@@ -138,7 +128,7 @@ impl Series {
                     return Err(fault_error(scenario, &point, f));
                 }
                 if let Some(error) = source.locate_all(others) {
-                    return Err(SystemError::SeriesParameters {
+                    return Err(RunnerError::SeriesParameters {
                         levels: point.label().trim_start_matches("at ").to_string(),
                         error: Box::new(error),
                     });
@@ -155,7 +145,7 @@ impl Series {
             }
             let name = point.dir_name();
             if let Some(first) = runs.iter().find(|r| r.name == name) {
-                return Err(SystemError::DuplicateRun {
+                return Err(RunnerError::DuplicateRun {
                     name,
                     first: first.point.label(),
                     second: point.label(),
@@ -165,7 +155,7 @@ impl Series {
                 .trim_end()
                 .to_string();
             let at = scenario.at_point(&point);
-            let config = crate::seed::seeded(&config, at.seed);
+            let config = epicycle_system::seeded(&config, at.seed);
             runs.push(PlannedRun {
                 index,
                 scenario: at,
@@ -209,16 +199,16 @@ impl Series {
     }
 
     /// Refuse to start when `jobs` runs at a time could hold more recorded samples than
-    /// `limit_bytes` (`SystemError::TooLarge`): the largest run's samples times channels
+    /// `limit_bytes` (`RunnerError::TooLarge`): the largest run's samples times channels
     /// times 8, `jobs` times.
-    pub fn check_memory(&self, jobs: usize, limit_bytes: f64) -> Result<(), SystemError> {
+    pub fn check_memory(&self, jobs: usize, limit_bytes: f64) -> Result<(), RunnerError> {
         let largest = self
             .runs
             .iter()
             .map(|r| recording_bytes(&r.scenario, &r.config))
             .fold(0.0, f64::max);
         if largest * jobs as f64 > limit_bytes {
-            return Err(SystemError::TooLarge {
+            return Err(RunnerError::TooLarge {
                 bytes: largest * jobs as f64,
                 limit: limit_bytes,
                 jobs,
@@ -233,8 +223,8 @@ impl Series {
         &self,
         index: usize,
         progress: &mut dyn FnMut(f64) -> bool,
-    ) -> Result<(Recording, f64), SystemError> {
-        let run = self.runs.get(index).ok_or(SystemError::NoSuchRun {
+    ) -> Result<(Recording, f64), RunnerError> {
+        let run = self.runs.get(index).ok_or(RunnerError::NoSuchRun {
             index,
             runs: self.runs.len(),
         })?;
@@ -250,7 +240,7 @@ impl Series {
 /// will build it, so that a set the parameter file's gearbox cannot take (a tooth it does
 /// not have, a crack through its tooth, missing teeth that leave no load path) is refused
 /// before the first run.
-fn fault_error(scenario: &Scenario, point: &SeriesPoint, f: &FieldError) -> SystemError {
+fn fault_error(scenario: &Scenario, point: &SeriesPoint, f: &FieldError) -> RunnerError {
     let series = scenario.series.as_ref();
     let place = |list: &str, rest: &str, at: Option<usize>| match at {
         Some(k) => format!("series.{list}.{k}{rest}"),
@@ -273,7 +263,7 @@ fn fault_error(scenario: &Scenario, point: &SeriesPoint, f: &FieldError) -> Syst
     } else {
         f.path.clone()
     };
-    SystemError::SeriesFaults {
+    RunnerError::SeriesFaults {
         levels: point.label().trim_start_matches("at ").to_string(),
         error: FieldError::new(path, f.rule.clone(), f.help.clone()),
     }
@@ -294,7 +284,7 @@ pub trait CommitRun: Sync {
         rec: &Recording,
         wall_s: f64,
         dir: &Path,
-    ) -> Result<Self::Report, SystemError>;
+    ) -> Result<Self::Report, RunnerError>;
 }
 
 /// Progress of a series, called from the worker threads.
@@ -395,9 +385,9 @@ impl Shard {
     /// The most shards of a series.
     pub const MAX: usize = 1_000_000;
 
-    /// Read `K/N` (e.g. `3/8`; `SystemError::BadShard` says what is wrong).
-    pub fn parse(text: &str) -> Result<Self, SystemError> {
-        let bad = |reason: &str| SystemError::BadShard {
+    /// Read `K/N` (e.g. `3/8`; `RunnerError::BadShard` says what is wrong).
+    pub fn parse(text: &str) -> Result<Self, RunnerError> {
+        let bad = |reason: &str| RunnerError::BadShard {
             text: text.to_string(),
             reason: reason.to_string(),
         };
@@ -465,9 +455,9 @@ fn sha256_hex(parts: &[&[u8]]) -> String {
 
 impl Definition {
     /// The definition of `scenario`'s series over `config`, of `runs` runs.
-    pub fn new(scenario: &Scenario, config: &Config, runs: usize) -> Result<Self, SystemError> {
+    pub fn new(scenario: &Scenario, config: &Config, runs: usize) -> Result<Self, RunnerError> {
         let json = |what: &str, r: Result<String, serde_json::Error>| {
-            r.map_err(|e| SystemError::output(Path::new(DEFINITION_FILE), format!("{what}: {e}")))
+            r.map_err(|e| RunnerError::output(Path::new(DEFINITION_FILE), format!("{what}: {e}")))
         };
         let sc = json("the scenario", serde_json::to_string(scenario))?;
         let cfg = json("the parameters", serde_json::to_string(config))?;
@@ -607,15 +597,15 @@ pub enum Verify {
 }
 
 /// The regular files of the run directory `dir` with their sizes and SHA-256, by name.
-pub fn record_files(dir: &Path) -> Result<Vec<RecordedFile>, SystemError> {
-    let entries = std::fs::read_dir(dir).map_err(|e| SystemError::output(dir, e))?;
+pub fn record_files(dir: &Path) -> Result<Vec<RecordedFile>, RunnerError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| RunnerError::output(dir, e))?;
     let mut files = Vec::new();
     for e in entries.flatten() {
         let path = e.path();
         if !path.is_file() {
             continue;
         }
-        let (bytes, sha256) = digest_file(&path).map_err(|e| SystemError::output(&path, e))?;
+        let (bytes, sha256) = digest_file(&path).map_err(|e| RunnerError::output(&path, e))?;
         files.push(RecordedFile {
             name: e.file_name().to_string_lossy().into_owned(),
             bytes,
@@ -657,7 +647,7 @@ fn hex(bytes: &[u8]) -> String {
 /// there). `Err` says what differs.
 pub fn verify_run(dir: &Path, files: Option<&[RecordedFile]>, how: Verify) -> Result<(), String> {
     let Some(files) = files else {
-        return match dir.join("run.json").is_file() {
+        return match dir.join(output::RUN_FILE).is_file() {
             true => Ok(()),
             false => Err("its directory or its run.json is missing".into()),
         };
@@ -707,10 +697,10 @@ pub fn verify_run(dir: &Path, files: Option<&[RecordedFile]>, how: Verify) -> Re
 
 impl ManifestLine {
     /// The line of a committed run of `series`.
-    pub fn ok<R: Serialize>(series: &Series, entry: &RunEntry<R>) -> Result<Self, SystemError> {
+    pub fn ok<R: Serialize>(series: &Series, entry: &RunEntry<R>) -> Result<Self, RunnerError> {
         let text = serde_json::to_string(entry)
             .and_then(RawValue::from_string)
-            .map_err(|e| SystemError::output(Path::new(&entry.run), e))?;
+            .map_err(|e| RunnerError::output(Path::new(&entry.run), e))?;
         Ok(Self {
             run: entry.run.clone(),
             index: entry.index,
@@ -723,8 +713,8 @@ impl ManifestLine {
     }
 
     /// The line of run `index` of `series` that failed with `error`.
-    pub fn failed(series: &Series, index: usize, error: &str) -> Result<Self, SystemError> {
-        let run = series.runs.get(index).ok_or(SystemError::NoSuchRun {
+    pub fn failed(series: &Series, index: usize, error: &str) -> Result<Self, RunnerError> {
+        let run = series.runs.get(index).ok_or(RunnerError::NoSuchRun {
             index,
             runs: series.len(),
         })?;
@@ -743,7 +733,7 @@ impl ManifestLine {
 /// Every line of every manifest in the series directory `dir` (`manifest-*.jsonl`, in
 /// name order, each in its order). A last line without its newline (a crash mid-write)
 /// and lines that are no manifest line are left out.
-pub fn read_manifests(dir: &Path) -> Result<Vec<ManifestLine>, SystemError> {
+pub fn read_manifests(dir: &Path) -> Result<Vec<ManifestLine>, RunnerError> {
     let mut files: Vec<PathBuf> = match std::fs::read_dir(dir) {
         Ok(entries) => entries
             .flatten()
@@ -755,12 +745,12 @@ pub fn read_manifests(dir: &Path) -> Result<Vec<ManifestLine>, SystemError> {
             })
             .collect(),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(SystemError::output(dir, e)),
+        Err(e) => return Err(RunnerError::output(dir, e)),
     };
     files.sort();
     let mut lines = Vec::new();
     for f in files {
-        let bytes = std::fs::read(&f).map_err(|e| SystemError::output(&f, e))?;
+        let bytes = std::fs::read(&f).map_err(|e| RunnerError::output(&f, e))?;
         // Only lines ended by a newline are complete: what follows the last is a write
         // that did not finish.
         let complete = match bytes.iter().rposition(|&b| b == b'\n') {
@@ -795,10 +785,10 @@ fn run_names(series: &Series) -> BTreeSet<String> {
 }
 
 /// Whether `label` may name a manifest (`manifest-<label>.jsonl`).
-fn check_label(label: &str) -> Result<(), SystemError> {
+fn check_label(label: &str) -> Result<(), RunnerError> {
     let plain = |c: char| c.is_ascii_alphanumeric() || "-_.".contains(c);
     if label.is_empty() || label.len() > 64 || label.starts_with('.') || !label.chars().all(plain) {
-        return Err(SystemError::BadShard {
+        return Err(RunnerError::BadShard {
             text: label.to_string(),
             reason: "a manifest label is 1 to 64 letters, digits, `-`, `_` or `.`, not starting with `.`".into(),
         });
@@ -833,7 +823,7 @@ impl Manifest {
     ///
     /// - `out` absent or empty: a new series;
     /// - `out` a series of the same definition: resumed (what its manifests list is done);
-    /// - anything else is refused (`SystemError::SeriesChanged` says what differs, or
+    /// - anything else is refused (`RunnerError::SeriesChanged` says what differs, or
     ///   `OutputExists` for what epicycle did not write), unless `restart`: then what is
     ///   there is removed first, within [`output::check_replaceable`]'s rules (`force`:
     ///   anything), and not while another process writes a manifest there.
@@ -848,10 +838,10 @@ impl Manifest {
         label: &str,
         restart: bool,
         force: bool,
-    ) -> Result<Self, SystemError> {
+    ) -> Result<Self, RunnerError> {
         check_label(label)?;
         if !series.is_series() {
-            return Err(SystemError::output(
+            return Err(RunnerError::output(
                 out,
                 "the scenario has no [series]: a single run has no manifest",
             ));
@@ -861,7 +851,7 @@ impl Manifest {
         if restart && meta.is_some() {
             output::check_replaceable(out, output::OutputKind::Series, force)?;
             if let Some(&pid) = live_writers(out).first() {
-                return Err(SystemError::OutputBusy {
+                return Err(RunnerError::OutputBusy {
                     path: out.display().to_string(),
                     pid,
                 });
@@ -871,21 +861,21 @@ impl Manifest {
             } else {
                 std::fs::remove_file(out)
             };
-            removed.map_err(|e| SystemError::output(out, e))?;
+            removed.map_err(|e| RunnerError::output(out, e))?;
         } else if let Some(meta) = meta {
             let empty =
                 meta.is_dir() && std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_none());
             match read_definition(out) {
                 Some(old) if old.sha256 == def.sha256 => {}
                 Some(old) => {
-                    return Err(SystemError::SeriesChanged {
+                    return Err(RunnerError::SeriesChanged {
                         path: out.display().to_string(),
                         what: def.differences(&old),
                     });
                 }
                 None if empty => {}
                 None if meta.is_dir() && output::is_epicycle_output(out) => {
-                    return Err(SystemError::SeriesChanged {
+                    return Err(RunnerError::SeriesChanged {
                         path: out.display().to_string(),
                         what: format!(
                             "an epicycle result that is no resumable series (no {DEFINITION_FILE})"
@@ -895,14 +885,14 @@ impl Manifest {
                 None => {
                     // What epicycle did not write: refused as any destination is.
                     output::check_replaceable(out, output::OutputKind::Series, false)?;
-                    return Err(SystemError::OutputExists {
+                    return Err(RunnerError::OutputExists {
                         path: out.display().to_string(),
                         what: "something epicycle did not write".into(),
                     });
                 }
             }
         }
-        std::fs::create_dir_all(out).map_err(|e| SystemError::output(out, e))?;
+        std::fs::create_dir_all(out).map_err(|e| RunnerError::output(out, e))?;
         write_definition(out, def)?;
         let path = out.join(format!("manifest-{label}.jsonl"));
         let lock = output::lock(&path)?;
@@ -911,7 +901,7 @@ impl Manifest {
             .append(true)
             .read(true)
             .open(&path)
-            .map_err(|e| SystemError::output(&path, e))?;
+            .map_err(|e| RunnerError::output(&path, e))?;
         let len = file.metadata().map(|m| m.len()).unwrap_or(0);
         if len > 0 {
             // End a line a crash cut short: it stays unreadable and is ignored.
@@ -921,11 +911,11 @@ impl Manifest {
                 .seek(SeekFrom::Start(len - 1))
                 .and_then(|_| file.read_exact(&mut last))
                 .map(|_| last[0] == b'\n')
-                .map_err(|e| SystemError::output(&path, e))?;
+                .map_err(|e| RunnerError::output(&path, e))?;
             if !ends {
                 file.write_all(b"\n")
                     .and_then(|_| file.sync_data())
-                    .map_err(|e| SystemError::output(&path, e))?;
+                    .map_err(|e| RunnerError::output(&path, e))?;
             }
         }
         Ok(Self {
@@ -944,7 +934,7 @@ impl Manifest {
     }
 
     /// Every line of this series' definition, over all the directory's manifests.
-    pub fn lines(&self) -> Result<Vec<ManifestLine>, SystemError> {
+    pub fn lines(&self) -> Result<Vec<ManifestLine>, RunnerError> {
         let mut l = read_manifests(&self.dir)?;
         l.retain(|l| l.definition == self.definition);
         Ok(l)
@@ -953,7 +943,7 @@ impl Manifest {
     /// The names of the runs committed (status ok) over all the directory's manifests
     /// whose directories still hold what their lines record, contents included
     /// ([`Verify::Contents`]): a run removed, truncated or changed since is not done.
-    pub fn done(&self) -> Result<BTreeSet<String>, SystemError> {
+    pub fn done(&self) -> Result<BTreeSet<String>, RunnerError> {
         Ok(
             outcomes_of(&self.dir, &self.runs, self.lines()?, Verify::Contents)
                 .into_iter()
@@ -965,9 +955,9 @@ impl Manifest {
 
     /// Append `line` and flush it to disk (fsync). Refused for a line of another
     /// definition (a worker given another scenario or parameter file).
-    pub fn record(&mut self, line: &ManifestLine) -> Result<(), SystemError> {
+    pub fn record(&mut self, line: &ManifestLine) -> Result<(), RunnerError> {
         if line.definition != self.definition {
-            return Err(SystemError::SeriesChanged {
+            return Err(RunnerError::SeriesChanged {
                 path: self.dir.display().to_string(),
                 what: format!(
                     "a series of another definition than run `{}` (made from another scenario, parameter file or epicycle version)",
@@ -976,30 +966,30 @@ impl Manifest {
             });
         }
         let mut text =
-            serde_json::to_string(line).map_err(|e| SystemError::output(&self.path, e))?;
+            serde_json::to_string(line).map_err(|e| RunnerError::output(&self.path, e))?;
         text.push('\n');
         // One write of the whole line (append mode: at the end even if the file grew),
         // then to disk before the run counts as done.
         self.file
             .write_all(text.as_bytes())
             .and_then(|_| self.file.sync_data())
-            .map_err(|e| SystemError::output(&self.path, e))
+            .map_err(|e| RunnerError::output(&self.path, e))
     }
 }
 
 /// Write `def` as `dir`'s definition file unless one is there (then it must be `def`).
-fn write_definition(dir: &Path, def: &Definition) -> Result<(), SystemError> {
+fn write_definition(dir: &Path, def: &Definition) -> Result<(), RunnerError> {
     let path = dir.join(DEFINITION_FILE);
     if let Some(old) = read_definition(dir) {
         return match old.sha256 == def.sha256 {
             true => Ok(()),
-            false => Err(SystemError::SeriesChanged {
+            false => Err(RunnerError::SeriesChanged {
                 path: dir.display().to_string(),
                 what: def.differences(&old),
             }),
         };
     }
-    let text = serde_json::to_string_pretty(def).map_err(|e| SystemError::output(&path, e))?;
+    let text = serde_json::to_string_pretty(def).map_err(|e| RunnerError::output(&path, e))?;
     // Written beside the directory, flushed, and linked into place: atomic, and refused
     // when another shard was first (then its definition is checked).
     let tmp = output::beside(dir, &output::unique("definition"));
@@ -1015,13 +1005,13 @@ fn write_definition(dir: &Path, def: &Definition) -> Result<(), SystemError> {
         Ok(()) => output::sync_dir(dir),
         Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => match read_definition(dir) {
             Some(old) if old.sha256 == def.sha256 => Ok(()),
-            Some(old) => Err(SystemError::SeriesChanged {
+            Some(old) => Err(RunnerError::SeriesChanged {
                 path: dir.display().to_string(),
                 what: def.differences(&old),
             }),
-            None => Err(SystemError::output(&path, "unreadable series definition")),
+            None => Err(RunnerError::output(&path, "unreadable series definition")),
         },
-        Err(e) => Err(SystemError::output(&path, e)),
+        Err(e) => Err(RunnerError::output(&path, e)),
     }
 }
 
@@ -1033,15 +1023,15 @@ fn write_definition(dir: &Path, def: &Definition) -> Result<(), SystemError> {
 /// [`Series`]) can call it for any point, e.g. a cluster task or a Python worker, while
 /// another process holds the manifest and records the line. Temporary directories dead
 /// processes left for this run are removed first. `progress` is called now and then with
-/// the simulated time [s]; returning false stops the run (`SystemError::Interrupted`).
+/// the simulated time [s]; returning false stops the run (`RunnerError::Interrupted`).
 pub fn commit_point<C: CommitRun>(
     series: &Series,
     index: usize,
     out: &Path,
     commit: &C,
     progress: &mut dyn FnMut(f64) -> bool,
-) -> Result<RunEntry<C::Report>, SystemError> {
-    let run = series.runs.get(index).ok_or(SystemError::NoSuchRun {
+) -> Result<RunEntry<C::Report>, RunnerError> {
+    let run = series.runs.get(index).ok_or(RunnerError::NoSuchRun {
         index,
         runs: series.len(),
     })?;
@@ -1084,8 +1074,8 @@ pub fn recorded(
     series: &Series,
     index: usize,
     out: &Path,
-) -> Result<Option<ManifestLine>, SystemError> {
-    let run = series.runs.get(index).ok_or(SystemError::NoSuchRun {
+) -> Result<Option<ManifestLine>, RunnerError> {
+    let run = series.runs.get(index).ok_or(RunnerError::NoSuchRun {
         index,
         runs: series.len(),
     })?;
@@ -1170,7 +1160,7 @@ fn outcomes_of(
 
 /// Each run's outcome over the manifests of `series` in `dir` (lines of another
 /// definition left out), the directories checked by size.
-fn outcomes(dir: &Path, series: &Series) -> Result<BTreeMap<String, Outcome>, SystemError> {
+fn outcomes(dir: &Path, series: &Series) -> Result<BTreeMap<String, Outcome>, RunnerError> {
     let mut lines = read_manifests(dir)?;
     lines.retain(|l| l.definition == series.definition.sha256);
     Ok(outcomes_of(dir, &run_names(series), lines, Verify::Sizes))
@@ -1181,7 +1171,7 @@ fn outcomes(dir: &Path, series: &Series) -> Result<BTreeMap<String, Outcome>, Sy
 /// error and report) in the series directory `out` from every manifest, and return the
 /// series' state. Callable any time, by any process (one at a time: it waits for another
 /// one rebuilding, at most a minute); the files are replaced atomically.
-pub fn finish(out: &Path, series: &Series) -> Result<SeriesState, SystemError> {
+pub fn finish(out: &Path, series: &Series) -> Result<SeriesState, RunnerError> {
     let _lock = wait_lock(&out.join(INDEX_FILE))?;
     let by_run = outcomes(out, series)?;
     let mut state = SeriesState {
@@ -1212,18 +1202,18 @@ pub fn finish(out: &Path, series: &Series) -> Result<SeriesState, SystemError> {
     json.push_str("\n]\n");
     replace_file(&out.join(SERIES_FILE), json.as_bytes())?;
     let csv =
-        index_csv(series, &by_run).map_err(|e| SystemError::output(&out.join(INDEX_FILE), e))?;
+        index_csv(series, &by_run).map_err(|e| RunnerError::output(&out.join(INDEX_FILE), e))?;
     replace_file(&out.join(INDEX_FILE), &csv)?;
     Ok(state)
 }
 
 /// The lock of `dest`, waiting (20 ms at a time, a minute at most) while another
 /// process holds it.
-fn wait_lock(dest: &Path) -> Result<output::OutputLock, SystemError> {
+fn wait_lock(dest: &Path) -> Result<output::OutputLock, RunnerError> {
     let t0 = Instant::now();
     loop {
         match output::lock(dest) {
-            Err(SystemError::OutputBusy { .. }) if t0.elapsed().as_secs() < 60 => {
+            Err(RunnerError::OutputBusy { .. }) if t0.elapsed().as_secs() < 60 => {
                 std::thread::sleep(std::time::Duration::from_millis(20));
             }
             other => return other,
@@ -1232,7 +1222,7 @@ fn wait_lock(dest: &Path) -> Result<output::OutputLock, SystemError> {
 }
 
 /// Write `bytes` to `path` through a temporary file beside it, flushed and renamed.
-fn replace_file(path: &Path, bytes: &[u8]) -> Result<(), SystemError> {
+fn replace_file(path: &Path, bytes: &[u8]) -> Result<(), RunnerError> {
     let tmp = output::beside(path, "partial");
     let written = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -1243,7 +1233,7 @@ fn replace_file(path: &Path, bytes: &[u8]) -> Result<(), SystemError> {
     if written.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    written.map_err(|e| SystemError::output(path, e))?;
+    written.map_err(|e| RunnerError::output(path, e))?;
     output::sync_dir(output::parent_of(path))
 }
 
@@ -1424,7 +1414,7 @@ pub fn run<C: CommitRun>(
     commit: &C,
     options: &Options,
     progress: &dyn Progress,
-) -> Result<SeriesReport<C::Report>, SystemError> {
+) -> Result<SeriesReport<C::Report>, RunnerError> {
     let stop = options.stop;
     let jobs = options.jobs.clamp(1, series.len().max(1));
     series.check_memory(jobs, options.max_memory_bytes)?;
@@ -1446,7 +1436,7 @@ pub fn run<C: CommitRun>(
     let next = AtomicUsize::new(0);
     // Set when writing fails: no new run starts.
     let halt = AtomicBool::new(false);
-    type Slot<R> = Option<Result<RunEntry<R>, SystemError>>;
+    type Slot<R> = Option<Result<RunEntry<R>, RunnerError>>;
     let results: Mutex<Vec<Slot<C::Report>>> = Mutex::new((0..todo.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
         for _ in 0..jobs.min(todo.len().max(1)) {
@@ -1469,13 +1459,17 @@ pub fn run<C: CommitRun>(
                     let line = match &result {
                         Ok(entry) => Some(ManifestLine::ok(series, entry)),
                         // Stopped, not failed: done again next time.
-                        Err(SystemError::Interrupted { .. }) if stop.load(Ordering::SeqCst) => None,
+                        Err(RunnerError::System(SystemError::Interrupted { .. }))
+                            if stop.load(Ordering::SeqCst) =>
+                        {
+                            None
+                        }
                         Err(e) => {
                             if matches!(
                                 e,
-                                SystemError::Output { .. }
-                                    | SystemError::OutputExists { .. }
-                                    | SystemError::OutputBusy { .. }
+                                RunnerError::Output { .. }
+                                    | RunnerError::OutputExists { .. }
+                                    | RunnerError::OutputBusy { .. }
                             ) {
                                 halt.store(true, Ordering::SeqCst);
                             }
@@ -1486,7 +1480,7 @@ pub fn run<C: CommitRun>(
                         let recorded = line.and_then(|l| match manifest.lock() {
                             Ok(mut m) => m.record(&l),
                             Err(_) => {
-                                Err(SystemError::output(out, "a worker of the series failed"))
+                                Err(RunnerError::output(out, "a worker of the series failed"))
                             }
                         });
                         if let Err(e) = recorded {
@@ -1506,7 +1500,7 @@ pub fn run<C: CommitRun>(
     let state = finish(out, series)?;
     let results = results
         .into_inner()
-        .map_err(|_| SystemError::output(out, "a worker of the series failed"))?;
+        .map_err(|_| RunnerError::output(out, "a worker of the series failed"))?;
     let mut runs = Vec::new();
     let mut failed = Vec::new();
     let mut fatal = None;
@@ -1514,7 +1508,9 @@ pub fn run<C: CommitRun>(
     for (slot, r) in results.into_iter().enumerate() {
         match r {
             Some(Ok(entry)) => runs.push(entry),
-            Some(Err(SystemError::Interrupted { .. })) if stop.load(Ordering::SeqCst) => {
+            Some(Err(RunnerError::System(SystemError::Interrupted { .. })))
+                if stop.load(Ordering::SeqCst) =>
+            {
                 interrupted = true
             }
             Some(Err(e)) => {
@@ -1532,13 +1528,13 @@ pub fn run<C: CommitRun>(
         return Err(e);
     }
     if interrupted {
-        return Err(SystemError::SeriesInterrupted {
+        return Err(RunnerError::SeriesInterrupted {
             done: state.ok,
             runs: series.len(),
         });
     }
     if !failed.is_empty() {
-        return Err(SystemError::SeriesFailed {
+        return Err(RunnerError::SeriesFailed {
             failed,
             runs: series.len(),
         });
@@ -1551,12 +1547,12 @@ pub fn run<C: CommitRun>(
     })
 }
 
-fn is_write_error(e: &SystemError) -> bool {
+fn is_write_error(e: &RunnerError) -> bool {
     matches!(
         e,
-        SystemError::Output { .. }
-            | SystemError::OutputExists { .. }
-            | SystemError::OutputBusy { .. }
+        RunnerError::Output { .. }
+            | RunnerError::OutputExists { .. }
+            | RunnerError::OutputBusy { .. }
     )
 }
 
@@ -1567,7 +1563,7 @@ fn run_single<C: CommitRun>(
     commit: &C,
     options: &Options,
     progress: &dyn Progress,
-) -> Result<SeriesReport<C::Report>, SystemError> {
+) -> Result<SeriesReport<C::Report>, RunnerError> {
     output::check_replaceable(out, output::OutputKind::Run, options.force)?;
     let _lock = output::lock(out)?;
     output::clean_stale(out);
@@ -1587,4 +1583,54 @@ fn run_single<C: CommitRun>(
         runs: vec![result?],
         already_done: 0,
     })
+}
+
+#[cfg(test)]
+mod fault_sets {
+    use super::*;
+    use epicycle_params::{Config, ConfigSource};
+
+    /// Which teeth there are is the parameter file's: the series checks each fault set
+    /// against its gearbox, before the first run, and names the set in the scenario.
+    #[test]
+    fn a_series_checks_each_fault_set_against_the_parameter_files_gearbox() {
+        let text = r#"
+name = "gf"
+duration_s = 0.2
+speed = { points = [[0.0, 1200.0]] }
+[series]
+load_n_m = [12.0]
+gear_faults = [[], [{ kind = "crack", gear = "sun", length_mm = 1.0 }], [{ kind = "missing", gear = "planet", planet = 2, tooth = 3 }]]
+bearing_faults = [[], [{ kind = "outer-race", width_mm = 1.0, depth_mm = 0.05 }]]
+"#;
+        // Which teeth there are is the parameter file's: the series checks each set
+        // against its gearbox, before the first run, and names the set in the scenario.
+        let series = |text: &str, params: &str| {
+            let s = Scenario::parse(text, "gf.toml").unwrap();
+            let source = ConfigSource::new("p.toml", params);
+            let config = source.parse().unwrap();
+            Series::new(&s, &source, &config).err()
+        };
+        let path = |e: Option<crate::RunnerError>| match e {
+            Some(crate::RunnerError::SeriesFaults { error, .. }) => error.path,
+            other => format!("{other:?}"),
+        };
+        let teeth = Config::default().gear.planet.teeth;
+        let beyond = text.replace("tooth = 3", &format!("tooth = {teeth}"));
+        assert_eq!(path(series(&beyond, "")), "series.gear_faults.2.0.tooth");
+        let through = text.replace("length_mm = 1.0", "length_mm = 12.0");
+        assert_eq!(
+            path(series(&through, "")),
+            "series.gear_faults.1.0.length_mm"
+        );
+        let all_sun: Vec<String> = (0..Config::default().gear.sun.teeth)
+            .map(|t| format!("{{ kind = \"missing\", gear = \"sun\", tooth = {t} }}"))
+            .collect();
+        let unloadable = text.replace(
+            r#"[{ kind = "missing", gear = "planet", planet = 2, tooth = 3 }]"#,
+            &format!("[{}]", all_sun.join(", ")),
+        );
+        assert_eq!(path(series(&unloadable, "")), "series.gear_faults.2");
+        assert!(series(text, "").is_none());
+    }
 }
