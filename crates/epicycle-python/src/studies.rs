@@ -9,10 +9,7 @@ use crate::error::study_error;
 use crate::run::{config_of, formats_of};
 use epicycle_drive::Fault;
 use epicycle_report::Study;
-use epicycle_report::analyze::{
-    AnalyzeOptions, BaselineSource, BearingOptions, KinematicsOptions, Map, PlanetaryChoice,
-    ShaftSpeed, SignalKind, TsaChoice,
-};
+use epicycle_report::analyze::{BaselineSource, BearingOptions, Map, ShaftSpeed, SignalKind};
 use epicycle_report::drive::{DriveOptions, DriveWrite};
 use epicycle_report::modes::ModesOptions;
 use epicycle_report::stiffness::StiffnessOptions;
@@ -262,11 +259,11 @@ pub fn analyze<'py>(
         None => None,
         Some(t) if t.is_none() => None,
         Some(t) => match t.extract::<bool>() {
-            Ok(true) => Some(false),
+            Ok(true) => Some(epicycle::Tsa::Shaft),
             Ok(false) => None,
             Err(_) => match t.extract::<String>()?.as_str() {
-                "shaft" => Some(false),
-                "planetary" => Some(true),
+                "shaft" => Some(epicycle::Tsa::Shaft),
+                "planetary" => Some(epicycle::Tsa::Planetary),
                 other => {
                     return Err(PyValueError::new_err(format!(
                         "tsa: unknown `{other}`: give True, \"shaft\" or \"planetary\""
@@ -304,46 +301,36 @@ pub fn analyze<'py>(
             },
         }),
     };
-    let kinematics = match rpm {
-        None => None,
-        Some(rpm) => {
-            let mut k = KinematicsOptions::from_config(&cfg.config, rpm);
-            k.supply_hz = supply_hz;
-            k.slip = slip;
-            k.tolerance_hz = tolerance_hz;
-            k.signal_kind = kind
-                .map(|k| k.parse::<SignalKind>())
-                .transpose()
-                .map_err(PyValueError::new_err)?;
-            Some(k)
-        }
-    };
-    let opts = AnalyzeOptions {
+    let opts = epicycle::AnalysisRequest {
         window: window.parse().map_err(PyValueError::new_err)?,
         band_hz: band,
         envelope,
         stft,
         peaks,
-        kinematics,
+        rpm,
+        supply_hz,
+        slip,
+        tolerance_hz,
+        signal_kind: kind
+            .map(|k| k.parse::<SignalKind>())
+            .transpose()
+            .map_err(PyValueError::new_err)?,
         kurtogram,
         kurtogram_levels: levels,
         bearing: bearing_of(bearing)?,
         shaft,
-        tsa: (tsa_kind.is_some() || indicators).then(|| TsaChoice {
-            teeth: shaft_teeth.unwrap_or(TsaChoice::from_config(&cfg.config).teeth),
-            indicators,
-            planetary: (tsa_kind == Some(true)).then(|| PlanetaryChoice {
-                samples_per_tooth,
-                window_teeth,
-                sensor_rev: sensor_deg / 360.0,
-                ..PlanetaryChoice::from_config(&cfg.config)
-            }),
-        }),
+        tsa: tsa_kind,
+        indicators,
+        shaft_teeth,
+        samples_per_tooth,
+        window_teeth,
+        sensor_deg: Some(sensor_deg),
         baseline,
         order,
         cepstrum,
-        ..AnalyzeOptions::default()
-    };
+        ..epicycle::AnalysisRequest::default()
+    }
+    .options(&cfg.config);
     let signal = epicycle_io::Signal {
         name: name.to_string(),
         unit: unit.to_string(),

@@ -174,13 +174,11 @@ impl StudyError {
     }
 
     /// How to fix it, where the error knows.
-    pub fn help(&self) -> Option<&str> {
+    pub fn help(&self) -> Option<String> {
         match self {
-            StudyError::Argument { help, .. } => Some(help),
-            StudyError::Config(e) => Some(&e.help),
-            StudyError::Output(RunnerError::OutputExists { .. }) => {
-                Some("choose another folder, or replace it with --force (Python: force=True)")
-            }
+            StudyError::Argument { help, .. } => Some(help.clone()),
+            StudyError::Config(e) => Some(e.help.clone()),
+            StudyError::Output(e) => e.help(),
             _ => None,
         }
     }

@@ -9,6 +9,8 @@
 //!   shell's own argument ([`Shell`]);
 //! - [`parameters`]: a parameter set from the defaults, a file or text, checked with the
 //!   gear set built from it, and where its errors point ([`Parameters`]);
+//! - [`analysis`]: an analysis as a user asks for it ([`AnalysisRequest`]) and the
+//!   options it makes with the parameters, the sensor angle from a run's `run.json`;
 //! - [`memory`]: the one memory-limit policy (the shell's option, else
 //!   `EPICYCLE_MAX_MEMORY`, else half of the machine's memory), which the readers keep
 //!   to as well;
@@ -24,10 +26,12 @@
 // their size on the error path does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod analysis;
 pub mod memory;
 pub mod parameters;
 pub mod scenario;
 
+pub use analysis::{AnalysisRequest, Tsa};
 pub use epicycle_params::{Config, ConfigError, ConfigSource, FieldError};
 pub use epicycle_report::{RunDirWriter, RunReport, StudyError};
 pub use epicycle_runner::{RunnerError, Series};

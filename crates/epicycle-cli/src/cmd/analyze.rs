@@ -5,10 +5,7 @@
 
 use epicycle_analysis as an;
 use epicycle_report::FigureFormat;
-use epicycle_report::analyze::{
-    AnalyzeOptions, BaselineSource, BearingOptions, KinematicsOptions, PlanetaryChoice, ShaftSpeed,
-    TsaChoice, analyze_file,
-};
+use epicycle_report::analyze::{BaselineSource, BearingOptions, ShaftSpeed, analyze_file};
 use std::path::PathBuf;
 
 /// Arguments of `epicycle analyze`.
@@ -190,48 +187,26 @@ const FLAGS: &[(&str, &str)] = &[
     ("baseline", "--baseline"),
 ];
 
-/// The carrier angle [deg] from the first sample at which planet 1 passes the sensor of
-/// `channel`, from the `run.json` beside the epicycle signal file `file`: the sensor's
-/// `angle_deg` theta_s and planet 1's fixed-frame angle phi_1 at the record's first
-/// sample (`planet_angles_at_start_deg`) give (theta_s - phi_1) mod 360 (the carrier turns
-/// counter-clockwise, the planets with it). `None` when there is no such file, or the
-/// channel is not one of its accelerometers.
-fn sensor_deg_from_run(file: &std::path::Path, channel: Option<&str>) -> Option<f64> {
-    let text = std::fs::read_to_string(file.with_file_name("run.json")).ok()?;
-    let run: serde_json::Value = serde_json::from_str(&text).ok()?;
-    let channel = channel?;
-    let sensor = run["parameters"]["sensors"]
-        .as_array()?
-        .iter()
-        .find(|s| s["name"] == channel && s["kind"] == "accelerometer")?;
-    let theta_s = sensor["angle_deg"].as_f64()?;
-    let phi_1 = run["planet_angles_at_start_deg"].get(0)?.as_f64()?;
-    Some((theta_s - phi_1).rem_euclid(360.0))
-}
-
 /// Run the analysis and print the report.
 pub fn run(a: Args) -> miette::Result<()> {
     // the parameters give the tooth counts, pole pairs and bearing of the expected lines
-    let planetary = a.tsa.as_deref() == Some("planetary");
-    let tsa = a.tsa.is_some() || a.indicators;
     // A parameter file given is read and checked even where no option uses it: a
     // missing or invalid file is an error, not silently ignored.
     let loaded = super::load(a.config.as_deref())?;
     super::max_memory(a.max_memory)?;
     let err = |e| super::study_error(e, &loaded, FLAGS);
-    let opts = AnalyzeOptions {
+    let request = epicycle::AnalysisRequest {
         window: a.window,
         band_hz: a.band,
         envelope: a.envelope,
         stft: a.stft,
         segment: a.segment,
         peaks: a.peaks,
-        kinematics: a.rpm.map(|rpm| KinematicsOptions {
-            supply_hz: a.supply,
-            slip: a.slip,
-            tolerance_hz: a.tolerance,
-            ..KinematicsOptions::from_config(&loaded.config, rpm)
-        }),
+        rpm: a.rpm,
+        supply_hz: a.supply,
+        slip: a.slip,
+        tolerance_hz: a.tolerance,
+        signal_kind: None,
         kurtogram: a.kurtogram,
         kurtogram_levels: a.levels,
         bearing: a.bearing,
@@ -243,27 +218,23 @@ pub fn run(a: Args) -> miette::Result<()> {
             (None, Some(channel)) => Some(ShaftSpeed::SpeedChannel { channel }),
             (None, None) => None,
         },
-        tsa: tsa.then(|| {
-            let d = TsaChoice::from_config(&loaded.config);
-            TsaChoice {
-                teeth: a.shaft_teeth.unwrap_or(d.teeth),
-                indicators: a.indicators,
-                planetary: planetary.then(|| PlanetaryChoice {
-                    samples_per_tooth: a.samples_per_tooth,
-                    window_teeth: a.window_teeth,
-                    sensor_rev: a
-                        .sensor_deg
-                        .or_else(|| sensor_deg_from_run(&a.file, a.channel.as_deref()))
-                        .unwrap_or(0.0)
-                        / 360.0,
-                    ..PlanetaryChoice::from_config(&loaded.config)
-                }),
+        tsa: a.tsa.as_deref().map(|t| {
+            if t == "planetary" {
+                epicycle::Tsa::Planetary
+            } else {
+                epicycle::Tsa::Shaft
             }
         }),
+        indicators: a.indicators,
+        shaft_teeth: a.shaft_teeth,
+        samples_per_tooth: a.samples_per_tooth,
+        window_teeth: a.window_teeth,
+        sensor_deg: a.sensor_deg,
         baseline: a.baseline.map(BaselineSource::File),
         order: a.order,
         cepstrum: a.cepstrum,
     };
+    let opts = request.options_for_file(&loaded.config, &a.file, a.channel.as_deref());
     let mut study = analyze_file(&a.file, a.channel.as_deref(), a.fs, &opts).map_err(err)?;
     if let Some(dir) = &a.out {
         let formats: &[FigureFormat] = match a.format.as_str() {

@@ -106,10 +106,8 @@ pub fn study_error(
                 miette::miette!(help = help, "{flag} {value}: {rule}")
             }
         }
-        other => match other.help() {
-            Some(h) => miette::miette!(help = h.to_string(), "{other}"),
-            None => miette::miette!("{other}"),
-        },
+        E::Output(r) => runner_error(r, loaded),
+        other => with_help(&other, other.help()),
     }
 }
 
