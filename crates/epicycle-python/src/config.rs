@@ -28,6 +28,18 @@ pub fn to_python<'py, T: serde::Serialize>(
     pythonize::pythonize(py, &json).map_err(|e| internal(&e))
 }
 
+/// Remove every `null` of a map, at any depth.
+pub(crate) fn drop_nulls(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.retain(|_, x| !x.is_null());
+            m.values_mut().for_each(drop_nulls);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(drop_nulls),
+        _ => {}
+    }
+}
+
 /// A parameter set: the built-in defaults (the paper's gearbox and motor), overlaid with a
 /// parameter file and with values set by dotted path. Immutable: `with_values` returns a
 /// new set. Every rule of the command line is checked when it is made, the gear geometry
@@ -127,7 +139,7 @@ impl Config {
                         "{key}[{i}] cannot be read: {e} (give a dict of str, int, float and bool)"
                     ))
                 })?;
-                crate::scenario::drop_nulls(&mut value);
+                drop_nulls(&mut value);
                 let table: toml::Table = serde_json::from_value::<toml::Value>(value)
                     .ok()
                     .and_then(|v| v.as_table().cloned())

@@ -1,7 +1,7 @@
 //! `epicycle.scenarios()` and `epicycle.Scenario`: what to simulate, as the command line
 //! reads it (`epicycle_system::Scenario`).
 
-use crate::config::to_python;
+use crate::config::{drop_nulls, to_python};
 use crate::error::{config_error, front_error};
 use crate::text_or_path;
 use epicycle_params::ConfigSource;
@@ -78,18 +78,6 @@ fn builtin(name: &str) -> PyResult<Scenario> {
                 names.join(", ")
             )))
         }
-    }
-}
-
-/// Remove every `null` of a map, at any depth.
-pub(crate) fn drop_nulls(v: &mut serde_json::Value) {
-    match v {
-        serde_json::Value::Object(m) => {
-            m.retain(|_, x| !x.is_null());
-            m.values_mut().for_each(drop_nulls);
-        }
-        serde_json::Value::Array(a) => a.iter_mut().for_each(drop_nulls),
-        _ => {}
     }
 }
 

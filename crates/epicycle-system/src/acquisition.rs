@@ -29,7 +29,6 @@
 use crate::SystemError;
 use crate::channels::Channel;
 use crate::record::Decimator;
-use crate::run::Recording;
 use epicycle_params::{Config, FieldError, Sensor};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
@@ -203,10 +202,27 @@ pub fn group_factors(cfg: &Config, fs_out: f64) -> Result<Vec<usize>, SystemErro
         .collect()
 }
 
-/// Apply the acquisition of `cfg`'s sensors to the recording `rec` of a run with seed
-/// `seed`: move the grouped sensors' channels into their groups at the groups' rates,
-/// add the noise, quantise, and report what was done in `rec.acquisition`.
-pub fn acquire(cfg: &Config, seed: u64, rec: &mut Recording) -> Result<(), SystemError> {
+/// A run's record: its channels and their samples at the output rate.
+pub struct Record<'a> {
+    /// The channels, in column order.
+    pub channels: &'a mut Vec<Channel>,
+    /// Samples, `data[channel][i]`.
+    pub data: &'a mut Vec<Vec<f64>>,
+    /// Sample rate [Hz].
+    pub sample_rate_hz: f64,
+    /// Time of the first sample [s].
+    pub start_s: f64,
+}
+
+/// Apply the acquisition of `cfg`'s sensors to the record `rec` of a run with seed
+/// `seed`: move the grouped sensors' channels out of it into their groups at the groups'
+/// rates, add the noise, quantise; returns the groups that have channels and what was
+/// done to each sensor.
+pub fn acquire(
+    cfg: &Config,
+    seed: u64,
+    rec: Record,
+) -> Result<(Vec<Group>, Vec<Acquired>), SystemError> {
     let factors = group_factors(cfg, rec.sample_rate_hz)?;
     // The groups' channels leave the run's record, in the parameter file's order.
     let mut groups: Vec<Group> = cfg
@@ -222,9 +238,9 @@ pub fn acquire(cfg: &Config, seed: u64, rec: &mut Recording) -> Result<(), Syste
         })
         .collect();
     let mut kept = (Vec::new(), Vec::new());
-    for (c, d) in std::mem::take(&mut rec.channels)
+    for (c, d) in std::mem::take(rec.channels)
         .into_iter()
-        .zip(std::mem::take(&mut rec.data))
+        .zip(std::mem::take(rec.data))
     {
         let group = c
             .sensor()
@@ -241,7 +257,7 @@ pub fn acquire(cfg: &Config, seed: u64, rec: &mut Recording) -> Result<(), Syste
             }
         }
     }
-    (rec.channels, rec.data) = kept;
+    (*rec.channels, *rec.data) = kept;
     for (g, &m) in groups.iter_mut().zip(&factors) {
         let direct: Vec<bool> = g
             .channels
@@ -250,7 +266,7 @@ pub fn acquire(cfg: &Config, seed: u64, rec: &mut Recording) -> Result<(), Syste
             .collect();
         g.data = decimate(&g.data, m, &direct);
     }
-    rec.groups = groups
+    let mut groups: Vec<Group> = groups
         .into_iter()
         .filter(|g| !g.channels.is_empty())
         .collect();
@@ -258,7 +274,7 @@ pub fn acquire(cfg: &Config, seed: u64, rec: &mut Recording) -> Result<(), Syste
     let mut report = Vec::new();
     let (t0, fs) = (rec.start_s, rec.sample_rate_hz);
     let main = rec.channels.iter().zip(rec.data.iter_mut());
-    let grouped = rec.groups.iter_mut().flat_map(|g| {
+    let grouped = groups.iter_mut().flat_map(|g| {
         let (t0, fs) = (g.start_s, g.sample_rate_hz);
         g.channels
             .iter()
@@ -287,8 +303,7 @@ pub fn acquire(cfg: &Config, seed: u64, rec: &mut Recording) -> Result<(), Syste
             adc,
         });
     }
-    rec.acquisition = report;
-    Ok(())
+    Ok((groups, report))
 }
 
 /// The channels `data` decimated by `m` (the recorder's anti-alias FIR, centred on every

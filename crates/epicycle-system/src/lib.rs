@@ -37,6 +37,7 @@ pub mod analog;
 pub mod angle;
 pub mod channels;
 pub mod multirate;
+pub mod profile;
 pub mod record;
 pub mod run;
 pub mod scenario;

@@ -74,7 +74,7 @@ impl MotorPrediction {
 /// and the motor-sun shaft torque extrapolated from the step start.
 struct Electrical<'a> {
     drive: &'a mut DriveChain,
-    speed_ref: &'a crate::scenario::Profile,
+    speed_ref: &'a crate::profile::Profile,
     motor: MotorPrediction,
     /// Shaft torque at the step start [N m] and its rate [N m/s].
     shaft: (f64, f64),

@@ -551,7 +551,16 @@ pub fn simulate(
         setup_wall_s,
         integration_wall_s: t0.elapsed().as_secs_f64(),
     };
-    crate::acquisition::acquire(cfg, scenario.noise_seed.unwrap_or(scenario.seed), &mut rec)?;
+    (rec.groups, rec.acquisition) = crate::acquisition::acquire(
+        cfg,
+        scenario.noise_seed.unwrap_or(scenario.seed),
+        crate::acquisition::Record {
+            channels: &mut rec.channels,
+            data: &mut rec.data,
+            sample_rate_hz: rec.sample_rate_hz,
+            start_s: rec.start_s,
+        },
+    )?;
     Ok(rec)
 }
 

@@ -11,7 +11,7 @@
 //! against the rotor; T_cl = k_cl (theta_c - theta_L) + c_cl (w_c - w_L) acts on the load and
 //! against the carrier. The motor's speed (not the sun's) feeds the controller.
 
-use crate::scenario::{LoadModel, LoadSpec, Profile};
+use crate::profile::{LoadModel, LoadSpec, Profile};
 use epicycle_drive::{DriveChain, DriveOutputs};
 use epicycle_planetary::state::{CARRIER, SUN, THETA, pos};
 use epicycle_planetary::{Outputs, PlanetaryModel, Ports};
