@@ -5,8 +5,8 @@ use crate::config::{drop_nulls, to_python};
 use crate::error::{config_error, front_error};
 use crate::text_or_path;
 use epicycle_params::ConfigSource;
+use epicycle_system::BUILT_IN;
 use epicycle_system::Scenario as LibScenario;
-use epicycle_system::scenario::BUILT_IN;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -40,13 +40,13 @@ pub fn channels<'py>(
     config: Option<&crate::config::Config>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let planets = config.map_or(planets, |c| c.config.planets.count as usize);
-    if planets == 0 || planets > epicycle_system::channels::MAX_PLANETS {
+    if planets == 0 || planets > epicycle_system::MAX_PLANETS {
         return Err(PyValueError::new_err(format!(
             "planets = {planets}: the model takes 1 to {} planets",
-            epicycle_system::channels::MAX_PLANETS
+            epicycle_system::MAX_PLANETS
         )));
     }
-    let mut list = epicycle_system::channels::channels(planets);
+    let mut list = epicycle_system::channels(planets);
     let builtin;
     let sensors = match config {
         Some(c) => &c.config.sensors,
@@ -55,7 +55,7 @@ pub fn channels<'py>(
             &builtin.config.sensors
         }
     };
-    list.extend(epicycle_system::channels::sensor_channels(sensors));
+    list.extend(epicycle_system::sensor_channels(sensors));
     to_python(py, &list)
 }
 

@@ -235,7 +235,7 @@ pub fn drive_channels() -> Vec<DriveChannel> {
         .iter()
         .map(|(d, _)| match d {
             Def::Train(n) => {
-                let c = epicycle_system::channels::Channel::named(n, 0);
+                let c = epicycle_system::Channel::named(n, 0);
                 DriveChannel {
                     name: n.to_string(),
                     unit: c.as_ref().map_or("", |c| c.unit).to_string(),

@@ -9,8 +9,8 @@
 
 use epicycle_analysis as an;
 use epicycle_gear::PlanetarySet;
+use epicycle_system::Profile;
 use epicycle_system::Recording;
-use epicycle_system::scenario::Profile;
 use serde::Serialize;
 use std::collections::BTreeMap;
 

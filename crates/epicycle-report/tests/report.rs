@@ -858,7 +858,7 @@ mod studies {
         // the drive's channels that the drive train records too have its name and unit
         for c in drive_channels() {
             assert!(!c.unit.is_empty(), "{}", c.name);
-            if let Some(t) = epicycle_system::channels::Channel::named(&c.name, 3) {
+            if let Some(t) = epicycle_system::Channel::named(&c.name, 3) {
                 assert_eq!(t.unit, c.unit, "{}", c.name);
             }
         }

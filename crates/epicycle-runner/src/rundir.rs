@@ -7,8 +7,8 @@
 use crate::{RunnerError, output};
 use epicycle_io::{Signal, SignalSet};
 use epicycle_system::Channel;
+use epicycle_system::Group;
 use epicycle_system::Recording;
-use epicycle_system::acquisition::Group;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

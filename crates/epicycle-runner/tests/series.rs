@@ -821,7 +821,7 @@ fn a_seed_draws_the_phases_and_reproduces_the_run() {
     // A single run with the scenario's own seed is the same realisation.
     let mut single = two_loads("");
     single.series = None;
-    single.load.torque = epicycle_system::scenario::Profile::constant(6.0);
+    single.load.torque = epicycle_system::Profile::constant(6.0);
     single.seed = 3;
     let (d, _) = plan(&single)
         .unwrap()

@@ -4,11 +4,11 @@
 
 use epicycle_params::Config;
 use epicycle_system::Scenario;
-use epicycle_system::analog::{Analog, Stages};
-use epicycle_system::multirate::Multirate;
-use epicycle_system::record::Decimator;
-use epicycle_system::run::{build, initial_state};
-use epicycle_system::system::Snapshot;
+use epicycle_system::internals::Decimator;
+use epicycle_system::internals::Multirate;
+use epicycle_system::internals::Snapshot;
+use epicycle_system::internals::{Analog, Stages};
+use epicycle_system::internals::{build, initial_state};
 
 fn main() {
     divan::main();

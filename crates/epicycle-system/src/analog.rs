@@ -107,6 +107,7 @@ impl C {
             (self.im * o.re - self.re * o.im) / d,
         )
     }
+    #[cfg(any(test, feature = "internals"))]
     fn conj(self) -> C {
         C::new(self.re, -self.im)
     }
@@ -122,6 +123,7 @@ fn poles(wc: f64) -> [C; ORDER] {
 
 /// The analytic magnitude of the Butterworth low-pass of order [`ORDER`], cut-off `fc`,
 /// at `f` [Hz]: 1 / sqrt(1 + (f / fc)^(2 N)).
+#[cfg(any(test, feature = "internals"))]
 pub fn butterworth_magnitude(f: f64, fc: f64) -> f64 {
     1.0 / (1.0 + (f / fc).powi(2 * ORDER as i32)).sqrt()
 }
@@ -148,6 +150,7 @@ impl Stages {
     }
 
     /// Stages recorded so far (a multiple of four between steps).
+    #[cfg(any(test, feature = "internals"))]
     pub fn calls(&self) -> usize {
         self.calls.get()
     }
@@ -156,7 +159,8 @@ impl Stages {
 /// The filter states of every input, and the modal constants.
 #[derive(Debug, Clone)]
 pub struct Analog {
-    /// Cut-off [Hz].
+    /// Cut-off [Hz] (read by the benches' and tests' `cutoff_hz`).
+    #[cfg_attr(not(any(test, feature = "internals")), allow(dead_code))]
     fc: f64,
     /// Upper-half-plane poles p_k [rad/s].
     p: [C; MODES],
@@ -278,6 +282,7 @@ impl Analog {
     }
 
     /// Cut-off [Hz].
+    #[cfg(any(test, feature = "internals"))]
     pub fn cutoff_hz(&self) -> f64 {
         self.fc
     }
@@ -409,6 +414,7 @@ impl Analog {
 
     /// The complex frequency response of [`STEEP_INPUTS`]' filter (both sections) at `f`
     /// [Hz] from its modal form.
+    #[cfg(any(test, feature = "internals"))]
     pub fn steep_response(&self, f: f64) -> (f64, f64) {
         let s = C::new(0.0, 2.0 * PI * f);
         let st = &self.steep;
@@ -423,6 +429,7 @@ impl Analog {
 
     /// The filter's complex frequency response at `f` [Hz] from its modal form (what the
     /// tests check against the analytic magnitude).
+    #[cfg(any(test, feature = "internals"))]
     pub fn response(&self, f: f64) -> (f64, f64) {
         let s = C::new(0.0, 2.0 * PI * f);
         let mut h = C::new(0.0, 0.0);

@@ -1,56 +1,80 @@
 //! # epicycle-system
 //!
-//! The coupled electromechanical drive chain and what it takes to run it:
+//! The physics of one run of the coupled electromechanical drive chain, from its
+//! scenario to its recorded signals; running many runs and writing their files is
+//! `epicycle-runner`'s. A run is [`simulate`]`(config, scenario, progress)`, which returns
+//! a [`Recording`]. The modules, in the order of the chain:
 //!
-//! - [`system`]: supply, control and motor coupled through the motor-sun shaft to the
+//! - `scenario.rs`: scenarios as TOML files ([`Scenario`]: speed reference, load, faults,
+//!   supply, solver, outputs; [`BUILT_IN`] the paper's cases), and the points of a
+//!   `[series]` ([`SeriesPoint`]); `profile.rs` the piecewise-linear [`Profile`] of the
+//!   speed reference and the load torque and the load model ([`LoadSpec`]);
+//! - `system.rs`: supply, control and motor coupled through the motor-sun shaft to the
 //!   planetary gearbox and through the carrier-load shaft to the load (Eq. 29); one
-//!   piecewise-smooth system for the integrator, with the state layout documented there;
-//! - [`scenario`]: scenarios as TOML files (speed reference, load, faults, supply, solver,
-//!   outputs) and the paper's cases built in;
-//! - [`run`]: initial conditions (from rest or from the operating point), the fixed-step
-//!   integration with the inverter's switching instants as events, divergence checks;
-//! - [`multirate`]: the default scheme: the electrical states stop at every switching
+//!   piecewise-smooth system for the integrator ([`DriveTrain`]), with the state layout
+//!   documented there;
+//! - `run.rs`: initial conditions (from rest or from the operating point), the fixed-step
+//!   integration with the inverter's switching instants as events, the step's stability
+//!   check, divergence checks, and what a run records ([`Recording`]);
+//!   `multirate.rs` the default scheme: the electrical states stop at every switching
 //!   instant, the mechanics take the regular step;
-//! - [`output`]: what a result may replace, temporary names, one writer per destination;
-//! - [`series`]: a scenario's series expanded into runs, run on a pool of workers, each
-//!   run's directory committed as it finishes (what is written is up to the caller:
-//!   `epicycle-report` writes the signal files and figures), with a manifest per shard so
-//!   that an interrupted series resumes, and `series.json` and `index.csv` rebuilt from
-//!   the manifests;
-//! - [`seed`]: what a run's seed changes (the phases of the mesh errors and runouts);
-//! - [`channels`]: the channel table (name, unit, meaning, how each value is read), the
-//!   one source of every channel list;
-//! - [`analog`]: the recorder's analog anti-alias filter on the electrical channels,
-//!   integrated with the electrical states before they are sampled;
-//! - [`record`]: the digital anti-alias filtering and decimation to the output rate;
-//! - [`sensors`]: the parameter file's sensors (`[[sensors]]`), each a channel of its own:
-//!   accelerometers and current, voltage and torque transducers sampled on the solver
-//!   grid before the decimation, encoders' held speed readings sampled at the output
-//!   instants past it.
+//! - `seed.rs`: what a run's seed changes (the phases of the mesh errors and runouts,
+//!   [`seeded`]);
+//! - `channels.rs`: the channel table ([`Channel`]: name, unit, meaning, how each value
+//!   is read), the one source of every channel list ([`channels`], [`sensor_channels`]);
+//! - `analog.rs`: the recorder's analog anti-alias filter on the electrical channels,
+//!   integrated with the electrical states before they are sampled; `record.rs` the
+//!   digital anti-alias filtering and decimation to the output rate;
+//! - `sensors.rs`: the parameter file's sensors (`[[sensors]]`), each a channel of its
+//!   own: accelerometers and current, voltage and torque transducers sampled on the
+//!   solver grid before the decimation, encoders' held speed readings sampled at the
+//!   output instants past it; `angle.rs` their angle reduction;
+//! - `acquisition.rs`: what the data acquisition does after the recorder (groups at
+//!   their own rates, noise, the ADC: [`Group`], [`Acquired`]).
+//!
+//! The modules are private. Behind the feature `internals` (the crate's own benches and
+//! tests), [`internals`] gives the integrator, filter, decimator and sensor parts they
+//! measure one by one.
 
 // Scenario errors carry the file text for their diagnostic; built once per run, their size
 // on the error path does not matter.
 #![allow(clippy::result_large_err)]
 
-pub mod acquisition;
-pub mod analog;
-pub mod angle;
-pub mod channels;
-pub mod multirate;
-pub mod profile;
-pub mod record;
-pub mod run;
-pub mod scenario;
-pub mod seed;
-pub mod sensors;
-pub mod system;
+mod acquisition;
+mod analog;
+mod angle;
+mod channels;
+mod multirate;
+mod profile;
+mod record;
+mod run;
+mod scenario;
+mod seed;
+mod sensors;
+mod system;
 
-pub use channels::{Channel, is_known_channel};
+pub use acquisition::{Acquired, Adc, Group};
+pub use channels::{Channel, MAX_PLANETS, channels, is_known_channel, sensor_channels};
+pub use profile::{LoadModel, LoadSpec, Profile};
 pub use run::{Recording, check_channels, recording_bytes, simulate};
-pub use scenario::SeriesPoint;
-pub use scenario::{Scenario, Scheme};
+pub use scenario::{
+    BUILT_IN, Initial, OutputSpec, Scenario, Scheme, SeriesPoint, SeriesSpec, SolverSpec,
+};
 pub use seed::seeded;
 pub use system::DriveTrain;
+
+/// The parts of a run the crate's benches and tests measure one by one: the drive train's
+/// construction and start state, the multirate integrator, the analog filter's stages,
+/// the decimator, the sensors, a state's snapshot.
+#[cfg(feature = "internals")]
+pub mod internals {
+    pub use crate::analog::{Analog, INPUTS, Stages, butterworth_magnitude};
+    pub use crate::multirate::Multirate;
+    pub use crate::record::Decimator;
+    pub use crate::run::{build, initial_state};
+    pub use crate::sensors::*;
+    pub use crate::system::Snapshot;
+}
 
 /// Why a run cannot be made or did not finish.
 #[derive(Debug, thiserror::Error)]
@@ -129,7 +153,7 @@ impl SystemError {
                     .into(),
             ),
             SystemError::Interrupted { .. } => {
-                Some("nothing was written: run the same command again to start over".into())
+                Some("no run directory was written; the same command starts the run again".into())
             }
             _ => None,
         }

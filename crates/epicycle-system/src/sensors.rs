@@ -163,6 +163,7 @@ impl Window {
     ///   c_k = 1 / (4 k) where k b = pi;
     /// - exponential: c_k = f [k = 0] + (1 - f) a (1 - (-1)^k e^(-a pi)) / (pi (a^2 +
     ///   k^2)), a = 1 / l.
+    #[cfg(any(test, feature = "internals"))]
     pub fn coefficient(&self, k: i64) -> f64 {
         let kf = k.unsigned_abs() as f64;
         match *self {
@@ -237,6 +238,7 @@ impl Resonator {
     }
 
     /// The discrete filter's gain at `f` [Hz] on the step `h` [s].
+    #[cfg(any(test, feature = "internals"))]
     pub fn magnitude(&self, f: f64, h: f64) -> f64 {
         let w = 2.0 * PI * f * h;
         let z = |c: [f64; 3]| {
@@ -306,6 +308,7 @@ impl HighPassFilter {
     /// The discrete filter's gain at `f` [Hz] on the step `h` [s]: b |1 - e^(-i w)| /
     /// |1 - p e^(-i w)|, w = 2 pi f h, written with sin(w / 2) (no cancellation at low
     /// frequency).
+    #[cfg(any(test, feature = "internals"))]
     pub fn magnitude(&self, f: f64, h: f64) -> f64 {
         let s = (PI * f * h).sin();
         2.0 * self.b * s.abs() / (self.q * self.q + 4.0 * self.p * s * s).sqrt()
@@ -313,12 +316,14 @@ impl HighPassFilter {
 }
 
 /// The analog gain of the high-pass of corner `f_c` at `f` [Hz]: f / sqrt(f^2 + f_c^2).
+#[cfg(any(test, feature = "internals"))]
 pub fn high_pass_magnitude(f: f64, f_c: f64) -> f64 {
     f / f.hypot(f_c)
 }
 
 /// The analog gain of the mounted resonance at `f` [Hz]: 1 / sqrt((1 - r^2)^2 +
 /// (2 zeta r)^2), r = f / f_n.
+#[cfg(any(test, feature = "internals"))]
 pub fn resonance_magnitude(f: f64, f_n: f64, zeta: f64) -> f64 {
     let r = f / f_n;
     1.0 / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt()
@@ -374,6 +379,7 @@ impl Lowpass {
 
     /// The discrete filter's gain at `f` [Hz] on the step `h` [s]: |b (1 + e^(-i w))| /
     /// |1 + a e^(-i w)|, w = 2 pi f h.
+    #[cfg(any(test, feature = "internals"))]
     pub fn magnitude(&self, f: f64, h: f64) -> f64 {
         let w = 2.0 * PI * f * h;
         let num = self.b * (2.0 + 2.0 * w.cos()).sqrt();
@@ -384,6 +390,7 @@ impl Lowpass {
 
 /// The analog gain of the first-order low-pass of bandwidth `f_c` at `f` [Hz]:
 /// 1 / sqrt(1 + (f / f_c)^2).
+#[cfg(any(test, feature = "internals"))]
 pub fn lowpass_magnitude(f: f64, f_c: f64) -> f64 {
     1.0 / (1.0 + (f / f_c).powi(2)).sqrt()
 }
@@ -510,6 +517,7 @@ impl Transducer {
     }
 
     /// What it reads.
+    #[cfg(any(test, feature = "internals"))]
     pub fn measurand(&self) -> Measurand {
         self.measurand
     }
@@ -640,6 +648,7 @@ impl Accelerometer {
     /// [m/s^2] at the carrier angle `carrier_angle` [rad] with the ring-planet mesh forces
     /// `ring_mesh_force` [N] (planet 1 first).
     #[inline]
+    #[cfg(any(test, feature = "internals"))]
     pub fn path_acceleration(&self, carrier_angle: f64, ring_mesh_force: &[f64]) -> f64 {
         let (sin, cos) = carrier_angle.sin_cos();
         self.path_term(carrier_angle, (cos, sin), ring_mesh_force)
@@ -755,6 +764,7 @@ impl Encoder {
     }
 
     /// The number of edges counted since the start.
+    #[cfg(any(test, feature = "internals"))]
     pub fn edges(&self) -> u64 {
         self.edges
     }

@@ -48,7 +48,7 @@ fn a_step_beyond_rk4_stability_for_the_fastest_mode_is_refused_before_the_run() 
 fn divergence_stops_the_run_with_the_time_and_a_suggestion() {
     // A load torque of 1e12 N m: the speeds run away at once.
     let mut s = short("steady-600", 0.05);
-    s.load.torque = epicycle_system::scenario::Profile::constant(1e12);
+    s.load.torque = epicycle_system::Profile::constant(1e12);
     match simulate(&bare(), &s, &mut |_| true) {
         Err(SystemError::Diverged {
             time, suggestion, ..
@@ -122,7 +122,7 @@ fn multirate_scheme_agrees_with_the_monolithic_one() {
     let mut steady = short("steady-1200", 0.3);
     steady.output.from_s = 0.05;
     let mut fault = short("switch-open", 0.3);
-    fault.initial = epicycle_system::scenario::Initial::OperatingPoint;
+    fault.initial = epicycle_system::Initial::OperatingPoint;
     fault.faults[0].time = 0.1;
     fault.output.from_s = 0.05;
     for s in [steady, fault] {
@@ -196,8 +196,8 @@ fn the_documented_fault_data_set_example_is_valid() {
 /// and `PROPTEST_CASES` override it). Properties: no panic, and every place an error
 /// points at lies in the text, on character boundaries.
 mod fuzz_scenario {
+    use epicycle_system::BUILT_IN;
     use epicycle_system::Scenario;
-    use epicycle_system::scenario::BUILT_IN;
     use epicycle_testkit::fuzz::{labels_in_text, truncate_text};
     use proptest::prelude::*;
     use proptest::test_runner::TestRunner;
@@ -323,7 +323,7 @@ fn the_last_samples_are_filtered_like_the_others() {
 mod anti_alias {
     use super::short;
     use epicycle_params::Config;
-    use epicycle_system::analog::{Analog, INPUTS, Stages, butterworth_magnitude};
+    use epicycle_system::internals::{Analog, INPUTS, Stages, butterworth_magnitude};
     use epicycle_system::simulate;
     use epicycle_testkit::lines::Lines;
     use std::f64::consts::PI;
@@ -440,7 +440,7 @@ mod sensors {
         SensorKind, SensorShaft, TorqueShaft,
     };
     use epicycle_system::SystemError;
-    use epicycle_system::sensors::{
+    use epicycle_system::internals::{
         Accelerometer, Encoder, HighPassFilter, Lowpass, Measurand, Resonator, Transducer, Window,
         high_pass_magnitude, lowpass_magnitude, resonance_magnitude,
     };
@@ -1213,8 +1213,8 @@ mod sensors {
     #[test]
     fn sampling_the_sensors_does_not_allocate() {
         use epicycle_planetary::{Outputs, PlanetaryModel};
-        use epicycle_system::sensors::Sensors;
-        use epicycle_system::system::Snapshot;
+        use epicycle_system::internals::Sensors;
+        use epicycle_system::internals::Snapshot;
         let mut far = sensor("acc_far", 200.0);
         far.window = PathWindow::Exponential;
         far.planet_gains = vec![1.0, 0.9, 1.1];
@@ -1421,7 +1421,7 @@ mod sensors {
     /// after the low-pass; an ideal transducer returns its input as it is.
     #[test]
     fn the_gain_error_and_offset_are_applied_exactly() {
-        use epicycle_system::system::Snapshot;
+        use epicycle_system::internals::Snapshot;
         let mut snap = Snapshot::default();
         let (g, o) = (0.013, -0.25);
         let h = 1.0 / 102_400.0;
@@ -1579,7 +1579,7 @@ mod sensors {
 
 mod memory {
     use epicycle_system::Scenario;
-    use epicycle_system::run::recording_bytes;
+    use epicycle_system::recording_bytes;
 
     #[test]
     fn the_memory_estimate_counts_each_sensor_channel() {

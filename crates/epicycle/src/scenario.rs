@@ -5,8 +5,8 @@
 
 use crate::Error;
 use epicycle_params::FieldError;
+use epicycle_system::BUILT_IN;
 use epicycle_system::Scenario;
-use epicycle_system::scenario::BUILT_IN;
 use std::path::Path;
 
 /// The names of the built-in scenarios, in `epicycle scenarios`' order.
@@ -192,10 +192,10 @@ mod tests {
             );
         }
         let ok = Overrides {
-            duration_s: Some(0.5),
+            duration_s: Some(1.0),
             ..Overrides::default()
         };
-        assert_eq!(ok.apply(&s, Shell::Cli).unwrap().duration_s, 0.5);
+        assert_eq!(ok.apply(&s, Shell::Cli).unwrap().duration_s, 1.0);
         assert_eq!(
             Overrides::default().apply(&s, Shell::Cli).unwrap().name,
             s.name

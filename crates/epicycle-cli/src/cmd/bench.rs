@@ -286,7 +286,7 @@ pub fn run(a: Args) -> miette::Result<()> {
     let limit = epicycle_io::limits::max_bytes() as f64;
     for &(_, supply, n, h) in &cases {
         let (cfg, _) = bench_config(n);
-        let bytes = epicycle_system::run::recording_bytes(&scenario(supply, h, a.duration)?, &cfg);
+        let bytes = epicycle_system::recording_bytes(&scenario(supply, h, a.duration)?, &cfg);
         if bytes > limit {
             return Err(miette::miette!(
                 help = "a shorter --duration, or raise the limit (EPICYCLE_MAX_MEMORY)",

@@ -1,8 +1,8 @@
 //! `epicycle scenarios`: the built-in scenarios, one line each (and the channel names).
 
+use epicycle_system::BUILT_IN;
 use epicycle_system::Scenario;
-use epicycle_system::channels::{channels, sensor_channels};
-use epicycle_system::scenario::BUILT_IN;
+use epicycle_system::{channels, sensor_channels};
 use serde::Serialize;
 
 /// Arguments of `epicycle scenarios`.

@@ -1,5 +1,5 @@
 use crate::common::*;
-use epicycle_system::scenario::Profile;
+use epicycle_system::Profile;
 use time_indices::indices;
 
 /// Figs. 33-34 scaled to this rig: at 600 rpm, current indices against the load.
