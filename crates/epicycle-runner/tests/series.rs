@@ -35,6 +35,25 @@ fn plan_with(s: &Scenario, source: ConfigSource) -> Result<Series, RunnerError> 
     Series::new(s, &source, &source.parse().unwrap())
 }
 
+/// A scratch directory (kept while the guard lives), the two-load series' directory in
+/// it, its plan, and a stop flag raised or not.
+fn pair(stopped: bool) -> (tempfile::TempDir, std::path::PathBuf, Series, AtomicBool) {
+    let guard = tempfile::tempdir().unwrap();
+    let out = guard.path().join("pair");
+    let p = plan(&two_loads("")).unwrap();
+    (guard, out, p, AtomicBool::new(stopped))
+}
+
+/// `p` run into `out` by a [`Marker`] that fails no run, on `jobs` workers.
+fn run_marked(
+    p: &Series,
+    out: &Path,
+    jobs: usize,
+    stop: &AtomicBool,
+) -> Result<series::SeriesReport<First>, RunnerError> {
+    series::run(p, out, &Marker::default(), &opts(jobs, stop), &NoProgress)
+}
+
 /// The two-load series committed by [`Marker`] into `<tempdir>/<name>`: the guard
 /// that keeps the directory, the series directory and its plan.
 fn committed(name: &str) -> (tempfile::TempDir, std::path::PathBuf, Series) {
@@ -42,14 +61,7 @@ fn committed(name: &str) -> (tempfile::TempDir, std::path::PathBuf, Series) {
     let out = guard.path().join(name);
     let p = plan(&two_loads("")).unwrap();
     let stop = AtomicBool::new(false);
-    series::run(
-        &p,
-        &out,
-        &Marker { fail: None },
-        &opts(1, &stop),
-        &NoProgress,
-    )
-    .unwrap();
+    run_marked(&p, &out, 1, &stop).unwrap();
     (guard, out, p)
 }
 
@@ -59,13 +71,19 @@ struct First {
     i_a: Vec<f64>,
 }
 
-/// Writes the run's name into `dir/run.txt` and reports its first samples; fails on
-/// the run named `fail` as a diverged run does.
-struct Marker {
+/// Writes the run's name into `dir/run.txt` (with `renamed`, through a temporary
+/// directory renamed into place, as the run directories of `epicycle-report` are) and
+/// reports its first samples; fails on the run named `fail` as a diverged run does.
+/// With `raise`, it sets that stop flag as it commits a run, like a Ctrl-C during the
+/// writing.
+#[derive(Default)]
+struct Marker<'a> {
     fail: Option<&'static str>,
+    renamed: bool,
+    raise: Option<&'a AtomicBool>,
 }
 
-impl CommitRun for Marker {
+impl CommitRun for Marker<'_> {
     type Report = First;
 
     fn commit(
@@ -82,8 +100,24 @@ impl CommitRun for Marker {
                 suggestion: String::new(),
             }));
         }
-        std::fs::create_dir_all(dir).unwrap();
-        std::fs::write(dir.join("run.txt"), &run.name).unwrap();
+        if self.renamed {
+            epicycle_runner::output::write_dir(
+                dir,
+                epicycle_runner::OutputKind::Run,
+                false,
+                |tmp| {
+                    std::fs::write(tmp.join("run.json"), "{}").unwrap();
+                    std::fs::write(tmp.join("run.txt"), &run.name).unwrap();
+                    Ok::<_, RunnerError>(())
+                },
+            )?;
+        } else {
+            std::fs::create_dir_all(dir).unwrap();
+            std::fs::write(dir.join("run.txt"), &run.name).unwrap();
+        }
+        if let Some(stop) = self.raise {
+            stop.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
         Ok(First {
             i_a: rec.channel("i_a").unwrap()[..4].to_vec(),
         })
@@ -146,18 +180,8 @@ fn a_parameter_value_the_rules_refuse_names_the_run() {
 
 #[test]
 fn a_series_commits_every_run_in_order_and_matches_a_run_alone() {
-    let guard = tempfile::tempdir().unwrap();
-    let out = guard.path().join("pair");
-    let p = plan(&two_loads("")).unwrap();
-    let stop = AtomicBool::new(false);
-    let report = series::run(
-        &p,
-        &out,
-        &Marker { fail: None },
-        &opts(2, &stop),
-        &NoProgress,
-    )
-    .unwrap();
+    let (guard, out, p, stop) = pair(false);
+    let report = run_marked(&p, &out, 2, &stop).unwrap();
     assert!(report.is_series);
     let names: Vec<&str> = report.runs.iter().map(|r| r.run.as_str()).collect();
     assert_eq!(names, ["load-006.0Nm", "load-012.0Nm"]);
@@ -200,12 +224,10 @@ fn index(out: &Path) -> (Vec<String>, Vec<(String, String)>) {
 
 #[test]
 fn a_failed_run_is_recorded_the_others_kept_and_a_rerun_retries_it() {
-    let guard = tempfile::tempdir().unwrap();
-    let out = guard.path().join("pair");
-    let p = plan(&two_loads("")).unwrap();
-    let stop = AtomicBool::new(false);
+    let (_guard, out, p, stop) = pair(false);
     let fail = Marker {
         fail: Some("load-006.0Nm"),
+        ..Marker::default()
     };
     let e = series::run(&p, &out, &fail, &opts(1, &stop), &NoProgress).unwrap_err();
     assert!(
@@ -226,14 +248,7 @@ fn a_failed_run_is_recorded_the_others_kept_and_a_rerun_retries_it() {
         ]
     );
     // Run again: only the failed run is run.
-    let r = series::run(
-        &p,
-        &out,
-        &Marker { fail: None },
-        &opts(2, &stop),
-        &NoProgress,
-    )
-    .unwrap();
+    let r = run_marked(&p, &out, 2, &stop).unwrap();
     assert_eq!(r.already_done, 1);
     assert_eq!(r.runs.len(), 1);
     assert_eq!(r.runs[0].run, "load-006.0Nm");
@@ -242,18 +257,8 @@ fn a_failed_run_is_recorded_the_others_kept_and_a_rerun_retries_it() {
 
 #[test]
 fn a_stopped_series_keeps_what_it_finished() {
-    let guard = tempfile::tempdir().unwrap();
-    let out = guard.path().join("pair");
-    let p = plan(&two_loads("")).unwrap();
-    let stop = AtomicBool::new(true);
-    let e = series::run(
-        &p,
-        &out,
-        &Marker { fail: None },
-        &opts(2, &stop),
-        &NoProgress,
-    )
-    .unwrap_err();
+    let (_guard, out, p, stop) = pair(true);
+    let e = run_marked(&p, &out, 2, &stop).unwrap_err();
     assert!(
         matches!(e, RunnerError::SeriesInterrupted { done: 0, runs: 2 }),
         "{e}"
@@ -271,25 +276,6 @@ fn a_stopped_series_keeps_what_it_finished() {
     );
 }
 
-/// Sets the stop flag as it commits a run, like a Ctrl-C during the writing.
-struct StopWhileWriting<'a>(&'a AtomicBool);
-
-impl CommitRun for StopWhileWriting<'_> {
-    type Report = First;
-
-    fn commit(
-        &self,
-        run: &PlannedRun,
-        rec: &Recording,
-        wall_s: f64,
-        dir: &Path,
-    ) -> Result<First, RunnerError> {
-        let r = Marker { fail: None }.commit(run, rec, wall_s, dir);
-        self.0.store(true, std::sync::atomic::Ordering::SeqCst);
-        r
-    }
-}
-
 #[test]
 fn a_stop_after_the_last_run_was_written_keeps_what_was_written() {
     let guard = tempfile::tempdir().unwrap();
@@ -304,7 +290,10 @@ fn a_stop_after_the_last_run_was_written_keeps_what_was_written() {
     let r = series::run(
         &plan(&one).unwrap(),
         &out,
-        &StopWhileWriting(&stop),
+        &Marker {
+            raise: Some(&stop),
+            ..Marker::default()
+        },
         &opts(1, &stop),
         &NoProgress,
     );
@@ -316,7 +305,10 @@ fn a_stop_after_the_last_run_was_written_keeps_what_was_written() {
     let e = series::run(
         &plan(&two_loads("")).unwrap(),
         &out,
-        &StopWhileWriting(&stop),
+        &Marker {
+            raise: Some(&stop),
+            ..Marker::default()
+        },
         &opts(1, &stop),
         &NoProgress,
     )
@@ -335,28 +327,14 @@ fn a_changed_definition_is_refused_and_restart_starts_over() {
     let out = guard.path().join("pair");
     let stop = AtomicBool::new(false);
     let p = plan(&two_loads("")).unwrap();
-    series::run(
-        &p,
-        &out,
-        &Marker { fail: None },
-        &opts(2, &stop),
-        &NoProgress,
-    )
-    .unwrap();
+    run_marked(&p, &out, 2, &stop).unwrap();
     // The same definition however it is built (the hash of a second Series).
     assert_eq!(plan(&two_loads("")).unwrap().definition(), p.definition());
     let mut longer = two_loads("");
     longer.duration_s = 0.06;
     let q = plan(&longer).unwrap();
     assert_ne!(q.definition().sha256, p.definition().sha256);
-    let e = series::run(
-        &q,
-        &out,
-        &Marker { fail: None },
-        &opts(1, &stop),
-        &NoProgress,
-    )
-    .unwrap_err();
+    let e = run_marked(&q, &out, 1, &stop).unwrap_err();
     assert!(
         matches!(&e, RunnerError::SeriesChanged { what, .. } if what.contains("`duration_s`")),
         "{e}"
@@ -365,7 +343,7 @@ fn a_changed_definition_is_refused_and_restart_starts_over() {
     let e = series::run(
         &plan_with(&two_loads(""), file).unwrap(),
         &out,
-        &Marker { fail: None },
+        &Marker::default(),
         &opts(1, &stop),
         &NoProgress,
     )
@@ -378,7 +356,7 @@ fn a_changed_definition_is_refused_and_restart_starts_over() {
     let r = series::run(
         &q,
         &out,
-        &Marker { fail: None },
+        &Marker::default(),
         &series::Options {
             restart: true,
             ..opts(1, &stop)
@@ -395,7 +373,7 @@ fn a_changed_definition_is_refused_and_restart_starts_over() {
         let e = series::run(
             &p,
             &mine,
-            &Marker { fail: None },
+            &Marker::default(),
             &series::Options {
                 restart,
                 ..opts(1, &stop)
@@ -425,7 +403,7 @@ fn shards_split_the_points_and_write_one_directory_at_once() {
                     series::run(
                         p,
                         out,
-                        &Marker { fail: None },
+                        &Marker::default(),
                         &series::Options {
                             shard: Some(shard),
                             ..opts(1, stop)
@@ -460,14 +438,7 @@ fn shards_split_the_points_and_write_one_directory_at_once() {
     assert_eq!(listed[1]["run"], "load-006.0Nm-seed-001");
     assert_eq!(listed[1]["seed"], 1);
     // Unsharded now: nothing left to run.
-    let r = series::run(
-        &p,
-        &out,
-        &Marker { fail: None },
-        &opts(2, &stop),
-        &NoProgress,
-    )
-    .unwrap();
+    let r = run_marked(&p, &out, 2, &stop).unwrap();
     assert_eq!((r.already_done, r.runs.len()), (6, 0));
     for bad in ["0/2", "3/2", "1/0", "2", "a/b", "-1/2"] {
         assert!(
@@ -496,14 +467,7 @@ fn a_truncated_last_line_is_ignored_and_a_run_in_two_manifests_counts_once() {
     // The cut line was ended, so the next line is whole.
     drop(m);
     assert!(std::fs::read_to_string(&manifest).unwrap().ends_with('\n'));
-    let r = series::run(
-        &p,
-        &out,
-        &Marker { fail: None },
-        &opts(1, &stop),
-        &NoProgress,
-    )
-    .unwrap();
+    let r = run_marked(&p, &out, 1, &stop).unwrap();
     assert_eq!(
         r.runs.iter().map(|e| e.run.as_str()).collect::<Vec<_>>(),
         ["load-012.0Nm"]
@@ -521,7 +485,7 @@ fn a_truncated_last_line_is_ignored_and_a_run_in_two_manifests_counts_once() {
 fn a_run_removed_or_changed_after_it_was_recorded_is_run_again() {
     let (_guard, out, p) = committed("pair");
     let stop = AtomicBool::new(false);
-    let marker = Marker { fail: None };
+    let marker = Marker::default();
     // The first run's directory removed; one byte of the second's file changed, its
     // size kept.
     std::fs::remove_dir_all(out.join("load-006.0Nm")).unwrap();
@@ -702,32 +666,6 @@ fn fuzz_manifests() {
     }
 }
 
-/// Writes the run's name into `dir/run.txt` through a temporary directory renamed into
-/// place, as the run directories of `epicycle-report` are.
-struct Renamed;
-
-impl CommitRun for Renamed {
-    type Report = First;
-
-    fn commit(
-        &self,
-        run: &PlannedRun,
-        rec: &Recording,
-        _wall_s: f64,
-        dir: &Path,
-    ) -> Result<First, RunnerError> {
-        use epicycle_runner::output;
-        output::write_dir(dir, output::OutputKind::Run, false, |tmp| {
-            std::fs::write(tmp.join("run.json"), "{}").unwrap();
-            std::fs::write(tmp.join("run.txt"), &run.name).unwrap();
-            Ok::<_, RunnerError>(())
-        })?;
-        Ok(First {
-            i_a: rec.channel("i_a").unwrap()[..4].to_vec(),
-        })
-    }
-}
-
 #[test]
 fn an_unsharded_writer_and_a_shard_at_once_take_turns_at_a_run() {
     let p = plan(&two_loads("seeds = [0, 1]\n")).unwrap();
@@ -736,13 +674,27 @@ fn an_unsharded_writer_and_a_shard_at_once_take_turns_at_a_run() {
         let guard = tempfile::tempdir().unwrap();
         let out = guard.path().join("grid");
         std::thread::scope(|scope| {
-            let all = scope.spawn(|| series::run(&p, &out, &Renamed, &opts(1, &stop), &NoProgress));
+            let all = scope.spawn(|| {
+                series::run(
+                    &p,
+                    &out,
+                    &Marker {
+                        renamed: true,
+                        ..Marker::default()
+                    },
+                    &opts(1, &stop),
+                    &NoProgress,
+                )
+            });
             let first = scope.spawn(|| {
                 let shard = series::Shard::parse("1/2").unwrap();
                 series::run(
                     &p,
                     &out,
-                    &Renamed,
+                    &Marker {
+                        renamed: true,
+                        ..Marker::default()
+                    },
                     &series::Options {
                         shard: Some(shard),
                         ..opts(1, &stop)
@@ -774,8 +726,7 @@ fn a_worker_commits_a_point_and_another_holder_records_it() {
         Err(RunnerError::OutputBusy { .. })
     ));
     let worker = plan(&two_loads("")).unwrap();
-    let entry =
-        series::commit_point(&worker, 1, &out, &Marker { fail: None }, &mut |_| true).unwrap();
+    let entry = series::commit_point(&worker, 1, &out, &Marker::default(), &mut |_| true).unwrap();
     let sent = serde_json::to_string(&series::ManifestLine::ok(&worker, &entry).unwrap()).unwrap();
     let line: series::ManifestLine = serde_json::from_str(&sent).unwrap();
     m.record(&line).unwrap();
