@@ -1,6 +1,7 @@
-"""Shared fixtures: the command-line binary to compare against, and the repository's
-measured rig files (test-data/measured)."""
+"""Shared fixtures: the command-line binary to compare against (and the JSON it prints),
+and the repository's measured rig files (test-data/measured)."""
 
+import json
 import os
 import pathlib
 import subprocess
@@ -23,6 +24,18 @@ def cli():
         return subprocess.run(
             [str(path), *map(str, args)], capture_output=True, text=True, timeout=300, check=False
         )
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def cli_json(cli):
+    """`epicycle ARGS --json`, asserted to succeed: the JSON it prints."""
+
+    def run(*args):
+        r = cli(*args, "--json")
+        assert r.returncode == 0, r.stderr
+        return json.loads(r.stdout)
 
     return run
 

@@ -25,9 +25,8 @@ SERIES = {
 def test_run_series_writes_a_directory_per_run(tmp_path):
     seen = []
     out = tmp_path / "s"
-    result = epicycle.run_series(
-        epicycle.Scenario.from_dict(SERIES), out, jobs=2, figures=False, progress=seen.append
-    )
+    tiny = epicycle.Scenario.from_dict(SERIES)
+    result = epicycle.run_series(tiny, out, jobs=2, figures=False, progress=seen.append)
     assert result["is_series"] and result["dir"] == out
     runs = result["runs"]
     assert [r["run"] for r in runs] == ["load-006.0Nm", "load-018.0Nm"]
@@ -39,9 +38,9 @@ def test_run_series_writes_a_directory_per_run(tmp_path):
     t = [r["summary"]["torque_n_m"] for r in runs]
     assert t[1] > t[0]
     # The same series again over its own result is allowed; over a foreign directory not.
-    epicycle.run_series(epicycle.Scenario.from_dict(SERIES), out, jobs=1, figures=False)
+    epicycle.run_series(tiny, out, jobs=1, figures=False)
     with pytest.raises(epicycle.OutputError):
-        epicycle.run_series(epicycle.Scenario.from_dict(SERIES), tmp_path, figures=False)
+        epicycle.run_series(tiny, tmp_path, figures=False)
 
 
 def _interrupted(tmp_path, call):

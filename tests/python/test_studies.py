@@ -1,26 +1,18 @@
 """stiffness, modes, drive and analyze through Python give what the commands print."""
 
-import json
-
 import numpy as np
 import pytest
 
 import epicycle
 
 
-def cli_json(cli, *args):
-    r = cli(*args, "--json")
-    assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout)
-
-
 def without_files(summary):
     return {k: v for k, v in summary.items() if k not in ("files", "outputs", "figures")}
 
 
-def test_stiffness_is_the_command_s(cli, tmp_path):
+def test_stiffness_is_the_command_s(cli_json, tmp_path):
     s = epicycle.stiffness()
-    theirs = cli_json(cli, "stiffness", "--out", tmp_path / "cli")
+    theirs = cli_json("stiffness", "--out", tmp_path / "cli")
     assert without_files(s["summary"]) == without_files(theirs)
     table = s["stiffness"]
     assert s["units"]["stiffness"]["sun_planet_energy_n_per_m"] == "N/m"
@@ -32,9 +24,9 @@ def test_stiffness_is_the_command_s(cli, tmp_path):
     assert all(name in header for name in table)
 
 
-def test_modes_track_each_frequency_to_its_mode(cli, tmp_path):
+def test_modes_track_each_frequency_to_its_mode(cli_json, tmp_path):
     m = epicycle.modes(speed_rpm=1200)
-    theirs = cli_json(cli, "modes", "--speed", "1200", "--out", tmp_path)
+    theirs = cli_json("modes", "--speed", "1200", "--out", tmp_path)
     assert without_files(m["summary"]) == without_files(theirs)
     rows = m["summary"]["modes"]
     # Each mode's frequency at speed stays near its value at rest (shape tracking).
@@ -63,13 +55,12 @@ def test_drive_returns_the_signals_and_writes_the_run_directory(tmp_path):
     assert np.array_equal(back["signals"]["i_a"], sig["i_a"])
 
 
-def test_analyze_is_the_command_s(cli, tmp_path):
+def test_analyze_is_the_command_s(cli_json, tmp_path):
     run = epicycle.simulate("steady-1200", channels=["i_a", "motor_speed_rpm"])
     run.save(tmp_path / "run", formats=["npz"], figures=False)
     fe = run.summary["summary"]["supply_hz"]
     a = epicycle.analyze(run["i_a"], run.fs, rpm=1200, supply_hz=fe, name="i_a", unit="A")
     theirs = cli_json(
-        cli,
         "analyze",
         tmp_path / "run" / "signals.npz",
         "--channel",
@@ -115,7 +106,7 @@ def test_analyze_options_and_errors(tmp_path):
         epicycle.analyze(x, fs, rpm=600, kind="torque")
 
 
-def test_analyze_kurtogram_of_cwru_130_finds_bpfo(cli, measured):
+def test_analyze_kurtogram_of_cwru_130_finds_bpfo(cli_json, measured):
     path = measured / "cwru_130_outer_race_12k.mat"
     d = epicycle.read(path, fs=12_000)
     rpm = d["scalars"]["X130RPM"]
@@ -129,7 +120,6 @@ def test_analyze_kurtogram_of_cwru_130_finds_bpfo(cli, measured):
     assert b["strongest"] == "BPFO"
     # the same band and lines as the command (which takes the rpm from the file)
     theirs = cli_json(
-        cli,
         "analyze",
         path,
         "--fs",

@@ -89,9 +89,16 @@ def write_two_segments(path):
         )
 
 
-def test_contiguous_segments_written_by_nptdms_read_back_identical(tmp_path):
+@pytest.fixture
+def two_segments(tmp_path):
+    """`two.tdms` in the test's folder: the two segments of `write_two_segments`."""
     p = tmp_path / "two.tdms"
     write_two_segments(p)
+    return p
+
+
+def test_contiguous_segments_written_by_nptdms_read_back_identical(two_segments):
+    p = two_segments
     d = epicycle.read(p)
     names = check_against_nptdms(p, d, 10_000.0)
     assert names == ["vib/x", "vib/y", "elec/i_a"]
@@ -150,9 +157,8 @@ def test_interleaved_data_reads_as_nptdms_reads_it(tmp_path):
     assert d["units"]["g/d"] == "mm"
 
 
-def test_damaged_and_daqmx_files_are_read_errors(tmp_path):
-    p = tmp_path / "two.tdms"
-    write_two_segments(p)
+def test_damaged_and_daqmx_files_are_read_errors(two_segments, tmp_path):
+    p = two_segments
     cut = tmp_path / "cut.tdms"
     cut.write_bytes(p.read_bytes()[:-3])
     # the second segment (not at byte 0) now ends past the end of the file
@@ -174,9 +180,8 @@ def test_damaged_and_daqmx_files_are_read_errors(tmp_path):
         epicycle.read(daqmx)
 
 
-def test_read_tdms_gives_every_property_strings_included(tmp_path):
-    p = tmp_path / "two.tdms"
-    write_two_segments(p)
+def test_read_tdms_gives_every_property_strings_included(two_segments, tmp_path):
+    p = two_segments
     ours = epicycle.read_tdms(p)
     theirs = nptdms.TdmsFile.read(str(p))
 
