@@ -4,15 +4,28 @@
 use std::path::Path;
 
 /// A fresh folder of its own for one test, named `PREFIX` and random characters; removed
-/// when the value is dropped.
+/// when the value is dropped. It derefs to its path.
 ///
 /// Its name is random, not derived from the process id: two checkouts tested at once on
 /// one machine (or in containers sharing `/tmp`, where the ids repeat) must not share it.
-pub fn temp_dir(prefix: &str) -> tempfile::TempDir {
-    tempfile::Builder::new()
-        .prefix(prefix)
-        .tempdir()
-        .expect("create a temporary directory")
+pub struct TestDir(tempfile::TempDir);
+
+impl TestDir {
+    pub fn new(prefix: &str) -> TestDir {
+        TestDir(
+            tempfile::Builder::new()
+                .prefix(prefix)
+                .tempdir()
+                .expect("create a temporary directory"),
+        )
+    }
+}
+
+impl std::ops::Deref for TestDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        self.0.path()
+    }
 }
 
 /// Everything in `dir`, sorted, hidden entries included.

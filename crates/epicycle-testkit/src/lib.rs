@@ -10,7 +10,7 @@
 //! | [`fuzz`] | [`config`](fuzz::config): the fuzzing harnesses' fixed budget and seed (`PROPTEST_CASES`, `PROPTEST_RNG_SEED` override) |
 //! | [`measured`] | [`measured_dir`](measured::measured_dir): the measured rig files (the repository's `test-data/measured`, or `EPICYCLE_MEASURED_DIR`) |
 //! | [`rng`] | [`SplitMix64`](rng::SplitMix64): a small seeded generator, uniform numbers and vectors in a range |
-//! | [`files`] | [`temp_dir`](files::temp_dir), a folder of one test's own; [`listing`](files::listing) of a folder, [`read_json`](files::read_json), [`png_size`](files::png_size) |
+//! | [`files`] | [`TestDir`](files::TestDir), a folder of one test's own; [`listing`](files::listing) of a folder, [`read_json`](files::read_json), [`png_size`](files::png_size) |
 //! | [`python`] | [`numpy_and_scipy`](python::numpy_and_scipy) available, [`python3`](python::python3) running a script: the cross-checks against numpy and scipy |
 //! | [`text`] | [`flat`](text::flat): a diagnostic as one line, for checking its words |
 //! | [`lines`] | [`Lines`](lines::Lines): the strongest line in a band and the amplitude at a frequency, on `epicycle_analysis`'s single-frequency DFT |

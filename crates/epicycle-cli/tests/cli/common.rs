@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-pub use epicycle_testkit::files::{listing, png_size, read_json};
+pub use epicycle_testkit::files::{TestDir, listing, png_size, read_json};
 pub use epicycle_testkit::text::flat;
 
 /// The binary under test, not yet run.
@@ -16,6 +16,14 @@ pub fn command() -> Command {
 /// (`runs/...`) never lands in the checkout, and two tests never share it.
 pub fn epicycle(args: &[&str]) -> Output {
     epicycle_env(args, &[])
+}
+
+/// `epicycle WORDS --out OUT`: the command line `words` split at its spaces, then the
+/// output folder.
+pub fn epicycle_out(words: &str, out: &Path) -> Output {
+    let mut args: Vec<&str> = words.split(' ').collect();
+    args.extend(["--out", s(out)]);
+    epicycle(&args)
 }
 
 /// [`epicycle`] with the environment variables `env` set.
@@ -30,19 +38,8 @@ pub fn epicycle_env(args: &[&str], env: &[(&str, &str)]) -> Output {
 }
 
 /// A fresh directory of its own for one test, removed when it goes out of scope.
-pub struct TestDir(tempfile::TempDir);
-
-impl std::ops::Deref for TestDir {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        self.0.path()
-    }
-}
-
 pub fn tmp_dir(name: &str) -> TestDir {
-    TestDir(epicycle_testkit::files::temp_dir(&format!(
-        "epicycle-cli-{name}-"
-    )))
+    TestDir::new(&format!("epicycle-cli-{name}-"))
 }
 
 /// A path as the `&str` an argument list takes.
@@ -161,7 +158,7 @@ pub fn figure_files(v: &serde_json::Value, key: &str) -> Vec<String> {
 #[track_caller]
 pub fn assert_contains_all(haystack: &str, texts: &[&str]) {
     for t in texts {
-        assert!(haystack.contains(t), "{t}");
+        assert!(haystack.contains(t), "`{t}` not in:\n{haystack}");
     }
 }
 

@@ -6,18 +6,8 @@ use crate::common::*;
 fn a_faulted_run_is_not_called_a_steady_state() {
     let dir = tmp_dir("drive-fault");
     let out_dir = dir.join("run");
-    let text = succeeded(&epicycle(&[
-        "drive",
-        "--duration",
-        "1.2",
-        "--fault",
-        "a-lower@0.5",
-        "--format",
-        "csv",
-        "--no-figures",
-        "--out",
-        s(&out_dir),
-    ]));
+    let faulted = "drive --duration 1.2 --fault a-lower@0.5 --format csv --no-figures";
+    let text = succeeded(&epicycle_out(faulted, &out_dir));
     assert!(
         text.contains("not a steady state: an inverter fault is active"),
         "{text}"
@@ -26,17 +16,8 @@ fn a_faulted_run_is_not_called_a_steady_state() {
         text.contains("wrote") && text.contains("run.json"),
         "{text}"
     );
-    let v = json(&epicycle(&[
-        "drive",
-        "--duration",
-        "0.6",
-        "--format",
-        "npz",
-        "--no-figures",
-        "--out",
-        s(&out_dir),
-        "--json",
-    ]));
+    let healthy = "drive --duration 0.6 --format npz --no-figures --json";
+    let v = json(&epicycle_out(healthy, &out_dir));
     assert_eq!(v["not_steady"], serde_json::json!([]), "{v}");
     // the earlier run directory was replaced, not mixed with the new one
     assert!(!out_dir.join("signals.csv").exists());
@@ -46,16 +27,10 @@ fn a_faulted_run_is_not_called_a_steady_state() {
 #[test]
 fn short_foc_run_writes_a_run_directory_analyze_reads() {
     let dir = tmp_dir("drive");
-    let v = json(&epicycle(&[
-        "drive",
-        "--supply",
-        "foc-averaged",
-        "--duration",
-        "0.3",
-        "--out",
-        s(&dir),
-        "--json",
-    ]));
+    let v = json(&epicycle_out(
+        "drive --supply foc-averaged --duration 0.3 --json",
+        &dir,
+    ));
     assert_eq!(v["supply"], "foc-averaged");
     assert!((v["duration_s"].as_f64().unwrap() - 0.3).abs() < 1e-6);
     let files = figure_files(&v, "outputs");
@@ -133,17 +108,8 @@ fn short_foc_run_writes_a_run_directory_analyze_reads() {
 #[test]
 fn fault_times_are_marked_in_the_figure() {
     let dir = tmp_dir("drive-mark");
-    succeeded(&epicycle(&[
-        "drive",
-        "--duration",
-        "0.5",
-        "--fault",
-        "b-upper@0.4",
-        "--format",
-        "csv",
-        "--out",
-        s(&dir),
-    ]));
+    let marked = "drive --duration 0.5 --fault b-upper@0.4 --format csv";
+    succeeded(&epicycle_out(marked, &dir));
     let svg = std::fs::read_to_string(dir.join("drive.svg")).unwrap();
     assert!(svg.contains("fault b-upper"), "no fault label");
 }

@@ -54,22 +54,20 @@ fn a_bad_fault_is_pointed_at_in_the_file() {
         "--out",
         s(&dir.join("run")),
     ]));
-    assert!(
-        err.contains("gear_faults.0.length_mm") && err.contains("length_mm = 9.0"),
-        "{err}"
-    );
+    assert_contains_all(&err, &["gear_faults.0.length_mm", "length_mm = 9.0"]);
     assert!(!dir.join("run").exists());
 }
 
 #[test]
 fn stiffness_shows_the_damaged_pair_and_a_series_sweeps_the_faults() {
     let (dir, cfg) = dir_with("faults-series", "crack.toml", &sun_crack(2.0));
+    let st = dir.join("st");
     let v = json(&epicycle(&[
         "stiffness",
         "--config",
         s(&cfg),
         "--out",
-        s(&dir.join("st")),
+        s(&st),
         "--json",
     ]));
     let row = &v["faults"][0];

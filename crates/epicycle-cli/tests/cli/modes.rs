@@ -73,14 +73,7 @@ fn default_config_modes_and_campbell_diagram() {
 #[test]
 fn frequencies_at_speed_and_campbell_columns_follow_the_modes() {
     let dir = tmp_dir("modes-speed");
-    let v = json(&epicycle(&[
-        "modes",
-        "--speed",
-        "1200",
-        "--out",
-        s(&dir),
-        "--json",
-    ]));
+    let v = json(&epicycle_out("modes --speed 1200 --json", &dir));
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 18);
     assert_eq!(modes[0]["kind"], "rigid-body");

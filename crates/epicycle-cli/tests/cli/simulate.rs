@@ -234,15 +234,10 @@ fn a_summary_over_a_ramp_gives_no_slip_or_mesh_frequency() {
 fn short_steady_run_writes_a_complete_run_directory() {
     let base = tmp_dir("simulate");
     let dir = base.join("steady");
-    let v = json(&epicycle(&[
-        "simulate",
-        "steady-600",
-        "--duration",
-        "0.6",
-        "--out",
-        s(&dir),
-        "--json",
-    ]));
+    let v = json(&epicycle_out(
+        "simulate steady-600 --duration 0.6 --json",
+        &dir,
+    ));
     assert_eq!(v["scenario"], "steady-600");
     let speed = v["summary"]["motor_speed_rpm"].as_f64().unwrap();
     assert!((speed - 600.0).abs() < 0.5, "{speed}");
