@@ -1,8 +1,9 @@
 //! Local tooth faults and what they do to the stiffness of the pair they are in: a root
 //! crack, a spall (pit) on the flank, a chipped tip corner and a missing tooth.
 //!
-//! Each [`ToothDamage`] is a damage on one tooth. [`crate::stiffness::EnergyMethod`]
-//! evaluates a pair with a damaged tooth on either gear ([`EnergyMethod::damaged_pair`]),
+//! Each [`ToothDamage`] is a damage on one tooth. The healthy pair's
+//! [`EnergyMethod`] (in [`crate::stiffness`]) gets here the methods that evaluate a pair
+//! with a damaged tooth on either gear ([`EnergyMethod::damaged_pair`]),
 //! one damaged pair over its whole engagement ([`EnergyMethod::engagement`]) and the mesh
 //! stiffness with one damaged pair among healthy ones
 //! ([`EnergyMethod::damaged_mesh_stiffness`]). The equations are in `docs/model.md`,
@@ -44,11 +45,9 @@
 
 use crate::geometry::{GearGeometry, Kind};
 use crate::profile::{ToothBeam, ToothCompliance};
+use crate::stiffness::{EnergyMethod, PairCompliance};
 use epicycle_params::FieldError;
 use serde::Serialize;
-
-#[cfg(doc)]
-use crate::stiffness::EnergyMethod;
 
 /// Slices a parabolic crack front is cut into along the face width (midpoint rule in z).
 pub const CRACK_SLICES: usize = 40;
@@ -609,6 +608,164 @@ impl Engagement {
     /// Mean relative loss of pair stiffness over the engagement, 1 - sum k_d / sum k_h.
     pub fn mean_relative_loss(&self) -> f64 {
         1.0 - self.damaged.iter().sum::<f64>() / self.healthy.iter().sum::<f64>()
+    }
+}
+
+/// The pair with damaged teeth: the healthy pair's energy method with the damages' effects
+/// at each contact.
+impl EnergyMethod {
+    /// One pair in contact at roll distance `roll1` on gear 1 with a damage on the tooth of
+    /// gear 1 (`on_gear1`), of gear 2 (`on_gear2`), or both (the models are in this
+    /// module's documentation).
+    ///
+    /// With no damage in effect at this contact (none given, zero size, a pit the contact
+    /// is not on, a chip below the contact) the stiffness is
+    /// `pair_compliance(roll1).stiffness()` bit for bit. Width lost at the contact (a pit,
+    /// a chip) on either tooth is added, L_c = L - u_1 - u_2 (the strips are taken apart
+    /// from each other), and the Hertz, bending, shear and axial terms of both teeth are
+    /// taken over L_c; the fillet foundation keeps the whole width (the tooth body under
+    /// the root spreads the load). A crack changes its tooth's bending and shear. A
+    /// missing tooth, or no width left, gives stiffness 0.
+    pub fn damaged_pair(
+        &self,
+        roll1: f64,
+        on_gear1: Option<&ToothDamage>,
+        on_gear2: Option<&ToothDamage>,
+    ) -> DamagedPair {
+        let r1 = self.tooth1.gear().radius_at_roll(roll1);
+        let r2 = self.tooth2.gear().radius_at_roll(self.pair.roll2(roll1));
+        let l = self.pair.face_width;
+        let effect = |d: Option<&ToothDamage>, tooth: &ToothBeam, r: f64| {
+            d.map_or(ContactEffect::Intact, |d| d.effect_at(tooth.gear(), l, r))
+        };
+        let (e1, e2) = (
+            effect(on_gear1, &self.tooth1, r1),
+            effect(on_gear2, &self.tooth2, r2),
+        );
+        let deviation = e1.deviation() + e2.deviation();
+        let stiffness = if e1 == ContactEffect::Missing || e2 == ContactEffect::Missing {
+            0.0
+        } else if e1.keeps_shape() && e2.keeps_shape() {
+            self.pair_compliance(roll1).stiffness()
+        } else {
+            let loaded = l - e1.width_loss() - e2.width_loss();
+            if loaded.is_nan() || loaded <= 0.0 {
+                0.0
+            } else {
+                self.damaged_compliance((r1, e1), (r2, e2), loaded)
+                    .stiffness()
+            }
+        };
+        DamagedPair {
+            stiffness,
+            deviation: if stiffness > 0.0 { deviation } else { 0.0 },
+        }
+    }
+
+    /// Compliances of a pair in contact at radii `r1`, `r2` with the teeth's effects at
+    /// those radii, loaded over the width `loaded` [m] (the pair's face width L or less):
+    /// Hertz and the healthy beams scale as L / loaded, a cracked beam is that of
+    /// its crack, the foundations are the healthy ones.
+    fn damaged_compliance(
+        &self,
+        (r1, e1): (f64, ContactEffect),
+        (r2, e2): (f64, ContactEffect),
+        loaded: f64,
+    ) -> PairCompliance {
+        let l = self.pair.face_width;
+        let over_loaded = |c: f64| if loaded == l { c } else { c * (l / loaded) };
+        let tooth = |t: &ToothBeam, rc: f64, e: ContactEffect, with_foundation: bool| {
+            let c = t.compliance(rc);
+            let beam = match e {
+                ContactEffect::Cracked(crack) => crack.beam_compliance(t, rc, &c, l, loaded),
+                _ => over_loaded(c.total()),
+            };
+            let foundation = if with_foundation {
+                self.foundation(t, &c)
+            } else {
+                0.0
+            };
+            (beam, foundation)
+        };
+        let (beam1, foundation1) = tooth(&self.tooth1, r1, e1, self.options.foundation1);
+        let (beam2, foundation2) = tooth(&self.tooth2, r2, e2, self.options.foundation2);
+        PairCompliance {
+            hertz: over_loaded(self.hertz),
+            beam1,
+            foundation1,
+            beam2,
+            foundation2,
+        }
+    }
+
+    /// The pair with the damaged teeth over its whole time in contact, at `samples`
+    /// positions spread evenly from entry (0) to exit (the contact ratio), beside the same
+    /// pair healthy: the dynamic model adds (damaged - healthy) to the mesh stiffness
+    /// while this pair is in contact.
+    pub fn engagement(
+        &self,
+        on_gear1: Option<&ToothDamage>,
+        on_gear2: Option<&ToothDamage>,
+        samples: usize,
+    ) -> Engagement {
+        let eps = self.pair.contact_ratio();
+        let position: Vec<f64> = (0..samples)
+            .map(|i| match samples {
+                1 => 0.0,
+                _ => eps * i as f64 / (samples - 1) as f64,
+            })
+            .collect();
+        let rolls = position
+            .iter()
+            .map(|p| self.pair.roll_start + p * self.pair.base_pitch);
+        let (mut healthy, mut damaged, mut deviation) = (vec![], vec![], vec![]);
+        for roll in rolls {
+            let d = self.damaged_pair(roll, on_gear1, on_gear2);
+            healthy.push(self.pair_compliance(roll).stiffness());
+            damaged.push(d.stiffness);
+            deviation.push(d.deviation);
+        }
+        Engagement {
+            position,
+            healthy,
+            damaged,
+            deviation,
+        }
+    }
+
+    /// Mesh stiffness at `tau` [base pitches] when the pair that entered contact at
+    /// tau = `entry_cycle` (pairs enter at whole tau) has the damaged teeth [N/m]; tau is
+    /// not wrapped, so a window tau in [entry_cycle - 1, entry_cycle + 2] shows the
+    /// healthy mesh, the damaged pair's engagement and the healthy mesh again. Outside
+    /// that pair's engagement this is `mesh_stiffness(tau).0` bit for bit (the pairs are
+    /// summed in the same order). A full-width pit's deviation is not in this figure: it
+    /// shows the pair's stiffness once in contact.
+    pub fn damaged_mesh_stiffness(
+        &self,
+        tau: f64,
+        entry_cycle: i64,
+        on_gear1: Option<&ToothDamage>,
+        on_gear2: Option<&ToothDamage>,
+    ) -> f64 {
+        let pb = self.pair.base_pitch;
+        let phase = tau.rem_euclid(1.0);
+        // The pair at s = phase pb entered at the whole tau just below `tau`; each pair
+        // further along the path entered one cycle earlier.
+        let mut entered = tau - phase;
+        let damaged_entry = entry_cycle as f64;
+        let mut k = 0.0;
+        let mut s = phase * pb;
+        while s <= self.pair.path_length() * (1.0 + 1e-12) {
+            let roll = self.pair.roll_start + s;
+            k += if entered == damaged_entry {
+                self.damaged_pair(roll, on_gear1, on_gear2).stiffness
+            } else {
+                self.pair_compliance(roll).stiffness()
+            };
+            entered -= 1.0;
+            s += pb;
+        }
+        k
     }
 }
 
