@@ -19,6 +19,42 @@ fn leaf_keys(prefix: &str, v: &toml::Value, out: &mut BTreeSet<String>) {
     }
 }
 
+/// The first field a file is refused at (an invalid-value error), with its rule, its help,
+/// the text its span covers ("" without one) and the paths of the other refused fields.
+struct Refused {
+    path: String,
+    rule: String,
+    help: String,
+    at: String,
+    others: Vec<String>,
+}
+
+/// The refusal of `text`; a panic on any other outcome.
+fn refused(text: &str) -> Refused {
+    match load_str(text, "t.toml") {
+        Err(ConfigError::Invalid {
+            path,
+            rule,
+            help,
+            span,
+            others,
+            ..
+        }) => Refused {
+            path,
+            rule,
+            help,
+            at: span.map_or(String::new(), |s| {
+                text[s.offset()..s.offset() + s.len()].to_string()
+            }),
+            others: others
+                .iter()
+                .filter_map(|o| o.field_path().map(str::to_string))
+                .collect(),
+        },
+        other => panic!("{text}: expected an invalid value error, got {other:?}"),
+    }
+}
+
 #[test]
 fn defaults_hold_the_paper_values() {
     let c = Config::default();
@@ -164,21 +200,12 @@ fn wrong_type_is_a_syntax_error_at_the_value() {
 #[test]
 fn negative_face_width_names_field_and_points_at_it() {
     let text = "[gear.planet]\nface_width_mm = -3.0\n";
-    let e = load_str(text, "n.toml").unwrap_err();
-    match &e {
-        ConfigError::Invalid {
-            path, span, help, ..
-        } => {
-            assert_eq!(path, "gear.planet.face_width_mm");
-            let s = span.expect("span");
-            assert_eq!(
-                &text[s.offset()..s.offset() + s.len()],
-                "face_width_mm = -3.0"
-            );
-            assert!(help.contains("greater than zero"));
-        }
-        other => panic!("expected an invalid value error, got {other:?}"),
-    }
+    let r = refused(text);
+    assert_eq!(
+        (r.path.as_str(), r.at.as_str()),
+        ("gear.planet.face_width_mm", "face_width_mm = -3.0")
+    );
+    assert!(r.help.contains("greater than zero"));
 }
 
 #[test]
@@ -647,19 +674,15 @@ depth_mm = 0.05
 #[test]
 fn fault_fields_are_checked_where_they_stand() {
     let text = "[[gear_faults]]\nkind = \"missing\"\ngear = \"ring\"\n\n[[gear_faults]]\nkind = \"crack\"\ngear = \"planet\"\nplanet = 4\ntooth = 34\nlength_mm = -1.0\n";
-    let e = load_str(text, "f.toml").unwrap_err();
-    match &e {
-        ConfigError::Invalid {
-            path, span, others, ..
-        } => {
-            assert_eq!(path, "gear_faults.1.tooth");
-            let s = span.expect("span");
-            assert_eq!(&text[s.offset()..s.offset() + s.len()], "tooth = 34");
-            let rest: Vec<_> = others.iter().filter_map(|o| o.field_path()).collect();
-            assert_eq!(rest, ["gear_faults.1.planet", "gear_faults.1.length_mm"]);
-        }
-        other => panic!("expected an invalid value error, got {other:?}"),
-    }
+    let r = refused(text);
+    assert_eq!(
+        (r.path.as_str(), r.at.as_str()),
+        ("gear_faults.1.tooth", "tooth = 34")
+    );
+    assert_eq!(
+        r.others,
+        ["gear_faults.1.planet", "gear_faults.1.length_mm"]
+    );
     // A field of another kind is an unknown key, found in its table.
     let text =
         "[[gear_faults]]\nkind = \"chip\"\ngear = \"sun\"\nheight_mm = 0.5\nlength_mm = 1.0\n";
@@ -673,13 +696,9 @@ fn fault_fields_are_checked_where_they_stand() {
     assert!(e.to_string().contains("length_mm"), "{e}");
     // A ball out of range, a defect wider than the ball.
     let text = "[[bearing_faults]]\nkind = \"rolling-element\"\nball = 10\nwidth_mm = 9.0\ndepth_mm = 0.1\n";
-    match load_str(text, "f.toml").unwrap_err() {
-        ConfigError::Invalid { path, others, .. } => {
-            assert_eq!(path, "bearing_faults.0.ball");
-            assert_eq!(others[0].field_path(), Some("bearing_faults.0.width_mm"));
-        }
-        other => panic!("expected an invalid value error, got {other:?}"),
-    }
+    let r = refused(text);
+    assert_eq!(r.path, "bearing_faults.0.ball");
+    assert_eq!(r.others[0], "bearing_faults.0.width_mm");
 }
 
 #[test]
@@ -832,27 +851,20 @@ high_pass_hz = 2
 #[test]
 fn sensor_fields_are_checked_where_they_stand() {
     let text = "[[sensors]]\nname = \"a\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n\n[[sensors]]\nname = \"b\"\nkind = \"accelerometer\"\nangle_deg = nan\nplanet_gains = [1.0, 1.0]\ndamping_ratio = 0.0\n";
-    match &load_str(text, "s.toml").unwrap_err() {
-        ConfigError::Invalid {
-            path, span, others, ..
-        } => {
-            assert_eq!(path, "sensors.1.angle_deg");
-            let s = span.expect("span");
-            assert_eq!(&text[s.offset()..s.offset() + s.len()], "angle_deg = nan");
-            let rest: Vec<_> = others.iter().filter_map(|o| o.field_path()).collect();
-            assert_eq!(rest, ["sensors.1.planet_gains", "sensors.1.damping_ratio"]);
-        }
-        other => panic!("expected an invalid value error, got {other:?}"),
-    }
+    let r = refused(text);
+    assert_eq!(
+        (r.path.as_str(), r.at.as_str()),
+        ("sensors.1.angle_deg", "angle_deg = nan")
+    );
+    assert_eq!(
+        r.others,
+        ["sensors.1.planet_gains", "sensors.1.damping_ratio"]
+    );
     // Two sensors of one name: the second is refused.
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n\n[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 90.0\n";
-    match &load_str(text, "s.toml").unwrap_err() {
-        ConfigError::Invalid { path, rule, .. } => {
-            assert_eq!(path, "sensors.1.name");
-            assert!(rule.contains("two sensors"), "{rule}");
-        }
-        other => panic!("expected an invalid value error, got {other:?}"),
-    }
+    let r = refused(text);
+    assert_eq!(r.path, "sensors.1.name");
+    assert!(r.rule.contains("two sensors"), "{}", r.rule);
     // A name that cannot be a channel's; a window's parameters; a word for a frequency.
     for (field, line) in [
         ("name", "name = \"2 acc\""),
@@ -874,16 +886,10 @@ fn sensor_fields_are_checked_where_they_stand() {
                 "name = \"acc\"\nkind"
             },
         );
-        match &load_str(&text, "s.toml").unwrap_err() {
-            ConfigError::Invalid { path, .. } => assert_eq!(path, &format!("sensors.0.{field}")),
-            other => panic!("{field}: expected an invalid value error, got {other:?}"),
-        }
+        assert_eq!(refused(&text).path, format!("sensors.0.{field}"));
     }
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nwindow = \"exponential\"\nfloor = 1.0\n";
-    match &load_str(text, "s.toml").unwrap_err() {
-        ConfigError::Invalid { path, .. } => assert_eq!(path, "sensors.0.floor"),
-        other => panic!("expected an invalid value error, got {other:?}"),
-    }
+    assert_eq!(refused(text).path, "sensors.0.floor");
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nresonance_hz = \"flat\"\n";
     assert!(load_str(text, "s.toml").is_err());
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nhigh_pass_hz = \"ac\"\n";
@@ -893,13 +899,9 @@ fn sensor_fields_are_checked_where_they_stand() {
     assert!(load_str(text, "s.toml").is_ok());
     // The corner above the resonance: the rule says which.
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\nhigh_pass_hz = 25000\n";
-    match &load_str(text, "s.toml").unwrap_err() {
-        ConfigError::Invalid { path, rule, .. } => {
-            assert_eq!(path, "sensors.0.high_pass_hz");
-            assert!(rule.contains("below the mounted resonance"), "{rule}");
-        }
-        other => panic!("expected an invalid value error, got {other:?}"),
-    }
+    let r = refused(text);
+    assert_eq!(r.path, "sensors.0.high_pass_hz");
+    assert!(r.rule.contains("below the mounted resonance"), "{}", r.rule);
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\naxis = \"axial\"\n";
     match load_str(text, "s.toml").unwrap_err() {
         ConfigError::UnknownKey { key, .. } => assert_eq!(key, "axis"),
@@ -957,14 +959,11 @@ fn encoder_fields_are_checked_where_they_stand() {
         let text = format!(
             "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n\n[[sensors]]\nname = \"enc\"\nkind = \"encoder\"\n{line}\n"
         );
-        match &load_str(&text, "s.toml").unwrap_err() {
-            ConfigError::Invalid { path, span, .. } => {
-                assert_eq!(path, &format!("sensors.1.{field}"), "{line}");
-                let s = span.expect("span");
-                assert_eq!(&text[s.offset()..s.offset() + s.len()], line);
-            }
-            other => panic!("{line}: expected an invalid value error, got {other:?}"),
-        }
+        let r = refused(&text);
+        assert_eq!(
+            (r.path, r.at.as_str()),
+            (format!("sensors.1.{field}"), line)
+        );
     }
     // A negative line count is not a count.
     let text = "[[sensors]]\nname = \"enc\"\nkind = \"encoder\"\nlines_per_rev = -4\n";
@@ -973,10 +972,7 @@ fn encoder_fields_are_checked_where_they_stand() {
     assert!(load_str(text, "s.toml").is_err());
     // An accelerometer still needs its angle; an encoder does not.
     let text = "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\n";
-    match &load_str(text, "s.toml").unwrap_err() {
-        ConfigError::Invalid { path, .. } => assert_eq!(path, "sensors.0.angle_deg"),
-        other => panic!("expected an invalid value error, got {other:?}"),
-    }
+    assert_eq!(refused(text).path, "sensors.0.angle_deg");
 }
 
 #[test]
@@ -1043,27 +1039,11 @@ fn acquisition_fields_are_checked_where_they_stand() {
         (acc, "sensors.0.group", "group = \"fast\""),
     ] {
         let text = format!("{group}{head}{line}\n");
-        match &load_str(&text, "s.toml").unwrap_err() {
-            ConfigError::Invalid { path, span, .. } => {
-                assert_eq!(path, field, "{line}");
-                let s = span.expect("span");
-                assert_eq!(&text[s.offset()..s.offset() + s.len()], line);
-            }
-            other => panic!("{line}: expected an invalid value error, got {other:?}"),
-        }
+        let r = refused(&text);
+        assert_eq!((r.path.as_str(), r.at.as_str()), (field, line));
     }
-    let errors = |text: &str| -> Vec<String> {
-        match load_str(text, "s.toml") {
-            Err(ConfigError::Invalid { path, others, .. }) => std::iter::once(path)
-                .chain(others.iter().map(|e| match e {
-                    ConfigError::Invalid { path, .. } => path.clone(),
-                    other => format!("{other:?}"),
-                }))
-                .collect(),
-            Err(other) => vec![format!("{other:?}")],
-            Ok(_) => Vec::new(),
-        }
-    };
+    let errors =
+        |text: &str| -> Vec<String> { refusals(text).into_iter().map(|(path, _)| path).collect() };
     assert_eq!(
         errors(&format!("{acc}noise_rms = 0.1\nnoise_density = 0.1\n")),
         ["sensors.0.noise_density"]
@@ -1167,17 +1147,13 @@ fn transducer_fields_are_checked_where_they_stand() {
         let text = format!(
             "[[sensors]]\nname = \"acc\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n\n[[sensors]]\nname = \"s\"\nkind = \"{kind}\"\n{line}\n"
         );
-        match &load_str(&text, "s.toml").unwrap_err() {
-            ConfigError::Invalid {
-                path, span, rule, ..
-            } => {
-                assert_eq!(path, &format!("sensors.1.{field}"), "{kind}: {line}");
-                let s = span.expect("span");
-                assert_eq!(&text[s.offset()..s.offset() + s.len()], line);
-                eprintln!("{kind}, {line}: {rule}");
-            }
-            other => panic!("{kind}, {line}: expected an invalid value error, got {other:?}"),
-        }
+        let r = refused(&text);
+        assert_eq!(
+            (r.path, r.at.as_str()),
+            (format!("sensors.1.{field}"), line),
+            "{kind}"
+        );
+        eprintln!("{kind}, {line}: {}", r.rule);
     }
     // A phase, line or shaft that is not one: the parser's error, at the value, naming
     // the ones there are.
@@ -1340,13 +1316,9 @@ fn values_beyond_the_physical_range_are_refused_with_their_unit() {
             "deg",
         ),
     ] {
-        match load_str(text, "r.toml").unwrap_err() {
-            ConfigError::Invalid { path, rule, .. } => {
-                assert_eq!(path, field, "{text}");
-                assert!(rule.contains(&format!("] {unit}")), "{rule}");
-            }
-            other => panic!("{text}: expected an invalid value, got {other:?}"),
-        }
+        let r = refused(text);
+        assert_eq!(r.path, field, "{text}");
+        assert!(r.rule.contains(&format!("] {unit}")), "{}", r.rule);
     }
     // The bounds keep the paper's values and the ones the examples use.
     for text in [
