@@ -283,7 +283,7 @@ mod analyze {
             .map(|i| (std::f64::consts::TAU * 300.0 * i as f64 / 12_800.0).sin())
             .collect();
         let p = dir.join("tone.npz");
-        epicycle_io::npz::write_npz(
+        epicycle_io::write_npz(
             &p,
             &[("x", &x), ("speed", &vec![rpm; n]), ("fs_hz", &[12_800.0])],
         )
@@ -387,7 +387,7 @@ mod analyze {
             .map(|i| 1e300 * (std::f64::consts::TAU * 300.0 * i as f64 / 12_800.0).sin())
             .collect();
         let f = dir.join("huge.npz");
-        epicycle_io::npz::write_npz(&f, &[("x", &x), ("fs_hz", &[12_800.0])]).unwrap();
+        epicycle_io::write_npz(&f, &[("x", &x), ("fs_hz", &[12_800.0])]).unwrap();
         let out_dir = dir.join("fig");
         let out = epicycle(&[
             "analyze",

@@ -27,7 +27,8 @@
 
 use std::path::Path;
 
-use crate::error::{IoError, Result, format_err, read_bytes, write_bytes};
+use crate::error::{IoError, Result, format_err};
+use crate::files::{read_bytes, write_bytes};
 use crate::rate::{sensible_rate, significant_digits};
 use crate::signal::{Signal, SignalSet, is_time_name};
 
@@ -43,7 +44,7 @@ pub struct CsvOptions {
 }
 
 /// Detect the delimiter from one line.
-pub fn detect_delimiter(line: &str) -> u8 {
+pub(crate) fn detect_delimiter(line: &str) -> u8 {
     let count = |c: char| line.matches(c).count();
     let (tab, semi, comma) = (count('\t'), count(';'), count(','));
     if tab > 0 && tab >= semi && tab >= comma {
@@ -56,7 +57,7 @@ pub fn detect_delimiter(line: &str) -> u8 {
 }
 
 /// Split `name [unit]` / `name (unit)` into name and unit.
-pub fn split_unit(header: &str) -> (String, String) {
+pub(crate) fn split_unit(header: &str) -> (String, String) {
     let h = header.trim();
     for (open, close) in [('[', ']'), ('(', ')')] {
         if h.ends_with(close)

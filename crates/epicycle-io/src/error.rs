@@ -127,20 +127,3 @@ pub(crate) fn format_err(
         message: message.into(),
     }
 }
-
-pub(crate) fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>> {
-    let err = |source| IoError::Read {
-        path: path.to_path_buf(),
-        source,
-    };
-    let len = std::fs::metadata(path).map_err(err)?.len();
-    crate::limits::check(path, "the file", len)?;
-    std::fs::read(path).map_err(err)
-}
-
-pub(crate) fn write_bytes(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    std::fs::write(path, bytes).map_err(|source| IoError::Write {
-        path: path.to_path_buf(),
-        source,
-    })
-}

@@ -2,13 +2,13 @@
 //!
 //! Readers of measured signals and writers of results.
 //!
-//! | module | reads | writes |
+//! | format | reads | writes |
 //! |---|---|---|
-//! | [`csv`] | CSV / semicolon / tab, named columns, time column or given rate | CSV with a header |
-//! | [`mat`] | MATLAB MAT v5 numeric arrays (compressed or not, both byte orders) | MAT v5 double arrays, `units` struct |
-//! | [`uff`] | Universal File Format 58 (ASCII) and 58b (binary) | - |
-//! | [`npz`] | NumPy `.npy` / `.npz` | `.npz` of `<f8` arrays, `channels`/`units` string arrays |
-//! | [`tdms`] | NI TDMS 2.0 (LabVIEW): groups, channels, properties, contiguous and interleaved data | - |
+//! | CSV / semicolon / tab | named columns, time column or given rate: [`read_csv`], [`parse_csv`] ([`CsvOptions`]) | CSV with a header: [`write_csv`] |
+//! | MATLAB MAT v5 | numeric arrays, compressed or not, both byte orders: [`read_mat`], [`read_mat_signals`], [`parse_mat`] | double arrays, a `units` struct: [`write_mat`], [`write_mat_with_structs`], [`write_mat_signals`] |
+//! | Universal File Format 58 | 58 (ASCII) and 58b (binary): [`read_uff58`], [`parse_uff58`] | - |
+//! | NumPy `.npy` / `.npz` | [`read_npz`], [`read_npz_signals`], [`parse_npy_strings`] | `<f8` arrays, `channels`/`units` string arrays: [`write_npz`], [`write_npz_members`], [`write_npz_signals`], [`npy_bytes`] |
+//! | NI TDMS 2.0 (LabVIEW) | groups, channels, properties, contiguous and interleaved data: [`read_tdms`], [`parse_tdms`] ([`TdmsFile`]), [`read_tdms_signals`] | - |
 //!
 //! Every reader gives a [`SignalSet`] (channels at one sampling rate, [`Signal`] =
 //! name, unit, `fs_hz`, samples as f64); [`read_signals`] picks the reader from the
@@ -16,15 +16,22 @@
 //! of a TDMS file whose channels have several). Errors are [`IoError`]: they name the file, what was wrong, the
 //! channel concerned (column, variable, data set, member) and, for text formats, the
 //! line. [`SignalSet::channel`] refuses a channel whose samples are not all finite
-//! ([`IoError::NotFinite`]). The sampling-rate rounding rule for increments printed with
-//! few digits is in [`rate`].
+//! ([`IoError::NotFinite`]). A sampling rate derived from an increment printed with few
+//! digits is the decimal number with the fewest significant digits within the printed
+//! increment's precision (`1.52588E-05` s gives exactly 65536 Hz).
 //!
 //! Damaged files: every checksum a format defines is checked (the CRC-32 of each npz
 //! member, the Adler-32 of each compressed MAT element: [`IoError::Checksum`]), every
 //! length is checked against the file, and a number derived from the file that has a
 //! physical range is checked against it (a sampling rate within
-//! [`rate::FILE_RATE_RANGE_HZ`], a time column finite and strictly increasing). A file
+//! [`FILE_RATE_RANGE_HZ`], a time column finite and strictly increasing). A file
 //! that fails is an error naming it, never values read from damaged bytes.
+//!
+//! Memory: every reader checks the sizes a file declares against the reading limit
+//! ([`max_bytes`]: the thread's [`with_max_bytes`], the process's [`set_max_bytes`],
+//! `EPICYCLE_MAX_MEMORY` or half of the machine's memory, [`default_max_bytes`]) and
+//! refuses with [`IoError::TooLarge`]; a computation on what was read estimates its peak
+//! and refuses with [`OverLimit`] ([`check_peak`]).
 
 #![warn(missing_docs)]
 
@@ -48,21 +55,41 @@ macro_rules! decode_numbers {
     };
 }
 
-pub mod csv;
-pub mod error;
-pub mod limits;
-pub mod mat;
-pub mod npz;
-pub mod numscan;
-pub mod rate;
-pub mod signal;
-pub mod tdms;
-pub mod uff;
+mod csv;
+mod error;
+mod files;
+mod limits;
+mod mat;
+mod npz;
+mod numscan;
+mod rate;
+mod signal;
+mod tdms;
+mod uff;
 
 use std::path::Path;
 
+pub use csv::{CsvOptions, parse_csv, read_csv, write_csv};
 pub use error::{IoError, Result};
+pub use limits::{
+    OverLimit, check_peak, default_max_bytes, max_bytes, parse_size, set_max_bytes, with_max_bytes,
+};
+pub use mat::{
+    MAX_FIELD_NAME as MAT_MAX_FIELD_NAME, MatArray, MatTextStruct, MatVariable, matlab_name,
+    parse_mat, read_mat, read_mat_signals, write_mat, write_mat_signals, write_mat_with_structs,
+};
+pub use npz::{
+    NpyArray, NpzMember, RESERVED_NAMES as NPZ_RESERVED_NAMES, npy_bytes, parse_npy_strings,
+    read_npz, read_npz_signals, write_npz, write_npz_members, write_npz_signals,
+};
+pub use rate::FILE_RATE_RANGE_HZ;
 pub use signal::{Signal, SignalSet};
+pub use tdms::{
+    Channel as TdmsChannel, DataType as TdmsDataType, Group as TdmsGroup,
+    Properties as TdmsProperties, TdmsFile, Timestamp as TdmsTimestamp, Value as TdmsValue,
+    parse_tdms, read_tdms, read_tdms_signals,
+};
+pub use uff::{parse_uff58, read_uff58};
 
 /// File formats known to [`read_signals`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -97,7 +124,7 @@ impl Format {
 /// Read any supported file. `fs_hz` overrides (CSV) or supplies (MAT, NPZ) the
 /// sampling rate; for UFF58 the file's own rate is used and `fs_hz` must be `None`
 /// or agree with it; for TDMS it supplies the rate of channels without `wf_increment`
-/// and selects the channels at that rate (see [`tdms`]).
+/// and selects the channels at that rate (see [`read_tdms_signals`]).
 pub fn read_signals(path: &Path, fs_hz: Option<f64>) -> Result<SignalSet> {
     read_signals_for(path, fs_hz, None)
 }
@@ -118,18 +145,18 @@ pub fn read_signals_for(
             .into(),
     })?;
     match fmt {
-        Format::Csv => csv::read_csv(
+        Format::Csv => read_csv(
             path,
-            &csv::CsvOptions {
+            &CsvOptions {
                 fs_hz,
                 time_column: None,
             },
         ),
-        Format::Mat => mat::read_mat_signals(path, fs_hz),
-        Format::Npz => npz::read_npz_signals(path, fs_hz),
-        Format::Tdms => tdms::read_tdms_signals(path, fs_hz, channel),
+        Format::Mat => read_mat_signals(path, fs_hz),
+        Format::Npz => read_npz_signals(path, fs_hz),
+        Format::Tdms => read_tdms_signals(path, fs_hz, channel),
         Format::Uff58 => {
-            let set = uff::read_uff58(path)?;
+            let set = read_uff58(path)?;
             if let Some(f) = fs_hz
                 && (f - set.fs_hz).abs() > 1e-9 * set.fs_hz
             {

@@ -19,7 +19,8 @@
 use std::io::Read;
 use std::path::Path;
 
-use crate::error::{IoError, Result, format_err, read_bytes, write_bytes};
+use crate::error::{IoError, Result, format_err};
+use crate::files::{read_bytes, write_bytes};
 use crate::signal::{Signal, SignalSet};
 
 const FMT: &str = "MAT";
@@ -695,7 +696,7 @@ impl<'a> MatArray<'a> {
 }
 
 /// Is `name` a valid MATLAB variable name?
-pub fn is_matlab_identifier(name: &str) -> bool {
+pub(crate) fn is_matlab_identifier(name: &str) -> bool {
     let mut c = name.chars();
     matches!(c.next(), Some(f) if f.is_ascii_alphabetic())
         && name.len() <= 63

@@ -13,7 +13,8 @@
 use std::io::{Read, Write};
 use std::path::Path;
 
-use crate::error::{IoError, Result, format_err, read_bytes, write_bytes};
+use crate::error::{IoError, Result, format_err};
+use crate::files::{read_bytes, write_bytes};
 use crate::signal::{Signal, SignalSet};
 
 const FMT: &str = "NPZ";
@@ -61,7 +62,7 @@ pub fn npy_bytes(shape: &[usize], data: &[f64]) -> Vec<u8> {
 /// Encode a 1-D array of strings as `.npy` bytes of dtype `<U{n}` (little-endian UCS-4,
 /// `n` the longest string in characters, at least 1, shorter ones padded with NULs), as
 /// `numpy.save(f, numpy.array(values))` does; `numpy.load` reads it without pickle.
-pub fn npy_unicode_bytes(values: &[&str]) -> Vec<u8> {
+pub(crate) fn npy_unicode_bytes(values: &[&str]) -> Vec<u8> {
     let width = values
         .iter()
         .map(|v| v.chars().count())
@@ -230,7 +231,7 @@ pub struct NpyArray {
 }
 
 /// Decode `.npy` bytes (`what` names the member in errors).
-pub fn parse_npy(path: &Path, what: &str, b: &[u8]) -> Result<NpyArray> {
+pub(crate) fn parse_npy(path: &Path, what: &str, b: &[u8]) -> Result<NpyArray> {
     let err = |m: String| format_err(path, FMT, None, format!("{what}: {m}"));
     let NpyHeader {
         descr,

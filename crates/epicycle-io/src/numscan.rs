@@ -6,7 +6,7 @@
 /// without a marker (`1.00000-300` is 1e-300, `1.0+005` is 1e5, `-2.5-12` is -2.5e-12),
 /// see [`number_prefix`]. Returns the parsed values with their text, or the offending
 /// chunk.
-pub fn scan_numbers(line: &str) -> Result<Vec<(f64, &str)>, String> {
+pub(crate) fn scan_numbers(line: &str) -> Result<Vec<(f64, &str)>, String> {
     let mut out = Vec::new();
     for chunk in line.split_whitespace() {
         let mut rest = chunk;
@@ -26,7 +26,7 @@ pub fn scan_numbers(line: &str) -> Result<Vec<(f64, &str)>, String> {
 
 /// `s` (surrounding whitespace ignored) as one number in any form [`scan_numbers`]
 /// reads, or `None` when it is not exactly one number.
-pub fn parse_number(s: &str) -> Option<f64> {
+pub(crate) fn parse_number(s: &str) -> Option<f64> {
     let t = s.trim();
     let (len, bare_exp) = number_prefix(t.as_bytes());
     if len == 0 || len != t.len() {
@@ -49,7 +49,7 @@ fn to_f64(text: &str, bare_exp: Option<usize>) -> Option<f64> {
 /// of that bare exponent's sign. A bare exponent needs a decimal point in the mantissa
 /// and must not be followed by `.` or an exponent marker: `1.0-2.0` stays two numbers
 /// (1.0 and -2.0), and integers that touch (`10-5`) are not read as exponents.
-pub fn number_prefix(b: &[u8]) -> (usize, Option<usize>) {
+pub(crate) fn number_prefix(b: &[u8]) -> (usize, Option<usize>) {
     let mut i = 0;
     if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
         i += 1;

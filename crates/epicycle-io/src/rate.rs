@@ -46,7 +46,7 @@ pub(crate) fn check_file_rate(path: &Path, fs_hz: f64, what: &str) -> Result<f64
 
 /// Significant digits of a number written in decimal (`"1.52588E-05"` -> 6,
 /// `"0.000125"` -> 3, `"20000"` -> 5).
-pub fn significant_digits(text: &str) -> usize {
+pub(crate) fn significant_digits(text: &str) -> usize {
     let t = text.trim().trim_start_matches(['+', '-']);
     // the exponent starts at a marker, or at a sign (Fortran's `1.52588-05`)
     let mantissa = t.split(['e', 'E', 'd', 'D', '+', '-']).next().unwrap_or("");
@@ -56,7 +56,7 @@ pub fn significant_digits(text: &str) -> usize {
 }
 
 /// Round `x` to `sig` significant digits.
-pub fn round_significant(x: f64, sig: usize) -> f64 {
+pub(crate) fn round_significant(x: f64, sig: usize) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
@@ -65,7 +65,7 @@ pub fn round_significant(x: f64, sig: usize) -> f64 {
 }
 
 /// The shortest decimal within relative tolerance `rel_tol` of `fs_raw` (see module).
-pub fn sensible_rate(fs_raw: f64, rel_tol: f64) -> f64 {
+pub(crate) fn sensible_rate(fs_raw: f64, rel_tol: f64) -> f64 {
     if !fs_raw.is_finite() || fs_raw <= 0.0 {
         return fs_raw;
     }
@@ -80,7 +80,7 @@ pub fn sensible_rate(fs_raw: f64, rel_tol: f64) -> f64 {
 
 /// Sampling rate \[Hz\] from an increment `dx` \[s\] printed as `dx_text`
 /// (the rule of the module docs).
-pub fn rate_from_printed_increment(dx: f64, dx_text: &str) -> f64 {
+pub(crate) fn rate_from_printed_increment(dx: f64, dx_text: &str) -> f64 {
     let d = significant_digits(dx_text);
     let fs_raw = 1.0 / dx;
     if d >= 15 {

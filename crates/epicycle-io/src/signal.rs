@@ -9,7 +9,7 @@ use crate::error::{IoError, Result};
 /// Whether a channel name is that of a time axis: `t`, `time`, `time_s`, `zeit`, or a
 /// name starting with `time` (case-insensitive). The CSV reader takes such a column for
 /// the rate; no reader makes one the default channel.
-pub fn is_time_name(name: &str) -> bool {
+pub(crate) fn is_time_name(name: &str) -> bool {
     let n = name.trim().to_ascii_lowercase();
     matches!(n.as_str(), "t" | "time" | "time_s" | "zeit" | "times") || n.starts_with("time")
 }

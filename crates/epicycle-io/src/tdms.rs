@@ -70,7 +70,8 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use crate::error::{IoError, Result, format_err, read_bytes};
+use crate::error::{IoError, Result, format_err};
+use crate::files::read_bytes;
 use crate::signal::{Signal, SignalSet};
 
 const FMT: &str = "TDMS";
@@ -877,7 +878,7 @@ pub fn read_tdms(path: &Path) -> Result<TdmsFile> {
 
 /// The sampling rate of a channel from its `wf_increment` property, if it has a
 /// positive finite one.
-pub fn channel_rate(ch: &Channel) -> Option<f64> {
+pub(crate) fn channel_rate(ch: &Channel) -> Option<f64> {
     let (inc, tol) = match ch.property("wf_increment")? {
         Value::F32(v) => (*v as f64, 6e-8),
         v => (v.as_f64()?, 4.0 * f64::EPSILON),
@@ -892,7 +893,7 @@ fn same_rate(a: f64, b: f64) -> bool {
 
 /// `file` as a [`SignalSet`] (see the module for the rules); `channel` (a
 /// `group/channel` name) sets the rate of the set when given.
-pub fn tdms_signal_set(
+pub(crate) fn tdms_signal_set(
     path: &Path,
     file: &TdmsFile,
     fs_hz: Option<f64>,

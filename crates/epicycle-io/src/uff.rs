@@ -23,7 +23,8 @@
 
 use std::path::Path;
 
-use crate::error::{IoError, Result, format_err, read_bytes};
+use crate::error::{IoError, Result, format_err};
+use crate::files::read_bytes;
 use crate::numscan::scan_numbers;
 use crate::rate::rate_from_printed_increment;
 use crate::signal::{Signal, SignalSet};

@@ -28,11 +28,11 @@ fn tmp(name: &str) -> TestFile {
 
 mod measured {
     use super::measured_dir;
-    use epicycle_io::{mat, read_signals, uff};
+    use epicycle_io::{parse_mat, parse_uff58, read_mat, read_signals, read_uff58};
 
     #[test]
     fn uff58_ascii_79292_samples_at_65536_hz() {
-        let s = uff::read_uff58(&measured_dir().join("uff58_ascii_65536hz.uff")).unwrap();
+        let s = read_uff58(&measured_dir().join("uff58_ascii_65536hz.uff")).unwrap();
         assert_eq!(s.signals.len(), 1);
         assert_eq!(s.fs_hz, 65536.0);
         let c = &s.signals[0];
@@ -45,8 +45,8 @@ mod measured {
     #[test]
     fn uff58b_binary_is_the_same_record() {
         let dir = measured_dir();
-        let a = uff::read_uff58(&dir.join("uff58_ascii_65536hz.uff")).unwrap();
-        let b = uff::read_uff58(&dir.join("uff58b_binary_65536hz.uff")).unwrap();
+        let a = read_uff58(&dir.join("uff58_ascii_65536hz.uff")).unwrap();
+        let b = read_uff58(&dir.join("uff58b_binary_65536hz.uff")).unwrap();
         assert_eq!(b.fs_hz, 65536.0);
         let (a, b) = (&a.signals[0], &b.signals[0]);
         assert_eq!(b.samples.len(), 79_292);
@@ -72,7 +72,7 @@ mod measured {
 
     #[test]
     fn catman_short_last_line() {
-        let s = uff::read_uff58(&measured_dir().join("uff58_catman_short.uff")).unwrap();
+        let s = read_uff58(&measured_dir().join("uff58_catman_short.uff")).unwrap();
         assert_eq!(s.fs_hz, 20_000.0);
         let c = &s.signals[0];
         assert_eq!(c.samples.len(), 13);
@@ -83,7 +83,7 @@ mod measured {
     #[test]
     fn cwru_130_variables() {
         let p = measured_dir().join("cwru_130_outer_race_12k.mat");
-        let vars = mat::read_mat(&p).unwrap();
+        let vars = read_mat(&p).unwrap();
         let names: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
         for n in ["X130_DE_time", "X130_FE_time", "X130_BA_time", "X130RPM"] {
             assert!(names.contains(&n), "{n} missing from {names:?}");
@@ -134,9 +134,9 @@ mod measured {
             let n = full.len();
             let parse = |b: &[u8]| {
                 if f.ends_with(".mat") {
-                    mat::parse_mat(&p, b).map(|v| v.len())
+                    parse_mat(&p, b).map(|v| v.len())
                 } else {
-                    uff::parse_uff58(&p, b).map(|s| s.signals.len())
+                    parse_uff58(&p, b).map(|s| s.signals.len())
                 }
             };
             for cut in [
@@ -177,7 +177,11 @@ mod measured {
 
 mod round_trip {
     use super::tmp;
-    use epicycle_io::{Signal, SignalSet, csv, mat, npz, read_signals};
+    use epicycle_io::{
+        MatArray, MatTextStruct, NpzMember, Signal, SignalSet, read_mat, read_npz, read_signals,
+        write_csv, write_mat, write_mat_signals, write_mat_with_structs, write_npz,
+        write_npz_members, write_npz_signals,
+    };
 
     fn set() -> SignalSet {
         let fs = 12_800.0;
@@ -208,7 +212,7 @@ mod round_trip {
     #[test]
     fn csv_round_trip() {
         let p = tmp("rt.csv");
-        csv::write_csv(&p, &set()).unwrap();
+        write_csv(&p, &set()).unwrap();
         let r = read_signals(&p, None).unwrap();
         assert_eq!(r.fs_hz, 12_800.0);
         assert_eq!(r.signals, set().signals);
@@ -217,20 +221,20 @@ mod round_trip {
     #[test]
     fn mat_round_trip() {
         let p = tmp("rt.mat");
-        mat::write_mat_signals(&p, &set()).unwrap();
+        write_mat_signals(&p, &set()).unwrap();
         let r = read_signals(&p, None).unwrap();
         assert_eq!(r.fs_hz, 12_800.0);
         for (x, y) in r.signals.iter().zip(set().signals) {
             assert_eq!((x.name.as_str(), &x.samples), (y.name.as_str(), &y.samples));
         }
-        let e = mat::write_mat(&p, &[mat::MatArray::column("1bad", &[1.0])]).unwrap_err();
+        let e = write_mat(&p, &[MatArray::column("1bad", &[1.0])]).unwrap_err();
         assert!(e.to_string().contains("1bad"));
     }
 
     #[test]
     fn npz_round_trip() {
         let p = tmp("rt.npz");
-        npz::write_npz_signals(&p, &set()).unwrap();
+        write_npz_signals(&p, &set()).unwrap();
         let r = read_signals(&p, None).unwrap();
         assert_eq!(r.fs_hz, 12_800.0);
         for (x, y) in r.signals.iter().zip(set().signals) {
@@ -253,8 +257,8 @@ mod round_trip {
             return;
         }
         let (pz, pm) = (tmp("py.npz"), tmp("py.mat"));
-        npz::write_npz_signals(&pz, &set()).unwrap();
-        mat::write_mat_signals(&pm, &set()).unwrap();
+        write_npz_signals(&pz, &set()).unwrap();
+        write_mat_signals(&pm, &set()).unwrap();
         let script = r#"
 import sys, numpy as np, scipy.io as sio
 z = np.load(sys.argv[1])
@@ -321,7 +325,7 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
             "python: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let vars = mat::read_mat(&pm).unwrap();
+        let vars = read_mat(&pm).unwrap();
         let get = |n: &str| {
             vars.iter()
                 .find(|v| v.name == n)
@@ -333,7 +337,7 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
         assert_eq!(get("f32").data, vec![0.5, -1.25]);
         assert_eq!(get("small").data, vec![1.0, 2.0, 3.0]);
         assert!(vars.iter().all(|v| v.name != "label"));
-        let arrays = npz::read_npz(&pz).unwrap();
+        let arrays = read_npz(&pz).unwrap();
         let a = &arrays.iter().find(|(n, _)| n == "a").unwrap().1;
         assert_eq!(a.shape, vec![2, 2]);
         assert_eq!(a.data, vec![1.0, 2.0, 3.0, 4.0]); // C order after the Fortran transpose
@@ -394,23 +398,19 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
     fn npz_units_round_trip() {
         let p = tmp("units.npz");
         let s = set_with_units();
-        npz::write_npz_signals(&p, &s).unwrap();
+        write_npz_signals(&p, &s).unwrap();
         let r = read_signals(&p, None).unwrap();
         assert_eq!(r.signals, s.signals);
         assert_eq!(r.scalars, vec![("fs_hz".to_string(), 12_800.0)]);
         // the raw reader gives the numeric arrays only, the channels then `fs_hz`
-        let names: Vec<String> = npz::read_npz(&p)
-            .unwrap()
-            .into_iter()
-            .map(|a| a.0)
-            .collect();
+        let names: Vec<String> = read_npz(&p).unwrap().into_iter().map(|a| a.0).collect();
         let mut expect = s.names();
         expect.push("fs_hz".into());
         assert_eq!(names, expect);
         for reserved in ["fs_hz", "channels", "units"] {
             let mut bad = set();
             bad.signals[1].name = reserved.into();
-            let e = npz::write_npz_signals(&p, &bad).unwrap_err();
+            let e = write_npz_signals(&p, &bad).unwrap_err();
             assert!(
                 matches!(e, epicycle_io::IoError::InvalidData { .. })
                     && e.to_string().contains(reserved),
@@ -423,16 +423,12 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
     fn mat_units_round_trip() {
         let p = tmp("units.mat");
         let s = set_with_units();
-        mat::write_mat_signals(&p, &s).unwrap();
+        write_mat_signals(&p, &s).unwrap();
         let r = read_signals(&p, None).unwrap();
         assert_eq!(r.signals, s.signals);
         assert_eq!(r.scalars, vec![("fs_hz".to_string(), 12_800.0)]);
         // the numeric variables are unchanged: the channels, then `fs_hz`
-        let names: Vec<String> = mat::read_mat(&p)
-            .unwrap()
-            .into_iter()
-            .map(|v| v.name)
-            .collect();
+        let names: Vec<String> = read_mat(&p).unwrap().into_iter().map(|v| v.name).collect();
         let mut expect = s.names();
         expect.push("fs_hz".into());
         assert_eq!(names, expect);
@@ -441,7 +437,7 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
             let mut bad = set();
             bad.signals[0].name = a.into();
             bad.signals[1].name = b.into();
-            let e = mat::write_mat_signals(&p, &bad).unwrap_err();
+            let e = write_mat_signals(&p, &bad).unwrap_err();
             assert!(
                 matches!(e, epicycle_io::IoError::InvalidData { .. }) && e.to_string().contains(a),
                 "{e}"
@@ -450,23 +446,23 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
         // struct field names: identifiers of at most 63 characters
         let long = "a".repeat(64);
         for f in [long.as_str(), "1x", "a b"] {
-            let st = mat::MatTextStruct {
+            let st = MatTextStruct {
                 name: "units",
                 fields: vec![(f, "A")],
             };
-            let e = mat::write_mat_with_structs(&p, &[], &[st]).unwrap_err();
+            let e = write_mat_with_structs(&p, &[], &[st]).unwrap_err();
             assert!(
                 matches!(e, epicycle_io::IoError::InvalidData { .. }) && e.to_string().contains(f),
                 "{e}"
             );
         }
         let ok = "a".repeat(63);
-        let st = mat::MatTextStruct {
+        let st = MatTextStruct {
             name: "units",
             fields: vec![(ok.as_str(), "V")],
         };
         let x = [1.0, 2.0];
-        mat::write_mat_with_structs(&p, &[mat::MatArray::column(&ok, &x)], &[st]).unwrap();
+        write_mat_with_structs(&p, &[MatArray::column(&ok, &x)], &[st]).unwrap();
         let r = read_signals(&p, Some(10.0)).unwrap();
         assert_eq!(
             (r.signals[0].name.as_str(), r.signals[0].unit.as_str()),
@@ -477,11 +473,11 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
     /// Damaged or inconsistent unit tables are errors naming the file, never panics.
     #[test]
     fn damaged_units_are_errors() {
-        use npz::NpzMember::{F64, Text};
+        use NpzMember::{F64, Text};
         let p = tmp("bad.npz");
         let x = [1.0, 2.0, 3.0];
         let fs = [10.0];
-        let cases: [(&[(&str, npz::NpzMember)], &str); 4] = [
+        let cases: [(&[(&str, NpzMember)], &str); 4] = [
             (
                 &[
                     ("x", F64(&x)),
@@ -515,31 +511,31 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
             ),
         ];
         for (members, msg) in cases {
-            npz::write_npz_members(&p, members).unwrap();
+            write_npz_members(&p, members).unwrap();
             let e = read_signals(&p, None).unwrap_err();
             assert!(matches!(e, epicycle_io::IoError::Format { .. }), "{e}");
             let e = e.to_string();
             assert!(e.contains("bad.npz") && e.contains(msg), "{msg}: {e}");
         }
         // numeric arrays that happen to be called so are data, as before
-        npz::write_npz(&p, &[("x", &x), ("units", &x), ("fs_hz", &fs)]).unwrap();
+        write_npz(&p, &[("x", &x), ("units", &x), ("fs_hz", &fs)]).unwrap();
         let r = read_signals(&p, None).unwrap();
         assert_eq!(r.names(), vec!["x", "units"]);
 
         // MAT: a field naming no variable; every cut of a file with units
         let pm = tmp("bad.mat");
-        let st = mat::MatTextStruct {
+        let st = MatTextStruct {
             name: "units",
             fields: vec![("y", "V")],
         };
-        mat::write_mat_with_structs(&pm, &[mat::MatArray::column("x", &x)], &[st]).unwrap();
+        write_mat_with_structs(&pm, &[MatArray::column("x", &x)], &[st]).unwrap();
         let e = read_signals(&pm, Some(10.0)).unwrap_err();
         assert!(matches!(e, epicycle_io::IoError::Format { .. }), "{e}");
         assert!(
             e.to_string().contains("bad.mat") && e.to_string().contains("`y`"),
             "{e}"
         );
-        mat::write_mat_signals(&pm, &set_with_units()).unwrap();
+        write_mat_signals(&pm, &set_with_units()).unwrap();
         let full = std::fs::read(&*pm).unwrap();
         let struct_at = full.len() - 700;
         for cut in (struct_at..full.len()).step_by(3) {
@@ -569,8 +565,8 @@ np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dty
         }
         let (pz, pm) = (tmp("units.npz"), tmp("units.mat"));
         let s = set_with_units();
-        npz::write_npz_signals(&pz, &s).unwrap();
-        mat::write_mat_signals(&pm, &s).unwrap();
+        write_npz_signals(&pz, &s).unwrap();
+        write_mat_signals(&pm, &s).unwrap();
         let script = r#"
 import sys, json, numpy as np, scipy.io as sio
 d = np.load(sys.argv[1])  # allow_pickle stays False
@@ -664,7 +660,7 @@ sio.savemat(sys.argv[1], {"x": [1.0, 2.0], "units": {"x": 3.0}})
 mod limits {
     use super::*;
     use epicycle_io::IoError;
-    use epicycle_io::limits::with_max_bytes;
+    use epicycle_io::with_max_bytes;
     use std::io::Write;
 
     const MB: u64 = 1 << 20;
@@ -752,7 +748,10 @@ mod limits {
 /// Readers refuse what they cannot read honestly, and say where.
 mod honest {
     use super::tmp;
-    use epicycle_io::{Signal, SignalSet, csv, mat, npz, read_signals, uff};
+    use epicycle_io::{
+        CsvOptions, MatArray, Signal, SignalSet, npy_bytes, parse_csv, parse_mat, parse_uff58,
+        read_signals, write_mat, write_mat_signals, write_npz_signals,
+    };
     use std::io::Write;
     use std::path::Path;
 
@@ -776,14 +775,14 @@ mod honest {
     #[test]
     fn uff58b_byte_count_must_match_record_7() {
         let p = Path::new("rec.uff");
-        let ok = uff::parse_uff58(p, &uff58b(&[1.0, 2.0, 3.0, 4.0, 5.0], 20)).unwrap();
+        let ok = parse_uff58(p, &uff58b(&[1.0, 2.0, 3.0, 4.0, 5.0], 20)).unwrap();
         assert_eq!(ok.signals[0].samples, vec![1.0, 2.0, 3.0, 4.0, 5.0]);
         for (values, n_bytes) in [
             (&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0][..], 24),
             (&[1.0, 2.0, 3.0, 4.0, 5.0][..], 21),
             (&[1.0, 2.0, 3.0, 4.0, 5.0][..], 16),
         ] {
-            let e = uff::parse_uff58(p, &uff58b(values, n_bytes)).unwrap_err();
+            let e = parse_uff58(p, &uff58b(values, n_bytes)).unwrap_err();
             let m = e.to_string();
             assert!(
                 matches!(e, epicycle_io::IoError::Format { .. })
@@ -801,22 +800,22 @@ mod honest {
             "{}{}",
             UFF_HEAD, " 1.00000-300 1.0+005-2.5-12\n 3.00000E+00 4.5D+01\n    -1\n"
         );
-        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        let s = parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
         assert_eq!(s.signals[0].samples, vec![1e-300, 1e5, -2.5e-12, 3.0, 45.0]);
         // touching ordinary fields are unchanged
         let text = format!("{UFF_HEAD} 1.0-2.0 3.0E+00-4.0E+00 5\n    -1\n");
-        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        let s = parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
         assert_eq!(s.signals[0].samples, vec![1.0, -2.0, 3.0, -4.0, 5.0]);
         // an increment without `E` gives the rate by the same rule
         let head = UFF_HEAD.replace("1.52588E-05", " 1.52588-05");
         let text = format!("{head} 1.0 2.0 3.0 4.0 5.0\n    -1\n");
-        let s = uff::parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
+        let s = parse_uff58(Path::new("f.uff"), text.as_bytes()).unwrap();
         assert_eq!(s.fs_hz, 65536.0);
         // and in CSV cells
-        let s = csv::parse_csv(
+        let s = parse_csv(
             Path::new("f.csv"),
             b"x\n1.00000-300\n-2.5-12\n1.0+005\n2.5\n",
-            &csv::CsvOptions {
+            &CsvOptions {
                 fs_hz: Some(10.0),
                 time_column: None,
             },
@@ -843,8 +842,8 @@ mod honest {
         write_npz_raw(
             &p,
             &[
-                ("x", npz::npy_bytes(&[4, 2], &data)),
-                ("fs_hz", npz::npy_bytes(&[], &[100.0])),
+                ("x", npy_bytes(&[4, 2], &data)),
+                ("fs_hz", npy_bytes(&[], &[100.0])),
             ],
         );
         let e = read_signals(&p, None).unwrap_err();
@@ -857,10 +856,10 @@ mod honest {
         write_npz_raw(
             &p,
             &[
-                ("col", npz::npy_bytes(&[4, 1], &data[..4])),
-                ("row", npz::npy_bytes(&[1, 4], &data[4..])),
-                ("fs_hz", npz::npy_bytes(&[], &[100.0])),
-                ("rpm", npz::npy_bytes(&[], &[1500.0])),
+                ("col", npy_bytes(&[4, 1], &data[..4])),
+                ("row", npy_bytes(&[1, 4], &data[4..])),
+                ("fs_hz", npy_bytes(&[], &[100.0])),
+                ("rpm", npy_bytes(&[], &[1500.0])),
             ],
         );
         let s = read_signals(&p, None).unwrap();
@@ -887,7 +886,7 @@ mod honest {
     #[test]
     fn mat_invalid_class_codes_are_errors_naming_the_variable() {
         let p = tmp("class.mat");
-        mat::write_mat_signals(&p, &two_channels()).unwrap();
+        write_mat_signals(&p, &two_channels()).unwrap();
         let good = std::fs::read(&*p).unwrap();
         // header (128), miMATRIX tag (8), array-flags tag (8): the flags of variable `a`
         assert_eq!(good[144], 6, "mxDOUBLE_CLASS");
@@ -907,11 +906,11 @@ mod honest {
         }
         // without a `units` struct the damaged variable was skipped and the default
         // channel moved to `b`
-        mat::write_mat(
+        write_mat(
             &p,
             &[
-                mat::MatArray::column("a", &[1.0, 2.0, 3.0]),
-                mat::MatArray::column("b", &[4.0, 5.0, 6.0]),
+                MatArray::column("a", &[1.0, 2.0, 3.0]),
+                MatArray::column("b", &[4.0, 5.0, 6.0]),
             ],
         )
         .unwrap();
@@ -924,7 +923,7 @@ mod honest {
         let mut b = good.clone();
         b[144] = 4;
         std::fs::write(&*p, &b).unwrap();
-        assert!(mat::parse_mat(&p, &b).is_ok());
+        assert!(parse_mat(&p, &b).is_ok());
     }
 
     #[test]
@@ -942,7 +941,7 @@ mod honest {
             let mut set = two_channels();
             set.signals[1].samples[at] = bad;
             let p = tmp("bad.npz");
-            npz::write_npz_signals(&p, &set).unwrap();
+            write_npz_signals(&p, &set).unwrap();
             let s = read_signals(&p, None).unwrap();
             assert!(s.channel(None, &p).is_ok(), "channel `a` is finite");
             let m = s.channel(Some("b"), &p).unwrap_err().to_string();
@@ -957,32 +956,28 @@ mod honest {
     fn reader_errors_name_the_file_and_the_channel() {
         let p = Path::new("named.uff");
         let text = format!("{UFF_HEAD} 1.00000E+00 2.00000E+00\n    -1\n");
-        let m = uff::parse_uff58(p, text.as_bytes())
-            .unwrap_err()
-            .to_string();
+        let m = parse_uff58(p, text.as_bytes()).unwrap_err().to_string();
         assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
         let text = format!("{UFF_HEAD} 1.0 2.0 x 4.0 5.0\n    -1\n");
-        let m = uff::parse_uff58(p, text.as_bytes())
-            .unwrap_err()
-            .to_string();
+        let m = parse_uff58(p, text.as_bytes()).unwrap_err().to_string();
         assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
-        let m = uff::parse_uff58(p, &uff58b(&[1.0, 2.0], 8))
+        let m = parse_uff58(p, &uff58b(&[1.0, 2.0], 8))
             .unwrap_err()
             .to_string();
         assert!(m.contains("named.uff") && m.contains("`sig`"), "{m}");
         // a MAT variable whose data element has an unknown type
         let q = tmp("named.mat");
-        mat::write_mat_signals(&q, &two_channels()).unwrap();
+        write_mat_signals(&q, &two_channels()).unwrap();
         let mut b = std::fs::read(&*q).unwrap();
         // a: flags (16) + dims (16) + name `a` (8 + 8): the data tag at 136 + 48
         assert_eq!(b[184], 9, "miDOUBLE");
         b[184] = 11;
-        let m = mat::parse_mat(&q, &b).unwrap_err().to_string();
+        let m = parse_mat(&q, &b).unwrap_err().to_string();
         assert!(m.contains("named.mat") && m.contains("`a`"), "{m}");
         // ... or a data element declaring more bytes than the file holds
         let mut b = std::fs::read(&*q).unwrap();
         b[188..192].copy_from_slice(&0x7fff_fff0u32.to_le_bytes());
-        let m = mat::parse_mat(&q, &b).unwrap_err().to_string();
+        let m = parse_mat(&q, &b).unwrap_err().to_string();
         assert!(m.contains("named.mat") && m.contains("`a`"), "{m}");
     }
 }
@@ -996,7 +991,11 @@ mod honest {
 mod fuzz {
     use super::honest::{UFF_HEAD, uff58b, write_npz_raw};
     use super::{measured_dir, tmp};
-    use epicycle_io::{Signal, SignalSet, csv, limits, mat, npz, read_signals, uff};
+    use epicycle_io::{
+        CsvOptions, Signal, SignalSet, npy_bytes, parse_csv, parse_mat, parse_npy_strings,
+        parse_uff58, read_npz, read_signals, with_max_bytes, write_csv, write_mat_signals,
+        write_npz, write_npz_signals,
+    };
     use proptest::prelude::*;
     use proptest::test_runner::TestRunner;
     use std::alloc::{GlobalAlloc, Layout, System};
@@ -1071,7 +1070,7 @@ mod fuzz {
         LIVE.with(|m| m.set(0));
         PEAK.with(|m| m.set(0));
         ARMED.with(|a| a.set(true));
-        let r = limits::with_max_bytes(LIMIT, f);
+        let r = with_max_bytes(LIMIT, f);
         ARMED.with(|a| a.set(false));
         (r, PEAK.with(Cell::get).max(0) as u64)
     }
@@ -1310,29 +1309,27 @@ mod fuzz {
     #[test]
     fn csv_reader() {
         let seeds = vec![
-            written("s.csv", |p| csv::write_csv(p, &small_set()).unwrap()),
+            written("s.csv", |p| write_csv(p, &small_set()).unwrap()),
             b"a;b\n1,5;2\n3;4e400\n".to_vec(),
             b"# c\ntime,x [V]\n0,1.0-3\n0.5,2\n1.0,3\n".to_vec(),
         ];
         run("csv", "csv", seeds, |p, b| {
-            let opt = csv::CsvOptions::default();
-            let with_fs = csv::CsvOptions {
+            let opt = CsvOptions::default();
+            let with_fs = CsvOptions {
                 fs_hz: Some(100.0),
                 time_column: None,
             };
-            let _ = csv::parse_csv(p, b, &with_fs);
-            outcome(csv::parse_csv(p, b, &opt), p)
+            let _ = parse_csv(p, b, &with_fs);
+            outcome(parse_csv(p, b, &opt), p)
         });
     }
 
     #[test]
     fn mat_reader() {
-        let plain = written("s.mat", |p| {
-            mat::write_mat_signals(p, &small_set()).unwrap()
-        });
+        let plain = written("s.mat", |p| write_mat_signals(p, &small_set()).unwrap());
         let seeds = vec![compressed_mat(&plain), plain];
         run("mat", "mat", seeds, |p, b| {
-            let _ = mat::parse_mat(p, b);
+            let _ = parse_mat(p, b);
             outcome(read_signals(p, Some(1000.0)), p)
         });
     }
@@ -1342,7 +1339,7 @@ mod fuzz {
         let catman = std::fs::read(measured_dir().join("uff58_catman_short.uff")).unwrap();
         let seeds = vec![uff_ascii(), uff58b(&[1.0, 2.0, 3.0, 4.0, 5.0], 20), catman];
         run("uff", "uff", seeds, |p, b| {
-            let _ = uff::parse_uff58(p, b);
+            let _ = parse_uff58(p, b);
             outcome(read_signals(p, None), p)
         });
     }
@@ -1350,15 +1347,13 @@ mod fuzz {
     #[test]
     fn npz_reader() {
         let seeds = vec![
-            written("s.npz", |p| {
-                npz::write_npz_signals(p, &small_set()).unwrap()
-            }),
+            written("s.npz", |p| write_npz_signals(p, &small_set()).unwrap()),
             written("t.npz", |p| {
-                npz::write_npz(p, &[("x", &[1.0, 2.0, 3.0][..]), ("fs", &[10.0][..])]).unwrap()
+                write_npz(p, &[("x", &[1.0, 2.0, 3.0][..]), ("fs", &[10.0][..])]).unwrap()
             }),
         ];
         run("npz", "npz", seeds, |p, _| {
-            let _ = npz::read_npz(p);
+            let _ = read_npz(p);
             outcome(read_signals(p, None), p)
         });
     }
@@ -1377,7 +1372,7 @@ mod fuzz {
             &raw,
         ));
         run("tdms", "tdms", seeds, |p, b| {
-            let _ = epicycle_io::tdms::parse_tdms(p, b);
+            let _ = epicycle_io::parse_tdms(p, b);
             outcome(read_signals(p, Some(1000.0)), p)
         });
     }
@@ -1391,7 +1386,7 @@ mod fuzz {
         let h = "{'descr': '<U0', 'fortran_order': False, 'shape': (1099511627776,), }\n";
         npy.extend((h.len() as u16).to_le_bytes());
         npy.extend(h.as_bytes());
-        let (r, peak) = measured(|| npz::parse_npy_strings(Path::new("w0.npz"), "channels", &npy));
+        let (r, peak) = measured(|| parse_npy_strings(Path::new("w0.npz"), "channels", &npy));
         let m = r.unwrap_err().to_string();
         assert!(m.contains("w0.npz") && m.contains("channels"), "{m}");
         assert!(peak <= LIMIT, "{peak} bytes");
@@ -1403,7 +1398,7 @@ mod fuzz {
     #[test]
     fn an_npz_member_claiming_a_large_size_reserves_only_what_it_can_hold() {
         let p = tmp("liar.npz");
-        write_npz_raw(&p, &[("x", npz::npy_bytes(&[3], &[1.0, 2.0, 3.0]))]);
+        write_npz_raw(&p, &[("x", npy_bytes(&[3], &[1.0, 2.0, 3.0]))]);
         let good = std::fs::read(&*p).unwrap();
         for claim in [LIMIT as u32 - 100, (LIMIT / 2) as u32] {
             let mut b = good.clone();
@@ -1412,7 +1407,7 @@ mod fuzz {
             let cd = b.windows(4).position(|w| w == b"PK\x01\x02").unwrap();
             b[cd + 24..cd + 28].copy_from_slice(&claim.to_le_bytes());
             std::fs::write(&*p, &b).unwrap();
-            let (r, peak) = measured(|| npz::read_npz(&p));
+            let (r, peak) = measured(|| read_npz(&p));
             let m = r.unwrap_err().to_string();
             assert!(m.contains("liar.npz"), "{m}");
             assert!(
@@ -1441,7 +1436,7 @@ mod fuzz {
         f.extend(15u32.to_le_bytes());
         f.extend((z.len() as u32).to_le_bytes());
         f.extend(&z);
-        let (r, peak) = measured(|| mat::parse_mat(Path::new("liar.mat"), &f));
+        let (r, peak) = measured(|| parse_mat(Path::new("liar.mat"), &f));
         let m = r.unwrap_err().to_string();
         assert!(m.contains("liar.mat"), "{m}");
         assert!(
@@ -1456,8 +1451,9 @@ mod fuzz {
 /// (`expected.json`, written by its `make.py`), and hand-built damaged files.
 mod tdms {
     use super::tmp;
-    use epicycle_io::tdms::{self, TdmsFile, Value};
-    use epicycle_io::{IoError, read_signals, read_signals_for};
+    use epicycle_io::{
+        IoError, TdmsFile, TdmsValue as Value, read_signals, read_signals_for, with_max_bytes,
+    };
     use epicycle_testkit::measured::tdms_dir;
     use serde_json::Value as Json;
     use std::path::Path;
@@ -1555,7 +1551,11 @@ mod tdms {
             let data = t["data"].as_array().unwrap();
             if t["dtype"] == "object" {
                 // strings: skipped over, not read
-                assert_eq!(c.data_type, Some(tdms::DataType::String), "{what}");
+                assert_eq!(
+                    c.data_type,
+                    Some(epicycle_io::TdmsDataType::String),
+                    "{what}"
+                );
                 assert!(c.data.is_empty(), "{what}");
                 continue;
             }
@@ -1579,7 +1579,7 @@ mod tdms {
     fn every_channel_and_property_is_what_nptdms_reads() {
         let e = expected();
         for f in FILES {
-            let ours = tdms::read_tdms(&tdms_dir().join(f)).unwrap();
+            let ours = epicycle_io::read_tdms(&tdms_dir().join(f)).unwrap();
             same_file(f, &ours, &e[f]);
         }
         // the numbers checked, so that an empty expected.json cannot pass
@@ -1708,7 +1708,7 @@ mod tdms {
     pub(crate) const META_RAW: u32 = (1 << 1) | (1 << 2) | (1 << 3);
 
     fn parse(name: &str, b: &[u8]) -> epicycle_io::Result<TdmsFile> {
-        tdms::parse_tdms(Path::new(name), b)
+        epicycle_io::parse_tdms(Path::new(name), b)
     }
 
     /// What LabVIEW leaves when it stops while writing: the last segment's next-segment
@@ -1844,10 +1844,9 @@ mod tdms {
         let b = segment(META_RAW, &one_channel(&index(5, 4096)), &[7u8; 4096]);
         let p = tmp("u8.tdms");
         std::fs::write(&*p, &b).unwrap();
-        let r = epicycle_io::limits::with_max_bytes(8 * 4096 - 1, || read_signals(&p, Some(1.0)));
+        let r = with_max_bytes(8 * 4096 - 1, || read_signals(&p, Some(1.0)));
         assert!(matches!(r, Err(IoError::TooLarge { .. })), "{r:?}");
-        let r =
-            epicycle_io::limits::with_max_bytes(8 * 4096 + 8192, || read_signals(&p, Some(1.0)));
+        let r = with_max_bytes(8 * 4096 + 8192, || read_signals(&p, Some(1.0)));
         assert_eq!(r.unwrap().signals[0].samples.len(), 4096);
     }
 }
@@ -1858,7 +1857,10 @@ mod tdms {
 mod integrity {
     use super::tdms::{META_RAW, index, one_channel, segment};
     use super::tmp;
-    use epicycle_io::{IoError, Signal, SignalSet, csv, mat, npz, read_signals, tdms};
+    use epicycle_io::{
+        IoError, Signal, SignalSet, npy_bytes, parse_csv, read_signals, write_mat_signals,
+        write_npz_signals,
+    };
     use std::io::Write;
     use std::path::Path;
 
@@ -1946,7 +1948,7 @@ mod integrity {
     fn npz_members_whose_crc_32_does_not_match_are_refused() {
         // stored, as numpy.savez and this crate write
         let p = tmp("good.npz");
-        npz::write_npz_signals(&p, &sine_set()).unwrap();
+        write_npz_signals(&p, &sine_set()).unwrap();
         let stored = std::fs::read(&*p).unwrap();
         assert_eq!(
             read_signals(&p, None).unwrap().signals[0],
@@ -1958,10 +1960,10 @@ mod integrity {
         let opt = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
         zw.start_file("x.npy", opt).unwrap();
-        zw.write_all(&npz::npy_bytes(&[64], &sine_set().signals[0].samples))
+        zw.write_all(&npy_bytes(&[64], &sine_set().signals[0].samples))
             .unwrap();
         zw.start_file("fs_hz.npy", opt).unwrap();
-        zw.write_all(&npz::npy_bytes(&[], &[1024.0])).unwrap();
+        zw.write_all(&npy_bytes(&[], &[1024.0])).unwrap();
         zw.finish().unwrap();
         let deflated = std::fs::read(&*p).unwrap();
         assert_eq!(
@@ -1975,7 +1977,7 @@ mod integrity {
     /// zlib stream of its first element (the channel `x`).
     fn compressed_mat() -> (Vec<u8>, usize, usize) {
         let p = tmp("plain.mat");
-        mat::write_mat_signals(&p, &sine_set()).unwrap();
+        write_mat_signals(&p, &sine_set()).unwrap();
         let b = super::fuzz::compressed_mat(&std::fs::read(&*p).unwrap());
         assert_eq!(u32::from_le_bytes(b[128..132].try_into().unwrap()), 15);
         let n = u32::from_le_bytes(b[132..136].try_into().unwrap()) as usize;
@@ -2045,11 +2047,11 @@ mod integrity {
         let dir = epicycle_testkit::measured::tdms_dir();
         for f in super::tdms::FILES {
             let good = std::fs::read(dir.join(f)).unwrap();
-            let values = |t: &tdms::TdmsFile| -> Vec<(String, Vec<f64>)> {
+            let values = |t: &epicycle_io::TdmsFile| -> Vec<(String, Vec<f64>)> {
                 let c = t.channels.iter();
                 c.map(|c| (c.full_name(), c.data.clone())).collect()
             };
-            let want = tdms::parse_tdms(Path::new(f), &good).unwrap();
+            let want = epicycle_io::parse_tdms(Path::new(f), &good).unwrap();
             let mut seg = 0;
             let mut k = 0;
             while seg + 28 <= good.len() {
@@ -2066,7 +2068,7 @@ mod integrity {
                     let mut b = good.clone();
                     b[seg + 4..seg + 8].copy_from_slice(&(toc ^ (1 << bit)).to_le_bytes());
                     let what = format!("{f} segment {k} bit {bit}");
-                    let Ok(ours) = tdms::parse_tdms(Path::new(f), &b) else {
+                    let Ok(ours) = epicycle_io::parse_tdms(Path::new(f), &b) else {
                         continue;
                     };
                     let lengths: Vec<(String, usize)> = ours
@@ -2111,7 +2113,7 @@ mod integrity {
     fn tdms_lead_in_flags_without_their_data_are_refused() {
         let raw: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
         let format = |b: &[u8], says: &str| {
-            let r = tdms::parse_tdms(Path::new("bad.tdms"), b);
+            let r = epicycle_io::parse_tdms(Path::new("bad.tdms"), b);
             let m = r.as_ref().map(|_| ()).unwrap_err().to_string();
             assert!(matches!(r, Err(IoError::Format { .. })), "{m}");
             assert!(m.contains("bad.tdms") && m.contains(says), "{m}");
@@ -2135,7 +2137,7 @@ mod integrity {
 
     #[test]
     fn a_csv_time_column_must_be_finite_and_increase() {
-        let r = |t: &str| csv::parse_csv(Path::new("t.csv"), t.as_bytes(), &Default::default());
+        let r = |t: &str| parse_csv(Path::new("t.csv"), t.as_bytes(), &Default::default());
         let refused = |t: &str, line: usize, says: &str| {
             let m = r(t).unwrap_err().to_string();
             assert!(
@@ -2172,7 +2174,7 @@ mod integrity {
             ("0.003,1.5,", "`` in column `y`"),
         ] {
             let t = format!("{head}{last}");
-            let m = csv::parse_csv(Path::new("cut.csv"), t.as_bytes(), &Default::default())
+            let m = parse_csv(Path::new("cut.csv"), t.as_bytes(), &Default::default())
                 .unwrap_err()
                 .to_string();
             assert!(
@@ -2195,7 +2197,7 @@ mod integrity {
                 "{m}"
             );
         };
-        let r = |t: &str| csv::parse_csv(Path::new("r.csv"), t.as_bytes(), &Default::default());
+        let r = |t: &str| parse_csv(Path::new("r.csv"), t.as_bytes(), &Default::default());
         let rows = |step: &str| {
             let mut t = "time,x\n".to_string();
             for i in 0..5 {
@@ -2224,9 +2226,9 @@ mod integrity {
         let m = tmp("r.mat");
         for fs in [1e300, 1e-300] {
             set.fs_hz = fs;
-            npz::write_npz_signals(&p, &set).unwrap();
+            write_npz_signals(&p, &set).unwrap();
             refused(read_signals(&p, None), "r.npz", &format!("{fs:e} Hz"));
-            mat::write_mat_signals(&m, &set).unwrap();
+            write_mat_signals(&m, &set).unwrap();
             refused(read_signals(&m, None), "r.mat", &format!("{fs:e} Hz"));
             // a rate given in place of the file's is used
             assert_eq!(read_signals(&p, Some(10.0)).unwrap().fs_hz, 10.0);

@@ -65,8 +65,8 @@ pub fn read<'py>(
 
 /// A TDMS property value in Python: int, float, str, bool; a timestamp as seconds since
 /// 1970-01-01 UTC (a float).
-fn tdms_value<'py>(py: Python<'py>, v: &epicycle_io::tdms::Value) -> PyResult<Bound<'py, PyAny>> {
-    use epicycle_io::tdms::Value as V;
+fn tdms_value<'py>(py: Python<'py>, v: &epicycle_io::TdmsValue) -> PyResult<Bound<'py, PyAny>> {
+    use epicycle_io::TdmsValue as V;
     Ok(match v {
         V::I8(x) => x.into_pyobject(py)?.into_any(),
         V::I16(x) => x.into_pyobject(py)?.into_any(),
@@ -86,7 +86,7 @@ fn tdms_value<'py>(py: Python<'py>, v: &epicycle_io::tdms::Value) -> PyResult<Bo
 
 fn tdms_properties<'py>(
     py: Python<'py>,
-    props: &epicycle_io::tdms::Properties,
+    props: &epicycle_io::TdmsProperties,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (name, v) in props {
@@ -102,7 +102,7 @@ fn tdms_properties<'py>(
 #[pyfunction]
 pub fn read_tdms<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let file = py
-        .detach(|| epicycle_io::tdms::read_tdms(&path))
+        .detach(|| epicycle_io::read_tdms(&path))
         .map_err(io_error)?;
     let groups = PyDict::new(py);
     for g in &file.groups {

@@ -39,7 +39,7 @@ fn memory_limit(max_memory: Option<f64>) -> PyResult<f64> {
         Some(v) => Err(PyValueError::new_err(format!(
             "max_memory = {v}: give a positive number of bytes"
         ))),
-        None => epicycle_io::limits::default_max_bytes()
+        None => epicycle_io::default_max_bytes()
             .map(|b| b as f64)
             .map_err(PyValueError::new_err),
     }

@@ -830,7 +830,7 @@ fn stft_size(n: usize, o: &an::StftOptions) -> (usize, usize) {
 /// The estimated peak of `r` within the memory limit, or the error naming both.
 fn check_memory(r: &memory::Request) -> Result<(), StudyError> {
     let (bytes, stage) = memory::peak_bytes(r);
-    eio::limits::check_peak(
+    eio::check_peak(
         &format!("the analysis of {} samples (at {stage})", r.n),
         bytes,
     )?;

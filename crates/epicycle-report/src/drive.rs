@@ -349,7 +349,7 @@ pub fn drive_until(
     };
     let samples = (duration / dt_rec).round() + 1.0;
     let bytes = samples * (std::mem::size_of::<Sample>() + 16 * (CHANNELS.len() + 1)) as f64;
-    let limit = epicycle_io::limits::max_bytes() as f64;
+    let limit = epicycle_io::max_bytes() as f64;
     if bytes > limit {
         return Err(StudyError::argument(
             "duration_s",

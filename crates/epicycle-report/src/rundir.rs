@@ -176,9 +176,9 @@ pub fn write_signal_dir(
 /// Write `set` at `p` in `format`.
 fn write_signals(p: &Path, set: &SignalSet, format: Format) -> Result<(), SystemError> {
     match format {
-        Format::Csv => epicycle_io::csv::write_csv(p, set),
-        Format::Npz => epicycle_io::npz::write_npz_signals(p, set),
-        Format::Mat => epicycle_io::mat::write_mat_signals(p, set),
+        Format::Csv => epicycle_io::write_csv(p, set),
+        Format::Npz => epicycle_io::write_npz_signals(p, set),
+        Format::Mat => epicycle_io::write_mat_signals(p, set),
     }
     .map_err(|e| SystemError::output(p, e))
 }

@@ -154,9 +154,9 @@ pub enum StudyError {
     #[error(transparent)]
     Output(#[from] SystemError),
     /// The estimated peak memory of the request is above the limit
-    /// (`epicycle_io::limits`).
+    /// (`epicycle_io::max_bytes`).
     #[error(transparent)]
-    Memory(#[from] epicycle_io::limits::OverLimit),
+    Memory(#[from] epicycle_io::OverLimit),
 }
 
 impl StudyError {

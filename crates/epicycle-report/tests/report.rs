@@ -709,7 +709,7 @@ mod studies {
             ..Default::default()
         };
         let limit = 32 << 20;
-        let r = epicycle_io::limits::with_max_bytes(limit, || analyze(&x, fs, &band));
+        let r = epicycle_io::with_max_bytes(limit, || analyze(&x, fs, &band));
         let e = r.map(|_| ()).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::Memory, "{e}");
         let StudyError::Memory(m) = &e else {
@@ -727,9 +727,8 @@ mod studies {
                 && text.contains("262144 samples"),
             "{text}"
         );
-        let plain = epicycle_io::limits::with_max_bytes(limit, || {
-            analyze(&x, fs, &AnalyzeOptions::default())
-        });
+        let plain =
+            epicycle_io::with_max_bytes(limit, || analyze(&x, fs, &AnalyzeOptions::default()));
         assert!(plain.is_ok(), "{:?}", plain.err());
     }
 
@@ -1112,8 +1111,7 @@ mod fuzz_analysis {
             &(signal(), options()),
             |(sig, opts)| {
                 ran.set(ran.get() + 1);
-                let out =
-                    epicycle_io::limits::with_max_bytes(256 << 20, || analyze_signal(&sig, &opts));
+                let out = epicycle_io::with_max_bytes(256 << 20, || analyze_signal(&sig, &opts));
                 match out {
                     Ok(_) => analysed.set(analysed.get() + 1),
                     Err(e) => prop_assert!(!e.to_string().is_empty()),

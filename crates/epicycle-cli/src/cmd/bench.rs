@@ -283,7 +283,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         ));
     }
     // The largest recording in memory at once, against the memory limit.
-    let limit = epicycle_io::limits::max_bytes() as f64;
+    let limit = epicycle_io::max_bytes() as f64;
     for &(_, supply, n, h) in &cases {
         let (cfg, _) = bench_config(n);
         let bytes = epicycle_system::run::recording_bytes(&scenario(supply, h, a.duration)?, &cfg);

@@ -131,7 +131,7 @@ pub fn emit<T: serde::Serialize>(
 
 /// A size in bytes for `--max-memory` (`4G`, `512M`, bytes).
 pub fn parse_size(s: &str) -> Result<f64, String> {
-    epicycle_io::limits::parse_size(s).map(|b| b as f64)
+    epicycle_io::parse_size(s).map(|b| b as f64)
 }
 
 /// The memory limit [bytes]: the option, else `EPICYCLE_MAX_MEMORY`, else half of the
@@ -139,13 +139,13 @@ pub fn parse_size(s: &str) -> Result<f64, String> {
 pub fn max_memory(option: Option<f64>) -> miette::Result<f64> {
     let bytes = match option {
         Some(v) => v,
-        None => epicycle_io::limits::default_max_bytes().map_err(|e| {
+        None => epicycle_io::default_max_bytes().map_err(|e| {
             miette::miette!(
                 help = "set EPICYCLE_MAX_MEMORY to e.g. 8G, or unset it",
                 "{e}"
             )
         })? as f64,
     };
-    epicycle_io::limits::set_max_bytes(bytes.min(u64::MAX as f64) as u64);
+    epicycle_io::set_max_bytes(bytes.min(u64::MAX as f64) as u64);
     Ok(bytes)
 }

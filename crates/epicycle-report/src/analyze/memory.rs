@@ -1,5 +1,5 @@
 //! The peak memory of an analysis, estimated before anything of the record's length is
-//! allocated, so that the memory limit (`epicycle_io::limits`) bounds the analysis and
+//! allocated, so that the memory limit (`epicycle_io::max_bytes`) bounds the analysis and
 //! not only the file it reads.
 //!
 //! The estimate follows the stages of [`super::analyze`] in order: what each stage holds
