@@ -136,11 +136,16 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
+    /// A format error of this file.
+    fn err(&self, message: impl Into<String>) -> IoError {
+        format_err(self.path, FMT, None, message)
+    }
+
     fn u32_at(&self, at: usize) -> Result<u32> {
         let s = self
             .b
             .get(at..at + 4)
-            .ok_or_else(|| format_err(self.path, FMT, None, format!("truncated at byte {at}")))?;
+            .ok_or_else(|| self.err(format!("truncated at byte {at}")))?;
         let a = [s[0], s[1], s[2], s[3]];
         Ok(if self.big {
             u32::from_be_bytes(a)
@@ -157,20 +162,10 @@ impl Reader<'_> {
             let ty = first & 0xffff;
             let n = (first >> 16) as usize;
             if n > 4 {
-                return Err(format_err(
-                    self.path,
-                    FMT,
-                    None,
-                    format!("small element of {n} bytes at byte {at}"),
-                ));
+                return Err(self.err(format!("small element of {n} bytes at byte {at}")));
             }
             if at + 8 > self.b.len() {
-                return Err(format_err(
-                    self.path,
-                    FMT,
-                    None,
-                    format!("truncated at byte {at}"),
-                ));
+                return Err(self.err(format!("truncated at byte {at}")));
             }
             return Ok((ty, n, at + 4, at + 8));
         }
@@ -182,15 +177,10 @@ impl Reader<'_> {
             data + n.div_ceil(8) * 8
         };
         if data + n > self.b.len() {
-            return Err(format_err(
-                self.path,
-                FMT,
-                None,
-                format!(
-                    "element at byte {at} declares {n} bytes, only {} left",
-                    self.b.len().saturating_sub(data)
-                ),
-            ));
+            return Err(self.err(format!(
+                "element at byte {at} declares {n} bytes, only {} left",
+                self.b.len().saturating_sub(data)
+            )));
         }
         Ok((first, n, data, next))
     }
@@ -214,12 +204,7 @@ impl Reader<'_> {
             12 => conv!(i64, 8),
             13 => conv!(u64, 8),
             t => {
-                return Err(format_err(
-                    self.path,
-                    FMT,
-                    None,
-                    format!("numeric data of unknown type {t}"),
-                ));
+                return Err(self.err(format!("numeric data of unknown type {t}")));
             }
         })
     }
@@ -232,24 +217,14 @@ impl Reader<'_> {
         }
         let (ty, n, d, next) = self.tag(start)?;
         if ty != 6 || n < 8 {
-            return Err(format_err(
-                self.path,
-                FMT,
-                None,
-                format!("array flags expected at byte {start}"),
-            ));
+            return Err(self.err(format!("array flags expected at byte {start}")));
         }
         let flags = self.u32_at(d)?;
         let class = flags & 0xff;
         let complex = flags & 0x0800 != 0;
         let (ty, n, d, next2) = self.tag(next)?;
         if ty != 5 {
-            return Err(format_err(
-                self.path,
-                FMT,
-                None,
-                format!("dimensions expected at byte {next}"),
-            ));
+            return Err(self.err(format!("dimensions expected at byte {next}")));
         }
         let dims: Vec<usize> = (0..n / 4)
             .map(|i| {
@@ -260,12 +235,7 @@ impl Reader<'_> {
             .collect::<Result<_>>()?;
         let (ty, n, d, next3) = self.tag(next2)?;
         if ty != 1 {
-            return Err(format_err(
-                self.path,
-                FMT,
-                None,
-                format!("array name expected at byte {next2}"),
-            ));
+            return Err(self.err(format!("array name expected at byte {next2}")));
         }
         let name = String::from_utf8_lossy(&self.b[d..d + n]).into_owned();
         if want_units && class == 2 && name == "units" {
@@ -274,12 +244,9 @@ impl Reader<'_> {
         // MAT v5 array classes: 1 cell, 2 struct, 3 object, 4 char, 5 sparse, 6..=15
         // numeric, 16 function handle, 17 opaque (MATLAB's classdef objects)
         if !(1..=17).contains(&class) {
-            return Err(format_err(
-                self.path,
-                FMT,
-                None,
-                format!("variable `{name}`: invalid array class {class} (damaged file?)"),
-            ));
+            return Err(self.err(format!(
+                "variable `{name}`: invalid array class {class} (damaged file?)"
+            )));
         }
         if !(6..=15).contains(&class) {
             return Ok(None); // char, cell, struct, sparse, object, function, opaque
@@ -287,35 +254,18 @@ impl Reader<'_> {
         let count = dims
             .iter()
             .try_fold(1usize, |acc, &d| acc.checked_mul(d))
-            .ok_or_else(|| {
-                format_err(
-                    self.path,
-                    FMT,
-                    None,
-                    format!("variable `{name}`: dimensions {dims:?} overflow"),
-                )
-            })?;
+            .ok_or_else(|| self.err(format!("variable `{name}`: dimensions {dims:?} overflow")))?;
         let with_name = |e: IoError| match e {
-            IoError::Format { message, .. } => format_err(
-                self.path,
-                FMT,
-                None,
-                format!("variable `{name}`: {message}"),
-            ),
+            IoError::Format { message, .. } => self.err(format!("variable `{name}`: {message}")),
             e => e,
         };
         let (ty, n, d, next4) = self.tag(next3).map_err(with_name)?;
         let data = self.numbers(ty, &self.b[d..d + n]).map_err(with_name)?;
         if data.len() != count {
-            return Err(format_err(
-                self.path,
-                FMT,
-                None,
-                format!(
-                    "variable `{name}`: {count} values expected from its dimensions, {} stored",
-                    data.len()
-                ),
-            ));
+            return Err(self.err(format!(
+                "variable `{name}`: {count} values expected from its dimensions, {} stored",
+                data.len()
+            )));
         }
         let imag = if complex {
             let (ty, n, d, _) = self.tag(next4).map_err(with_name)?;
@@ -334,7 +284,7 @@ impl Reader<'_> {
     /// The fields of a 1x1 struct of char arrays whose field-name length element starts
     /// at `at` (the body ends at `end`): (field name, text).
     fn text_struct(&self, name: &str, dims: &[usize], at: usize, end: usize) -> Result<Element> {
-        let err = |m: String| format_err(self.path, FMT, None, format!("struct `{name}`: {m}"));
+        let err = |m: String| self.err(format!("struct `{name}`: {m}"));
         if dims.iter().any(|&d| d != 1) {
             return Err(err(format!("dimensions {dims:?}, 1x1 expected")));
         }

@@ -99,39 +99,23 @@ mod tests {
 
     #[test]
     fn six_digit_increments() {
-        assert_eq!(
-            rate_from_printed_increment(1.52588E-05, "1.52588E-05"),
-            65536.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(5.0E-05, "5.00000E-005"),
-            20000.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(8.33333E-05, "8.33333E-05"),
-            12000.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(2.08333E-05, "2.08333E-05"),
-            48000.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(1.95313E-05, "1.95313E-05"),
-            51200.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(3.33333E-05, "3.33333E-05"),
-            30000.0
-        );
+        for (dx, text, fs_hz) in [
+            (1.52588E-05, "1.52588E-05", 65536.0),
+            (5.0E-05, "5.00000E-005", 20000.0),
+            (8.33333E-05, "8.33333E-05", 12000.0),
+            (2.08333E-05, "2.08333E-05", 48000.0),
+            (1.95313E-05, "1.95313E-05", 51200.0),
+            (3.33333E-05, "3.33333E-05", 30000.0),
+            // Fortran's exponent without its marker.
+            (1.52588E-05, "1.52588-05", 65536.0),
+        ] {
+            assert_eq!(rate_from_printed_increment(dx, text), fs_hz, "{text}");
+        }
         // a genuinely odd rate printed with full precision stays as it is
         let dx = 1.0 / 12345.678;
         let t = format!("{dx:.16e}");
         assert!((rate_from_printed_increment(dx, &t) - 12345.678).abs() < 1e-6);
         assert_eq!(significant_digits("0.000125"), 3);
         assert_eq!(significant_digits("1.52588-05"), 6);
-        assert_eq!(
-            rate_from_printed_increment(1.52588E-05, "1.52588-05"),
-            65536.0
-        );
     }
 }

@@ -209,6 +209,16 @@ mod round_trip {
         }
     }
 
+    /// The file at `p`, read back, has the rate of `set()` and its channels' names and
+    /// samples.
+    fn reads_back_names_and_samples(p: &std::path::Path) {
+        let r = read_signals(p, None).unwrap();
+        assert_eq!(r.fs_hz, 12_800.0);
+        for (x, y) in r.signals.iter().zip(set().signals) {
+            assert_eq!((x.name.as_str(), &x.samples), (y.name.as_str(), &y.samples));
+        }
+    }
+
     #[test]
     fn csv_round_trip() {
         let p = tmp("rt.csv");
@@ -222,11 +232,7 @@ mod round_trip {
     fn mat_round_trip() {
         let p = tmp("rt.mat");
         write_mat_signals(&p, &set()).unwrap();
-        let r = read_signals(&p, None).unwrap();
-        assert_eq!(r.fs_hz, 12_800.0);
-        for (x, y) in r.signals.iter().zip(set().signals) {
-            assert_eq!((x.name.as_str(), &x.samples), (y.name.as_str(), &y.samples));
-        }
+        reads_back_names_and_samples(&p);
         let e = write_mat(&p, &[MatArray::column("1bad", &[1.0])]).unwrap_err();
         assert!(e.to_string().contains("1bad"));
     }
@@ -235,25 +241,13 @@ mod round_trip {
     fn npz_round_trip() {
         let p = tmp("rt.npz");
         write_npz_signals(&p, &set()).unwrap();
-        let r = read_signals(&p, None).unwrap();
-        assert_eq!(r.fs_hz, 12_800.0);
-        for (x, y) in r.signals.iter().zip(set().signals) {
-            assert_eq!((x.name.as_str(), &x.samples), (y.name.as_str(), &y.samples));
-        }
+        reads_back_names_and_samples(&p);
     }
 
     /// numpy.load and scipy.io.loadmat read the files written here.
     #[test]
     fn python_reads_npz_and_mat() {
-        let ok = std::process::Command::new("python3")
-            .args(["-c", "import numpy, scipy.io"])
-            .output()
-            .map(|o| o.status.success())
-            .unwrap_or(false);
-        if !ok {
-            println!(
-                "note: python3 with numpy and scipy not available, skipping the Python cross-check"
-            );
+        if !python_ok() {
             return;
         }
         let (pz, pm) = (tmp("py.npz"), tmp("py.mat"));
@@ -271,36 +265,20 @@ assert np.array_equal(a, m["accel"][:, 0])
 assert np.array_equal(z["current_a"], b[:, 0])
 print(repr(float(a[10])), repr(float(b[999, 0])))
 "#;
-        let out = std::process::Command::new("python3")
-            .args(["-c", script, pz.to_str().unwrap(), pm.to_str().unwrap()])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "python: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let out = python(script, &[&pz, &pm]);
         let s = set();
         let expect = format!(
             "{:?} {:?}",
             s.signals[0].samples[10], s.signals[1].samples[999]
         );
-        assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), expect);
+        assert_eq!(out, expect);
     }
 
     /// Files written by scipy (compressed MAT, several integer and float types, both byte
     /// orders via numpy dtypes) and numpy (float32, Fortran order) are read correctly.
     #[test]
     fn reads_files_written_by_python() {
-        let ok = std::process::Command::new("python3")
-            .args(["-c", "import numpy, scipy.io"])
-            .output()
-            .map(|o| o.status.success())
-            .unwrap_or(false);
-        if !ok {
-            println!(
-                "note: python3 with numpy and scipy not available, skipping the Python cross-check"
-            );
+        if !python_ok() {
             return;
         }
         let (pm, pz) = (tmp("scipy.mat"), tmp("numpy.npz"));
@@ -316,15 +294,7 @@ sio.savemat(sys.argv[1], {
 np.savez(sys.argv[2], a=np.asfortranarray(np.array([[1.0, 2.0], [3.0, 4.0]], dtype=np.float32)),
          b=np.array([7, -8], dtype=">i4"))
 "#;
-        let out = std::process::Command::new("python3")
-            .args(["-c", script, pm.to_str().unwrap(), pz.to_str().unwrap()])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "python: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        python(script, &[&pm, &pz]);
         let vars = read_mat(&pm).unwrap();
         let get = |n: &str| {
             vars.iter()
