@@ -7,11 +7,16 @@ use crate::Config;
 /// (IGBT inverters 2 to 20 kHz); the solver's electrical step follows the carrier.
 const MAX_PWM_HZ: f64 = 1e5;
 
-/// The DC link, the PWM, the limits, the loops' bandwidths and gains, the grid and the
-/// V/f boost.
+/// The drive: its inverter, its controller and its supplies.
 pub(super) fn drive(k: &mut Checker, c: &Config) {
+    inverter(k, c);
+    controller(k, c);
+    supplies(k, c);
+}
+
+/// The DC link, the PWM carrier, the dead time and the controller's sampling.
+fn inverter(k: &mut Checker, c: &Config) {
     let d = &c.drive;
-    let mo = &c.motor;
     k.within(
         "drive.dc_link_v",
         d.dc_link_v,
@@ -63,6 +68,11 @@ pub(super) fn drive(k: &mut Checker, c: &Config) {
             "use 1 (period start) or 2 (start and middle)".into(),
         );
     }
+}
+
+/// The current limit, the rated flux and base speed, the loops' bandwidths and gains.
+fn controller(k: &mut Checker, c: &Config) {
+    let d = &c.drive;
     k.within(
         "drive.current_limit_a",
         d.current_limit_a,
@@ -154,6 +164,12 @@ pub(super) fn drive(k: &mut Checker, c: &Config) {
             );
         }
     }
+}
+
+/// The grid and the V/f supply's voltage boost.
+fn supplies(k: &mut Checker, c: &Config) {
+    let d = &c.drive;
+    let mo = &c.motor;
     k.within(
         "drive.grid.line_voltage_v",
         d.grid.line_voltage_v,

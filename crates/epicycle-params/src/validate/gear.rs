@@ -2,7 +2,7 @@
 //! errors (`[mesh_error]`).
 
 use super::{Checker, MAX_MASS, MAX_STIFFNESS, WHY_MASS};
-use crate::Config;
+use crate::{Config, Gear};
 
 /// The module, the tooth system, the material, the backlash and each gear.
 pub(super) fn gear(k: &mut Checker, c: &Config) {
@@ -99,119 +99,7 @@ pub(super) fn gear(k: &mut Checker, c: &Config) {
         ("planet", &g.planet, 6),
         ("ring", &g.ring, 20),
     ] {
-        let p = |f: &str| format!("gear.{name}.{f}");
-        if gear.teeth < min_teeth || gear.teeth > 1000 {
-            k.fail(
-                &p("teeth"),
-                format!(
-                    "the {name} must have between {min_teeth} and 1000 teeth, got {}",
-                    gear.teeth
-                ),
-                format!(
-                    "set `{}` to a tooth count of at least {min_teeth}",
-                    p("teeth")
-                ),
-            );
-        }
-        k.positive(&p("face_width_mm"), gear.face_width_mm, "the face width");
-        if g.module_mm > 0.0 && gear.face_width_mm > 50.0 * g.module_mm {
-            k.fail(
-                &p("face_width_mm"),
-                format!(
-                    "a face width of {} mm is above 50 modules ({} mm): the planar model assumes the load spread evenly across it",
-                    gear.face_width_mm,
-                    50.0 * g.module_mm
-                ),
-                format!(
-                    "give the face width in mm; 5 to 15 modules ({} to {} mm) is usual",
-                    5.0 * g.module_mm,
-                    15.0 * g.module_mm
-                ),
-            );
-        }
-        // Below a tenth of the module a tooth is a sliver that carries no load (face
-        // widths are 5-15 modules in practice).
-        if gear.face_width_mm > 0.0 && g.module_mm > 0.0 && gear.face_width_mm < 0.1 * g.module_mm {
-            k.fail(
-                &p("face_width_mm"),
-                format!(
-                    "a face width of {} mm is below a tenth of the module ({} mm): the tooth cannot carry load",
-                    gear.face_width_mm, g.module_mm
-                ),
-                format!(
-                    "give the face width in mm; 5 to 15 modules ({} to {} mm) is usual",
-                    5.0 * g.module_mm,
-                    15.0 * g.module_mm
-                ),
-            );
-        }
-        k.within(
-            &p("mass_kg"),
-            gear.mass_kg,
-            MAX_MASS,
-            "kg",
-            "the mass",
-            WHY_MASS,
-        );
-        k.within(
-            &p("inertia_kg_m2"),
-            gear.inertia_kg_m2,
-            MAX_MASS,
-            "kg m^2",
-            "the moment of inertia",
-            WHY_MASS,
-        );
-        // The bore of an external gear lies inside its reference circle, the rim of the
-        // ring outside it (and within ten reference radii) when its foundation term reads
-        // it. The rim left under the teeth,
-        // at least a module against the root circle of the solved shifts, is the gear
-        // set's check (`epicycle-gear`).
-        let reference = 0.5 * g.module_mm * gear.teeth as f64;
-        if reference > 0.0 && reference.is_finite() {
-            if name == "ring" && !c.mesh.internal_foundation {
-                // Read only by the ring's foundation term, which is off: any size.
-                k.within(
-                    &p("body_radius_mm"),
-                    gear.body_radius_mm,
-                    (1.0, 1e4),
-                    "mm",
-                    "the ring's outer rim radius",
-                    "from 1 mm to 10 m (it is read only with `mesh.internal_foundation = true`)",
-                );
-            } else if name == "ring" {
-                k.above(
-                    &p("body_radius_mm"),
-                    gear.body_radius_mm,
-                    (reference, 10.0 * reference),
-                    "mm",
-                    "the ring's outer rim radius",
-                    &format!(
-                        "outside the ring's reference circle (radius {reference} mm, m z / 2) and within ten times it"
-                    ),
-                );
-            } else {
-                k.within(
-                    &p("body_radius_mm"),
-                    gear.body_radius_mm,
-                    (0.1 * g.module_mm, reference),
-                    "mm",
-                    &format!("the {name}'s bore radius"),
-                    &format!(
-                        "from a tenth of the module to the {name}'s reference circle (radius {reference} mm, m z / 2), which leaves a rim under the teeth"
-                    ),
-                );
-            }
-        }
-        if let Some(x) = gear.profile_shift {
-            k.within(
-                &p("profile_shift"),
-                x,
-                (-1.5, 2.5),
-                "",
-                "the profile shift coefficient",
-                "",
-            );
-        }
+        wheel(k, c, name, gear, min_teeth);
     }
     if g.ring.teeth <= g.sun.teeth + g.planet.teeth {
         k.fail(
@@ -221,6 +109,125 @@ pub(super) fn gear(k: &mut Checker, c: &Config) {
                 g.sun.teeth, g.planet.teeth, g.ring.teeth
             ),
             "for a coaxial set choose z_ring close to z_sun + 2 z_planet".into(),
+        );
+    }
+}
+
+/// One gear of the set, `gear.{name}`: its tooth count (at least `min_teeth`), face
+/// width, mass, inertia, bore or rim and profile shift.
+fn wheel(k: &mut Checker, c: &Config, name: &str, gear: &Gear, min_teeth: u32) {
+    let g = &c.gear;
+    let p = |f: &str| format!("gear.{name}.{f}");
+    if gear.teeth < min_teeth || gear.teeth > 1000 {
+        k.fail(
+            &p("teeth"),
+            format!(
+                "the {name} must have between {min_teeth} and 1000 teeth, got {}",
+                gear.teeth
+            ),
+            format!(
+                "set `{}` to a tooth count of at least {min_teeth}",
+                p("teeth")
+            ),
+        );
+    }
+    k.positive(&p("face_width_mm"), gear.face_width_mm, "the face width");
+    if g.module_mm > 0.0 && gear.face_width_mm > 50.0 * g.module_mm {
+        k.fail(
+            &p("face_width_mm"),
+            format!(
+                "a face width of {} mm is above 50 modules ({} mm): the planar model assumes the load spread evenly across it",
+                gear.face_width_mm,
+                50.0 * g.module_mm
+            ),
+            format!(
+                "give the face width in mm; 5 to 15 modules ({} to {} mm) is usual",
+                5.0 * g.module_mm,
+                15.0 * g.module_mm
+            ),
+        );
+    }
+    // Below a tenth of the module a tooth is a sliver that carries no load (face
+    // widths are 5-15 modules in practice).
+    if gear.face_width_mm > 0.0 && g.module_mm > 0.0 && gear.face_width_mm < 0.1 * g.module_mm {
+        k.fail(
+            &p("face_width_mm"),
+            format!(
+                "a face width of {} mm is below a tenth of the module ({} mm): the tooth cannot carry load",
+                gear.face_width_mm, g.module_mm
+            ),
+            format!(
+                "give the face width in mm; 5 to 15 modules ({} to {} mm) is usual",
+                5.0 * g.module_mm,
+                15.0 * g.module_mm
+            ),
+        );
+    }
+    k.within(
+        &p("mass_kg"),
+        gear.mass_kg,
+        MAX_MASS,
+        "kg",
+        "the mass",
+        WHY_MASS,
+    );
+    k.within(
+        &p("inertia_kg_m2"),
+        gear.inertia_kg_m2,
+        MAX_MASS,
+        "kg m^2",
+        "the moment of inertia",
+        WHY_MASS,
+    );
+    // The bore of an external gear lies inside its reference circle, the rim of the
+    // ring outside it (and within ten reference radii) when its foundation term reads
+    // it. The rim left under the teeth,
+    // at least a module against the root circle of the solved shifts, is the gear
+    // set's check (`epicycle-gear`).
+    let reference = 0.5 * g.module_mm * gear.teeth as f64;
+    if reference > 0.0 && reference.is_finite() {
+        if name == "ring" && !c.mesh.internal_foundation {
+            // Read only by the ring's foundation term, which is off: any size.
+            k.within(
+                &p("body_radius_mm"),
+                gear.body_radius_mm,
+                (1.0, 1e4),
+                "mm",
+                "the ring's outer rim radius",
+                "from 1 mm to 10 m (it is read only with `mesh.internal_foundation = true`)",
+            );
+        } else if name == "ring" {
+            k.above(
+                &p("body_radius_mm"),
+                gear.body_radius_mm,
+                (reference, 10.0 * reference),
+                "mm",
+                "the ring's outer rim radius",
+                &format!(
+                    "outside the ring's reference circle (radius {reference} mm, m z / 2) and within ten times it"
+                ),
+            );
+        } else {
+            k.within(
+                &p("body_radius_mm"),
+                gear.body_radius_mm,
+                (0.1 * g.module_mm, reference),
+                "mm",
+                &format!("the {name}'s bore radius"),
+                &format!(
+                    "from a tenth of the module to the {name}'s reference circle (radius {reference} mm, m z / 2), which leaves a rim under the teeth"
+                ),
+            );
+        }
+    }
+    if let Some(x) = gear.profile_shift {
+        k.within(
+            &p("profile_shift"),
+            x,
+            (-1.5, 2.5),
+            "",
+            "the profile shift coefficient",
+            "",
         );
     }
 }
