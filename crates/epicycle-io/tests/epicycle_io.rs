@@ -26,6 +26,20 @@ fn tmp(name: &str) -> TestFile {
     TestFile { _dir: dir, path }
 }
 
+/// A MAT v5 file: the 128-byte header (little-endian), then one `miCOMPRESSED` element
+/// holding the zlib stream `z`.
+fn mat_compressed(z: &[u8]) -> Vec<u8> {
+    let mut f = vec![b' '; 116];
+    f[..10].copy_from_slice(b"MATLAB 5.0");
+    f.extend([0u8; 8]);
+    f.extend(0x0100u16.to_le_bytes());
+    f.extend(*b"IM");
+    f.extend(15u32.to_le_bytes());
+    f.extend((z.len() as u32).to_le_bytes());
+    f.extend(z);
+    f
+}
+
 mod measured {
     use super::measured_dir;
     use epicycle_io::{parse_mat, parse_uff58, read_mat, read_signals, read_uff58};
@@ -652,14 +666,7 @@ mod limits {
         let mut inner = 14u32.to_le_bytes().to_vec();
         inner.extend(size.to_le_bytes());
         let z = zeros_zlib(size as usize, &inner);
-        let mut f = vec![b' '; 116];
-        f[..10].copy_from_slice(b"MATLAB 5.0");
-        f.extend([0u8; 8]);
-        f.extend(0x0100u16.to_le_bytes());
-        f.extend(*b"IM");
-        f.extend(15u32.to_le_bytes());
-        f.extend((z.len() as u32).to_le_bytes());
-        f.extend(&z);
+        let f = mat_compressed(&z);
         assert!(f.len() < 200_000, "the file is small: {} bytes", f.len());
         let p = tmp("bomb.mat");
         std::fs::write(&*p, &f).unwrap();
@@ -960,7 +967,7 @@ mod honest {
 /// `PROPTEST_RNG_SEED` (and `PROPTEST_CASES`) override it.
 mod fuzz {
     use super::honest::{UFF_HEAD, uff58b, write_npz_raw};
-    use super::{measured_dir, tmp};
+    use super::{mat_compressed, measured_dir, tmp};
     use epicycle_io::{
         CsvOptions, Signal, SignalSet, npy_bytes, parse_csv, parse_mat, parse_npy_strings,
         parse_uff58, read_npz, read_signals, with_max_bytes, write_csv, write_mat_signals,
@@ -1398,14 +1405,7 @@ mod fuzz {
         let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
         z.write_all(&inner).unwrap();
         let z = z.finish().unwrap();
-        let mut f = vec![b' '; 116];
-        f[..10].copy_from_slice(b"MATLAB 5.0");
-        f.extend([0u8; 8]);
-        f.extend(0x0100u16.to_le_bytes());
-        f.extend(*b"IM");
-        f.extend(15u32.to_le_bytes());
-        f.extend((z.len() as u32).to_le_bytes());
-        f.extend(&z);
+        let f = mat_compressed(&z);
         let (r, peak) = measured(|| parse_mat(Path::new("liar.mat"), &f));
         let m = r.unwrap_err().to_string();
         assert!(m.contains("liar.mat"), "{m}");
