@@ -1,6 +1,6 @@
 //! The drive (`[drive]`): the inverter, the controller and its tuning, the supplies.
 
-use super::{Checker, MAX_ELECTRIC_HZ, MAX_VOLTAGE, WHY_ELECTRIC_HZ, WHY_VOLTAGE};
+use super::{Checker, MAX_ELECTRIC_HZ, MAX_VOLTAGE, WHY_ELECTRIC_HZ, WHY_VOLTAGE, above};
 use crate::Config;
 
 /// The PWM carrier [Hz]: up to 100 kHz, a SiC inverter's practical switching frequency
@@ -25,10 +25,10 @@ fn inverter(k: &mut Checker, c: &Config) {
         "the DC-link voltage",
         WHY_VOLTAGE,
     );
-    k.above(
+    k.within(
         "drive.pwm_frequency_hz",
         d.pwm_frequency_hz,
-        (0.0, MAX_PWM_HZ),
+        above(0.0, MAX_PWM_HZ),
         "Hz",
         "the PWM frequency",
         "SiC inverters switch at up to about 100 kHz (IGBT ones at 2 to 20 kHz), and the electrical step follows the carrier",

@@ -1,6 +1,6 @@
 //! The gear faults (`[[gear_faults]]`) and the sun-bearing faults (`[[bearing_faults]]`).
 
-use super::Checker;
+use super::{Checker, above};
 use crate::{BearingDefectKind, BearingFault, BearingModel, Config, FaultyGear, Flank, GearFault};
 
 /// Every gear fault, then one damage state per tooth.
@@ -59,10 +59,10 @@ fn gear_fault(k: &mut Checker, c: &Config, f: &GearFault, path: &str) {
             k.non_negative(&field("length_mm"), cr.length_mm, "the crack length");
             // The gear crate states the same limits in radians, for callers in SI; the
             // file's user sees them here, in the file's unit.
-            k.above(
+            k.within(
                 &field("angle_deg"),
                 cr.angle_deg,
-                (0.0, 90.0),
+                above(0.0, 90.0),
                 "deg",
                 "the crack angle to the tooth centreline",
                 "a crack runs into the tooth, from along the centreline (near 0) to across it (90); the papers use 45",

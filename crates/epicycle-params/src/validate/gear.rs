@@ -1,7 +1,7 @@
 //! The gear set (`[gear]`), the planets (`[planets]`), the meshes (`[mesh]`) and their
 //! errors (`[mesh_error]`).
 
-use super::{Checker, MAX_MASS, MAX_STIFFNESS, WHY_MASS};
+use super::{Checker, MAX_MASS, MAX_STIFFNESS, WHY_MASS, above};
 use crate::{Config, Gear};
 
 /// The module, the tooth system, the material, the backlash and each gear.
@@ -197,10 +197,10 @@ fn wheel(k: &mut Checker, c: &Config, name: &str, gear: &Gear, min_teeth: u32) {
                 "from 1 mm to 10 m (it is read only with `mesh.internal_foundation = true`)",
             );
         } else if name == "ring" {
-            k.above(
+            k.within(
                 &p("body_radius_mm"),
                 gear.body_radius_mm,
-                (reference, 10.0 * reference),
+                above(reference, 10.0 * reference),
                 "mm",
                 "the ring's outer rim radius",
                 &format!(

@@ -53,47 +53,36 @@ impl Checker {
         }
     }
 
-    /// `v` in [`lo`, `hi`] `unit`; `why` says where the bounds come from. A range with
-    /// neither a unit nor a reason (`""` and `""`: a coefficient's usual range) states the
-    /// bounds alone.
+    /// `v` within `bounds` (`(lo, hi)`, closed, or [`above`]) in `unit`; `why` says where
+    /// the bounds come from. A range with neither a unit nor a reason (`""` and `""`: a
+    /// coefficient's usual range) states the bounds alone.
     fn within(
         &mut self,
         path: &str,
         v: f64,
-        (lo, hi): (f64, f64),
+        bounds: impl Into<Bounds>,
         unit: &str,
         what: &str,
         why: &str,
     ) {
-        if !(v.is_finite() && v >= lo && v <= hi) {
+        let Bounds { lo, hi, open_below } = bounds.into();
+        let above_lo = if open_below { v > lo } else { v >= lo };
+        if !(v.is_finite() && above_lo && v <= hi) {
             let (unit, why) = match (unit, why) {
                 ("", "") => (String::new(), String::new()),
                 (unit, why) => (format!(" {unit}"), format!(" {unit}: {why}")),
             };
+            let (range, set) = match open_below {
+                true => (
+                    format!("({lo}, {hi}]"),
+                    format!("above {lo} and at most {hi}"),
+                ),
+                false => (format!("[{lo}, {hi}]"), format!("between {lo} and {hi}")),
+            };
             self.errors.push(FieldError::new(
                 path,
-                format!("{what} must lie in [{lo}, {hi}]{unit}, got {v}"),
-                format!("set `{path}` between {lo} and {hi}{why}"),
-            ));
-        }
-    }
-
-    /// `v` in (`lo`, `hi`] `unit`: above `lo` (a positive quantity when `lo` is 0), at most
-    /// `hi`; `why` says where the bounds come from.
-    fn above(
-        &mut self,
-        path: &str,
-        v: f64,
-        (lo, hi): (f64, f64),
-        unit: &str,
-        what: &str,
-        why: &str,
-    ) {
-        if !(v.is_finite() && v > lo && v <= hi) {
-            self.errors.push(FieldError::new(
-                path,
-                format!("{what} must lie in ({lo}, {hi}] {unit}, got {v}"),
-                format!("set `{path}` above {lo} and at most {hi} {unit}: {why}"),
+                format!("{what} must lie in {range}{unit}, got {v}"),
+                format!("set `{path}` {set}{why}"),
             ));
         }
     }
@@ -113,6 +102,33 @@ impl Checker {
 
     fn fail(&mut self, path: &str, rule: String, help: String) {
         self.errors.push(FieldError::new(path, rule, help));
+    }
+}
+
+/// The bounds of a range: [lo, hi], or (lo, hi] when open below.
+#[derive(Clone, Copy)]
+struct Bounds {
+    lo: f64,
+    hi: f64,
+    open_below: bool,
+}
+
+impl From<(f64, f64)> for Bounds {
+    fn from((lo, hi): (f64, f64)) -> Self {
+        Bounds {
+            lo,
+            hi,
+            open_below: false,
+        }
+    }
+}
+
+/// (`lo`, `hi`]: above `lo` (a positive quantity when `lo` is 0), at most `hi`.
+fn above(lo: f64, hi: f64) -> Bounds {
+    Bounds {
+        lo,
+        hi,
+        open_below: true,
     }
 }
 

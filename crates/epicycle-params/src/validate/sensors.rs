@@ -1,6 +1,6 @@
 //! The sensors (`[[sensors]]`) and their acquisition fields.
 
-use super::{Checker, MAX_MASS, WHY_MASS, is_identifier};
+use super::{Checker, MAX_MASS, WHY_MASS, above, is_identifier};
 use crate::{Config, PathWindow, Sensor, SensorKind, SensorShaft};
 
 /// Sensor frequencies (mounted resonance, bandwidth) [Hz]: from 1 Hz up to 1 MHz, a shock
@@ -175,10 +175,10 @@ fn acquired(k: &mut Checker, c: &Config, s: &Sensor, path: &str) {
         }
     }
     if let Some(v) = s.adc_range {
-        k.above(
+        k.within(
             &format!("{path}.adc_range"),
             v,
-            (0.0, MAX_SIGNAL),
+            above(0.0, MAX_SIGNAL),
             "(the channel's unit)",
             "the ADC's range",
             WHY_SIGNAL,
@@ -335,10 +335,10 @@ fn accelerometer(k: &mut Checker, c: &Config, s: &Sensor, path: &str) {
         let at = format!("{path}.high_pass_hz");
         let resonance = s.resonance_hz.0.filter(|r| r.is_finite() && *r > 0.0);
         if !(f.is_finite() && f > 0.0 && f <= MAX_SENSOR_HZ.1) {
-            k.above(
+            k.within(
                 &at,
                 f,
-                (0.0, MAX_SENSOR_HZ.1),
+                above(0.0, MAX_SENSOR_HZ.1),
                 "Hz",
                 "the high-pass corner",
                 "above 0 (0 or \"none\": DC-coupled) and at most 1 MHz",
