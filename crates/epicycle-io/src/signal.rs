@@ -80,11 +80,11 @@ impl SignalSet {
     }
 
     /// The channel `name`, or when `name` is `None` the first one that is not a time
-    /// axis ([`is_time_name`]); a typed error naming `path` and the available channels
-    /// otherwise. The channel is taken as a signal, so every sample must be finite: a
-    /// sample that is not (`1e400` in a CSV, inf or NaN stored in a MAT or npz file) is
-    /// an [`IoError::NotFinite`] error naming `path`, the channel and the first such
-    /// sample.
+    /// axis (`t`, `time`, `time_s`, `zeit`, or a name starting with `time`, in any case);
+    /// a typed error naming `path` and the available channels otherwise. The channel is
+    /// taken as a signal, so every sample must be finite: a sample that is not (`1e400`
+    /// in a CSV, inf or NaN stored in a MAT or npz file) is an [`IoError::NotFinite`]
+    /// error naming `path`, the channel and the first such sample.
     pub fn channel(&self, name: Option<&str>, path: &Path) -> Result<&Signal> {
         let found = match name {
             Some(n) => self.get(n),
