@@ -15,9 +15,10 @@
 //!   lies inside the base circle are handled;
 //! - [`tooth_fault`]: local tooth faults (root crack, uniform or with the parabolic front
 //!   along the face width, past the centreline too; spall; chipped tip corner; missing
-//!   tooth), their checks, and through [`stiffness::EnergyMethod::damaged_pair`],
-//!   `engagement` and `damaged_mesh_stiffness` the stiffness of a pair with a damaged
-//!   tooth (Tian 2004; Wu, Zuo and Parey 2008; Chen and Shao 2011; Chaari et al. 2008);
+//!   tooth), their checks, and the methods it adds to [`stiffness::EnergyMethod`]
+//!   ([`damaged_pair`](stiffness::EnergyMethod::damaged_pair), `engagement`,
+//!   `damaged_mesh_stiffness`): the stiffness of a pair with a damaged tooth (Tian 2004;
+//!   Wu, Zuo and Parey 2008; Chen and Shao 2011; Chaari et al. 2008);
 //! - [`fourier`]: the angle-domain models used in simulation: a Fourier series (Eq. 8)
 //!   with its R^2 (Eq. 9), and periodic tables with interpolation, cheap to evaluate;
 //! - [`phasing`]: mesh phases between planets (Parker and Lin 2004) and between the sun and
