@@ -46,7 +46,7 @@ pub(crate) fn check_file_rate(path: &Path, fs_hz: f64, what: &str) -> Result<f64
 
 /// Significant digits of a number written in decimal (`"1.52588E-05"` -> 6,
 /// `"0.000125"` -> 3, `"20000"` -> 5).
-pub fn significant_digits(text: &str) -> usize {
+pub(crate) fn significant_digits(text: &str) -> usize {
     let t = text.trim().trim_start_matches(['+', '-']);
     // the exponent starts at a marker, or at a sign (Fortran's `1.52588-05`)
     let mantissa = t.split(['e', 'E', 'd', 'D', '+', '-']).next().unwrap_or("");
@@ -56,7 +56,7 @@ pub fn significant_digits(text: &str) -> usize {
 }
 
 /// Round `x` to `sig` significant digits.
-pub fn round_significant(x: f64, sig: usize) -> f64 {
+pub(crate) fn round_significant(x: f64, sig: usize) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
@@ -65,7 +65,7 @@ pub fn round_significant(x: f64, sig: usize) -> f64 {
 }
 
 /// The shortest decimal within relative tolerance `rel_tol` of `fs_raw` (see module).
-pub fn sensible_rate(fs_raw: f64, rel_tol: f64) -> f64 {
+pub(crate) fn sensible_rate(fs_raw: f64, rel_tol: f64) -> f64 {
     if !fs_raw.is_finite() || fs_raw <= 0.0 {
         return fs_raw;
     }
@@ -80,7 +80,7 @@ pub fn sensible_rate(fs_raw: f64, rel_tol: f64) -> f64 {
 
 /// Sampling rate \[Hz\] from an increment `dx` \[s\] printed as `dx_text`
 /// (the rule of the module docs).
-pub fn rate_from_printed_increment(dx: f64, dx_text: &str) -> f64 {
+pub(crate) fn rate_from_printed_increment(dx: f64, dx_text: &str) -> f64 {
     let d = significant_digits(dx_text);
     let fs_raw = 1.0 / dx;
     if d >= 15 {
@@ -99,39 +99,23 @@ mod tests {
 
     #[test]
     fn six_digit_increments() {
-        assert_eq!(
-            rate_from_printed_increment(1.52588E-05, "1.52588E-05"),
-            65536.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(5.0E-05, "5.00000E-005"),
-            20000.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(8.33333E-05, "8.33333E-05"),
-            12000.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(2.08333E-05, "2.08333E-05"),
-            48000.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(1.95313E-05, "1.95313E-05"),
-            51200.0
-        );
-        assert_eq!(
-            rate_from_printed_increment(3.33333E-05, "3.33333E-05"),
-            30000.0
-        );
+        for (dx, text, fs_hz) in [
+            (1.52588E-05, "1.52588E-05", 65536.0),
+            (5.0E-05, "5.00000E-005", 20000.0),
+            (8.33333E-05, "8.33333E-05", 12000.0),
+            (2.08333E-05, "2.08333E-05", 48000.0),
+            (1.95313E-05, "1.95313E-05", 51200.0),
+            (3.33333E-05, "3.33333E-05", 30000.0),
+            // Fortran's exponent without its marker.
+            (1.52588E-05, "1.52588-05", 65536.0),
+        ] {
+            assert_eq!(rate_from_printed_increment(dx, text), fs_hz, "{text}");
+        }
         // a genuinely odd rate printed with full precision stays as it is
         let dx = 1.0 / 12345.678;
         let t = format!("{dx:.16e}");
         assert!((rate_from_printed_increment(dx, &t) - 12345.678).abs() < 1e-6);
         assert_eq!(significant_digits("0.000125"), 3);
         assert_eq!(significant_digits("1.52588-05"), 6);
-        assert_eq!(
-            rate_from_printed_increment(1.52588E-05, "1.52588-05"),
-            65536.0
-        );
     }
 }

@@ -9,7 +9,7 @@ use crate::error::{IoError, Result};
 /// Whether a channel name is that of a time axis: `t`, `time`, `time_s`, `zeit`, or a
 /// name starting with `time` (case-insensitive). The CSV reader takes such a column for
 /// the rate; no reader makes one the default channel.
-pub fn is_time_name(name: &str) -> bool {
+pub(crate) fn is_time_name(name: &str) -> bool {
     let n = name.trim().to_ascii_lowercase();
     matches!(n.as_str(), "t" | "time" | "time_s" | "zeit" | "times") || n.starts_with("time")
 }
@@ -80,11 +80,11 @@ impl SignalSet {
     }
 
     /// The channel `name`, or when `name` is `None` the first one that is not a time
-    /// axis ([`is_time_name`]); a typed error naming `path` and the available channels
-    /// otherwise. The channel is taken as a signal, so every sample must be finite: a
-    /// sample that is not (`1e400` in a CSV, inf or NaN stored in a MAT or npz file) is
-    /// an [`IoError::NotFinite`] error naming `path`, the channel and the first such
-    /// sample.
+    /// axis (`t`, `time`, `time_s`, `zeit`, or a name starting with `time`, in any case);
+    /// a typed error naming `path` and the available channels otherwise. The channel is
+    /// taken as a signal, so every sample must be finite: a sample that is not (`1e400`
+    /// in a CSV, inf or NaN stored in a MAT or npz file) is an [`IoError::NotFinite`]
+    /// error naming `path`, the channel and the first such sample.
     pub fn channel(&self, name: Option<&str>, path: &Path) -> Result<&Signal> {
         let found = match name {
             Some(n) => self.get(n),

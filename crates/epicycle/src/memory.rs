@@ -15,13 +15,13 @@ pub fn limit(option: Option<f64>) -> Result<f64, Error> {
                 "a memory limit of {v} bytes: give a positive number of bytes"
             )));
         }
-        None => epicycle_io::limits::default_max_bytes().map_err(Error::Memory)? as f64,
+        None => epicycle_io::default_max_bytes().map_err(Error::Memory)? as f64,
     };
-    epicycle_io::limits::set_max_bytes(bytes.min(u64::MAX as f64) as u64);
+    epicycle_io::set_max_bytes(bytes.min(u64::MAX as f64) as u64);
     Ok(bytes)
 }
 
 /// A size in bytes as the shells take it: `4G`, `512M` (powers of 1024) or bytes.
 pub fn parse_size(s: &str) -> Result<f64, String> {
-    epicycle_io::limits::parse_size(s).map(|b| b as f64)
+    epicycle_io::parse_size(s).map(|b| b as f64)
 }

@@ -83,7 +83,7 @@ fn write_tone_npz(dir: &Path, n: usize, rpm: f64) -> PathBuf {
         .map(|i| (std::f64::consts::TAU * 300.0 * i as f64 / 12_800.0).sin())
         .collect();
     let p = dir.join("tone.npz");
-    epicycle_io::npz::write_npz(
+    epicycle_io::write_npz(
         &p,
         &[("x", &x), ("speed", &vec![rpm; n]), ("fs_hz", &[12_800.0])],
     )
@@ -184,7 +184,7 @@ fn figures_of_a_huge_signal_finish() {
         .map(|i| 1e300 * (std::f64::consts::TAU * 300.0 * i as f64 / 12_800.0).sin())
         .collect();
     let f = dir.join("huge.npz");
-    epicycle_io::npz::write_npz(&f, &[("x", &x), ("fs_hz", &[12_800.0])]).unwrap();
+    epicycle_io::write_npz(&f, &[("x", &x), ("fs_hz", &[12_800.0])]).unwrap();
     let out_dir = dir.join("fig");
     let out = epicycle(&["analyze", s(&f), "--band", "100:2000", "--out", s(&out_dir)]);
     let err = stderr(&out);
