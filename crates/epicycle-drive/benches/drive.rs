@@ -5,17 +5,18 @@
 //! `simulate_0_1_s`).
 
 use divan::{Bencher, black_box};
-use epicycle_drive::SupplyKind;
-use epicycle_drive::harness::{DIM, Harness};
+use epicycle_drive::{Harness, SupplyKind};
 use epicycle_solver::{Hybrid, Rk4};
 use std::f64::consts::PI;
+
+const DIM: usize = Harness::DIM;
 
 fn main() {
     divan::main();
 }
 
 fn harness(supply: SupplyKind) -> Harness {
-    let cfg = epicycle_params::Config::default();
+    let cfg = epicycle_params::Checked::default();
     let mut h = Harness::new(&cfg, supply, vec![]).unwrap();
     h.speed_steps = vec![(0.0, 1200.0 * PI / 30.0)];
     h.load_steps = vec![(0.0, 2.0)];
@@ -56,7 +57,7 @@ fn rhs(b: Bencher) {
 /// One right-hand-side evaluation with phase a floating (open arm).
 #[divan::bench]
 fn rhs_floating_phase(b: Bencher) {
-    let cfg = epicycle_params::Config::default();
+    let cfg = epicycle_params::Checked::default();
     let mut h = Harness::new(
         &cfg,
         SupplyKind::FocSwitching,

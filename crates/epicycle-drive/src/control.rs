@@ -29,7 +29,7 @@ use std::f64::consts::PI;
 
 /// A PI controller with output limits and conditional-integration anti-windup.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pi {
+pub(crate) struct Pi {
     /// Proportional gain.
     pub kp: f64,
     /// Integral gain [per second].
@@ -40,7 +40,7 @@ pub struct Pi {
 
 impl Pi {
     /// A PI with zero integrator.
-    pub fn new(kp: f64, ki: f64) -> Self {
+    pub(crate) fn new(kp: f64, ki: f64) -> Self {
         Self {
             kp,
             ki,
@@ -52,7 +52,7 @@ impl Pi {
     /// limited output. The integrator stops while the output is saturated in the direction
     /// the error pushes, and is kept inside the limits.
     #[inline]
-    pub fn step(&mut self, e: f64, ts: f64, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn step(&mut self, e: f64, ts: f64, lo: f64, hi: f64) -> f64 {
         let u0 = self.kp * e + self.integral;
         let wind = (u0 >= hi && e > 0.0) || (u0 <= lo && e < 0.0);
         if !wind {
@@ -271,7 +271,7 @@ impl Rfoc {
 
 /// Open-loop constant volts-per-hertz law with a frequency ramp and a low-frequency boost.
 #[derive(Debug, Clone, PartialEq)]
-pub struct VoltsPerHertzCtl {
+pub(crate) struct VoltsPerHertzCtl {
     ts: f64,
     ramp: f64,
     boost: f64,
@@ -286,7 +286,7 @@ pub struct VoltsPerHertzCtl {
 
 impl VoltsPerHertzCtl {
     /// V/f for `motor` and `drive`, sampled every `ts` [s].
-    pub fn new(motor: &MotorModel, drive: &Drive, ts: f64) -> Self {
+    pub(crate) fn new(motor: &MotorModel, drive: &Drive, ts: f64) -> Self {
         Self {
             ts,
             ramp: drive.vf.ramp_hz_per_s,
@@ -302,7 +302,7 @@ impl VoltsPerHertzCtl {
 
     /// One sample toward the shaft speed reference `w_ref` [rad/s] (synchronous frequency
     /// `N_p w_ref / 2 pi`, no slip compensation). Returns the alpha-beta voltage [V].
-    pub fn sample(&mut self, w_ref: f64) -> [f64; 2] {
+    pub(crate) fn sample(&mut self, w_ref: f64) -> [f64; 2] {
         let f_target = self.np * w_ref / (2.0 * PI);
         let df = (f_target - self.f).clamp(-self.ramp * self.ts, self.ramp * self.ts);
         self.f += df;

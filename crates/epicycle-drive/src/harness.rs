@@ -8,11 +8,11 @@
 use crate::error::DriveError;
 use crate::fault::Fault;
 use crate::supply::{DriveChain, DriveOutputs};
-use epicycle_params::{Config, SupplyKind};
+use epicycle_params::{Checked, SupplyKind};
 use epicycle_solver::{Hybrid, Rk4};
 
 /// Dimension of the harness state.
-pub const DIM: usize = 6;
+pub(crate) const DIM: usize = 6;
 
 /// Motor + supply on an inertia with a load.
 pub struct Harness {
@@ -47,10 +47,13 @@ pub struct Sample {
 }
 
 impl Harness {
+    /// Dimension of the harness state: the chain's four, the shaft speed and angle.
+    pub const DIM: usize = DIM;
+
     /// The motor of `cfg` with the load inertia `cfg.load.inertia_kg_m2` on its shaft.
-    pub fn new(cfg: &Config, supply: SupplyKind, faults: Vec<Fault>) -> Result<Self, DriveError> {
+    pub fn new(cfg: &Checked, supply: SupplyKind, faults: Vec<Fault>) -> Result<Self, DriveError> {
         let j = cfg.motor.rotor_inertia_kg_m2 + cfg.load.inertia_kg_m2.max(0.0);
-        let chain = DriveChain::from_config(cfg, supply, j, faults)?;
+        let chain = DriveChain::new(&cfg.motor, &cfg.drive, supply, j, faults)?;
         let friction = chain.motor.friction;
         Ok(Self::with_chain(chain, j, friction))
     }

@@ -17,10 +17,10 @@ use crate::error::{DriveError, positive};
 use epicycle_params::Motor;
 
 /// sqrt(3)/2.
-pub const S3_2: f64 = 0.866_025_403_784_438_6;
+pub(crate) const S3_2: f64 = 0.866_025_403_784_438_6;
 
 /// Unit vectors of the three phase axes in the alpha-beta plane (a, b, c).
-pub const PHASE_AXES: [[f64; 2]; 3] = [[1.0, 0.0], [-0.5, S3_2], [-0.5, -S3_2]];
+pub(crate) const PHASE_AXES: [[f64; 2]; 3] = [[1.0, 0.0], [-0.5, S3_2], [-0.5, -S3_2]];
 
 /// Motor parameters in SI units, converted once from [`epicycle_params::Motor`].
 #[derive(Debug, Clone, PartialEq)]
@@ -242,7 +242,7 @@ pub fn phase_currents(i_alpha: f64, i_beta: f64) -> [f64; 3] {
 
 /// Alpha-beta components of three pole (or phase) voltages; the zero sequence drops out.
 #[inline(always)]
-pub fn clarke(v: [f64; 3]) -> [f64; 2] {
+pub(crate) fn clarke(v: [f64; 3]) -> [f64; 2] {
     [
         (2.0 * v[0] - v[1] - v[2]) / 3.0,
         (v[1] - v[2]) / 3f64.sqrt(),

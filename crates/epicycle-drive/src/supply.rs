@@ -20,7 +20,7 @@ use crate::fault::{Fault, FaultSwitch};
 use crate::inverter::{Inverter, LegMode};
 use crate::motor::{MotorModel, PHASE_AXES, phase_currents};
 use crate::svpwm;
-use epicycle_params::{Config, Drive, Motor, SupplyKind};
+use epicycle_params::{Drive, Motor, SupplyKind};
 use std::f64::consts::PI;
 
 const TOL: f64 = 1e-12;
@@ -176,23 +176,6 @@ impl DriveChain {
     pub const N_STATES: usize = 4;
     /// Number of guards the chain may write.
     pub const N_GUARDS: usize = 3;
-
-    /// Build from a whole configuration, refusing it if any motor or drive rule fails.
-    pub fn from_config(
-        cfg: &Config,
-        supply: SupplyKind,
-        j_total: f64,
-        faults: Vec<Fault>,
-    ) -> Result<Self, DriveError> {
-        if let Some(e) = cfg
-            .check()
-            .into_iter()
-            .find(|e| e.path.starts_with("motor.") || e.path.starts_with("drive."))
-        {
-            return Err(e.into());
-        }
-        Self::new(&cfg.motor, &cfg.drive, supply, j_total, faults)
-    }
 
     /// Build the chain. `j_total` [kg m^2] is the inertia the speed loop is tuned for
     /// (motor rotor plus whatever it drives). `faults` need the switch-level inverter.

@@ -18,7 +18,7 @@
 use crate::motor::clarke;
 
 /// Switching states of the active vectors V1..V6 (upper switch of a, b, c on).
-pub const STATES: [[u8; 3]; 6] = [
+pub(crate) const STATES: [[u8; 3]; 6] = [
     [1, 0, 0],
     [1, 1, 0],
     [0, 1, 0],
@@ -29,7 +29,7 @@ pub const STATES: [[u8; 3]; 6] = [
 
 /// Dwell times of one PWM period, as fractions of the period.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dwell {
+pub(crate) struct Dwell {
     /// Sector 1..=6.
     pub sector: usize,
     /// Fraction of the first active vector V_n.
@@ -44,7 +44,7 @@ pub struct Dwell {
 
 /// Sector and dwell fractions of the reference `v = [v_alpha, v_beta]` [V] at DC link `vdc` [V].
 #[inline]
-pub fn dwell(v: [f64; 2], vdc: f64) -> Dwell {
+pub(crate) fn dwell(v: [f64; 2], vdc: f64) -> Dwell {
     let mag = v[0].hypot(v[1]);
     let mut th = v[1].atan2(v[0]);
     if th < 0.0 {
@@ -76,7 +76,7 @@ pub fn dwell(v: [f64; 2], vdc: f64) -> Dwell {
 
 /// Duty cycles (upper switch on-fraction) of legs a, b, c for the reference `v` [V].
 #[inline]
-pub fn duties(v: [f64; 2], vdc: f64) -> [f64; 3] {
+pub(crate) fn duties(v: [f64; 2], vdc: f64) -> [f64; 3] {
     let d = dwell(v, vdc);
     let s1 = STATES[d.sector - 1];
     let s2 = STATES[d.sector % 6];
@@ -89,7 +89,7 @@ pub fn duties(v: [f64; 2], vdc: f64) -> [f64; 3] {
 
 /// The alpha-beta voltage [V] that duty cycles `d` produce on average at DC link `vdc`.
 #[inline]
-pub fn average_voltage(d: [f64; 3], vdc: f64) -> [f64; 2] {
+pub(crate) fn average_voltage(d: [f64; 3], vdc: f64) -> [f64; 2] {
     clarke([d[0] * vdc, d[1] * vdc, d[2] * vdc])
 }
 

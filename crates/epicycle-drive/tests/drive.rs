@@ -1,10 +1,14 @@
 //! Physics tests of the drive alone (motor on an inertia, no gearbox).
 
-use epicycle_drive::harness::{Harness, Sample};
-use epicycle_drive::{DriveChain, DriveError, SupplyKind, parse_faults};
-use epicycle_params::Config;
+use epicycle_drive::{DriveChain, DriveError, Harness, Sample, SupplyKind, parse_faults};
+use epicycle_params::{Checked, Config};
 use epicycle_testkit::lines::Lines;
 use std::f64::consts::PI;
+
+/// `cfg` checked: the harness takes a configuration whose rules passed.
+fn checked(cfg: &Config) -> Checked {
+    cfg.clone().checked().expect("a valid configuration")
+}
 
 fn rpm(w: f64) -> f64 {
     w * 30.0 / PI
@@ -43,7 +47,7 @@ mod grid {
         let f = cfg.drive.grid.frequency_hz;
         let vph = cfg.drive.grid.line_voltage_v / 3f64.sqrt();
         for s in [0.01, 0.03, 0.06, 0.15, 0.5] {
-            let mut h = Harness::new(&cfg, SupplyKind::Grid, vec![]).unwrap();
+            let mut h = Harness::new(&checked(&cfg), SupplyKind::Grid, vec![]).unwrap();
             let w_sync = 2.0 * PI * f / cfg.motor.pole_pairs as f64;
             h.fixed_speed = Some((1.0 - s) * w_sync);
             let (rec, _) = h.run(0.0, 1.2, 1e-5, 1e-4);
@@ -67,7 +71,7 @@ mod foc {
 
     fn step_run(supply: SupplyKind, t_end: f64) -> (Harness, Vec<Sample>) {
         let cfg = Config::default();
-        let mut h = Harness::new(&cfg, supply, vec![]).unwrap();
+        let mut h = Harness::new(&checked(&cfg), supply, vec![]).unwrap();
         h.speed_steps = vec![(0.0, rad(600.0)), (0.4, rad(1200.0))];
         h.load_steps = vec![(0.0, 2.0)];
         let (rec, _) = h.run(rad(600.0), t_end, 1e-5, 1e-4);
@@ -160,7 +164,7 @@ mod foc {
     fn two_samples_per_period() {
         let mut cfg = Config::default();
         cfg.drive.samples_per_pwm_period = 2;
-        let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, vec![]).unwrap();
+        let mut h = Harness::new(&checked(&cfg), SupplyKind::FocSwitching, vec![]).unwrap();
         h.speed_steps = vec![(0.0, rad(600.0)), (0.4, rad(1200.0))];
         h.load_steps = vec![(0.0, 2.0)];
         let (rec, _) = h.run(rad(600.0), 1.0, 1e-5, 1e-4);
@@ -170,7 +174,7 @@ mod foc {
     #[test]
     fn field_weakening_above_base_speed() {
         let cfg = Config::default();
-        let mut h = Harness::new(&cfg, SupplyKind::FocAveraged, vec![]).unwrap();
+        let mut h = Harness::new(&checked(&cfg), SupplyKind::FocAveraged, vec![]).unwrap();
         h.speed_steps = vec![(0.0, rad(1800.0))];
         h.load_steps = vec![(0.0, 2.0)];
         let (rec, _) = h.run(rad(1800.0), 0.8, 1e-5, 1e-4);
@@ -308,8 +312,12 @@ mod faults {
 
     fn fault_run(spec: &str, t_fault: f64, t_end: f64) -> Vec<Sample> {
         let cfg = Config::default();
-        let mut h =
-            Harness::new(&cfg, SupplyKind::FocSwitching, parse_faults(spec).unwrap()).unwrap();
+        let mut h = Harness::new(
+            &checked(&cfg),
+            SupplyKind::FocSwitching,
+            parse_faults(spec).unwrap(),
+        )
+        .unwrap();
         h.speed_steps = vec![(0.0, rad(1200.0))];
         h.load_steps = vec![(0.0, 2.0)];
         let (rec, stats) = h.run(rad(1200.0), t_end, 1e-5, 1e-5);
@@ -468,9 +476,9 @@ mod config {
     fn refused(edit: impl Fn(&mut Config), field: &str) {
         let mut cfg = Config::default();
         edit(&mut cfg);
-        match Harness::new(&cfg, SupplyKind::FocSwitching, vec![]) {
-            Err(DriveError::Invalid { path, .. }) => assert_eq!(path, field),
-            Err(e) => panic!("{field}: unexpected {e}"),
+        // The parameter file's rules refuse it before a harness can be built.
+        match cfg.checked() {
+            Err(errors) => assert_eq!(errors[0].path, field),
             Ok(_) => panic!("{field}: accepted"),
         }
     }
@@ -504,7 +512,7 @@ mod config {
         let cfg = Config::default();
         let f = parse_faults("a-arm@1").unwrap();
         assert!(matches!(
-            Harness::new(&cfg, SupplyKind::FocAveraged, f),
+            Harness::new(&checked(&cfg), SupplyKind::FocAveraged, f),
             Err(DriveError::Unsupported(_))
         ));
     }
@@ -514,7 +522,6 @@ mod allocation {
     //! The right-hand side, the events and the guards never allocate: a counting global
     //! allocator watches the integration of a faulted switching drive.
     use super::*;
-    use epicycle_drive::harness::DIM;
     use epicycle_solver::Rk4;
     use epicycle_testkit::alloc::{CountingAlloc, count_allocations};
 
@@ -526,11 +533,11 @@ mod allocation {
         let mut cfg = Config::default();
         cfg.drive.dead_time_us = 2.0;
         let faults = parse_faults("a-lower@0.02,b-arm@0.04").unwrap();
-        let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, faults).unwrap();
+        let mut h = Harness::new(&checked(&cfg), SupplyKind::FocSwitching, faults).unwrap();
         h.speed_steps = vec![(0.0, rad(1200.0))];
         h.load_steps = vec![(0.0, 2.0)];
         let mut x = h.start(rad(1200.0));
-        let mut rk = Rk4::new(DIM, 3, 1e-5);
+        let mut rk = Rk4::new(Harness::DIM, 3, 1e-5);
         let (_, n) = count_allocations(|| rk.advance(&mut h, 0.0, &mut x, 0.06));
         eprintln!(
             "allocations during 0.06 s of integration: {n}; {:?}",

@@ -27,6 +27,7 @@
 #![allow(clippy::result_large_err)]
 
 mod acquisition;
+mod checked;
 mod drive;
 mod error;
 mod faults;
@@ -38,6 +39,7 @@ mod support;
 mod validate;
 
 pub use acquisition::AcquisitionGroup;
+pub use checked::Checked;
 pub use drive::{Drive, Gains, Grid, SupplyKind, Tuning, VoltsPerHertz};
 pub use error::{ConfigError, FieldError};
 pub use faults::{

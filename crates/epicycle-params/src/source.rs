@@ -1,6 +1,6 @@
 //! The user's file: parsing over the defaults, and mapping field paths to spans.
 
-use crate::{Config, ConfigError, FieldError};
+use crate::{Checked, Config, ConfigError, FieldError};
 use miette::{NamedSource, SourceSpan};
 
 /// A configuration file's name and text, kept so that any later error about one of its
@@ -57,6 +57,16 @@ impl ConfigSource {
     /// naming the path (and the nearest key, when one is close); a value the rules refuse
     /// is reported like a value of the file.
     pub fn parse_with(&self, values: &[(&str, f64)]) -> Result<Config, ConfigError> {
+        self.parse_checked_with(values).map(Checked::into_inner)
+    }
+
+    /// [`Self::parse`], keeping the proof that the rules passed.
+    pub fn parse_checked(&self) -> Result<Checked, ConfigError> {
+        self.parse_checked_with(&[])
+    }
+
+    /// [`Self::parse_with`], keeping the proof that the rules passed.
+    pub fn parse_checked_with(&self, values: &[(&str, f64)]) -> Result<Checked, ConfigError> {
         let user: toml::Table = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
         if let Err(e) = toml::from_str::<Config>(&self.text) {
             return Err(self.all_unknown_keys(self.de_error(&e)));
@@ -101,11 +111,10 @@ impl ConfigSource {
             }
             err
         })?;
-        let errors = config.check();
-        match self.locate_all(errors) {
-            Some(e) => Err(e),
-            None => Ok(config),
-        }
+        config.checked().map_err(|errors| {
+            self.locate_all(errors)
+                .expect("a failed check names a rule")
+        })
     }
 
     /// Deserialise the text as any schema (a scenario, say) without merging defaults,

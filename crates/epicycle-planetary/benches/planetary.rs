@@ -1,7 +1,7 @@
 //! One right-hand-side evaluation of the 18-DOF model of the paper's gearbox: time-varying
 //! stiffness (Fourier model), mesh errors and the nonlinear sun bearing.
 
-use epicycle_params::Config;
+use epicycle_params::{Checked, Config};
 use epicycle_planetary::{PlanetaryModel, Ports};
 
 fn main() {
@@ -9,7 +9,10 @@ fn main() {
 }
 
 fn bench_rhs(b: divan::Bencher, cfg: &Config) {
-    bench_model(b, PlanetaryModel::from_config(cfg).unwrap());
+    bench_model(
+        b,
+        PlanetaryModel::from_config(&cfg.clone().checked().unwrap()).unwrap(),
+    );
 }
 
 fn bench_model(b: divan::Bencher, m: PlanetaryModel) {
@@ -53,7 +56,7 @@ fn rhs_18_dof_without_hertz_bearing(b: divan::Bencher) {
 }
 
 fn bench_defects(b: divan::Bencher, defects: Vec<epicycle_planetary::BearingDefect>) {
-    let m = PlanetaryModel::from_config(&Config::default())
+    let m = PlanetaryModel::from_config(&Checked::default())
         .unwrap()
         .with_sun_bearing_defects(defects, "bearing_faults")
         .unwrap();

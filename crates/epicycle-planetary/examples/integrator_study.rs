@@ -12,12 +12,11 @@
 //! Last, the model itself changed: the same fast modes condensed quasi-statically (their
 //! modal accelerations held at zero by a Newton solve at every evaluation), RK4 on the rest.
 
-use epicycle_params::Config;
-use epicycle_planetary::driver::{Input, Integrator, Run, simulate};
-use epicycle_planetary::fast_modes::{FAST_OMEGA_H, linear_part, phi_functions};
-use epicycle_planetary::operating_point::operating_point;
-use epicycle_planetary::state::{CARRIER, THETA, planet, pos};
-use epicycle_planetary::{Outputs, PlanetaryModel, Ports, modal};
+use epicycle_params::Checked;
+use epicycle_planetary::{
+    CARRIER, FAST_OMEGA_H, Input, Integrator, Outputs, PlanetaryModel, Ports, Run, THETA,
+    linear_part, linearised, normal_modes, operating_point, phi_functions, planet, pos, simulate,
+};
 use nalgebra::{DMatrix, DVector};
 
 const DURATION: f64 = 1.1;
@@ -176,7 +175,7 @@ fn dense_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64, method: &Dense) -
 /// modal coordinates are solved so that their modal accelerations vanish (Newton on a
 /// difference Jacobian), their velocities are zero, and the rest moves on.
 fn quasi_static_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64) -> Vec<f64> {
-    let (w2, phi, mass) = modal::normal_modes(m);
+    let (w2, phi, mass) = normal_modes(m);
     let (len, dof) = (m.state_len(), m.dof());
     let fast: Vec<usize> = (0..dof)
         .filter(|&i| w2[i].sqrt() * H0 >= FAST_OMEGA_H)
@@ -258,7 +257,7 @@ fn quasi_static_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64) -> Vec<f64
 }
 
 fn main() {
-    let m = PlanetaryModel::from_config(&Config::default()).expect("default config");
+    let m = PlanetaryModel::from_config(&Checked::default()).expect("default config");
     let ws = 1200.0 / 60.0 * std::f64::consts::TAU;
     let ts = 12.0 / m.set().ratio();
     let p = Ports {
@@ -283,7 +282,7 @@ fn main() {
     let line0 = line(&reference);
 
     // The full linear part: mean stiffness, and at 64 phases of one mesh cycle.
-    let lin = modal::linearised(&m);
+    let lin = linearised(&m);
     let len = m.state_len();
     let mean = linear_part(&lin, &vec![0.0; len]);
     let mut phased = lin.clone();

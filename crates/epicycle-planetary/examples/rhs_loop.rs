@@ -6,14 +6,14 @@
 //! step, so that the stiffness tables are read where a run reads them, and prints the
 //! wall time per call.
 
-use epicycle_params::Config;
+use epicycle_params::Checked;
 use epicycle_planetary::{PlanetaryModel, Ports};
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(100_000);
     let moving = args.next().as_deref() == Some("moving");
-    let m = PlanetaryModel::from_config(&Config::default()).expect("default config");
+    let m = PlanetaryModel::from_config(&Checked::default()).expect("default config");
     let ws = 62.8;
     let mut x = m.rigid_rotation(ws);
     x[3 * 2 + 1] = -1e-6;

@@ -24,7 +24,7 @@ use epicycle_gear::phasing::{
 };
 use epicycle_gear::stiffness::{EnergyMethod, ring_planet_method, sun_planet_method};
 use epicycle_gear::tooth_fault::{CrackFront as GearCrackFront, Engagement, ToothDamage};
-use epicycle_params::{Config, CrackFront, FaultyGear, FieldError, Flank, GearFault};
+use epicycle_params::{BearingFault, CrackFront, FaultyGear, FieldError, Flank, GearFault, Mesh};
 use serde::Serialize;
 
 /// The damaged pairs' engagements of the last 32 faults computed in this process (some
@@ -191,7 +191,7 @@ fn parameter_path(path: &str) -> String {
 
 /// Check a fault against the damaged gear's geometry (a crack through the tooth, a pit off
 /// the flank, a chip deeper than the tooth); the rule names the parameter file's field.
-pub fn check(set: &PlanetarySet, f: &GearFault, path: &str) -> Result<(), FieldError> {
+pub fn check_gear_fault(set: &PlanetarySet, f: &GearFault, path: &str) -> Result<(), FieldError> {
     let gear = match f.location().gear {
         FaultyGear::Sun => &set.sun,
         FaultyGear::Planet => &set.planet,
@@ -245,20 +245,21 @@ fn acts_on(f: &GearFault, side: MeshSide) -> Option<bool> {
     }
 }
 
-/// The damaged pairs of every planet for the faults of `cfg` (empty without faults).
-pub fn planet_faults(
+/// The damaged pairs of every planet for the `[[gear_faults]]` `faults` on meshes of the
+/// parameters `mesh` (empty without faults).
+pub(crate) fn planet_faults(
     set: &PlanetarySet,
     phases: &MeshPhases,
-    cfg: &Config,
+    faults: &[GearFault],
+    mesh: &Mesh,
 ) -> Result<Vec<PlanetFaults>, FieldError> {
-    if cfg.gear_faults.is_empty() {
+    if faults.is_empty() {
         return Ok(Vec::new());
     }
-    let mesh = &cfg.mesh;
     let sun_method = sun_planet_method(set);
     let ring_method = ring_planet_method(set, mesh.internal_foundation);
     let mut out = vec![PlanetFaults::default(); set.planet_count()];
-    for (i, f) in cfg.gear_faults.iter().enumerate() {
+    for (i, f) in faults.iter().enumerate() {
         let path = format!("gear_faults.{i}");
         let constant = [
             (
@@ -284,7 +285,7 @@ pub fn planet_faults(
                 ));
             }
         }
-        check(set, f, &path)?;
+        check_gear_fault(set, f, &path)?;
         let at = f.location();
         let of = match at.gear {
             FaultyGear::Sun => ToothOf::Sun,
@@ -331,13 +332,13 @@ pub fn planet_faults(
 /// Mesh cycles over which [`load_path_gap`] looks for an instant without a load path: the
 /// pattern of missing teeth repeats after the least common multiple of the damaged gears'
 /// tooth counts, which for three gears can exceed this; beyond it the check is not made.
-pub const LOAD_PATH_HORIZON_CYCLES: u64 = 200_000;
+pub(crate) const LOAD_PATH_HORIZON_CYCLES: u64 = 200_000;
 
 /// Mesh positions sampled per cycle by [`load_path_gap`].
 const LOAD_PATH_SAMPLES_PER_CYCLE: u64 = 64;
 
 /// The first mesh position (cycles of the mesh, from zero planet rotation) at which the
-/// missing teeth of `cfg` leave no planet with a tooth pair in contact on both of its
+/// missing teeth among `faults` leave no planet with a tooth pair in contact on both of its
 /// meshes, so that nothing carries torque from the sun to the carrier; `None` when every
 /// instant has one (always without missing teeth).
 ///
@@ -350,9 +351,12 @@ const LOAD_PATH_SAMPLES_PER_CYCLE: u64 = 64;
 /// weaken a pair but leave it in contact, so only missing teeth count. Checked at 64
 /// positions per cycle over one period of the missing teeth's pattern (at most
 /// [`LOAD_PATH_HORIZON_CYCLES`]).
-pub fn load_path_gap(set: &PlanetarySet, phases: &MeshPhases, cfg: &Config) -> Option<f64> {
-    let missing: Vec<&GearFault> = cfg
-        .gear_faults
+pub(crate) fn load_path_gap(
+    set: &PlanetarySet,
+    phases: &MeshPhases,
+    faults: &[GearFault],
+) -> Option<f64> {
+    let missing: Vec<&GearFault> = faults
         .iter()
         .filter(|f| matches!(f, GearFault::Missing(_)))
         .collect();
@@ -413,11 +417,11 @@ fn lcm(a: u64, b: u64) -> u64 {
     a / gcd(a, b) * b
 }
 
-/// The sun-bearing defects of `cfg` (SI), in the order of `[[bearing_faults]]`.
-pub fn bearing_defects(cfg: &Config) -> Vec<crate::bearing::BearingDefect> {
+/// The sun-bearing defects of the `[[bearing_faults]]` `faults` (SI), in their order.
+pub(crate) fn bearing_defects(faults: &[BearingFault]) -> Vec<crate::bearing::BearingDefect> {
     use crate::bearing::{BearingDefect, BearingDefectKind as Kind, DefectProfile as Profile};
     use epicycle_params::{BearingDefectKind, DefectProfile};
-    cfg.bearing_faults
+    faults
         .iter()
         .map(|f| {
             let kind = match f.kind {
@@ -441,7 +445,7 @@ pub fn bearing_defects(cfg: &Config) -> Vec<crate::bearing::BearingDefect> {
 
 /// The parameter file's name of a field of [`crate::bearing::BearingDefect`] in a rule's
 /// path (`bearing_faults.0.width` -> `bearing_faults.0.width_mm`).
-pub fn bearing_parameter_path(path: &str) -> String {
+pub(crate) fn bearing_parameter_path(path: &str) -> String {
     let Some((head, field)) = path.rsplit_once('.') else {
         return path.to_string();
     };

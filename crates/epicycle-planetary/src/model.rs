@@ -26,7 +26,7 @@ use epicycle_gear::mesh_error::Harmonic;
 use epicycle_gear::stiffness::mesh_stiffness;
 use epicycle_gear::trig::F64x2;
 use epicycle_gear::{MeshErrors, MeshPhases, MeshStiffnessModel, PlanetarySet};
-use epicycle_params::{Config, FieldError};
+use epicycle_params::{Checked, FieldError};
 use serde::Serialize;
 use std::f64::consts::TAU;
 
@@ -297,18 +297,18 @@ fn support_force(
 }
 
 impl PlanetaryModel {
-    /// Build from the parameters (gear set, supports, bearing, meshes, errors).
-    pub fn from_config(cfg: &Config) -> Result<Self, PlanetaryError> {
-        if let Some(e) = cfg.check().into_iter().next() {
-            return Err(PlanetaryError::Invalid(e));
-        }
+    /// Build from the parameters (gear set, supports, bearing, meshes, errors, faults),
+    /// whose single-field rules have passed ([`Checked`]); what remains to refuse is what
+    /// needs the gear set: its geometry, the damaged pairs and the sun bearing's defects.
+    pub fn from_config(cfg: &Checked) -> Result<Self, PlanetaryError> {
         let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets)?;
         let (sp, rp) = mesh_stiffness(&set, &cfg.mesh);
         let mut model = Self::new(set, sp.model, rp.model, cfg);
         let phases = MeshPhases::new(&model.set);
-        model.tooth_faults = crate::faults::planet_faults(&model.set, &phases, cfg)
-            .map_err(PlanetaryError::Invalid)?;
-        if let Some(x) = crate::faults::load_path_gap(&model.set, &phases, cfg) {
+        model.tooth_faults =
+            crate::faults::planet_faults(&model.set, &phases, &cfg.gear_faults, &cfg.mesh)
+                .map_err(PlanetaryError::Invalid)?;
+        if let Some(x) = crate::faults::load_path_gap(&model.set, &phases, &cfg.gear_faults) {
             return Err(PlanetaryError::Invalid(epicycle_params::FieldError::new(
                 "gear_faults",
                 format!(
@@ -324,7 +324,10 @@ impl PlanetaryModel {
             return Ok(model);
         }
         model
-            .with_sun_bearing_defects(crate::faults::bearing_defects(cfg), "bearing_faults")
+            .with_sun_bearing_defects(
+                crate::faults::bearing_defects(&cfg.bearing_faults),
+                "bearing_faults",
+            )
             .map_err(|e| {
                 let f = e.field();
                 PlanetaryError::Invalid(epicycle_params::FieldError::new(
@@ -336,11 +339,11 @@ impl PlanetaryModel {
     }
 
     /// Build from a gear set and given stiffness models (the rest from `cfg`).
-    pub fn new(
+    fn new(
         set: PlanetarySet,
         sun_k: MeshStiffnessModel,
         ring_k: MeshStiffnessModel,
-        cfg: &Config,
+        cfg: &Checked,
     ) -> Self {
         let n = set.planet_count();
         let g = &cfg.gear;

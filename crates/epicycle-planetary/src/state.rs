@@ -31,12 +31,12 @@ pub const Y: usize = 1;
 pub const THETA: usize = 2;
 
 /// Number of mechanical degrees of freedom for N planets: 3 (N + 3).
-pub const fn dof(planets: usize) -> usize {
+pub(crate) const fn dof(planets: usize) -> usize {
     3 * (planets + 3)
 }
 
 /// Length of the state vector (positions and velocities).
-pub const fn state_len(planets: usize) -> usize {
+pub(crate) const fn state_len(planets: usize) -> usize {
     2 * dof(planets)
 }
 

@@ -45,7 +45,9 @@ impl Config {
     /// Parse `source` with `values` and run every check.
     pub(crate) fn build(source: ConfigSource, values: Vec<(String, f64)>) -> PyResult<Self> {
         let pairs: Vec<(&str, f64)> = values.iter().map(|(k, v)| (k.as_str(), *v)).collect();
-        let config = source.parse_with(&pairs).map_err(|e| config_error(&e))?;
+        let config = source
+            .parse_checked_with(&pairs)
+            .map_err(|e| config_error(&e))?;
         // The same checks as every command: the gear set's geometry (coaxiality, assembly,
         // interference) and the model built from it.
         PlanetaryModel::from_config(&config)
@@ -53,7 +55,7 @@ impl Config {
         Ok(Self {
             source,
             values,
-            config,
+            config: config.into_inner(),
         })
     }
 

@@ -5,8 +5,7 @@
 
 use crate::rundir::{Format, write_signal_dir};
 use crate::study::{Column, FigureFormat, StudyError, Table, positive};
-use epicycle_drive::harness::{Harness, Sample};
-use epicycle_drive::{Fault, SupplyKind};
+use epicycle_drive::{Fault, Harness, Sample, SupplyKind};
 use epicycle_io::{Signal, SignalSet};
 use epicycle_params::Config;
 use epicycle_system::SystemError;
@@ -362,8 +361,8 @@ pub fn drive_until(
             "shorten the run, or raise the limit (EPICYCLE_MAX_MEMORY)",
         ));
     }
-    crate::study::check_config(cfg)?;
-    let mut h = Harness::new(cfg, supply, opts.faults.clone())?;
+    let checked = crate::study::check_config(cfg)?;
+    let mut h = Harness::new(&checked, supply, opts.faults.clone())?;
     h.load_steps = vec![(0.0, load)];
     let rad = |rpm: f64| rpm * PI / 30.0;
     let mut speed_ref = None;

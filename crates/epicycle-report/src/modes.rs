@@ -4,9 +4,9 @@
 
 use crate::study::{Column, StudyError, Table, write_study_dir, write_text};
 use epicycle_params::Config;
-use epicycle_planetary::PlanetaryModel;
-use epicycle_planetary::modal::{
-    Campbell, ModalAnalysis, ModeKind, campbell, modes as modal_modes, modes_at_speed,
+use epicycle_planetary::{
+    Campbell, ModalAnalysis, ModeKind, PlanetaryModel, campbell, modes as modal_modes,
+    modes_at_speed,
 };
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -136,9 +136,9 @@ pub fn modes(cfg: &Config, opts: &ModesOptions) -> Result<ModesStudy, StudyError
             "draw fewer mesh harmonics, e.g. 5",
         ));
     }
-    crate::study::check_config(cfg)?;
+    let cfg = crate::study::check_config(cfg)?;
     let model =
-        PlanetaryModel::from_config(cfg).map_err(|e| StudyError::Config(e.field().clone()))?;
+        PlanetaryModel::from_config(&cfg).map_err(|e| StudyError::Config(e.field().clone()))?;
     let analysis = modal_modes(&model);
     let at_speed = opts.speed_rpm.map(|rpm| {
         let carrier = model

@@ -194,10 +194,10 @@ pub struct DamagedCurve {
 fn damaged_curves(set: &PlanetarySet, cfg: &Config) -> Result<Vec<DamagedCurve>, StudyError> {
     use epicycle_gear::phasing::MeshSide;
     use epicycle_gear::stiffness::{ring_planet_method, sun_planet_method};
-    use epicycle_planetary::faults::{check, damage_of, damaged_meshes};
+    use epicycle_planetary::{check_gear_fault, damage_of, damaged_meshes};
     let mut out = Vec::new();
     for (i, f) in cfg.gear_faults.iter().enumerate() {
-        check(set, f, &format!("gear_faults.{i}")).map_err(StudyError::Config)?;
+        check_gear_fault(set, f, &format!("gear_faults.{i}")).map_err(StudyError::Config)?;
         for (side, on_gear1) in damaged_meshes(f) {
             let (method, mesh) = match side {
                 MeshSide::Sun => (sun_planet_method(set), "sun-planet"),

@@ -251,11 +251,17 @@ impl FigureFormat {
 
 /// The first rule `cfg` breaks, as a configuration error (a `Config` built in code has
 /// not been through the checks of a parsed file).
-pub(crate) fn check_config(cfg: &epicycle_params::Config) -> Result<(), StudyError> {
-    match cfg.check().into_iter().next() {
-        Some(e) => Err(StudyError::Config(e)),
-        None => Ok(()),
-    }
+pub(crate) fn check_config(
+    cfg: &epicycle_params::Config,
+) -> Result<epicycle_params::Checked, StudyError> {
+    cfg.clone().checked().map_err(|errors| {
+        StudyError::Config(
+            errors
+                .into_iter()
+                .next()
+                .expect("a failed check names a rule"),
+        )
+    })
 }
 
 /// Write the folder `dir` of the study `study` (its command's name), complete or absent,

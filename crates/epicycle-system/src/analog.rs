@@ -43,7 +43,7 @@
 //! step and the grid samples that solution (measured in `docs/scenarios.md`, "Recorder").
 
 use epicycle_drive::DriveOutputs;
-use epicycle_drive::motor::phase_currents;
+use epicycle_drive::phase_currents;
 use epicycle_gear::trig::F64x2;
 use std::cell::Cell;
 use std::f64::consts::PI;

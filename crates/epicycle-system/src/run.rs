@@ -12,9 +12,9 @@ use crate::sensors::Sensors;
 use crate::system::{DriveTrain, GEAR, Load, MOTOR_ANGLE, MOTOR_SPEED, RPM, Snapshot};
 use epicycle_drive::DriveChain;
 use epicycle_params::{Config, Sensor, SensorKind};
-use epicycle_planetary::PlanetaryModel;
-use epicycle_planetary::operating_point::operating_point;
-use epicycle_planetary::state::{CARRIER, RING, SUN, THETA, pos};
+use epicycle_planetary::{
+    CARRIER, PlanetaryError, PlanetaryModel, RING, SUN, THETA, operating_point, pos,
+};
 use epicycle_solver::{Hybrid, Rk4};
 use serde::Serialize;
 
@@ -111,10 +111,19 @@ pub fn reflected_inertia(cfg: &Config, gear: &PlanetaryModel) -> f64 {
 
 /// Build the drive train of `cfg` for `scenario`.
 pub fn build(cfg: &Config, scenario: &Scenario) -> Result<DriveTrain, SystemError> {
-    let gear = PlanetaryModel::from_config(cfg)?;
+    // Every rule once; the models are built from the checked parts.
+    let cfg = cfg.clone().checked().map_err(|errors| {
+        PlanetaryError::Invalid(
+            errors
+                .into_iter()
+                .next()
+                .expect("a failed check names a rule"),
+        )
+    })?;
+    let gear = PlanetaryModel::from_config(&cfg)?;
     let supply = scenario.drive.unwrap_or(cfg.drive.supply);
-    let j = reflected_inertia(cfg, &gear);
-    let drive = DriveChain::from_config(cfg, supply, j, scenario.drive_faults())?;
+    let j = reflected_inertia(&cfg, &gear);
+    let drive = DriveChain::new(&cfg.motor, &cfg.drive, supply, j, scenario.drive_faults())?;
     Ok(DriveTrain {
         drive,
         gear,
@@ -144,7 +153,7 @@ const RK4_STABLE_OMEGA_H: f64 = 2.0 * std::f64::consts::SQRT_2;
 /// several times the converged one (steady-1200 without sensors, 3e-5 s: ring RMS 1.85
 /// against 0.267 m/s^2), a plausible-looking wrong answer.
 pub fn check_step(train: &DriveTrain, h: f64) -> Result<(), SystemError> {
-    let (w2, shapes, mass) = epicycle_planetary::modal::normal_modes(&train.gear);
+    let (w2, shapes, mass) = epicycle_planetary::normal_modes(&train.gear);
     let Some((last, &w2_max)) = w2.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) else {
         return Ok(());
     };

@@ -840,7 +840,7 @@ impl Sensors {
         }
         let psi: Vec<f64> = gear.planet_geometry().iter().map(|p| p.angle).collect();
         let a_r = gear.set().ring_planet.working_pressure_angle;
-        let ring_mass = gear.mass()[epicycle_planetary::state::RING];
+        let ring_mass = gear.mass()[epicycle_planetary::RING];
         let list = cfg
             .sensors
             .iter()

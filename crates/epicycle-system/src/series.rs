@@ -148,7 +148,9 @@ impl Series {
                     point.gear_faults, point.bearing_faults, point.parameters
                 );
                 if fitted.insert(key)
-                    && let Err(e) = epicycle_planetary::PlanetaryModel::from_config(&config)
+                    && let Err(e) = epicycle_planetary::PlanetaryModel::from_config(
+                        &config.clone().checked().expect("the rules passed above"),
+                    )
                 {
                     return Err(fault_error(scenario, &point, e.field()));
                 }

@@ -4,7 +4,7 @@
 //!
 //! State layout (one place): `[0..4]` motor electrical states (i_s alpha, i_s beta,
 //! psi_r alpha, psi_r beta; see the drive crate), `[4]` motor rotor angle theta_M, `[5]`
-//! its speed, `[6 .. 6 + 2 dof]` the gearbox state (see `epicycle_planetary::state`), then
+//! its speed, `[6 .. 6 + 2 dof]` the gearbox state (see the layout constants of `epicycle_planetary`), then
 //! the load angle theta_L and speed.
 //!
 //! Shafts (Eq. 29): T_ms = k_ms (theta_M - theta_s) + c_ms (w_M - w_s) acts on the sun and
@@ -13,8 +13,7 @@
 
 use crate::scenario::{LoadModel, LoadSpec, Profile};
 use epicycle_drive::{DriveChain, DriveOutputs};
-use epicycle_planetary::state::{CARRIER, SUN, THETA, pos};
-use epicycle_planetary::{Outputs, PlanetaryModel, Ports};
+use epicycle_planetary::{CARRIER, Outputs, PlanetaryModel, Ports, SUN, THETA, pos};
 use epicycle_solver::Hybrid;
 use std::f64::consts::PI;
 

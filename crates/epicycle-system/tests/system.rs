@@ -2079,7 +2079,7 @@ mod sensors {
             ],
             ..Config::default()
         };
-        let gear = PlanetaryModel::from_config(&cfg).unwrap();
+        let gear = PlanetaryModel::from_config(&cfg.clone().checked().unwrap()).unwrap();
         let mut sensors = Sensors::new(&cfg, &gear, 1.0 / 102_400.0).unwrap();
         let mut snap = Snapshot {
             gear: Outputs::new(3),

@@ -168,9 +168,9 @@ fn assembling_angles(cfg: &epicycle_params::Config, n: usize) -> Option<Vec<f64>
 }
 
 fn drive_alone(duration: f64) -> miette::Result<f64> {
-    let cfg = epicycle_params::Config::default();
+    let cfg = epicycle_params::Checked::default();
     let t0 = Instant::now();
-    let mut h = epicycle_drive::harness::Harness::new(&cfg, SupplyKind::FocSwitching, vec![])
+    let mut h = epicycle_drive::Harness::new(&cfg, SupplyKind::FocSwitching, vec![])
         .map_err(|e| miette::miette!("{e}"))?;
     let w = 1200.0 * std::f64::consts::PI / 30.0;
     h.speed_steps = vec![(0.0, w)];

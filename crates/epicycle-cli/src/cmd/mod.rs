@@ -30,13 +30,13 @@ pub mod scenarios;
 pub mod simulate;
 pub mod stiffness;
 
-use epicycle_params::{Config, ConfigSource, FieldError};
+use epicycle_params::{Checked, ConfigSource, FieldError};
 use std::path::Path;
 
 /// Parameters and the text they came from.
 pub struct Loaded {
-    /// The parameters (defaults overlaid with the user's file).
-    pub config: Config,
+    /// The parameters (defaults overlaid with the user's file), checked.
+    pub config: Checked,
     /// The user's file, or the built-in defaults.
     pub source: ConfigSource,
 }
@@ -52,7 +52,7 @@ impl Loaded {
 pub fn load(path: Option<&Path>) -> miette::Result<Loaded> {
     match path {
         None => Ok(Loaded {
-            config: Config::default(),
+            config: Checked::default(),
             source: ConfigSource::builtin(),
         }),
         Some(p) => {
@@ -62,7 +62,7 @@ pub fn load(path: Option<&Path>) -> miette::Result<Loaded> {
                     source: e,
                 })?;
             let source = ConfigSource::new(&p.display().to_string(), &text);
-            let config = source.parse()?;
+            let config = source.parse_checked()?;
             Ok(Loaded { config, source })
         }
     }

@@ -25,7 +25,7 @@ pub fn run(a: Args) -> miette::Result<()> {
     if a.json {
         outln!(
             "{}",
-            serde_json::to_string_pretty(&cfg).map_err(|e| miette::miette!("{e}"))?
+            serde_json::to_string_pretty(&*cfg).map_err(|e| miette::miette!("{e}"))?
         );
     } else if a.config.is_some() {
         out!("{}", cfg.to_toml());

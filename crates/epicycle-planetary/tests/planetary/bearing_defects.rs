@@ -3,16 +3,18 @@
 //! it only while a loaded ball is over it, and in a run the defect's impacts repeat at the
 //! ball-pass frequency.
 
+use crate::common::build;
 use crate::common::strongest_line;
 use epicycle_params::{BearingModel, Config};
-use epicycle_planetary::driver::{Input, Integrator, Run, simulate};
-use epicycle_planetary::state::{SUN, THETA};
-use epicycle_planetary::{BearingDefect, DefectProfile, Outputs, PlanetaryModel, Ports};
+use epicycle_planetary::{
+    BearingDefect, DefectProfile, Input, Integrator, Outputs, PlanetaryModel, Ports, Run, SUN,
+    THETA, simulate,
+};
 use epicycle_testkit::alloc::count_allocations;
 use epicycle_testkit::rng::SplitMix64;
 
 fn model(defects: Vec<BearingDefect>) -> PlanetaryModel {
-    PlanetaryModel::from_config(&Config::default())
+    build(&Config::default())
         .unwrap()
         .with_sun_bearing_defects(defects, "bearing_faults")
         .unwrap()
@@ -132,14 +134,14 @@ fn a_defect_changes_the_rhs_only_while_a_loaded_ball_is_over_it() {
 fn defects_need_the_rolling_bearing_and_are_checked() {
     let mut c = Config::default();
     c.sun_bearing.model = BearingModel::None;
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let e = m
         .clone()
         .with_sun_bearing_defects(one_of_each(), "bearing_faults")
         .unwrap_err();
     assert_eq!(e.field().path, "bearing_faults");
     assert!(m.with_sun_bearing_defects(Vec::new(), "f").is_ok());
-    let e = PlanetaryModel::from_config(&Config::default())
+    let e = build(&Config::default())
         .unwrap()
         .with_sun_bearing_defects(
             vec![

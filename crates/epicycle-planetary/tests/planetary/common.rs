@@ -1,7 +1,19 @@
-//! What the behaviours share: the clean test gearbox, and from `epicycle-testkit` the
+//! What the behaviours share: the clean test gearbox, a model built from a checked
+//! configuration, and from `epicycle-testkit` the
 //! counting allocator (installed here for the whole binary) and the strongest-line finder.
 
 use epicycle_params::{Config, StiffnessModel};
+use epicycle_planetary::{PlanetaryError, PlanetaryModel};
+
+/// The model of `c`, refused like every caller refuses it: the parameter file's rules
+/// first (the first broken rule), then what needs the gear set.
+pub fn build(c: &Config) -> Result<PlanetaryModel, PlanetaryError> {
+    let c = c
+        .clone()
+        .checked()
+        .map_err(|e| PlanetaryError::Invalid(e.into_iter().next().expect("a rule")))?;
+    PlanetaryModel::from_config(&c)
+}
 
 /// The paper's gearbox with constant (mean) mesh stiffness, no errors and no gravity.
 pub fn clean_config() -> Config {

@@ -1,11 +1,10 @@
 //! Dynamics of the gearbox driven alone: kinematics, load sharing, energy, the mesh line
 //! in the spectrum, refusals of bad parameters, the carrier inertia.
 
+use crate::common::build;
 use crate::common::{clean_config, strongest_line};
 use epicycle_params::{BearingModel, Config};
-use epicycle_planetary::driver::{Input, Integrator, Run, simulate};
-use epicycle_planetary::state::{CARRIER, SUN, THETA, pos};
-use epicycle_planetary::{PlanetaryModel, Ports};
+use epicycle_planetary::{CARRIER, Input, Integrator, Ports, Run, SUN, THETA, pos, simulate};
 
 #[test]
 fn stiff_meshes_with_fixed_ring_give_ratio_one_plus_zr_over_zs() {
@@ -13,7 +12,7 @@ fn stiff_meshes_with_fixed_ring_give_ratio_one_plus_zr_over_zs() {
     c.mesh.sun_planet_stiffness_n_per_m = Some(2e10);
     c.mesh.ring_planet_stiffness_n_per_m = Some(2e10);
     c.supports.ring.ku_n_per_m = 2e10;
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let x0 = m.rigid_rotation(0.0);
     // Spin up from rest with a torque on the sun against a small load.
     let run = Run {
@@ -38,7 +37,7 @@ fn stiff_meshes_with_fixed_ring_give_ratio_one_plus_zr_over_zs() {
 #[test]
 fn static_load_sharing_is_equal() {
     let c = clean_config();
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let x0 = m.rigid_rotation(0.0);
     let ts = 10.0;
     let ratio = m.set().ratio();
@@ -86,7 +85,7 @@ fn free_vibration_conserves_energy_without_damping() {
     c.sun_bearing.model = BearingModel::None;
     c.supports.sun.kx_n_per_m = 1e8;
     c.supports.sun.ky_n_per_m = 1e8;
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let mut x0 = m.rigid_rotation(80.0);
     // Perturb every coordinate a little: a free vibration about the rigid rotation.
     let dof = m.dof();
@@ -126,7 +125,7 @@ fn free_vibration_conserves_energy_without_damping() {
 fn ring_vibration_peaks_at_the_mesh_frequency() {
     // The paper's gearbox at 600 rpm and 12 N m, with its default mesh errors.
     let c = Config::default();
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let ws = 600.0 / 60.0 * std::f64::consts::TAU;
     let x0 = m.rigid_rotation(ws);
     let (h, every) = (1e-5, 2);
@@ -170,19 +169,16 @@ fn ring_vibration_peaks_at_the_mesh_frequency() {
 fn bad_configurations_are_refused_with_the_field_named() {
     let mut c = Config::default();
     c.gear.planet.mass_kg = 0.0;
-    assert_eq!(
-        PlanetaryModel::from_config(&c).unwrap_err().field().path,
-        "gear.planet.mass_kg"
-    );
+    assert_eq!(build(&c).unwrap_err().field().path, "gear.planet.mass_kg");
     let mut c = Config::default();
     c.supports.planet.kx_n_per_m = -1.0;
     assert_eq!(
-        PlanetaryModel::from_config(&c).unwrap_err().field().path,
+        build(&c).unwrap_err().field().path,
         "supports.planet.kx_n_per_m"
     );
     let mut c = Config::default();
     c.planets.count = 5;
-    let e = PlanetaryModel::from_config(&c).unwrap_err();
+    let e = build(&c).unwrap_err();
     assert_eq!(e.field().path, "planets.count");
     assert!(e.field().rule.contains("overlap"));
 }
@@ -198,7 +194,7 @@ fn carrier_inertia_includes_the_planets() {
     c.gear.planet.inertia_kg_m2 = 1e-9;
     c.mesh.sun_planet_stiffness_n_per_m = Some(1e6);
     c.mesh.ring_planet_stiffness_n_per_m = Some(1e6);
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let x = m.rigid_rotation(0.0);
     let mut dx = vec![0.0; m.state_len()];
     m.rhs(

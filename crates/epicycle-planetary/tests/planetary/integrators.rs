@@ -1,10 +1,10 @@
 //! The study driver's integrators: the exponential RK4 carries the fast modes exactly, but
 //! not the mesh line in the recorded band.
 
+use crate::common::build;
 use crate::common::strongest_line;
 use epicycle_params::Config;
-use epicycle_planetary::PlanetaryModel;
-use epicycle_planetary::driver::{Input, Integrator, Run, simulate};
+use epicycle_planetary::{Input, Integrator, Run, simulate};
 
 /// Relative RMS difference of `a` from `reference` (against the reference's own
 /// fluctuation).
@@ -21,10 +21,8 @@ fn exponential_integrator_carries_the_fastest_mode_exactly() {
     // The linearised gearbox (mean stiffness, no errors, no damping) vibrating in its
     // fastest mode (18.3 kHz) at a step of omega h = 2.2: the exponential integrator takes
     // the mode exactly, RK4 (near its stability limit 2.83) does not.
-    let m = epicycle_planetary::modal::linearised(
-        &PlanetaryModel::from_config(&Config::default()).unwrap(),
-    );
-    let (w2, shapes, _) = epicycle_planetary::modal::normal_modes(&m);
+    let m = epicycle_planetary::linearised(&build(&Config::default()).unwrap());
+    let (w2, shapes, _) = epicycle_planetary::normal_modes(&m);
     let top = w2.len() - 1;
     let omega = w2[top].sqrt();
     assert!(
@@ -66,10 +64,10 @@ fn exponential_integrator_is_exact_above_the_band_but_not_in_it() {
     // signal (dominated by them) is far closer to the reference than RK4's; the mesh line
     // in the band (f_m - f_c = 281.5 Hz) is not: its fourth-order error is 2.5 times RK4's.
     // This is why the drive chain keeps RK4 (`docs/performance.md`).
-    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    let m = build(&Config::default()).unwrap();
     let ws = 1200.0 / 60.0 * std::f64::consts::TAU;
     let ratio = m.set().ratio();
-    let op = epicycle_planetary::operating_point::operating_point(&m, ws, 12.0 / ratio);
+    let op = epicycle_planetary::operating_point(&m, ws, 12.0 / ratio);
     let h0 = 1.0 / 102_400.0;
     let fs = 1.0 / (4.0 * h0);
     let run = |step: f64, integrator| {

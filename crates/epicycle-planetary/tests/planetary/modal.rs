@@ -1,9 +1,10 @@
 //! Natural modes (Lin and Parker), the free train's rigid-body mode, gyroscopic
 //! frequencies and Campbell data.
 
+use crate::common::build;
 use epicycle_params::{BearingModel, Config, load_str};
 use epicycle_planetary::PlanetaryModel;
-use epicycle_planetary::modal::{
+use epicycle_planetary::{
     C64, ModeKind, campbell, frequencies_at_speed, mac, modes, modes_at_speed, normal_modes,
 };
 
@@ -23,7 +24,7 @@ fn lin_parker_like(n: u32) -> PlanetaryModel {
     c.supports.sun.ky_n_per_m = 1e8;
     c.supports.sun.ku_n_per_m = 1e8;
     c.supports.carrier.ku_n_per_m = 1e8;
-    PlanetaryModel::from_config(&c).unwrap()
+    build(&c).unwrap()
 }
 
 #[test]
@@ -78,7 +79,7 @@ fn modal_structure_of_lin_and_parker_for_3_4_5_planets() {
 
 #[test]
 fn free_train_has_one_rigid_body_mode() {
-    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    let m = build(&Config::default()).unwrap();
     let a = modes(&m);
     assert_eq!(a.modes.len(), 18);
     assert_eq!(
@@ -127,10 +128,7 @@ fn close_groups(f: &[f64], rel: f64) -> Vec<Vec<usize>> {
 
 #[test]
 fn tracked_modes_at_zero_speed_are_the_static_ones() {
-    for m in [
-        lin_parker_like(3),
-        PlanetaryModel::from_config(&Config::default()).unwrap(),
-    ] {
+    for m in [lin_parker_like(3), build(&Config::default()).unwrap()] {
         let f0: Vec<f64> = modes(&m).modes.iter().map(|m| m.frequency_hz).collect();
         let at = modes_at_speed(&m, 0.0);
         assert_eq!(at.frequency_hz.len(), f0.len());
@@ -148,10 +146,7 @@ fn tracked_modes_at_zero_speed_are_the_static_ones() {
 fn tracked_modes_are_continuous_at_a_small_speed() {
     for (name, m) in [
         ("lin-parker", lin_parker_like(3)),
-        (
-            "default",
-            PlanetaryModel::from_config(&Config::default()).unwrap(),
-        ),
+        ("default", build(&Config::default()).unwrap()),
     ] {
         let a = modes(&m);
         let f0: Vec<f64> = a.modes.iter().map(|m| m.frequency_hz).collect();
@@ -193,7 +188,7 @@ fn tracked_modes_are_continuous_at_a_small_speed() {
 
 #[test]
 fn campbell_columns_follow_the_modes() {
-    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    let m = build(&Config::default()).unwrap();
     let f0: Vec<f64> = modes(&m).modes.iter().map(|m| m.frequency_hz).collect();
     let speeds: Vec<f64> = (0..=40).map(|i| 2000.0 * i as f64 / 40.0).collect();
     let c = campbell(&m, &speeds, 5);

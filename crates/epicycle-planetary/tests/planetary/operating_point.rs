@@ -1,10 +1,10 @@
 //! The static operating point: it does not run away, converges where mesh errors open the
 //! meshes, and is static.
 
+use crate::common::build;
 use crate::common::clean_config;
 use epicycle_params::Config;
-use epicycle_planetary::state::{CARRIER, THETA, pos};
-use epicycle_planetary::{PlanetaryModel, Ports};
+use epicycle_planetary::{CARRIER, Ports, THETA, pos};
 
 #[test]
 fn operating_point_search_does_not_run_away_when_errors_open_the_meshes() {
@@ -14,9 +14,9 @@ fn operating_point_search_does_not_run_away_when_errors_open_the_meshes() {
     let mut c = Config::default();
     c.mesh_error.planet_runout_um = 20.0;
     c.mesh_error.planet_runout_phase_deg = vec![0.0, 120.0, 240.0];
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let ws = 600.0 / 60.0 * std::f64::consts::TAU;
-    let op = epicycle_planetary::operating_point::operating_point(&m, ws, 2.0);
+    let op = epicycle_planetary::operating_point(&m, ws, 2.0);
     assert!(op.state.iter().all(|v| v.is_finite()));
     // No worse than the rigid rotation it starts from.
     let start = m.rigid_rotation(ws);
@@ -58,8 +58,8 @@ fn operating_point_converges_where_mesh_errors_open_the_meshes() {
     big.mesh_error.planet_runout_um = 20.0;
     big.mesh_error.planet_runout_phase_deg = vec![0.0, 120.0, 240.0];
     for (c, ts) in [(Config::default(), 0.5), (big, 2.0)] {
-        let m = PlanetaryModel::from_config(&c).unwrap();
-        let op = epicycle_planetary::operating_point::operating_point(&m, ws, ts);
+        let m = build(&c).unwrap();
+        let op = epicycle_planetary::operating_point(&m, ws, ts);
         let tolerance = 1e-9 * (1.0 + ts * 1e3);
         assert!(
             op.residual < tolerance,
@@ -76,9 +76,9 @@ fn operating_point_is_static() {
     // off: at this light load a 1 um runout moves the load sharing by several per cent.)
     let mut c = clean_config();
     c.supports.gravity_m_per_s2 = 9.81;
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let ws = 600.0 / 60.0 * std::f64::consts::TAU;
-    let op = epicycle_planetary::operating_point::operating_point(&m, ws, 2.0);
+    let op = epicycle_planetary::operating_point(&m, ws, 2.0);
     assert!(op.residual < 1e-5, "residual {} N", op.residual);
     let mut dx = vec![0.0; m.state_len()];
     m.rhs(

@@ -1,17 +1,19 @@
 //! The right-hand side: it never allocates, and it agrees with the scalar reference model
 //! ([`epicycle_planetary::reference`]) to rounding.
 
+use crate::common::build;
 use crate::common::clean_config;
 use epicycle_params::{BearingModel, Config, StiffnessModel};
-use epicycle_planetary::reference::{self, flatten};
-use epicycle_planetary::state::{CARRIER, SUN, THETA, pos};
-use epicycle_planetary::{BearingDefect, DefectProfile, PlanetaryModel, Ports};
+use epicycle_planetary::{
+    BearingDefect, CARRIER, DefectProfile, PlanetaryModel, Ports, Reference, SUN, THETA, flatten,
+    pos,
+};
 use epicycle_testkit::alloc::count_allocations;
 use epicycle_testkit::rng::SplitMix64;
 
 #[test]
 fn rhs_does_not_allocate_and_has_the_state_length() {
-    let m = PlanetaryModel::from_config(&Config::default()).unwrap();
+    let m = build(&Config::default()).unwrap();
     assert_eq!(m.state_len(), 36);
     let x = m.rigid_rotation(50.0);
     let mut dx = vec![0.0; 36];
@@ -32,7 +34,7 @@ fn rhs_does_not_allocate_and_has_the_state_length() {
 fn comparison_models() -> Vec<(String, PlanetaryModel)> {
     let mut v = Vec::new();
     let mut add = |name: &str, c: Config| {
-        v.push((name.to_string(), PlanetaryModel::from_config(&c).unwrap()));
+        v.push((name.to_string(), build(&c).unwrap()));
     };
     add("default", Config::default());
     let mut c = Config::default();
@@ -86,12 +88,12 @@ fn comparison_models() -> Vec<(String, PlanetaryModel)> {
         }),
         BearingDefect::rolling_element(2, 0.7, 1e-3, 3e-5),
     ];
-    let m = PlanetaryModel::from_config(&Config::default())
+    let m = build(&Config::default())
         .unwrap()
         .with_sun_bearing_defects(defects, "bearing_faults")
         .unwrap();
     v.push(("bearing defects".to_string(), m));
-    let lin = epicycle_planetary::modal::linearised(&v[0].1);
+    let lin = epicycle_planetary::linearised(&v[0].1);
     v.push(("linearised".to_string(), lin));
     v
 }
@@ -111,7 +113,7 @@ fn rhs_matches_the_reference_to_rounding() {
     let mut partly_loaded = 0usize;
     let mut over_defect = 0usize;
     for (name, m) in comparison_models() {
-        let reference = reference::Reference::new(&m);
+        let reference = Reference::new(&m);
         let len = m.state_len();
         for amp in [3e-7, 3e-6, 3e-5, 1.5e-4] {
             let mut samples = Vec::new();

@@ -2,9 +2,9 @@
 //! only while its pair is in contact, once per its own kinematic period, planet by planet
 //! in the order the tooth meets them.
 
+use crate::common::build;
 use epicycle_params::{Config, FaultyGear, GearFault, Missing, StiffnessModel};
-use epicycle_planetary::state::{self, CARRIER, SUN, THETA};
-use epicycle_planetary::{Outputs, PlanetaryModel, Ports};
+use epicycle_planetary::{CARRIER, Outputs, PlanetaryModel, Ports, SUN, THETA, planet, pos};
 use std::f64::consts::TAU;
 
 fn missing(gear: FaultyGear, planet: u32, tooth: u32) -> GearFault {
@@ -45,10 +45,10 @@ fn stiffness_at(m: &PlanetaryModel, s: f64) -> Vec<(f64, f64)> {
     // Ring fixed: carrier angle from the sun's relative angle (theta_s - theta_c = (z_r / z_s) theta_c).
     let tc = sun_rel * zs / zr;
     let mut x = m.rest();
-    x[state::pos(CARRIER, THETA)] = tc;
-    x[state::pos(SUN, THETA)] = tc + sun_rel;
+    x[pos(CARRIER, THETA)] = tc;
+    x[pos(SUN, THETA)] = tc + sun_rel;
     for n in 0..m.planets() {
-        x[state::pos(state::planet(n), THETA)] = tc - sun_rel * zs / zp;
+        x[pos(planet(n), THETA)] = tc - sun_rel * zs / zp;
     }
     let mut dx = vec![0.0; x.len()];
     let mut out = Outputs::new(m.planets());
@@ -87,9 +87,8 @@ fn changed(
 
 #[test]
 fn a_sun_tooth_meets_the_planets_in_turn_every_z_s_over_n_cycles() {
-    let healthy = PlanetaryModel::from_config(&config(vec![])).unwrap();
-    let faulty =
-        PlanetaryModel::from_config(&config(vec![missing(FaultyGear::Sun, 1, 4)])).unwrap();
+    let healthy = build(&config(vec![])).unwrap();
+    let faulty = build(&config(vec![missing(FaultyGear::Sun, 1, 4)])).unwrap();
     let contact = healthy.set().sun_planet.contact_ratio();
     let mut starts = Vec::new();
     for n in 0..3 {
@@ -127,9 +126,8 @@ fn a_sun_tooth_meets_the_planets_in_turn_every_z_s_over_n_cycles() {
 
 #[test]
 fn a_planet_tooth_meets_the_sun_and_the_ring_once_per_planet_revolution() {
-    let healthy = PlanetaryModel::from_config(&config(vec![])).unwrap();
-    let faulty =
-        PlanetaryModel::from_config(&config(vec![missing(FaultyGear::Planet, 2, 5)])).unwrap();
+    let healthy = build(&config(vec![])).unwrap();
+    let faulty = build(&config(vec![missing(FaultyGear::Planet, 2, 5)])).unwrap();
     // Sun mesh cycles per planet mesh cycle: the same (one mesh, one tooth pair each).
     let sun = changed(&healthy, &faulty, 1, false, 70.0);
     let ring = changed(&healthy, &faulty, 1, true, 70.0);
@@ -168,15 +166,14 @@ fn a_planet_tooth_meets_the_sun_and_the_ring_once_per_planet_revolution() {
 
 #[test]
 fn modes_are_those_of_the_healthy_mean_with_a_fault_present() {
-    let healthy = PlanetaryModel::from_config(&config(vec![])).unwrap();
-    let faulty =
-        PlanetaryModel::from_config(&config(vec![missing(FaultyGear::Ring, 1, 40)])).unwrap();
+    let healthy = build(&config(vec![])).unwrap();
+    let faulty = build(&config(vec![missing(FaultyGear::Ring, 1, 40)])).unwrap();
     assert!(!faulty.tooth_faults().is_empty());
     let (a, b) = (
-        epicycle_planetary::modal::modes(&healthy),
-        epicycle_planetary::modal::modes(&faulty),
+        epicycle_planetary::modes(&healthy),
+        epicycle_planetary::modes(&faulty),
     );
-    let f = |m: &epicycle_planetary::modal::ModalAnalysis| -> Vec<u64> {
+    let f = |m: &epicycle_planetary::ModalAnalysis| -> Vec<u64> {
         m.modes.iter().map(|m| m.frequency_hz.to_bits()).collect()
     };
     assert_eq!(f(&a), f(&b));
@@ -195,10 +192,10 @@ fn a_fault_built_again_takes_its_tables_from_the_memo_unchanged() {
         front_width_mm: Some(13.0),
     });
     let t0 = std::time::Instant::now();
-    let first = PlanetaryModel::from_config(&config(vec![crack.clone()])).unwrap();
+    let first = build(&config(vec![crack.clone()])).unwrap();
     let cold = t0.elapsed();
     let t1 = std::time::Instant::now();
-    let again = PlanetaryModel::from_config(&config(vec![crack])).unwrap();
+    let again = build(&config(vec![crack])).unwrap();
     let warm = t1.elapsed();
     eprintln!("damaged-pair tables: built in {cold:?}, from the memo in {warm:?}");
     assert_eq!(first.tooth_faults(), again.tooth_faults());
@@ -226,7 +223,7 @@ fn missing_teeth_that_break_the_load_path_are_refused() {
         every(FaultyGear::Ring, 1, zr),
         all_planets,
     ] {
-        let e = PlanetaryModel::from_config(&config(faults)).err().unwrap();
+        let e = build(&config(faults)).err().unwrap();
         let text = e.to_string();
         assert!(text.contains("cannot run under load"), "{text}");
     }
@@ -251,13 +248,13 @@ fn missing_teeth_that_break_the_load_path_are_refused() {
                 faults.push(f);
             }
         }
-        let Ok(m) = PlanetaryModel::from_config(&config(faults)) else {
+        let Ok(m) = build(&config(faults)) else {
             refused += 1;
             continue;
         };
         accepted += 1;
         let mean = {
-            let k = stiffness_at(&PlanetaryModel::from_config(&config(vec![])).unwrap(), 0.0);
+            let k = stiffness_at(&build(&config(vec![])).unwrap(), 0.0);
             k.iter().map(|p| p.0.min(p.1)).sum::<f64>() / k.len() as f64
         };
         for i in 0..(zs * 8) {
