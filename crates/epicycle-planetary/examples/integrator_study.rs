@@ -15,7 +15,8 @@
 use epicycle_params::Checked;
 use epicycle_planetary::{
     CARRIER, FAST_OMEGA_H, Input, Integrator, Outputs, PlanetaryModel, Ports, Run, THETA,
-    linear_part, linearised, normal_modes, operating_point, phi_functions, planet, pos, simulate,
+    linear_part, linearised, normal_modes, operating_point, phi_functions, planet, pos,
+    relative_rms_error, simulate,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -43,14 +44,6 @@ fn line(x: &[f64]) -> f64 {
             2.0 * (re * re + im * im).sqrt() / wsum
         })
         .fold(0.0, f64::max)
-}
-
-fn rms_error(a: &[f64], r: &[f64]) -> f64 {
-    let n = a.len().min(r.len());
-    let mean = r[..n].iter().sum::<f64>() / n as f64;
-    let d: f64 = (0..n).map(|i| (a[i] - r[i]).powi(2)).sum();
-    let s: f64 = (0..n).map(|i| (r[i] - mean).powi(2)).sum();
-    (d / s).sqrt()
 }
 
 /// A dense exponential integrator with its step's weight matrices (all of the step h;
@@ -342,7 +335,7 @@ fn main() {
             let e = 100.0 * (line(&ring) / line0 - 1.0);
             println!(
                 "{name:<46} {h:>10.3e} {e:>+9.3}% {:>10.2e}",
-                rms_error(&ring, &reference)
+                relative_rms_error(&ring, &reference)
             );
         }
     }
@@ -353,7 +346,7 @@ fn main() {
         let name = "fast modes condensed (another model)";
         println!(
             "{name:<46} {h:>10.3e} {e:>+9.3}% {:>10.2e}",
-            rms_error(&ring, &reference)
+            relative_rms_error(&ring, &reference)
         );
     }
 }

@@ -722,19 +722,8 @@ mod tests {
 
     #[test]
     fn pure_radial_load_matches_direct_sum() {
-        let p = SunBearing {
-            clearance_um: 1.0,
-            ..SunBearing::default()
-        };
-        let p = SunBearing {
-            model: BearingModel::Hertz,
-            balls: 9,
-            contact_stiffness_n_per_m1_5: 1.334e10,
-            ball_diameter_mm: 7.94,
-            pitch_diameter_mm: 39.04,
-            ..p
-        };
-        let b = HertzBearing::from_params(&p).unwrap();
+        // At rest: the bearing's damping adds nothing.
+        let b = skf_6205();
         let (x, y, th) = (3e-6, -1e-6, 0.37);
         let f = b.force(x, y, 0.0, 0.0, th);
         let (mut fx, mut fy) = (0.0, 0.0);

@@ -217,3 +217,14 @@ pub fn simulate(model: &PlanetaryModel, x0: &[f64], run: &Run) -> Record {
     }
     rec
 }
+
+/// Relative RMS difference of `a` from `reference` (against the reference's own
+/// fluctuation about its mean), over their common length: how the study scores an
+/// integrator against the reference run.
+pub fn relative_rms_error(a: &[f64], reference: &[f64]) -> f64 {
+    let n = a.len().min(reference.len());
+    let mean = reference[..n].iter().sum::<f64>() / n as f64;
+    let d: f64 = (0..n).map(|i| (a[i] - reference[i]).powi(2)).sum();
+    let s: f64 = (0..n).map(|i| (reference[i] - mean).powi(2)).sum();
+    (d / s).sqrt()
+}

@@ -76,7 +76,7 @@ pub use operating_point::{OperatingPoint, operating_point};
 pub use state::{CARRIER, RING, SUN, THETA, X, Y, body_name, coordinate_names, planet, pos};
 
 #[cfg(feature = "study")]
-pub use driver::{Input, Integrator, Record, Run, simulate};
+pub use driver::{Input, Integrator, Record, Run, relative_rms_error, simulate};
 #[cfg(feature = "study")]
 pub use fast_modes::{FAST_OMEGA_H, FastModes, ModalWork, Stage, linear_part, phi_functions};
 #[cfg(any(test, feature = "reference"))]

@@ -3,12 +3,10 @@
 //! it only while a loaded ball is over it, and in a run the defect's impacts repeat at the
 //! ball-pass frequency.
 
-use crate::common::build;
-use crate::common::strongest_line;
+use crate::common::{build, paper_run, strongest_line};
 use epicycle_params::{BearingModel, Config};
 use epicycle_planetary::{
-    BearingDefect, DefectProfile, Input, Integrator, Outputs, PlanetaryModel, Ports, Run, SUN,
-    THETA, simulate,
+    BearingDefect, DefectProfile, Outputs, PlanetaryModel, Ports, SUN, THETA, simulate,
 };
 use epicycle_testkit::alloc::count_allocations;
 use epicycle_testkit::rng::SplitMix64;
@@ -162,18 +160,7 @@ fn defects_need_the_rolling_bearing_and_are_checked() {
 fn an_outer_race_defect_shows_at_bpfo_in_a_run() {
     let ws = 600.0 / 60.0 * std::f64::consts::TAU;
     let (h, every) = (1e-5, 2);
-    let run = Run {
-        input: Input::Speed {
-            speed: ws,
-            stiffness: 2e4,
-            damping: 5.0,
-        },
-        carrier_torque: -12.0,
-        duration: 1.2,
-        step: h,
-        every,
-        integrator: Integrator::Rk4,
-    };
+    let run = paper_run(ws, h, every);
     let healthy = model(Vec::new());
     let faulty = model(vec![BearingDefect::outer_race(
         -0.5 * std::f64::consts::PI,

@@ -1,8 +1,7 @@
 //! Dynamics of the gearbox driven alone: kinematics, load sharing, energy, the mesh line
 //! in the spectrum, refusals of bad parameters, the carrier inertia.
 
-use crate::common::build;
-use crate::common::{clean_config, strongest_line};
+use crate::common::{build, clean_config, paper_run, strongest_line};
 use epicycle_params::{BearingModel, Config};
 use epicycle_planetary::{CARRIER, Input, Integrator, Ports, Run, SUN, THETA, pos, simulate};
 
@@ -129,18 +128,7 @@ fn ring_vibration_peaks_at_the_mesh_frequency() {
     let ws = 600.0 / 60.0 * std::f64::consts::TAU;
     let x0 = m.rigid_rotation(ws);
     let (h, every) = (1e-5, 2);
-    let run = Run {
-        input: Input::Speed {
-            speed: ws,
-            stiffness: 2e4,
-            damping: 5.0,
-        },
-        carrier_torque: -12.0,
-        duration: 1.2,
-        step: h,
-        every,
-        integrator: Integrator::Rk4,
-    };
+    let run = paper_run(ws, h, every);
     let rec = simulate(&m, &x0, &run);
     let start = rec.time.iter().position(|t| *t >= 0.2).unwrap();
     let fs = 1.0 / (h * every as f64);

@@ -1,20 +1,9 @@
 //! The study driver's integrators: the exponential RK4 carries the fast modes exactly, but
 //! not the mesh line in the recorded band.
 
-use crate::common::build;
-use crate::common::strongest_line;
+use crate::common::{build, strongest_line};
 use epicycle_params::Config;
-use epicycle_planetary::{Input, Integrator, Run, simulate};
-
-/// Relative RMS difference of `a` from `reference` (against the reference's own
-/// fluctuation).
-fn relative_rms_error(a: &[f64], reference: &[f64]) -> f64 {
-    let n = a.len().min(reference.len());
-    let mean = reference[..n].iter().sum::<f64>() / n as f64;
-    let d: f64 = (0..n).map(|i| (a[i] - reference[i]).powi(2)).sum();
-    let s: f64 = (0..n).map(|i| (reference[i] - mean).powi(2)).sum();
-    (d / s).sqrt()
-}
+use epicycle_planetary::{Input, Integrator, Run, relative_rms_error, simulate};
 
 #[test]
 fn exponential_integrator_carries_the_fastest_mode_exactly() {

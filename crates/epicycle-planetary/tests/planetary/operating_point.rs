@@ -1,8 +1,7 @@
 //! The static operating point: it does not run away, converges where mesh errors open the
 //! meshes, and is static.
 
-use crate::common::build;
-use crate::common::clean_config;
+use crate::common::{build, clean_config};
 use epicycle_params::Config;
 use epicycle_planetary::{CARRIER, Ports, THETA, pos};
 

@@ -1,8 +1,7 @@
 //! The right-hand side: it never allocates, and it agrees with the scalar reference model
 //! ([`epicycle_planetary::reference`]) to rounding.
 
-use crate::common::build;
-use crate::common::clean_config;
+use crate::common::{build, clean_config};
 use epicycle_params::{BearingModel, Config, StiffnessModel};
 use epicycle_planetary::{
     BearingDefect, CARRIER, DefectProfile, PlanetaryModel, Ports, Reference, SUN, THETA, flatten,

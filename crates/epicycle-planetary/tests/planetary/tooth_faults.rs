@@ -2,7 +2,7 @@
 //! only while its pair is in contact, once per its own kinematic period, planet by planet
 //! in the order the tooth meets them.
 
-use crate::common::build;
+use crate::common::{build, without_mesh_errors};
 use epicycle_params::{Config, FaultyGear, GearFault, Missing, StiffnessModel};
 use epicycle_planetary::{CARRIER, Outputs, PlanetaryModel, Ports, SUN, THETA, planet, pos};
 use std::f64::consts::TAU;
@@ -19,15 +19,7 @@ fn missing(gear: FaultyGear, planet: u32, tooth: u32) -> GearFault {
 fn config(faults: Vec<GearFault>) -> Config {
     let mut c = Config::default();
     c.mesh.stiffness_model = StiffnessModel::Table;
-    for e in [
-        &mut c.mesh_error.sun_planet_mesh_um,
-        &mut c.mesh_error.ring_planet_mesh_um,
-        &mut c.mesh_error.planet_runout_um,
-        &mut c.mesh_error.sun_runout_um,
-        &mut c.mesh_error.ring_runout_um,
-    ] {
-        *e = 0.0;
-    }
+    without_mesh_errors(&mut c);
     c.gear_faults = faults;
     c
 }
