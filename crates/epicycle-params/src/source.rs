@@ -1,6 +1,6 @@
 //! The user's file: parsing over the defaults, and mapping field paths to spans.
 
-use crate::{Config, ConfigError, FieldError};
+use crate::{Checked, Config, ConfigError, FieldError};
 use miette::{NamedSource, SourceSpan};
 
 /// A configuration file's name and text, kept so that any later error about one of its
@@ -57,6 +57,16 @@ impl ConfigSource {
     /// naming the path (and the nearest key, when one is close); a value the rules refuse
     /// is reported like a value of the file.
     pub fn parse_with(&self, values: &[(&str, f64)]) -> Result<Config, ConfigError> {
+        self.parse_checked_with(values).map(Checked::into_inner)
+    }
+
+    /// [`Self::parse`], keeping the proof that the rules passed.
+    pub fn parse_checked(&self) -> Result<Checked, ConfigError> {
+        self.parse_checked_with(&[])
+    }
+
+    /// [`Self::parse_with`], keeping the proof that the rules passed.
+    pub fn parse_checked_with(&self, values: &[(&str, f64)]) -> Result<Checked, ConfigError> {
         let user: toml::Table = toml::from_str(&self.text).map_err(|e| self.de_error(&e))?;
         if let Err(e) = toml::from_str::<Config>(&self.text) {
             return Err(self.all_unknown_keys(self.de_error(&e)));
@@ -101,11 +111,10 @@ impl ConfigSource {
             }
             err
         })?;
-        let errors = config.check();
-        match self.locate_all(errors) {
-            Some(e) => Err(e),
-            None => Ok(config),
-        }
+        config.checked().map_err(|errors| {
+            self.locate_all(errors)
+                .expect("a failed check names a rule")
+        })
     }
 
     /// Deserialise the text as any schema (a scenario, say) without merging defaults,
@@ -140,13 +149,25 @@ impl ConfigSource {
 
     /// Turn a list of field errors into one diagnostic (the first, with the rest related).
     pub fn locate_all(&self, errors: Vec<FieldError>) -> Option<ConfigError> {
+        (!errors.is_empty()).then(|| self.locate_all_of(errors))
+    }
+
+    /// [`locate_all`](Self::locate_all) of a list known to hold at least one rule (an
+    /// empty one gives an error saying that no rule was named).
+    pub fn locate_all_of(&self, errors: Vec<FieldError>) -> ConfigError {
         let mut iter = errors.into_iter();
-        let first = iter.next()?;
+        let first = iter.next().unwrap_or_else(|| {
+            FieldError::new(
+                "",
+                "a rule was broken but not named",
+                "report this as a bug",
+            )
+        });
         let mut err = self.locate(&first);
         if let ConfigError::Invalid { others, .. } = &mut err {
             others.extend(iter.map(|e| self.locate(&e)));
         }
-        Some(err)
+        err
     }
 
     /// Point a field error at its key in this file (or say it is a built-in default).

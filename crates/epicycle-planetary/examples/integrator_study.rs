@@ -12,12 +12,12 @@
 //! Last, the model itself changed: the same fast modes condensed quasi-statically (their
 //! modal accelerations held at zero by a Newton solve at every evaluation), RK4 on the rest.
 
-use epicycle_params::Config;
-use epicycle_planetary::driver::{Input, Integrator, Run, simulate};
-use epicycle_planetary::fast_modes::{FAST_OMEGA_H, linear_part, phi_functions};
-use epicycle_planetary::operating_point::operating_point;
-use epicycle_planetary::state::{CARRIER, THETA, planet, pos};
-use epicycle_planetary::{Outputs, PlanetaryModel, Ports, modal};
+use epicycle_params::Checked;
+use epicycle_planetary::{
+    CARRIER, FAST_OMEGA_H, Input, Integrator, Outputs, PlanetaryModel, Ports, Run, THETA,
+    linear_part, linearised, normal_modes, operating_point, phi_functions, planet, pos,
+    relative_rms_error, simulate,
+};
 use nalgebra::{DMatrix, DVector};
 
 const DURATION: f64 = 1.1;
@@ -44,14 +44,6 @@ fn line(x: &[f64]) -> f64 {
             2.0 * (re * re + im * im).sqrt() / wsum
         })
         .fold(0.0, f64::max)
-}
-
-fn rms_error(a: &[f64], r: &[f64]) -> f64 {
-    let n = a.len().min(r.len());
-    let mean = r[..n].iter().sum::<f64>() / n as f64;
-    let d: f64 = (0..n).map(|i| (a[i] - r[i]).powi(2)).sum();
-    let s: f64 = (0..n).map(|i| (r[i] - mean).powi(2)).sum();
-    (d / s).sqrt()
 }
 
 /// A dense exponential integrator with its step's weight matrices (all of the step h;
@@ -176,7 +168,7 @@ fn dense_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64, method: &Dense) -
 /// modal coordinates are solved so that their modal accelerations vanish (Newton on a
 /// difference Jacobian), their velocities are zero, and the rest moves on.
 fn quasi_static_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64) -> Vec<f64> {
-    let (w2, phi, mass) = modal::normal_modes(m);
+    let (w2, phi, mass) = normal_modes(m);
     let (len, dof) = (m.state_len(), m.dof());
     let fast: Vec<usize> = (0..dof)
         .filter(|&i| w2[i].sqrt() * H0 >= FAST_OMEGA_H)
@@ -258,7 +250,7 @@ fn quasi_static_run(m: &PlanetaryModel, x0: &[f64], p: Ports, h: f64) -> Vec<f64
 }
 
 fn main() {
-    let m = PlanetaryModel::from_config(&Config::default()).expect("default config");
+    let m = PlanetaryModel::from_config(&Checked::default()).expect("default config");
     let ws = 1200.0 / 60.0 * std::f64::consts::TAU;
     let ts = 12.0 / m.set().ratio();
     let p = Ports {
@@ -283,7 +275,7 @@ fn main() {
     let line0 = line(&reference);
 
     // The full linear part: mean stiffness, and at 64 phases of one mesh cycle.
-    let lin = modal::linearised(&m);
+    let lin = linearised(&m);
     let len = m.state_len();
     let mean = linear_part(&lin, &vec![0.0; len]);
     let mut phased = lin.clone();
@@ -343,7 +335,7 @@ fn main() {
             let e = 100.0 * (line(&ring) / line0 - 1.0);
             println!(
                 "{name:<46} {h:>10.3e} {e:>+9.3}% {:>10.2e}",
-                rms_error(&ring, &reference)
+                relative_rms_error(&ring, &reference)
             );
         }
     }
@@ -354,7 +346,7 @@ fn main() {
         let name = "fast modes condensed (another model)";
         println!(
             "{name:<46} {h:>10.3e} {e:>+9.3}% {:>10.2e}",
-            rms_error(&ring, &reference)
+            relative_rms_error(&ring, &reference)
         );
     }
 }

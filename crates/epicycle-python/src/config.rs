@@ -63,7 +63,7 @@ impl Config {
         Ok(Self {
             source: loaded.source,
             values,
-            config: loaded.config,
+            config: loaded.config.into_inner(),
         })
     }
 

@@ -120,25 +120,27 @@ impl Series {
                 if let Some(b) = &point.bearing_faults {
                     config.bearing_faults = b.clone();
                 }
-                let (of_faults, others): (Vec<_>, Vec<_>) =
-                    config.check().into_iter().partition(|f| {
+                // Checked once: a rule of the fault set is named where the set stands in
+                // the scenario, any other in the parameter file.
+                let checked = config.clone().checked().map_err(|errors| {
+                    let (of_faults, others): (Vec<_>, Vec<_>) = errors.into_iter().partition(|f| {
                         f.path.starts_with("gear_faults") || f.path.starts_with("bearing_faults")
                     });
-                if let Some(f) = of_faults.first() {
-                    return Err(fault_error(scenario, &point, f));
-                }
-                if let Some(error) = source.locate_all(others) {
-                    return Err(RunnerError::SeriesParameters {
-                        levels: point.label().trim_start_matches("at ").to_string(),
-                        error: Box::new(error),
-                    });
-                }
+                    match of_faults.first() {
+                        Some(f) => fault_error(scenario, &point, f),
+                        // `checked` fails with at least one rule: here all are others.
+                        None => RunnerError::SeriesParameters {
+                            levels: point.label().trim_start_matches("at ").to_string(),
+                            error: Box::new(source.locate_all_of(others)),
+                        },
+                    }
+                })?;
                 let key = format!(
                     "{:?}\n{:?}\n{:?}",
                     point.gear_faults, point.bearing_faults, point.parameters
                 );
                 if fitted.insert(key)
-                    && let Err(e) = epicycle_planetary::PlanetaryModel::from_config(&config)
+                    && let Err(e) = epicycle_planetary::PlanetaryModel::from_config(&checked)
                 {
                     return Err(fault_error(scenario, &point, e.field()));
                 }

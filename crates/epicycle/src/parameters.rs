@@ -4,14 +4,14 @@
 //! cannot mesh is refused when the parameters are loaded, pointing into their text.
 
 use crate::Error;
-use epicycle_params::{Config, ConfigError, ConfigSource, FieldError};
+use epicycle_params::{Checked, ConfigError, ConfigSource, FieldError};
 use std::path::Path;
 
 /// Parameters and the text they came from.
 #[derive(Debug, Clone)]
 pub struct Parameters {
-    /// The parameters (defaults overlaid with the user's file).
-    pub config: Config,
+    /// The parameters (defaults overlaid with the user's file), checked by their rules.
+    pub config: Checked,
     /// The user's file, or the built-in defaults: where errors point.
     pub source: ConfigSource,
 }
@@ -20,7 +20,7 @@ impl Parameters {
     /// The built-in defaults (the paper's system).
     pub fn builtin() -> Self {
         Self {
-            config: Config::default(),
+            config: Checked::default(),
             source: ConfigSource::builtin(),
         }
     }
@@ -43,7 +43,7 @@ impl Parameters {
     /// `values` (`("mesh_error.planet_runout_um", 40.0)`), checked.
     pub fn from_text(name: &str, text: &str, values: &[(&str, f64)]) -> Result<Self, Error> {
         let source = ConfigSource::new(name, text);
-        let config = source.parse_with(values)?;
+        let config = source.parse_checked_with(values)?;
         // The same checks as every run: the gear set's geometry (coaxiality, assembly,
         // interference) and the model built from it.
         epicycle_planetary::PlanetaryModel::from_config(&config)

@@ -1,8 +1,12 @@
 //! What the tests of the drive crate share: the imports and the small helpers.
 
-pub use epicycle_drive::harness::{Harness, Sample};
-pub use epicycle_drive::{DriveChain, DriveError, SupplyKind, parse_faults};
-pub use epicycle_params::Config;
+pub use epicycle_drive::{DriveChain, DriveError, Harness, Sample, SupplyKind, parse_faults};
+pub use epicycle_params::{Checked, Config};
+
+/// `cfg` checked: the harness takes a configuration whose rules passed.
+pub fn checked(cfg: &Config) -> Checked {
+    cfg.clone().checked().expect("a valid configuration")
+}
 pub use epicycle_testkit::lines::Lines;
 pub use std::f64::consts::PI;
 

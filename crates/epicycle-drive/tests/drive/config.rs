@@ -5,9 +5,9 @@ use crate::common::*;
 fn refused(edit: impl Fn(&mut Config), field: &str) {
     let mut cfg = Config::default();
     edit(&mut cfg);
-    match Harness::new(&cfg, SupplyKind::FocSwitching, vec![]) {
-        Err(DriveError::Invalid { path, .. }) => assert_eq!(path, field),
-        Err(e) => panic!("{field}: unexpected {e}"),
+    // The parameter file's rules refuse it before a harness can be built.
+    match cfg.checked() {
+        Err(errors) => assert_eq!(errors[0].path, field),
         Ok(_) => panic!("{field}: accepted"),
     }
 }
@@ -41,7 +41,7 @@ fn faults_need_the_switching_inverter() {
     let cfg = Config::default();
     let f = parse_faults("a-arm@1").unwrap();
     assert!(matches!(
-        Harness::new(&cfg, SupplyKind::FocAveraged, f),
+        Harness::new(&checked(&cfg), SupplyKind::FocAveraged, f),
         Err(DriveError::Unsupported(_))
     ));
 }

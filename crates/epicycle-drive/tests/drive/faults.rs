@@ -4,7 +4,12 @@ use crate::common::*;
 
 fn fault_run(spec: &str, t_fault: f64, t_end: f64) -> Vec<Sample> {
     let cfg = Config::default();
-    let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, parse_faults(spec).unwrap()).unwrap();
+    let mut h = Harness::new(
+        &checked(&cfg),
+        SupplyKind::FocSwitching,
+        parse_faults(spec).unwrap(),
+    )
+    .unwrap();
     h.speed_steps = vec![(0.0, rad(1200.0))];
     h.load_steps = vec![(0.0, 2.0)];
     let (rec, stats) = h.run(rad(1200.0), t_end, 1e-5, 1e-5);

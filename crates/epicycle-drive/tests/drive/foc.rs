@@ -4,7 +4,7 @@ use crate::common::*;
 
 fn step_run(supply: SupplyKind, t_end: f64) -> (Harness, Vec<Sample>) {
     let cfg = Config::default();
-    let mut h = Harness::new(&cfg, supply, vec![]).unwrap();
+    let mut h = Harness::new(&checked(&cfg), supply, vec![]).unwrap();
     h.speed_steps = vec![(0.0, rad(600.0)), (0.4, rad(1200.0))];
     h.load_steps = vec![(0.0, 2.0)];
     let (rec, _) = h.run(rad(600.0), t_end, 1e-5, 1e-4);
@@ -95,7 +95,7 @@ fn switching_inverter_speed_step() {
 fn two_samples_per_period() {
     let mut cfg = Config::default();
     cfg.drive.samples_per_pwm_period = 2;
-    let mut h = Harness::new(&cfg, SupplyKind::FocSwitching, vec![]).unwrap();
+    let mut h = Harness::new(&checked(&cfg), SupplyKind::FocSwitching, vec![]).unwrap();
     h.speed_steps = vec![(0.0, rad(600.0)), (0.4, rad(1200.0))];
     h.load_steps = vec![(0.0, 2.0)];
     let (rec, _) = h.run(rad(600.0), 1.0, 1e-5, 1e-4);
@@ -105,7 +105,7 @@ fn two_samples_per_period() {
 #[test]
 fn field_weakening_above_base_speed() {
     let cfg = Config::default();
-    let mut h = Harness::new(&cfg, SupplyKind::FocAveraged, vec![]).unwrap();
+    let mut h = Harness::new(&checked(&cfg), SupplyKind::FocAveraged, vec![]).unwrap();
     h.speed_steps = vec![(0.0, rad(1800.0))];
     h.load_steps = vec![(0.0, 2.0)];
     let (rec, _) = h.run(rad(1800.0), 0.8, 1e-5, 1e-4);

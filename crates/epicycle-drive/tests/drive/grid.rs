@@ -8,7 +8,7 @@ fn torque_and_current_match_the_equivalent_circuit() {
     let f = cfg.drive.grid.frequency_hz;
     let vph = cfg.drive.grid.line_voltage_v / 3f64.sqrt();
     for s in [0.01, 0.03, 0.06, 0.15, 0.5] {
-        let mut h = Harness::new(&cfg, SupplyKind::Grid, vec![]).unwrap();
+        let mut h = Harness::new(&checked(&cfg), SupplyKind::Grid, vec![]).unwrap();
         let w_sync = 2.0 * PI * f / cfg.motor.pole_pairs as f64;
         h.fixed_speed = Some((1.0 - s) * w_sync);
         let (rec, _) = h.run(0.0, 1.2, 1e-5, 1e-4);

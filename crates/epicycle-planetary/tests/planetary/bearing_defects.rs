@@ -3,16 +3,16 @@
 //! it only while a loaded ball is over it, and in a run the defect's impacts repeat at the
 //! ball-pass frequency.
 
-use crate::common::strongest_line;
+use crate::common::{build, paper_run, strongest_line};
 use epicycle_params::{BearingModel, Config};
-use epicycle_planetary::driver::{Input, Integrator, Run, simulate};
-use epicycle_planetary::state::{SUN, THETA};
-use epicycle_planetary::{BearingDefect, DefectProfile, Outputs, PlanetaryModel, Ports};
+use epicycle_planetary::{
+    BearingDefect, DefectProfile, Outputs, PlanetaryModel, Ports, SUN, THETA, simulate,
+};
 use epicycle_testkit::alloc::count_allocations;
 use epicycle_testkit::rng::SplitMix64;
 
 fn model(defects: Vec<BearingDefect>) -> PlanetaryModel {
-    PlanetaryModel::from_config(&Config::default())
+    build(&Config::default())
         .unwrap()
         .with_sun_bearing_defects(defects, "bearing_faults")
         .unwrap()
@@ -132,14 +132,14 @@ fn a_defect_changes_the_rhs_only_while_a_loaded_ball_is_over_it() {
 fn defects_need_the_rolling_bearing_and_are_checked() {
     let mut c = Config::default();
     c.sun_bearing.model = BearingModel::None;
-    let m = PlanetaryModel::from_config(&c).unwrap();
+    let m = build(&c).unwrap();
     let e = m
         .clone()
         .with_sun_bearing_defects(one_of_each(), "bearing_faults")
         .unwrap_err();
     assert_eq!(e.field().path, "bearing_faults");
     assert!(m.with_sun_bearing_defects(Vec::new(), "f").is_ok());
-    let e = PlanetaryModel::from_config(&Config::default())
+    let e = build(&Config::default())
         .unwrap()
         .with_sun_bearing_defects(
             vec![
@@ -160,18 +160,7 @@ fn defects_need_the_rolling_bearing_and_are_checked() {
 fn an_outer_race_defect_shows_at_bpfo_in_a_run() {
     let ws = 600.0 / 60.0 * std::f64::consts::TAU;
     let (h, every) = (1e-5, 2);
-    let run = Run {
-        input: Input::Speed {
-            speed: ws,
-            stiffness: 2e4,
-            damping: 5.0,
-        },
-        carrier_torque: -12.0,
-        duration: 1.2,
-        step: h,
-        every,
-        integrator: Integrator::Rk4,
-    };
+    let run = paper_run(ws, h, every);
     let healthy = model(Vec::new());
     let faulty = model(vec![BearingDefect::outer_race(
         -0.5 * std::f64::consts::PI,
