@@ -4,8 +4,9 @@
 //! per axis. [`chart_grid`] returns the [`Layout`] it drew: every text box it placed and
 //! every chart's axis ranges, so tests can check a figure without looking at it.
 
-use super::{FONT, Kind, PlotError, Result, Series, Style, check_size, clip_y, decimate};
-use super::{ensure_font, kind, png_file, range, rgb};
+use crate::backend::{Draw, FONT, check_size, ensure_font, render};
+use crate::figure::{Figure, PlotError, Result};
+use crate::series::{Series, Style, clip_y, decimate, range, rgb};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{BoldPoints, Ranged};
 use plotters::coord::types::RangedCoordf64;
@@ -265,7 +266,7 @@ fn chart_ranges(path: &Path, c: &Chart) -> Result<((f64, f64), (f64, f64))> {
 /// Charts in rows (each row split evenly among its charts, rows of equal height), under
 /// the figure's title. `fig.x_label` and `fig.y_label` are not used: each chart has its
 /// own. Returns what was drawn.
-pub fn chart_grid(path: &Path, fig: &super::Figure, rows: &[Vec<Chart>]) -> Result<Layout> {
+pub fn chart_grid(path: &Path, fig: &Figure, rows: &[Vec<Chart>]) -> Result<Layout> {
     ensure_font()?;
     check_size(path, fig)?;
     let nd = |what: String| PlotError::NoData {
@@ -290,28 +291,39 @@ pub fn chart_grid(path: &Path, fig: &super::Figure, rows: &[Vec<Chart>]) -> Resu
         }
         ranges.push(v);
     }
-    let r = match kind(path)? {
-        Kind::Svg => grid(
-            &SVGBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
+    render(
+        path,
+        fig,
+        &Grid {
             fig,
             rows,
-            &ranges,
-        ),
-        Kind::Png => png_file(path, (fig.width, fig.height), |a| {
-            grid(a, fig, rows, &ranges)
-        }),
-    };
-    r.map_err(|m| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: m,
-    })
+            ranges: &ranges,
+        },
+    )
+}
+
+/// What [`grid`] draws.
+struct Grid<'a> {
+    fig: &'a Figure,
+    rows: &'a [Vec<Chart<'a>>],
+    ranges: &'a [Vec<Ranges>],
+}
+
+impl Draw for Grid<'_> {
+    type Out = Layout;
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<Layout, String> {
+        grid(root, self.fig, self.rows, self.ranges)
+    }
 }
 
 type Ranges = ((f64, f64), (f64, f64));
 
 fn grid<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    fig: &super::Figure,
+    fig: &Figure,
     rows: &[Vec<Chart>],
     ranges: &[Vec<Ranges>],
 ) -> std::result::Result<Layout, String> {
@@ -479,8 +491,8 @@ fn one_chart<DB: DrawingBackend>(
             .y_label_area_size(86)
             .build_cartesian_2d(x0..x1, ya..yb)
     };
-    let (x0, x1) = crate::axis_span(x0, x1)?;
-    let (y0, y1) = crate::axis_span(y0, y1)?;
+    let (x0, x1) = crate::series::axis_span(x0, x1)?;
+    let (y0, y1) = crate::series::axis_span(y0, y1)?;
     let probe = build(y0, y1).map_err(e)?;
     let (pw, ph) = probe.plotting_area().dim_in_pixel();
     let (px0, py0) = probe.plotting_area().get_base_pixel();
