@@ -8,15 +8,11 @@ use crate::control::interruptible;
 use crate::error::study_error;
 use crate::run::{config_of, formats_of};
 use epicycle_drive::Fault;
-use epicycle_report::Study;
-use epicycle_report::analyze::{
-    AnalyzeOptions, BaselineSource, BearingOptions, KinematicsOptions, Map, PlanetaryChoice,
-    ShaftSpeed, SignalKind, TsaChoice,
+use epicycle_report::{
+    AnalyzeOptions, BaselineSource, BearingOptions, DriveOptions, DriveWrite, FigureFormat,
+    KinematicsOptions, Map, ModesOptions, PlanetaryChoice, ShaftSpeed, SignalKind,
+    StiffnessOptions, Study, StudyError, TsaChoice,
 };
-use epicycle_report::drive::{DriveOptions, DriveWrite};
-use epicycle_report::modes::ModesOptions;
-use epicycle_report::stiffness::StiffnessOptions;
-use epicycle_report::{FigureFormat, StudyError};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -67,7 +63,7 @@ pub fn stiffness<'py>(
     let cfg = config_of(config)?;
     let opts = StiffnessOptions { harmonics };
     let mut study = py
-        .detach(|| epicycle_report::stiffness::stiffness(&cfg.config, &opts))
+        .detach(|| epicycle_report::stiffness(&cfg.config, &opts))
         .map_err(|e| study_error(e, &cfg.source))?;
     if let Some(dir) = out {
         py.detach(|| study.write(&dir, force))
@@ -103,7 +99,7 @@ pub fn modes<'py>(
         max_freq_hz,
     };
     let mut study = py
-        .detach(|| epicycle_report::modes::modes(&cfg.config, &opts))
+        .detach(|| epicycle_report::modes(&cfg.config, &opts))
         .map_err(|e| study_error(e, &cfg.source))?;
     if let Some(dir) = out {
         py.detach(|| study.write(&dir, force))
@@ -175,8 +171,7 @@ pub fn drive<'py>(
         parameter_source: cfg.source.name().to_string(),
     };
     let result = interruptible(py, None, |control| {
-        let mut study =
-            epicycle_report::drive::drive_until(&cfg.config, &opts, control.stop_flag())?;
+        let mut study = epicycle_report::drive_until(&cfg.config, &opts, control.stop_flag())?;
         if let Some(dir) = &out {
             study.write(dir, &write)?;
         }
@@ -353,7 +348,7 @@ pub fn analyze<'py>(
     let formats = figure_formats(true);
     let mut analysis = py
         .detach(|| {
-            let mut a = epicycle_report::analyze::analyze_signal(&signal, &opts)?;
+            let mut a = epicycle_report::analyze_signal(&signal, &opts)?;
             if let Some(dir) = &out {
                 a.write(dir, &formats, force)?;
             }
@@ -383,14 +378,14 @@ pub fn analyze<'py>(
         d.set_item("stft", t)?;
     }
     if let Some(k) = &analysis.cm.kurtogram {
-        let m = epicycle_report::analyze::kurtogram_map(k);
+        let m = epicycle_report::kurtogram_map(k);
         d.set_item(
             "kurtogram",
             map_dict(py, &m, ["level", "frequency_hz", "kurtosis"])?,
         )?;
     }
     if let Some(o) = &analysis.cm.order_map {
-        let m = epicycle_report::analyze::order_map_grid(o);
+        let m = epicycle_report::order_map_grid(o);
         d.set_item(
             "order_map",
             map_dict(py, &m, ["speed_rpm", "order", "amplitude"])?,

@@ -4,29 +4,44 @@
 //!
 //! - [`rundir`]: run directories (signals as CSV, NPZ and MAT, `run.json`, figures),
 //!   complete or absent;
-//! - [`summary`]: the steady-state summary of a run;
-//! - [`figures`]: the figures of a run directory and the figure helpers `epicycle analyze`
-//!   shares with it;
+//! - [`summarise`]: the steady-state [`Summary`] of a run, and its [`warnings`];
+//! - [`run_figures`]: the figures of a run directory (module `figures`, which also holds
+//!   the figure helpers `epicycle analyze` shares with it);
 //! - the studies behind `epicycle stiffness`, `modes`, `drive` and `analyze`, each a
 //!   function of the parameters and typed options returning a summary, tables of named
-//!   columns with units and a `write` of its files: [`stiffness`], [`modes`], [`drive`],
-//!   [`analyze`]; what they share (tables, errors) is in [`study`];
+//!   columns with units and a `write` of its files: [`stiffness()`], [`modes()`],
+//!   [`drive_until`], [`analyze_file`] (and [`analyze_signal`]); what they share is the
+//!   [`Study`] trait, [`Table`]s and [`StudyError`];
+//! - [`fault_frequencies`]: the gearbox's fault frequencies at a speed;
 //! - [`RunDirWriter`]: the [`CommitRun`] that `epicycle simulate` (and any other caller of
 //!   [`epicycle_system::series::run`]) uses to write each finished run.
 
 #![warn(missing_docs)]
 
-pub mod analyze;
-pub mod drive;
-pub mod faults;
-pub mod figures;
-pub mod modes;
+mod analyze;
+mod drive;
+mod faults;
+mod figures;
+mod modes;
 pub mod rundir;
-pub mod stiffness;
-pub mod study;
-pub mod summary;
+mod stiffness;
+mod study;
+mod summary;
 
+pub use analyze::{
+    Analysis, AnalyzeOptions, AnalyzeReport, BaselineSource, BearingOptions, CmData, Kinematics,
+    KinematicsOptions, Map, PlanetaryChoice, ShaftSpeed, SignalKind, TsaChoice, analyze,
+    analyze_file, analyze_signal, kurtogram_map, order_map_grid,
+};
+pub use drive::{
+    DriveChannel, DriveOptions, DriveStudy, DriveSummary, DriveWrite, drive, drive_channels,
+    drive_until,
+};
+pub use faults::{FaultFrequency, fault_frequencies};
+pub use figures::run_figures;
+pub use modes::{ModesOptions, ModesStudy, ModesSummary, modes};
 pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
+pub use stiffness::{StiffnessOptions, StiffnessStudy, StiffnessSummary, stiffness};
 pub use study::{Column, ErrorKind, FigureFormat, Study, StudyError, Table};
 pub use summary::{Fact, Missing, Summary, summarise, warnings};
 

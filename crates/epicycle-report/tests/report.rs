@@ -186,7 +186,7 @@ fn figure_runs() -> Vec<(Scenario, Recording)> {
 #[test]
 fn run_figures_have_no_overlapping_labels_and_axes_that_span_the_record() {
     use epicycle_gear::PlanetarySet;
-    use epicycle_report::{figures, is_steady, summarise};
+    use epicycle_report::{is_steady, run_figures, summarise};
     let cfg = Config::default();
     let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).unwrap();
     for (sc, rec) in figure_runs() {
@@ -211,7 +211,7 @@ fn run_figures_have_no_overlapping_labels_and_axes_that_span_the_record() {
         };
         let dir = tempfile::tempdir().unwrap();
         let mut written = Vec::new();
-        let layouts = figures::run_figures(dir.path(), &rec, &files, &mut written).unwrap();
+        let layouts = run_figures(dir.path(), &rec, &files, &mut written).unwrap();
         let names: Vec<&str> = layouts.iter().map(|l| l.0.as_str()).collect();
         let expected: &[&str] = if files.steady {
             &[
@@ -405,7 +405,7 @@ fn sensors_layout(layouts: &[(String, epicycle_plot::Layout)]) -> &epicycle_plot
 /// another and every label placed.
 #[test]
 fn the_sensor_figure_of_a_missing_sun_tooth_has_its_labels_apart() {
-    use epicycle_report::figures;
+    use epicycle_report::run_figures;
     let cfg = epicycle_params::load_str(
         include_str!("../../../docs/examples/sun-missing-tooth.toml"),
         "sun-missing-tooth.toml",
@@ -427,7 +427,7 @@ fn the_sensor_figure_of_a_missing_sun_tooth_has_its_labels_apart() {
     f.fault_lines = &fault_lines;
     let dir = tempfile::tempdir().unwrap();
     let mut written = Vec::new();
-    let layouts = figures::run_figures(dir.path(), &rec, &f, &mut written).unwrap();
+    let layouts = run_figures(dir.path(), &rec, &f, &mut written).unwrap();
     let l = sensors_layout(&layouts);
     // Spectrum, two zooms, waveform and envelope spectrum, IAS and its spectrum.
     assert_eq!(l.charts.len(), 7);
@@ -444,7 +444,7 @@ fn the_sensor_figure_of_a_missing_sun_tooth_has_its_labels_apart() {
 /// voltage and torque sensors), the second accelerometer named, no label on another.
 #[test]
 fn the_sensor_figure_has_a_block_per_kind_of_sensor() {
-    use epicycle_report::figures;
+    use epicycle_report::run_figures;
     let cfg = epicycle_params::load_str(
         "[[sensors]]\nname = \"acc_top\"\nkind = \"accelerometer\"\nangle_deg = 90.0\n\n\
          [[sensors]]\nname = \"acc_side\"\nkind = \"accelerometer\"\nangle_deg = 0.0\n\n\
@@ -462,7 +462,7 @@ fn the_sensor_figure_has_a_block_per_kind_of_sensor() {
     f.lines = (285.1, 3.24, 40.0);
     let dir = tempfile::tempdir().unwrap();
     let mut written = Vec::new();
-    let layouts = figures::run_figures(dir.path(), &rec, &f, &mut written).unwrap();
+    let layouts = run_figures(dir.path(), &rec, &f, &mut written).unwrap();
     let l = sensors_layout(&layouts);
     assert_eq!(l.charts.len(), 4 + 2 + 3);
     assert!(
@@ -545,11 +545,11 @@ fn summaries_of_a_few_channels_say_what_holds_and_never_nan() {
 mod studies {
     use epicycle_analysis::GearTeeth;
     use epicycle_params::Config;
-    use epicycle_report::analyze::{AnalyzeOptions, KinematicsOptions, SignalKind, analyze};
-    use epicycle_report::drive::{DriveOptions, drive_channels, drive_until};
-    use epicycle_report::modes::{ModesOptions, modes};
-    use epicycle_report::stiffness::{StiffnessOptions, stiffness};
+    use epicycle_report::{AnalyzeOptions, KinematicsOptions, SignalKind, analyze};
+    use epicycle_report::{DriveOptions, drive_channels, drive_until};
     use epicycle_report::{ErrorKind, StudyError};
+    use epicycle_report::{ModesOptions, modes};
+    use epicycle_report::{StiffnessOptions, stiffness};
     use std::sync::atomic::AtomicBool;
 
     /// Vibration-like record at `fs` for `seconds`: a line exactly at the mesh frequency of
@@ -566,7 +566,7 @@ mod studies {
         (x, fm)
     }
 
-    fn vibration_lines(x: &[f64], fs: f64) -> epicycle_report::analyze::Kinematics {
+    fn vibration_lines(x: &[f64], fs: f64) -> epicycle_report::Kinematics {
         let opts = AnalyzeOptions {
             kinematics: Some(KinematicsOptions {
                 rpm: 600.0,
@@ -738,7 +738,7 @@ mod studies {
     /// period), is refused before the grid is allocated, naming the option.
     #[test]
     fn an_angle_grid_beyond_the_record_is_refused_naming_the_option() {
-        use epicycle_report::analyze::{PlanetaryChoice, ShaftSpeed, TsaChoice};
+        use epicycle_report::{PlanetaryChoice, ShaftSpeed, TsaChoice};
         let fs = 12_800.0;
         let n = 25_600;
         let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
@@ -957,7 +957,7 @@ mod cwru {
 /// bounded by the options' own limits.
 mod fuzz_analysis {
     use epicycle_analysis as an;
-    use epicycle_report::analyze::{
+    use epicycle_report::{
         AnalyzeOptions, KinematicsOptions, PlanetaryChoice, ShaftSpeed, TsaChoice, analyze_signal,
     };
     use proptest::prelude::*;

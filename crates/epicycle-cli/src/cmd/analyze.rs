@@ -1,13 +1,12 @@
 //! `epicycle analyze`: indices, peaks, kinematic line match and figures of a measured
 //! (or simulated) signal file.
 
-//! The analysis itself is [`epicycle_report::analyze`]; this maps the arguments.
+//! The analysis itself is [`epicycle_report::analyze_file`]; this maps the arguments.
 
 use epicycle_analysis as an;
-use epicycle_report::FigureFormat;
-use epicycle_report::analyze::{
-    AnalyzeOptions, BaselineSource, BearingOptions, KinematicsOptions, PlanetaryChoice, ShaftSpeed,
-    TsaChoice, analyze_file,
+use epicycle_report::{
+    AnalyzeOptions, BaselineSource, BearingOptions, FigureFormat, KinematicsOptions,
+    PlanetaryChoice, ShaftSpeed, TsaChoice, analyze_file,
 };
 use std::path::PathBuf;
 

@@ -1,9 +1,8 @@
 //! `epicycle drive`: the motor and its supply alone, on an inertia with a load torque
-//! ([`epicycle_report::drive`]).
+//! ([`epicycle_report::drive_until`]).
 
 use epicycle_drive::{SupplyKind, parse_faults};
-use epicycle_report::drive::{DriveOptions, DriveWrite, drive_until};
-use epicycle_report::{FigureFormat, Format};
+use epicycle_report::{DriveOptions, DriveWrite, FigureFormat, Format, drive_until};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 

@@ -4,7 +4,7 @@
 use epicycle_gear::PlanetarySet;
 use epicycle_params::FAULT_KINDS;
 use epicycle_planetary::HertzBearing;
-use epicycle_report::faults::{FaultFrequency, fault_frequencies};
+use epicycle_report::{FaultFrequency, fault_frequencies};
 use serde::Serialize;
 use std::path::PathBuf;
 

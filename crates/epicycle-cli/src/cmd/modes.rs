@@ -1,7 +1,7 @@
 //! `epicycle modes`: natural frequencies, mode types and shapes, Campbell diagram data
-//! ([`epicycle_report::modes`]).
+//! ([`epicycle_report::modes()`]).
 
-use epicycle_report::modes::{ModesOptions, modes};
+use epicycle_report::{ModesOptions, modes};
 use std::path::PathBuf;
 
 /// Arguments of `epicycle modes`.

@@ -1,7 +1,7 @@
 //! `epicycle stiffness`: geometry and mesh stiffness of the gear set
-//! ([`epicycle_report::stiffness`]).
+//! ([`epicycle_report::stiffness()`]).
 
-use epicycle_report::stiffness::{StiffnessOptions, stiffness};
+use epicycle_report::{StiffnessOptions, stiffness};
 use std::path::PathBuf;
 
 /// Arguments of `epicycle stiffness`.

@@ -35,7 +35,7 @@ use run::*;
 use sensors::*;
 use spectra::*;
 use spectrogram::run_spectrogram;
-pub use spectrogram::{db_label, spectrogram, spectrogram_limits};
+pub(crate) use spectrogram::{db_label, spectrogram};
 
 /// Blue of a measured trace, black of a reference, orange of a load.
 const TRACE: (u8, u8, u8) = (20, 70, 160);

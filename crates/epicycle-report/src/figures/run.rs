@@ -114,7 +114,7 @@ pub(super) const WAVES: [Wave; 3] = [
 /// The zoom window of a record `t0..t1` [s]: `len` long, centred on the first event
 /// inside the record (with room on both sides), else at the end of a steady record, else
 /// in its middle.
-pub fn zoom_window(
+pub(crate) fn zoom_window(
     t0: f64,
     t1: f64,
     len: f64,

@@ -8,7 +8,7 @@ use super::*;
 /// its neighbourhood (`±30` bins without the ±4 of the line) and above
 /// `median_all + 10 dB`, and no line of `others` is nearer to it (a peak between two
 /// expected lines belongs to the nearer one).
-pub fn find_line(
+pub(crate) fn find_line(
     freqs: &[f64],
     db: &[f64],
     f: f64,

@@ -7,7 +7,7 @@ use super::*;
 /// highest frequency where some frame comes within 60 dB of the maximum (rounded up to
 /// 1, 2 or 5 times a power of ten), and from the maximum down to the median of what is
 /// shown less 10 dB (40 to 100 dB).
-pub fn spectrogram_limits(s: &an::Stft) -> (f64, f64) {
+pub(crate) fn spectrogram_limits(s: &an::Stft) -> (f64, f64) {
     let db: Vec<f64> = s.amplitude.iter().map(|&v| an::to_db(v, 1.0)).collect();
     let nb = s.n_bins;
     let vmax = db
@@ -78,7 +78,7 @@ pub(super) fn run_spectrogram(
 }
 
 /// The label of an amplitude axis in decibels re 1 `unit` (`amplitude [dB re 1 A]`).
-pub fn db_label(unit: &str) -> String {
+pub(crate) fn db_label(unit: &str) -> String {
     if unit.is_empty() {
         "amplitude [dB re 1]".into()
     } else {
@@ -88,7 +88,7 @@ pub fn db_label(unit: &str) -> String {
 
 /// A spectrogram figure of `s` at `path`: amplitude in dB re 1 `unit` over 80 dB, up to
 /// `max_freq_hz` (all of it: `None`).
-pub fn spectrogram(
+pub(crate) fn spectrogram(
     path: &Path,
     fig: &plot::Figure,
     s: &an::Stft,
