@@ -6,7 +6,7 @@
 
 use crate::backend::{Draw, FONT, check_size, ensure_font, render};
 use crate::figure::{Figure, PlotError, Result};
-use crate::series::{Series, Style, clip_y, decimate, range, rgb};
+use crate::series::{Series, Style, clip_y, decimate, point_style, range, rgb, swatch};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{BoldPoints, Ranged};
 use plotters::coord::types::RangedCoordf64;
@@ -428,28 +428,7 @@ fn one_chart<DB: DrawingBackend>(
             cell.draw(&Text::new(label.clone(), (left, y), legend_style.clone()))
                 .map_err(e)?;
             let ym = y + h as i32 / 2;
-            match style {
-                Style::Line(lw) => cell
-                    .draw(&PathElement::new(
-                        vec![(left - 34, ym), (left - 6, ym)],
-                        colour.stroke_width((*lw).max(2)),
-                    ))
-                    .map_err(e)?,
-                Style::Dots(r) => cell
-                    .draw(&Circle::new(
-                        (left - 20, ym),
-                        (*r).clamp(2, 6),
-                        colour.filled(),
-                    ))
-                    .map_err(e)?,
-                Style::Circles(r) => cell
-                    .draw(&Circle::new(
-                        (left - 20, ym),
-                        (*r).clamp(2, 6),
-                        colour.stroke_width(2),
-                    ))
-                    .map_err(e)?,
-            }
+            swatch(cell, *style, *colour, (left - 34, left - 6), ym).map_err(e)?;
             texts.push(TextBox {
                 text: label.clone(),
                 rect: (
@@ -591,21 +570,13 @@ fn one_chart<DB: DrawingBackend>(
                         .map_err(e)?;
                 }
             }
-            Style::Dots(r) => {
+            Style::Dots(r) | Style::Circles(r) => {
+                let st = point_style(s.style, colour);
                 chart
                     .draw_series(
                         pts.iter()
                             .filter(|p| visible(p))
-                            .map(|&p| Circle::new(p, r, colour.filled())),
-                    )
-                    .map_err(e)?;
-            }
-            Style::Circles(r) => {
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .filter(|p| visible(p))
-                            .map(|&p| Circle::new(p, r, colour.stroke_width(2))),
+                            .map(|&p| Circle::new(p, r, st)),
                     )
                     .map_err(e)?;
             }

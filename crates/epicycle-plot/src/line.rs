@@ -153,8 +153,15 @@ pub fn spectrum(
     markers: &[Marker],
     floor: Option<f64>,
 ) -> Result<()> {
-    let pts = decimate(freq_hz, values, fig.width as usize);
-    render_line(path, fig, &pts, RGBColor(20, 70, 160), markers, floor)
+    spectrum_in(
+        RGBColor(20, 70, 160),
+        path,
+        fig,
+        freq_hz,
+        values,
+        markers,
+        floor,
+    )
 }
 
 /// Envelope spectrum: as [`spectrum`], drawn in green.
@@ -166,8 +173,29 @@ pub fn envelope_spectrum(
     markers: &[Marker],
     floor: Option<f64>,
 ) -> Result<()> {
+    spectrum_in(
+        RGBColor(20, 120, 50),
+        path,
+        fig,
+        freq_hz,
+        values,
+        markers,
+        floor,
+    )
+}
+
+/// A spectrum drawn in `colour`, decimated to the figure's width.
+fn spectrum_in(
+    colour: RGBColor,
+    path: &Path,
+    fig: &Figure,
+    freq_hz: &[f64],
+    values: &[f64],
+    markers: &[Marker],
+    floor: Option<f64>,
+) -> Result<()> {
     let pts = decimate(freq_hz, values, fig.width as usize);
-    render_line(path, fig, &pts, RGBColor(20, 120, 50), markers, floor)
+    render_line(path, fig, &pts, colour, markers, floor)
 }
 
 /// What [`line_chart`] draws.

@@ -3,7 +3,9 @@
 
 use crate::backend::{Draw, FONT, check_size, ensure_font, render};
 use crate::figure::{Figure, PlotError, Result};
-use crate::series::{Series, Style, axis_span, clip_y, decimate, range, rgb, tick};
+use crate::series::{
+    Series, Style, axis_span, clip_y, decimate, point_style, range, rgb, swatch, tick,
+};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -113,22 +115,13 @@ fn panels_chart<DB: DrawingBackend>(
                     }
                     pieces.last().and_then(|p| p.last().copied())
                 }
-                Style::Dots(r) => {
+                Style::Dots(r) | Style::Circles(r) => {
+                    let st = point_style(s.style, c);
                     chart
                         .draw_series(
                             pts.iter()
                                 .filter(|p| visible(p))
-                                .map(|&p| Circle::new(p, r, c.filled())),
-                        )
-                        .map_err(e)?;
-                    pts.iter().rev().find(|p| visible(p)).copied()
-                }
-                Style::Circles(r) => {
-                    chart
-                        .draw_series(
-                            pts.iter()
-                                .filter(|p| visible(p))
-                                .map(|&p| Circle::new(p, r, c.stroke_width(2))),
+                                .map(|&p| Circle::new(p, r, st)),
                         )
                         .map_err(e)?;
                     pts.iter().rev().find(|p| visible(p)).copied()
@@ -150,20 +143,7 @@ fn panels_chart<DB: DrawingBackend>(
         }
         for (j, (label, style, c)) in legend_entries(p).into_iter().enumerate() {
             let y = 30 + 24 * j as i32;
-            match style {
-                Style::Line(w) => legend
-                    .draw(&PathElement::new(
-                        vec![(8, y), (38, y)],
-                        c.stroke_width(w.max(2)),
-                    ))
-                    .map_err(e)?,
-                Style::Dots(r) => legend
-                    .draw(&Circle::new((23, y), r.clamp(2, 6), c.filled()))
-                    .map_err(e)?,
-                Style::Circles(r) => legend
-                    .draw(&Circle::new((23, y), r.clamp(2, 6), c.stroke_width(2)))
-                    .map_err(e)?,
-            }
+            swatch(&legend, style, c, (8, 38), y).map_err(e)?;
             let text = (FONT, 15)
                 .into_font()
                 .color(&BLACK)

@@ -1,6 +1,7 @@
 //! What charts draw and how: [`Series`] and their [`Style`], the [`PALETTE`], and the
 //! point and axis helpers every chart shares (ranges, decimation, clipping, tick labels).
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// How a [`Series`] is drawn.
@@ -210,4 +211,34 @@ pub(crate) fn decimate(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> 
         }
     }
     out
+}
+
+/// How the points of a `Dots` (filled) or `Circles` (open) series in `c` are drawn.
+pub(crate) fn point_style(style: Style, c: RGBColor) -> ShapeStyle {
+    match style {
+        Style::Dots(_) => c.filled(),
+        _ => c.stroke_width(2),
+    }
+}
+
+/// A legend's sample of a series drawn in `style` and `c`: a line from `x0` to `x1` at
+/// `y`, or a point half-way.
+pub(crate) fn swatch<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    style: Style,
+    c: RGBColor,
+    (x0, x1): (i32, i32),
+    y: i32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    match style {
+        Style::Line(w) => area.draw(&PathElement::new(
+            vec![(x0, y), (x1, y)],
+            c.stroke_width(w.max(2)),
+        )),
+        Style::Dots(r) | Style::Circles(r) => area.draw(&Circle::new(
+            ((x0 + x1) / 2, y),
+            r.clamp(2, 6),
+            point_style(style, c),
+        )),
+    }
 }
