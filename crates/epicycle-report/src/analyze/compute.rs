@@ -12,50 +12,7 @@ pub(super) fn analyze_inner(
 ) -> Result<Analysis, StudyError> {
     let fs = positive("fs_hz", sig.fs_hz, "Hz")?;
     let x = &sig.samples;
-    if let Some((lo, hi)) = opts.band_hz {
-        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
-            return Err(StudyError::argument(
-                "band_hz",
-                format!("{lo}:{hi}"),
-                "need 0 <= LO < HI, both finite",
-                "give the band as LO:HI in Hz, e.g. 100:2000",
-            ));
-        }
-        if hi > fs / 2.0 {
-            return Err(StudyError::argument(
-                "band_hz",
-                format!("{lo}:{hi}"),
-                format!(
-                    "the upper edge {hi} Hz is above the Nyquist frequency {} Hz",
-                    fs / 2.0
-                ),
-                format!(
-                    "keep the band below {} Hz (half the sampling rate)",
-                    fs / 2.0
-                ),
-            ));
-        }
-    }
-    if opts.peaks > MAX_PEAKS {
-        return Err(StudyError::argument(
-            "peaks",
-            opts.peaks,
-            format!("at most {MAX_PEAKS} peaks"),
-            "list fewer peaks, e.g. 10",
-        ));
-    }
-    if let Some(k) = &opts.kinematics {
-        positive("rpm", k.rpm, "rpm")?;
-        if let Some(f) = k.supply_hz {
-            positive("supply_hz", f, "Hz")?;
-        }
-        if let Some(t) = k.tolerance_hz {
-            positive("tolerance_hz", t, "Hz")?;
-        }
-    }
-    if opts.kurtogram {
-        cm::check_levels(opts.kurtogram_levels, x.len())?;
-    }
+    check_options(opts, fs, x.len())?;
     let stft_opt = if opts.stft {
         let seg = match opts.segment {
             Some(s) => s,
@@ -114,26 +71,7 @@ pub(super) fn analyze_inner(
         None => None,
         Some(k) => Some(kinematics(k, &sig, &spec)?),
     };
-    let env = if opts.envelope {
-        let s = an::envelope_spectrum(
-            x,
-            fs,
-            &an::EnvelopeOptions {
-                band: opts.band_hz,
-                window: opts.window,
-            },
-        )?;
-        let p = an::find_peaks(
-            &s,
-            &an::PeakOptions {
-                max_peaks: opts.peaks,
-                ..Default::default()
-            },
-        );
-        Some((s, p))
-    } else {
-        None
-    };
+    let env = envelope(x, fs, opts)?;
     let stft = match stft_opt {
         Some(opt) => Some((an::stft::stft(x, fs, &opt)?, opt)),
         None => None,
@@ -181,6 +119,85 @@ pub(super) fn analyze_inner(
     Ok(a)
 }
 
+/// The options' checks that need the sampling rate `fs` [Hz] or the record's length `n`,
+/// before anything is computed: the band, the number of peaks, the kinematics' speed,
+/// supply and tolerance, the kurtogram's levels.
+fn check_options(opts: &AnalyzeOptions, fs: f64, n: usize) -> Result<(), StudyError> {
+    if let Some((lo, hi)) = opts.band_hz {
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+            return Err(StudyError::argument(
+                "band_hz",
+                format!("{lo}:{hi}"),
+                "need 0 <= LO < HI, both finite",
+                "give the band as LO:HI in Hz, e.g. 100:2000",
+            ));
+        }
+        if hi > fs / 2.0 {
+            return Err(StudyError::argument(
+                "band_hz",
+                format!("{lo}:{hi}"),
+                format!(
+                    "the upper edge {hi} Hz is above the Nyquist frequency {} Hz",
+                    fs / 2.0
+                ),
+                format!(
+                    "keep the band below {} Hz (half the sampling rate)",
+                    fs / 2.0
+                ),
+            ));
+        }
+    }
+    if opts.peaks > MAX_PEAKS {
+        return Err(StudyError::argument(
+            "peaks",
+            opts.peaks,
+            format!("at most {MAX_PEAKS} peaks"),
+            "list fewer peaks, e.g. 10",
+        ));
+    }
+    if let Some(k) = &opts.kinematics {
+        positive("rpm", k.rpm, "rpm")?;
+        if let Some(f) = k.supply_hz {
+            positive("supply_hz", f, "Hz")?;
+        }
+        if let Some(t) = k.tolerance_hz {
+            positive("tolerance_hz", t, "Hz")?;
+        }
+    }
+    if opts.kurtogram {
+        cm::check_levels(opts.kurtogram_levels, n)?;
+    }
+    Ok(())
+}
+
+/// The envelope spectrum of `x` at `fs` and its peaks, when `opts` asks for it.
+fn envelope(
+    x: &[f64],
+    fs: f64,
+    opts: &AnalyzeOptions,
+) -> Result<Option<(an::Spectrum, Vec<an::Peak>)>, StudyError> {
+    Ok(if opts.envelope {
+        let s = an::envelope_spectrum(
+            x,
+            fs,
+            &an::EnvelopeOptions {
+                band: opts.band_hz,
+                window: opts.window,
+            },
+        )?;
+        let p = an::find_peaks(
+            &s,
+            &an::PeakOptions {
+                max_peaks: opts.peaks,
+                ..Default::default()
+            },
+        );
+        Some((s, p))
+    } else {
+        None
+    })
+}
+
 /// The kurtogram, TSA and indicators, order analysis and cepstrum of `a.signal`, as
 /// `opts` asks, into `a`.
 pub(super) fn condition_monitoring(
@@ -223,51 +240,11 @@ pub(super) fn condition_monitoring(
         _ => None,
     };
     // the baseline record and its own shaft angle (the indicators only)
-    let indicators = opts.tsa.as_ref().is_some_and(|t| t.indicators);
-    let base = match (&opts.baseline, indicators) {
-        (Some(BaselineSource::File(p)), true) => {
-            return Err(StudyError::argument(
-                "baseline",
-                p.display(),
-                "a baseline file needs the signal read from a file too",
-                "analyse a file (analyze_file), or give the baseline's samples",
-            ));
-        }
-        (Some(BaselineSource::Samples { samples, shaft: bs }), true) => {
-            let bshaft = match (bs, &shaft) {
-                (Some(b), _) => b.clone(),
-                (None, Some(ShaftSpeed::Constant { rpm })) => ShaftSpeed::Constant { rpm: *rpm },
-                (None, _) => {
-                    return Err(StudyError::argument(
-                        "baseline",
-                        format!("{} samples", samples.len()),
-                        "needs its own shaft speed: the signal's tachometer or speed samples do not apply to another record",
-                        "give the baseline's speed or tachometer samples, or a constant speed (rpm)",
-                    ));
-                }
-            };
-            let (ang, _, _) = cm::shaft_angle(&bshaft, samples.len(), fs)?;
-            Some((samples.as_slice(), ang))
-        }
-        _ => None,
-    };
+    let base = baseline(opts, &shaft, fs)?;
     let base = base.as_ref().map(|(x, a)| (*x, a.as_slice()));
     // the angle grid of the TSA and the order analysis, checked before it is allocated
     if let Some((ang, source, _)) = &angle {
-        let option = match source.as_str() {
-            "tacho" => "tacho",
-            "speed" => "speed",
-            _ => "rpm",
-        };
-        let grid = cm::angle_grid(ang, fs, opts.tsa.as_ref(), opts.order, option)?;
-        check_memory(&memory::Request {
-            n: x.len(),
-            inputs: input_samples(opts),
-            opts,
-            zoom_points: a.summary.band_hz.map(|_| a.spectrum.len()),
-            stft: a.stft.as_ref().map(|s| (s.n_frames(), s.n_bins)),
-            grid: Some(grid),
-        })?;
+        check_grid(a, opts, ang, source)?;
     }
     if opts.kurtogram {
         let bearing = opts.bearing.clone().or_else(|| {
@@ -347,6 +324,68 @@ pub(super) fn condition_monitoring(
         a.summary.cepstrum = Some(out);
         a.cm.cepstrum = Some((real, power));
     }
+    Ok(())
+}
+
+/// The baseline record of the indicators and its own shaft angle [rev] (the indicators
+/// only), its shaft speed its own or the signal's constant `shaft` speed.
+fn baseline<'o>(
+    opts: &'o AnalyzeOptions,
+    shaft: &Option<ShaftSpeed>,
+    fs: f64,
+) -> Result<Option<(&'o [f64], Vec<f64>)>, StudyError> {
+    let indicators = opts.tsa.as_ref().is_some_and(|t| t.indicators);
+    Ok(match (&opts.baseline, indicators) {
+        (Some(BaselineSource::File(p)), true) => {
+            return Err(StudyError::argument(
+                "baseline",
+                p.display(),
+                "a baseline file needs the signal read from a file too",
+                "analyse a file (analyze_file), or give the baseline's samples",
+            ));
+        }
+        (Some(BaselineSource::Samples { samples, shaft: bs }), true) => {
+            let bshaft = match (bs, &shaft) {
+                (Some(b), _) => b.clone(),
+                (None, Some(ShaftSpeed::Constant { rpm })) => ShaftSpeed::Constant { rpm: *rpm },
+                (None, _) => {
+                    return Err(StudyError::argument(
+                        "baseline",
+                        format!("{} samples", samples.len()),
+                        "needs its own shaft speed: the signal's tachometer or speed samples do not apply to another record",
+                        "give the baseline's speed or tachometer samples, or a constant speed (rpm)",
+                    ));
+                }
+            };
+            let (ang, _, _) = cm::shaft_angle(&bshaft, samples.len(), fs)?;
+            Some((samples.as_slice(), ang))
+        }
+        _ => None,
+    })
+}
+
+/// The angle grid of the TSA and the order analysis of `a` on the shaft angle `ang` from
+/// `source`, checked (with the memory estimate) before it is allocated.
+fn check_grid(
+    a: &Analysis,
+    opts: &AnalyzeOptions,
+    ang: &[f64],
+    source: &str,
+) -> Result<(), StudyError> {
+    let option = match source {
+        "tacho" => "tacho",
+        "speed" => "speed",
+        _ => "rpm",
+    };
+    let grid = cm::angle_grid(ang, a.signal.fs_hz, opts.tsa.as_ref(), opts.order, option)?;
+    check_memory(&memory::Request {
+        n: a.signal.samples.len(),
+        inputs: input_samples(opts),
+        opts,
+        zoom_points: a.summary.band_hz.map(|_| a.spectrum.len()),
+        stft: a.stft.as_ref().map(|s| (s.n_frames(), s.n_bins)),
+        grid: Some(grid),
+    })?;
     Ok(())
 }
 

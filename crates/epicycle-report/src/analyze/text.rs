@@ -64,79 +64,7 @@ impl AnalyzeReport {
         };
         write_peaks(&mut o, &r.peaks);
         if let Some(k) = &r.kinematics {
-            let t = &k.table;
-            let _ = writeln!(
-                o,
-                "kinematics at {} rpm (Zs {}, Zp {}, Zr {}, N {}):",
-                k.rpm, t.teeth.sun, t.teeth.planet, t.teeth.ring, t.teeth.planets
-            );
-            let _ = writeln!(
-                o,
-                "  f_sun {:.4} Hz  f_carrier {:.4} Hz  f_planet rel {:.4} / abs {:.4} Hz  fm {:.4} Hz  planet pass {:.4} Hz",
-                t.sun_hz,
-                t.carrier_hz,
-                t.planet_relative_hz,
-                t.planet_absolute_hz,
-                t.mesh_hz,
-                t.planet_pass_hz
-            );
-            let _ = writeln!(
-                o,
-                "  faults: sun {:.4} Hz  planet {:.4} Hz (both flanks {:.4})  ring {:.4} Hz{}",
-                t.sun_fault_hz,
-                t.planet_fault_hz,
-                t.planet_fault_both_hz,
-                t.ring_fault_hz,
-                t.supply_hz
-                    .map(|f| format!("  supply {f:.4} Hz"))
-                    .unwrap_or_default()
-            );
-            if let Some(b) = &k.bearing {
-                let _ = writeln!(
-                    o,
-                    "  sun bearing: cage {:.4} Hz  outer race {:.4} Hz  inner race {:.4} Hz",
-                    b.cage_hz, b.outer_race_hz, b.inner_race_hz
-                );
-            }
-            let kind = match k.signal_kind {
-                SignalKind::Current => "current",
-                SignalKind::Vibration => "vibration",
-            };
-            let _ = writeln!(
-                o,
-                "  {kind} lines: {} of {} expected found within ±{:.4} Hz:",
-                k.found, k.expected, k.tolerance_hz
-            );
-            if !k.note.is_empty() {
-                let _ = writeln!(o, "  ({})", k.note);
-            }
-            let w = k
-                .matches
-                .iter()
-                .map(|m| m.name.chars().count())
-                .max()
-                .unwrap_or(4)
-                .max(22);
-            let _ = writeln!(
-                o,
-                "  {:<w$} {:>12} {:>12} {:>9}  found",
-                "line", "expected Hz", "found Hz", "dB"
-            );
-            for m in &k.matches {
-                let _ = writeln!(
-                    o,
-                    "  {:<w$} {:>12.4} {:>12} {:>9}  {}",
-                    m.name,
-                    m.expected_hz,
-                    m.found_hz
-                        .map(|f| format!("{f:.4}"))
-                        .unwrap_or_else(|| "-".into()),
-                    m.amplitude_db
-                        .map(|d| format!("{d:.2}"))
-                        .unwrap_or_else(|| "-".into()),
-                    if m.found { "yes" } else { "no" }
-                );
-            }
+            kinematics_text(k, &mut o);
         }
         if let Some(e) = &r.envelope_peaks {
             let _ = writeln!(o, "envelope spectrum peaks:");
@@ -162,43 +90,7 @@ impl AnalyzeReport {
     fn cm_text(&self, o: &mut String) {
         use std::fmt::Write as _;
         if let Some(k) = &self.kurtogram {
-            let b = &k.best;
-            let _ = writeln!(
-                o,
-                "kurtogram ({} levels): best band {:.2}..{:.2} Hz (centre {:.2} Hz, width {:.2} Hz, level {:.1}), kurtosis {:.4}",
-                k.levels, b.lo_hz, b.hi_hz, b.centre_hz, b.bandwidth_hz, b.level, b.kurtosis
-            );
-            let _ = writeln!(o, "  envelope spectrum peaks in that band:");
-            write_peaks(o, &k.envelope_peaks);
-            if let Some(br) = &k.bearing {
-                let _ = writeln!(
-                    o,
-                    "  {} bearing lines at {:.2} rpm ({}), within ±{:.0} %:",
-                    br.name,
-                    br.rpm,
-                    br.rpm_source,
-                    100.0 * br.tolerance
-                );
-                for l in &br.lines {
-                    let _ = writeln!(
-                        o,
-                        "    {:<6} expected {:>10.4} Hz  found {:>10}  amplitude {}",
-                        l.name,
-                        l.expected_hz,
-                        l.found_hz
-                            .map(|f| format!("{f:.4} Hz"))
-                            .unwrap_or_else(|| "-".into()),
-                        l.amplitude
-                            .map(|a| format!("{a:.5e}"))
-                            .unwrap_or_else(|| "-".into())
-                    );
-                }
-                let _ = writeln!(
-                    o,
-                    "  strongest bearing line: {}",
-                    br.strongest.as_deref().unwrap_or("none found")
-                );
-            }
+            kurtogram_text(k, o);
         }
         if let Some(t) = &self.tsa {
             let _ = writeln!(
@@ -289,4 +181,121 @@ impl AnalyzeReport {
             }
         }
     }
+}
+
+/// The kinematics section: the gear set's frequencies and the expected lines matched.
+fn kinematics_text(k: &Kinematics, o: &mut String) {
+    use std::fmt::Write as _;
+    let t = &k.table;
+    let _ = writeln!(
+        o,
+        "kinematics at {} rpm (Zs {}, Zp {}, Zr {}, N {}):",
+        k.rpm, t.teeth.sun, t.teeth.planet, t.teeth.ring, t.teeth.planets
+    );
+    let _ = writeln!(
+        o,
+        "  f_sun {:.4} Hz  f_carrier {:.4} Hz  f_planet rel {:.4} / abs {:.4} Hz  fm {:.4} Hz  planet pass {:.4} Hz",
+        t.sun_hz,
+        t.carrier_hz,
+        t.planet_relative_hz,
+        t.planet_absolute_hz,
+        t.mesh_hz,
+        t.planet_pass_hz
+    );
+    let _ = writeln!(
+        o,
+        "  faults: sun {:.4} Hz  planet {:.4} Hz (both flanks {:.4})  ring {:.4} Hz{}",
+        t.sun_fault_hz,
+        t.planet_fault_hz,
+        t.planet_fault_both_hz,
+        t.ring_fault_hz,
+        t.supply_hz
+            .map(|f| format!("  supply {f:.4} Hz"))
+            .unwrap_or_default()
+    );
+    if let Some(b) = &k.bearing {
+        let _ = writeln!(
+            o,
+            "  sun bearing: cage {:.4} Hz  outer race {:.4} Hz  inner race {:.4} Hz",
+            b.cage_hz, b.outer_race_hz, b.inner_race_hz
+        );
+    }
+    let kind = match k.signal_kind {
+        SignalKind::Current => "current",
+        SignalKind::Vibration => "vibration",
+    };
+    let _ = writeln!(
+        o,
+        "  {kind} lines: {} of {} expected found within ±{:.4} Hz:",
+        k.found, k.expected, k.tolerance_hz
+    );
+    if !k.note.is_empty() {
+        let _ = writeln!(o, "  ({})", k.note);
+    }
+    let w = k
+        .matches
+        .iter()
+        .map(|m| m.name.chars().count())
+        .max()
+        .unwrap_or(4)
+        .max(22);
+    let _ = writeln!(
+        o,
+        "  {:<w$} {:>12} {:>12} {:>9}  found",
+        "line", "expected Hz", "found Hz", "dB"
+    );
+    for m in &k.matches {
+        let _ = writeln!(
+            o,
+            "  {:<w$} {:>12.4} {:>12} {:>9}  {}",
+            m.name,
+            m.expected_hz,
+            dash(m.found_hz.map(|f| format!("{f:.4}"))),
+            dash(m.amplitude_db.map(|d| format!("{d:.2}"))),
+            if m.found { "yes" } else { "no" }
+        );
+    }
+}
+
+/// The kurtogram section: its best band, the envelope peaks there and the bearing lines.
+fn kurtogram_text(k: &KurtogramOut, o: &mut String) {
+    use std::fmt::Write as _;
+    let b = &k.best;
+    let _ = writeln!(
+        o,
+        "kurtogram ({} levels): best band {:.2}..{:.2} Hz (centre {:.2} Hz, width {:.2} Hz, level {:.1}), kurtosis {:.4}",
+        k.levels, b.lo_hz, b.hi_hz, b.centre_hz, b.bandwidth_hz, b.level, b.kurtosis
+    );
+    let _ = writeln!(o, "  envelope spectrum peaks in that band:");
+    write_peaks(o, &k.envelope_peaks);
+    if let Some(br) = &k.bearing {
+        let _ = writeln!(
+            o,
+            "  {} bearing lines at {:.2} rpm ({}), within ±{:.0} %:",
+            br.name,
+            br.rpm,
+            br.rpm_source,
+            100.0 * br.tolerance
+        );
+        for l in &br.lines {
+            let _ = writeln!(
+                o,
+                "    {:<6} expected {:>10.4} Hz  found {:>10}  amplitude {}",
+                l.name,
+                l.expected_hz,
+                dash(l.found_hz.map(|f| format!("{f:.4} Hz"))),
+                dash(l.amplitude.map(|a| format!("{a:.5e}")))
+            );
+        }
+        let _ = writeln!(
+            o,
+            "  strongest bearing line: {}",
+            br.strongest.as_deref().unwrap_or("none found")
+        );
+    }
+}
+
+/// `v` as written, or `-` when absent.
+fn dash(v: Option<String>) -> String {
+    v.unwrap_or_else(|| "-".into())
 }
