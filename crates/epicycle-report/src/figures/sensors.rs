@@ -332,7 +332,6 @@ fn sensor_panel<'a>(
 /// The rows of an accelerometer: its spectrum with the mesh, heard and fault lines, the
 /// zooms around f_m and 2 f_m, one carrier revolution of its waveform and, with faults,
 /// its envelope spectrum.
-#[allow(clippy::too_many_arguments)]
 fn accelerometer_rows<'a>(
     rows: &mut Vec<Vec<Chart<'a>>>,
     files: &RunFiles,
@@ -342,90 +341,12 @@ fn accelerometer_rows<'a>(
     spectrum: &'a Option<Db>,
     envelope: &'a Option<(Db, f64, String)>,
 ) {
-    let (fm, fc, _) = files.lines;
-    let mesh_ok = fm.is_finite() && fm > 0.0;
+    let (_, fc, _) = files.lines;
     let carrier_ok = fc.is_finite() && fc > 0.0;
     let unit = trace.channel.unit;
     let y_label = format!("acceleration [{unit}]");
     match spectrum {
-        Some(d) => {
-            let fmax = acc_fmax(files, trace.fs);
-            // The mesh harmonics (a fixed sensor need not hear them: absent
-            // ones are said), the heard line nearest each, the fault lines.
-            let mut lines: Vec<(String, f64)> = Vec::new();
-            let mut heard: Vec<(String, f64)> = Vec::new();
-            if mesh_ok {
-                for m in 1..=3 {
-                    lines.push((times_label(m, "f_m"), f64::from(m) * fm));
-                    if carrier_ok {
-                        heard.extend(heard_lines(
-                            fm,
-                            fc,
-                            files.planets,
-                            m,
-                            0.5 * files.planets as f64,
-                        ));
-                    }
-                }
-            }
-            lines.extend(files.fault_lines.iter().cloned());
-            let hf: Vec<f64> = heard.iter().map(|h| h.1).collect();
-            let lf: Vec<f64> = lines.iter().map(|h| h.1).collect();
-            let (mut m, absent) = marks(d, &lines, &hf, 0.6, true);
-            m.extend(marks(d, &heard, &lf, 0.6, false).0);
-            let mut top = spectrum_chart(d, unit, fmax, m);
-            top.title = format!("{}: spectrum, 0 to 3.6 f_m", trace.title());
-            top.notes.push(MEDIAN_NOTE.into());
-            top.notes.push(format!(
-                            "marks: mesh harmonics{}, the multiple of N f_c nearest each where found (N = {} planets: the lines a fixed sensor hears)",
-                            if files.fault_lines.is_empty() {
-                                ""
-                            } else {
-                                ", fault lines"
-                            },
-                            files.planets,
-                        ));
-            if !absent.is_empty() {
-                top.notes.push(format!(
-                    "dashed, hollow: expected, absent: {}",
-                    absent.join(", ")
-                ));
-            }
-            let mut zooms = Vec::new();
-            if mesh_ok && carrier_ok {
-                for h in [1, 2] {
-                    let centre = f64::from(h) * fm;
-                    let (lo, hi) = (centre - 6.5 * fc, centre + 6.5 * fc);
-                    if hi > d.freqs[d.freqs.len() - 1] {
-                        continue;
-                    }
-                    top.spans.push(Span {
-                        from: lo,
-                        to: hi,
-                        label: String::new(),
-                    });
-                    let own = vec![(times_label(h, "f_m"), centre)];
-                    let heard = heard_lines(fm, fc, files.planets, h, 6.5);
-                    let hf: Vec<f64> = heard.iter().map(|l| l.1).collect();
-                    let (mut m, _) = marks(d, &heard, &[centre], 0.3 * fc, false);
-                    m.extend(marks(d, &own, &hf, 0.3 * fc, true).0);
-                    zooms.push(zoom_chart(
-                        d,
-                        unit,
-                        (lo, hi),
-                        format!(
-                            "zoom around {}: multiples of N f_c found",
-                            times_label(h, "f_m")
-                        ),
-                        m,
-                    ));
-                }
-            }
-            rows.push(vec![top]);
-            if !zooms.is_empty() {
-                rows.push(zooms);
-            }
-        }
+        Some(d) => accelerometer_spectrum_rows(rows, files, trace, d),
         None => rows.push(vec![no_spectrum_chart(t, x, trace.title(), &y_label)]),
     }
     // One carrier revolution of the waveform (the planets pass the sensor N
@@ -476,6 +397,97 @@ fn accelerometer_rows<'a>(
     rows.push(row);
 }
 
+/// The rows of an accelerometer's spectrum `d`: the spectrum to 3.6 f_m with the mesh
+/// harmonics, the heard lines nearest each and the fault lines; below it the zooms around
+/// f_m and 2 f_m with the multiples of N f_c found.
+fn accelerometer_spectrum_rows<'a>(
+    rows: &mut Vec<Vec<Chart<'a>>>,
+    files: &RunFiles,
+    trace: &SensorTrace,
+    d: &'a Db,
+) {
+    let (fm, fc, _) = files.lines;
+    let mesh_ok = fm.is_finite() && fm > 0.0;
+    let carrier_ok = fc.is_finite() && fc > 0.0;
+    let unit = trace.channel.unit;
+    let fmax = acc_fmax(files, trace.fs);
+    // The mesh harmonics (a fixed sensor need not hear them: absent
+    // ones are said), the heard line nearest each, the fault lines.
+    let mut lines: Vec<(String, f64)> = Vec::new();
+    let mut heard: Vec<(String, f64)> = Vec::new();
+    if mesh_ok {
+        for m in 1..=3 {
+            lines.push((times_label(m, "f_m"), f64::from(m) * fm));
+            if carrier_ok {
+                heard.extend(heard_lines(
+                    fm,
+                    fc,
+                    files.planets,
+                    m,
+                    0.5 * files.planets as f64,
+                ));
+            }
+        }
+    }
+    lines.extend(files.fault_lines.iter().cloned());
+    let hf: Vec<f64> = heard.iter().map(|h| h.1).collect();
+    let lf: Vec<f64> = lines.iter().map(|h| h.1).collect();
+    let (mut m, absent) = marks(d, &lines, &hf, 0.6, true);
+    m.extend(marks(d, &heard, &lf, 0.6, false).0);
+    let mut top = spectrum_chart(d, unit, fmax, m);
+    top.title = format!("{}: spectrum, 0 to 3.6 f_m", trace.title());
+    top.notes.push(MEDIAN_NOTE.into());
+    top.notes.push(format!(
+                    "marks: mesh harmonics{}, the multiple of N f_c nearest each where found (N = {} planets: the lines a fixed sensor hears)",
+                    if files.fault_lines.is_empty() {
+                        ""
+                    } else {
+                        ", fault lines"
+                    },
+                    files.planets,
+                ));
+    if !absent.is_empty() {
+        top.notes.push(format!(
+            "dashed, hollow: expected, absent: {}",
+            absent.join(", ")
+        ));
+    }
+    let mut zooms = Vec::new();
+    if mesh_ok && carrier_ok {
+        for h in [1, 2] {
+            let centre = f64::from(h) * fm;
+            let (lo, hi) = (centre - 6.5 * fc, centre + 6.5 * fc);
+            if hi > d.freqs[d.freqs.len() - 1] {
+                continue;
+            }
+            top.spans.push(Span {
+                from: lo,
+                to: hi,
+                label: String::new(),
+            });
+            let own = vec![(times_label(h, "f_m"), centre)];
+            let heard = heard_lines(fm, fc, files.planets, h, 6.5);
+            let hf: Vec<f64> = heard.iter().map(|l| l.1).collect();
+            let (mut m, _) = marks(d, &heard, &[centre], 0.3 * fc, false);
+            m.extend(marks(d, &own, &hf, 0.3 * fc, true).0);
+            zooms.push(zoom_chart(
+                d,
+                unit,
+                (lo, hi),
+                format!(
+                    "zoom around {}: multiples of N f_c found",
+                    times_label(h, "f_m")
+                ),
+                m,
+            ));
+        }
+    }
+    rows.push(vec![top]);
+    if !zooms.is_empty() {
+        rows.push(zooms);
+    }
+}
+
 /// The row of an encoder: the IAS less its mean over a few fault periods (or one carrier
 /// revolution), beside its spectrum with the shaft, mesh and fault lines.
 fn encoder_row<'a>(
@@ -513,7 +525,7 @@ fn encoder_row<'a>(
             &sm[..],
             format!("moving mean over 1/f_m = {} ms", sig(w * 1e3, 3)),
         ),
-        None => (&dev[..], "the readings".to_string()),
+        None => (dev, "the readings".to_string()),
     };
     let mut c = Chart::new(
         "time [s]",
