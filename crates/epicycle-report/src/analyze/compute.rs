@@ -327,13 +327,16 @@ pub(super) fn condition_monitoring(
     Ok(())
 }
 
+/// A baseline record and its shaft angle [rev].
+type Baseline<'o> = (&'o [f64], Vec<f64>);
+
 /// The baseline record of the indicators and its own shaft angle [rev] (the indicators
 /// only), its shaft speed its own or the signal's constant `shaft` speed.
 fn baseline<'o>(
     opts: &'o AnalyzeOptions,
     shaft: &Option<ShaftSpeed>,
     fs: f64,
-) -> Result<Option<(&'o [f64], Vec<f64>)>, StudyError> {
+) -> Result<Option<Baseline<'o>>, StudyError> {
     let indicators = opts.tsa.as_ref().is_some_and(|t| t.indicators);
     Ok(match (&opts.baseline, indicators) {
         (Some(BaselineSource::File(p)), true) => {

@@ -7,7 +7,7 @@ use crate::figures::{self, db_label};
 use crate::study::StudyError;
 use epicycle_analysis as an;
 use epicycle_plot as plot;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The label of a dB axis: re 1 of the signal's unit, or saying the unit is unknown.
 fn db_axis(unit: &str) -> String {
@@ -18,9 +18,25 @@ fn db_axis(unit: &str) -> String {
     }
 }
 
-/// A figure that could not be drawn at `p`.
-fn out(p: &PathBuf, e: plot::PlotError) -> StudyError {
-    StudyError::output(p, e)
+/// Where the figures go: the folder, the format's extension, and the files written.
+pub(super) struct Figures<'a> {
+    dir: &'a Path,
+    ext: &'a str,
+    written: &'a mut Vec<String>,
+}
+
+impl Figures<'_> {
+    /// Draw the figure `stem` with `draw` (given its path) and record its file.
+    fn put<T>(
+        &mut self,
+        stem: &str,
+        draw: impl FnOnce(&Path) -> Result<T, plot::PlotError>,
+    ) -> Result<(), StudyError> {
+        let p = self.dir.join(format!("{stem}.{}", self.ext));
+        draw(&p).map_err(|e| StudyError::output(&p, e))?;
+        self.written.push(p.display().to_string());
+        Ok(())
+    }
 }
 
 impl Analysis {
@@ -40,63 +56,51 @@ impl Analysis {
         ext: &str,
         figures: &mut Vec<String>,
     ) -> Result<(), StudyError> {
-        let mut push = |p: PathBuf| figures.push(p.display().to_string());
-        self.draw_waveform(dir, ext, &mut push)?;
-        self.draw_spectrum(dir, ext, &mut push)?;
-        self.draw_envelope(dir, ext, &mut push)?;
-        self.draw_spectrogram(dir, ext, &mut push)?;
-        self.draw_cm(dir, ext, &mut push)
+        let mut figs = Figures {
+            dir,
+            ext,
+            written: figures,
+        };
+        self.draw_waveform(&mut figs)?;
+        self.draw_spectrum(&mut figs)?;
+        self.draw_envelope(&mut figs)?;
+        self.draw_spectrogram(&mut figs)?;
+        self.draw_cm(&mut figs)
     }
 
     /// The figures of the condition-monitoring results: kurtogram map and its band's
     /// envelope spectrum (bearing lines marked), TSA with residual and difference, order
     /// spectrum and order map, cepstrum.
-    fn draw_cm(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
-        self.draw_kurtogram(dir, ext, push)?;
-        self.draw_tsa(dir, ext, push)?;
-        self.draw_planetary_tsa(dir, ext, push)?;
-        self.draw_order(dir, ext, push)?;
-        self.draw_cepstrum(dir, ext, push)
+    fn draw_cm(&self, figs: &mut Figures) -> Result<(), StudyError> {
+        self.draw_kurtogram(figs)?;
+        self.draw_tsa(figs)?;
+        self.draw_planetary_tsa(figs)?;
+        self.draw_order(figs)?;
+        self.draw_cepstrum(figs)
     }
 
     /// The waveform of the signal.
-    fn draw_waveform(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
+    fn draw_waveform(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let name = &sig.name;
         let unit = self.unit_suffix();
-        let p = dir.join(format!("waveform.{ext}"));
-        plot::waveform(
-            &p,
-            &plot::Figure::new(
-                format!("Waveform: {name}"),
-                "time [s]",
-                format!("{name}{unit}"),
-            ),
-            sig.fs_hz,
-            &sig.samples,
-        )
-        .map_err(|e| out(&p, e))?;
-        push(p);
+        figs.put("waveform", |p| {
+            plot::waveform(
+                p,
+                &plot::Figure::new(
+                    format!("Waveform: {name}"),
+                    "time [s]",
+                    format!("{name}{unit}"),
+                ),
+                sig.fs_hz,
+                &sig.samples,
+            )
+        })?;
         Ok(())
     }
 
     /// The spectrum in dB, the expected lines of the signal's kind marked.
-    fn draw_spectrum(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
+    fn draw_spectrum(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let spec = &self.spectrum;
         let kin = self.summary.kinematics.as_ref();
@@ -145,31 +149,24 @@ impl Analysis {
             ),
             None => format!("Spectrum: {name} ({} window)", spec.window.name()),
         };
-        let p = dir.join(format!("spectrum.{ext}"));
-        plot::spectrum(
-            &p,
-            &plot::Figure::new(title, "frequency [Hz]", db_axis(&sig.unit)),
-            &freqs,
-            &db,
-            &markers,
-            Some(top - 120.0),
-        )
-        .map_err(|e| out(&p, e))?;
-        push(p);
+        figs.put("spectrum", |p| {
+            plot::spectrum(
+                p,
+                &plot::Figure::new(title, "frequency [Hz]", db_axis(&sig.unit)),
+                &freqs,
+                &db,
+                &markers,
+                Some(top - 120.0),
+            )
+        })?;
         Ok(())
     }
 
     /// The envelope spectrum (when computed), the fault and bearing lines marked.
-    fn draw_envelope(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
+    fn draw_envelope(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let kin = self.summary.kinematics.as_ref();
         let name = &sig.name;
-        let unit = self.unit_suffix();
         if let Some(e) = &self.envelope {
             let mut env_markers: Vec<(String, f64)> = Vec::new();
             if let Some(k) = kin {
@@ -202,67 +199,75 @@ impl Analysis {
                 .unwrap_or(500.0)
                 .max(50.0)
                 .min(sig.fs_hz / 2.0);
-            let n = e.index_of(fmax).unwrap_or(e.len().saturating_sub(1)) + 1;
-            let n = n.min(e.len());
-            let freqs: Vec<f64> = (0..n).map(|k| e.freq_hz(k)).collect();
             let env_markers: Vec<plot::Marker> = env_markers
                 .into_iter()
                 .filter(|m| m.1 > 0.0 && m.1 <= fmax)
                 .map(|(label, x)| plot::Marker { x, label })
                 .collect();
-            let p = dir.join(format!("envelope.{ext}"));
-            plot::envelope_spectrum(
-                &p,
-                &plot::Figure::new(
-                    format!("Envelope spectrum: {name}"),
-                    "frequency [Hz]",
-                    format!("envelope amplitude{unit}"),
-                ),
-                &freqs,
-                &e.amplitude[..n],
+            self.envelope_figure(
+                figs,
+                "envelope",
+                format!("Envelope spectrum: {name}"),
+                e,
+                fmax,
                 &env_markers,
-                None,
-            )
-            .map_err(|e| out(&p, e))?;
-            push(p);
+            )?;
         }
         Ok(())
     }
 
-    /// The spectrogram (when the STFT was computed).
-    fn draw_spectrogram(
+    /// The envelope spectrum `env` up to `fmax` [Hz] as the figure `stem`, titled `title`,
+    /// with its `markers`.
+    fn envelope_figure(
         &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
+        figs: &mut Figures,
+        stem: &str,
+        title: String,
+        env: &an::Spectrum,
+        fmax: f64,
+        markers: &[plot::Marker],
     ) -> Result<(), StudyError> {
+        let unit = self.unit_suffix();
+        let n = (env.index_of(fmax).unwrap_or(env.len().saturating_sub(1)) + 1).min(env.len());
+        let freqs: Vec<f64> = (0..n).map(|k| env.freq_hz(k)).collect();
+        figs.put(stem, |p| {
+            plot::envelope_spectrum(
+                p,
+                &plot::Figure::new(title, "frequency [Hz]", format!("envelope amplitude{unit}")),
+                &freqs,
+                &env.amplitude[..n],
+                markers,
+                None,
+            )
+        })
+    }
+
+    /// The spectrogram (when the STFT was computed).
+    fn draw_spectrogram(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let name = &sig.name;
         if let Some(s) = &self.stft {
-            let p = dir.join(format!("spectrogram.{ext}"));
-            figures::spectrogram(
-                &p,
-                &plot::Figure::new(format!("Spectrogram: {name}"), "time [s]", "frequency [Hz]"),
-                s,
-                &sig.unit,
-                None,
-            )
-            .map_err(|e| out(&p, e))?;
-            push(p);
+            figs.put("spectrogram", |p| {
+                figures::spectrogram(
+                    p,
+                    &plot::Figure::new(
+                        format!("Spectrogram: {name}"),
+                        "time [s]",
+                        "frequency [Hz]",
+                    ),
+                    s,
+                    &sig.unit,
+                    None,
+                )
+            })?;
         }
         Ok(())
     }
 
     /// The kurtogram map and the envelope spectrum of its best band, the bearing lines marked.
-    fn draw_kurtogram(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
+    fn draw_kurtogram(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let name = &sig.name;
-        let unit = self.unit_suffix();
         if let (Some(k), Some(env), Some(ko)) = (
             &self.cm.kurtogram,
             &self.cm.kurtogram_envelope,
@@ -290,10 +295,10 @@ impl Analysis {
                 range_db: (vmax - vmin).max(1e-9),
             };
             let b = &ko.best;
-            let p = dir.join(format!("kurtogram.{ext}"));
+            figs.put("kurtogram", |p| {
             let levels: Vec<String> = m.rows.iter().map(|l| format!("{l:.1}")).collect();
             plot::spectrogram(
-                &p,
+                p,
                 &plot::Figure::new(
                     format!(
                         "Fast kurtogram: {name}; best band {:.0} Hz wide at {:.0} Hz (level {:.1}), kurtosis {:.2}",
@@ -305,8 +310,7 @@ impl Analysis {
                 &h,
                 "kurtosis of the complex envelope [-]",
             )
-            .map_err(|e| out(&p, e))?;
-            push(p);
+            })?;
 
             let fmax = ko
                 .bearing
@@ -314,8 +318,6 @@ impl Analysis {
                 .map(|br| 3.3 * br.frequencies.bpfi_hz.max(2.0 * br.frequencies.bsf_hz))
                 .unwrap_or(500.0)
                 .min(sig.fs_hz / 2.0);
-            let n = (env.index_of(fmax).unwrap_or(env.len().saturating_sub(1)) + 1).min(env.len());
-            let freqs: Vec<f64> = (0..n).map(|k| env.freq_hz(k)).collect();
             let markers: Vec<plot::Marker> = ko
                 .bearing
                 .iter()
@@ -333,40 +335,28 @@ impl Analysis {
                 })
                 .filter(|m| m.x <= fmax)
                 .collect();
-            let p = dir.join(format!("kurtogram_envelope.{ext}"));
-            plot::envelope_spectrum(
-                &p,
-                &plot::Figure::new(
-                    format!(
-                        "Envelope spectrum of {name} in {:.0}..{:.0} Hz (kurtogram band){}",
-                        b.lo_hz,
-                        b.hi_hz,
-                        ko.bearing
-                            .as_ref()
-                            .map(|br| format!(", {} lines at {:.0} rpm", br.name, br.rpm))
-                            .unwrap_or_default()
-                    ),
-                    "frequency [Hz]",
-                    format!("envelope amplitude{unit}"),
+            self.envelope_figure(
+                figs,
+                "kurtogram_envelope",
+                format!(
+                    "Envelope spectrum of {name} in {:.0}..{:.0} Hz (kurtogram band){}",
+                    b.lo_hz,
+                    b.hi_hz,
+                    ko.bearing
+                        .as_ref()
+                        .map(|br| format!(", {} lines at {:.0} rpm", br.name, br.rpm))
+                        .unwrap_or_default()
                 ),
-                &freqs,
-                &env.amplitude[..n],
+                env,
+                fmax,
                 &markers,
-                None,
-            )
-            .map_err(|e| out(&p, e))?;
-            push(p);
+            )?;
         }
         Ok(())
     }
 
     /// The time-synchronous average with its residual and difference.
-    fn draw_tsa(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
+    fn draw_tsa(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let name = &sig.name;
         let unit = self.unit_suffix();
@@ -389,9 +379,9 @@ impl Analysis {
                 }
             }
             let yl = format!("{name}{unit}");
-            let p = dir.join(format!("tsa.{ext}"));
+            figs.put("tsa", |p| {
             plot::panels(
-                &p,
+                p,
                 &plot::Figure {
                     height: 900,
                     ..plot::Figure::new(
@@ -421,19 +411,13 @@ impl Analysis {
                     ),
                 ],
             )
-            .map_err(|e| out(&p, e))?;
-            push(p);
+            })?;
         }
         Ok(())
     }
 
     /// The windowed averages of the sun and each planet, one chart per gear.
-    fn draw_planetary_tsa(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
+    fn draw_planetary_tsa(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let name = &sig.name;
         let unit = self.unit_suffix();
@@ -467,9 +451,9 @@ impl Analysis {
                     }]
                 })
                 .collect();
-            let p = dir.join(format!("planetary_tsa.{ext}"));
+            figs.put("planetary_tsa", |p| {
             plot::chart_grid(
-                &p,
+                p,
                 &plot::Figure {
                     height: 260 * rows.len() as u32 + 120,
                     ..plot::Figure::new(
@@ -483,19 +467,13 @@ impl Analysis {
                 },
                 &rows,
             )
-            .map_err(|e| out(&p, e))?;
-            push(p);
+            })?;
         }
         Ok(())
     }
 
     /// The order spectrum and the order map.
-    fn draw_order(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
+    fn draw_order(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let name = &sig.name;
         if let (Some(o), Some(map), Some(oo)) =
@@ -516,24 +494,23 @@ impl Analysis {
                 .copied()
                 .filter(|v| v.is_finite())
                 .fold(f64::NEG_INFINITY, f64::max);
-            let p = dir.join(format!("order.{ext}"));
-            plot::spectrum(
-                &p,
-                &plot::Figure::new(
-                    format!(
-                        "Order spectrum: {name} ({} revolutions, {} samples per revolution)",
-                        o.revolutions, o.samples_per_rev
+            figs.put("order", |p| {
+                plot::spectrum(
+                    p,
+                    &plot::Figure::new(
+                        format!(
+                            "Order spectrum: {name} ({} revolutions, {} samples per revolution)",
+                            o.revolutions, o.samples_per_rev
+                        ),
+                        "order [cycles per revolution]",
+                        db_axis(&sig.unit),
                     ),
-                    "order [cycles per revolution]",
-                    db_axis(&sig.unit),
-                ),
-                &orders,
-                &db,
-                &[],
-                Some(top - 120.0),
-            )
-            .map_err(|e| out(&p, e))?;
-            push(p);
+                    &orders,
+                    &db,
+                    &[],
+                    Some(top - 120.0),
+                )
+            })?;
             let grid = order_map_grid(map);
             // across: the frames' speeds when they rise (a run-up), else the frame number
             let rising = grid.rows.windows(2).all(|w| w[1] > w[0]) && grid.rows.len() > 1;
@@ -551,40 +528,34 @@ impl Analysis {
                 max_freq_hz: Some(omax),
                 range_db: 80.0,
             };
-            let p = dir.join(format!("order_map.{ext}"));
-            plot::spectrogram(
-                &p,
-                &plot::Figure::new(
-                    format!(
-                        "Order map: {name} ({} frames of {} revolutions)",
-                        oo.map_frames, oo.map_revs_per_frame
-                    ),
-                    if rising {
-                        "shaft speed [rpm]".to_string()
-                    } else {
+            figs.put("order_map", |p| {
+                plot::spectrogram(
+                    p,
+                    &plot::Figure::new(
                         format!(
-                            "frame (steady speed, mean {:.1} rpm)",
-                            grid.rows.iter().sum::<f64>() / grid.rows.len().max(1) as f64
-                        )
-                    },
-                    "order [cycles per revolution]",
-                ),
-                &h,
-                &db_axis(&sig.unit),
-            )
-            .map_err(|e| out(&p, e))?;
-            push(p);
+                            "Order map: {name} ({} frames of {} revolutions)",
+                            oo.map_frames, oo.map_revs_per_frame
+                        ),
+                        if rising {
+                            "shaft speed [rpm]".to_string()
+                        } else {
+                            format!(
+                                "frame (steady speed, mean {:.1} rpm)",
+                                grid.rows.iter().sum::<f64>() / grid.rows.len().max(1) as f64
+                            )
+                        },
+                        "order [cycles per revolution]",
+                    ),
+                    &h,
+                    &db_axis(&sig.unit),
+                )
+            })?;
         }
         Ok(())
     }
 
     /// The real cepstrum, its strongest rahmonics marked.
-    fn draw_cepstrum(
-        &self,
-        dir: &Path,
-        ext: &str,
-        push: &mut dyn FnMut(PathBuf),
-    ) -> Result<(), StudyError> {
+    fn draw_cepstrum(&self, figs: &mut Figures) -> Result<(), StudyError> {
         let sig = &self.signal;
         let name = &sig.name;
         if let (Some((real, _)), Some(co)) = (&self.cm.cepstrum, &self.summary.cepstrum) {
@@ -601,21 +572,20 @@ impl Analysis {
                         label: format!("{:.4} s ({:.2} Hz)", p.quefrency_s, p.frequency_hz),
                     })
                     .collect();
-                let p = dir.join(format!("cepstrum.{ext}"));
-                plot::spectrum(
-                    &p,
-                    &plot::Figure::new(
-                        format!("Real cepstrum: {name}"),
-                        "quefrency [s]",
-                        "real cepstrum [-]",
-                    ),
-                    &q,
-                    &real.values[lo..hi],
-                    &markers,
-                    None,
-                )
-                .map_err(|e| out(&p, e))?;
-                push(p);
+                figs.put("cepstrum", |p| {
+                    plot::spectrum(
+                        p,
+                        &plot::Figure::new(
+                            format!("Real cepstrum: {name}"),
+                            "quefrency [s]",
+                            "real cepstrum [-]",
+                        ),
+                        &q,
+                        &real.values[lo..hi],
+                        &markers,
+                        None,
+                    )
+                })?;
             }
         }
         Ok(())
