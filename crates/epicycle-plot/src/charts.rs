@@ -6,7 +6,9 @@
 
 use crate::backend::{Draw, FONT, check_size, ensure_font, render};
 use crate::figure::{Figure, PlotError, Result};
-use crate::series::{Series, Style, clip_y, decimate, point_style, range, rgb, swatch};
+use crate::series::{
+    Series, Style, clip_y, decimate, draw_points, point_style, range, rgb, swatch,
+};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{BoldPoints, Ranged};
 use plotters::coord::types::RangedCoordf64;
@@ -383,16 +385,16 @@ fn place(
         .collect()
 }
 
-fn one_chart<DB: DrawingBackend>(
+/// The header of chart `c` in `cell`: the title and the legend on one line, the notes
+/// below; their text boxes pushed to `texts`. Returns its height [px].
+fn header<DB: DrawingBackend>(
     cell: &DrawingArea<DB, Shift>,
     c: &Chart,
-    ((x0, x1), (y0, y1)): Ranges,
     texts: &mut Vec<TextBox>,
-) -> std::result::Result<ChartLayout, String> {
+) -> std::result::Result<i32, String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
     let (base_x, base_y) = cell.get_base_pixel();
     let (cw, _) = cell.dim_in_pixel();
-    // Header: title and legend on one line, notes below, all above the plot.
     let title_style = (FONT, 17).into_font().color(&BLACK);
     let note_style = (FONT, 14).into_font().color(&RGBColor(60, 60, 60));
     let legend_style = (FONT, 14).into_font().color(&BLACK);
@@ -457,6 +459,18 @@ fn one_chart<DB: DrawingBackend>(
         });
         header_h += line_h - 2;
     }
+    Ok(header_h)
+}
+
+fn one_chart<DB: DrawingBackend>(
+    cell: &DrawingArea<DB, Shift>,
+    c: &Chart,
+    ((x0, x1), (y0, y1)): Ranges,
+    texts: &mut Vec<TextBox>,
+) -> std::result::Result<ChartLayout, String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
+    let (base_x, base_y) = cell.get_base_pixel();
+    let header_h = header(cell, c, texts)?;
     let area = cell.margin(header_h as u32, 0, 0, 0);
     // Mark labels: placed in levels over the top of the plot; the y range grows to hold
     // them. A probe chart gives the plot's pixel width and height first.
@@ -571,13 +585,7 @@ fn one_chart<DB: DrawingBackend>(
                 }
             }
             Style::Dots(r) | Style::Circles(r) => {
-                let st = point_style(s.style, colour);
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .filter(|p| visible(p))
-                            .map(|&p| Circle::new(p, r, st)),
-                    )
+                draw_points(&mut chart, &pts, visible, r, point_style(s.style, colour))
                     .map_err(e)?;
             }
         }
@@ -653,6 +661,36 @@ fn one_chart<DB: DrawingBackend>(
         });
     }
     // Level and span labels, right-aligned above the line / at the span's top left.
+    level_and_span_labels(cell, &chart, c, (x0, x1, y0, y1), (px0, py0, pw, ph), texts)?;
+    let fmt_ticks = |lo: f64, hi: f64, d: usize| -> Vec<String> {
+        key_points(lo, hi)
+            .into_iter()
+            .map(|v| fixed(v, d))
+            .collect()
+    };
+    Ok(ChartLayout {
+        x_range: (x0, x1),
+        y_range: (y0, y1),
+        x_ticks: fmt_ticks(x0, x1, xd),
+        y_ticks: fmt_ticks(y0, y1, yd),
+        plot_px: (px0, py0, px0 + pw as i32, py0 + ph as i32),
+        unplaced,
+    })
+}
+
+/// The labels of chart `c`'s levels (right-aligned above their line) and spans (from the
+/// span's left edge) on `chart` in `cell`, with the plot's ranges and its pixel box;
+/// their text boxes pushed to `texts`.
+fn level_and_span_labels<DB: DrawingBackend>(
+    cell: &DrawingArea<DB, Shift>,
+    chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    c: &Chart,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    (px0, py0, pw, ph): (i32, i32, u32, u32),
+    texts: &mut Vec<TextBox>,
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
+    let (base_x, base_y) = cell.get_base_pixel();
     for l in &c.levels {
         if !(l.y >= y0 && l.y <= y1) || l.label.is_empty() {
             continue;
@@ -694,20 +732,7 @@ fn one_chart<DB: DrawingBackend>(
             rect: (left, top, left + w as i32, top + h as i32),
         });
     }
-    let fmt_ticks = |lo: f64, hi: f64, d: usize| -> Vec<String> {
-        key_points(lo, hi)
-            .into_iter()
-            .map(|v| fixed(v, d))
-            .collect()
-    };
-    Ok(ChartLayout {
-        x_range: (x0, x1),
-        y_range: (y0, y1),
-        x_ticks: fmt_ticks(x0, x1, xd),
-        y_ticks: fmt_ticks(y0, y1, yd),
-        plot_px: (px0, py0, px0 + pw as i32, py0 + ph as i32),
-        unplaced,
-    })
+    Ok(())
 }
 
 /// Text at `at` (cell pixels) with its top-left corner there.

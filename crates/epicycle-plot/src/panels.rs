@@ -4,7 +4,7 @@
 use crate::backend::{Draw, FONT, check_size, ensure_font, render};
 use crate::figure::{Figure, PlotError, Result};
 use crate::series::{
-    Series, Style, axis_span, clip_y, decimate, point_style, range, rgb, swatch, tick,
+    Series, Style, axis_span, clip_y, decimate, draw_points, point_style, range, rgb, swatch, tick,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -116,13 +116,7 @@ fn panels_chart<DB: DrawingBackend>(
                     pieces.last().and_then(|p| p.last().copied())
                 }
                 Style::Dots(r) | Style::Circles(r) => {
-                    let st = point_style(s.style, c);
-                    chart
-                        .draw_series(
-                            pts.iter()
-                                .filter(|p| visible(p))
-                                .map(|&p| Circle::new(p, r, st)),
-                        )
+                    draw_points(&mut chart, &pts, visible, r, point_style(s.style, c))
                         .map_err(e)?;
                     pts.iter().rev().find(|p| visible(p)).copied()
                 }

@@ -2,6 +2,7 @@
 //! point and axis helpers every chart shares (ranges, decimation, clipping, tick labels).
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// How a [`Series`] is drawn.
@@ -241,4 +242,20 @@ pub(crate) fn swatch<DB: DrawingBackend>(
             point_style(style, c),
         )),
     }
+}
+
+/// Draw the points of `pts` that are `visible` as circles of radius `r` in `style`.
+pub(crate) fn draw_points<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    pts: &[(f64, f64)],
+    visible: impl Fn(&(f64, f64)) -> bool,
+    r: u32,
+    style: ShapeStyle,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart.draw_series(
+        pts.iter()
+            .filter(|p| visible(p))
+            .map(|&p| Circle::new(p, r, style)),
+    )?;
+    Ok(())
 }
