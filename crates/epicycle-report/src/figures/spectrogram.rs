@@ -65,16 +65,7 @@ pub(super) fn run_spectrogram(
         "time [s]",
         "frequency [Hz]",
     );
-    let vals: Vec<f64> = s.amplitude.iter().map(|&v| an::to_db(v, 1.0)).collect();
-    let h = plot::Heatmap {
-        times_s: &s.times_s,
-        df_hz: s.df_hz,
-        n_bins: s.n_bins,
-        values_db: &vals,
-        max_freq_hz: Some(fmax),
-        range_db: range,
-    };
-    plot::spectrogram(p, &fig, &h, &db_label(unit)).map_err(draw_err(p))
+    stft_figure(p, &fig, &s, unit, Some(fmax), range).map_err(draw_err(p))
 }
 
 /// The label of an amplitude axis in decibels re 1 `unit` (`amplitude [dB re 1 A]`).
@@ -95,6 +86,19 @@ pub(crate) fn spectrogram(
     unit: &str,
     max_freq_hz: Option<f64>,
 ) -> Result<(), plot::PlotError> {
+    stft_figure(path, fig, s, unit, max_freq_hz, 80.0)
+}
+
+/// The heat map of `s` in dB re 1 `unit` at `path`, `range_db` below its maximum, up to
+/// `max_freq_hz` (all of it: `None`).
+fn stft_figure(
+    path: &Path,
+    fig: &plot::Figure,
+    s: &an::Stft,
+    unit: &str,
+    max_freq_hz: Option<f64>,
+    range_db: f64,
+) -> Result<(), plot::PlotError> {
     let vals: Vec<f64> = s.amplitude.iter().map(|&v| an::to_db(v, 1.0)).collect();
     let h = plot::Heatmap {
         times_s: &s.times_s,
@@ -102,7 +106,7 @@ pub(crate) fn spectrogram(
         n_bins: s.n_bins,
         values_db: &vals,
         max_freq_hz,
-        range_db: 80.0,
+        range_db,
     };
     plot::spectrogram(path, fig, &h, &db_label(unit))
 }
