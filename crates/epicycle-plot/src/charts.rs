@@ -7,7 +7,7 @@
 use crate::backend::{Draw, FONT, check_size, ensure_font, render};
 use crate::figure::{Figure, PlotError, Result};
 use crate::series::{
-    Series, Style, clip_y, decimate, draw_points, point_style, range, rgb, swatch,
+    Series, Style, check_length, clip_y, decimate, draw_points, point_style, range, rgb, swatch,
 };
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{BoldPoints, Ranged};
@@ -219,14 +219,7 @@ fn chart_ranges(path: &Path, c: &Chart) -> Result<((f64, f64), (f64, f64))> {
         what,
     };
     for s in &c.series {
-        if s.x.len() != s.y.len() {
-            return Err(PlotError::LengthMismatch {
-                path: path.to_path_buf(),
-                label: s.label.clone(),
-                x: s.x.len(),
-                y: s.y.len(),
-            });
-        }
+        check_length(path, s)?;
     }
     let xr = match c.x_range {
         Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),

@@ -4,7 +4,8 @@
 use crate::backend::{Draw, FONT, check_size, ensure_font, render};
 use crate::figure::{Figure, PlotError, Result};
 use crate::series::{
-    Series, Style, axis_span, clip_y, decimate, draw_points, point_style, range, rgb, swatch, tick,
+    Series, Style, axis_span, check_length, clip_y, decimate, draw_points, point_style, range, rgb,
+    swatch, tick,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -187,14 +188,7 @@ pub fn panels(path: &Path, fig: &Figure, panels: &[Panel]) -> Result<()> {
             return Err(nd(format!("panel {} has no series", k + 1)));
         }
         for s in &p.series {
-            if s.x.len() != s.y.len() {
-                return Err(PlotError::LengthMismatch {
-                    path: path.to_path_buf(),
-                    label: s.label.clone(),
-                    x: s.x.len(),
-                    y: s.y.len(),
-                });
-            }
+            check_length(path, s)?;
             if s.x.is_empty() {
                 return Err(nd(format!("series `{}` is empty", s.label)));
             }

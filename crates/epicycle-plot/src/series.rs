@@ -1,9 +1,11 @@
 //! What charts draw and how: [`Series`] and their [`Style`], the [`PALETTE`], and the
 //! point and axis helpers every chart shares (ranges, decimation, clipping, tick labels).
 
+use crate::figure::{PlotError, Result as PlotResult};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use std::path::Path;
 
 /// How a [`Series`] is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -257,5 +259,18 @@ pub(crate) fn draw_points<DB: DrawingBackend>(
             .filter(|p| visible(p))
             .map(|&p| Circle::new(p, r, style)),
     )?;
+    Ok(())
+}
+
+/// That series `s` of the figure at `path` has as many x values as y values.
+pub(crate) fn check_length(path: &Path, s: &Series) -> PlotResult<()> {
+    if s.x.len() != s.y.len() {
+        return Err(PlotError::LengthMismatch {
+            path: path.to_path_buf(),
+            label: s.label.clone(),
+            x: s.x.len(),
+            y: s.y.len(),
+        });
+    }
     Ok(())
 }
