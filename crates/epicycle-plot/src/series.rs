@@ -18,7 +18,7 @@ pub enum Style {
     Circles(u32),
 }
 
-/// One set of points to draw in a [`Panel`] (or with [`lines`]).
+/// One set of points to draw in a [`Panel`](crate::Panel) (or with [`lines`](crate::lines())).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series<'a> {
     /// Text in the legend (series with equal labels share one entry; empty: no entry).

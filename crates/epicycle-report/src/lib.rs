@@ -30,16 +30,16 @@ mod summary;
 
 pub use analyze::{
     Analysis, AnalyzeOptions, AnalyzeReport, BaselineSource, BearingOptions, CmData, Kinematics,
-    KinematicsOptions, Map, PlanetaryChoice, ShaftSpeed, SignalKind, TsaChoice, analyze,
-    analyze_file, analyze_signal, kurtogram_map, order_map_grid,
+    KinematicsOptions, MAX_PEAKS, Map, PlanetaryChoice, ShaftSpeed, SignalKind, TOLERANCE_BINS,
+    TsaChoice, analyze, analyze_file, analyze_signal, kurtogram_map, order_map_grid,
 };
 pub use drive::{
-    DriveChannel, DriveOptions, DriveStudy, DriveSummary, DriveWrite, drive, drive_channels,
-    drive_until,
+    DEFAULT_LOAD_N_M, DEFAULT_SPEED_RPM, DriveChannel, DriveOptions, DriveStudy, DriveSummary,
+    DriveWrite, drive, drive_channels, drive_until,
 };
 pub use faults::{FaultFrequency, fault_frequencies};
 pub use figures::run_figures;
-pub use modes::{ModesOptions, ModesStudy, ModesSummary, modes};
+pub use modes::{MAX_HARMONICS, ModesOptions, ModesStudy, ModesSummary, modes};
 pub use rundir::{Format, RunFiles, signal_set, write_run_dir};
 pub use stiffness::{StiffnessOptions, StiffnessStudy, StiffnessSummary, stiffness};
 pub use study::{Column, ErrorKind, FigureFormat, Study, StudyError, Table};
