@@ -20,7 +20,7 @@ pub const DEFAULT_LOAD_N_M: f64 = 2.0;
 /// Speed reference of the controlled supplies when none is given [rpm].
 pub const DEFAULT_SPEED_RPM: f64 = 1200.0;
 /// Integration step [s].
-pub const STEP_S: f64 = 1e-5;
+pub(crate) const STEP_S: f64 = 1e-5;
 
 /// Options of the drive study.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,7 +51,7 @@ impl Default for DriveOptions {
 }
 
 /// The name of a supply as the parameter file and the command line write it.
-pub fn supply_name(s: SupplyKind) -> &'static str {
+pub(crate) fn supply_name(s: SupplyKind) -> &'static str {
     s.name()
 }
 

@@ -17,7 +17,7 @@ const CAMPBELL_INTERVALS: usize = 40;
 
 /// Highest speed a modes study accepts [rpm]: far above any gearbox; beyond some 1e100 rpm
 /// the gyroscopic eigenproblem overflows.
-pub const MAX_SPEED_RPM: f64 = 1e6;
+pub(crate) const MAX_SPEED_RPM: f64 = 1e6;
 
 /// Most mesh harmonics a Campbell diagram draws.
 pub const MAX_HARMONICS: usize = 100;

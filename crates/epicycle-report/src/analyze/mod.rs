@@ -28,11 +28,11 @@ use std::path::{Path, PathBuf};
 /// the main-lobe half width of the Hann window, within which a peak is the line itself.
 pub const TOLERANCE_BINS: f64 = 2.0;
 /// Mesh harmonics n of the line tables (n f_m).
-pub const MESH_HARMONICS: u32 = 3;
+pub(crate) const MESH_HARMONICS: u32 = 3;
 /// Sideband orders k of the line tables (f_e ± k f_r, n f_m ± k f_c, f_e ± k f_fault).
-pub const SIDEBAND_ORDERS: u32 = 2;
+pub(crate) const SIDEBAND_ORDERS: u32 = 2;
 /// Harmonics of the supply frequency in the current table (k f_e).
-pub const SUPPLY_HARMONICS: u32 = 3;
+pub(crate) const SUPPLY_HARMONICS: u32 = 3;
 /// Most peaks a caller may ask for.
 pub const MAX_PEAKS: usize = 10_000;
 

@@ -209,15 +209,15 @@ pub(crate) fn shaft_angle(
 /// grow with the grid. A shaft's grid is under twice the record (the power of two at or
 /// above its samples per revolution); the planetary TSA's is `q f_mesh / fs` times the
 /// record, 8 at the default 16 samples per mesh period with the mesh at Nyquist.
-pub const MAX_GRID_RATIO: usize = 16;
+pub(crate) const MAX_GRID_RATIO: usize = 16;
 
 /// Grids of up to this many samples are allowed whatever the record's length (a short
 /// record averaged finely).
-pub const MIN_GRID_LIMIT: usize = 1 << 20;
+pub(crate) const MIN_GRID_LIMIT: usize = 1 << 20;
 
 /// Most samples per mesh period of the planetary TSA: 64 times the default, well past
 /// the record's own resolution of any mesh below Nyquist.
-pub const MAX_SAMPLES_PER_TOOTH: usize = 1024;
+pub(crate) const MAX_SAMPLES_PER_TOOTH: usize = 1024;
 
 /// Whole revolutions of `spr` samples in an angle track from `a0` to `a1` [rev], counted
 /// from the first whole one, as `epicycle_analysis` counts them.

@@ -312,7 +312,7 @@ pub struct BearingReport {
 }
 
 /// The relative tolerance of a bearing line (the slip of the elements).
-pub const BEARING_TOLERANCE: f64 = 0.02;
+pub(crate) const BEARING_TOLERANCE: f64 = 0.02;
 
 /// The time-synchronous average.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -398,7 +398,7 @@ pub struct CepstrumPeak {
 
 /// The shortest quefrency of the rahmonic search [s]: families spaced above 1 kHz are
 /// not looked for, the low quefrencies being the spectral envelope (resonances).
-pub const MIN_QUEFRENCY_S: f64 = 1e-3;
+pub(crate) const MIN_QUEFRENCY_S: f64 = 1e-3;
 
 /// The condition-monitoring results kept for the tables and figures.
 #[derive(Debug, Clone, Default)]
