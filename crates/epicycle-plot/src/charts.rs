@@ -550,39 +550,7 @@ fn one_chart<DB: DrawingBackend>(
                 .map_err(e)?;
         }
     }
-    let extent = |s: &Series| -> Vec<(f64, f64)> {
-        let pts: Vec<(f64, f64)> = s.x.iter().zip(s.y).map(|(&a, &b)| (a, b)).collect();
-        // Only what is inside the x range (and its neighbours) is decimated to pixels.
-        let lo = pts.partition_point(|p| p.0 < x0).saturating_sub(1);
-        let hi = (pts.partition_point(|p| p.0 <= x1) + 1).min(pts.len());
-        if lo >= hi || !s.x.windows(2).all(|w| w[0] <= w[1]) {
-            return pts;
-        }
-        let (xs, ys): (Vec<f64>, Vec<f64>) = pts[lo..hi].iter().copied().unzip();
-        decimate(&xs, &ys, pw.max(100) as usize)
-    };
-    for (i, s) in c.series.iter().enumerate() {
-        let colour = rgb(s, i);
-        let pts = extent(s);
-        let visible = |&(x, y): &(f64, f64)| x >= x0 && x <= x1 && y >= y0 && y <= y1;
-        match s.style {
-            Style::Line(w) => {
-                for piece in clip_y(&pts, y0, y1) {
-                    let piece: Vec<(f64, f64)> = piece
-                        .into_iter()
-                        .map(|(x, y)| (x.clamp(x0, x1), y))
-                        .collect();
-                    chart
-                        .draw_series(LineSeries::new(piece, colour.stroke_width(w.max(1))))
-                        .map_err(e)?;
-                }
-            }
-            Style::Dots(r) | Style::Circles(r) => {
-                draw_points(&mut chart, &pts, visible, r, point_style(s.style, colour))
-                    .map_err(e)?;
-            }
-        }
-    }
+    draw_chart_series(&mut chart, c, (x0, x1, y0, y1), pw).map_err(e)?;
     // Marks: lines from the bottom to under their label; triangles at the peak (found)
     // or at the top of the data (absent).
     let px_to_y = |py: i32| y1 - (py - py0) as f64 / ph as f64 * (y1 - y0);
@@ -669,6 +637,48 @@ fn one_chart<DB: DrawingBackend>(
         plot_px: (px0, py0, px0 + pw as i32, py0 + ph as i32),
         unplaced,
     })
+}
+
+/// The series of chart `c` on `chart` within its ranges, each decimated to the plot's
+/// width `pw` [px] inside the x range; lines clipped to the y range, points outside it
+/// left out.
+fn draw_chart_series<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    c: &Chart,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    pw: u32,
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let extent = |s: &Series| -> Vec<(f64, f64)> {
+        let pts: Vec<(f64, f64)> = s.x.iter().zip(s.y).map(|(&a, &b)| (a, b)).collect();
+        // Only what is inside the x range (and its neighbours) is decimated to pixels.
+        let lo = pts.partition_point(|p| p.0 < x0).saturating_sub(1);
+        let hi = (pts.partition_point(|p| p.0 <= x1) + 1).min(pts.len());
+        if lo >= hi || !s.x.windows(2).all(|w| w[0] <= w[1]) {
+            return pts;
+        }
+        let (xs, ys): (Vec<f64>, Vec<f64>) = pts[lo..hi].iter().copied().unzip();
+        decimate(&xs, &ys, pw.max(100) as usize)
+    };
+    for (i, s) in c.series.iter().enumerate() {
+        let colour = rgb(s, i);
+        let pts = extent(s);
+        let visible = |&(x, y): &(f64, f64)| x >= x0 && x <= x1 && y >= y0 && y <= y1;
+        match s.style {
+            Style::Line(w) => {
+                for piece in clip_y(&pts, y0, y1) {
+                    let piece: Vec<(f64, f64)> = piece
+                        .into_iter()
+                        .map(|(x, y)| (x.clamp(x0, x1), y))
+                        .collect();
+                    chart.draw_series(LineSeries::new(piece, colour.stroke_width(w.max(1))))?;
+                }
+            }
+            Style::Dots(r) | Style::Circles(r) => {
+                draw_points(chart, &pts, visible, r, point_style(s.style, colour))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The labels of chart `c`'s levels (right-aligned above their line) and spans (from the
