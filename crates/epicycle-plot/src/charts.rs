@@ -4,8 +4,11 @@
 //! per axis. [`chart_grid`] returns the [`Layout`] it drew: every text box it placed and
 //! every chart's axis ranges, so tests can check a figure without looking at it.
 
-use super::{FONT, Kind, PlotError, Result, Series, Style, check_size, clip_y, decimate};
-use super::{ensure_font, kind, png_file, range, rgb};
+use crate::backend::{Draw, FONT, check_size, ensure_font, render};
+use crate::figure::{Figure, PlotError, Result};
+use crate::series::{
+    Series, Style, check_length, clip_y, decimate, draw_points, point_style, range, rgb, swatch,
+};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{BoldPoints, Ranged};
 use plotters::coord::types::RangedCoordf64;
@@ -216,14 +219,7 @@ fn chart_ranges(path: &Path, c: &Chart) -> Result<((f64, f64), (f64, f64))> {
         what,
     };
     for s in &c.series {
-        if s.x.len() != s.y.len() {
-            return Err(PlotError::LengthMismatch {
-                path: path.to_path_buf(),
-                label: s.label.clone(),
-                x: s.x.len(),
-                y: s.y.len(),
-            });
-        }
+        check_length(path, s)?;
     }
     let xr = match c.x_range {
         Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
@@ -265,7 +261,7 @@ fn chart_ranges(path: &Path, c: &Chart) -> Result<((f64, f64), (f64, f64))> {
 /// Charts in rows (each row split evenly among its charts, rows of equal height), under
 /// the figure's title. `fig.x_label` and `fig.y_label` are not used: each chart has its
 /// own. Returns what was drawn.
-pub fn chart_grid(path: &Path, fig: &super::Figure, rows: &[Vec<Chart>]) -> Result<Layout> {
+pub fn chart_grid(path: &Path, fig: &Figure, rows: &[Vec<Chart>]) -> Result<Layout> {
     ensure_font()?;
     check_size(path, fig)?;
     let nd = |what: String| PlotError::NoData {
@@ -290,28 +286,39 @@ pub fn chart_grid(path: &Path, fig: &super::Figure, rows: &[Vec<Chart>]) -> Resu
         }
         ranges.push(v);
     }
-    let r = match kind(path)? {
-        Kind::Svg => grid(
-            &SVGBackend::new(path, (fig.width, fig.height)).into_drawing_area(),
+    render(
+        path,
+        fig,
+        &Grid {
             fig,
             rows,
-            &ranges,
-        ),
-        Kind::Png => png_file(path, (fig.width, fig.height), |a| {
-            grid(a, fig, rows, &ranges)
-        }),
-    };
-    r.map_err(|m| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: m,
-    })
+            ranges: &ranges,
+        },
+    )
+}
+
+/// What [`grid`] draws.
+struct Grid<'a> {
+    fig: &'a Figure,
+    rows: &'a [Vec<Chart<'a>>],
+    ranges: &'a [Vec<Ranges>],
+}
+
+impl Draw for Grid<'_> {
+    type Out = Layout;
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<Layout, String> {
+        grid(root, self.fig, self.rows, self.ranges)
+    }
 }
 
 type Ranges = ((f64, f64), (f64, f64));
 
 fn grid<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    fig: &super::Figure,
+    fig: &Figure,
     rows: &[Vec<Chart>],
     ranges: &[Vec<Ranges>],
 ) -> std::result::Result<Layout, String> {
@@ -371,16 +378,16 @@ fn place(
         .collect()
 }
 
-fn one_chart<DB: DrawingBackend>(
+/// The header of chart `c` in `cell`: the title and the legend on one line, the notes
+/// below; their text boxes pushed to `texts`. Returns its height [px].
+fn header<DB: DrawingBackend>(
     cell: &DrawingArea<DB, Shift>,
     c: &Chart,
-    ((x0, x1), (y0, y1)): Ranges,
     texts: &mut Vec<TextBox>,
-) -> std::result::Result<ChartLayout, String> {
+) -> std::result::Result<i32, String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
     let (base_x, base_y) = cell.get_base_pixel();
     let (cw, _) = cell.dim_in_pixel();
-    // Header: title and legend on one line, notes below, all above the plot.
     let title_style = (FONT, 17).into_font().color(&BLACK);
     let note_style = (FONT, 14).into_font().color(&RGBColor(60, 60, 60));
     let legend_style = (FONT, 14).into_font().color(&BLACK);
@@ -416,28 +423,7 @@ fn one_chart<DB: DrawingBackend>(
             cell.draw(&Text::new(label.clone(), (left, y), legend_style.clone()))
                 .map_err(e)?;
             let ym = y + h as i32 / 2;
-            match style {
-                Style::Line(lw) => cell
-                    .draw(&PathElement::new(
-                        vec![(left - 34, ym), (left - 6, ym)],
-                        colour.stroke_width((*lw).max(2)),
-                    ))
-                    .map_err(e)?,
-                Style::Dots(r) => cell
-                    .draw(&Circle::new(
-                        (left - 20, ym),
-                        (*r).clamp(2, 6),
-                        colour.filled(),
-                    ))
-                    .map_err(e)?,
-                Style::Circles(r) => cell
-                    .draw(&Circle::new(
-                        (left - 20, ym),
-                        (*r).clamp(2, 6),
-                        colour.stroke_width(2),
-                    ))
-                    .map_err(e)?,
-            }
+            swatch(cell, *style, *colour, (left - 34, left - 6), ym).map_err(e)?;
             texts.push(TextBox {
                 text: label.clone(),
                 rect: (
@@ -466,6 +452,18 @@ fn one_chart<DB: DrawingBackend>(
         });
         header_h += line_h - 2;
     }
+    Ok(header_h)
+}
+
+fn one_chart<DB: DrawingBackend>(
+    cell: &DrawingArea<DB, Shift>,
+    c: &Chart,
+    ((x0, x1), (y0, y1)): Ranges,
+    texts: &mut Vec<TextBox>,
+) -> std::result::Result<ChartLayout, String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
+    let (base_x, base_y) = cell.get_base_pixel();
+    let header_h = header(cell, c, texts)?;
     let area = cell.margin(header_h as u32, 0, 0, 0);
     // Mark labels: placed in levels over the top of the plot; the y range grows to hold
     // them. A probe chart gives the plot's pixel width and height first.
@@ -479,8 +477,8 @@ fn one_chart<DB: DrawingBackend>(
             .y_label_area_size(86)
             .build_cartesian_2d(x0..x1, ya..yb)
     };
-    let (x0, x1) = crate::axis_span(x0, x1)?;
-    let (y0, y1) = crate::axis_span(y0, y1)?;
+    let (x0, x1) = crate::series::axis_span(x0, x1)?;
+    let (y0, y1) = crate::series::axis_span(y0, y1)?;
     let probe = build(y0, y1).map_err(e)?;
     let (pw, ph) = probe.plotting_area().dim_in_pixel();
     let (px0, py0) = probe.plotting_area().get_base_pixel();
@@ -552,53 +550,7 @@ fn one_chart<DB: DrawingBackend>(
                 .map_err(e)?;
         }
     }
-    let extent = |s: &Series| -> Vec<(f64, f64)> {
-        let pts: Vec<(f64, f64)> = s.x.iter().zip(s.y).map(|(&a, &b)| (a, b)).collect();
-        // Only what is inside the x range (and its neighbours) is decimated to pixels.
-        let lo = pts.partition_point(|p| p.0 < x0).saturating_sub(1);
-        let hi = (pts.partition_point(|p| p.0 <= x1) + 1).min(pts.len());
-        if lo >= hi || !s.x.windows(2).all(|w| w[0] <= w[1]) {
-            return pts;
-        }
-        let (xs, ys): (Vec<f64>, Vec<f64>) = pts[lo..hi].iter().copied().unzip();
-        decimate(&xs, &ys, pw.max(100) as usize)
-    };
-    for (i, s) in c.series.iter().enumerate() {
-        let colour = rgb(s, i);
-        let pts = extent(s);
-        let visible = |&(x, y): &(f64, f64)| x >= x0 && x <= x1 && y >= y0 && y <= y1;
-        match s.style {
-            Style::Line(w) => {
-                for piece in clip_y(&pts, y0, y1) {
-                    let piece: Vec<(f64, f64)> = piece
-                        .into_iter()
-                        .map(|(x, y)| (x.clamp(x0, x1), y))
-                        .collect();
-                    chart
-                        .draw_series(LineSeries::new(piece, colour.stroke_width(w.max(1))))
-                        .map_err(e)?;
-                }
-            }
-            Style::Dots(r) => {
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .filter(|p| visible(p))
-                            .map(|&p| Circle::new(p, r, colour.filled())),
-                    )
-                    .map_err(e)?;
-            }
-            Style::Circles(r) => {
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .filter(|p| visible(p))
-                            .map(|&p| Circle::new(p, r, colour.stroke_width(2))),
-                    )
-                    .map_err(e)?;
-            }
-        }
-    }
+    draw_chart_series(&mut chart, c, (x0, x1, y0, y1), pw).map_err(e)?;
     // Marks: lines from the bottom to under their label; triangles at the peak (found)
     // or at the top of the data (absent).
     let px_to_y = |py: i32| y1 - (py - py0) as f64 / ph as f64 * (y1 - y0);
@@ -670,6 +622,78 @@ fn one_chart<DB: DrawingBackend>(
         });
     }
     // Level and span labels, right-aligned above the line / at the span's top left.
+    level_and_span_labels(cell, &chart, c, (x0, x1, y0, y1), (px0, py0, pw, ph), texts)?;
+    let fmt_ticks = |lo: f64, hi: f64, d: usize| -> Vec<String> {
+        key_points(lo, hi)
+            .into_iter()
+            .map(|v| fixed(v, d))
+            .collect()
+    };
+    Ok(ChartLayout {
+        x_range: (x0, x1),
+        y_range: (y0, y1),
+        x_ticks: fmt_ticks(x0, x1, xd),
+        y_ticks: fmt_ticks(y0, y1, yd),
+        plot_px: (px0, py0, px0 + pw as i32, py0 + ph as i32),
+        unplaced,
+    })
+}
+
+/// The series of chart `c` on `chart` within its ranges, each decimated to the plot's
+/// width `pw` [px] inside the x range; lines clipped to the y range, points outside it
+/// left out.
+fn draw_chart_series<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    c: &Chart,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    pw: u32,
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let extent = |s: &Series| -> Vec<(f64, f64)> {
+        let pts: Vec<(f64, f64)> = s.x.iter().zip(s.y).map(|(&a, &b)| (a, b)).collect();
+        // Only what is inside the x range (and its neighbours) is decimated to pixels.
+        let lo = pts.partition_point(|p| p.0 < x0).saturating_sub(1);
+        let hi = (pts.partition_point(|p| p.0 <= x1) + 1).min(pts.len());
+        if lo >= hi || !s.x.windows(2).all(|w| w[0] <= w[1]) {
+            return pts;
+        }
+        let (xs, ys): (Vec<f64>, Vec<f64>) = pts[lo..hi].iter().copied().unzip();
+        decimate(&xs, &ys, pw.max(100) as usize)
+    };
+    for (i, s) in c.series.iter().enumerate() {
+        let colour = rgb(s, i);
+        let pts = extent(s);
+        let visible = |&(x, y): &(f64, f64)| x >= x0 && x <= x1 && y >= y0 && y <= y1;
+        match s.style {
+            Style::Line(w) => {
+                for piece in clip_y(&pts, y0, y1) {
+                    let piece: Vec<(f64, f64)> = piece
+                        .into_iter()
+                        .map(|(x, y)| (x.clamp(x0, x1), y))
+                        .collect();
+                    chart.draw_series(LineSeries::new(piece, colour.stroke_width(w.max(1))))?;
+                }
+            }
+            Style::Dots(r) | Style::Circles(r) => {
+                draw_points(chart, &pts, visible, r, point_style(s.style, colour))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The labels of chart `c`'s levels (right-aligned above their line) and spans (from the
+/// span's left edge) on `chart` in `cell`, with the plot's ranges and its pixel box;
+/// their text boxes pushed to `texts`.
+fn level_and_span_labels<DB: DrawingBackend>(
+    cell: &DrawingArea<DB, Shift>,
+    chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    c: &Chart,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    (px0, py0, pw, ph): (i32, i32, u32, u32),
+    texts: &mut Vec<TextBox>,
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
+    let (base_x, base_y) = cell.get_base_pixel();
     for l in &c.levels {
         if !(l.y >= y0 && l.y <= y1) || l.label.is_empty() {
             continue;
@@ -711,20 +735,7 @@ fn one_chart<DB: DrawingBackend>(
             rect: (left, top, left + w as i32, top + h as i32),
         });
     }
-    let fmt_ticks = |lo: f64, hi: f64, d: usize| -> Vec<String> {
-        key_points(lo, hi)
-            .into_iter()
-            .map(|v| fixed(v, d))
-            .collect()
-    };
-    Ok(ChartLayout {
-        x_range: (x0, x1),
-        y_range: (y0, y1),
-        x_ticks: fmt_ticks(x0, x1, xd),
-        y_ticks: fmt_ticks(y0, y1, yd),
-        plot_px: (px0, py0, px0 + pw as i32, py0 + ph as i32),
-        unplaced,
-    })
+    Ok(())
 }
 
 /// Text at `at` (cell pixels) with its top-left corner there.

@@ -5,7 +5,7 @@
 
 use epicycle_analysis::Window;
 use epicycle_params::Config;
-use epicycle_report::analyze::{
+use epicycle_report::{
     AnalyzeOptions, BaselineSource, BearingOptions, KinematicsOptions, PlanetaryChoice, ShaftSpeed,
     SignalKind, TsaChoice,
 };
