@@ -44,7 +44,7 @@ def test_bad_arguments_raise_value_and_type_errors(tmp_path):
         epicycle.simulate("steady-1200", duration=0.6, channels=["i_x"])
     with pytest.raises(epicycle.ConfigError, match="unknown channel `i-x`"):
         epicycle.simulate("steady-1200", duration=0.6, channels=["i-x"])
-    with pytest.raises(ValueError, match="neither a built-in scenario nor a file.*steady-1200"):
+    with pytest.raises(ValueError, match="(?s)neither a built-in scenario nor a file.*steady-1200"):
         epicycle.simulate("steady-12000")
     with pytest.raises(ValueError, match="run_series"):
         epicycle.simulate("load-series")

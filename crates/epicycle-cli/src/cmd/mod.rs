@@ -143,7 +143,8 @@ pub fn parse_size(s: &str) -> Result<f64, String> {
     epicycle::memory::parse_size(s)
 }
 
-/// The memory limit [bytes] of [`epicycle::memory::limit`]; the readers keep to it too.
+/// The memory limit [bytes] of [`epicycle::memory::limit_for_process`]; the readers keep
+/// to it too.
 pub fn max_memory(option: Option<f64>) -> miette::Result<f64> {
-    epicycle::memory::limit(option).map_err(|e| front_error(e, None))
+    epicycle::memory::limit_for_process(option).map_err(|e| front_error(e, None))
 }
