@@ -48,6 +48,88 @@ impl GearTeeth {
         ring: 88,
         planets: 3,
     };
+
+    // The kinematics of the stage with the ring fixed (module docs), the one place they
+    // are written: `epicycle-gear`'s `PlanetarySet` and the frequency table use these.
+    // Speeds are in any one unit (rad/s, Hz, rpm): each function returns the unit it is
+    // given. Frequencies are rotation frequencies in Hz; signs follow the sun's sense of
+    // rotation.
+
+    /// Tooth counts (Zs, Zp, Zr) as floats.
+    fn counts(&self) -> (f64, f64, f64) {
+        (self.sun as f64, self.planet as f64, self.ring as f64)
+    }
+
+    /// Rigid-body speed ratio sun / carrier, `1 + Zr / Zs` \[-\].
+    pub fn ratio(&self) -> f64 {
+        1.0 + self.ring as f64 / self.sun as f64
+    }
+
+    /// Carrier speed `w_c = w_s Zs / (Zs + Zr)` for the sun speed `sun_speed` (same unit).
+    pub fn carrier_speed(&self, sun_speed: f64) -> f64 {
+        let (zs, _, zr) = self.counts();
+        sun_speed * zs / (zs + zr)
+    }
+
+    /// Sun speed `w_s = w_c (Zs + Zr) / Zs` for the carrier speed `carrier_speed` (same
+    /// unit).
+    pub fn sun_speed(&self, carrier_speed: f64) -> f64 {
+        let (zs, _, zr) = self.counts();
+        carrier_speed * (zs + zr) / zs
+    }
+
+    /// Planet speed relative to the carrier, `-(Zs / Zp)(w_s - w_c) = -w_c Zr / Zp`, for
+    /// the sun speed `sun_speed` (same unit; opposite in sense to the sun).
+    pub fn planet_speed_relative(&self, sun_speed: f64) -> f64 {
+        let (zs, zp, _) = self.counts();
+        -(zs / zp * (sun_speed - self.carrier_speed(sun_speed)))
+    }
+
+    /// Absolute planet speed `w_c +` [`Self::planet_speed_relative`] `= w_c (Zp - Zr) / Zp`
+    /// for the sun speed `sun_speed` (same unit).
+    pub fn planet_speed(&self, sun_speed: f64) -> f64 {
+        self.carrier_speed(sun_speed) + self.planet_speed_relative(sun_speed)
+    }
+
+    /// Mesh frequency `fm = f_s Zs Zr / (Zs + Zr) = Zr f_c` \[Hz\] (teeth meeting per
+    /// second, the same at both meshes) for the sun rotation frequency `sun_hz` \[Hz\]
+    /// (rpm / 60, or rad/s over 2 pi).
+    pub fn mesh_frequency(&self, sun_hz: f64) -> f64 {
+        let (zs, _, zr) = self.counts();
+        sun_hz * zs * zr / (zs + zr)
+    }
+
+    /// Planet-pass frequency `N f_c` \[Hz\] for the sun rotation frequency `sun_hz` \[Hz\].
+    pub fn planet_pass_frequency(&self, sun_hz: f64) -> f64 {
+        self.planets as f64 * self.carrier_speed(sun_hz)
+    }
+
+    /// Local sun-tooth fault frequency `fm N / Zs` \[Hz\] (a sun tooth meets the `N`
+    /// planets) for the sun rotation frequency `sun_hz` \[Hz\].
+    pub fn sun_fault_frequency(&self, sun_hz: f64) -> f64 {
+        let (zs, _, _) = self.counts();
+        self.mesh_frequency(sun_hz) * self.planets as f64 / zs
+    }
+
+    /// Local planet-tooth fault frequency, one flank, `fm / Zp` \[Hz\] (the tooth meets
+    /// the sun, or the ring), for the sun rotation frequency `sun_hz` \[Hz\].
+    pub fn planet_fault_frequency(&self, sun_hz: f64) -> f64 {
+        let (_, zp, _) = self.counts();
+        self.mesh_frequency(sun_hz) / zp
+    }
+
+    /// Local planet-tooth fault frequency, both flanks, `2 fm / Zp` \[Hz\] (the tooth
+    /// meets sun and ring), for the sun rotation frequency `sun_hz` \[Hz\].
+    pub fn planet_fault_frequency_both_flanks(&self, sun_hz: f64) -> f64 {
+        2.0 * self.planet_fault_frequency(sun_hz)
+    }
+
+    /// Local ring-tooth fault frequency `fm N / Zr = N f_c` \[Hz\] (a ring tooth is passed
+    /// by the `N` planets) for the sun rotation frequency `sun_hz` \[Hz\].
+    pub fn ring_fault_frequency(&self, sun_hz: f64) -> f64 {
+        let (_, _, zr) = self.counts();
+        self.mesh_frequency(sun_hz) * self.planets as f64 / zr
+    }
 }
 
 /// The characteristic frequencies of the stage at one operating point, all in Hz.
@@ -125,21 +207,19 @@ pub fn frequency_table(
             format!("must be finite and >= 0, got {fe}"),
         ));
     }
-    let (zs, zp, zr, n) = (sun as f64, planet as f64, ring as f64, planets as f64);
-    let fc = sun_hz * zs / (zs + zr);
-    let fm = fc * zr;
+    let t = &teeth;
     Ok(FrequencyTable {
         teeth,
         sun_hz,
-        carrier_hz: fc,
-        planet_relative_hz: -fc * zr / zp,
-        planet_absolute_hz: fc * (zp - zr) / zp,
-        mesh_hz: fm,
-        planet_pass_hz: n * fc,
-        sun_fault_hz: fm * n / zs,
-        planet_fault_hz: fm / zp,
-        planet_fault_both_hz: 2.0 * fm / zp,
-        ring_fault_hz: fm * n / zr,
+        carrier_hz: t.carrier_speed(sun_hz),
+        planet_relative_hz: t.planet_speed_relative(sun_hz),
+        planet_absolute_hz: t.planet_speed(sun_hz),
+        mesh_hz: t.mesh_frequency(sun_hz),
+        planet_pass_hz: t.planet_pass_frequency(sun_hz),
+        sun_fault_hz: t.sun_fault_frequency(sun_hz),
+        planet_fault_hz: t.planet_fault_frequency(sun_hz),
+        planet_fault_both_hz: t.planet_fault_frequency_both_flanks(sun_hz),
+        ring_fault_hz: t.ring_fault_frequency(sun_hz),
         supply_hz,
     })
 }

@@ -12,6 +12,7 @@
 
 use crate::GearError;
 use crate::involute::{inv, inv_inverse};
+use epicycle_analysis::GearTeeth;
 use epicycle_params::{FieldError, GearSet, Planets};
 use serde::Serialize;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -726,87 +727,82 @@ impl PlanetarySet {
         self.planet_angles.len()
     }
 
-    /// Rigid-body speed ratio sun / carrier with the ring fixed, 1 + z_r / z_s.
-    pub fn ratio(&self) -> f64 {
-        1.0 + self.ring.teeth as f64 / self.sun.teeth as f64
+    /// The tooth counts and number of planets, the set as the kinematics see it.
+    pub fn gear_teeth(&self) -> GearTeeth {
+        GearTeeth {
+            sun: self.sun.teeth,
+            planet: self.planet.teeth,
+            ring: self.ring.teeth,
+            planets: self.planet_count() as u32,
+        }
     }
 
-    // Kinematics with the ring fixed (Willis). Speeds are in any one unit (rad/s, Hz,
-    // rpm): each helper returns the unit it is given. Frequencies are rotation
-    // frequencies in Hz; signs follow the sun's sense of rotation.
+    // Kinematics with the ring fixed (Willis), written once in `epicycle_analysis::GearTeeth`.
+    // Speeds are in any one unit (rad/s, Hz, rpm): each helper returns the unit it is
+    // given. Frequencies are rotation frequencies in Hz; signs follow the sun's sense of
+    // rotation.
 
-    /// Tooth counts (z_s, z_p, z_r) as floats.
-    fn teeth(&self) -> (f64, f64, f64) {
-        (
-            self.sun.teeth as f64,
-            self.planet.teeth as f64,
-            self.ring.teeth as f64,
-        )
+    /// Rigid-body speed ratio sun / carrier with the ring fixed, 1 + z_r / z_s.
+    pub fn ratio(&self) -> f64 {
+        self.gear_teeth().ratio()
     }
 
     /// Carrier speed w_c = w_s z_s / (z_s + z_r) for the sun speed `sun_speed` (same unit).
     pub fn carrier_speed(&self, sun_speed: f64) -> f64 {
-        let (zs, _, zr) = self.teeth();
-        sun_speed * zs / (zs + zr)
+        self.gear_teeth().carrier_speed(sun_speed)
     }
 
     /// Sun speed w_s = w_c (z_s + z_r) / z_s for the carrier speed `carrier_speed` (same
     /// unit).
     pub fn sun_speed(&self, carrier_speed: f64) -> f64 {
-        let (zs, _, zr) = self.teeth();
-        carrier_speed * (zs + zr) / zs
+        self.gear_teeth().sun_speed(carrier_speed)
     }
 
     /// Planet speed relative to the carrier, -(z_s / z_p)(w_s - w_c) = -w_c z_r / z_p, for
     /// the sun speed `sun_speed` (same unit; opposite in sense to the sun).
     pub fn planet_speed_relative(&self, sun_speed: f64) -> f64 {
-        let (zs, zp, _) = self.teeth();
-        -(zs / zp * (sun_speed - self.carrier_speed(sun_speed)))
+        self.gear_teeth().planet_speed_relative(sun_speed)
     }
 
     /// Absolute planet speed w_c + [`Self::planet_speed_relative`] for the sun speed
     /// `sun_speed` (same unit).
     pub fn planet_speed(&self, sun_speed: f64) -> f64 {
-        self.carrier_speed(sun_speed) + self.planet_speed_relative(sun_speed)
+        self.gear_teeth().planet_speed(sun_speed)
     }
 
     /// Mesh frequency f_m = f_s z_s z_r / (z_s + z_r) = z_r f_c [Hz] (teeth meeting per
     /// second, the same at both meshes) for the sun rotation frequency `sun_hz` [Hz]
     /// (rpm / 60, or rad/s over 2 pi).
     pub fn mesh_frequency(&self, sun_hz: f64) -> f64 {
-        let (zs, _, zr) = self.teeth();
-        sun_hz * zs * zr / (zs + zr)
+        self.gear_teeth().mesh_frequency(sun_hz)
     }
 
     /// Planet-pass frequency N f_c [Hz] for the sun rotation frequency `sun_hz` [Hz].
     pub fn planet_pass_frequency(&self, sun_hz: f64) -> f64 {
-        self.planet_count() as f64 * self.carrier_speed(sun_hz)
+        self.gear_teeth().planet_pass_frequency(sun_hz)
     }
 
     /// Local sun-tooth fault frequency N f_m / z_s [Hz] (a sun tooth meets the N
     /// planets) for the sun rotation frequency `sun_hz` [Hz].
     pub fn sun_fault_frequency(&self, sun_hz: f64) -> f64 {
-        let (zs, _, _) = self.teeth();
-        self.mesh_frequency(sun_hz) * self.planet_count() as f64 / zs
+        self.gear_teeth().sun_fault_frequency(sun_hz)
     }
 
     /// Local planet-tooth fault frequency, one flank, f_m / z_p [Hz] (the tooth meets the
     /// sun, or the ring), for the sun rotation frequency `sun_hz` [Hz].
     pub fn planet_fault_frequency(&self, sun_hz: f64) -> f64 {
-        let (_, zp, _) = self.teeth();
-        self.mesh_frequency(sun_hz) / zp
+        self.gear_teeth().planet_fault_frequency(sun_hz)
     }
 
     /// Local planet-tooth fault frequency, both flanks, 2 f_m / z_p [Hz] (the tooth meets
     /// sun and ring), for the sun rotation frequency `sun_hz` [Hz].
     pub fn planet_fault_frequency_both_flanks(&self, sun_hz: f64) -> f64 {
-        2.0 * self.planet_fault_frequency(sun_hz)
+        self.gear_teeth().planet_fault_frequency_both_flanks(sun_hz)
     }
 
     /// Local ring-tooth fault frequency N f_m / z_r = N f_c [Hz] (a ring tooth is passed
     /// by the N planets) for the sun rotation frequency `sun_hz` [Hz].
     pub fn ring_fault_frequency(&self, sun_hz: f64) -> f64 {
-        let (_, _, zr) = self.teeth();
-        self.mesh_frequency(sun_hz) * self.planet_count() as f64 / zr
+        self.gear_teeth().ring_fault_frequency(sun_hz)
     }
 }

@@ -45,7 +45,7 @@ pub mod trig;
 pub use fourier::{FourierSeries, MeshStiffnessModel, PeriodicTable};
 pub use geometry::{GearGeometry, Kind, MeshPair, PairKind, PlanetarySet, ToothSystem};
 pub use mesh_error::MeshErrors;
-pub use phasing::MeshPhases;
+pub use phasing::{MeshPhases, assembling_angles_deg};
 pub use stiffness::{MeshStiffnessCurve, StiffnessOptions};
 pub use tooth_fault::{CrackFront, DamagedPair, Engagement, ToothDamage};
 pub use trig::FastTrig;

@@ -140,6 +140,23 @@ impl ToothEngagement {
     }
 }
 
+/// Planet angles [deg] at which `planets` planets assemble between a sun of `sun_teeth`
+/// and a ring of `ring_teeth`: `None` when (z_s + z_r) / N is an integer (equal spacing,
+/// the parameter file's default), else for each planet i the nearest multiple of
+/// 360 / (z_s + z_r) deg to i 360 / N deg (`planets.angles_deg`).
+pub fn assembling_angles_deg(sun_teeth: u32, ring_teeth: u32, planets: usize) -> Option<Vec<f64>> {
+    let sum = (sun_teeth + ring_teeth) as usize;
+    if sum % planets == 0 {
+        return None;
+    }
+    let pitch = 360.0 / sum as f64;
+    Some(
+        (0..planets)
+            .map(|i| (sum as f64 * i as f64 / planets as f64).round() * pitch)
+            .collect(),
+    )
+}
+
 /// Sun-mesh position of planet n at zero planet rotation, as the dynamic model sets it.
 pub fn sun_phase0(phases: &MeshPhases, n: usize) -> f64 {
     phases.sun_at_zero - phases.sun[n]
@@ -208,6 +225,26 @@ pub fn tooth_engagements(
                 engagement(n, MeshSide::Sun, zp, sun_entry),
                 engagement(n, MeshSide::Ring, zp, ring_entry),
             ]
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::assembling_angles_deg;
+
+    #[test]
+    fn planets_assemble_equally_spaced_or_on_the_nearest_tooth_pitch() {
+        // 17 + 88 = 105 teeth: 3 and 5 planets space equally, 4 do not.
+        assert_eq!(assembling_angles_deg(17, 88, 3), None);
+        assert_eq!(assembling_angles_deg(17, 88, 5), None);
+        let pitch = 360.0 / 105.0;
+        let a = assembling_angles_deg(17, 88, 4).unwrap();
+        assert_eq!(a.len(), 4);
+        for (i, a) in a.iter().enumerate() {
+            let k = a / pitch;
+            assert!((k - k.round()).abs() < 1e-9, "{a} deg is not on the pitch");
+            assert!((a - 90.0 * i as f64).abs() <= pitch / 2.0, "{a} deg");
         }
     }
 }

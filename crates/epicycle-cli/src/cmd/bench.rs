@@ -110,7 +110,8 @@ fn bench_config(planets: usize) -> (epicycle_params::Config, &'static str) {
         "17/34/88"
     };
     cfg.planets.count = planets as u32;
-    cfg.planets.angles_deg = assembling_angles(&cfg, planets);
+    cfg.planets.angles_deg =
+        epicycle_gear::assembling_angles_deg(cfg.gear.sun.teeth, cfg.gear.ring.teeth, planets);
     (cfg, label)
 }
 
@@ -150,21 +151,6 @@ fn coupled(
         r.step_s,
         r.channels.len(),
     ))
-}
-
-/// Planet angles for N planets: equally spaced when (z_s + z_r) / N is an integer, else
-/// the nearest angles that assemble (multiples of 360 / (z_s + z_r) degrees).
-fn assembling_angles(cfg: &epicycle_params::Config, n: usize) -> Option<Vec<f64>> {
-    let sum = (cfg.gear.sun.teeth + cfg.gear.ring.teeth) as usize;
-    if sum % n == 0 {
-        return None;
-    }
-    let pitch = 360.0 / sum as f64;
-    Some(
-        (0..n)
-            .map(|i| (sum as f64 * i as f64 / n as f64).round() * pitch)
-            .collect(),
-    )
 }
 
 fn drive_alone(duration: f64) -> miette::Result<f64> {
