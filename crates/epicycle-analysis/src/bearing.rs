@@ -42,6 +42,50 @@ impl BearingGeometry {
     };
 }
 
+impl BearingGeometry {
+    /// Cage angle per radian of inner-ring rotation, [`cage_ratio`] \[-\].
+    pub fn cage_ratio(&self) -> f64 {
+        cage_ratio(
+            self.element_diameter_m,
+            self.pitch_diameter_m,
+            self.contact_angle_rad,
+        )
+    }
+
+    /// Ball spin angle relative to the cage per radian of inner-ring rotation,
+    /// [`spin_ratio`] \[-\].
+    pub fn spin_ratio(&self) -> f64 {
+        spin_ratio(
+            self.element_diameter_m,
+            self.pitch_diameter_m,
+            self.contact_angle_rad,
+        )
+    }
+}
+
+// The two ratios below and `BearingFrequencies::from_ratios` are the one place the
+// bearing kinematics are written; the sun bearing of the dynamic model
+// (`epicycle-planetary`) turns its cage and balls by the same ratios. They are evaluated
+// as written: a rearranged expression would move the model's ball positions, and the
+// frequencies it reports, in the last bit.
+
+/// Cage (FTF) angle per radian of inner-ring rotation, `(1 - d/D cos phi) / 2` \[-\],
+/// for the element diameter `element_diameter` and the pitch diameter `pitch_diameter`
+/// (any one length unit) and the contact angle `contact_angle_rad` \[rad\], rolling without
+/// slip with the outer ring fixed.
+pub fn cage_ratio(element_diameter: f64, pitch_diameter: f64, contact_angle_rad: f64) -> f64 {
+    0.5 * (1.0 - element_diameter / pitch_diameter * contact_angle_rad.cos())
+}
+
+/// Spin angle of an element relative to the cage per radian of inner-ring rotation,
+/// `D / (2 d) (1 - (d cos phi / D)^2)` \[-\] (the element turns the other way than the
+/// shaft), for the element diameter `element_diameter` and the pitch diameter
+/// `pitch_diameter` (any one length unit) and the contact angle `contact_angle_rad` \[rad\].
+pub fn spin_ratio(element_diameter: f64, pitch_diameter: f64, contact_angle_rad: f64) -> f64 {
+    let gamma = element_diameter * contact_angle_rad.cos() / pitch_diameter;
+    pitch_diameter / (2.0 * element_diameter) * (1.0 - gamma * gamma)
+}
+
 /// The fault frequencies of a bearing at one shaft speed, all in Hz.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BearingFrequencies {
@@ -55,6 +99,24 @@ pub struct BearingFrequencies {
     pub bpfi_hz: f64,
     /// Ball spin frequency \[Hz\] (a ball defect shows at twice this).
     pub bsf_hz: f64,
+}
+
+impl BearingFrequencies {
+    /// The frequencies of a bearing with `elements` rolling elements whose cage turns
+    /// `cage_ratio` and whose elements spin `spin_ratio` radians per radian of the inner
+    /// ring ([`cage_ratio`], [`spin_ratio`]), at the shaft speed `shaft_hz` \[Hz\]:
+    /// FTF = `cage_ratio f_r`, BPFO = `n FTF`, BPFI = `n (f_r - FTF)`, BSF = `spin_ratio f_r`.
+    pub fn from_ratios(elements: u32, cage_ratio: f64, spin_ratio: f64, shaft_hz: f64) -> Self {
+        let ftf = cage_ratio * shaft_hz;
+        let n = f64::from(elements);
+        BearingFrequencies {
+            shaft_hz,
+            ftf_hz: ftf,
+            bpfo_hz: n * ftf,
+            bpfi_hz: n * (shaft_hz - ftf),
+            bsf_hz: spin_ratio * shaft_hz,
+        }
+    }
 }
 
 /// The fault frequencies of `geometry` at shaft speed `shaft_hz` \[Hz\] (inner ring
@@ -99,15 +161,12 @@ pub fn bearing_frequencies(
             format!("must be finite and positive, got {shaft_hz}"),
         ));
     }
-    let r = g.element_diameter_m / g.pitch_diameter_m * g.contact_angle_rad.cos();
-    let n = f64::from(g.elements);
-    Ok(BearingFrequencies {
+    Ok(BearingFrequencies::from_ratios(
+        g.elements,
+        g.cage_ratio(),
+        g.spin_ratio(),
         shaft_hz,
-        ftf_hz: shaft_hz / 2.0 * (1.0 - r),
-        bpfo_hz: n * shaft_hz / 2.0 * (1.0 - r),
-        bpfi_hz: n * shaft_hz / 2.0 * (1.0 + r),
-        bsf_hz: g.pitch_diameter_m / (2.0 * g.element_diameter_m) * shaft_hz * (1.0 - r * r),
-    })
+    ))
 }
 
 #[cfg(test)]

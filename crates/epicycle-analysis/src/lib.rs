@@ -63,7 +63,9 @@ pub mod window;
 pub use angle::{
     angle_at_constant_speed, angle_from_pulses, angle_from_speed, resample_to_angle, tacho_pulses,
 };
-pub use bearing::{BearingFrequencies, BearingGeometry, bearing_frequencies};
+pub use bearing::{
+    BearingFrequencies, BearingGeometry, bearing_frequencies, cage_ratio, spin_ratio,
+};
 pub use cepstrum::{Cepstrum, Lifter, lifter, power_cepstrum, real_cepstrum};
 pub use envelope::{EnvelopeOptions, analytic_signal, envelope_spectrum};
 pub use error::{AnalysisError, Result};

@@ -13,6 +13,7 @@
 //! beta_i in [0, 1] its profile ([`DefectProfile`]); [`HertzBearing::fault_frequencies`]
 //! gives the rates at which the balls pass the defects.
 
+use epicycle_analysis::{BearingFrequencies, cage_ratio, spin_ratio};
 use epicycle_gear::trig::{F64x2, floor};
 use epicycle_params::{BearingModel, FieldError, SunBearing};
 use serde::Serialize;
@@ -350,21 +351,6 @@ impl DefectGeometry {
     }
 }
 
-/// Kinematic frequencies of the bearing at one shaft speed, outer ring fixed [Hz].
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct BearingFrequencies {
-    /// Fundamental train (cage) frequency, f_r (1 - gamma) / 2 [Hz].
-    pub ftf: f64,
-    /// Ball-pass frequency of the outer race, N_b f_r (1 - gamma) / 2 [Hz].
-    pub bpfo: f64,
-    /// Ball-pass frequency of the inner race, N_b f_r (1 + gamma) / 2 [Hz].
-    pub bpfi: f64,
-    /// Ball spin frequency relative to the cage, f_r D_p / (2 d) (1 - gamma^2) [Hz]; a
-    /// ball defect strikes the outer and the inner race once per spin revolution each,
-    /// 2 BSF times a second.
-    pub bsf: f64,
-}
-
 impl HertzBearing {
     /// From the parameters; `None` when the model is "none". No defects.
     pub fn from_params(p: &SunBearing) -> Option<Self> {
@@ -388,20 +374,16 @@ impl HertzBearing {
             p.pitch_diameter_mm * 1e-3,
             p.contact_angle_deg.to_radians(),
         );
-        let gamma = d * alpha.cos() / dp;
         Some(Self {
             balls: p.balls as usize,
             contact_stiffness: p.contact_stiffness_n_per_m1_5,
             clearance: p.clearance_um * 1e-6,
             damping: p.damping_n_s_per_m,
-            cage_ratio: 0.5
-                * (1.0
-                    - p.ball_diameter_mm / p.pitch_diameter_mm
-                        * p.contact_angle_deg.to_radians().cos()),
+            cage_ratio: cage_ratio(p.ball_diameter_mm, p.pitch_diameter_mm, alpha),
             ball_diameter: d,
             pitch_diameter: dp,
             contact_angle: alpha,
-            spin_ratio: dp / (2.0 * d) * (1.0 - gamma * gamma),
+            spin_ratio: spin_ratio(d, dp, alpha),
             step,
             offsets,
             pairs,
@@ -442,14 +424,12 @@ impl HertzBearing {
     /// to the cage (a ball defect shows at 2 BSF). These are the rates at which the model's
     /// balls pass its defects (FTF from the same cage ratio).
     pub fn fault_frequencies(&self, shaft_hz: f64) -> BearingFrequencies {
-        let ftf = self.cage_ratio * shaft_hz;
-        let n = self.balls as f64;
-        BearingFrequencies {
-            ftf,
-            bpfo: n * ftf,
-            bpfi: n * (shaft_hz - ftf),
-            bsf: self.spin_ratio * shaft_hz,
-        }
+        BearingFrequencies::from_ratios(
+            self.balls as u32,
+            self.cage_ratio,
+            self.spin_ratio,
+            shaft_hz,
+        )
     }
 
     /// Restoring force for an inner-ring displacement (x, y) and velocity (vx, vy) in the
@@ -908,10 +888,10 @@ mod tests {
     #[test]
     fn fault_frequencies_of_the_6205() {
         let f = skf_6205().fault_frequencies(10.0);
-        assert!((f.ftf / 10.0 - 0.39828).abs() < 1e-4);
-        assert!((f.bpfo / 10.0 - 3.5848).abs() < 1e-3);
-        assert!((f.bpfi / 10.0 - 5.4152).abs() < 1e-3);
-        assert!((2.0 * f.bsf / 10.0 - 4.7135).abs() < 1e-3);
+        assert!((f.ftf_hz / 10.0 - 0.39828).abs() < 1e-4);
+        assert!((f.bpfo_hz / 10.0 - 3.5848).abs() < 1e-3);
+        assert!((f.bpfi_hz / 10.0 - 5.4152).abs() < 1e-3);
+        assert!((2.0 * f.bsf_hz / 10.0 - 4.7135).abs() < 1e-3);
     }
 
     /// Times at which some ball enters a defect, the shaft turning at `shaft_hz` for
@@ -943,11 +923,11 @@ mod tests {
         let (fr, dt) = (25.0, 2e-7);
         let f = b.fault_frequencies(fr);
         for (d, rate) in [
-            (BearingDefect::outer_race(1.0, 0.5e-3, 1e-5), f.bpfo),
-            (BearingDefect::inner_race(-2.0, 0.5e-3, 1e-5), f.bpfi),
+            (BearingDefect::outer_race(1.0, 0.5e-3, 1e-5), f.bpfo_hz),
+            (BearingDefect::inner_race(-2.0, 0.5e-3, 1e-5), f.bpfi_hz),
             (
                 BearingDefect::rolling_element(3, 0.5, 0.5e-3, 1e-5),
-                2.0 * f.bsf,
+                2.0 * f.bsf_hz,
             ),
         ] {
             // Four shaft revolutions.

@@ -56,9 +56,7 @@ pub mod operating_point;
 pub mod reference;
 pub mod state;
 
-pub use bearing::{
-    BearingDefect, BearingDefectKind, BearingForce, BearingFrequencies, DefectProfile, HertzBearing,
-};
+pub use bearing::{BearingDefect, BearingDefectKind, BearingForce, DefectProfile, HertzBearing};
 pub use model::{Outputs, PlanetaryModel, Ports};
 
 /// Why a planetary model cannot be built.

@@ -46,13 +46,13 @@ pub fn fault_frequencies(
     if let Some(b) = bearing {
         let r = b.fault_frequencies(sun_hz);
         v.extend([
-            f("bearing cage (FTF)", "f_s (1 - d cos a / D) / 2", r.ftf),
-            f("outer race (BPFO)", "N_b FTF", r.bpfo),
-            f("inner race (BPFI)", "N_b (f_s - FTF)", r.bpfi),
+            f("bearing cage (FTF)", "f_s (1 - d cos a / D) / 2", r.ftf_hz),
+            f("outer race (BPFO)", "N_b FTF", r.bpfo_hz),
+            f("inner race (BPFI)", "N_b (f_s - FTF)", r.bpfi_hz),
             f(
                 "ball spin (BSF)",
                 "(D / 2d) f_s (1 - (d cos a / D)^2)",
-                r.bsf,
+                r.bsf_hz,
             ),
         ]);
     }

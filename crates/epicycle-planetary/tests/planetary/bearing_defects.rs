@@ -192,7 +192,7 @@ fn an_outer_race_defect_shows_at_bpfo_in_a_run() {
         .as_ref()
         .unwrap()
         .fault_frequencies(10.0)
-        .bpfo;
+        .bpfo_hz;
     let fs = 1.0 / (h * every as f64);
     let (f, _) = strongest_line(&env, fs, 20.0, 60.0, 0.05);
     println!("strongest envelope line {f} Hz, BPFO {bpfo} Hz");

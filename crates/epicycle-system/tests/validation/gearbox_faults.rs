@@ -255,14 +255,18 @@ fn bearing_defects_are_struck_at_bpfo_bpfi_and_twice_bsf() {
         (
             0,
             "outer race",
-            vec![("BPFO", fr.bpfo), ("2 BPFO", 2.0 * fr.bpfo)],
+            vec![("BPFO", fr.bpfo_hz), ("2 BPFO", 2.0 * fr.bpfo_hz)],
         ),
         (
             1,
             "inner race",
-            vec![("BPFI", fr.bpfi), ("BPFI - f_s", fr.bpfi - f_sun)],
+            vec![("BPFI", fr.bpfi_hz), ("BPFI - f_s", fr.bpfi_hz - f_sun)],
         ),
-        (2, "ball", vec![("2 BSF", 2.0 * fr.bsf), ("BSF", fr.bsf)]),
+        (
+            2,
+            "ball",
+            vec![("2 BSF", 2.0 * fr.bsf_hz), ("BSF", fr.bsf_hz)],
+        ),
     ] {
         let r = bearing_run(k);
         for (j, (line, f)) in lines.iter().enumerate() {
