@@ -203,14 +203,7 @@ pub fn lifter(x: &[f64], fs_hz: f64, lifter: &Lifter) -> Result<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
-    use rand_distr::{Distribution, Normal};
-
-    fn noise(n: usize, seed: u64) -> Vec<f64> {
-        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let d = Normal::new(0.0, 1.0).unwrap();
-        (0..n).map(|_| d.sample(&mut r)).collect()
-    }
+    use epicycle_testkit::rng::gaussian_noise;
 
     /// White noise plus its echo `0.5 x(t - 250 samples)`: the real cepstrum has `a/2`
     /// = 0.25 at 250 samples (and `-a^2/4` at 500). The noise's own cepstrum scatters:
@@ -221,7 +214,7 @@ mod tests {
         let n = 1 << 16;
         let fs = 1000.0;
         let (a, d) = (0.5, 250);
-        let s = noise(n + d, 5);
+        let s = gaussian_noise(n + d, 1.0, 5);
         let x: Vec<f64> = (0..n).map(|i| s[i + d] + a * s[i]).collect();
         let c = real_cepstrum(&x, fs).unwrap();
         let (k, &v) = c.values[20..n / 2]
@@ -271,7 +264,7 @@ mod tests {
         assert!(real_cepstrum(&[1.0, 2.0], 1.0).is_err());
         assert!(real_cepstrum(&[0.0; 16], 1.0).is_err());
         assert!(power_cepstrum(&[1.0; 16], -1.0).is_err());
-        let x = noise(64, 1);
+        let x = gaussian_noise(64, 1.0, 1);
         assert!(
             lifter(
                 &x,

@@ -224,8 +224,7 @@ pub fn gear_indicators(average: &[f64], opt: &IndicatorOptions) -> Result<GearIn
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
-    use rand_distr::{Distribution, Normal};
+    use epicycle_testkit::rng::gaussian_noise;
     use std::f64::consts::TAU;
 
     const S: usize = 4096;
@@ -235,16 +234,16 @@ mod tests {
 
     /// Mesh harmonics 1, 0.5, 0.25 (cosines, in phase) plus white noise `SIGMA`.
     fn healthy(seed: u64) -> Vec<f64> {
-        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let nd = Normal::new(0.0, SIGMA).unwrap();
-        (0..S)
-            .map(|j| {
+        gaussian_noise(S, SIGMA, seed)
+            .into_iter()
+            .enumerate()
+            .map(|(j, e)| {
                 let th = TAU * j as f64 / S as f64;
                 MESH.iter()
                     .enumerate()
                     .map(|(h, a)| a * ((h + 1) as f64 * Z as f64 * th).cos())
                     .sum::<f64>()
-                    + nd.sample(&mut r)
+                    + e
             })
             .collect()
     }

@@ -96,8 +96,7 @@ pub fn time_indices(x: &[f64]) -> Result<TimeIndices> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
-    use rand_distr::{Distribution, Normal};
+    use epicycle_testkit::rng::gaussian_noise;
     use std::f64::consts::{PI, SQRT_2, TAU};
 
     #[test]
@@ -130,9 +129,11 @@ mod tests {
 
     #[test]
     fn gaussian_noise_kurtosis_is_three() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let normal = Normal::new(1.0, 2.0).unwrap();
-        let x: Vec<f64> = (0..1_000_000).map(|_| normal.sample(&mut rng)).collect();
+        // mean 1, standard deviation 2
+        let x: Vec<f64> = gaussian_noise(1_000_000, 2.0, 7)
+            .into_iter()
+            .map(|e| 1.0 + e)
+            .collect();
         let t = time_indices(&x).unwrap();
         // standard errors for n = 1e6: kurtosis sqrt(24/n) = 0.005, skewness sqrt(6/n) = 0.0025
         assert!((t.kurtosis - 3.0).abs() < 0.025, "{}", t.kurtosis);

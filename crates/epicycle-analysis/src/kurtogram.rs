@@ -323,15 +323,8 @@ pub fn kurtogram_envelope_spectrum(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
-    use rand_distr::{Distribution, Normal};
+    use epicycle_testkit::rng::gaussian_noise;
     use std::f64::consts::TAU;
-
-    fn noise(n: usize, seed: u64) -> Vec<f64> {
-        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let d = Normal::new(0.0, 1.0).unwrap();
-        (0..n).map(|_| d.sample(&mut r)).collect()
-    }
 
     /// Impacts every 1/37 s ringing a 3 kHz resonance (damping 3 %) in white noise: the
     /// best band contains 3 kHz, is wide enough for the ringing and the envelope
@@ -341,7 +334,7 @@ mod tests {
         let fs = 20_000.0;
         let n = 1 << 16;
         let (fr, zeta, rate) = (3000.0, 0.03, 37.0);
-        let mut x = noise(n, 7);
+        let mut x = gaussian_noise(n, 1.0, 7);
         let period = fs / rate;
         let mut t0 = 0.0;
         while (t0 as usize) < n {
@@ -378,7 +371,7 @@ mod tests {
     /// finest level here has `m = 256` (0.125), so 0.7 is more than 5 sigma.
     #[test]
     fn gaussian_noise_has_no_kurtosis() {
-        let x = noise(1 << 16, 3);
+        let x = gaussian_noise(1 << 16, 1.0, 3);
         let k = fast_kurtogram(&x, 1000.0, &KurtogramOptions { levels: Some(7) }).unwrap();
         for l in &k.levels {
             for &v in &l.kurtosis {
@@ -420,10 +413,10 @@ mod tests {
         assert!(fast_kurtogram(&[], 1000.0, &o).is_err());
         assert!(fast_kurtogram(&[0.0; 100], 1000.0, &o).is_err());
         assert!(fast_kurtogram(&[1.0; 4096], 1000.0, &o).is_err()); // no energy
-        assert!(fast_kurtogram(&noise(4096, 1), 0.0, &o).is_err());
+        assert!(fast_kurtogram(&gaussian_noise(4096, 1.0, 1), 0.0, &o).is_err());
         assert!(
             fast_kurtogram(
-                &noise(4096, 1),
+                &gaussian_noise(4096, 1.0, 1),
                 1000.0,
                 &KurtogramOptions { levels: Some(6) }
             )
@@ -431,16 +424,16 @@ mod tests {
         );
         assert!(
             fast_kurtogram(
-                &noise(4096, 1),
+                &gaussian_noise(4096, 1.0, 1),
                 1000.0,
                 &KurtogramOptions { levels: Some(0) }
             )
             .is_err()
         );
-        let mut x = noise(4096, 1);
+        let mut x = gaussian_noise(4096, 1.0, 1);
         x[10] = f64::NAN;
         assert!(fast_kurtogram(&x, 1000.0, &o).is_err());
         let s = StftOptions::with_overlap(Window::Hann, 256, 0.5).unwrap();
-        assert!(spectral_kurtosis(&noise(300, 1), 1000.0, &s).is_err());
+        assert!(spectral_kurtosis(&gaussian_noise(300, 1.0, 1), 1000.0, &s).is_err());
     }
 }

@@ -224,13 +224,7 @@ pub fn interpolate_peak(s: &Spectrum, k: usize, method: Interpolation) -> Peak {
 mod tests {
     use super::*;
     use crate::spectrum::{SpectrumOptions, amplitude_spectrum, amplitude_spectrum_with};
-    use std::f64::consts::TAU;
-
-    fn tone(n: usize, fs: f64, f: f64, a: f64, ph: f64) -> Vec<f64> {
-        (0..n)
-            .map(|i| a * (TAU * f * i as f64 / fs + ph).sin())
-            .collect()
-    }
+    use epicycle_testkit::signal::sine;
 
     fn strongest(s: &Spectrum, m: Interpolation) -> Peak {
         let opt = PeakOptions {
@@ -248,7 +242,7 @@ mod tests {
         let fs = 4096.0;
         let n = 4096; // 1 Hz bins
         for &f in &[200.0, 200.1, 200.25, 200.5, 333.77, 1000.93] {
-            let x = tone(n, fs, f, 0.8, 0.4);
+            let x = sine(n, fs, f, 0.8, 0.4);
             for w in [Window::Rectangular, Window::Hann, Window::FlatTop] {
                 let s = amplitude_spectrum(&x, fs, w).unwrap();
                 let p = strongest(&s, Interpolation::WindowKernel);
@@ -289,7 +283,7 @@ mod tests {
     fn parabolic_log_on_hann_is_within_a_tenth_of_a_bin() {
         let fs = 1000.0;
         for &f in &[100.0, 100.2, 100.5, 100.8, 250.33] {
-            let x = tone(1000, fs, f, 1.0, 0.0);
+            let x = sine(1000, fs, f, 1.0, 0.0);
             let s = amplitude_spectrum(&x, fs, Window::Hann).unwrap();
             let p = strongest(&s, Interpolation::ParabolicLog);
             assert!((p.freq_hz - f).abs() < 0.1, "f={f}: {}", p.freq_hz);
@@ -300,7 +294,7 @@ mod tests {
     fn kernel_correction_on_zero_padded_grid() {
         let fs = 1000.0;
         let f = 123.456;
-        let x = tone(1000, fs, f, 2.0, 1.0);
+        let x = sine(1000, fs, f, 2.0, 1.0);
         let s = amplitude_spectrum_with(
             &x,
             fs,
@@ -319,8 +313,8 @@ mod tests {
     #[test]
     fn two_tones_strongest_first() {
         let fs = 1000.0;
-        let mut x = tone(2000, fs, 50.3, 1.0, 0.0);
-        for (v, t) in x.iter_mut().zip(tone(2000, fs, 175.6, 0.3, 0.2)) {
+        let mut x = sine(2000, fs, 50.3, 1.0, 0.0);
+        for (v, t) in x.iter_mut().zip(sine(2000, fs, 175.6, 0.3, 0.2)) {
             *v += t;
         }
         let s = amplitude_spectrum(&x, fs, Window::Hann).unwrap();

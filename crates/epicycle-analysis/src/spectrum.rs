@@ -506,17 +506,12 @@ pub fn tone_amplitude(x: &[f64], fs_hz: f64, window: Window, f_hz: f64) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn tone(n: usize, fs: f64, f: f64, a: f64) -> Vec<f64> {
-        (0..n)
-            .map(|i| a * (std::f64::consts::TAU * f * i as f64 / fs).sin())
-            .collect()
-    }
+    use epicycle_testkit::signal::sine;
 
     #[test]
     fn on_bin_tone_shows_its_amplitude() {
         let fs = 1000.0;
-        let x = tone(1000, fs, 50.0, 2.5);
+        let x = sine(1000, fs, 50.0, 2.5, 0.0);
         for w in [Window::Rectangular, Window::Hann, Window::FlatTop] {
             let s = amplitude_spectrum(&x, fs, w).unwrap();
             assert_eq!(s.len(), 501);
@@ -539,7 +534,7 @@ mod tests {
     fn flat_top_reads_off_bin_amplitude_within_1_percent_without_correction() {
         let fs = 2048.0;
         for f in [100.0, 100.25, 100.5, 100.73] {
-            let x = tone(2048, fs, f, 1.7);
+            let x = sine(2048, fs, f, 1.7, 0.0);
             let s = amplitude_spectrum(&x, fs, Window::FlatTop).unwrap();
             let max = s.amplitude.iter().cloned().fold(0.0, f64::max);
             assert!((max / 1.7 - 1.0).abs() < 0.01, "f = {f}: {max}");
@@ -573,7 +568,7 @@ mod tests {
     fn zoom_matches_the_fft_on_its_bins_and_finds_the_true_peak() {
         let fs = 1000.0;
         let n = 1000;
-        let x = tone(n, fs, 123.37, 1.0);
+        let x = sine(n, fs, 123.37, 1.0, 0.0);
         let full = amplitude_spectrum(&x, fs, Window::Hann).unwrap();
         // the zoom spectrum keeps the mean: give it the record without
         let m = x.iter().sum::<f64>() / x.len() as f64;
@@ -603,9 +598,9 @@ mod tests {
     #[test]
     fn tone_dft_agrees_with_the_zoom_spectrum_and_a_direct_sum() {
         let fs = 1000.0;
-        let x: Vec<f64> = tone(3000, fs, 123.37, 1.0)
+        let x: Vec<f64> = sine(3000, fs, 123.37, 1.0, 0.0)
             .iter()
-            .zip(tone(3000, fs, 301.1, 0.25))
+            .zip(sine(3000, fs, 301.1, 0.25, 0.0))
             .map(|(a, b)| a + b + 0.7)
             .collect();
         let t = ToneDft::real(&x, fs, Window::Hann).unwrap();

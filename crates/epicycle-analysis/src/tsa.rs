@@ -422,15 +422,8 @@ pub fn constant_speed_tsa(x: &[f64], fs_hz: f64, shaft_hz: f64, opt: &TsaOptions
 mod tests {
     use super::*;
     use crate::angle::{angle_from_pulses, angle_from_speed, tacho_pulses};
-    use rand::SeedableRng;
-    use rand_distr::{Distribution, Normal};
+    use epicycle_testkit::rng::gaussian_noise;
     use std::f64::consts::TAU;
-
-    fn noise(n: usize, sigma: f64, seed: u64) -> Vec<f64> {
-        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let d = Normal::new(0.0, sigma).unwrap();
-        (0..n).map(|_| d.sample(&mut r)).collect()
-    }
 
     /// The shaft-synchronous part, as a function of the angle [rev].
     fn periodic(a: f64) -> f64 {
@@ -456,7 +449,7 @@ mod tests {
             .collect();
         let angle = angle_from_speed(&speed, fs).unwrap();
         let sigma = 1.0;
-        let e = noise(n, sigma, 42);
+        let e = gaussian_noise(n, sigma, 42);
         let x: Vec<f64> = angle
             .iter()
             .zip(&e)

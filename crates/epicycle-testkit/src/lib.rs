@@ -9,7 +9,8 @@
 //! | [`alloc`] | [`CountingAlloc`](alloc::CountingAlloc), the global allocator of the no-allocation tests, and [`count_allocations`](alloc::count_allocations) on the current thread |
 //! | [`fuzz`] | [`config`](fuzz::config): the fuzzing harnesses' fixed budget and seed (`PROPTEST_CASES`, `PROPTEST_RNG_SEED` override) |
 //! | [`measured`] | [`measured_dir`](measured::measured_dir): the measured rig files (the repository's `test-data/measured`, or `EPICYCLE_MEASURED_DIR`) |
-//! | [`rng`] | [`SplitMix64`](rng::SplitMix64): a small seeded generator, uniform numbers and vectors in a range |
+//! | [`rng`] | [`SplitMix64`](rng::SplitMix64): a small seeded generator, uniform numbers and vectors in a range; [`gaussian_noise`](rng::gaussian_noise): seeded Gaussian white noise (ChaCha8) |
+//! | [`signal`] | [`sine`](signal::sine): a sampled sine of given frequency, amplitude and phase |
 //! | [`lines`] | [`Lines`](lines::Lines): the strongest line in a band and the amplitude at a frequency, on `epicycle_analysis`'s single-frequency DFT |
 
 pub mod alloc;
@@ -17,3 +18,4 @@ pub mod fuzz;
 pub mod lines;
 pub mod measured;
 pub mod rng;
+pub mod signal;

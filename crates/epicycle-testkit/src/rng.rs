@@ -1,5 +1,18 @@
-//! A small deterministic random generator for tests: SplitMix64 (Steele, Lea and Flood
-//! 2014), the same sequence on every platform and release, no dependency.
+//! Seeded random numbers for tests: SplitMix64 (Steele, Lea and Flood 2014), a small
+//! generator with the same sequence on every platform and release, and Gaussian white
+//! noise from ChaCha8 ([`gaussian_noise`]).
+
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+
+/// `n` samples of Gaussian white noise of mean 0 and standard deviation `sigma`, drawn
+/// from ChaCha8 seeded with `seed` (`rand_chacha`'s `seed_from_u64`): the same samples
+/// for the same seed.
+pub fn gaussian_noise(n: usize, sigma: f64, seed: u64) -> Vec<f64> {
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let d = Normal::new(0.0, sigma).expect("a finite, non-negative standard deviation");
+    (0..n).map(|_| d.sample(&mut r)).collect()
+}
 
 /// SplitMix64: 64-bit state, one addition and a mixing function per number.
 #[derive(Debug, Clone)]
