@@ -2,7 +2,7 @@
 //! Run with `cargo bench -p epicycle-analysis`.
 
 use epicycle_analysis::{
-    EnvelopeOptions, StftOptions, Window, amplitude_spectrum, envelope_spectrum, stft::stft,
+    EnvelopeOptions, StftOptions, Window, amplitude_spectrum, envelope_spectrum, stft,
 };
 
 fn main() {

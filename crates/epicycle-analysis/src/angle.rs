@@ -26,6 +26,7 @@
 //! set of output instants (`rubato` resamples by a ratio).
 
 use crate::error::{AnalysisError, Result, check_fs, check_samples, invalid};
+use crate::window::sinc;
 
 /// Times \[s\] of the rising crossings of `level` in the tachometer channel `tacho`
 /// sampled at `fs_hz` \[Hz\]: where a sample is below `level` and the next one at or
@@ -259,15 +260,6 @@ fn interpolate(x: &[f64], t: f64, cutoff: f64, kaiser: &KaiserTable) -> f64 {
         wsum += w;
     }
     if wsum != 0.0 { acc / wsum } else { 0.0 }
-}
-
-fn sinc(x: f64) -> f64 {
-    if x.abs() < 1e-12 {
-        1.0
-    } else {
-        let p = std::f64::consts::PI * x;
-        p.sin() / p
-    }
 }
 
 #[cfg(test)]

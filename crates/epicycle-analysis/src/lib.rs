@@ -6,22 +6,25 @@
 //!
 //! ## What is where
 //!
+//! Everything is at the crate root; the modules (named in the first column) are private.
+//!
 //! | module | content |
 //! |---|---|
-//! | [`window`] | [`Window`] (rectangular, Hann, flat-top), gains, closed-form kernel |
-//! | [`spectrum`] | [`amplitude_spectrum`], [`welch_psd`], [`zoom_spectrum`] (chirp-z band), [`Spectrum`]; [`ToneDft`] and [`tone_amplitude`] (single-frequency DFT at any frequency, also of a complex signal) |
-//! | [`stft`] | [`stft()`](stft::stft) short-time Fourier transform, [`Stft`] |
-//! | [`envelope`] | [`analytic_signal`], [`envelope()`](envelope::envelope), [`envelope_spectrum`] |
-//! | [`indices`] | [`time_indices`]: mean, RMS, peak, crest, impulse, margin, shape, skewness, kurtosis |
-//! | [`peaks`] | [`find_peaks`] with sub-bin frequency/amplitude correction |
-//! | [`kinematics`] | planetary [`frequency_table`], [`expected_lines`], [`match_lines`] |
-//! | [`bearing`] | [`bearing_frequencies`]: BPFO, BPFI, BSF, FTF of a [`BearingGeometry`] |
-//! | [`kurtogram`] | [`spectral_kurtosis`] (STFT), [`fast_kurtogram`] (Antoni's 1/3-binary tree), [`kurtogram_envelope_spectrum`] |
-//! | [`angle`] | shaft angle from [`tacho_pulses`] / [`angle_from_pulses`], [`angle_from_speed`]; [`resample_to_angle`] (band-limited, anti-aliased) |
-//! | [`tsa`](mod@tsa) | [`tsa()`](tsa::tsa), [`residual`], [`difference`], [`regular`], [`planetary_tsa`] (windowed, per planet and sun) |
-//! | [`indicators`] | [`gear_indicators`]: FM0, FM4, NA4, NB4, M6A, M8A, energy ratio, sideband level factor; [`baseline`] |
-//! | [`order`] | [`order_spectrum`], [`order_map`] |
-//! | [`cepstrum`] | [`real_cepstrum`], [`power_cepstrum`], [`lifter`] (rahmonic comb, short/long pass) |
+//! | `window` | [`Window`] (rectangular, Hann, flat-top), gains, closed-form kernel |
+//! | `spectrum` | [`amplitude_spectrum`], [`welch_psd`], [`zoom_spectrum`] (chirp-z band), [`Spectrum`]; [`ToneDft`] and [`tone_amplitude`] (single-frequency DFT at any frequency, also of a complex signal) |
+//! | `stft` | [`stft()`] short-time Fourier transform, [`Stft`] |
+//! | `envelope` | [`analytic_signal`], [`envelope()`], [`envelope_spectrum`] |
+//! | `indices` | [`time_indices`]: mean, RMS, peak, crest, impulse, margin, shape, skewness, kurtosis |
+//! | `peaks` | [`find_peaks`] with sub-bin frequency/amplitude correction |
+//! | `kinematics` | the planetary stage's kinematics, written once: [`GearTeeth`] (carrier, sun and planet speeds, mesh, planet-pass and tooth-fault frequencies; `epicycle-gear`'s `PlanetarySet` uses them), [`frequency_table`], [`expected_lines`], [`match_lines`] |
+//! | `bearing` | the bearing kinematics, written once: [`cage_ratio`], [`spin_ratio`], [`BearingFrequencies`] (FTF, BPFO, BPFI, BSF; `epicycle-planetary`'s sun bearing uses them), [`bearing_frequencies`] of a [`BearingGeometry`] |
+//! | `kurtogram` | [`spectral_kurtosis`] (STFT), [`fast_kurtogram`] (Antoni's 1/3-binary tree), [`kurtogram_envelope_spectrum`] |
+//! | `angle` | shaft angle from [`tacho_pulses`] / [`angle_from_pulses`], [`angle_from_speed`]; [`resample_to_angle`] (band-limited, anti-aliased) |
+//! | `tsa` | [`tsa()`], [`residual`], [`difference`], [`regular`], [`planetary_tsa`] (windowed, per planet and sun) |
+//! | `indicators` | [`gear_indicators`]: FM0, FM4, NA4, NB4, M6A, M8A, energy ratio, sideband level factor; [`baseline`] |
+//! | `order` | [`order_spectrum`], [`order_map`] |
+//! | `cepstrum` | [`real_cepstrum`], [`power_cepstrum`], [`lifter`] (rahmonic comb, short/long pass) |
+//! | `error` | [`AnalysisError`], [`Result`] |
 //!
 //! ## Conventions
 //!
@@ -44,21 +47,21 @@
 
 #![warn(missing_docs)]
 
-pub mod angle;
-pub mod bearing;
-pub mod cepstrum;
-pub mod envelope;
-pub mod error;
-pub mod indicators;
-pub mod indices;
-pub mod kinematics;
-pub mod kurtogram;
-pub mod order;
-pub mod peaks;
-pub mod spectrum;
-pub mod stft;
-pub mod tsa;
-pub mod window;
+mod angle;
+mod bearing;
+mod cepstrum;
+mod envelope;
+mod error;
+mod indicators;
+mod indices;
+mod kinematics;
+mod kurtogram;
+mod order;
+mod peaks;
+mod spectrum;
+mod stft;
+mod tsa;
+mod window;
 
 pub use angle::{
     angle_at_constant_speed, angle_from_pulses, angle_from_speed, resample_to_angle, tacho_pulses,
@@ -67,7 +70,7 @@ pub use bearing::{
     BearingFrequencies, BearingGeometry, bearing_frequencies, cage_ratio, spin_ratio,
 };
 pub use cepstrum::{Cepstrum, Lifter, lifter, power_cepstrum, real_cepstrum};
-pub use envelope::{EnvelopeOptions, analytic_signal, envelope_spectrum};
+pub use envelope::{EnvelopeOptions, analytic_signal, envelope, envelope_spectrum};
 pub use error::{AnalysisError, Result};
 pub use indicators::{Baseline, GearIndicators, IndicatorOptions, baseline, gear_indicators};
 pub use indices::{TimeIndices, time_indices};
@@ -85,7 +88,7 @@ pub use spectrum::{
     Psd, Spectrum, SpectrumOptions, ToneDft, WelchOptions, amplitude_spectrum,
     amplitude_spectrum_with, to_db, tone_amplitude, welch_psd, zoom_spectrum,
 };
-pub use stft::{Stft, StftOptions};
+pub use stft::{Stft, StftOptions, stft};
 pub use tsa::{
     GearOrders, PlanetaryTsa, PlanetaryTsaOptions, Tsa, TsaOptions, constant_speed_tsa, difference,
     planetary_tsa, regular, residual, tsa,

@@ -111,7 +111,7 @@ impl std::str::FromStr for Window {
 }
 
 /// `sin(pi x) / (pi x)`, 1 at 0.
-pub fn sinc(x: f64) -> f64 {
+pub(crate) fn sinc(x: f64) -> f64 {
     if x.abs() < 1e-12 {
         1.0
     } else {

@@ -10,7 +10,7 @@ fn main() {
 fn model() -> (MeshStiffnessModel, MeshErrors) {
     let cfg = Config::default();
     let set = PlanetarySet::from_params(&cfg.gear, &cfg.planets).unwrap();
-    let stiff = epicycle_gear::stiffness::sun_planet_model(&set, &cfg.mesh);
+    let stiff = epicycle_gear::sun_planet_model(&set, &cfg.mesh);
     let errors = MeshErrors::new(
         &cfg.mesh_error,
         &set.planet_angles,

@@ -26,7 +26,7 @@ fn poly(c: &[f64; 6], hf: f64, theta: f64) -> f64 {
 /// Foundation compliance [m/N] for load angle `alpha_m` [rad], root radius `r_f` [m], root
 /// half angle `theta_f` [rad], bore radius `r_int` [m], distance `u_f` [m], Young's
 /// modulus `e` [Pa] and face width `width` [m].
-pub fn compliance(
+pub(crate) fn compliance(
     alpha_m: f64,
     r_f: f64,
     theta_f: f64,

@@ -236,7 +236,7 @@ impl PeriodicTable {
 }
 
 /// Number of nodes of the table that stands for a Fourier series in simulation.
-pub const SERIES_TABLE_NODES: usize = 8192;
+pub(crate) const SERIES_TABLE_NODES: usize = 8192;
 
 /// The stiffness of one kind of mesh as the dynamic model evaluates it.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -8,7 +8,7 @@ pub fn inv(alpha: f64) -> f64 {
 /// The angle alpha in [0, pi/2) with inv(alpha) = `value` (Newton on a good start).
 ///
 /// Returns `None` for a negative or non-finite value.
-pub fn inv_inverse(value: f64) -> Option<f64> {
+pub(crate) fn inv_inverse(value: f64) -> Option<f64> {
     if !(value.is_finite() && value >= 0.0) {
         return None;
     }

@@ -42,7 +42,7 @@ impl ToothCompliance {
 
 /// Gauss-Legendre nodes and weights on [-1, 1].
 #[derive(Debug, Clone)]
-pub struct GaussLegendre {
+pub(crate) struct GaussLegendre {
     nodes: Vec<f64>,
     weights: Vec<f64>,
 }
@@ -382,7 +382,7 @@ impl ToothBeam {
 
 /// Smallest section thickness the cracked beam integral uses, 1 nm [m]: a section cut
 /// through by an inadmissible crack stays finite (a huge compliance, no division by zero).
-pub const MIN_LIGAMENT: f64 = 1e-9;
+pub(crate) const MIN_LIGAMENT: f64 = 1e-9;
 
 /// Area A [m^2] and second moment of area I [m^4] of a section of half thickness `h` [m]
 /// and width `width` [m] with a root crack whose tip lies `h_q` [m] from the centreline
@@ -394,7 +394,7 @@ pub const MIN_LIGAMENT: f64 = 1e-9;
 /// neutral axis of the unsymmetric section is neglected, as in the papers. A section cut
 /// through (t <= 0, only for a crack longer than the tooth allows) is given the smallest
 /// positive thickness [`MIN_LIGAMENT`], so that its compliance is huge but finite.
-pub fn cracked_section(h: f64, h_q: f64, width: f64) -> (f64, f64) {
+pub(crate) fn cracked_section(h: f64, h_q: f64, width: f64) -> (f64, f64) {
     let t = (h + h.min(h_q)).max(MIN_LIGAMENT);
     (t * width, t * t * t * width / 12.0)
 }

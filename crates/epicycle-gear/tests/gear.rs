@@ -1,8 +1,8 @@
 //! Behaviour of the gear crate: geometry, checks, stiffness, fit, phasing.
 
-use epicycle_gear::profile::{ToothBeam, closed_form_compliance};
-use epicycle_gear::stiffness::{mesh_stiffness, sun_planet_method};
 use epicycle_gear::{MeshPhases, PlanetarySet};
+use epicycle_gear::{ToothBeam, closed_form_compliance};
+use epicycle_gear::{mesh_stiffness, sun_planet_method};
 use epicycle_params::{Config, load_str};
 
 fn paper_set() -> (Config, PlanetarySet) {
@@ -34,7 +34,7 @@ mod geometry {
             "ring-planet working pressure angle {wrp}"
         );
         // The solved shifts reproduce the centre distance through the involute function.
-        let inv = epicycle_gear::involute::inv;
+        let inv = epicycle_gear::inv;
         let a = 20f64.to_radians();
         let back_sp = inv(a) + 2.0 * a.tan() * (s.sun.shift + s.planet.shift) / 51.0;
         assert!((back_sp - inv(s.sun_planet.working_pressure_angle)).abs() < 1e-14);
@@ -276,7 +276,7 @@ mod stiffness {
 
     #[test]
     fn memo_gives_the_computed_stiffness_and_tells_gear_sets_apart() {
-        use epicycle_gear::stiffness::compute_mesh_stiffness;
+        use epicycle_gear::compute_mesh_stiffness;
         let (cfg, s) = paper_set();
         let direct = compute_mesh_stiffness(&s, &cfg.mesh);
         // First call (computed or, with other tests in this process, found) and a repeat.
@@ -292,7 +292,7 @@ mod stiffness {
         harmonics.mesh.harmonics = cfg.mesh.harmonics / 2;
         let (sp_h, _) = mesh_stiffness(&s, &harmonics.mesh);
         assert_ne!(sp_h.model.series.cos.len(), direct.0.model.series.cos.len());
-        epicycle_gear::stiffness::clear_stiffness_memo();
+        epicycle_gear::clear_stiffness_memo();
         assert_eq!(mesh_stiffness(&s, &cfg.mesh), direct);
     }
 

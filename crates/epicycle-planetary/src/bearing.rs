@@ -14,7 +14,7 @@
 //! gives the rates at which the balls pass the defects.
 
 use epicycle_analysis::{BearingFrequencies, cage_ratio, spin_ratio};
-use epicycle_gear::trig::{F64x2, floor};
+use epicycle_gear::{F64x2, floor};
 use epicycle_params::{BearingModel, FieldError, SunBearing};
 use serde::Serialize;
 use std::f64::consts::{PI, TAU};

@@ -4,7 +4,7 @@
 //! The healthy mesh stiffness k(tau) of a mesh is the sum over the pairs in contact
 //! (`epicycle_gear::stiffness`). A damaged tooth changes one pair: the one that holds it,
 //! which enters contact at tau = entry + j P (P = z_s, z_p or z_r cycles: the tooth's own
-//! kinematic period, [`epicycle_gear::phasing::tooth_engagements`]) and stays for a
+//! kinematic period, [`epicycle_gear::tooth_engagements`]) and stays for a
 //! contact ratio of cycles. While it is in contact, at u = tau - entry (mod P) cycles since
 //! its entry,
 //!
@@ -17,20 +17,18 @@
 //! sun or ring tooth acts on every planet's mesh in turn, a planet tooth on both meshes of
 //! its planet (a spall only on the mesh of its flank).
 
-use epicycle_gear::PlanetarySet;
-use epicycle_gear::memo::Memo;
-use epicycle_gear::phasing::{
-    MeshPhases, MeshSide, ToothEngagement, ToothOf, sun_phase0, tooth_engagements,
+use epicycle_gear::{
+    CrackFront as GearCrackFront, EnergyMethod, Engagement, Memo, MeshPhases, MeshSide,
+    PlanetarySet, ToothDamage, ToothEngagement, ToothOf, ring_planet_method, sun_phase0,
+    sun_planet_method, tooth_engagements,
 };
-use epicycle_gear::stiffness::{EnergyMethod, ring_planet_method, sun_planet_method};
-use epicycle_gear::tooth_fault::{CrackFront as GearCrackFront, Engagement, ToothDamage};
 use epicycle_params::{Config, CrackFront, FaultyGear, FieldError, Flank, GearFault};
 use serde::Serialize;
 
 /// The damaged pairs' engagements of the last 32 faults computed in this process (some
 /// 10 kB each), keyed by the pair's model, the damage and the sample count: a series of
 /// runs with the same faults (speeds, loads, seeds) computes each once, as
-/// [`epicycle_gear::stiffness::mesh_stiffness`] does the healthy stiffness.
+/// [`epicycle_gear::mesh_stiffness`] does the healthy stiffness.
 static ENGAGEMENTS: Memo<Engagement> = Memo::new(32);
 
 /// Samples per mesh cycle of a damaged pair's tables (at most).

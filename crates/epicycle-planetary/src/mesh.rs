@@ -14,7 +14,7 @@
 //! of the scalar ones lane by lane (the ring mesh's signs are moved, see
 //! [`mesh_deflections`]).
 
-use epicycle_gear::trig::F64x2;
+use epicycle_gear::F64x2;
 
 /// Sun-planet mesh deflection [m] (or its rate [m/s], given velocities and rates):
 /// (x_s - x_p) n_x + (y_s - y_p) n_y + r_bs (theta_s - theta_c) + r_bp (theta_p - theta_c),

@@ -22,9 +22,9 @@ use crate::mesh::{
     sun_planet_deflection,
 };
 use crate::state::{self, CARRIER, RING, SUN, THETA};
-use epicycle_gear::mesh_error::Harmonic;
-use epicycle_gear::stiffness::mesh_stiffness;
-use epicycle_gear::trig::F64x2;
+use epicycle_gear::F64x2;
+use epicycle_gear::Harmonic;
+use epicycle_gear::mesh_stiffness;
 use epicycle_gear::{MeshErrors, MeshPhases, MeshStiffnessModel, PlanetarySet};
 use epicycle_params::{Config, FieldError};
 use serde::Serialize;

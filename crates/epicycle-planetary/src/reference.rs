@@ -15,7 +15,7 @@ use crate::mesh::{mesh_force, ring_planet_deflection, sun_planet_deflection};
 use crate::model::{Outputs, PlanetaryModel, Ports};
 use crate::state::{CARRIER, RING, SUN, THETA};
 use crate::{BearingForce, HertzBearing};
-use epicycle_gear::fourier::Interpolation;
+use epicycle_gear::Interpolation;
 use epicycle_gear::{MeshStiffnessModel, PeriodicTable};
 use std::f64::consts::TAU;
 

@@ -588,7 +588,7 @@ fn analyze_inner(
         None
     };
     let stft = match stft_opt {
-        Some(opt) => Some((an::stft::stft(x, fs, &opt)?, opt)),
+        Some(opt) => Some((an::stft(x, fs, &opt)?, opt)),
         None => None,
     };
     let summary = AnalyzeReport {

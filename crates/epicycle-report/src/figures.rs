@@ -883,7 +883,7 @@ fn run_spectrogram(
     let fs = rec.sample_rate_hz;
     let seg = 2048.min(x.len().next_power_of_two() / 2).max(64);
     let opt = an::StftOptions::with_overlap(an::Window::Hann, seg, 0.875).map_err(draw_err(p))?;
-    let mut s = an::stft::stft(x, fs, &opt).map_err(draw_err(p))?;
+    let mut s = an::stft(x, fs, &opt).map_err(draw_err(p))?;
     // Frame times from the start of the run, as in the other figures.
     for t in &mut s.times_s {
         *t += rec.start_s;

@@ -3,8 +3,8 @@
 //! phases.
 
 use crate::study::{Column, StudyError, Table, write_study_dir, write_text};
-use epicycle_gear::stiffness::{PairStiffness, mesh_stiffness};
 use epicycle_gear::{MeshPair, MeshPhases, PlanetarySet};
+use epicycle_gear::{PairStiffness, mesh_stiffness};
 use epicycle_params::Config;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -192,8 +192,8 @@ pub struct DamagedCurve {
 
 /// The damaged curves of every fault of `cfg` on every mesh it acts on.
 fn damaged_curves(set: &PlanetarySet, cfg: &Config) -> Result<Vec<DamagedCurve>, StudyError> {
-    use epicycle_gear::phasing::MeshSide;
-    use epicycle_gear::stiffness::{ring_planet_method, sun_planet_method};
+    use epicycle_gear::MeshSide;
+    use epicycle_gear::{ring_planet_method, sun_planet_method};
     use epicycle_planetary::faults::{check, damage_of, damaged_meshes};
     let mut out = Vec::new();
     for (i, f) in cfg.gear_faults.iter().enumerate() {

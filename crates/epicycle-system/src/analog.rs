@@ -44,7 +44,7 @@
 
 use epicycle_drive::DriveOutputs;
 use epicycle_drive::motor::phase_currents;
-use epicycle_gear::trig::F64x2;
+use epicycle_gear::F64x2;
 use std::cell::Cell;
 use std::f64::consts::PI;
 

@@ -14,7 +14,7 @@
 //! the FIR above has negative taps, and at the edges of a missing tooth's gap its ringing
 //! recorded a sun mesh stiffness of -2.35e7 N/m.
 
-use epicycle_gear::trig::F64x2;
+use epicycle_gear::F64x2;
 
 /// Modified Bessel function I0 (series), for the Kaiser window.
 fn bessel_i0(x: f64) -> f64 {

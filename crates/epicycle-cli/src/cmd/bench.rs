@@ -306,7 +306,7 @@ pub fn run(a: Args) -> miette::Result<()> {
         let (mut setup, mut step) = (Vec::new(), 0.0);
         for _ in 0..a.runs {
             // Every timed run builds its model from scratch, stiffness curves included.
-            epicycle_gear::stiffness::clear_stiffness_memo();
+            epicycle_gear::clear_stiffness_memo();
             let (wall, s, used, _) = coupled(&cfg, supply, h, a.duration)?;
             runs.push(a.duration / wall);
             setup.push(s);

@@ -186,7 +186,7 @@ impl TsaChoice {
     }
 }
 
-/// The planetary windowed TSA (`epicycle_analysis::tsa::planetary_tsa`): the gear set,
+/// The planetary windowed TSA (`epicycle_analysis::planetary_tsa`): the gear set,
 /// the carrier-domain rate and the window. The shaft speed given is the sun's (as
 /// `--rpm`); the carrier angle is the sun's times `Zs / (Zs + Zr)` (a fixed ring).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -267,7 +267,7 @@ pub(crate) fn planetary_tsa(
     p: &PlanetaryChoice,
     indicators: bool,
     baseline: Option<(&[f64], &[f64])>,
-) -> Result<(PlanetaryTsaOut, an::tsa::PlanetaryTsa), StudyError> {
+) -> Result<(PlanetaryTsaOut, an::PlanetaryTsa), StudyError> {
     let t = &p.teeth;
     if t.sun == 0 || t.ring == 0 || t.planet == 0 || t.planets == 0 {
         return Err(StudyError::argument(
@@ -280,11 +280,11 @@ pub(crate) fn planetary_tsa(
     let ratio = t.sun as f64 / (t.sun + t.ring) as f64;
     let windowed = |x: &[f64], sun_angle: &[f64]| {
         let carrier: Vec<f64> = sun_angle.iter().map(|a| a * ratio).collect();
-        an::tsa::planetary_tsa(
+        an::planetary_tsa(
             x,
             &carrier,
             t,
-            &an::tsa::PlanetaryTsaOptions {
+            &an::PlanetaryTsaOptions {
                 samples_per_tooth: p.samples_per_tooth,
                 window_teeth: p.window_teeth,
                 sensor_rev: p.sensor_rev,
@@ -519,9 +519,9 @@ pub struct CmData {
     /// Envelope spectrum in its best band.
     pub kurtogram_envelope: Option<an::Spectrum>,
     /// TSA: the average, residual, difference (one revolution each).
-    pub tsa: Option<(an::tsa::Tsa, Vec<f64>, Vec<f64>)>,
+    pub tsa: Option<(an::Tsa, Vec<f64>, Vec<f64>)>,
     /// The planetary windowed TSA.
-    pub planetary_tsa: Option<an::tsa::PlanetaryTsa>,
+    pub planetary_tsa: Option<an::PlanetaryTsa>,
     /// Order spectrum.
     pub order: Option<an::OrderSpectrum>,
     /// Order map.
@@ -889,7 +889,7 @@ fn bearing_lines(
 }
 
 /// The average, its residual and difference, and the indicators when asked.
-pub(crate) type TsaResult = (an::tsa::Tsa, Vec<f64>, Vec<f64>, Option<an::GearIndicators>);
+pub(crate) type TsaResult = (an::Tsa, Vec<f64>, Vec<f64>, Option<an::GearIndicators>);
 
 /// The TSA of `x` over the shaft `angle`, its residual and difference for a gear of
 /// `choice.teeth` teeth, and the indicators when asked.
@@ -899,7 +899,7 @@ pub(crate) fn tsa(
     choice: &TsaChoice,
     baseline: Option<(&[f64], &[f64])>,
 ) -> Result<(TsaResult, String), StudyError> {
-    let t = an::tsa::tsa(x, angle, &an::tsa::TsaOptions::default())?;
+    let t = an::tsa(x, angle, &an::TsaOptions::default())?;
     let s = t.samples_per_rev;
     if choice.teeth == 0 || choice.teeth as usize > s / 2 {
         return Err(StudyError::argument(
@@ -912,17 +912,17 @@ pub(crate) fn tsa(
             "give the teeth of the gear on the averaged shaft, or a record at a higher sampling rate",
         ));
     }
-    let gear = an::tsa::GearOrders::new(choice.teeth);
-    let r = an::tsa::residual(&t.average, &gear)?;
-    let d = an::tsa::difference(&t.average, &gear)?;
+    let gear = an::GearOrders::new(choice.teeth);
+    let r = an::residual(&t.average, &gear)?;
+    let d = an::difference(&t.average, &gear)?;
     let mut opt = an::IndicatorOptions::new(choice.teeth);
     let mut label = None;
     if let (Some((bx, ba)), true) = (baseline, choice.indicators) {
         // the baseline averaged at the signal's samples per revolution
-        let b = an::tsa::tsa(
+        let b = an::tsa(
             bx,
             ba,
-            &an::tsa::TsaOptions {
+            &an::TsaOptions {
                 samples_per_rev: Some(s),
                 revolutions: None,
             },

@@ -15,7 +15,7 @@
 //!   tooth's strikes move from one revolution to the next (2.5 per revolution) and fall
 //!   out of the average;
 //! * **windowed, sun**: the planetary windowed TSA (McFadden 1991, 1994; Samuel and Pines
-//!   2005; [`epicycle_analysis::tsa::planetary_tsa`]) over the carrier angle from
+//!   2005; [`epicycle_analysis::planetary_tsa`]) over the carrier angle from
 //!   `carrier_speed_rpm`, Hann windows of `Zr / N` mesh periods centred on each planet's
 //!   pass of the carrier angle 0 of the record, the sun's average gathered from all
 //!   three planets; and the three **planets'** averages of the same windows ("planet
@@ -36,7 +36,7 @@
 use crate::common::*;
 use crate::gearbox_faults::faulty;
 use epicycle_analysis as an;
-use epicycle_analysis::tsa::{PlanetaryTsaOptions, TsaOptions, planetary_tsa, tsa};
+use epicycle_analysis::{PlanetaryTsaOptions, TsaOptions, planetary_tsa, tsa};
 
 /// Samples per mesh period of the windowed averages (a carrier-domain rate of 9.1 kHz at
 /// 1200 rpm; the recorded rate is 12.8 kHz).

@@ -73,8 +73,7 @@ fn all_runs() {
 /// The strongest line of the envelope spectrum within +-0.5 Hz of `f0`.
 fn envelope_line(r: &Recording, f0: f64) -> f64 {
     let fs = r.sample_rate_hz;
-    let env = epicycle_analysis::envelope::envelope(ch(r, "ring_acc_y"), fs, Some(BAND))
-        .expect("envelope");
+    let env = epicycle_analysis::envelope(ch(r, "ring_acc_y"), fs, Some(BAND)).expect("envelope");
     let m = mean(&env);
     let env: Vec<f64> = env.iter().map(|v| v - m).collect();
     Lines::hann(&env, fs)
