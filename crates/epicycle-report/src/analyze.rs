@@ -766,8 +766,7 @@ fn condition_monitoring(
             (None, _) => constant_source(),
             (_, s) => s.to_string(),
         };
-        out.mean_carrier_rpm =
-            cm::mean_rpm(ang, fs) * p.teeth.sun as f64 / (p.teeth.sun + p.teeth.ring) as f64;
+        out.mean_carrier_rpm = p.teeth.carrier_speed(cm::mean_rpm(ang, fs));
         a.summary.planetary_tsa = Some(out);
         a.cm.planetary_tsa = Some(w);
     } else if let (Some(choice), Some((ang, source, pulses))) = (&opts.tsa, &angle) {

@@ -277,7 +277,7 @@ pub(crate) fn planetary_tsa(
             "give a parameter file with the gear set (--config)",
         ));
     }
-    let ratio = t.sun as f64 / (t.sun + t.ring) as f64;
+    let ratio = t.carrier_speed(1.0);
     let windowed = |x: &[f64], sun_angle: &[f64]| {
         let carrier: Vec<f64> = sun_angle.iter().map(|a| a * ratio).collect();
         an::planetary_tsa(
