@@ -395,8 +395,9 @@ pub fn whole_depth(gear: &GearGeometry) -> f64 {
 }
 
 /// Half thickness of the tooth at the root circle, where a root crack starts [m] (see
-/// [`ToothBeam::root_half_thickness`]).
-pub fn root_half_thickness(gear: &GearGeometry) -> f64 {
+/// [`ToothBeam::root_half_thickness`]); the unit tests' shorthand.
+#[cfg(test)]
+fn root_half_thickness(gear: &GearGeometry) -> f64 {
     ToothBeam::new(gear, 1.0, 0.0, 1.0).root_half_thickness()
 }
 

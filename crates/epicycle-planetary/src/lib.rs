@@ -61,9 +61,7 @@ mod operating_point;
 mod reference;
 mod state;
 
-pub use bearing::{
-    BearingDefect, BearingDefectKind, BearingForce, BearingFrequencies, DefectProfile, HertzBearing,
-};
+pub use bearing::{BearingDefect, BearingDefectKind, BearingForce, DefectProfile, HertzBearing};
 pub use faults::{DamagedPair, PlanetFaults, check_gear_fault, damage_of, damaged_meshes};
 pub use mesh::{mesh_energy, mesh_force, ring_planet_deflection, sun_planet_deflection};
 pub use modal::{

@@ -9,7 +9,8 @@
 //! | [`alloc`] | [`CountingAlloc`](alloc::CountingAlloc), the global allocator of the no-allocation tests, and [`count_allocations`](alloc::count_allocations) on the current thread |
 //! | [`fuzz`] | [`config`](fuzz::config): the fuzzing harnesses' fixed budget and seed (`PROPTEST_CASES`, `PROPTEST_RNG_SEED` override) |
 //! | [`measured`] | [`measured_dir`](measured::measured_dir): the measured rig files (the repository's `test-data/measured`, or `EPICYCLE_MEASURED_DIR`) |
-//! | [`rng`] | [`SplitMix64`](rng::SplitMix64): a small seeded generator, uniform numbers and vectors in a range |
+//! | [`rng`] | [`SplitMix64`](rng::SplitMix64): a small seeded generator, uniform numbers and vectors in a range; [`gaussian_noise`](rng::gaussian_noise): seeded Gaussian white noise (ChaCha8) |
+//! | [`signal`] | [`sine`](signal::sine): a sampled sine of given frequency, amplitude and phase |
 //! | [`files`] | [`TestDir`](files::TestDir), a folder of one test's own; [`listing`](files::listing) of a folder, [`read_json`](files::read_json), [`png_size`](files::png_size) |
 //! | [`python`] | [`numpy_and_scipy`](python::numpy_and_scipy) available, [`python3`](python::python3) running a script: the cross-checks against numpy and scipy |
 //! | [`text`] | [`flat`](text::flat): a diagnostic as one line, for checking its words |
@@ -22,4 +23,5 @@ pub mod lines;
 pub mod measured;
 pub mod python;
 pub mod rng;
+pub mod signal;
 pub mod text;

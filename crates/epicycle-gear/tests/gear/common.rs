@@ -1,8 +1,8 @@
 //! What the tests of the gear crate share: the imports and the small helpers.
 
-pub use epicycle_gear::profile::{ToothBeam, closed_form_compliance};
-pub use epicycle_gear::stiffness::{mesh_stiffness, sun_planet_method};
 pub use epicycle_gear::{MeshPhases, PlanetarySet};
+pub use epicycle_gear::{ToothBeam, closed_form_compliance};
+pub use epicycle_gear::{mesh_stiffness, sun_planet_method};
 pub use epicycle_params::{Config, load_str};
 
 pub fn paper_set() -> (Config, PlanetarySet) {

@@ -17,7 +17,7 @@ fn paper_set_is_made_coaxial() {
         "ring-planet working pressure angle {wrp}"
     );
     // The solved shifts reproduce the centre distance through the involute function.
-    let inv = epicycle_gear::involute::inv;
+    let inv = epicycle_gear::inv;
     let a = 20f64.to_radians();
     let back_sp = inv(a) + 2.0 * a.tan() * (s.sun.shift + s.planet.shift) / 51.0;
     assert!((back_sp - inv(s.sun_planet.working_pressure_angle)).abs() < 1e-14);

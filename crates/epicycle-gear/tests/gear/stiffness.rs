@@ -54,7 +54,7 @@ fn double_pair_share_is_contact_ratio_minus_one() {
 
 #[test]
 fn memo_gives_the_computed_stiffness_and_tells_gear_sets_apart() {
-    use epicycle_gear::stiffness::compute_mesh_stiffness;
+    use epicycle_gear::compute_mesh_stiffness;
     let (cfg, s) = paper_set();
     let direct = compute_mesh_stiffness(&s, &cfg.mesh);
     // First call (computed or, with other tests in this process, found) and a repeat.
@@ -70,7 +70,7 @@ fn memo_gives_the_computed_stiffness_and_tells_gear_sets_apart() {
     harmonics.mesh.harmonics = cfg.mesh.harmonics / 2;
     let (sp_h, _) = mesh_stiffness(&s, &harmonics.mesh);
     assert_ne!(sp_h.model.series.cos.len(), direct.0.model.series.cos.len());
-    epicycle_gear::stiffness::clear_stiffness_memo();
+    epicycle_gear::clear_stiffness_memo();
     assert_eq!(mesh_stiffness(&s, &cfg.mesh), direct);
 }
 

@@ -190,7 +190,7 @@ impl TsaChoice {
     }
 }
 
-/// The planetary windowed TSA (`epicycle_analysis::tsa::planetary_tsa`): the gear set,
+/// The planetary windowed TSA (`epicycle_analysis::planetary_tsa`): the gear set,
 /// the carrier-domain rate and the window. The shaft speed given is the sun's (as
 /// `--rpm`); the carrier angle is the sun's times `Zs / (Zs + Zr)` (a fixed ring).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -408,9 +408,9 @@ pub struct CmData {
     /// Envelope spectrum in its best band.
     pub kurtogram_envelope: Option<an::Spectrum>,
     /// TSA: the average, residual, difference (one revolution each).
-    pub tsa: Option<(an::tsa::Tsa, Vec<f64>, Vec<f64>)>,
+    pub tsa: Option<(an::Tsa, Vec<f64>, Vec<f64>)>,
     /// The planetary windowed TSA.
-    pub planetary_tsa: Option<an::tsa::PlanetaryTsa>,
+    pub planetary_tsa: Option<an::PlanetaryTsa>,
     /// Order spectrum.
     pub order: Option<an::OrderSpectrum>,
     /// Order map.
