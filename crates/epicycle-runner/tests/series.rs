@@ -35,6 +35,20 @@ fn plan_with(s: &Scenario, source: ConfigSource) -> Result<Series, RunnerError> 
     Series::new(s, &source, &source.parse().unwrap())
 }
 
+/// `p` run into `out` on one worker by a [`Marker`] that raises `stop` as it commits a
+/// run, like a Ctrl-C during the writing.
+fn run_raising(
+    p: &Series,
+    out: &Path,
+    stop: &AtomicBool,
+) -> Result<series::SeriesReport<First>, RunnerError> {
+    let marker = Marker {
+        raise: Some(stop),
+        ..Marker::default()
+    };
+    series::run(p, out, &marker, &opts(1, stop), &NoProgress)
+}
+
 /// A scratch directory (kept while the guard lives), the two-load series' directory in
 /// it, its plan, and a stop flag raised or not.
 fn pair(stopped: bool) -> (tempfile::TempDir, std::path::PathBuf, Series, AtomicBool) {
@@ -287,32 +301,13 @@ fn a_stop_after_the_last_run_was_written_keeps_what_was_written() {
     )
     .unwrap();
     let out = guard.path().join("one");
-    let r = series::run(
-        &plan(&one).unwrap(),
-        &out,
-        &Marker {
-            raise: Some(&stop),
-            ..Marker::default()
-        },
-        &opts(1, &stop),
-        &NoProgress,
-    );
+    let r = run_raising(&plan(&one).unwrap(), &out, &stop);
     assert!(r.is_ok(), "{:?}", r.err());
     assert!(out.join("run.txt").exists());
     // A series stopped after its first run: the run is kept, and it says so.
     let stop = AtomicBool::new(false);
     let out = guard.path().join("pair");
-    let e = series::run(
-        &plan(&two_loads("")).unwrap(),
-        &out,
-        &Marker {
-            raise: Some(&stop),
-            ..Marker::default()
-        },
-        &opts(1, &stop),
-        &NoProgress,
-    )
-    .unwrap_err();
+    let e = run_raising(&plan(&two_loads("")).unwrap(), &out, &stop).unwrap_err();
     assert!(
         matches!(e, RunnerError::SeriesInterrupted { done: 1, runs: 2 }),
         "{e}"
@@ -670,37 +665,23 @@ fn fuzz_manifests() {
 fn an_unsharded_writer_and_a_shard_at_once_take_turns_at_a_run() {
     let p = plan(&two_loads("seeds = [0, 1]\n")).unwrap();
     let stop = AtomicBool::new(false);
+    // Both write each run through a temporary directory renamed into place.
+    let renamed = Marker {
+        renamed: true,
+        ..Marker::default()
+    };
     for _ in 0..3 {
         let guard = tempfile::tempdir().unwrap();
         let out = guard.path().join("grid");
         std::thread::scope(|scope| {
-            let all = scope.spawn(|| {
-                series::run(
-                    &p,
-                    &out,
-                    &Marker {
-                        renamed: true,
-                        ..Marker::default()
-                    },
-                    &opts(1, &stop),
-                    &NoProgress,
-                )
-            });
+            let all = scope.spawn(|| series::run(&p, &out, &renamed, &opts(1, &stop), &NoProgress));
             let first = scope.spawn(|| {
                 let shard = series::Shard::parse("1/2").unwrap();
-                series::run(
-                    &p,
-                    &out,
-                    &Marker {
-                        renamed: true,
-                        ..Marker::default()
-                    },
-                    &series::Options {
-                        shard: Some(shard),
-                        ..opts(1, &stop)
-                    },
-                    &NoProgress,
-                )
+                let options = series::Options {
+                    shard: Some(shard),
+                    ..opts(1, &stop)
+                };
+                series::run(&p, &out, &renamed, &options, &NoProgress)
             });
             for h in [all, first] {
                 let r = h.join().unwrap();

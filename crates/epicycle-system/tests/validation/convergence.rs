@@ -34,14 +34,11 @@ fn halving_the_step_changes_the_table3_lines_by_less_than_one_percent() {
             );
             continue;
         }
-        eprintln!(
-            "Convergence 1200 rpm | {} | h {:.4e} s: {:.6e} | h {:.4e} s: {:.6e} | change {:+.4} %",
+        print_change(
+            "1200 rpm",
             names[j],
-            coarse.step_s,
-            a[j],
-            fine.step_s,
-            b[j],
-            100.0 * rel
+            (coarse.step_s, a[j]),
+            (fine.step_s, b[j]),
         );
         assert!(rel.abs() < 0.01, "{}: {rel}", names[j]);
     }
@@ -54,17 +51,27 @@ fn halving_the_step_changes_the_table3_lines_by_less_than_one_percent() {
     let b = table3_amplitudes(&fine);
     for j in 0..7 {
         let rel = (b[j] - a[j]) / a[j];
-        eprintln!(
-            "Convergence unequal spacing 600 rpm | {} | h {:.4e} s: {:.6e} | h {:.4e} s: {:.6e} | change {:+.4} %",
+        print_change(
+            "unequal spacing 600 rpm",
             names[j],
-            coarse.step_s,
-            a[j],
-            fine.step_s,
-            b[j],
-            100.0 * rel
+            (coarse.step_s, a[j]),
+            (fine.step_s, b[j]),
         );
         if j < 5 {
             assert!(rel.abs() < 0.01, "{}: {rel}", names[j]);
         }
     }
+}
+
+/// One amplitude at two steps ((step [s], amplitude) each) and its relative change, for the
+/// test's log.
+fn print_change(case: &str, name: &str, coarse: (f64, f64), fine: (f64, f64)) {
+    eprintln!(
+        "Convergence {case} | {name} | h {:.4e} s: {:.6e} | h {:.4e} s: {:.6e} | change {:+.4} %",
+        coarse.0,
+        coarse.1,
+        fine.0,
+        fine.1,
+        100.0 * (fine.1 - coarse.1) / coarse.1
+    );
 }
