@@ -1,7 +1,7 @@
 //! Series of runs: planned, committed, stopped, resumed, sharded and checked against
 //! their manifests (`epicycle_runner::series`), and the output policy they write under.
 
-use epicycle_params::ConfigSource;
+use epicycle_params::{Config, ConfigSource};
 use epicycle_runner::RunnerError;
 use epicycle_runner::series::{self, CommitRun, NoProgress, PlannedRun, Series};
 use epicycle_system::{Recording, Scenario, SystemError};
@@ -760,4 +760,38 @@ fn a_seed_draws_the_phases_and_reproduces_the_run() {
         .simulate_point(0, &mut |_| true)
         .unwrap();
     assert_eq!(vib(&a), vib(&d));
+}
+
+/// Which teeth there are is the parameter file's: the series checks each fault set
+/// against its gearbox, before the first run, and names the set in the scenario.
+#[test]
+fn a_series_checks_each_fault_set_against_the_parameter_files_gearbox() {
+    let text = epicycle_testkit::scenarios::FAULT_SETS;
+    let series = |text: &str, params: &str| {
+        let s = Scenario::parse(text, "gf.toml").unwrap();
+        let source = ConfigSource::new("p.toml", params);
+        let config = source.parse().unwrap();
+        Series::new(&s, &source, &config).err()
+    };
+    let path = |e: Option<RunnerError>| match e {
+        Some(RunnerError::SeriesFaults { error, .. }) => error.path,
+        other => format!("{other:?}"),
+    };
+    let teeth = Config::default().gear.planet.teeth;
+    let beyond = text.replace("tooth = 3", &format!("tooth = {teeth}"));
+    assert_eq!(path(series(&beyond, "")), "series.gear_faults.2.0.tooth");
+    let through = text.replace("length_mm = 1.0", "length_mm = 12.0");
+    assert_eq!(
+        path(series(&through, "")),
+        "series.gear_faults.1.0.length_mm"
+    );
+    let all_sun: Vec<String> = (0..Config::default().gear.sun.teeth)
+        .map(|t| format!("{{ kind = \"missing\", gear = \"sun\", tooth = {t} }}"))
+        .collect();
+    let unloadable = text.replace(
+        r#"[{ kind = "missing", gear = "planet", planet = 2, tooth = 3 }]"#,
+        &format!("[{}]", all_sun.join(", ")),
+    );
+    assert_eq!(path(series(&unloadable, "")), "series.gear_faults.2");
+    assert!(series(text, "").is_none());
 }

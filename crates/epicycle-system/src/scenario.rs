@@ -1048,15 +1048,7 @@ mod tests {
 
     #[test]
     fn gear_and_bearing_fault_sets_are_series_levels_with_names() {
-        let text = r#"
-name = "gf"
-duration_s = 0.2
-speed = { points = [[0.0, 1200.0]] }
-[series]
-load_n_m = [12.0]
-gear_faults = [[], [{ kind = "crack", gear = "sun", length_mm = 1.0 }], [{ kind = "missing", gear = "planet", planet = 2, tooth = 3 }]]
-bearing_faults = [[], [{ kind = "outer-race", width_mm = 1.0, depth_mm = 0.05 }]]
-"#;
+        let text = epicycle_testkit::scenarios::FAULT_SETS;
         let s = Scenario::parse(text, "gf.toml").unwrap();
         let names: Vec<String> = s.series_points().iter().map(|p| p.dir_name()).collect();
         assert_eq!(

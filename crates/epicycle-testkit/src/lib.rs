@@ -10,6 +10,7 @@
 //! | [`fuzz`] | [`config`](fuzz::config): the fuzzing harnesses' fixed budget and seed (`PROPTEST_CASES`, `PROPTEST_RNG_SEED` override) |
 //! | [`measured`] | [`measured_dir`](measured::measured_dir): the measured rig files (the repository's `test-data/measured`, or `EPICYCLE_MEASURED_DIR`) |
 //! | [`rng`] | [`SplitMix64`](rng::SplitMix64): a small seeded generator, uniform numbers and vectors in a range; [`gaussian_noise`](rng::gaussian_noise): seeded Gaussian white noise (ChaCha8) |
+//! | [`scenarios`] | [`FAULT_SETS`](scenarios::FAULT_SETS): a series over gear- and bearing-fault sets |
 //! | [`signal`] | [`sine`](signal::sine): a sampled sine of given frequency, amplitude and phase |
 //! | [`files`] | [`TestDir`](files::TestDir), a folder of one test's own; [`listing`](files::listing) of a folder, [`read_json`](files::read_json), [`png_size`](files::png_size) |
 //! | [`python`] | [`numpy_and_scipy`](python::numpy_and_scipy) available, [`python3`](python::python3) running a script: the cross-checks against numpy and scipy |
@@ -23,5 +24,6 @@ pub mod lines;
 pub mod measured;
 pub mod python;
 pub mod rng;
+pub mod scenarios;
 pub mod signal;
 pub mod text;
