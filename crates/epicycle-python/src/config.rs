@@ -59,7 +59,7 @@ impl Config {
         // The same checks as every command: the rules, the gear set's geometry
         // (coaxiality, assembly, interference) and the model built from it.
         let loaded = epicycle::Parameters::from_text(source.name(), source.text(), &pairs)
-            .map_err(|e| front_error(e, &source))?;
+            .map_err(front_error)?;
         Ok(Self {
             source: loaded.source,
             values,

@@ -175,12 +175,11 @@ pub fn runner_error(e: RunnerError, source: &ConfigSource) -> PyErr {
 /// The exception for the front door's error: a configuration error as `ConfigError`
 /// pointing into its text, fields set from Python as `ConfigError` naming the argument,
 /// a scenario that is neither built in nor a file as `ValueError` listing the built-in
-/// ones, a run's error as [`runner_error`].
-pub fn front_error(e: epicycle::Error, source: &ConfigSource) -> PyErr {
+/// ones.
+pub fn front_error(e: epicycle::Error) -> PyErr {
     match e {
         epicycle::Error::Config(c) => config_error(&c),
         epicycle::Error::Fields(errors) => field_errors(&errors),
-        epicycle::Error::Runner(r) => runner_error(r, source),
         epicycle::Error::Read { .. } => PyOSError::new_err(e.to_string()),
         other => PyValueError::new_err(with_help(&other, other.help())),
     }

@@ -34,8 +34,7 @@ pub(crate) fn config_of(config: Option<&Bound<'_, PyAny>>) -> PyResult<Config> {
 /// The memory limit of the recordings [bytes], as on the command line
 /// ([`epicycle::memory::limit`]: the option of this call, else the same default).
 fn memory_limit(max_memory: Option<f64>) -> PyResult<f64> {
-    epicycle::memory::limit(max_memory)
-        .map_err(|e| crate::error::front_error(e, &epicycle_params::ConfigSource::builtin()))
+    epicycle::memory::limit(max_memory).map_err(crate::error::front_error)
 }
 
 /// The formats named by `formats` (default: all three).

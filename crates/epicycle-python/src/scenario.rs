@@ -4,7 +4,6 @@
 use crate::config::{drop_nulls, to_python};
 use crate::error::{config_error, front_error};
 use crate::text_or_path;
-use epicycle_params::ConfigSource;
 use epicycle_system::BUILT_IN;
 use epicycle_system::Scenario as LibScenario;
 use pyo3::exceptions::PyValueError;
@@ -105,8 +104,8 @@ impl Scenario {
         if is_path {
             // A built-in name or a scenario file, as on the command line.
             let path: std::path::PathBuf = any.extract()?;
-            let scenario = epicycle::scenario::load(&path.to_string_lossy())
-                .map_err(|e| front_error(e, &ConfigSource::builtin()))?;
+            let scenario =
+                epicycle::scenario::load(&path.to_string_lossy()).map_err(front_error)?;
             return Ok(Self { scenario });
         }
         let (name, text) = text_or_path(any, "<scenario>")?;
@@ -131,7 +130,7 @@ impl Scenario {
         };
         let scenario = overrides
             .apply(&self.scenario, epicycle::Shell::Python)
-            .map_err(|e| front_error(e, &ConfigSource::builtin()))?;
+            .map_err(front_error)?;
         Ok(Self { scenario })
     }
 }

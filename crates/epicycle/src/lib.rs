@@ -66,9 +66,6 @@ pub enum Error {
     /// A memory limit that is not a size.
     #[error("{0}")]
     Memory(String),
-    /// A run or a series that could not be planned, run or written.
-    #[error(transparent)]
-    Runner(#[from] RunnerError),
 }
 
 impl Error {
@@ -81,7 +78,6 @@ impl Error {
             )),
             Error::Fields(errors) => errors.first().map(|e| e.help.clone()),
             Error::Memory(_) => Some("set EPICYCLE_MAX_MEMORY to e.g. 8G, or unset it".into()),
-            Error::Runner(e) => e.help(),
             Error::Read { .. } | Error::Config(_) => None,
         }
     }

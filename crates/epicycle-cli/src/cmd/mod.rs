@@ -38,19 +38,14 @@ pub type Loaded = epicycle::Parameters;
 /// Load the parameters: the built-in defaults, overlaid with a user file when given, and
 /// checked with the gear set built from them.
 pub fn load(path: Option<&Path>) -> miette::Result<Loaded> {
-    epicycle::Parameters::load(path).map_err(|e| front_error(e, None))
+    epicycle::Parameters::load(path).map_err(front_error)
 }
 
-/// A diagnostic of the front door's error: a configuration error points into its text, a
-/// run's field error into the parameters `loaded` (when known); every other error is its
-/// message and its help.
-pub fn front_error(e: epicycle::Error, loaded: Option<&Loaded>) -> miette::Report {
+/// A diagnostic of the front door's error: a configuration error points into its text;
+/// every other error is its message and its help.
+pub fn front_error(e: epicycle::Error) -> miette::Report {
     match e {
         epicycle::Error::Config(c) => miette::Report::new(c),
-        epicycle::Error::Runner(r) => match loaded {
-            Some(l) => runner_error(r, l),
-            None => with_help(&r, r.help()),
-        },
         other => with_help(&other, other.help()),
     }
 }
@@ -146,5 +141,5 @@ pub fn parse_size(s: &str) -> Result<f64, String> {
 /// The memory limit [bytes] of [`epicycle::memory::limit_for_process`]; the readers keep
 /// to it too.
 pub fn max_memory(option: Option<f64>) -> miette::Result<f64> {
-    epicycle::memory::limit_for_process(option).map_err(|e| front_error(e, None))
+    epicycle::memory::limit_for_process(option).map_err(front_error)
 }

@@ -74,7 +74,7 @@ struct Written<'a> {
 
 /// Run and write.
 pub fn run(a: Args) -> miette::Result<()> {
-    let front = |e| super::front_error(e, None);
+    let front = super::front_error;
     let overrides = epicycle::Overrides {
         duration_s: a.duration,
         from_s: a.from,
